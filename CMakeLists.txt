@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(lvlin VERSION 0.1.0 LANGUAGES CXX)
+
+# lvlin: launch-vehicle thrust-vector-control linear analysis.
+# One library target per folder, following the data flow
+#   lib (foundation) -> models (nonlinear plant) -> linearize (trim, Jacobians)
+#   -> analysis (frequency domain, eigen, margins, reports, plots, CLI).
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LVLIN_WERROR "Treat compiler warnings as errors" ON)
+option(LVLIN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LVLIN_BUILD_BENCH "Build the benchmark programs" ON)
+
+add_library(lvlin_warnings INTERFACE)
+# -Wno-restrict: g++ 12 raises false -Wrestrict positives inside libstdc++'s
+# std::string operator+ at -O2 (GCC bug 105329).
+target_compile_options(lvlin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict
+  $<$<BOOL:${LVLIN_WERROR}>:-Werror>)
+
+# --- Dependencies: Debian 12 packages only (see README, "Setup") -----------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Boost REQUIRED COMPONENTS iostreams filesystem system)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(BLAS REQUIRED)
+find_package(LAPACK REQUIRED)
+
+# SuiteSparse 5.12 ships neither CMake nor pkg-config files on Debian 12.
+find_path(SUITESPARSE_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(ss umfpack klu cholmod amd colamd btf camd ccolamd suitesparseconfig)
+  find_library(SUITESPARSE_${ss}_LIBRARY NAMES ${ss} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${ss}_LIBRARY})
+endforeach()
+add_library(lvlin_suitesparse INTERFACE)
+target_include_directories(lvlin_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(lvlin_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES}
+  LAPACK::LAPACK BLAS::BLAS)
+
+# Helper: a library made of every .cpp in a folder (sub-folder cli/ excluded).
+function(lvlin_folder_library name dir)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+  list(FILTER srcs EXCLUDE REGEX "/cli/")
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE lvlin_warnings)
+endfunction()
+
+add_subdirectory(lib)
+add_subdirectory(models)
+add_subdirectory(linearize)
+add_subdirectory(analysis)
+
+if(LVLIN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

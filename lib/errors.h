@@ -1,0 +1,51 @@
+#pragma once
+// Error kinds of lvlin and the exit status each maps to.
+//
+//   InputError     bad user input: file, case key, signal name, option.  exit 2
+//   (anything else) an internal error: a bug or an unexpected failure.   exit 1
+//
+// An InputError names where the problem is: the file, the line (when known)
+// and the key or signal, in the form
+//     cases/liftoff.toml:42: vehicle.mass_kg: must be positive, got -3
+// so an editor can jump to it and a user can fix it without reading code.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace lvlin {
+
+/// Exit status of the `lvlin` command for bad input.
+inline constexpr int kExitBadInput = 2;
+/// Exit status of the `lvlin` command for an internal error.
+inline constexpr int kExitInternalError = 1;
+
+/// Where in a user's input a problem sits. Every field is optional.
+struct InputLocation {
+  std::string file;          ///< path as the user gave it
+  std::optional<int> line;   ///< 1-based line in `file`
+  std::string key;           ///< dotted TOML key, option or signal name
+};
+
+/// Bad user input; the `lvlin` command reports what() and exits with 2.
+class InputError : public std::runtime_error {
+ public:
+  /// A message without location (e.g. a malformed command-line option, where
+  /// the message itself names the option).
+  explicit InputError(const std::string& message);
+  /// A message at a location: "file:line: key: message" (absent parts omitted).
+  InputError(const InputLocation& where, const std::string& message);
+
+  const InputLocation& where() const { return where_; }
+  /// The message without the location prefix.
+  const std::string& problem() const { return problem_; }
+
+ private:
+  InputLocation where_;
+  std::string problem_;
+};
+
+/// Formats "file:line: key: message", leaving out what is empty.
+std::string FormatInputLocation(const InputLocation& where, const std::string& message);
+
+}  // namespace lvlin

@@ -1,0 +1,51 @@
+#pragma once
+// LinearModel: a continuous-time linear time-invariant state-space model
+//
+//     dx/dt = A x + B u
+//         y = C x + D u
+//
+// with named, unit-carrying states, inputs and outputs and a record of where
+// it came from. It is what linearize/ produces from the nonlinear plant, what
+// lib/ exports and imports, and what analysis/ consumes.
+//
+// Conventions (as in every linearisation about an operating point): x, u and
+// y are deviations from the trim point, x - x0, u - u0 and y - y0. Units are
+// SI ("rad", "m", "N", "rad/s", "N*m", "1" for dimensionless).
+//
+// | matrix | rows x cols |
+// |--------|-------------|
+// | A      | n x n       |
+// | B      | n x m       |
+// | C      | p x n       |
+// | D      | p x m       |
+
+#include <Eigen/Dense>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace lvlin {
+
+/// Where a LinearModel came from. Fields not known stay empty / NaN.
+struct Provenance {
+  std::string source;  ///< case file or imported model file
+  double flight_time_s = std::numeric_limits<double>::quiet_NaN();  ///< trim flight time
+  /// Norm of the scaled state-derivative residual at the trim point; a frozen-
+  /// time launcher point is not an exact equilibrium, so this is reported.
+  double trim_residual_norm = std::numeric_limits<double>::quiet_NaN();
+  std::string lvlin_version = LVLIN_VERSION;  ///< version that wrote the model
+  std::string notes;  ///< free text: openings, request, method
+};
+
+struct LinearModel {
+  Eigen::MatrixXd A, B, C, D;
+  std::vector<std::string> state_names, input_names, output_names;
+  std::vector<std::string> state_units, input_units, output_units;
+  Provenance provenance;
+
+  int num_states() const { return static_cast<int>(A.rows()); }
+  int num_inputs() const { return static_cast<int>(B.cols()); }
+  int num_outputs() const { return static_cast<int>(C.rows()); }
+};
+
+}  // namespace lvlin

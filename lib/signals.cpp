@@ -1,0 +1,92 @@
+#include "lib/signals.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "lib/errors.h"
+
+namespace lvlin {
+namespace {
+
+// Levenshtein distance, for "did you mean" suggestions.
+int EditDistance(std::string_view a, std::string_view b) {
+  std::vector<int> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    int diag = row[0];
+    row[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const int up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+int SignalRegistry::Add(std::string name, std::string unit, std::string description) {
+  if (index_.count(name) || groups_.count(name))
+    throw std::logic_error("signal registered twice: " + name);
+  const int id = size();
+  index_.emplace(name, id);
+  specs_.push_back({std::move(name), std::move(unit), std::move(description)});
+  return id;
+}
+
+void SignalRegistry::AddGroup(std::string name, std::vector<int> members) {
+  if (index_.count(name) || groups_.count(name))
+    throw std::logic_error("signal registered twice: " + name);
+  for (int m : members)
+    if (m < 0 || m >= size()) throw std::logic_error("signal group member out of range: " + name);
+  groups_.emplace(std::move(name), std::move(members));
+}
+
+std::optional<int> SignalRegistry::Find(std::string_view name) const {
+  auto it = index_.find(std::string(name));
+  if (it == index_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<int> SignalRegistry::Resolve(std::string_view name) const {
+  if (auto id = Find(name)) return {*id};
+  if (auto it = groups_.find(std::string(name)); it != groups_.end()) return it->second;
+  std::vector<std::pair<int, std::string>> near;
+  for (const auto& s : specs_) near.emplace_back(EditDistance(name, s.name), s.name);
+  for (const auto& [g, _] : groups_) near.emplace_back(EditDistance(name, g), g);
+  std::sort(near.begin(), near.end());
+  std::string msg = "unknown signal '" + std::string(name) + "'";
+  if (!near.empty()) {
+    msg += "; closest known:";
+    for (size_t i = 0; i < std::min<size_t>(3, near.size()); ++i) msg += " " + near[i].second;
+  }
+  throw InputError(msg);
+}
+
+SignalInjection SignalInjection::None(const SignalRegistry& registry) {
+  SignalInjection inj;
+  inj.opened.assign(registry.size(), 0);
+  inj.opened_value = Eigen::VectorXd::Zero(registry.size());
+  inj.delta = Eigen::VectorXd::Zero(registry.size());
+  return inj;
+}
+
+void SignalValues::Reset(const SignalRegistry& registry, const SignalInjection* injection) {
+  computed_.setZero(registry.size());
+  used_.setZero(registry.size());
+  injection_ = (injection && !injection->empty()) ? injection : nullptr;
+}
+
+double SignalValues::Route(int id, double computed) {
+  computed_[id] = computed;
+  double used = computed;
+  if (injection_) {
+    if (injection_->opened[id]) used = injection_->opened_value[id];
+    used += injection_->delta[id];
+  }
+  used_[id] = used;
+  return used;
+}
+
+}  // namespace lvlin

@@ -1,0 +1,2 @@
+lvlin_folder_library(lvlin_linearize ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lvlin_linearize PUBLIC lvlin_models lvlin_lib)
