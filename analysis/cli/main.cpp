@@ -1,20 +1,50 @@
-// The `lvlin` command. Subcommands register themselves from cli/*.cpp.
+// The `lvlin` command: dispatches to the subcommands in analysis/cli/.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <vector>
 
+#include "analysis/cli/command.h"
 #include "lib/errors.h"
 #include "lib/version.h"
+
+namespace lvlin::cli {
+
+static std::vector<CommandSetup>& Registry() {
+  static std::vector<CommandSetup> setups;
+  return setups;
+}
+
+bool RegisterCommand(CommandSetup setup) {
+  Registry().push_back(std::move(setup));
+  return true;
+}
+
+const std::vector<CommandSetup>& RegisteredCommands() { return Registry(); }
+
+}  // namespace lvlin::cli
 
 int main(int argc, char** argv) {
   CLI::App app{"lvlin: launch-vehicle thrust-vector-control linear analysis"};
   app.set_version_flag("--version", std::string("lvlin ") + lvlin::kVersion);
   app.require_subcommand(1);
+  std::vector<lvlin::cli::Handler> handlers;
+  for (const auto& setup : lvlin::cli::RegisteredCommands()) handlers.push_back(setup(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : lvlin::kExitBadInput;
   }
-  return 0;
+  try {
+    for (const auto& h : handlers)
+      if (h.subcommand && h.subcommand->parsed()) return h.run();
+  } catch (const lvlin::InputError& e) {
+    std::cerr << "lvlin: error: " << e.what() << "\n";
+    return lvlin::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "lvlin: internal error: " << e.what() << "\n";
+    return lvlin::kExitInternalError;
+  }
+  return lvlin::kExitInternalError;
 }

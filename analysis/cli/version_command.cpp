@@ -1,0 +1,15 @@
+// `lvlin version`: prints the version (same as --version).
+#include <iostream>
+
+#include "analysis/cli/command.h"
+#include "lib/version.h"
+
+namespace {
+const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+  auto* sub = app.add_subcommand("version", "Print the lvlin version");
+  return {sub, [] {
+            std::cout << "lvlin " << lvlin::kVersion << "\n";
+            return 0;
+          }};
+});
+}  // namespace
