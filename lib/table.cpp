@@ -1,0 +1,322 @@
+#include "lib/table.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace lvlin {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+InputLocation AtPoint(const InputLocation& where, const std::vector<int>& point_lines, size_t i) {
+  InputLocation at = where;
+  if (i < point_lines.size() && point_lines[i] > 0) at.line = point_lines[i];
+  return at;
+}
+
+void CheckFinite(const double* v, size_t n, const InputLocation& where,
+                 const std::vector<int>& point_lines, std::size_t stride_rows = 0) {
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]))
+      throw InputError(AtPoint(where, point_lines, stride_rows ? i % stride_rows : i),
+                       "values must be finite, got " + Num(v[i]));
+}
+
+// Segment index k with x_k <= x < x_{k+1} (k in [0, n-2]); requires n >= 2 and
+// x inside [x_0, x_last].
+size_t Segment(const std::vector<double>& xs, double x) {
+  auto it = std::upper_bound(xs.begin(), xs.end(), x);
+  size_t k = static_cast<size_t>(it - xs.begin());
+  k = k == 0 ? 0 : k - 1;
+  return std::min(k, xs.size() - 2);
+}
+
+// Clamped position: segment k and weight w in [0, 1]; inside = false when clamped.
+struct Where {
+  size_t k;
+  double w;
+  bool inside;
+};
+
+Where Locate(const std::vector<double>& xs, double x) {
+  if (xs.size() == 1) return {0, 0.0, false};
+  if (x <= xs.front()) return {0, 0.0, x == xs.front()};
+  if (x >= xs.back()) return {xs.size() - 2, 1.0, false};
+  const size_t k = Segment(xs, x);
+  return {k, (x - xs[k]) / (xs[k + 1] - xs[k]), true};
+}
+
+void RequireNonEmpty(bool empty, const char* what) {
+  if (empty) throw std::logic_error(std::string(what) + " evaluated before it was filled");
+}
+
+std::string Trim(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> SplitComma(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(Trim(field));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+bool ParseDouble(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  const char* b = text.data();
+  const char* e = text.data() + text.size();
+  if (*b == '+') ++b;
+  auto [p, ec] = std::from_chars(b, e, value);
+  return ec == std::errc() && p == e;
+}
+
+}  // namespace
+
+void CheckStrictlyIncreasing(const std::vector<double>& x, const InputLocation& where,
+                             const std::vector<int>& point_lines) {
+  if (x.empty()) throw InputError(where, "table is empty");
+  CheckFinite(x.data(), x.size(), where, point_lines);
+  for (size_t i = 1; i < x.size(); ++i)
+    if (!(x[i] > x[i - 1]))
+      throw InputError(AtPoint(where, point_lines, i),
+                       "must be strictly increasing, got " + Num(x[i]) + " after " + Num(x[i - 1]));
+}
+
+// ----------------------------------------------------------------- Table1D
+
+Table1D::Table1D(std::vector<double> x, std::vector<double> y, const InputLocation& where,
+                 const std::vector<int>& point_lines)
+    : x_(std::move(x)), y_(std::move(y)) {
+  if (x_.size() != y_.size())
+    throw InputError(where, "table abscissae and values differ in length (" +
+                                std::to_string(x_.size()) + " and " + std::to_string(y_.size()) +
+                                ")");
+  CheckStrictlyIncreasing(x_, where, point_lines);
+  CheckFinite(y_.data(), y_.size(), where, point_lines);
+}
+
+Table1D Table1D::Constant(double value) { return Table1D({0.0}, {value}); }
+
+double Table1D::operator()(double x) const {
+  RequireNonEmpty(empty(), "Table1D");
+  const Where p = Locate(x_, x);
+  if (x_.size() == 1) return y_[0];
+  return y_[p.k] + p.w * (y_[p.k + 1] - y_[p.k]);
+}
+
+double Table1D::Derivative(double x) const {
+  RequireNonEmpty(empty(), "Table1D");
+  const Where p = Locate(x_, x);
+  if (!p.inside) return 0.0;
+  return (y_[p.k + 1] - y_[p.k]) / (x_[p.k + 1] - x_[p.k]);
+}
+
+// ----------------------------------------------------------------- TableVec
+
+TableVec::TableVec(std::vector<double> x, Eigen::MatrixXd values, const InputLocation& where,
+                   const std::vector<int>& point_lines)
+    : x_(std::move(x)), values_(std::move(values)) {
+  if (static_cast<Eigen::Index>(x_.size()) != values_.rows())
+    throw InputError(where, "table has " + std::to_string(x_.size()) + " abscissae but " +
+                                std::to_string(values_.rows()) + " rows of values");
+  CheckStrictlyIncreasing(x_, where, point_lines);
+  CheckFinite(values_.data(), static_cast<size_t>(values_.size()), where, point_lines,
+              static_cast<size_t>(values_.rows()));
+}
+
+Eigen::VectorXd TableVec::operator()(double x) const {
+  RequireNonEmpty(empty(), "TableVec");
+  if (x_.size() == 1) return values_.row(0).transpose();
+  const Where p = Locate(x_, x);
+  return ((1.0 - p.w) * values_.row(p.k) + p.w * values_.row(p.k + 1)).transpose();
+}
+
+Eigen::VectorXd TableVec::Derivative(double x) const {
+  RequireNonEmpty(empty(), "TableVec");
+  const Where p = Locate(x_, x);
+  if (!p.inside) return Eigen::VectorXd::Zero(values_.cols());
+  return ((values_.row(p.k + 1) - values_.row(p.k)) / (x_[p.k + 1] - x_[p.k])).transpose();
+}
+
+// ----------------------------------------------------------------- Table2D
+
+Table2D::Table2D(std::vector<double> x, std::vector<double> y, Eigen::MatrixXd z,
+                 const InputLocation& where)
+    : x_(std::move(x)), y_(std::move(y)), z_(std::move(z)) {
+  if (z_.rows() != static_cast<Eigen::Index>(x_.size()) ||
+      z_.cols() != static_cast<Eigen::Index>(y_.size()))
+    throw InputError(where, "table grid is " + std::to_string(x_.size()) + " x " +
+                                std::to_string(y_.size()) + " but values are " +
+                                std::to_string(z_.rows()) + " x " + std::to_string(z_.cols()));
+  CheckStrictlyIncreasing(x_, where);
+  CheckStrictlyIncreasing(y_, where);
+  CheckFinite(z_.data(), static_cast<size_t>(z_.size()), where, {});
+}
+
+Table2D Table2D::Constant(double value) {
+  return Table2D({0.0}, {0.0}, Eigen::MatrixXd::Constant(1, 1, value));
+}
+
+namespace {
+// Corner values of the bilinear cell and weights, with degenerate (single
+// point) axes handled as constant.
+struct Cell {
+  size_t i0, i1, j0, j1;
+  double wx, wy;
+  bool inside_x, inside_y;
+};
+
+Cell LocateCell(const std::vector<double>& xs, const std::vector<double>& ys, double x, double y) {
+  Cell c{};
+  const Where px = Locate(xs, x), py = Locate(ys, y);
+  c.i0 = px.k;
+  c.i1 = xs.size() == 1 ? 0 : px.k + 1;
+  c.j0 = py.k;
+  c.j1 = ys.size() == 1 ? 0 : py.k + 1;
+  c.wx = px.w;
+  c.wy = py.w;
+  c.inside_x = px.inside;
+  c.inside_y = py.inside;
+  return c;
+}
+}  // namespace
+
+double Table2D::operator()(double x, double y) const {
+  RequireNonEmpty(empty(), "Table2D");
+  const Cell c = LocateCell(x_, y_, x, y);
+  const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
+  const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
+  return (1 - c.wx) * z0 + c.wx * z1;
+}
+
+double Table2D::DerivativeX(double x, double y) const {
+  RequireNonEmpty(empty(), "Table2D");
+  const Cell c = LocateCell(x_, y_, x, y);
+  if (!c.inside_x) return 0.0;
+  const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
+  const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
+  return (z1 - z0) / (x_[c.i1] - x_[c.i0]);
+}
+
+double Table2D::DerivativeY(double x, double y) const {
+  RequireNonEmpty(empty(), "Table2D");
+  const Cell c = LocateCell(x_, y_, x, y);
+  if (!c.inside_y) return 0.0;
+  const double z0 = (1 - c.wx) * z_(c.i0, c.j0) + c.wx * z_(c.i1, c.j0);
+  const double z1 = (1 - c.wx) * z_(c.i0, c.j1) + c.wx * z_(c.i1, c.j1);
+  return (z1 - z0) / (y_[c.j1] - y_[c.j0]);
+}
+
+// ----------------------------------------------------------------- CSV
+
+int CsvData::Column(std::string_view name) const {
+  for (size_t c = 0; c < header.size(); ++c)
+    if (header[c] == name) return static_cast<int>(c);
+  std::string known;
+  for (const auto& h : header) known += (known.empty() ? "" : ", ") + h;
+  throw InputError({file, header_line, std::string(name)}, "no such column; columns are " + known);
+}
+
+CsvData ReadCsv(const std::filesystem::path& path, const std::string& display_name) {
+  CsvData csv;
+  csv.file = display_name.empty() ? path.string() : display_name;
+  std::ifstream in(path);
+  if (!in) throw InputError({csv.file, std::nullopt, ""}, "cannot open CSV file");
+  std::string raw;
+  int line_no = 0;
+  bool have_header = false;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    const std::string line = Trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> fields = SplitComma(line);
+    if (!have_header) {
+      for (size_t c = 0; c < fields.size(); ++c)
+        if (fields[c].empty())
+          throw InputError({csv.file, line_no, ""},
+                           "header column " + std::to_string(c + 1) + " has no name");
+      csv.header = std::move(fields);
+      csv.header_line = line_no;
+      csv.columns.assign(csv.header.size(), {});
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != csv.header.size())
+      throw InputError({csv.file, line_no, ""}, "expected " + std::to_string(csv.header.size()) +
+                                                    " fields, got " + std::to_string(fields.size()));
+    for (size_t c = 0; c < fields.size(); ++c) {
+      double v = 0;
+      if (!ParseDouble(fields[c], v))
+        throw InputError({csv.file, line_no, csv.header[c]}, "not a number: '" + fields[c] + "'");
+      if (!std::isfinite(v))
+        throw InputError({csv.file, line_no, csv.header[c]}, "must be finite, got " + fields[c]);
+      csv.columns[c].push_back(v);
+    }
+    csv.row_lines.push_back(line_no);
+  }
+  if (!have_header) throw InputError({csv.file, std::nullopt, ""}, "CSV file has no header line");
+  if (csv.row_lines.empty())
+    throw InputError({csv.file, csv.header_line, ""}, "CSV file has no data rows");
+  return csv;
+}
+
+Table1D Table1DFromCsv(const CsvData& csv, std::string_view x_column, std::string_view y_column) {
+  const int cx = csv.Column(x_column), cy = csv.Column(y_column);
+  return Table1D(csv.columns[cx], csv.columns[cy], {csv.file, std::nullopt, std::string(x_column)},
+                 csv.row_lines);
+}
+
+TableVec TableVecFromCsv(const CsvData& csv, std::string_view x_column,
+                         const std::vector<std::string>& y_columns) {
+  const int cx = csv.Column(x_column);
+  Eigen::MatrixXd values(static_cast<Eigen::Index>(csv.row_lines.size()),
+                         static_cast<Eigen::Index>(y_columns.size()));
+  for (size_t j = 0; j < y_columns.size(); ++j) {
+    const auto& col = csv.columns[csv.Column(y_columns[j])];
+    for (size_t i = 0; i < col.size(); ++i)
+      values(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = col[i];
+  }
+  return TableVec(csv.columns[cx], std::move(values),
+                  {csv.file, std::nullopt, std::string(x_column)}, csv.row_lines);
+}
+
+Table2D Table2DFromGridCsv(const std::filesystem::path& path, const std::string& display_name) {
+  const CsvData csv = ReadCsv(path, display_name);
+  if (csv.header.size() < 2)
+    throw InputError({csv.file, csv.header_line, ""},
+                     "grid table needs a header `name, y_1, y_2, ...` with at least one y value");
+  std::vector<double> ys;
+  for (size_t c = 1; c < csv.header.size(); ++c) {
+    double v = 0;
+    if (!ParseDouble(csv.header[c], v) || !std::isfinite(v))
+      throw InputError({csv.file, csv.header_line, ""},
+                       "grid header field " + std::to_string(c + 1) + " is not a number: '" +
+                           csv.header[c] + "'");
+    ys.push_back(v);
+  }
+  CheckStrictlyIncreasing(ys, {csv.file, csv.header_line, csv.header[0] + " (header)"});
+  const auto& xs = csv.columns[0];
+  CheckStrictlyIncreasing(xs, {csv.file, std::nullopt, csv.header[0]}, csv.row_lines);
+  Eigen::MatrixXd z(static_cast<Eigen::Index>(xs.size()), static_cast<Eigen::Index>(ys.size()));
+  for (size_t j = 0; j < ys.size(); ++j)
+    for (size_t i = 0; i < xs.size(); ++i)
+      z(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = csv.columns[j + 1][i];
+  return Table2D(xs, std::move(ys), std::move(z), {csv.file, std::nullopt, csv.header[0]});
+}
+
+}  // namespace lvlin

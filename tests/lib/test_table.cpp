@@ -1,0 +1,143 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/errors.h"
+#include "lib/table.h"
+
+namespace lvlin {
+namespace {
+
+std::filesystem::path TmpDir() {
+  const char* env = std::getenv("LVLIN_TEST_TMP");
+  std::filesystem::path dir = env ? env : std::filesystem::temp_directory_path();
+  dir /= "lib_test_table";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::filesystem::path WriteFile(const std::string& name, const std::string& text) {
+  const auto p = TmpDir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+template <class F>
+std::string MessageOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+TEST(Table1D, PiecewiseLinearClampedAndSlopes) {
+  const Table1D t({0.0, 1.0, 3.0}, {10.0, 12.0, 8.0});
+  EXPECT_DOUBLE_EQ(t(0.5), 11.0);
+  EXPECT_DOUBLE_EQ(t(2.0), 10.0);
+  EXPECT_DOUBLE_EQ(t(-5.0), 10.0);
+  EXPECT_DOUBLE_EQ(t(7.0), 8.0);
+  EXPECT_DOUBLE_EQ(t.Derivative(0.5), 2.0);
+  EXPECT_DOUBLE_EQ(t.Derivative(1.0), -2.0);  // right-hand segment at a breakpoint
+  EXPECT_DOUBLE_EQ(t.Derivative(-1.0), 0.0);
+  EXPECT_DOUBLE_EQ(t.Derivative(9.0), 0.0);
+  EXPECT_DOUBLE_EQ(Table1D::Constant(4.0)(123.0), 4.0);
+  EXPECT_DOUBLE_EQ(Table1D::Constant(4.0).Derivative(0.0), 0.0);
+}
+
+TEST(Table1D, UnsortedAbscissaeNameTheLine) {
+  EXPECT_EQ(MessageOf([] {
+              Table1D({0.0, 2.0, 2.0}, {1.0, 2.0, 3.0}, {"case.toml", 7, "thrust.time_s"},
+                      {7, 8, 9});
+            }),
+            "case.toml:9: thrust.time_s: must be strictly increasing, got 2 after 2");
+  EXPECT_EQ(MessageOf([] { Table1D({0.0, 1.0}, {1.0}, {"case.toml", 7, "k"}); }),
+            "case.toml:7: k: table abscissae and values differ in length (2 and 1)");
+  EXPECT_EQ(MessageOf([] { Table1D({}, {}, {"case.toml", 7, "k"}); }),
+            "case.toml:7: k: table is empty");
+  EXPECT_EQ(MessageOf([] { Table1D({0.0, 1.0}, {1.0, NAN}, {"c.toml", std::nullopt, "k"}, {3, 4}); }),
+            "c.toml:4: k: values must be finite, got nan");
+}
+
+TEST(TableVec, InterpolatesEveryComponent) {
+  Eigen::MatrixXd v(2, 3);
+  v << 1, 2, 3, 3, 6, 9;
+  const TableVec t({0.0, 2.0}, v);
+  EXPECT_TRUE(t(1.0).isApprox(Eigen::Vector3d(2, 4, 6)));
+  EXPECT_TRUE(t.Derivative(1.0).isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE(t(5.0).isApprox(Eigen::Vector3d(3, 6, 9)));
+  EXPECT_EQ(t.Derivative(5.0).norm(), 0.0);
+  Eigen::MatrixXd bad(2, 1);
+  bad << 1, NAN;
+  EXPECT_EQ(MessageOf([&] { TableVec({0.0, 1.0}, bad, {"m.csv", std::nullopt, "x"}, {2, 3}); }),
+            "m.csv:3: x: values must be finite, got nan");
+}
+
+TEST(Table2D, BilinearReproducesABilinearFunction) {
+  // z = 1 + 2x + 3y + 4xy is reproduced exactly by bilinear interpolation.
+  const std::vector<double> xs = {0.0, 0.5, 2.0}, ys = {-1.0, 1.0, 4.0};
+  Eigen::MatrixXd z(3, 3);
+  auto f = [](double x, double y) { return 1 + 2 * x + 3 * y + 4 * x * y; };
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) z(i, j) = f(xs[i], ys[j]);
+  const Table2D t(xs, ys, z);
+  EXPECT_NEAR(t(0.3, 2.5), f(0.3, 2.5), 1e-12);
+  EXPECT_NEAR(t(1.7, -0.2), f(1.7, -0.2), 1e-12);
+  EXPECT_NEAR(t.DerivativeX(1.7, -0.2), 2 + 4 * -0.2, 1e-12);
+  EXPECT_NEAR(t.DerivativeY(1.7, -0.2), 3 + 4 * 1.7, 1e-12);
+  EXPECT_NEAR(t(5.0, 2.5), f(2.0, 2.5), 1e-12);  // x clamped
+  EXPECT_EQ(t.DerivativeX(5.0, 2.5), 0.0);
+  EXPECT_EQ(MessageOf([&] { Table2D(xs, {1.0, 0.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
+            "a.toml:3: aero.cn: must be strictly increasing, got 0 after 1");
+  EXPECT_EQ(MessageOf([&] { Table2D(xs, {1.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
+            "a.toml:3: aero.cn: table grid is 3 x 2 but values are 3 x 3");
+}
+
+TEST(Csv, ReadsColumnsAndRowLines) {
+  const auto p = WriteFile("mass.csv",
+                           "# mass history\n"
+                           "time_s, mass_kg\n"
+                           "0, 137000\n"
+                           "\n"
+                           "10, 120000\n");
+  const CsvData csv = ReadCsv(p, "mass.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"time_s", "mass_kg"}));
+  EXPECT_EQ(csv.row_lines, (std::vector<int>{3, 5}));
+  const Table1D m = Table1DFromCsv(csv, "time_s", "mass_kg");
+  EXPECT_DOUBLE_EQ(m(5.0), 128500.0);
+  EXPECT_EQ(MessageOf([&] { Table1DFromCsv(csv, "time_s", "mass"); }),
+            "mass.csv:2: mass: no such column; columns are time_s, mass_kg");
+}
+
+TEST(Csv, ErrorsNameFileLineAndColumn) {
+  const auto bad_num = WriteFile("bad_num.csv", "t, y\n0, 1\n1, x2\n");
+  EXPECT_EQ(MessageOf([&] { ReadCsv(bad_num, "bad_num.csv"); }),
+            "bad_num.csv:3: y: not a number: 'x2'");
+  const auto short_row = WriteFile("short.csv", "t, y\n0, 1\n1\n");
+  EXPECT_EQ(MessageOf([&] { ReadCsv(short_row, "short.csv"); }),
+            "short.csv:3: expected 2 fields, got 1");
+  const auto unsorted = WriteFile("unsorted.csv", "t, y\n0, 1\n2, 1\n# note\n1, 1\n");
+  EXPECT_EQ(MessageOf([&] { Table1DFromCsv(ReadCsv(unsorted, "unsorted.csv"), "t", "y"); }),
+            "unsorted.csv:5: t: must be strictly increasing, got 1 after 2");
+  EXPECT_EQ(MessageOf([&] { ReadCsv(TmpDir() / "absent.csv", "absent.csv"); }),
+            "absent.csv: cannot open CSV file");
+  const auto empty = WriteFile("empty.csv", "t, y\n");
+  EXPECT_EQ(MessageOf([&] { ReadCsv(empty, "empty.csv"); }), "empty.csv:1: CSV file has no data rows");
+}
+
+TEST(Csv, GridTable) {
+  const auto p = WriteFile("cn.csv",
+                           "mach\\alpha_rad, 0, 0.1\n"
+                           "0.0, 0, 0.2\n"
+                           "1.0, 0, 0.4\n");
+  const Table2D t = Table2DFromGridCsv(p, "cn.csv");
+  EXPECT_NEAR(t(0.5, 0.05), 0.15, 1e-12);
+  const auto bad = WriteFile("cn_bad.csv", "mach, 0, 0.1, 0.05\n0, 1, 2, 3\n");
+  EXPECT_EQ(MessageOf([&] { Table2DFromGridCsv(bad, "cn_bad.csv"); }),
+            "cn_bad.csv:1: mach (header): must be strictly increasing, got 0.05 after 0.1");
+}
+
+}  // namespace
+}  // namespace lvlin
