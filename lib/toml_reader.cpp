@@ -1,0 +1,439 @@
+#include "lib/toml_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace lvlin {
+
+struct TomlTable::State {
+  std::string file;                  // display name
+  std::filesystem::path base_dir;    // folder of the file
+  toml::table root;
+  // Known keys: parent path -> child keys looked up (present or not).
+  std::map<std::string, std::set<std::string>> known;
+};
+
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+std::string Join(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+std::string TypeName(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+std::optional<int> LineOf(const toml::node& n) {
+  const auto line = n.source().begin.line;
+  if (line == 0) return std::nullopt;
+  return static_cast<int>(line);
+}
+
+void CheckRule(double v, NumberRule rule, const InputLocation& at) {
+  if (!std::isfinite(v)) throw InputError(at, "must be finite, got " + Num(v));
+  switch (rule) {
+    case NumberRule::kFinite: break;
+    case NumberRule::kPositive:
+      if (!(v > 0)) throw InputError(at, "must be positive, got " + Num(v));
+      break;
+    case NumberRule::kNonNegative:
+      if (!(v >= 0)) throw InputError(at, "must be non-negative, got " + Num(v));
+      break;
+    case NumberRule::kUnitInterval:
+      if (!(v >= 0 && v <= 1)) throw InputError(at, "must be in [0, 1], got " + Num(v));
+      break;
+  }
+}
+
+// A number node as double; nullopt when the node is not numeric.
+std::optional<double> AsNumber(const toml::node& n) {
+  if (auto f = n.as_floating_point()) return f->get();
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
+}  // namespace
+
+int EditDistance(std::string_view a, std::string_view b) {
+  std::vector<int> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    int diag = row[0];
+    row[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const int up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// ----------------------------------------------------------------- TomlTable
+
+TomlTable::TomlTable(std::shared_ptr<State> state, const toml::table* table, std::string path)
+    : state_(std::move(state)), table_(table), path_(std::move(path)) {}
+
+std::string TomlTable::KeyPath(std::string_view key) const { return Join(path_, key); }
+
+InputLocation TomlTable::Where() const {
+  InputLocation at{state_->file, LineOf(*table_), path_};
+  return at;
+}
+
+InputLocation TomlTable::At(const toml::node& node, std::string_view key) const {
+  InputLocation at{state_->file, LineOf(node), KeyPath(key)};
+  if (!at.line) at.line = LineOf(*table_);
+  return at;
+}
+
+InputLocation TomlTable::Where(std::string_view key) const {
+  if (const toml::node* n = table_->get(key)) return At(*n, key);
+  return {state_->file, LineOf(*table_), KeyPath(key)};
+}
+
+InputLocation TomlTable::WhereElement(std::string_view key, size_t index) const {
+  InputLocation at = Where(key);
+  if (const toml::node* n = table_->get(key))
+    if (const auto* arr = n->as_array(); arr && index < arr->size())
+      if (auto line = LineOf(*arr->get(index))) at.line = line;
+  return at;
+}
+
+InputError TomlTable::Error(std::string_view key, const std::string& message) const {
+  return InputError(key.empty() ? Where() : Where(key), message);
+}
+
+void TomlTable::MarkKnown(std::string_view key) const { state_->known[path_].insert(std::string(key)); }
+
+bool TomlTable::Has(std::string_view key) const { return Get(key) != nullptr; }
+
+std::vector<std::string> TomlTable::Keys() const {
+  std::vector<std::pair<int, std::string>> keys;
+  for (auto&& [k, v] : *table_) keys.emplace_back(LineOf(v).value_or(0), std::string(k.str()));
+  std::stable_sort(keys.begin(), keys.end());
+  std::vector<std::string> out;
+  for (auto& [_, k] : keys) out.push_back(std::move(k));
+  return out;
+}
+
+const toml::node* TomlTable::Get(std::string_view key) const {
+  MarkKnown(key);
+  return table_->get(key);
+}
+
+const toml::node& TomlTable::Require(std::string_view key) const {
+  if (const toml::node* n = Get(key)) return *n;
+  // A typo of a required key is reported as missing; point at the look-alike.
+  std::string hint;
+  int best = 3;
+  for (auto&& [k, v] : *table_) {
+    const int d = EditDistance(k.str(), key);
+    if (d > 0 && d < best) {
+      best = d;
+      hint = " (found '" + std::string(k.str()) + "' on line " +
+             std::to_string(LineOf(v).value_or(0)) + ")";
+    }
+  }
+  throw InputError({state_->file, LineOf(*table_), KeyPath(key)}, "missing required key" + hint);
+}
+
+double TomlTable::Number(std::string_view key, NumberRule rule) const {
+  const toml::node& n = Require(key);
+  const auto v = AsNumber(n);
+  if (!v) throw InputError(At(n, key), "expected a number, got " + TypeName(n));
+  CheckRule(*v, rule, At(n, key));
+  return *v;
+}
+
+double TomlTable::Number(std::string_view key, double default_value, NumberRule rule) const {
+  if (!Get(key)) return default_value;
+  return Number(key, rule);
+}
+
+long long TomlTable::Integer(std::string_view key) const {
+  const toml::node& n = Require(key);
+  if (auto i = n.as_integer()) return i->get();
+  throw InputError(At(n, key), "expected an integer, got " + TypeName(n));
+}
+
+long long TomlTable::Integer(std::string_view key, long long default_value) const {
+  if (!Get(key)) return default_value;
+  return Integer(key);
+}
+
+bool TomlTable::Bool(std::string_view key) const {
+  const toml::node& n = Require(key);
+  if (auto b = n.as_boolean()) return b->get();
+  throw InputError(At(n, key), "expected true or false, got " + TypeName(n));
+}
+
+bool TomlTable::Bool(std::string_view key, bool default_value) const {
+  if (!Get(key)) return default_value;
+  return Bool(key);
+}
+
+std::string TomlTable::String(std::string_view key) const {
+  const toml::node& n = Require(key);
+  if (auto s = n.as_string()) return s->get();
+  throw InputError(At(n, key), "expected a string, got " + TypeName(n));
+}
+
+std::string TomlTable::String(std::string_view key, const std::string& default_value) const {
+  if (!Get(key)) return default_value;
+  return String(key);
+}
+
+std::string TomlTable::Choice(std::string_view key, const std::vector<std::string>& choices,
+                              const std::string& default_value) const {
+  const std::string v = String(key, default_value);
+  if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  throw Error(key, "must be one of " + list + ", got '" + v + "'");
+}
+
+std::vector<double> TomlTable::NumberArray(std::string_view key, NumberRule rule,
+                                           std::vector<int>* lines) const {
+  const toml::node& n = Require(key);
+  const auto* arr = n.as_array();
+  if (!arr) throw InputError(At(n, key), "expected an array of numbers, got " + TypeName(n));
+  std::vector<double> out;
+  out.reserve(arr->size());
+  if (lines) lines->clear();
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    const InputLocation at = At(e, key);
+    const auto v = AsNumber(e);
+    if (!v)
+      throw InputError(at, "element " + std::to_string(i + 1) + ": expected a number, got " +
+                               TypeName(e));
+    CheckRule(*v, rule, at);
+    out.push_back(*v);
+    if (lines) lines->push_back(at.line.value_or(0));
+  }
+  return out;
+}
+
+std::optional<std::vector<double>> TomlTable::OptionalNumberArray(std::string_view key,
+                                                                  NumberRule rule,
+                                                                  std::vector<int>* lines) const {
+  if (!Get(key)) return std::nullopt;
+  return NumberArray(key, rule, lines);
+}
+
+std::vector<std::string> TomlTable::StringArray(std::string_view key) const {
+  const toml::node& n = Require(key);
+  const auto* arr = n.as_array();
+  if (!arr) throw InputError(At(n, key), "expected an array of strings, got " + TypeName(n));
+  std::vector<std::string> out;
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    const auto* s = e.as_string();
+    if (!s)
+      throw InputError(At(e, key), "element " + std::to_string(i + 1) + ": expected a string, got " +
+                                       TypeName(e));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+std::vector<std::string> TomlTable::StringArray(std::string_view key,
+                                                const std::vector<std::string>& default_value) const {
+  if (!Get(key)) return default_value;
+  return StringArray(key);
+}
+
+Eigen::MatrixXd TomlTable::NumberMatrix(std::string_view key, int rows, int cols,
+                                        std::vector<int>* lines) const {
+  const toml::node& n = Require(key);
+  const auto* arr = n.as_array();
+  auto shape_error = [&](const toml::node& at_node, const std::string& what) {
+    std::string shape = (rows >= 0 ? std::to_string(rows) : std::string("n")) + " x " +
+                        (cols >= 0 ? std::to_string(cols) : std::string("m"));
+    return InputError(At(at_node, key), "expected a " + shape + " matrix (array of rows), " + what);
+  };
+  if (!arr) throw shape_error(n, "got " + TypeName(n));
+  if (rows >= 0 && static_cast<int>(arr->size()) != rows)
+    throw shape_error(n, "got " + std::to_string(arr->size()) + " rows");
+  if (arr->empty()) throw shape_error(n, "got an empty array");
+  if (lines) lines->clear();
+  Eigen::MatrixXd m;
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& row_node = *arr->get(i);
+    const auto* row = row_node.as_array();
+    if (!row) throw shape_error(row_node, "row " + std::to_string(i + 1) + " is " + TypeName(row_node));
+    if (i == 0) {
+      if (cols >= 0 && static_cast<int>(row->size()) != cols)
+        throw shape_error(row_node, "row 1 has " + std::to_string(row->size()) + " entries");
+      m.resize(static_cast<Eigen::Index>(arr->size()), static_cast<Eigen::Index>(row->size()));
+    } else if (static_cast<Eigen::Index>(row->size()) != m.cols()) {
+      throw shape_error(row_node, "row " + std::to_string(i + 1) + " has " +
+                                      std::to_string(row->size()) + " entries, row 1 has " +
+                                      std::to_string(m.cols()));
+    }
+    for (size_t j = 0; j < row->size(); ++j) {
+      const toml::node& e = *row->get(j);
+      const auto v = AsNumber(e);
+      if (!v)
+        throw InputError(At(e, key), "row " + std::to_string(i + 1) + ", entry " +
+                                         std::to_string(j + 1) + ": expected a number, got " +
+                                         TypeName(e));
+      CheckRule(*v, NumberRule::kFinite, At(e, key));
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = *v;
+    }
+    if (lines) lines->push_back(At(row_node, key).line.value_or(0));
+  }
+  return m;
+}
+
+TomlTable TomlTable::Table(std::string_view key) const {
+  const toml::node& n = Require(key);
+  const auto* t = n.as_table();
+  if (!t) throw InputError(At(n, key), "expected a table, got " + TypeName(n));
+  return TomlTable(state_, t, KeyPath(key));
+}
+
+std::optional<TomlTable> TomlTable::OptionalTable(std::string_view key) const {
+  if (!Get(key)) return std::nullopt;
+  return Table(key);
+}
+
+std::vector<TomlTable> TomlTable::TableArray(std::string_view key) const {
+  const toml::node* n = Get(key);
+  if (!n) return {};
+  const auto* arr = n->as_array();
+  if (!arr || !arr->is_array_of_tables())
+    throw InputError(At(*n, key), "expected an array of tables ([[" + KeyPath(key) + "]]), got " +
+                                      TypeName(*n));
+  std::vector<TomlTable> out;
+  for (size_t i = 0; i < arr->size(); ++i)
+    out.push_back(TomlTable(state_, arr->get(i)->as_table(),
+                            KeyPath(key) + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+// ----------------------------------------------------------------- TomlDocument
+
+TomlDocument::TomlDocument() : state_(std::make_shared<TomlTable::State>()) {}
+TomlDocument::TomlDocument(TomlDocument&&) noexcept = default;
+TomlDocument& TomlDocument::operator=(TomlDocument&&) noexcept = default;
+TomlDocument::~TomlDocument() = default;
+
+TomlDocument TomlDocument::Parse(std::string_view text, const std::string& display_name,
+                                 const std::filesystem::path& base_dir) {
+  TomlDocument doc;
+  doc.state_->file = display_name;
+  doc.state_->base_dir = base_dir;
+  try {
+    doc.state_->root = toml::parse(text, display_name);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    InputLocation at{display_name, b.line ? std::optional<int>(static_cast<int>(b.line)) : std::nullopt,
+                     ""};
+    throw InputError(at, "TOML syntax error (column " + std::to_string(b.column) +
+                             "): " + std::string(e.description()));
+  }
+  return doc;
+}
+
+TomlDocument TomlDocument::Load(const std::filesystem::path& file, const std::string& display_name) {
+  const std::string name = display_name.empty() ? file.string() : display_name;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError({name, std::nullopt, ""}, "cannot open case file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return Parse(text.str(), name, file.parent_path().empty() ? "." : file.parent_path());
+}
+
+TomlTable TomlDocument::root() const { return TomlTable(state_, &state_->root, ""); }
+
+const std::string& TomlDocument::file() const { return state_->file; }
+
+std::filesystem::path TomlDocument::Resolve(const std::string& p) const {
+  const std::filesystem::path path(p);
+  return path.is_absolute() ? path : state_->base_dir / path;
+}
+
+namespace {
+
+struct Unknown {
+  int line;
+  std::string key_path;
+  std::string message;
+};
+
+void CollectUnknown(const toml::table& table, const std::string& path,
+                    const std::map<std::string, std::set<std::string>>& known,
+                    std::vector<Unknown>& out) {
+  const auto it = known.find(path);
+  static const std::set<std::string> none;
+  const std::set<std::string>& here = it == known.end() ? none : it->second;
+  for (auto&& [k, v] : table) {
+    const std::string key(k.str());
+    const std::string child = Join(path, key);
+    if (!here.count(key)) {
+      std::string best;
+      int best_d = 1 << 30;
+      for (const auto& cand : here) {
+        const int d = EditDistance(key, cand);
+        if (d < best_d) best_d = d, best = cand;
+      }
+      std::string msg = "unknown key";
+      if (!best.empty() && best_d <= std::max<int>(2, static_cast<int>(key.size()) / 3)) {
+        msg += "; did you mean '" + best + "'?";
+      } else if (!here.empty()) {
+        msg += "; known keys here:";
+        for (const auto& cand : here) msg += " " + cand;
+      }
+      const int line = k.source().begin.line ? static_cast<int>(k.source().begin.line)
+                                             : LineOf(v).value_or(0);
+      out.push_back({line, child, msg});
+      continue;
+    }
+    if (const auto* t = v.as_table()) {
+      CollectUnknown(*t, child, known, out);
+    } else if (const auto* a = v.as_array(); a && a->is_array_of_tables()) {
+      for (size_t i = 0; i < a->size(); ++i)
+        CollectUnknown(*a->get(i)->as_table(), child + "[" + std::to_string(i) + "]", known, out);
+    }
+  }
+}
+
+}  // namespace
+
+void TomlDocument::RejectUnknownKeys() const {
+  std::vector<Unknown> unknown;
+  CollectUnknown(state_->root, "", state_->known, unknown);
+  if (unknown.empty()) return;
+  const auto first = std::min_element(unknown.begin(), unknown.end(),
+                                      [](const Unknown& a, const Unknown& b) { return a.line < b.line; });
+  throw InputError({state_->file, first->line > 0 ? std::optional<int>(first->line) : std::nullopt,
+                    first->key_path},
+                   first->message);
+}
+
+}  // namespace lvlin
