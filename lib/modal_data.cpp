@@ -1,0 +1,290 @@
+#include "lib/modal_data.h"
+
+#include <charconv>
+#include <numbers>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "lib/errors.h"
+
+namespace lvlin {
+namespace {
+
+std::string_view Trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> SplitCells(std::string_view line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    cells.emplace_back(Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                               : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string FormatNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+struct CsvRow {
+  int line = 0;
+  std::vector<std::string> values;  // one per mode
+};
+
+}  // namespace
+
+std::string_view BendingPlaneName(BendingPlane plane) {
+  return plane == BendingPlane::kPitch ? "pitch" : "yaw";
+}
+
+int ModalCondition::NumModes(BendingPlane plane) const {
+  int n = 0;
+  for (const auto& m : modes) n += (m.plane == plane);
+  return n;
+}
+
+int ModalData::StationIndex(std::string_view name) const {
+  for (std::size_t i = 0; i < stations.size(); ++i)
+    if (stations[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+int ModalData::LoadStationIndex(std::string_view name) const {
+  for (std::size_t i = 0; i < load_stations.size(); ++i)
+    if (load_stations[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+bool ParseDouble(std::string_view text, double& value) {
+  text = Trim(text);
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return false;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  return result.ec == std::errc() && result.ptr == end && std::isfinite(value);
+}
+
+void NormalizeToUnitModalMass(BendingMode& mode) {
+  const double scale = 1.0 / std::sqrt(mode.input_generalized_mass_kg);
+  mode.displacement *= scale;
+  mode.slope *= scale;
+  mode.bending_moment *= scale;
+}
+
+ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_time_s,
+                            const std::vector<std::string>& stations,
+                            const std::vector<std::string>& load_stations) {
+  const std::string fname = file.string();
+  std::ifstream in(file);
+  if (!in) throw InputError({fname, std::nullopt, ""}, "cannot open modal data file");
+
+  std::vector<std::string> mode_names;
+  int header_line = 0;
+  std::map<std::string, CsvRow> rows;  // field name -> row
+  std::string text;
+  for (int line_no = 1; std::getline(in, text); ++line_no) {
+    const std::string_view line = Trim(text);
+    if (line.empty() || line.front() == '#') continue;
+    std::vector<std::string> cells = SplitCells(line);
+    const std::string field = cells.front();
+    cells.erase(cells.begin());
+    if (header_line == 0) {
+      if (field != "field")
+        throw InputError({fname, line_no, field},
+                         "the first row must be the header 'field,<mode name>,...'");
+      if (cells.empty()) throw InputError({fname, line_no, "field"}, "the header names no mode");
+      std::set<std::string> seen;
+      for (const auto& n : cells) {
+        if (n.empty()) throw InputError({fname, line_no, "field"}, "empty mode name in the header");
+        if (!seen.insert(n).second)
+          throw InputError({fname, line_no, "field"}, "duplicate mode name '" + n + "'");
+      }
+      mode_names = cells;
+      header_line = line_no;
+      continue;
+    }
+    if (cells.size() != mode_names.size())
+      throw InputError({fname, line_no, field},
+                       "expected " + std::to_string(mode_names.size()) +
+                           " values (one per mode in the header), got " +
+                           std::to_string(cells.size()));
+    if (rows.count(field))
+      throw InputError({fname, line_no, field},
+                       "duplicate row (first given on line " + std::to_string(rows[field].line) + ")");
+    rows[field] = CsvRow{line_no, cells};
+  }
+  if (header_line == 0) throw InputError({fname, std::nullopt, "field"}, "no header row, no modes");
+
+  const std::size_t n = mode_names.size();
+  std::set<std::string> known = {"plane", "freq_hz", "omega_rad_s", "damping_ratio",
+                                 "generalized_mass_kg"};
+  for (const auto& s : stations) {
+    known.insert("displacement." + s);
+    known.insert("slope." + s);
+  }
+  for (const auto& s : load_stations) known.insert("bending_moment." + s);
+  for (const auto& [field, row] : rows) {
+    if (known.count(field)) continue;
+    const auto dot = field.find('.');
+    const std::string kind = field.substr(0, dot);
+    if (dot != std::string::npos && (kind == "displacement" || kind == "slope"))
+      throw InputError({fname, row.line, field},
+                       "unknown station '" + field.substr(dot + 1) +
+                           "' (the case's stations: " + JoinNames(stations) + ")");
+    if (dot != std::string::npos && kind == "bending_moment")
+      throw InputError({fname, row.line, field},
+                       "unknown load station '" + field.substr(dot + 1) + "' (the case's load stations: " +
+                           (load_stations.empty() ? std::string("none") : JoinNames(load_stations)) + ")");
+    throw InputError({fname, row.line, field},
+                     "unknown field (expected plane, freq_hz or omega_rad_s, damping_ratio, "
+                     "generalized_mass_kg, displacement.<station>, slope.<station>, "
+                     "bending_moment.<load station>)");
+  }
+
+  auto require = [&](const std::string& field) -> const CsvRow& {
+    const auto it = rows.find(field);
+    if (it == rows.end()) throw InputError({fname, std::nullopt, field}, "missing row");
+    return it->second;
+  };
+  auto number = [&](const CsvRow& row, const std::string& field, std::size_t j) {
+    double v = 0;
+    if (!ParseDouble(row.values[j], v))
+      throw InputError({fname, row.line, field},
+                       "mode " + mode_names[j] + ": not a number: '" + row.values[j] + "'");
+    return v;
+  };
+
+  const bool has_hz = rows.count("freq_hz") > 0, has_omega = rows.count("omega_rad_s") > 0;
+  if (has_hz == has_omega)
+    throw InputError({fname, has_hz ? rows["omega_rad_s"].line : std::optional<int>{},
+                      has_hz ? "omega_rad_s" : "freq_hz"},
+                     has_hz ? "give the frequency once: freq_hz or omega_rad_s, not both"
+                            : "missing row (give freq_hz or omega_rad_s)");
+
+  ModalCondition cond;
+  cond.flight_time_s = flight_time_s;
+  cond.source = fname;
+  cond.modes.resize(n);
+  const CsvRow& plane_row = require("plane");
+  const CsvRow& freq_row = require(has_hz ? "freq_hz" : "omega_rad_s");
+  const CsvRow& damp_row = require("damping_ratio");
+  const CsvRow* mass_row = rows.count("generalized_mass_kg") ? &rows["generalized_mass_kg"] : nullptr;
+  for (std::size_t j = 0; j < n; ++j) {
+    BendingMode& m = cond.modes[j];
+    m.name = mode_names[j];
+    const std::string& plane = plane_row.values[j];
+    if (plane == "pitch") {
+      m.plane = BendingPlane::kPitch;
+    } else if (plane == "yaw") {
+      m.plane = BendingPlane::kYaw;
+    } else {
+      throw InputError({fname, plane_row.line, "plane"},
+                       "mode " + m.name + ": must be pitch or yaw, got '" + plane + "'");
+    }
+    const std::string freq_field = has_hz ? "freq_hz" : "omega_rad_s";
+    const double f = number(freq_row, freq_field, j);
+    if (!(f > 0))
+      throw InputError({fname, freq_row.line, freq_field},
+                       "mode " + m.name + ": must be positive, got " + FormatNumber(f));
+    m.omega_rad_s = has_hz ? 2.0 * std::numbers::pi * f : f;
+    m.damping_ratio = number(damp_row, "damping_ratio", j);
+    if (m.damping_ratio < 0)
+      throw InputError({fname, damp_row.line, "damping_ratio"},
+                       "mode " + m.name + ": must be non-negative, got " + FormatNumber(m.damping_ratio));
+    if (mass_row) {
+      m.input_generalized_mass_kg = number(*mass_row, "generalized_mass_kg", j);
+      if (!(m.input_generalized_mass_kg > 0))
+        throw InputError({fname, mass_row->line, "generalized_mass_kg"},
+                         "mode " + m.name + ": must be positive, got " +
+                             FormatNumber(m.input_generalized_mass_kg));
+    }
+    m.displacement.resize(static_cast<Eigen::Index>(stations.size()));
+    m.slope.resize(static_cast<Eigen::Index>(stations.size()));
+    m.bending_moment.resize(static_cast<Eigen::Index>(load_stations.size()));
+  }
+  for (std::size_t s = 0; s < stations.size(); ++s) {
+    for (const char* kind : {"displacement.", "slope."}) {
+      const std::string field = kind + stations[s];
+      const CsvRow& row = require(field);
+      for (std::size_t j = 0; j < n; ++j) {
+        Eigen::VectorXd& target =
+            kind[0] == 'd' ? cond.modes[j].displacement : cond.modes[j].slope;
+        target(static_cast<Eigen::Index>(s)) = number(row, field, j);
+      }
+    }
+  }
+  for (std::size_t s = 0; s < load_stations.size(); ++s) {
+    const std::string field = "bending_moment." + load_stations[s];
+    const CsvRow& row = require(field);
+    for (std::size_t j = 0; j < n; ++j)
+      cond.modes[j].bending_moment(static_cast<Eigen::Index>(s)) = number(row, field, j);
+  }
+  for (auto& m : cond.modes) NormalizeToUnitModalMass(m);
+  return cond;
+}
+
+void ValidateModalData(const ModalData& data, const std::string& source) {
+  if (data.conditions.empty()) throw InputError({source, std::nullopt, "modes"}, "no flight condition given");
+  const auto& first = data.conditions.front();
+  const auto ns = static_cast<Eigen::Index>(data.stations.size());
+  const auto nl = static_cast<Eigen::Index>(data.load_stations.size());
+  for (std::size_t k = 0; k < data.conditions.size(); ++k) {
+    const ModalCondition& c = data.conditions[k];
+    const std::string where = c.source.empty() ? source : c.source;
+    if (k > 0 && !(c.flight_time_s > data.conditions[k - 1].flight_time_s))
+      throw InputError({source, std::nullopt, "modes.condition"},
+                       "flight times must be strictly increasing, got " +
+                           FormatNumber(data.conditions[k - 1].flight_time_s) + " s then " +
+                           FormatNumber(c.flight_time_s) + " s");
+    for (BendingPlane p : {BendingPlane::kPitch, BendingPlane::kYaw})
+      if (c.NumModes(p) != first.NumModes(p))
+        throw InputError({where, std::nullopt, "modes"},
+                         "t = " + FormatNumber(c.flight_time_s) + " s has " +
+                             std::to_string(c.NumModes(p)) + " " + std::string(BendingPlaneName(p)) +
+                             " modes, but t = " + FormatNumber(first.flight_time_s) + " s has " +
+                             std::to_string(first.NumModes(p)) +
+                             " (every condition needs the same number per plane)");
+    std::set<std::string> names;
+    for (const auto& m : c.modes) {
+      if (!names.insert(m.name).second)
+        throw InputError({where, std::nullopt, m.name}, "duplicate mode name");
+      if (!(m.omega_rad_s > 0))
+        throw InputError({where, std::nullopt, m.name},
+                         "frequency must be positive, got " + FormatNumber(m.omega_rad_s) + " rad/s");
+      if (!(m.damping_ratio >= 0))
+        throw InputError({where, std::nullopt, m.name},
+                         "damping ratio must be non-negative, got " + FormatNumber(m.damping_ratio));
+      if (m.displacement.size() != ns || m.slope.size() != ns)
+        throw InputError({where, std::nullopt, m.name},
+                         "shapes have " + std::to_string(m.displacement.size()) + " displacement and " +
+                             std::to_string(m.slope.size()) + " slope values for " + std::to_string(ns) +
+                             " stations");
+      if (m.bending_moment.size() != nl)
+        throw InputError({where, std::nullopt, m.name},
+                         "has " + std::to_string(m.bending_moment.size()) +
+                             " bending-moment values for " + std::to_string(nl) + " load stations");
+    }
+  }
+}
+
+}  // namespace lvlin

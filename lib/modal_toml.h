@@ -1,0 +1,53 @@
+#pragma once
+// The `[modes]` section of a case file: which stations the modal data are
+// given at, and one entry per flight condition pointing to a CSV table
+// (modal_data.h) or a Nastran punch file (nastran_punch.h). Paths are
+// relative to the TOML file.
+//
+//     [modes]
+//     stations = ["pivot", "piston1.anchor", "piston2.anchor", "imu", "slice01"]
+//     load_stations = ["sta12"]        # optional; needs bending_moment rows (CSV only)
+//
+//     [modes.punch]                    # mapping shared by the punch conditions
+//     grids = { pivot = 1212, "piston1.anchor" = 1180, "piston2.anchor" = 1181,
+//               imu = 966, slice01 = 1200 }       # station -> grid id
+//     pitch = { displacement = "T3", slope = "-R2" }  # the defaults
+//     yaw   = { displacement = "T2", slope = "R3" }   # the defaults
+//     damping_ratio = 0.005            # default for every punch mode
+//     mode_count = 12                  # optional: eigenvectors the file must hold
+//     modes = [ { mode = 7, name = "pitch1", plane = "pitch" },      # optional
+//               { mode = 8, name = "yaw1", plane = "yaw", damping_ratio = 0.01,
+//                 generalized_mass_kg = 1.0 } ]
+//
+//     [[modes.condition]]
+//     flight_time_s = 0.5
+//     csv = "modes/t000.csv"
+//     [[modes.condition]]
+//     flight_time_s = 72.0
+//     punch = "modes/t072.pch"
+//     punch_modes = [ { mode = 9, name = "pitch1", plane = "pitch" } ]  # optional,
+//                                      # overrides modes.punch.modes here
+//
+// A condition has exactly one of `csv` and `punch`. Everything is checked by
+// ValidateModalData afterwards. Errors: InputError naming the TOML file, the
+// line and the dotted key.
+
+#include <filesystem>
+#include <string>
+
+#include <toml++/toml.h>
+
+#include "lib/modal_data.h"
+#include "lib/nastran_punch.h"
+
+namespace lvlin {
+
+/// Reads a `[modes]` table (`modes`) found in `toml_file`, loading the CSV and
+/// punch files it names. Throws InputError.
+ModalData ParseModalSection(const toml::table& modes, const std::filesystem::path& toml_file);
+
+/// Parses `toml_file` and reads its `[modes]` table. Throws InputError (also
+/// for TOML syntax errors, with their line).
+ModalData LoadModalData(const std::filesystem::path& toml_file);
+
+}  // namespace lvlin
