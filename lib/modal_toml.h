@@ -33,21 +33,21 @@
 // line and the dotted key.
 
 #include <filesystem>
-#include <string>
-
-#include <toml++/toml.h>
 
 #include "lib/modal_data.h"
 #include "lib/nastran_punch.h"
+#include "lib/toml_reader.h"
 
 namespace lvlin {
 
-/// Reads a `[modes]` table (`modes`) found in `toml_file`, loading the CSV and
-/// punch files it names. Throws InputError.
-ModalData ParseModalSection(const toml::table& modes, const std::filesystem::path& toml_file);
+/// Reads the `[modes]` table `modes` of `doc` (the case loader passes
+/// `root.Table("modes")`), loading the CSV and punch files it names (relative
+/// to the document's folder). Every key it reads becomes known to `doc`, so
+/// TomlDocument::RejectUnknownKeys() reports misspelt ones. Throws InputError.
+ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc);
 
-/// Parses `toml_file` and reads its `[modes]` table. Throws InputError (also
-/// for TOML syntax errors, with their line).
+/// Loads a TOML file holding a `[modes]` table (a case file or a separate
+/// modal index), reads it and rejects unknown keys. Throws InputError.
 ModalData LoadModalData(const std::filesystem::path& toml_file);
 
 }  // namespace lvlin

@@ -301,8 +301,10 @@ TEST(ModalToml, ReadsCsvAndPunchConditions) {
   std::string typo = toml;
   typo.replace(typo.find("damping_ratio"), 13, "damping_ratoi");
   EXPECT_EQ(error_of("typo", typo),
-            ":6: modes.punch.damping_ratoi: unknown key (expected one of: grids, pitch, yaw, damping_ratio, "
-            "mode_count, modes)");
+            ":6: modes.punch.damping_ratoi: unknown key; did you mean 'damping_ratio'?");
+  std::string plane = toml;
+  plane.replace(plane.find("plane = \"yaw\""), 13, "plane = \"yow\"");
+  EXPECT_EQ(error_of("plane", plane), ":11: modes.punch.modes[3].plane: must be one of pitch, yaw, got 'yow'");
   std::string order = toml;
   order.replace(order.find("flight_time_s = 72"), 18, "flight_time_s = 0.1");
   EXPECT_EQ(error_of("order", order),
