@@ -1,5 +1,7 @@
 #include "lib/toml_reader.h"
 
+#include "lib/closest_names.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -77,21 +79,6 @@ std::optional<double> AsNumber(const toml::node& n) {
 
 }  // namespace
 
-int EditDistance(std::string_view a, std::string_view b) {
-  std::vector<int> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
-  for (size_t i = 1; i <= a.size(); ++i) {
-    int diag = row[0];
-    row[0] = static_cast<int>(i);
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const int up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // ----------------------------------------------------------------- TomlTable
 
 TomlTable::TomlTable(std::shared_ptr<State> state, const toml::table* table, std::string path)
@@ -100,19 +87,19 @@ TomlTable::TomlTable(std::shared_ptr<State> state, const toml::table* table, std
 std::string TomlTable::KeyPath(std::string_view key) const { return Join(path_, key); }
 
 InputLocation TomlTable::Where() const {
-  InputLocation at{state_->file, LineOf(*table_), path_};
-  return at;
+  // The root table has no line of its own.
+  return {state_->file, path_.empty() ? std::nullopt : LineOf(*table_), path_};
 }
 
 InputLocation TomlTable::At(const toml::node& node, std::string_view key) const {
   InputLocation at{state_->file, LineOf(node), KeyPath(key)};
-  if (!at.line) at.line = LineOf(*table_);
+  if (!at.line) at.line = Where().line;
   return at;
 }
 
 InputLocation TomlTable::Where(std::string_view key) const {
   if (const toml::node* n = table_->get(key)) return At(*n, key);
-  return {state_->file, LineOf(*table_), KeyPath(key)};
+  return {state_->file, Where().line, KeyPath(key)};
 }
 
 InputLocation TomlTable::WhereElement(std::string_view key, size_t index) const {
@@ -158,7 +145,7 @@ const toml::node& TomlTable::Require(std::string_view key) const {
              std::to_string(LineOf(v).value_or(0)) + ")";
     }
   }
-  throw InputError({state_->file, LineOf(*table_), KeyPath(key)}, "missing required key" + hint);
+  throw InputError({state_->file, Where().line, KeyPath(key)}, "missing required key" + hint);
 }
 
 double TomlTable::Number(std::string_view key, NumberRule rule) const {
@@ -308,6 +295,12 @@ Eigen::MatrixXd TomlTable::NumberMatrix(std::string_view key, int rows, int cols
     if (lines) lines->push_back(At(row_node, key).line.value_or(0));
   }
   return m;
+}
+
+bool TomlTable::IsArrayOfArrays(std::string_view key) const {
+  const toml::node* n = Get(key);
+  const auto* arr = n ? n->as_array() : nullptr;
+  return arr && !arr->empty() && arr->get(0)->is_array();
 }
 
 TomlTable TomlTable::Table(std::string_view key) const {

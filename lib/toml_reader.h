@@ -100,6 +100,10 @@ class TomlTable {
   Eigen::MatrixXd NumberMatrix(std::string_view key, int rows = -1, int cols = -1,
                                std::vector<int>* lines = nullptr) const;
 
+  /// Whether the key holds an array whose first element is an array (a
+  /// matrix written as rows); false when absent.
+  bool IsArrayOfArrays(std::string_view key) const;
+
   /// A sub-table; InputError if missing or not a table.
   TomlTable Table(std::string_view key) const;
   std::optional<TomlTable> OptionalTable(std::string_view key) const;
@@ -145,8 +149,5 @@ class TomlDocument {
   TomlDocument();
   std::shared_ptr<TomlTable::State> state_;
 };
-
-/// Levenshtein distance (for "did you mean" suggestions).
-int EditDistance(std::string_view a, std::string_view b);
 
 }  // namespace lvlin
