@@ -1,0 +1,374 @@
+#include "lib/mat_io.h"
+
+#include <matio.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lib/errors.h"
+#include "lib/linear_model_ops.h"
+#include "lib/version.h"
+
+namespace lvlin {
+namespace fs = std::filesystem;
+namespace {
+
+// ---- libmatio plumbing -----------------------------------------------------
+
+// libmatio reports problems through a log function (by default to stderr).
+// lvlin keeps the last message and puts it into its own error instead.
+// A complete file logs nothing while it is read; a truncated or damaged one
+// logs "Unexpected end-of-file" or an error, which ReadMat turns into an
+// InputError instead of a misleading "no variable" message.
+thread_local std::string matio_last_message;
+thread_local std::string matio_damage;
+
+void QuietMatioLog(int log_level, char* message) {
+  matio_last_message = message ? message : "";
+  const bool damage = (log_level & (MATIO_LOG_LEVEL_ERROR | MATIO_LOG_LEVEL_CRITICAL)) != 0 ||
+                      matio_last_message.find("end-of-file") != std::string::npos;
+  if (damage && matio_damage.empty()) matio_damage = matio_last_message;
+}
+
+[[noreturn]] void Fail(const fs::path& path, const std::string& message);
+
+// Throws when libmatio reported damage since the file was opened.
+void CheckNotDamaged(const fs::path& path) {
+  if (!matio_damage.empty()) Fail(path, "damaged or truncated .mat file: " + matio_damage);
+}
+
+void InstallMatioLog() {
+  static std::once_flag once;
+  std::call_once(once, [] { Mat_LogInitFunc("lvlin", &QuietMatioLog); });
+}
+
+struct MatCloser {
+  void operator()(mat_t* m) const { Mat_Close(m); }
+};
+struct VarFreer {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+using MatFile = std::unique_ptr<mat_t, MatCloser>;
+using MatVar = std::unique_ptr<matvar_t, VarFreer>;
+
+[[noreturn]] void Fail(const fs::path& path, const std::string& message) {
+  throw InputError(InputLocation{path.string(), std::nullopt, {}}, message);
+}
+
+// ---- UTF-8 <-> UTF-16 ------------------------------------------------------
+
+std::vector<mat_uint16_t> Utf8ToUtf16(const std::string& s) {
+  std::vector<mat_uint16_t> out;
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    char32_t cp = 0;
+    int extra = 0;
+    if (c < 0x80) {
+      cp = c;
+    } else if ((c >> 5) == 0x6) {
+      cp = c & 0x1F, extra = 1;
+    } else if ((c >> 4) == 0xE) {
+      cp = c & 0x0F, extra = 2;
+    } else if ((c >> 3) == 0x1E) {
+      cp = c & 0x07, extra = 3;
+    } else {
+      cp = 0xFFFD;  // stray byte: replacement character
+    }
+    ++i;
+    for (int k = 0; k < extra && i < s.size(); ++k, ++i) cp = (cp << 6) | (static_cast<unsigned char>(s[i]) & 0x3F);
+    if (cp >= 0x10000) {
+      cp -= 0x10000;
+      out.push_back(static_cast<mat_uint16_t>(0xD800 + (cp >> 10)));
+      out.push_back(static_cast<mat_uint16_t>(0xDC00 + (cp & 0x3FF)));
+    } else {
+      out.push_back(static_cast<mat_uint16_t>(cp));
+    }
+  }
+  return out;
+}
+
+void AppendUtf8(std::string& out, char32_t cp) {
+  if (cp < 0x80) {
+    out += static_cast<char>(cp);
+  } else if (cp < 0x800) {
+    out += static_cast<char>(0xC0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xE0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  }
+}
+
+// ---- writing ---------------------------------------------------------------
+
+matvar_t* CharVar(const char* name, const std::string& text) {
+  std::vector<mat_uint16_t> u16 = Utf8ToUtf16(text);
+  size_t dims[2] = {u16.empty() ? 0u : 1u, u16.size()};
+  return Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT16, 2, dims, u16.data(), 0);
+}
+
+matvar_t* ScalarVar(const char* name, double value) {
+  size_t dims[2] = {1, 1};
+  return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &value, 0);
+}
+
+matvar_t* CellOfChar(const char* name, const std::vector<std::string>& list) {
+  std::vector<matvar_t*> cells;
+  for (const auto& s : list) cells.push_back(CharVar(nullptr, s));
+  size_t dims[2] = {list.size(), 1};
+  // The pointer array is copied; the cell then owns its elements.
+  return Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, cells.data(), 0);
+}
+
+matvar_t* ProvenanceVar(const Provenance& p) {
+  const char* fields[] = {"source", "flight_time_s", "trim_residual_norm", "lvlin_version", "notes", nullptr};
+  size_t dims[2] = {1, 1};
+  matvar_t* s = Mat_VarCreateStruct2("Provenance", 2, dims, fields);
+  Mat_VarSetStructFieldByName(s, "source", 0, CharVar(nullptr, p.source));
+  Mat_VarSetStructFieldByName(s, "flight_time_s", 0, ScalarVar(nullptr, p.flight_time_s));
+  Mat_VarSetStructFieldByName(s, "trim_residual_norm", 0, ScalarVar(nullptr, p.trim_residual_norm));
+  Mat_VarSetStructFieldByName(s, "lvlin_version", 0, CharVar(nullptr, p.lvlin_version));
+  Mat_VarSetStructFieldByName(s, "notes", 0, CharVar(nullptr, p.notes));
+  return s;
+}
+
+void WriteVar(mat_t* mat, matvar_t* var, const fs::path& path, const char* name) {
+  MatVar owned(var);
+  if (!var || Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE) != 0)
+    throw std::runtime_error(path.string() + ": cannot write variable '" + name + "': " + matio_last_message);
+}
+
+void WriteDouble(mat_t* mat, const char* name, const Eigen::MatrixXd& m, const fs::path& path) {
+  size_t dims[2] = {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())};
+  // Eigen stores column-major, as MATLAB does; libmatio reads the buffer in place.
+  WriteVar(mat, Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(m.data()),
+                              MAT_F_DONT_COPY_DATA),
+           path, name);
+}
+
+// ---- reading ---------------------------------------------------------------
+
+std::string ClassName(const matvar_t* v) {
+  if (v->isLogical) return "logical";
+  switch (v->class_type) {
+    case MAT_C_EMPTY: return "empty";
+    case MAT_C_CELL: return "cell";
+    case MAT_C_STRUCT: return "struct";
+    case MAT_C_OBJECT: return "object";
+    case MAT_C_CHAR: return "char";
+    case MAT_C_SPARSE: return "sparse";
+    case MAT_C_DOUBLE: return "double";
+    case MAT_C_SINGLE: return "single";
+    case MAT_C_INT8: return "int8";
+    case MAT_C_UINT8: return "uint8";
+    case MAT_C_INT16: return "int16";
+    case MAT_C_UINT16: return "uint16";
+    case MAT_C_INT32: return "int32";
+    case MAT_C_UINT32: return "uint32";
+    case MAT_C_INT64: return "int64";
+    case MAT_C_UINT64: return "uint64";
+    case MAT_C_FUNCTION: return "function handle";
+    case MAT_C_OPAQUE: return "opaque object (e.g. a MATLAB string array)";
+  }
+  return "of unknown class";
+}
+
+size_t NumElements(const matvar_t* v) {
+  size_t n = 1;
+  for (int k = 0; k < v->rank; ++k) n *= v->dims[k];
+  return n;
+}
+
+Eigen::MatrixXd ReadDouble(mat_t* mat, const char* name, const fs::path& path) {
+  MatVar v(Mat_VarRead(mat, name));
+  CheckNotDamaged(path);
+  if (!v) Fail(path, std::string("no variable '") + name + "'");
+  if (v->rank != 2)
+    Fail(path, std::string("variable '") + name + "' has " + std::to_string(v->rank) + " dimensions, must be a matrix");
+  const auto rows = static_cast<Eigen::Index>(v->dims[0]), cols = static_cast<Eigen::Index>(v->dims[1]);
+  const bool sparse = v->class_type == MAT_C_SPARSE;
+  if (v->isComplex) Fail(path, std::string("variable '") + name + "' is complex, must be real double");
+  if (v->isLogical || (v->class_type != MAT_C_DOUBLE && !(sparse && v->data_type == MAT_T_DOUBLE)))
+    Fail(path, std::string("variable '") + name + "' is " + ClassName(v.get()) + ", must be real double");
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(rows, cols);
+  if (rows * cols == 0) return m;
+  if (!v->data) Fail(path, std::string("variable '") + name + "' has no data");
+  if (sparse) {
+    const auto* sp = static_cast<const mat_sparse_t*>(v->data);
+    const auto* x = static_cast<const double*>(sp->data);
+    for (Eigen::Index j = 0; j < cols && static_cast<mat_uint32_t>(j) + 1 < sp->njc; ++j)
+      for (mat_uint32_t k = sp->jc[j]; k < sp->jc[j + 1] && k < sp->ndata && k < sp->nir; ++k)
+        m(static_cast<Eigen::Index>(sp->ir[k]), j) = x[k];
+    return m;
+  }
+  std::copy_n(static_cast<const double*>(v->data), rows * cols, m.data());
+  return m;
+}
+
+// Text of a char array (a row), or of row `row` of a char matrix.
+std::string CharRow(const matvar_t* v, size_t row) {
+  const size_t rows = v->dims[0], cols = v->rank >= 2 ? v->dims[1] : 1;
+  std::string out;
+  if (!v->data) return out;
+  for (size_t j = 0; j < cols; ++j) {
+    const size_t k = row + rows * j;
+    char32_t cp = 0;
+    if (v->data_size == 1) {
+      out += static_cast<const char*>(v->data)[k];  // UTF-8 (or ASCII) bytes
+      continue;
+    } else if (v->data_size == 2) {
+      cp = static_cast<const mat_uint16_t*>(v->data)[k];
+      if (cp >= 0xD800 && cp < 0xDC00 && j + 1 < cols) {  // surrogate pair
+        const char32_t lo = static_cast<const mat_uint16_t*>(v->data)[k + rows];
+        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+        ++j;
+      }
+    } else {
+      cp = static_cast<const mat_uint32_t*>(v->data)[k];
+    }
+    AppendUtf8(out, cp);
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();  // char-matrix padding
+  return out;
+}
+
+// A list of strings: cell array (row or column) of char, or a char matrix.
+std::vector<std::string> ReadStringList(const matvar_t* v, const char* name, const fs::path& path) {
+  std::vector<std::string> out;
+  const std::string bad = std::string("variable '") + name + "' is ";
+  if (v->rank != 2) Fail(path, bad + "not a list (" + std::to_string(v->rank) + " dimensions)");
+  if (v->class_type == MAT_C_CHAR) {
+    for (size_t i = 0; i < v->dims[0]; ++i) out.push_back(CharRow(v, i));
+    return out;
+  }
+  if (v->class_type != MAT_C_CELL) Fail(path, bad + ClassName(v) + ", must be a cell array of char");
+  if (v->dims[0] > 1 && v->dims[1] > 1)
+    Fail(path, bad + "a " + std::to_string(v->dims[0]) + "x" + std::to_string(v->dims[1]) +
+                   " cell array, must be a column or a row");
+  const size_t count = NumElements(v);
+  for (size_t i = 0; i < count; ++i) {
+    const matvar_t* e = Mat_VarGetCell(const_cast<matvar_t*>(v), static_cast<int>(i));
+    if (!e || NumElements(e) == 0) {
+      out.emplace_back();  // '' or [] : empty text
+    } else if (e->class_type == MAT_C_CHAR && e->rank == 2 && e->dims[0] == 1) {
+      out.push_back(CharRow(e, 0));
+    } else {
+      Fail(path, std::string(name) + "{" + std::to_string(i + 1) + "} is " + ClassName(e) +
+                     ", must be a char row");
+    }
+  }
+  return out;
+}
+
+void ReadNames(mat_t* mat, const char* name, Eigen::Index expected, const char* kind,
+               std::vector<std::string>& out, const fs::path& path) {
+  MatVar v(Mat_VarRead(mat, name));
+  CheckNotDamaged(path);
+  if (!v) return;  // optional
+  out = ReadStringList(v.get(), name, path);
+  if (static_cast<Eigen::Index>(out.size()) != expected)
+    Fail(path, std::string(name) + " has " + std::to_string(out.size()) + " entries for " +
+                   std::to_string(expected) + " " + kind + "s");
+}
+
+std::string FieldText(matvar_t* s, const char* field) {
+  const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
+  if (!f || f->class_type != MAT_C_CHAR || NumElements(f) == 0 || f->dims[0] != 1) return {};
+  return CharRow(f, 0);
+}
+
+double FieldNumber(matvar_t* s, const char* field) {
+  const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
+  if (!f || f->class_type != MAT_C_DOUBLE || f->isComplex || NumElements(f) != 1 || !f->data)
+    return std::numeric_limits<double>::quiet_NaN();
+  return *static_cast<const double*>(f->data);
+}
+
+}  // namespace
+
+void WriteMat(const LinearModel& model, const fs::path& path) {
+  ValidateLinearModel(model, path.string());
+  InstallMatioLog();
+  const std::string header = "MATLAB 5.0 MAT-file, lvlin " LVLIN_VERSION " linear model (libmatio)";
+  MatFile mat(Mat_CreateVer(path.c_str(), header.c_str(), MAT_FT_MAT5));
+  if (!mat) throw std::runtime_error(path.string() + ": cannot create file: " + matio_last_message);
+  WriteDouble(mat.get(), "A", model.A, path);
+  WriteDouble(mat.get(), "B", model.B, path);
+  WriteDouble(mat.get(), "C", model.C, path);
+  WriteDouble(mat.get(), "D", model.D, path);
+  WriteVar(mat.get(), CellOfChar("StateName", model.state_names), path, "StateName");
+  WriteVar(mat.get(), CellOfChar("InputName", model.input_names), path, "InputName");
+  WriteVar(mat.get(), CellOfChar("OutputName", model.output_names), path, "OutputName");
+  WriteVar(mat.get(), CellOfChar("StateUnit", model.state_units), path, "StateUnit");
+  WriteVar(mat.get(), CellOfChar("InputUnit", model.input_units), path, "InputUnit");
+  WriteVar(mat.get(), CellOfChar("OutputUnit", model.output_units), path, "OutputUnit");
+  WriteVar(mat.get(), ProvenanceVar(model.provenance), path, "Provenance");
+}
+
+LinearModel ReadMat(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) Fail(path, "no such file");
+  if (fs::is_directory(path, ec)) Fail(path, "is a folder, not a .mat file");
+  InstallMatioLog();
+  if (fs::file_size(path, ec) == 0) Fail(path, "is empty, not a .mat file");
+  matio_last_message.clear();
+  matio_damage.clear();
+  MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (!mat) {
+    std::string why = matio_last_message.empty() ? std::string() : ": " + matio_last_message;
+    Fail(path, "not a MATLAB .mat file (or unreadable)" + why);
+  }
+  // A scan over every variable header finds a truncated last variable, which
+  // reading it by name would not (libmatio then reads short data silently).
+  while (MatVar info{Mat_VarReadNextInfo(mat.get())}) {
+  }
+  CheckNotDamaged(path);
+  Mat_Rewind(mat.get());
+  LinearModel model;
+  model.A = ReadDouble(mat.get(), "A", path);
+  model.B = ReadDouble(mat.get(), "B", path);
+  model.C = ReadDouble(mat.get(), "C", path);
+  model.D = ReadDouble(mat.get(), "D", path);
+  // Other tools write D = [] for "no feed-through".
+  if (model.D.size() == 0 && model.C.rows() > 0 && model.B.cols() > 0)
+    model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
+  {
+    // Dimensions and entries first, so a name-count message refers to sane sizes.
+    LinearModel matrices_only = model;
+    FillDefaultNames(matrices_only);
+    ValidateLinearModel(matrices_only, path.string());
+  }
+  ReadNames(mat.get(), "StateName", model.A.rows(), "state", model.state_names, path);
+  ReadNames(mat.get(), "InputName", model.B.cols(), "input", model.input_names, path);
+  ReadNames(mat.get(), "OutputName", model.C.rows(), "output", model.output_names, path);
+  ReadNames(mat.get(), "StateUnit", model.A.rows(), "state", model.state_units, path);
+  ReadNames(mat.get(), "InputUnit", model.B.cols(), "input", model.input_units, path);
+  ReadNames(mat.get(), "OutputUnit", model.C.rows(), "output", model.output_units, path);
+  FillDefaultNames(model);
+  MatVar p(Mat_VarRead(mat.get(), "Provenance"));
+  CheckNotDamaged(path);
+  if (p && p->class_type == MAT_C_STRUCT) {
+    model.provenance.source = FieldText(p.get(), "source");
+    model.provenance.flight_time_s = FieldNumber(p.get(), "flight_time_s");
+    model.provenance.trim_residual_norm = FieldNumber(p.get(), "trim_residual_norm");
+    model.provenance.lvlin_version = FieldText(p.get(), "lvlin_version");
+    model.provenance.notes = FieldText(p.get(), "notes");
+  } else {
+    model.provenance.lvlin_version.clear();  // not written by lvlin
+  }
+  if (model.provenance.source.empty()) model.provenance.source = path.string();
+  ValidateLinearModel(model, path.string());
+  return model;
+}
+
+}  // namespace lvlin

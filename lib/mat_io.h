@@ -1,0 +1,57 @@
+#pragma once
+// LinearModel <-> MATLAB .mat (level 5) through libmatio.
+//
+// Variables written (every one a column where a list, readable by MATLAB and
+// Octave `load` and scipy.io.loadmat; the names mirror MATLAB's ss()
+// properties, so `sys = ss(A,B,C,D,'StateName',StateName,...)` works):
+//
+// | variable   | class               | size  | content                         |
+// |------------|---------------------|-------|---------------------------------|
+// | A, B, C, D | double (real, full) | nxn, nxm, pxn, pxm | the matrices (SI)  |
+// | StateName  | cell of char        | n x 1 | state names                     |
+// | InputName  | cell of char        | m x 1 | input names                     |
+// | OutputName | cell of char        | p x 1 | output names                    |
+// | StateUnit, InputUnit, OutputUnit | cell of char | n/m/p x 1 | SI units ("" unknown) |
+// | Provenance | struct 1x1          |       | source, lvlin_version, notes (char); |
+// |            |                     |       | flight_time_s, trim_residual_norm (double, NaN unknown) |
+//
+// Characters are stored as UTF-16 (miUINT16), the form MATLAB writes; names
+// are UTF-8 inside lvlin. Doubles are stored bit for bit (round trips are
+// exact, including -0.0 and subnormals).
+//
+// Reading accepts what other tools write:
+//  - only A, B, C, D present: names default to x1..xn, u1..um, y1..yp and
+//    units to "" (see FillDefaultNames);
+//  - D empty (0x0) with m, p > 0: D = zeros(p, m);
+//  - sparse double matrices (converted to dense);
+//  - name lists as cell arrays of char (column or row) or as a char matrix
+//    (one name per row, trailing blanks removed);
+//  - level 7.3 (HDF5) files when libmatio was built with HDF5.
+// and throws InputError naming the file for anything else, e.g.
+//     "model.mat: no such file"
+//     "model.mat: not a MATLAB .mat file (or unreadable): <libmatio's reason>"
+//     "model.mat: no variable 'B'"
+//     "model.mat: variable 'A' is single, must be real double"
+//     "model.mat: variable 'A' is complex, must be real double"
+//     "model.mat: variable 'A' has 3 dimensions, must be a matrix"
+//     "model.mat: variable 'StateName' is double, must be a cell array of char"
+//     "model.mat: StateName has 3 entries for 4 states"
+// and every ValidateLinearModel() message (non-square A, NaN entries, ...).
+// Provenance.source of the result is the stored source, or `path` when the
+// file has none.
+
+#include <filesystem>
+
+#include "lib/linear_model.h"
+
+namespace lvlin {
+
+/// Writes `model` (validated first: InputError if malformed) to `path`,
+/// replacing an existing file. Throws std::runtime_error if the file cannot
+/// be written.
+void WriteMat(const LinearModel& model, const std::filesystem::path& path);
+
+/// Reads a model written by WriteMat or by another tool (see above).
+LinearModel ReadMat(const std::filesystem::path& path);
+
+}  // namespace lvlin

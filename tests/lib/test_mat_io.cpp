@@ -1,0 +1,322 @@
+// MATLAB .mat level 5 export/import. Octave and scipy are not on the build
+// machine, so the MAT5 layout MATLAB/Octave/scipy rely on (classes, sizes,
+// character data) is checked through libmatio's own reader instead.
+
+#include <matio.h>
+
+#include <complex>
+
+#include "lib/mat_io.h"
+#include "tests/lib/io_test_util.h"
+
+namespace lvlin {
+namespace {
+using namespace lvlin::testing;
+
+// Writes a .mat file variable by variable, as another tool would.
+class RawMat {
+ public:
+  explicit RawMat(const fs::path& path) : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)) {}
+  ~RawMat() { Mat_Close(mat_); }
+  void Put(matvar_t* v) {
+    ASSERT_NE(v, nullptr);
+    ASSERT_EQ(Mat_VarWrite(mat_, v, MAT_COMPRESSION_NONE), 0);
+    Mat_VarFree(v);
+  }
+  void Double(const char* name, const Eigen::MatrixXd& m) {
+    size_t dims[2] = {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())};
+    Eigen::MatrixXd copy = m;
+    Put(Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, copy.data(), 0));
+  }
+  void Abcd(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+            const Eigen::MatrixXd& D) {
+    Double("A", A);
+    Double("B", B);
+    Double("C", C);
+    Double("D", D);
+  }
+  // A char row stored as UTF-8 bytes (Octave/matio style) instead of UTF-16.
+  static matvar_t* Utf8(const char* name, const std::string& s) {
+    size_t dims[2] = {s.empty() ? 0u : 1u, s.size()};
+    return Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UTF8, 2, dims, const_cast<char*>(s.data()), 0);
+  }
+
+ private:
+  mat_t* mat_;
+};
+
+const Eigen::MatrixXd kA{{0, 1}, {-4, -0.4}}, kB{{0}, {1}}, kC{{1, 0}};
+
+TEST(MatIo, RoundTripIsBitwiseExact) {
+  const fs::path dir = Scratch("mat_round_trip");
+  const LinearModel m = TrickyModel();
+  WriteMat(m, dir / "model.mat");
+  ExpectSameModel(m, ReadMat(dir / "model.mat"));
+}
+
+TEST(MatIo, RoundTripOfStaticGainAndNoInputs) {
+  const fs::path dir = Scratch("mat_edge");
+  const LinearModel g = StaticGain();
+  WriteMat(g, dir / "g.mat");
+  LinearModel back = ReadMat(dir / "g.mat");
+  EXPECT_EQ(back.provenance.source, (dir / "g.mat").string());  // no source stored: the file
+  back.provenance.source.clear();
+  ExpectSameModel(g, back);
+  LinearModel autonomous;
+  autonomous.A = kA;
+  autonomous.B.resize(2, 0);
+  autonomous.C = kC;
+  autonomous.D.resize(1, 0);
+  FillDefaultNames(autonomous);
+  WriteMat(autonomous, dir / "free.mat");
+  ExpectSameModel(autonomous, ReadMat(dir / "free.mat"), false);
+}
+
+TEST(MatIo, VariableClassesAndSizesAsMatlabExpects) {
+  const fs::path file = Scratch("mat_classes") / "model.mat";
+  WriteMat(TrickyModel(), file);
+  mat_t* mat = Mat_Open(file.c_str(), MAT_ACC_RDONLY);
+  ASSERT_NE(mat, nullptr);
+  EXPECT_EQ(Mat_GetVersion(mat), MAT_FT_MAT5);
+  struct Expect {
+    const char* name;
+    matio_classes cls;
+    size_t rows, cols;
+  };
+  for (const Expect& e : {Expect{"A", MAT_C_DOUBLE, 4, 4}, Expect{"B", MAT_C_DOUBLE, 4, 2},
+                          Expect{"C", MAT_C_DOUBLE, 3, 4}, Expect{"D", MAT_C_DOUBLE, 3, 2},
+                          Expect{"StateName", MAT_C_CELL, 4, 1}, Expect{"InputName", MAT_C_CELL, 2, 1},
+                          Expect{"OutputName", MAT_C_CELL, 3, 1}, Expect{"StateUnit", MAT_C_CELL, 4, 1},
+                          Expect{"InputUnit", MAT_C_CELL, 2, 1}, Expect{"OutputUnit", MAT_C_CELL, 3, 1},
+                          Expect{"Provenance", MAT_C_STRUCT, 1, 1}}) {
+    matvar_t* v = Mat_VarReadInfo(mat, e.name);
+    ASSERT_NE(v, nullptr) << e.name;
+    EXPECT_EQ(v->class_type, e.cls) << e.name;
+    EXPECT_EQ(v->rank, 2) << e.name;
+    EXPECT_EQ(v->dims[0], e.rows) << e.name;
+    EXPECT_EQ(v->dims[1], e.cols) << e.name;
+    EXPECT_EQ(v->isComplex, 0) << e.name;
+    Mat_VarFree(v);
+  }
+  // Cell elements are char rows holding the names, stored as UTF-16.
+  matvar_t* names = Mat_VarRead(mat, "OutputName");
+  ASSERT_NE(names, nullptr);
+  matvar_t* third = Mat_VarGetCell(names, 2);
+  ASSERT_NE(third, nullptr);
+  EXPECT_EQ(third->class_type, MAT_C_CHAR);
+  EXPECT_EQ(third->dims[0], 1u);
+  EXPECT_EQ(third->dims[1], std::string("piston1.force").size());
+  EXPECT_EQ(third->data_size, 2);
+  const auto* u16 = static_cast<const mat_uint16_t*>(third->data);
+  EXPECT_EQ(std::u16string(u16, u16 + third->dims[1]), u"piston1.force");
+  Mat_VarFree(names);
+  Mat_Close(mat);
+}
+
+TEST(MatIo, AbcdOnlyFileGetsDefaultNames) {
+  const fs::path file = Scratch("mat_abcd") / "other_tool.mat";
+  RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  const LinearModel m = ReadMat(file);
+  EXPECT_EQ(m.A, kA);
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"x1", "x2"}));
+  EXPECT_EQ(m.input_names, (std::vector<std::string>{"u1"}));
+  EXPECT_EQ(m.output_names, (std::vector<std::string>{"y1"}));
+  EXPECT_EQ(m.state_units, (std::vector<std::string>{"", ""}));
+  EXPECT_EQ(m.provenance.source, file.string());
+  EXPECT_EQ(m.provenance.lvlin_version, "");
+}
+
+TEST(MatIo, EmptyDMeansNoFeedThrough) {
+  const fs::path file = Scratch("mat_empty_d") / "m.mat";
+  RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd(0, 0));
+  const LinearModel m = ReadMat(file);
+  EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
+}
+
+TEST(MatIo, OtherToolsNameForms) {
+  const fs::path file = Scratch("mat_name_forms") / "m.mat";
+  {
+    RawMat raw(file);
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    // StateName as a blank-padded char matrix ['alpha'; 'q    '], stored column-major.
+    const char* rows[2] = {"alpha", "q    "};
+    std::string column_major;
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 2; ++i) column_major += rows[i][j];
+    size_t dims[2] = {2, 5};
+    raw.Put(Mat_VarCreate("StateName", MAT_C_CHAR, MAT_T_UTF8, 2, dims, column_major.data(), 0));
+    // InputName as a 1x1 cell of a UTF-8 char row; OutputUnit as a cell holding [].
+    size_t cdims[2] = {1, 1};
+    matvar_t* in_cells[1] = {RawMat::Utf8(nullptr, "\u03b4_cmd")};
+    raw.Put(Mat_VarCreate("InputName", MAT_C_CELL, MAT_T_CELL, 2, cdims, in_cells, 0));
+    size_t edims[2] = {0, 0};
+    matvar_t* unit_cells[1] = {Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, edims, nullptr, 0)};
+    raw.Put(Mat_VarCreate("OutputUnit", MAT_C_CELL, MAT_T_CELL, 2, cdims, unit_cells, 0));
+  }
+  const LinearModel m = ReadMat(file);
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"alpha", "q"}));
+  EXPECT_EQ(m.input_names, (std::vector<std::string>{"\u03b4_cmd"}));
+  EXPECT_EQ(m.output_units, (std::vector<std::string>{""}));
+  EXPECT_EQ(m.output_names, (std::vector<std::string>{"y1"}));
+}
+
+TEST(MatIo, SparseMatricesAreAccepted) {
+  const fs::path file = Scratch("mat_sparse") / "m.mat";
+  {
+    RawMat raw(file);
+    // A = [0 1; -4 -0.4] in compressed sparse columns.
+    mat_uint32_t ir[] = {1, 0, 1}, jc[] = {0, 1, 3};
+    double x[] = {-4, 1, -0.4};
+    mat_sparse_t sp{};
+    sp.nzmax = 3, sp.ir = ir, sp.nir = 3, sp.jc = jc, sp.njc = 3, sp.ndata = 3, sp.data = x;
+    size_t dims[2] = {2, 2};
+    raw.Put(Mat_VarCreate("A", MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp, MAT_F_DONT_COPY_DATA));
+    raw.Double("B", kB);
+    raw.Double("C", kC);
+    raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
+  }
+  EXPECT_EQ(ReadMat(file).A, kA);
+}
+
+TEST(MatIo, MissingOrUnreadableFile) {
+  const fs::path dir = Scratch("mat_missing");
+  ExpectInputError([&] { ReadMat(dir / "nope.mat"); }, (dir / "nope.mat").string() + ": no such file");
+  ExpectInputError([&] { ReadMat(dir); }, dir.string() + ": is a folder, not a .mat file");
+  WriteText(dir / "text.mat", "A = [1 2; 3 4]\n");
+  try {
+    ReadMat(dir / "text.mat");
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    const std::string prefix = (dir / "text.mat").string() + ": not a MATLAB .mat file (or unreadable)";
+    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
+  }
+}
+
+TEST(MatIo, TruncatedFileIsReportedAsDamaged) {
+  const fs::path dir = Scratch("mat_truncated");
+  WriteMat(TrickyModel(), dir / "full.mat");
+  std::ifstream in(dir / "full.mat", std::ios::binary);
+  const std::string bytes(std::istreambuf_iterator<char>(in), {});
+  WriteText(dir / "empty.mat", "");
+  ExpectInputError([&] { ReadMat(dir / "empty.mat"); }, (dir / "empty.mat").string() + ": is empty, not a .mat file");
+  // Cut inside the header of B, inside the data of D, inside a name cell and
+  // inside the provenance struct: never a silent partial model.
+  for (size_t cut : {size_t{300}, size_t{600}, size_t{1000}, bytes.size() - 40}) {
+    std::ofstream(dir / "cut.mat", std::ios::binary) << bytes.substr(0, cut);
+    try {
+      ReadMat(dir / "cut.mat");
+      ADD_FAILURE() << "no throw at cut " << cut;
+    } catch (const InputError& e) {
+      const std::string prefix = (dir / "cut.mat").string() + ": damaged or truncated .mat file: ";
+      EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << cut << ": " << e.what();
+    }
+  }
+  // Every cut either throws InputError or (cut exactly between variables)
+  // yields the original matrices: never wrong numbers.
+  const LinearModel original = TrickyModel();
+  for (size_t cut = 1; cut < bytes.size(); cut += 23) {
+    std::ofstream(dir / "cut.mat", std::ios::binary) << bytes.substr(0, cut);
+    try {
+      const LinearModel m = ReadMat(dir / "cut.mat");
+      EXPECT_TRUE(BitwiseEqual(m.A, original.A) && BitwiseEqual(m.D, original.D)) << cut;
+    } catch (const InputError&) {
+    }
+  }
+}
+
+TEST(MatIo, MissingMatrixNamed) {
+  const fs::path file = Scratch("mat_no_b") / "file.mat";
+  {
+    RawMat raw(file);
+    raw.Double("A", kA);
+    raw.Double("C", kC);
+    raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
+  }
+  ExpectInputError([&] { ReadMat(file); }, file.string() + ": no variable 'B'");
+}
+
+TEST(MatIo, WrongClassesRejected) {
+  const fs::path dir = Scratch("mat_classes_bad");
+  {
+    RawMat raw(dir / "single.mat");
+    float a[4] = {0, -4, 1, -0.4f};
+    size_t dims[2] = {2, 2};
+    raw.Put(Mat_VarCreate("A", MAT_C_SINGLE, MAT_T_SINGLE, 2, dims, a, 0));
+  }
+  ExpectInputError([&] { ReadMat(dir / "single.mat"); },
+                   (dir / "single.mat").string() + ": variable 'A' is single, must be real double");
+  {
+    RawMat raw(dir / "complex.mat");
+    raw.Double("A", kA);
+    double re[2] = {0, 1}, im[2] = {1, 0};
+    mat_complex_split_t z{re, im};
+    size_t dims[2] = {2, 1};
+    raw.Put(Mat_VarCreate("B", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &z, MAT_F_COMPLEX));
+  }
+  ExpectInputError([&] { ReadMat(dir / "complex.mat"); },
+                   (dir / "complex.mat").string() + ": variable 'B' is complex, must be real double");
+  {
+    RawMat raw(dir / "int.mat");
+    raw.Double("A", kA);
+    raw.Double("B", kB);
+    mat_int32_t c[2] = {1, 0};
+    size_t dims[2] = {1, 2};
+    raw.Put(Mat_VarCreate("C", MAT_C_INT32, MAT_T_INT32, 2, dims, c, 0));
+  }
+  ExpectInputError([&] { ReadMat(dir / "int.mat"); },
+                   (dir / "int.mat").string() + ": variable 'C' is int32, must be real double");
+  {
+    RawMat raw(dir / "cube.mat");
+    double a[8] = {};
+    size_t dims[3] = {2, 2, 2};
+    raw.Put(Mat_VarCreate("A", MAT_C_DOUBLE, MAT_T_DOUBLE, 3, dims, a, 0));
+  }
+  ExpectInputError([&] { ReadMat(dir / "cube.mat"); },
+                   (dir / "cube.mat").string() + ": variable 'A' has 3 dimensions, must be a matrix");
+  {
+    RawMat raw(dir / "names.mat");
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Double("StateName", Eigen::MatrixXd::Ones(2, 1));
+  }
+  ExpectInputError([&] { ReadMat(dir / "names.mat"); },
+                   (dir / "names.mat").string() + ": variable 'StateName' is double, must be a cell array of char");
+}
+
+TEST(MatIo, BadModelsNamedByFile) {
+  const fs::path dir = Scratch("mat_bad_models");
+  RawMat(dir / "square.mat").Abcd(Eigen::MatrixXd::Zero(2, 3), kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  ExpectInputError([&] { ReadMat(dir / "square.mat"); }, (dir / "square.mat").string() + ": A is 2x3, must be square");
+  RawMat(dir / "rows.mat").Abcd(kA, Eigen::MatrixXd::Zero(3, 1), kC, Eigen::MatrixXd::Zero(1, 1));
+  ExpectInputError([&] { ReadMat(dir / "rows.mat"); }, (dir / "rows.mat").string() + ": B has 3 rows but A is 2x2");
+  RawMat(dir / "d.mat").Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(2, 1));
+  ExpectInputError([&] { ReadMat(dir / "d.mat"); },
+                   (dir / "d.mat").string() + ": D is 2x1 but C has 1 rows and B has 1 columns (expected 1x1)");
+  Eigen::MatrixXd nan_a = kA;
+  nan_a(0, 1) = std::nan("");
+  RawMat(dir / "nan.mat").Abcd(nan_a, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  ExpectInputError([&] { ReadMat(dir / "nan.mat"); }, (dir / "nan.mat").string() + ": A(1,2) is NaN");
+  Eigen::MatrixXd inf_c = kC;
+  inf_c(0, 1) = -HUGE_VAL;
+  RawMat(dir / "inf.mat").Abcd(kA, kB, inf_c, Eigen::MatrixXd::Zero(1, 1));
+  ExpectInputError([&] { ReadMat(dir / "inf.mat"); }, (dir / "inf.mat").string() + ": C(1,2) is -Inf");
+  {
+    RawMat raw(dir / "count.mat");
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    size_t dims[2] = {1, 1};
+    matvar_t* cells[1] = {RawMat::Utf8(nullptr, "alpha")};
+    raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
+  }
+  ExpectInputError([&] { ReadMat(dir / "count.mat"); },
+                   (dir / "count.mat").string() + ": StateName has 1 entries for 2 states");
+}
+
+TEST(MatIo, WriterRefusesMalformedModel) {
+  LinearModel m = TrickyModel();
+  m.B(1, 0) = std::nan("");
+  const fs::path file = Scratch("mat_refuse") / "m.mat";
+  ExpectInputError([&] { WriteMat(m, file); }, file.string() + ": B(2,1) is NaN");
+  EXPECT_FALSE(fs::exists(file));
+}
+
+}  // namespace
+}  // namespace lvlin
