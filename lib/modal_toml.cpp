@@ -1,5 +1,7 @@
 #include "lib/modal_toml.h"
 
+#include <numbers>
+
 #include "lib/errors.h"
 
 namespace lvlin {
@@ -57,6 +59,39 @@ PunchMapping ParsePunchMapping(const TomlTable& t) {
   return m;
 }
 
+// A condition given inline: [[modes.condition.mode]] tables.
+ModalCondition ReadInlineCondition(const TomlTable& c, double t, const ModalData& data, const std::string& file) {
+  ModalCondition cond;
+  cond.flight_time_s = t;
+  cond.source = file;
+  const auto ns = data.stations.size(), nl = data.load_stations.size();
+  for (const TomlTable& mt : c.TableArray("mode")) {
+    BendingMode m;
+    m.name = mt.String("name");
+    if (!mt.Has("plane")) throw mt.Error("plane", "missing required key (pitch or yaw)");
+    m.plane = ParsePlane(mt, "plane");
+    const bool hz = mt.Has("freq_hz"), omega = mt.Has("omega_rad_s");
+    if (hz == omega) throw mt.Error(hz ? "omega_rad_s" : "", "give the frequency once: freq_hz or omega_rad_s");
+    m.omega_rad_s = hz ? 2.0 * std::numbers::pi * mt.Number("freq_hz", NumberRule::kPositive)
+                       : mt.Number("omega_rad_s", NumberRule::kPositive);
+    m.damping_ratio = mt.Number("damping_ratio", NumberRule::kNonNegative);
+    m.input_generalized_mass_kg = mt.Number("generalized_mass_kg", 1.0, NumberRule::kPositive);
+    auto shape = [&](std::string_view key, std::size_t n, const char* what) {
+      const std::vector<double> v = mt.NumberArray(key);
+      if (v.size() != n)
+        throw mt.Error(key, "expected " + std::to_string(n) + " values (one per " + what + "), got " +
+                                std::to_string(v.size()));
+      return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+    };
+    m.displacement = shape("displacement", ns, "entry of modes.stations");
+    m.slope = shape("slope", ns, "entry of modes.stations");
+    m.bending_moment = nl > 0 ? shape("bending_moment", nl, "entry of modes.load_stations") : Eigen::VectorXd();
+    NormalizeToUnitModalMass(m);
+    cond.modes.push_back(std::move(m));
+  }
+  return cond;
+}
+
 }  // namespace
 
 ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc) {
@@ -72,8 +107,14 @@ ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc) {
   if (conds.empty()) throw modes.Error("condition", "no flight condition (give [[modes.condition]] entries)");
   for (const TomlTable& c : conds) {
     const double t = c.Number("flight_time_s");
-    const bool csv = c.Has("csv"), punch = c.Has("punch");
-    if (csv == punch) throw c.Error("", "give exactly one of csv and punch");
+    const bool csv = c.Has("csv"), punch = c.Has("punch"), inline_modes = c.Has("mode");
+    if (int(csv) + int(punch) + int(inline_modes) != 1)
+      throw c.Error("", "give exactly one of csv, punch and [[" + c.path().substr(0, c.path().rfind('[')) +
+                            ".mode]] tables");
+    if (inline_modes) {
+      data.conditions.push_back(ReadInlineCondition(c, t, data, doc.file()));
+      continue;
+    }
     if (csv) {
       if (c.Has("punch_modes")) throw c.Error("punch_modes", "only with punch");
       data.conditions.push_back(ReadModalCsv(doc.Resolve(c.String("csv")), t, data.stations, data.load_stations));

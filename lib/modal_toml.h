@@ -28,7 +28,19 @@
 //     punch_modes = [ { mode = 9, name = "pitch1", plane = "pitch" } ]  # optional,
 //                                      # overrides modes.punch.modes here
 //
-// A condition has exactly one of `csv` and `punch`. Everything is checked by
+//     [[modes.condition]]              # or inline, one table per mode:
+//     flight_time_s = 150.0
+//     [[modes.condition.mode]]
+//     name = "pitch1"
+//     plane = "pitch"
+//     freq_hz = 6.5                    # or omega_rad_s
+//     damping_ratio = 0.005
+//     generalized_mass_kg = 1.0        # optional, default 1
+//     displacement = [1.0, -0.3, ...]  # one per modes.stations entry
+//     slope = [-0.18, 0.02, ...]       # dw/dx_B, one per station
+//     bending_moment = [...]           # one per load station (if any)
+//
+// A condition has exactly one of `csv`, `punch` and `mode` tables. Everything is checked by
 // ValidateModalData afterwards. Errors: InputError naming the TOML file, the
 // line and the dotted key.
 
@@ -46,8 +58,9 @@ namespace lvlin {
 /// TomlDocument::RejectUnknownKeys() reports misspelt ones. Throws InputError.
 ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc);
 
-/// Loads a TOML file holding a `[modes]` table (a case file or a separate
-/// modal index), reads it and rejects unknown keys. Throws InputError.
+/// Loads a modal index file (a TOML file holding only a `[modes]` table),
+/// reads it and rejects unknown keys anywhere in the file. A whole case file
+/// is read by the case loader, which calls ReadModalSection. Throws InputError.
 ModalData LoadModalData(const std::filesystem::path& toml_file);
 
 }  // namespace lvlin

@@ -297,7 +297,7 @@ TEST(ModalToml, ReadsCsvAndPunchConditions) {
             ":5: modes.punch.pitch.slope: must be a Nastran component T1..T3 or R1..R3 with an optional sign, "
             "got '-R7'");
   std::string both = toml + "csv = \"t000.csv\"\n";
-  EXPECT_EQ(error_of("both", both), ":15: modes.condition[1]: give exactly one of csv and punch");
+  EXPECT_EQ(error_of("both", both), ":15: modes.condition[1]: give exactly one of csv, punch and [[modes.condition.mode]] tables");
   std::string typo = toml;
   typo.replace(typo.find("damping_ratio"), 13, "damping_ratoi");
   EXPECT_EQ(error_of("typo", typo),
@@ -309,6 +309,60 @@ TEST(ModalToml, ReadsCsvAndPunchConditions) {
   order.replace(order.find("flight_time_s = 72"), 18, "flight_time_s = 0.1");
   EXPECT_EQ(error_of("order", order),
             ": modes.condition: flight times must be strictly increasing, got 0.5 s then 0.1 s");
+}
+
+TEST(ModalToml, InlineModesEqualCsv) {
+  const auto dir = FreshTestDir("toml_inline");
+  WriteText(dir / "t000.csv", FixtureCsv());
+  std::string toml =
+      "[modes]\n"
+      "stations = [\"sn400\", \"sn966\", \"pivot\"]\n"
+      "[[modes.condition]]\n"
+      "flight_time_s = 0.5\n"
+      "csv = \"t000.csv\"\n"
+      "[[modes.condition]]\n"
+      "flight_time_s = 72\n";
+  for (const auto& m : kModes) {
+    double lambda = 0;
+    ParseDouble(PunchNumber(m.omega * m.omega), lambda);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", std::sqrt(lambda));
+    toml += "[[modes.condition.mode]]\nname = \"" + m.name + "\"\nplane = \"" + (m.yaw ? "yaw" : "pitch") +
+            "\"\nomega_rad_s = " + buf + "\ndamping_ratio = 0.005\n";
+    std::snprintf(buf, sizeof buf, "%.17g", m.mass);
+    toml += std::string("generalized_mass_kg = ") + buf + "\n";
+    std::string d = "displacement = [", sl = "slope = [";
+    for (std::size_t s = 0; s < 3; ++s) {
+      d += (s ? ", " : "") + PunchNumber(m.disp[s]);
+      sl += (s ? ", " : "") + PunchNumber(m.slope[s]);
+    }
+    toml += d + "]\n" + sl + "]\n";
+  }
+  const ModalData d = LoadModalData(WriteText(dir / "case.toml", toml));
+  ASSERT_EQ(d.conditions.size(), 2u);
+  ASSERT_EQ(d.conditions[1].modes.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const BendingMode& a = d.conditions[0].modes[i];
+    const BendingMode& b = d.conditions[1].modes[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.plane, b.plane);
+    EXPECT_EQ(a.omega_rad_s, b.omega_rad_s);
+    EXPECT_EQ(a.input_generalized_mass_kg, b.input_generalized_mass_kg);
+    EXPECT_EQ(a.displacement, b.displacement);
+    EXPECT_EQ(a.slope, b.slope);
+  }
+  // A shape of the wrong length names the key and line.
+  std::string bad = toml;
+  bad.replace(bad.rfind("slope = ["), 9, "slope = [0.0, ");
+  const auto file = WriteText(dir / "bad.toml", bad);
+  try {
+    LoadModalData(file);
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string what = std::string(e.what()).substr(file.string().size());
+    EXPECT_EQ(what.substr(what.find(": modes")),
+              ": modes.condition[1].mode[3].slope: expected 3 values (one per entry of modes.stations), got 4");
+  }
 }
 
 }  // namespace
