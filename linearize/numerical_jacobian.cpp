@@ -1,0 +1,343 @@
+#include "linearize/numerical_jacobian.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace lvlin {
+namespace {
+
+// Steps on either side of v such that v + hp and v - hm are exactly the
+// stored perturbed values (so the quotient uses the step actually taken).
+void RepresentableSteps(double v, double h, double* hp, double* hm) {
+  volatile double up = v + h;
+  volatile double down = v - h;
+  *hp = up - v;
+  *hm = v - down;
+  if (!(*hp > 0.0)) *hp = h;
+  if (!(*hm > 0.0)) *hm = h;
+}
+
+}  // namespace
+
+std::vector<int> AllColumns(int n) {
+  std::vector<int> c(n);
+  for (int i = 0; i < n; ++i) c[i] = i;
+  return c;
+}
+
+TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint& point,
+                                     std::vector<int> input_ids, std::vector<int> output_ids,
+                                     const std::vector<int>& opening_ids,
+                                     const NumericalJacobianOptions& options)
+    : system_(system),
+      t_(point.t),
+      options_(options),
+      x0_(point.x),
+      input_ids_(std::move(input_ids)),
+      output_ids_(std::move(output_ids)) {
+  const SignalRegistry& reg = system_.signals();
+  const int ns = system_.num_states(), nt = system_.num_tangent();
+  if (x0_.size() != ns)
+    throw std::invalid_argument("TangentSpaceModel: state has size " + std::to_string(x0_.size()) +
+                                ", the system has " + std::to_string(ns) + " states");
+  auto check_ids = [&](const std::vector<int>& ids, const char* what) {
+    for (int id : ids)
+      if (id < 0 || id >= reg.size())
+        throw std::invalid_argument(std::string("TangentSpaceModel: ") + what +
+                                    " signal id out of range: " + std::to_string(id));
+  };
+  check_ids(input_ids_, "input");
+  check_ids(output_ids_, "output");
+  check_ids(opening_ids, "opening");
+  for (size_t a = 0; a < input_ids_.size(); ++a)
+    for (size_t b = a + 1; b < input_ids_.size(); ++b)
+      if (input_ids_[a] == input_ids_[b])
+        throw std::invalid_argument("TangentSpaceModel: input signal listed twice: " +
+                                    reg.spec(input_ids_[a]).name);
+
+  if (point.injection.empty()) {
+    injection_ = SignalInjection::None(reg);
+  } else {
+    injection_ = point.injection;
+    if (static_cast<int>(injection_.opened.size()) != reg.size() ||
+        injection_.opened_value.size() != reg.size() || injection_.delta.size() != reg.size())
+      throw std::invalid_argument("TangentSpaceModel: injection not sized to the signal registry");
+  }
+
+  // The point itself: one evaluation. Openings freeze the used value there,
+  // so this evaluation is also the opened system's value at the point.
+  xdot0_.resize(ns);
+  values_.Reset(reg, &injection_);
+  system_.Evaluate(t_, x0_, &injection_, &values_, &xdot0_);
+  ++evaluations_;
+  for (int id : opening_ids) {
+    if (injection_.opened[id]) continue;
+    injection_.opened[id] = 1;
+    injection_.opened_value[id] = values_.used(id) - injection_.delta[id];
+  }
+  u0_.resize(num_inputs());
+  for (int k = 0; k < num_inputs(); ++k) u0_[k] = values_.used(input_ids_[k]);
+  y0_.resize(num_outputs());
+  for (int k = 0; k < num_outputs(); ++k) y0_[k] = values_.computed(output_ids_[k]);
+
+  scale_ = system_.tangent_scale(x0_);
+  if (scale_.size() != nt) throw std::logic_error("System::tangent_scale has the wrong size");
+  for (int i = 0; i < nt; ++i)
+    if (!(scale_[i] > 0.0) || !std::isfinite(scale_[i]))
+      throw std::logic_error("System::tangent_scale must be positive and finite (coordinate " +
+                             system_.tangent_specs().at(i).name + ")");
+
+  // Chart derivative by central differences of Local at x0: finds the
+  // vector-space coordinates (unit rows) and checks the block structure.
+  Eigen::MatrixXd m_fd(nt, ns);
+  for (int j = 0; j < ns; ++j) {
+    const double s = 1e-4 * std::max(1.0, std::abs(x0_[j]));
+    Eigen::VectorXd xp = x0_, xm = x0_;
+    xp[j] += s;
+    xm[j] -= s;
+    m_fd.col(j) = (system_.Local(x0_, xp) - system_.Local(x0_, xm)) / (xp[j] - xm[j]);
+  }
+  vector_state_.assign(nt, -1);
+  std::vector<int> claimed(ns, -1);
+  for (int i = 0; i < nt; ++i) {
+    Eigen::Index j;
+    const double big = m_fd.row(i).cwiseAbs().maxCoeff(&j);
+    if (std::abs(big - 1.0) > 1e-8) continue;
+    Eigen::RowVectorXd rest = m_fd.row(i);
+    rest[j] = 0.0;
+    if (rest.cwiseAbs().maxCoeff() > 1e-8 || m_fd(i, j) < 0.0) continue;
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(nt);
+    e[i] = scale_[i];
+    Eigen::VectorXd moved = system_.Retract(x0_, e) - x0_;
+    moved[j] -= scale_[i];
+    if (moved.cwiseAbs().maxCoeff() > 1e-12 * std::max(std::abs(x0_[j]), scale_[i])) continue;
+    if (claimed[j] >= 0) {
+      vector_state_[claimed[j]] = -1;
+      continue;
+    }
+    claimed[j] = i;
+    vector_state_[i] = static_cast<int>(j);
+  }
+  for (int i = 0; i < nt; ++i)
+    if (vector_state_[i] < 0) manifold_rows_.push_back(i);
+  for (int j = 0; j < ns; ++j)
+    if (claimed[j] < 0 || vector_state_[claimed[j]] != j) manifold_cols_.push_back(j);
+  for (int i : manifold_rows_)
+    for (int j = 0; j < ns; ++j)
+      if (claimed[j] >= 0 && vector_state_[claimed[j]] == j && std::abs(m_fd(i, j)) > 1e-8)
+        throw std::logic_error("System::Local: manifold coordinate " +
+                               system_.tangent_specs().at(i).name +
+                               " depends on a vector-space state component");
+
+  m0_ = Eigen::MatrixXd::Zero(nt, ns);
+  for (int i = 0; i < nt; ++i)
+    if (vector_state_[i] >= 0) m0_(i, vector_state_[i]) = 1.0;
+  if (!manifold_rows_.empty()) {
+    for (int j : manifold_cols_) {
+      auto g = [&](double s) {
+        Eigen::VectorXd x = x0_;
+        x[j] += s;
+        const Eigen::VectorXd l = system_.Local(x0_, x);
+        Eigen::VectorXd out(manifold_rows_.size());
+        for (size_t r = 0; r < manifold_rows_.size(); ++r) out[r] = l[manifold_rows_[r]];
+        return out;
+      };
+      const RiddersResult d = RiddersDerivative(g, options_.ridders_initial_step, options_.ridders);
+      for (size_t r = 0; r < manifold_rows_.size(); ++r) m0_(manifold_rows_[r], j) = d.derivative[r];
+    }
+  }
+  f0_ = m0_ * xdot0_;
+
+  // Chart term [dM(Retract(x0, dx))/d(dx_i)] * xdot0: only manifold rows and
+  // columns, only when xdot0 has a manifold component.
+  chart_term_ = Eigen::MatrixXd::Zero(nt, nt);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(ns);
+  for (int j : manifold_cols_) v[j] = xdot0_[j];
+  if (!manifold_rows_.empty() && v.cwiseAbs().maxCoeff() > 0.0) {
+    for (int i : manifold_rows_) {
+      auto g = [&](double tau) {
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(nt);
+        e[i] = tau;
+        const Eigen::VectorXd md = ChartDirectional(system_.Retract(x0_, e), v);
+        Eigen::VectorXd out(manifold_rows_.size());
+        for (size_t r = 0; r < manifold_rows_.size(); ++r) out[r] = md[manifold_rows_[r]];
+        return out;
+      };
+      const RiddersResult d =
+          RiddersDerivative(g, options_.ridders_initial_step * scale_[i], options_.ridders);
+      for (size_t r = 0; r < manifold_rows_.size(); ++r)
+        chart_term_(manifold_rows_[r], i) = d.derivative[r];
+    }
+  }
+
+  tangent_steps_.resize(nt);
+  for (int i = 0; i < nt; ++i) {
+    const double size = vector_state_[i] >= 0 ? std::max(scale_[i], std::abs(x0_[vector_state_[i]]))
+                                              : scale_[i];
+    tangent_steps_[i] = options_.relative_step * size;
+  }
+  input_scale_.resize(num_inputs());
+  input_steps_.resize(num_inputs());
+  for (int k = 0; k < num_inputs(); ++k) {
+    const SignalSpec& spec = reg.spec(input_ids_[k]);
+    double s = options_.default_signal_scale;
+    if (auto it = options_.scale_by_signal.find(spec.name); it != options_.scale_by_signal.end())
+      s = it->second;
+    else if (auto u = options_.scale_by_unit.find(spec.unit); u != options_.scale_by_unit.end())
+      s = u->second;
+    input_scale_[k] = s;
+    input_steps_[k] = options_.relative_step * std::max(s, std::abs(u0_[k]));
+  }
+}
+
+Eigen::VectorXd TangentSpaceModel::ChartDirectional(const Eigen::VectorXd& x,
+                                                    const Eigen::VectorXd& v) const {
+  // M(x) v for a direction v with only manifold components: d/ds Local(x0, x + s v).
+  const double vmax = v.cwiseAbs().maxCoeff();
+  if (vmax == 0.0) return Eigen::VectorXd::Zero(num_tangent());
+  auto g = [&](double s) -> Eigen::VectorXd { return system_.Local(x0_, x + s * v); };
+  return RiddersDerivative(g, options_.ridders_initial_step / vmax, options_.ridders).derivative;
+}
+
+void TangentSpaceModel::EvaluateAmbient(const Eigen::VectorXd& dx, const Eigen::VectorXd& du,
+                                        Eigen::VectorXd* xdot, Eigen::VectorXd* y,
+                                        Eigen::VectorXd* state,
+                                        Eigen::VectorXd* used_inputs) const {
+  const SignalRegistry& reg = system_.signals();
+  SignalInjection inj = injection_;
+  for (int k = 0; k < num_inputs(); ++k) inj.delta[input_ids_[k]] += du[k];
+  const Eigen::VectorXd x = system_.Retract(x0_, dx);
+  xdot->resize(system_.num_states());
+  values_.Reset(reg, &inj);
+  system_.Evaluate(t_, x, &inj, &values_, xdot);
+  ++evaluations_;
+  if (y) {
+    y->resize(num_outputs());
+    for (int k = 0; k < num_outputs(); ++k) (*y)[k] = values_.computed(output_ids_[k]);
+  }
+  if (used_inputs) {
+    used_inputs->resize(num_inputs());
+    for (int k = 0; k < num_inputs(); ++k) (*used_inputs)[k] = values_.used(input_ids_[k]);
+  }
+  if (state) *state = x;
+}
+
+void TangentSpaceModel::EvaluateTangent(const Eigen::VectorXd& dx, const Eigen::VectorXd& du,
+                                        Eigen::VectorXd* f, Eigen::VectorXd* y) const {
+  Eigen::VectorXd xdot, x;
+  EvaluateAmbient(dx, du, &xdot, y, &x);
+  f->resize(num_tangent());
+  for (int i = 0; i < num_tangent(); ++i)
+    if (vector_state_[i] >= 0) (*f)[i] = xdot[vector_state_[i]];
+  if (!manifold_rows_.empty()) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(xdot.size());
+    for (int j : manifold_cols_) v[j] = xdot[j];
+    const Eigen::VectorXd md = ChartDirectional(x, v);
+    for (int i : manifold_rows_) (*f)[i] = md[i];
+  }
+}
+
+TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,
+                                            const std::vector<int>& state_columns,
+                                            const std::vector<int>& input_columns) {
+  const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
+  const long before = model.evaluations();
+  TangentJacobians J;
+  J.A.setConstant(nt, state_columns.size(), std::numeric_limits<double>::quiet_NaN());
+  J.C.setConstant(p, state_columns.size(), std::numeric_limits<double>::quiet_NaN());
+  J.B.setConstant(nt, input_columns.size(), std::numeric_limits<double>::quiet_NaN());
+  J.D.setConstant(p, input_columns.size(), std::numeric_limits<double>::quiet_NaN());
+  const Eigen::VectorXd zero_u = Eigen::VectorXd::Zero(m);
+  const Eigen::VectorXd zero_x = Eigen::VectorXd::Zero(nt);
+  Eigen::VectorXd fp, fm, yp, ym, xp, xm;
+  for (size_t c = 0; c < state_columns.size(); ++c) {
+    const int i = state_columns[c];
+    if (i < 0 || i >= nt) throw std::invalid_argument("CentralDifferenceJacobians: state column out of range");
+    const int j = model.vector_state_of_tangent()[i];
+    double hp = model.tangent_steps()[i], hm = hp;
+    if (j >= 0) RepresentableSteps(model.x0()[j], hp, &hp, &hm);
+    Eigen::VectorXd dx = zero_x;
+    dx[i] = hp;
+    model.EvaluateAmbient(dx, zero_u, &fp, &yp, &xp);
+    dx[i] = -hm;
+    model.EvaluateAmbient(dx, zero_u, &fm, &ym, &xm);
+    const double step = j >= 0 ? xp[j] - xm[j] : hp + hm;
+    J.A.col(c) = model.chart_derivative() * ((fp - fm) / step) + model.chart_rate_term().col(i);
+    J.C.col(c) = (yp - ym) / step;
+  }
+  for (size_t c = 0; c < input_columns.size(); ++c) {
+    const int k = input_columns[c];
+    if (k < 0 || k >= m) throw std::invalid_argument("CentralDifferenceJacobians: input column out of range");
+    double hp, hm;
+    RepresentableSteps(model.u0()[k], model.input_steps()[k], &hp, &hm);
+    Eigen::VectorXd du = zero_u;
+    du[k] = hp;
+    model.EvaluateAmbient(zero_x, du, &fp, &yp);
+    du[k] = -hm;
+    model.EvaluateAmbient(zero_x, du, &fm, &ym);
+    J.B.col(c) = model.chart_derivative() * ((fp - fm) / (hp + hm));
+    J.D.col(c) = (yp - ym) / (hp + hm);
+  }
+  J.evaluations = model.evaluations() - before;
+  return J;
+}
+
+TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model) {
+  return CentralDifferenceJacobians(model, AllColumns(model.num_tangent()),
+                                    AllColumns(model.num_inputs()));
+}
+
+TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
+                                  const NumericalJacobianOptions& options) {
+  const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
+  const long before = model.evaluations();
+  TangentJacobians J;
+  J.A.resize(nt, nt);
+  J.C.resize(p, nt);
+  J.B.resize(nt, m);
+  J.D.resize(p, m);
+  J.A_error.resize(nt, nt);
+  J.C_error.resize(p, nt);
+  J.B_error.resize(nt, m);
+  J.D_error.resize(p, m);
+  auto stacked = [&](const Eigen::VectorXd& dx, const Eigen::VectorXd& du) {
+    Eigen::VectorXd f, y;
+    model.EvaluateTangent(dx, du, &f, &y);
+    Eigen::VectorXd out(nt + p);
+    out << f, y;
+    return out;
+  };
+  for (int i = 0; i < nt; ++i) {
+    auto g = [&](double s) {
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
+      dx[i] = s;
+      return stacked(dx, Eigen::VectorXd::Zero(m));
+    };
+    const int j = model.vector_state_of_tangent()[i];
+    const double size = j >= 0 ? std::max(model.tangent_scale()[i], std::abs(model.x0()[j]))
+                               : model.tangent_scale()[i];
+    const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
+    J.A.col(i) = r.derivative.head(nt);
+    J.C.col(i) = r.derivative.tail(p);
+    J.A_error.col(i) = r.error.head(nt);
+    J.C_error.col(i) = r.error.tail(p);
+  }
+  for (int k = 0; k < m; ++k) {
+    auto g = [&](double s) {
+      Eigen::VectorXd du = Eigen::VectorXd::Zero(m);
+      du[k] = s;
+      return stacked(Eigen::VectorXd::Zero(nt), du);
+    };
+    const double size = std::max(model.input_scale()[k], std::abs(model.u0()[k]));
+    const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
+    J.B.col(k) = r.derivative.head(nt);
+    J.D.col(k) = r.derivative.tail(p);
+    J.B_error.col(k) = r.error.head(nt);
+    J.D_error.col(k) = r.error.tail(p);
+  }
+  J.evaluations = model.evaluations() - before;
+  return J;
+}
+
+}  // namespace lvlin
