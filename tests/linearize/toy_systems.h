@@ -146,6 +146,48 @@ class RigidBodyPd : public System {
   int tau_[3], att_[3], rate_[3];
 };
 
+/// Planar launcher pitch with a first-order nozzle servo and thrust T:
+///     theta' = q
+///     q'     = (M_d - T l sin(delta)) / I - c q
+///     delta' = w_a (cmd - delta),  cmd = -k_theta theta - k_q q   ("gnc.cmd")
+///     v'     = T cos(delta) / m - g   (never trimmed: the vehicle accelerates)
+/// State [theta q delta v] (all vector-space). Signals "gnc.cmd" (rad),
+/// "nozzle.angle" (rad), "body.pitch" (rad).
+class PitchTvcToy : public System {
+ public:
+  double Md = 2.0e5, T = 1.0e6, l = 8.0, I = 2.0e6, c = 0.1, wa = 20.0, ktheta = 2.0, kq = 0.5,
+         m = 5.0e4, g = 9.81;
+  PitchTvcToy() {
+    specs_ = {{"body.pitch", "rad", ""}, {"body.rate.q", "rad/s", ""},
+              {"nozzle.pitch", "rad", ""}, {"body.speed", "m/s", ""}};
+    cmd_ = reg_.Add("gnc.cmd", "rad");
+    noz_ = reg_.Add("nozzle.angle", "rad");
+    pitch_ = reg_.Add("body.pitch", "rad");
+  }
+  int num_states() const override { return 4; }
+  int num_tangent() const override { return 4; }
+  const std::vector<SignalSpec>& tangent_specs() const override { return specs_; }
+  Eigen::VectorXd tangent_scale(const Eigen::VectorXd&) const override {
+    return Eigen::Vector4d(1e-2, 1e-2, 1e-2, 1.0);
+  }
+  const SignalRegistry& signals() const override { return reg_; }
+  void Evaluate(double, const Eigen::VectorXd& x, const SignalInjection* inj, SignalValues* v,
+                Eigen::VectorXd* xdot) const override {
+    v->Reset(reg_, inj);
+    const double theta = v->Route(pitch_, x[0]);
+    const double cmd = v->Route(cmd_, -ktheta * theta - kq * x[1]);
+    const double delta = v->Route(noz_, x[2]);
+    xdot->resize(4);
+    (*xdot) << x[1], (Md - T * l * std::sin(delta)) / I - c * x[1], wa * (cmd - delta),
+        T * std::cos(delta) / m - g;
+  }
+
+ private:
+  std::vector<SignalSpec> specs_;
+  SignalRegistry reg_;
+  int cmd_, noz_, pitch_;
+};
+
 inline Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d s;
   s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;

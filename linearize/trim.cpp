@@ -1,0 +1,221 @@
+#include "linearize/trim.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+
+#include "lib/closest_names.h"
+#include "linearize/linearize.h"
+
+namespace lvlin {
+namespace {
+
+std::string Num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+InputLocation KeyAt(const InputLocation& where, const std::string& key) {
+  InputLocation at = where;
+  at.key = where.key.empty() ? key : where.key + "." + key;
+  return at;
+}
+
+}  // namespace
+
+int ResolveTangent(const System& system, const std::string& name, const InputLocation& where) {
+  const auto& specs = system.tangent_specs();
+  std::vector<std::string> names;
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (specs[i].name == name) return static_cast<int>(i);
+    names.push_back(specs[i].name);
+  }
+  std::string msg = "unknown state '" + name + "'";
+  const auto near = ClosestNames(name, names);
+  if (!near.empty()) {
+    msg += "; closest known:";
+    for (const auto& n : near) msg += " " + n;
+  }
+  throw InputError(where, msg);
+}
+
+std::string FormatResiduals(const std::vector<TrimResidual>& residuals) {
+  std::string out;
+  for (const TrimResidual& r : residuals) {
+    char b[256];
+    std::snprintf(b, sizeof b, "  %-28s %13.6g %-10s (scaled %11.4g 1/s)%s\n", r.name.c_str(),
+                  r.value, r.unit.c_str(), r.scaled, r.trimmed ? "  trimmed" : "");
+    out += b;
+  }
+  return out;
+}
+
+TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
+                const TrimProblem& problem, const TrimOptions& options,
+                const SignalInjection& injection) {
+  const SignalRegistry& reg = system.signals();
+  const auto& specs = system.tangent_specs();
+  const int nt = system.num_tangent();
+
+  std::vector<int> free_states, residual_idx;
+  for (const std::string& n : problem.free_states) {
+    const int i = ResolveTangent(system, n, KeyAt(problem.where, "free_states"));
+    for (int j : free_states)
+      if (j == i) throw InputError(KeyAt(problem.where, "free_states"), "state '" + n + "' listed twice");
+    free_states.push_back(i);
+  }
+  for (const std::string& n : problem.residuals) {
+    const int i = ResolveTangent(system, n, KeyAt(problem.where, "residuals"));
+    for (int j : residual_idx)
+      if (j == i) throw InputError(KeyAt(problem.where, "residuals"), "state '" + n + "' listed twice");
+    residual_idx.push_back(i);
+  }
+  const std::vector<int> free_signals =
+      ResolveSignals(reg, problem.free_signals, problem.where, "free_signals", false);
+  const std::vector<int> openings =
+      ResolveSignals(reg, problem.openings, problem.where, "openings", true);
+
+  OperatingPoint pt;
+  pt.t = t;
+  pt.x = x_init;
+  pt.injection = injection.empty() ? SignalInjection::None(reg) : injection;
+
+  TrimResult result;
+  const int nsig = static_cast<int>(free_signals.size());
+  const int nfs = static_cast<int>(free_states.size());
+  const int nz = nfs + nsig, nr = static_cast<int>(residual_idx.size());
+
+  auto model_at = [&](const OperatingPoint& p) {
+    return TangentSpaceModel(system, p, free_signals, {}, openings, options.jacobian);
+  };
+  TangentSpaceModel first = model_at(pt);
+  pt.injection = first.injection();  // openings frozen at the starting point
+  result.evaluations += first.evaluations();
+  const Eigen::VectorXd scale = first.tangent_scale();
+  const Eigen::VectorXd sig_scale = first.input_scale();
+  Eigen::VectorXd zscale(nz);
+  for (int c = 0; c < nfs; ++c) zscale[c] = scale[free_states[c]];
+  for (int c = 0; c < nsig; ++c) zscale[nfs + c] = sig_scale[c];
+
+  auto scaled_residual = [&](const TangentSpaceModel& m) {
+    Eigen::VectorXd r(nr);
+    for (int i = 0; i < nr; ++i) r[i] = m.f0()[residual_idx[i]] / scale[residual_idx[i]];
+    return r;
+  };
+  auto max_abs = [](const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; };
+
+  Eigen::VectorXd f = first.f0();
+  Eigen::VectorXd r = scaled_residual(first);
+  Eigen::VectorXd u_start = first.u0();
+  double lambda = options.initial_lambda;
+  bool converged = max_abs(r) < options.tolerance;
+  bool stuck = false;
+  {
+    // The model at the current iterate; rebuilt after every accepted step.
+    std::optional<TangentSpaceModel> cur;
+    cur.emplace(std::move(first));
+    while (!converged && nz > 0 && result.iterations < options.max_iterations) {
+      const TangentJacobians J =
+          CentralDifferenceJacobians(*cur, free_states, AllColumns(nsig));
+      result.evaluations += J.evaluations;
+      Eigen::MatrixXd Js(nr, nz);
+      for (int i = 0; i < nr; ++i) {
+        const double si = scale[residual_idx[i]];
+        for (int c = 0; c < nfs; ++c) Js(i, c) = J.A(residual_idx[i], c) * zscale[c] / si;
+        for (int c = 0; c < nsig; ++c) Js(i, nfs + c) = J.B(residual_idx[i], c) * zscale[nfs + c] / si;
+      }
+      Eigen::VectorXd dcol = Js.colwise().norm().transpose();
+      for (int c = 0; c < nz; ++c)
+        if (!(dcol[c] > 0.0)) dcol[c] = 1.0;
+      bool accepted = false;
+      while (!accepted) {
+        Eigen::MatrixXd aug(nr + nz, nz);
+        aug.topRows(nr) = Js;
+        aug.bottomRows(nz) = (std::sqrt(lambda) * dcol).asDiagonal();
+        Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nr + nz);
+        rhs.head(nr) = -r;
+        const Eigen::VectorXd dz = aug.colPivHouseholderQr().solve(rhs);
+        OperatingPoint trial = pt;
+        Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
+        for (int c = 0; c < nfs; ++c) dx[free_states[c]] = dz[c] * zscale[c];
+        trial.x = system.Retract(pt.x, dx);
+        for (int c = 0; c < nsig; ++c) trial.injection.delta[free_signals[c]] += dz[nfs + c] * zscale[nfs + c];
+        TangentSpaceModel m = model_at(trial);
+        result.evaluations += m.evaluations();
+        const Eigen::VectorXd r_try = scaled_residual(m);
+        if (r_try.allFinite() && r_try.norm() < r.norm()) {
+          pt = trial;
+          r = r_try;
+          f = m.f0();
+          cur.emplace(std::move(m));
+          lambda = std::max(lambda / 10.0, 1e-15);
+          accepted = true;
+        } else {
+          lambda *= 10.0;
+          if (lambda > options.max_lambda) break;
+        }
+      }
+      if (!accepted) {
+        stuck = true;
+        break;
+      }
+      ++result.iterations;
+      converged = max_abs(r) < options.tolerance;
+    }
+    // Report.
+    for (int i = 0; i < nt; ++i) {
+      TrimResidual tr;
+      tr.name = specs[i].name;
+      tr.unit = specs[i].unit + "/s";
+      tr.value = f[i];
+      tr.scaled = f[i] / scale[i];
+      for (int j : residual_idx) tr.trimmed = tr.trimmed || j == i;
+      result.residuals.push_back(tr);
+    }
+    const Eigen::VectorXd local = system.Local(x_init, pt.x);
+    const std::vector<int>& vs = cur->vector_state_of_tangent();
+    for (int c = 0; c < nfs; ++c) {
+      const int i = free_states[c];
+      TrimVariable v;
+      v.name = specs[i].name;
+      v.unit = specs[i].unit;
+      if (vs[i] >= 0) {
+        v.initial = x_init[vs[i]];
+        v.final = pt.x[vs[i]];
+      } else {
+        v.final = local[i];
+      }
+      result.variables.push_back(v);
+    }
+    for (int c = 0; c < nsig; ++c) {
+      TrimVariable v;
+      v.name = reg.spec(free_signals[c]).name;
+      v.unit = reg.spec(free_signals[c]).unit;
+      v.is_signal = true;
+      v.initial = u_start[c];
+      v.final = cur->u0()[c];
+      result.variables.push_back(v);
+    }
+  }
+  double trimmed2 = 0, untrimmed2 = 0;
+  for (const TrimResidual& tr : result.residuals) (tr.trimmed ? trimmed2 : untrimmed2) += tr.scaled * tr.scaled;
+  result.trimmed_residual_norm = std::sqrt(trimmed2);
+  result.untrimmed_residual_norm = std::sqrt(untrimmed2);
+
+  if (!converged) {
+    std::string msg = "trim did not converge (" + std::to_string(result.iterations) + " iterations" +
+                      (stuck ? ", no step lowers the residuals" : "") +
+                      "); residuals above " + Num(options.tolerance) + " 1/s (scaled):";
+    for (const TrimResidual& tr : result.residuals)
+      if (tr.trimmed && std::abs(tr.scaled) >= options.tolerance)
+        msg += " " + tr.name + " = " + Num(tr.value) + " " + tr.unit + " (scaled " + Num(tr.scaled) + ")";
+    throw InputError(problem.where, msg);
+  }
+  pt.trim_residual_norm = result.trimmed_residual_norm;
+  result.point = pt;
+  return result;
+}
+
+}  // namespace lvlin
