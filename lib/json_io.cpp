@@ -1,0 +1,244 @@
+#include "lib/json_io.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include "lib/errors.h"
+#include "lib/linear_model_ops.h"
+
+namespace lvlin {
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace {
+
+constexpr const char* kFormat = "lvlin.linear_model";
+constexpr int kFormatVersion = 1;
+
+[[noreturn]] void Fail(const std::string& source, const std::string& message) {
+  throw InputError(InputLocation{source, std::nullopt, {}}, message);
+}
+
+json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json MatrixToJson(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// Rows of `key`, all of `cols` entries; `rows` < 0 means "take what is there".
+Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows, Eigen::Index cols,
+                               const std::string& source) {
+  if (!j.contains(key)) Fail(source, std::string("no key '") + key + "'");
+  const json& a = j.at(key);
+  if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of rows");
+  if (rows >= 0 && static_cast<Eigen::Index>(a.size()) != rows)
+    Fail(source, std::string(key) + ": has " + std::to_string(a.size()) + " rows, expected " + std::to_string(rows));
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(a.size()), cols);
+  for (size_t i = 0; i < a.size(); ++i) {
+    const json& row = a[i];
+    if (!row.is_array()) Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " is not a list");
+    if (static_cast<Eigen::Index>(row.size()) != cols)
+      Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " + std::to_string(row.size()) +
+                       " entries, expected " + std::to_string(cols));
+    for (size_t k = 0; k < row.size(); ++k) {
+      if (!row[k].is_number())
+        Fail(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = row[k].get<double>();
+    }
+  }
+  return m;
+}
+
+// Column count of a list of rows (the first row's length), or -1 if unknown.
+Eigen::Index ColumnsOf(const json& j, const char* key) {
+  if (!j.contains(key) || !j.at(key).is_array() || j.at(key).empty() || !j.at(key)[0].is_array()) return -1;
+  return static_cast<Eigen::Index>(j.at(key)[0].size());
+}
+
+Eigen::Index RowsOf(const json& j, const char* key) {
+  if (!j.contains(key) || !j.at(key).is_array()) return -1;
+  return static_cast<Eigen::Index>(j.at(key).size());
+}
+
+Eigen::Index ListSize(const json& j, const char* key) {
+  if (!j.contains(key) || !j.at(key).is_array()) return -1;
+  return static_cast<Eigen::Index>(j.at(key).size());
+}
+
+void ReadStrings(const json& j, const char* key, size_t expected, std::vector<std::string>& out,
+                 const std::string& source) {
+  if (!j.contains(key)) return;
+  const json& a = j.at(key);
+  if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of strings");
+  std::vector<std::string> list;
+  for (const json& s : a) {
+    if (!s.is_string()) Fail(source, std::string(key) + ": must be a list of strings");
+    list.push_back(s.get<std::string>());
+  }
+  if (list.size() != expected)
+    Fail(source, std::string(key) + ": has " + std::to_string(list.size()) + " entries, expected " +
+                     std::to_string(expected));
+  out = std::move(list);
+}
+
+std::string TextField(const json& p, const char* key) {
+  return p.contains(key) && p.at(key).is_string() ? p.at(key).get<std::string>() : std::string();
+}
+
+double NumberField(const json& p, const char* key) {
+  return p.contains(key) && p.at(key).is_number() ? p.at(key).get<double>()
+                                                  : std::numeric_limits<double>::quiet_NaN();
+}
+
+Eigen::Index DimOr(const json& j, const char* key, Eigen::Index fallback, const std::string& source) {
+  if (!j.contains("dims") || !j.at("dims").contains(key)) return fallback;
+  const json& d = j.at("dims").at(key);
+  if (!d.is_number_integer() || d.get<long long>() < 0)
+    Fail(source, std::string("dims.") + key + ": must be a non-negative integer");
+  return static_cast<Eigen::Index>(d.get<long long>());
+}
+
+}  // namespace
+
+json LinearModelMetadataToJson(const LinearModel& model) {
+  json j;
+  j["format"] = kFormat;
+  j["format_version"] = kFormatVersion;
+  j["dims"] = {{"states", model.num_states()}, {"inputs", model.num_inputs()}, {"outputs", model.num_outputs()}};
+  j["state_names"] = model.state_names;
+  j["state_units"] = model.state_units;
+  j["input_names"] = model.input_names;
+  j["input_units"] = model.input_units;
+  j["output_names"] = model.output_names;
+  j["output_units"] = model.output_units;
+  const Provenance& p = model.provenance;
+  j["provenance"] = {{"source", p.source},
+                     {"flight_time_s", NumberOrNull(p.flight_time_s)},
+                     {"trim_residual_norm", NumberOrNull(p.trim_residual_norm)},
+                     {"lvlin_version", p.lvlin_version},
+                     {"notes", p.notes}};
+  return j;
+}
+
+void ReadLinearModelMetadata(const json& j, LinearModel& model, const std::string& source) {
+  if (!j.is_object()) Fail(source, "must be a JSON object");
+  if (j.contains("dims")) {
+    const Eigen::Index n = DimOr(j, "states", model.num_states(), source);
+    const Eigen::Index m = DimOr(j, "inputs", model.num_inputs(), source);
+    const Eigen::Index p = DimOr(j, "outputs", model.num_outputs(), source);
+    if (n != model.num_states() || m != model.num_inputs() || p != model.num_outputs())
+      Fail(source, "dims say " + std::to_string(n) + " states, " + std::to_string(m) + " inputs, " +
+                       std::to_string(p) + " outputs but the matrices have " + std::to_string(model.num_states()) +
+                       ", " + std::to_string(model.num_inputs()) + ", " + std::to_string(model.num_outputs()));
+  }
+  const auto n = static_cast<size_t>(model.num_states()), m = static_cast<size_t>(model.num_inputs()),
+             p = static_cast<size_t>(model.num_outputs());
+  ReadStrings(j, "state_names", n, model.state_names, source);
+  ReadStrings(j, "state_units", n, model.state_units, source);
+  ReadStrings(j, "input_names", m, model.input_names, source);
+  ReadStrings(j, "input_units", m, model.input_units, source);
+  ReadStrings(j, "output_names", p, model.output_names, source);
+  ReadStrings(j, "output_units", p, model.output_units, source);
+  FillDefaultNames(model);
+  model.provenance = Provenance{};
+  model.provenance.lvlin_version.clear();
+  if (j.contains("provenance") && j.at("provenance").is_object()) {
+    const json& pj = j.at("provenance");
+    model.provenance.source = TextField(pj, "source");
+    model.provenance.flight_time_s = NumberField(pj, "flight_time_s");
+    model.provenance.trim_residual_norm = NumberField(pj, "trim_residual_norm");
+    model.provenance.lvlin_version = TextField(pj, "lvlin_version");
+    model.provenance.notes = TextField(pj, "notes");
+  }
+  if (model.provenance.source.empty()) model.provenance.source = source;
+}
+
+json LinearModelToJson(const LinearModel& model) {
+  json j = LinearModelMetadataToJson(model);
+  j["A"] = MatrixToJson(model.A);
+  j["B"] = MatrixToJson(model.B);
+  j["C"] = MatrixToJson(model.C);
+  j["D"] = MatrixToJson(model.D);
+  return j;
+}
+
+LinearModel LinearModelFromJson(const json& j, const std::string& source) {
+  if (!j.is_object()) Fail(source, "must be a JSON object");
+  // Sizes: "dims" when present, else what the matrices and name lists show.
+  auto pick = [](std::initializer_list<Eigen::Index> guesses) {
+    for (Eigen::Index g : guesses)
+      if (g >= 0) return g;
+    return Eigen::Index{0};
+  };
+  const Eigen::Index n = DimOr(j, "states", pick({RowsOf(j, "A"), ListSize(j, "state_names")}), source);
+  const Eigen::Index m =
+      DimOr(j, "inputs", pick({ColumnsOf(j, "B"), ColumnsOf(j, "D"), ListSize(j, "input_names")}), source);
+  const Eigen::Index p =
+      DimOr(j, "outputs", pick({RowsOf(j, "C"), RowsOf(j, "D"), ListSize(j, "output_names")}), source);
+  LinearModel model;
+  model.A = MatrixFromJson(j, "A", n, n, source);
+  model.B = MatrixFromJson(j, "B", n, m, source);
+  model.C = MatrixFromJson(j, "C", p, n, source);
+  model.D = MatrixFromJson(j, "D", p, m, source);
+  ReadLinearModelMetadata(j, model, source);
+  ValidateLinearModel(model, source);
+  return model;
+}
+
+std::string DumpModelJson(const json& j) {
+  // Indented like dump(2), but each matrix row on one line, as printed.
+  std::string out = "{";
+  bool first = true;
+  for (const auto& [key, value] : j.items()) {
+    out += first ? "\n  " : ",\n  ";
+    first = false;
+    out += json(key).dump() + ": ";
+    const bool matrix = key.size() == 1 && value.is_array() && !value.empty();
+    if (!matrix) {
+      std::string v = value.dump(2);
+      for (size_t k = v.find('\n'); k != std::string::npos; k = v.find('\n', k + 3)) v.replace(k, 1, "\n  ");
+      out += v;
+      continue;
+    }
+    out += "[";
+    for (size_t i = 0; i < value.size(); ++i) out += (i ? ",\n    " : "\n    ") + value[i].dump();
+    out += "\n  ]";
+  }
+  return out + "\n}\n";
+}
+
+void WriteJson(const LinearModel& model, const fs::path& file) {
+  ValidateLinearModel(model, file.string());
+  std::ofstream out(file);
+  if (!out) throw std::runtime_error(file.string() + ": cannot create file");
+  out << DumpModelJson(LinearModelToJson(model));
+  if (!out) throw std::runtime_error(file.string() + ": write failed");
+}
+
+json ReadJsonFile(const fs::path& file) {
+  const std::string source = file.string();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) Fail(source, "no such file");
+  if (fs::is_directory(file, ec)) Fail(source, "is a folder, not a JSON file");
+  std::ifstream in(file);
+  if (!in) Fail(source, "cannot open file");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    if (const auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != std::string::npos)
+      what = what.substr(close + 2);  // drop nlohmann's "[json.exception.parse_error.101] "
+    Fail(source, "invalid JSON: " + what);
+  }
+}
+
+LinearModel ReadJson(const fs::path& file) { return LinearModelFromJson(ReadJsonFile(file), file.string()); }
+
+}  // namespace lvlin

@@ -1,0 +1,285 @@
+// JSON, Matrix Market and CSV export/import, and the Export/Import
+// dispatch. Every round trip must give back the same doubles bit for bit.
+
+#include <cmath>
+#include <cstdint>
+
+#include "lib/model_io.h"
+#include "lib/output_dir.h"
+#include "tests/lib/io_test_util.h"
+
+namespace lvlin {
+namespace {
+using namespace lvlin::testing;
+
+std::string ReadAll(const fs::path& f) {
+  std::ifstream in(f);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// TrickyModel with its largest entry moved just inside CHOLMOD's range.
+LinearModel TrickyModelBelow1e308() {
+  LinearModel m = TrickyModel();
+  m.A(3, 3) = std::nextafter(1e308, 0.0);
+  for (auto* mat : {&m.A, &m.B, &m.C, &m.D})
+    for (Eigen::Index k = 0; k < mat->size(); ++k)
+      if (std::abs(mat->data()[k]) >= 1e308) mat->data()[k] = -9.999999999999999e307;
+  return m;
+}
+
+// ---- JSON ------------------------------------------------------------------
+
+TEST(JsonIo, RoundTripIsBitwiseExact) {
+  const fs::path file = Scratch("json_round_trip") / "model.json";
+  const LinearModel m = TrickyModel();
+  WriteJson(m, file);
+  ExpectSameModel(m, ReadJson(file));
+  // The layout scripts rely on.
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(file));
+  EXPECT_EQ(j["format"], "lvlin.linear_model");
+  EXPECT_EQ(j["dims"]["states"], 4);
+  EXPECT_EQ(j["dims"]["inputs"], 2);
+  EXPECT_EQ(j["dims"]["outputs"], 3);
+  EXPECT_EQ(j["A"].size(), 4u);
+  EXPECT_EQ(j["A"][0][1].get<double>(), 1.0 / 3.0);  // rows first
+  EXPECT_EQ(j["output_units"][2], "N");
+  EXPECT_EQ(j["provenance"]["flight_time_s"], 12.5);
+  EXPECT_NE(ReadAll(file).find("-0.0"), std::string::npos);
+}
+
+TEST(JsonIo, NullProvenanceNumbersAndStaticGain) {
+  const fs::path dir = Scratch("json_edge");
+  LinearModel g = StaticGain();
+  WriteJson(g, dir / "g.json");
+  const LinearModel back = ReadJson(dir / "g.json");
+  EXPECT_TRUE(std::isnan(back.provenance.flight_time_s));
+  EXPECT_EQ(back.provenance.source, (dir / "g.json").string());
+  EXPECT_TRUE(BitwiseEqual(back.D, g.D));
+  EXPECT_EQ(back.num_inputs(), 2);
+  EXPECT_EQ(back.num_states(), 0);
+}
+
+TEST(JsonIo, MinimalHandWrittenFile) {
+  const fs::path file = Scratch("json_minimal") / "m.json";
+  WriteText(file, R"({"A": [[0, 1], [-4, -0.4]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  const LinearModel m = ReadJson(file);
+  EXPECT_EQ(m.A(1, 1), -0.4);
+  EXPECT_EQ(m.input_names, (std::vector<std::string>{"u1"}));
+  EXPECT_EQ(m.state_units, (std::vector<std::string>{"", ""}));
+}
+
+TEST(JsonIo, BadInputMessages) {
+  const fs::path dir = Scratch("json_bad");
+  const std::string f = (dir / "m.json").string();
+  ExpectInputError([&] { ReadJson(dir / "nope.json"); }, (dir / "nope.json").string() + ": no such file");
+  WriteText(dir / "m.json", "{\n  \"A\": [[1, 2],\n  ]\n}");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); },
+                   f + ": invalid JSON: parse error at line 3, column 3: syntax error while parsing value - "
+                       "unexpected ']'; expected '[', '{', or a literal");
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, -0.4]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": no key 'B'");
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [-4]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 2 has 1 entries, expected 2");
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, "x"]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A(2,2) is not a number");
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]],
+                                "state_names": ["a", 3]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": state_names: must be a list of strings");
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]],
+                                "input_names": ["a", "b"]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": input_names: has 2 entries, expected 1");
+  WriteText(dir / "m.json", R"({"dims": {"states": 3}, "A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: has 2 rows, expected 3");
+  WriteText(dir / "m.json", R"({"A": [[0, 1, 2], [-4, 0, 1]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 1 has 3 entries, expected 2");
+  WriteText(dir / "m.json", "[1, 2]");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": must be a JSON object");
+}
+
+// ---- Matrix Market ---------------------------------------------------------
+
+TEST(MatrixMarketIo, RoundTripIsBitwiseExact) {
+  const fs::path dir = Scratch("mtx_round_trip");
+  const LinearModel m = TrickyModelBelow1e308();
+  WriteMatrixMarket(m, dir);
+  ExpectSameModel(m, ReadMatrixMarket(dir));
+  const std::string a = ReadAll(dir / "A.mtx");
+  EXPECT_EQ(a.rfind("%%MatrixMarket matrix array real general\n4 4\n", 0), 0u) << a;
+  EXPECT_TRUE(fs::exists(dir / "names.json"));
+}
+
+TEST(MatrixMarketIo, EveryDoubleOfManyDecadesRoundTrips) {
+  // 4000 random bit patterns (finite, |x| < 1e308) through CHOLMOD's writer
+  // and reader: the shortest-%g search in cholmod_write.c must be exact.
+  const fs::path dir = Scratch("mtx_many");
+  std::mt19937_64 rng(7);
+  LinearModel m;
+  m.A.resize(40, 40);
+  for (Eigen::Index k = 0; k < m.A.size(); ++k) {
+    double x;
+    do {
+      const std::uint64_t bits = rng();
+      std::memcpy(&x, &bits, sizeof x);
+    } while (!std::isfinite(x) || std::abs(x) >= 1e308);
+    m.A.data()[k] = x;
+  }
+  m.B = m.A.leftCols(2);
+  m.C = m.A.topRows(3);
+  m.D = m.A.topLeftCorner(3, 2);
+  FillDefaultNames(m);
+  WriteMatrixMarket(m, dir);
+  const LinearModel back = ReadMatrixMarket(dir);
+  EXPECT_TRUE(BitwiseEqual(back.A, m.A));
+  EXPECT_TRUE(BitwiseEqual(back.D, m.D));
+}
+
+TEST(MatrixMarketIo, HugeEntriesRefusedBeforeWriting) {
+  const fs::path dir = Scratch("mtx_huge") / "mtx";
+  LinearModel m = TrickyModel();  // A(4,4) is the largest double
+  ExpectInputError([&] { WriteMatrixMarket(m, dir); },
+                   dir.string() + ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(MatrixMarketIo, OtherToolsFilesWithoutNames) {
+  // Coordinate (sparse) and symmetric forms, as scipy.io.mmwrite or MATLAB's
+  // mmwrite produce, and no names.json.
+  const fs::path dir = Scratch("mtx_other");
+  WriteText(dir / "A.mtx",
+            "%%MatrixMarket matrix coordinate real symmetric\n% from another tool\n2 2 2\n1 1 -1.5\n2 1 0.25\n");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n2 1\n0\n1\n");
+  WriteText(dir / "C.mtx", "%%MatrixMarket matrix coordinate integer general\n1 2 1\n1 2 3\n");
+  WriteText(dir / "D.mtx", "%%MatrixMarket matrix coordinate real general\n1 1 0\n");
+  const LinearModel m = ReadMatrixMarket(dir);
+  EXPECT_EQ(m.A, (Eigen::MatrixXd{{-1.5, 0.25}, {0.25, 0}}));
+  EXPECT_EQ(m.C, (Eigen::MatrixXd{{0, 3}}));
+  EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"x1", "x2"}));
+  EXPECT_EQ(m.provenance.source, dir.string());
+}
+
+TEST(MatrixMarketIo, BadInputMessages) {
+  const fs::path dir = Scratch("mtx_bad");
+  WriteMatrixMarket(TrickyModelBelow1e308(), dir);
+  fs::remove(dir / "B.mtx");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, (dir / "B.mtx").string() + ": no such file");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array complex general\n1 1\n1 2\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, (dir / "B.mtx").string() + ": complex matrix, must be real");
+  WriteText(dir / "B.mtx", "this is not a matrix\n");
+  try {
+    ReadMatrixMarket(dir);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    const std::string prefix = (dir / "B.mtx").string() + ": not a Matrix Market file (CHOLMOD: ";
+    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
+  }
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n3 2\n1\n2\n3\n4\n5\n6\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, dir.string() + ": B has 3 rows but A is 4x4");
+  ExpectInputError([&] { ReadMatrixMarket(dir / "nope"); }, (dir / "nope").string() + ": no such folder");
+}
+
+// ---- CSV -------------------------------------------------------------------
+
+TEST(CsvIo, RoundTripIsBitwiseExact) {
+  const fs::path dir = Scratch("csv_round_trip");
+  const LinearModel m = TrickyModel();
+  WriteCsv(m, dir);
+  ExpectSameModel(m, ReadCsvModel(dir));
+  const std::string b = ReadAll(dir / "B.csv");
+  EXPECT_EQ(b.substr(0, b.find('\n')), "state,piston1.cmd,\"wind, gust \"\"1\"\"\"");
+  const std::string a = ReadAll(dir / "A.csv");
+  EXPECT_EQ(a.substr(a.find('\n') + 1, 27), "body.pitch,0.1,0.3333333333") << a;
+}
+
+TEST(CsvIo, WithoutNamesFileAndStaticGain) {
+  const fs::path dir = Scratch("csv_plain");
+  WriteCsv(StaticGain(), dir);
+  fs::remove(dir / "names.json");
+  const LinearModel g = ReadCsvModel(dir);
+  EXPECT_EQ(g.num_states(), 0);
+  EXPECT_EQ(g.input_names, (std::vector<std::string>{"u1", "u2"}));
+  EXPECT_TRUE(BitwiseEqual(g.D, StaticGain().D));
+  // A hand-written file with blanks, '+' and CRLF line ends.
+  const fs::path hand = Scratch("csv_hand");
+  WriteText(hand / "A.csv", "state,a,b\r\na, 0 ,+1\r\nb,-4,-0.4\r\n");
+  WriteText(hand / "B.csv", "state,f\na,0\nb,1\n");
+  WriteText(hand / "C.csv", "output,a,b\ny,1,0\n\n");
+  WriteText(hand / "D.csv", "output,f\ny,0\n");
+  const LinearModel m = ReadCsvModel(hand);
+  EXPECT_EQ(m.A, (Eigen::MatrixXd{{0, 1}, {-4, -0.4}}));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"a", "b"}));
+}
+
+TEST(CsvIo, BadInputMessages) {
+  const fs::path dir = Scratch("csv_bad");
+  WriteCsv(TrickyModel(), dir);
+  const std::string b = (dir / "B.csv").string(), a = (dir / "A.csv").string();
+  WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,2\nbody.rate,1,2\nnozzle.pitch,1,2\nmode01.eta,1,2\n");
+  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":3: row name 'body.rate' differs from A.csv's 'body.rate.q'");
+  WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,2\nbody.rate.q,1\n");
+  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":3: has 2 fields, expected 3");
+  WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,abc\n");
+  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":2: column 3: 'abc' is not a number");
+  WriteText(dir / "B.csv", "x,piston1.cmd\n");
+  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":1: first header field must be 'state', got 'x'");
+  WriteText(dir / "B.csv", "state,\"piston1.cmd\n");
+  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":1: unterminated quoted field");
+  const fs::path nan_dir = Scratch("csv_nan");
+  WriteText(nan_dir / "A.csv", "state,a\na,nan\n");
+  WriteText(nan_dir / "B.csv", "state,u\na,1\n");
+  WriteText(nan_dir / "C.csv", "output,a\ny,1\n");
+  WriteText(nan_dir / "D.csv", "output,u\ny,0\n");
+  ExpectInputError([&] { ReadCsvModel(nan_dir); }, nan_dir.string() + ": A(1,1) is NaN");
+  WriteText(nan_dir / "A.csv", "state,a\na,1\n");
+  WriteText(nan_dir / "D.csv", "output,v\ny,0\n");
+  ExpectInputError([&] { ReadCsvModel(nan_dir); }, (nan_dir / "D.csv").string() + ":1: column name 'v' differs from B.csv's 'u'");
+  fs::remove(nan_dir / "C.csv");
+  ExpectInputError([&] { ReadCsvModel(nan_dir); }, (nan_dir / "C.csv").string() + ": no such file");
+}
+
+// ---- Export / Import ---------------------------------------------------------
+
+TEST(ModelIo, ExportWritesEveryFormatAndEachImportsBack) {
+  const fs::path dir = Scratch("export") / "out";
+  const LinearModel m = TrickyModelBelow1e308();
+  {
+    AtomicOutputDir out(dir);
+    ExportLinearModel(m, out.staging());
+    out.Commit();
+  }
+  for (const char* f : {"model.mat", "model.json", "mtx/A.mtx", "mtx/D.mtx", "mtx/names.json", "csv/A.csv",
+                        "csv/D.csv", "csv/names.json"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  for (const fs::path& p : {dir / "model.mat", dir / "model.json", dir / "mtx", dir / "mtx" / "C.mtx", dir / "csv", dir}) {
+    SCOPED_TRACE(p.string());
+    ExpectSameModel(m, ImportLinearModel(p));
+  }
+}
+
+TEST(ModelIo, ExportRefusesBadModelBeforeWriting) {
+  const fs::path dir = Scratch("export_bad") / "out";
+  ExpectInputError([&] { ExportLinearModel(TrickyModel(), dir); },
+                   (dir / "mtx").string() +
+                       ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
+  LinearModel m = TrickyModelBelow1e308();
+  m.C(2, 3) = HUGE_VAL;
+  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": C(3,4) is Inf");
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(ModelIo, ImportDispatchErrors) {
+  const fs::path dir = Scratch("import_bad");
+  ExpectInputError([&] { ImportLinearModel(dir / "model.mat"); }, (dir / "model.mat").string() + ": no such file");
+  ExpectInputError([&] { ImportLinearModel(dir / "x.txt"); }, (dir / "x.txt").string() + ": no such file or folder");
+  WriteText(dir / "x.txt", "1 2 3");
+  ExpectInputError([&] { ImportLinearModel(dir / "x.txt"); },
+                   (dir / "x.txt").string() +
+                       ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
+  ExpectInputError([&] { ImportLinearModel(dir); },
+                   dir.string() + ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
+  WriteMat(StaticGain(), dir / "UPPER.MAT");
+  EXPECT_EQ(ImportLinearModel(dir / "UPPER.MAT").num_inputs(), 2);
+}
+
+}  // namespace
+}  // namespace lvlin
