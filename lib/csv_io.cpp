@@ -21,6 +21,11 @@ namespace {
 
 // ---- writing ---------------------------------------------------------------
 
+// "1 row", "3 rows": counts in messages read as English.
+std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
+}
+
 std::string Field(const std::string& s) {
   const bool quote = s.find_first_of(",\"\r\n") != std::string::npos ||
                      (!s.empty() && (s.front() == ' ' || s.back() == ' '));
@@ -143,7 +148,7 @@ CsvMatrix ReadMatrixCsv(const fs::path& file, const char* corner) {
   for (size_t r = 1; r < recs.size(); ++r) {
     const Record& rec = recs[r];
     if (rec.fields.size() != head.fields.size())
-      Fail(file, rec.line, "has " + std::to_string(rec.fields.size()) + " fields, expected " +
+      Fail(file, rec.line, "has " + Counted(static_cast<long long>(rec.fields.size()), "field") + ", expected " +
                                std::to_string(head.fields.size()));
     m.row_names.push_back(rec.fields[0]);
     m.row_lines.push_back(rec.line);
@@ -158,7 +163,7 @@ CsvMatrix ReadMatrixCsv(const fs::path& file, const char* corner) {
 void CheckRows(const CsvMatrix& m, const std::vector<std::string>& expected, const fs::path& file,
                const std::string& what) {
   if (m.row_names.size() != expected.size())
-    Fail(file, std::nullopt, "has " + std::to_string(m.row_names.size()) + " rows, expected " +
+    Fail(file, std::nullopt, "has " + Counted(static_cast<long long>(m.row_names.size()), "row") + ", expected " +
                                  std::to_string(expected.size()) + " (" + what + ")");
   for (size_t i = 0; i < expected.size(); ++i)
     if (m.row_names[i] != expected[i])
@@ -168,7 +173,7 @@ void CheckRows(const CsvMatrix& m, const std::vector<std::string>& expected, con
 void CheckHeader(const CsvMatrix& m, const std::vector<std::string>& expected, const fs::path& file,
                  const std::string& what) {
   if (m.col_names.size() != expected.size())
-    Fail(file, 1, "has " + std::to_string(m.col_names.size()) + " columns, expected " +
+    Fail(file, 1, "has " + Counted(static_cast<long long>(m.col_names.size()), "column") + ", expected " +
                       std::to_string(expected.size()) + " (" + what + ")");
   for (size_t j = 0; j < expected.size(); ++j)
     if (m.col_names[j] != expected[j])

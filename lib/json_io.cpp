@@ -20,6 +20,11 @@ constexpr int kFormatVersion = 1;
   throw InputError(InputLocation{source, std::nullopt, {}}, message);
 }
 
+// "1 row", "3 rows": counts in messages read as English.
+std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
+}
+
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json MatrixToJson(const Eigen::MatrixXd& m) {
@@ -39,14 +44,16 @@ Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows
   const json& a = j.at(key);
   if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of rows");
   if (rows >= 0 && static_cast<Eigen::Index>(a.size()) != rows)
-    Fail(source, std::string(key) + ": has " + std::to_string(a.size()) + " rows, expected " + std::to_string(rows));
+    Fail(source, std::string(key) + ": has " + Counted(static_cast<long long>(a.size()), "row") + ", expected " +
+                     std::to_string(rows));
   Eigen::MatrixXd m(static_cast<Eigen::Index>(a.size()), cols);
   for (size_t i = 0; i < a.size(); ++i) {
     const json& row = a[i];
     if (!row.is_array()) Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " is not a list");
     if (static_cast<Eigen::Index>(row.size()) != cols)
-      Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " + std::to_string(row.size()) +
-                       " entries, expected " + std::to_string(cols));
+      Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " +
+                       Counted(static_cast<long long>(row.size()), "entry", "entries") + ", expected " +
+                       std::to_string(cols));
     for (size_t k = 0; k < row.size(); ++k) {
       if (!row[k].is_number())
         Fail(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
@@ -83,8 +90,8 @@ void ReadStrings(const json& j, const char* key, size_t expected, std::vector<st
     list.push_back(s.get<std::string>());
   }
   if (list.size() != expected)
-    Fail(source, std::string(key) + ": has " + std::to_string(list.size()) + " entries, expected " +
-                     std::to_string(expected));
+    Fail(source, std::string(key) + ": has " + Counted(static_cast<long long>(list.size()), "entry", "entries") +
+                     ", expected " + std::to_string(expected));
   out = std::move(list);
 }
 

@@ -15,6 +15,11 @@ namespace {
   throw InputError(InputLocation{source, std::nullopt, {}}, message);
 }
 
+// "1 row", "3 rows": counts in messages read as English.
+std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
+}
+
 std::string Dims(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
 }
@@ -24,8 +29,8 @@ std::string Plural(std::string_view kind) { return std::string(kind) + "s"; }
 void CheckCount(const std::vector<std::string>& list, int expected, std::string_view kind,
                 std::string_view what, const std::string& source) {
   if (static_cast<int>(list.size()) != expected)
-    Fail(source, std::to_string(list.size()) + " " + std::string(kind) + " " + std::string(what) + " for " +
-                     std::to_string(expected) + " " + Plural(kind));
+    Fail(source, Counted(static_cast<long long>(list.size()), std::string(kind) + " " + std::string(what)) +
+                     " for " + Counted(expected, std::string(kind)));
 }
 
 void CheckNames(const std::vector<std::string>& names, std::string_view kind, const std::string& source) {
@@ -139,20 +144,20 @@ void ValidateLinearModel(const LinearModel& model, const std::string& source) {
   const auto& A = model.A;
   if (A.rows() != A.cols()) Fail(source, "A is " + Dims(A) + ", must be square");
   if (model.B.rows() != A.rows())
-    Fail(source, "B has " + std::to_string(model.B.rows()) + " rows but A is " + Dims(A));
+    Fail(source, "B has " + Counted(model.B.rows(), "row") + " but A is " + Dims(A));
   if (model.C.cols() != A.rows())
-    Fail(source, "C has " + std::to_string(model.C.cols()) + " columns but A is " + Dims(A));
+    Fail(source, "C has " + Counted(model.C.cols(), "column") + " but A is " + Dims(A));
   if (model.D.rows() != model.C.rows() || model.D.cols() != model.B.cols())
-    Fail(source, "D is " + Dims(model.D) + " but C has " + std::to_string(model.C.rows()) + " rows and B has " +
-                     std::to_string(model.B.cols()) + " columns (expected " + std::to_string(model.C.rows()) +
+    Fail(source, "D is " + Dims(model.D) + " but C has " + Counted(model.C.rows(), "row") + " and B has " +
+                     Counted(model.B.cols(), "column") + " (expected " + std::to_string(model.C.rows()) +
                      "x" + std::to_string(model.B.cols()) + ")");
   const int n = model.num_states(), m = model.num_inputs(), p = model.num_outputs();
-  CheckCount(model.state_names, n, "state", "names", source);
-  CheckCount(model.input_names, m, "input", "names", source);
-  CheckCount(model.output_names, p, "output", "names", source);
-  CheckCount(model.state_units, n, "state", "units", source);
-  CheckCount(model.input_units, m, "input", "units", source);
-  CheckCount(model.output_units, p, "output", "units", source);
+  CheckCount(model.state_names, n, "state", "name", source);
+  CheckCount(model.input_names, m, "input", "name", source);
+  CheckCount(model.output_names, p, "output", "name", source);
+  CheckCount(model.state_units, n, "state", "unit", source);
+  CheckCount(model.input_units, m, "input", "unit", source);
+  CheckCount(model.output_units, p, "output", "unit", source);
   CheckNames(model.state_names, "state", source);
   CheckNames(model.input_names, "input", source);
   CheckNames(model.output_names, "output", source);

@@ -35,11 +35,11 @@ namespace lvlin {
 ///      "model.mat: A is 3x4, must be square"
 ///      "model.mat: B has 3 rows but A is 4x4"
 ///      "model.mat: C has 3 columns but A is 4x4"
-///      "model.mat: D is 2x3 but C has 2 rows and B has 1 columns (expected 2x1)"
+///      "model.mat: D is 2x3 but C has 2 rows and B has 1 column (expected 2x1)"
 ///  - exactly n state, m input, p output names and units, names non-empty and
 ///    unique within their kind:
 ///      "model.mat: 3 state names for 4 states"
-///      "model.mat: 1 input units for 2 inputs"
+///      "model.mat: 1 input unit for 2 inputs"
 ///      "model.mat: output 2 has an empty name"
 ///      "model.mat: input name 'u1' is used twice (inputs 1 and 3)"
 ///  - every entry finite:  "model.mat: A(3,2) is NaN", "model.mat: D(1,1) is -Inf"

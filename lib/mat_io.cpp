@@ -59,6 +59,11 @@ using MatVar = std::unique_ptr<matvar_t, VarFreer>;
   throw InputError(InputLocation{path.string(), std::nullopt, {}}, message);
 }
 
+// "1 row", "3 rows": counts in messages read as English.
+std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
+}
+
 // ---- UTF-8 <-> UTF-16 ------------------------------------------------------
 
 std::vector<mat_uint16_t> Utf8ToUtf16(const std::string& s) {
@@ -277,8 +282,8 @@ void ReadNames(mat_t* mat, const char* name, Eigen::Index expected, const char* 
   if (!v) return;  // optional
   out = ReadStringList(v.get(), name, path);
   if (static_cast<Eigen::Index>(out.size()) != expected)
-    Fail(path, std::string(name) + " has " + std::to_string(out.size()) + " entries for " +
-                   std::to_string(expected) + " " + kind + "s");
+    Fail(path, std::string(name) + " has " + Counted(static_cast<long long>(out.size()), "entry", "entries") +
+                   " for " + Counted(expected, kind));
 }
 
 std::string FieldText(matvar_t* s, const char* field) {

@@ -94,7 +94,7 @@ TEST(ValidateLinearModel, DimensionMessages) {
 TEST(ValidateLinearModel, NameAndUnitCounts) {
   LinearModel m = TwoByTwo();
   m.state_names.pop_back();
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 1 state names for 2 states");
+  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 1 state name for 2 states");
   m = TwoByTwo();
   m.input_units.push_back("N");
   ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 3 input units for 2 inputs");

@@ -290,7 +290,7 @@ TEST(MatIo, BadModelsNamedByFile) {
   ExpectInputError([&] { ReadMat(dir / "rows.mat"); }, (dir / "rows.mat").string() + ": B has 3 rows but A is 2x2");
   RawMat(dir / "d.mat").Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(2, 1));
   ExpectInputError([&] { ReadMat(dir / "d.mat"); },
-                   (dir / "d.mat").string() + ": D is 2x1 but C has 1 rows and B has 1 columns (expected 1x1)");
+                   (dir / "d.mat").string() + ": D is 2x1 but C has 1 row and B has 1 column (expected 1x1)");
   Eigen::MatrixXd nan_a = kA;
   nan_a(0, 1) = std::nan("");
   RawMat(dir / "nan.mat").Abcd(nan_a, kB, kC, Eigen::MatrixXd::Zero(1, 1));
@@ -307,7 +307,7 @@ TEST(MatIo, BadModelsNamedByFile) {
     raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
   }
   ExpectInputError([&] { ReadMat(dir / "count.mat"); },
-                   (dir / "count.mat").string() + ": StateName has 1 entries for 2 states");
+                   (dir / "count.mat").string() + ": StateName has 1 entry for 2 states");
 }
 
 TEST(MatIo, WriterRefusesMalformedModel) {

@@ -79,7 +79,7 @@ TEST(JsonIo, BadInputMessages) {
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, -0.4]], "C": [[1, 0]], "D": [[0]]})");
   ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": no key 'B'");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 2 has 1 entries, expected 2");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 2 has 1 entry, expected 2");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, "x"]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
   ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A(2,2) is not a number");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]],
