@@ -17,7 +17,10 @@
 //
 // Characters are stored as UTF-16 (miUINT16), the form MATLAB writes; names
 // are UTF-8 inside lvlin. Doubles are stored bit for bit (round trips are
-// exact, including -0.0 and subnormals).
+// exact, including -0.0 and subnormals). Checked with Octave 7.3 `load` and
+// scipy 1.10 `loadmat` (tests/lib/test_mat_io.cpp, where installed). Signal
+// names are ASCII; for other text (notes) scipy needs
+// `scipy.io.loadmat(f, uint16_codec='utf-16')`, its default codec being UTF-8.
 //
 // Reading accepts what other tools write:
 //  - only A, B, C, D present: names default to x1..xn, u1..um, y1..yp and

@@ -19,3 +19,18 @@ foreach(src ${test_srcs})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "LVLIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()
+
+# Where Octave or scipy is installed, the .mat tests also load lvlin's files
+# with them (the tests exist only there; libmatio checks the layout everywhere).
+find_program(LVLIN_OCTAVE_CLI octave-cli)
+if(LVLIN_OCTAVE_CLI AND TARGET lib_test_mat_io)
+  target_compile_definitions(lib_test_mat_io PRIVATE LVLIN_OCTAVE_CLI="${LVLIN_OCTAVE_CLI}")
+endif()
+find_program(LVLIN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LVLIN_PYTHON3 AND TARGET lib_test_mat_io)
+  execute_process(COMMAND ${LVLIN_PYTHON3} -c "import scipy.io" RESULT_VARIABLE lvlin_no_scipy
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(lvlin_no_scipy EQUAL 0)
+    target_compile_definitions(lib_test_mat_io PRIVATE LVLIN_PYTHON_SCIPY="${LVLIN_PYTHON3}")
+  endif()
+endif()

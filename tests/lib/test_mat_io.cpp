@@ -1,10 +1,16 @@
-// MATLAB .mat level 5 export/import. Octave and scipy are not on the build
-// machine, so the MAT5 layout MATLAB/Octave/scipy rely on (classes, sizes,
-// character data) is checked through libmatio's own reader instead.
+// MATLAB .mat level 5 export/import. The MAT5 layout MATLAB, Octave and
+// scipy rely on (classes, sizes, character data) is checked through
+// libmatio's own reader on every machine; where the build found octave-cli
+// or python3 with scipy (tests/CMakeLists.txt defines LVLIN_OCTAVE_CLI /
+// LVLIN_PYTHON_SCIPY), a file lvlin wrote is also loaded by them and every
+// double compared bit for bit.
 
 #include <matio.h>
 
 #include <complex>
+#include <cstdint>
+#include <cstdio>
+#include <sstream>
 
 #include "lib/mat_io.h"
 #include "tests/lib/io_test_util.h"
@@ -317,6 +323,68 @@ TEST(MatIo, WriterRefusesMalformedModel) {
   ExpectInputError([&] { WriteMat(m, file); }, file.string() + ": B(2,1) is NaN");
   EXPECT_FALSE(fs::exists(file));
 }
+
+#if defined(LVLIN_OCTAVE_CLI) || defined(LVLIN_PYTHON_SCIPY)
+// What the other tool must print for TrickyModel: the IEEE bits of A, B, C, D
+// column by column (as MATLAB's num2hex), then the names, one per line.
+std::string ExpectedDump(const LinearModel& m) {
+  std::ostringstream out;
+  for (const Eigen::MatrixXd* x : {&m.A, &m.B, &m.C, &m.D})
+    for (Eigen::Index k = 0; k < x->size(); ++k) {
+      std::uint64_t bits;
+      std::memcpy(&bits, x->data() + k, sizeof bits);
+      char hex[17];
+      std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(bits));
+      out << hex << '\n';
+    }
+  for (const auto* list : {&m.state_names, &m.input_names, &m.output_names, &m.output_units})
+    for (const auto& s : *list) out << s << '\n';
+  return out.str();
+}
+
+std::string ReadText(const fs::path& f) {
+  std::ifstream in(f);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+#endif
+
+#ifdef LVLIN_OCTAVE_CLI
+TEST(MatIo, OctaveLoadsEveryBitAndName) {
+  const fs::path dir = Scratch("mat_octave");
+  WriteMat(TrickyModel(), dir / "model.mat");
+  const std::string script =
+      "s = load('" + (dir / "model.mat").string() + "'); f = fopen('" + (dir / "dump.txt").string() + "', 'w');"
+      "for k = {'A','B','C','D'}, v = s.(k{1}); fprintf(f, '%s\\n', cellstr(num2hex(v(:)')){:}); end;"
+      "fprintf(f, '%s\\n', s.StateName{:}, s.InputName{:}, s.OutputName{:}, s.OutputUnit{:});"
+      "fprintf(f, '%s %dx%d\\n', class(s.StateName), size(s.StateName)); fclose(f);";
+  const std::string cmd = std::string(LVLIN_OCTAVE_CLI) + " -q --no-gui --eval \"" + script + "\" 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(ReadText(dir / "dump.txt"), ExpectedDump(TrickyModel()) + "cell 4x1\n");
+}
+#endif
+
+#ifdef LVLIN_PYTHON_SCIPY
+TEST(MatIo, ScipyLoadmatReadsEveryBitAndName) {
+  const fs::path dir = Scratch("mat_scipy");
+  WriteMat(TrickyModel(), dir / "model.mat");
+  const fs::path py = dir / "dump.py";
+  WriteText(py,
+            "import struct, sys, scipy.io\n"
+            "d = scipy.io.loadmat(sys.argv[1], uint16_codec='utf-16')\n"
+            "with open(sys.argv[2], 'w') as f:\n"
+            "    for k in 'ABCD':\n"
+            "        for x in d[k].flatten(order='F'):\n"
+            "            f.write(struct.pack('>d', x).hex() + '\\n')\n"
+            "    for k in ['StateName', 'InputName', 'OutputName', 'OutputUnit']:\n"
+            "        for c in d[k][:, 0]:\n"
+            "            f.write((c[0] if c.size else '') + '\\n')\n"
+            "    f.write('%s %dx%d\\n' % (d['StateName'].dtype, *d['StateName'].shape))\n");
+  const std::string cmd = std::string(LVLIN_PYTHON_SCIPY) + " " + py.string() + " " + (dir / "model.mat").string() +
+                          " " + (dir / "dump.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(ReadText(dir / "dump.txt"), ExpectedDump(TrickyModel()) + "object 4x1\n");
+}
+#endif
 
 }  // namespace
 }  // namespace lvlin
