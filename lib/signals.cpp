@@ -3,28 +3,10 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "lib/closest_names.h"
 #include "lib/errors.h"
 
 namespace lvlin {
-namespace {
-
-// Levenshtein distance, for "did you mean" suggestions.
-int EditDistance(std::string_view a, std::string_view b) {
-  std::vector<int> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
-  for (size_t i = 1; i <= a.size(); ++i) {
-    int diag = row[0];
-    row[0] = static_cast<int>(i);
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const int up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
 
 int SignalRegistry::Add(std::string name, std::string unit, std::string description) {
   if (index_.count(name) || groups_.count(name))
