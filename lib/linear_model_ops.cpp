@@ -199,7 +199,11 @@ int ResolveSignalIndex(const std::vector<std::string>& names, std::string_view t
 
 LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::string>& inputs,
                             const std::vector<std::string>& outputs) {
-  const std::string& source = model.provenance.source;
+  return SelectSubsystem(model, inputs, outputs, model.provenance.source);
+}
+
+LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::string>& inputs,
+                            const std::vector<std::string>& outputs, const std::string& source) {
   std::vector<int> in, out;
   for (const auto& s : inputs) in.push_back(ResolveSignalIndex(model.input_names, s, "input", source));
   for (const auto& s : outputs) out.push_back(ResolveSignalIndex(model.output_names, s, "output", source));
@@ -227,6 +231,8 @@ LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::str
 }
 
 LinearModel Append(const LinearModel& a, const LinearModel& b) {
+  ValidateLinearModel(a, "append, first model");
+  ValidateLinearModel(b, "append, second model");
   LinearModel out;
   out.A = BlockDiagonal(a.A, b.A);
   out.B = BlockDiagonal(a.B, b.B);
@@ -253,6 +259,8 @@ LinearModel CloseConnections(const LinearModel& model, const std::vector<SignalC
 
 LinearModel Series(const LinearModel& first, const LinearModel& second,
                    const std::vector<SignalConnection>& first_to_second) {
+  ValidateLinearModel(first, "series, first model");
+  ValidateLinearModel(second, "series, second model");
   const std::vector<Wire> wires = ResolveWires(first, second, first.num_inputs(), 0, first_to_second, 1.0,
                                                " of the first model", " of the second model", "series");
   LinearModel out = CloseWires(Append(first, second), wires, "series");
@@ -265,6 +273,8 @@ LinearModel Feedback(const LinearModel& plant, const LinearModel& controller,
                      const std::vector<SignalConnection>& controller_to_plant, double sign) {
   if (sign != 1.0 && sign != -1.0)
     throw std::invalid_argument("Feedback: sign must be +1 or -1, got " + std::to_string(sign));
+  ValidateLinearModel(plant, "feedback plant");
+  ValidateLinearModel(controller, "feedback controller");
   std::vector<Wire> wires = ResolveWires(plant, controller, plant.num_inputs(), 0, plant_to_controller, 1.0,
                                          " of the plant", " of the controller", "feedback");
   const std::vector<Wire> back = ResolveWires(controller, plant, 0, plant.num_outputs(), controller_to_plant,

@@ -67,7 +67,11 @@ int ResolveSignalIndex(const std::vector<std::string>& names, std::string_view n
 /// given order; names or 1-based indices as in ResolveSignalIndex), keeping
 /// every state: A unchanged, B and D columns and C and D rows selected.
 /// An empty list keeps all inputs (or all outputs). Unknown names throw
-/// InputError prefixed with model.provenance.source.
+/// InputError prefixed with `source` (default: model.provenance.source;
+/// the CLI passes the file the user named, since a re-imported export keeps
+/// the case file it came from as its provenance).
+LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::string>& inputs,
+                            const std::vector<std::string>& outputs, const std::string& source);
 LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::string>& inputs,
                             const std::vector<std::string>& outputs);
 
@@ -79,7 +83,10 @@ struct SignalConnection {
 };
 
 /// Block-diagonal stack of two models: x = [x_a; x_b], u = [u_a; u_b],
-/// y = [y_a; y_b]. Names of each kind must stay unique across a and b
+/// y = [y_a; y_b]. Each part must pass ValidateLinearModel (messages
+/// prefixed "append, first model" / "append, second model"; Series and
+/// Feedback say "series, first model", "feedback plant", "feedback controller").
+/// Names of each kind must stay unique across a and b
 /// (InputError "append: state name 'x1' is used twice (states 1 and 3)");
 /// rename with PrefixSignalNames() first when the parts share names.
 LinearModel Append(const LinearModel& a, const LinearModel& b);

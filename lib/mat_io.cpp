@@ -345,7 +345,7 @@ LinearModel ReadMat(const fs::path& path) {
   model.C = ReadDouble(mat.get(), "C", path);
   model.D = ReadDouble(mat.get(), "D", path);
   // Other tools write D = [] for "no feed-through".
-  if (model.D.size() == 0 && model.C.rows() > 0 && model.B.cols() > 0)
+  if (model.D.size() == 0)
     model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
   {
     // Dimensions and entries first, so a name-count message refers to sane sizes.

@@ -25,7 +25,7 @@
 // Reading accepts what other tools write:
 //  - only A, B, C, D present: names default to x1..xn, u1..um, y1..yp and
 //    units to "" (see FillDefaultNames);
-//  - D empty (0x0) with m, p > 0: D = zeros(p, m);
+//  - D empty (e.g. D = [], 0x0): D = zeros(p, m);
 //  - sparse double matrices (converted to dense);
 //  - name lists as cell arrays of char (column or row) or as a char matrix
 //    (one name per row, trailing blanks removed);

@@ -166,7 +166,7 @@ LinearModel ReadMatrixMarket(const fs::path& dir) {
   model.C = ReadMatrix(dir / "C.mtx");
   model.D = ReadMatrix(dir / "D.mtx");
   // As for .mat files: an empty D means no feed-through.
-  if (model.D.size() == 0 && model.C.rows() > 0 && model.B.cols() > 0)
+  if (model.D.size() == 0)
     model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
   {
     LinearModel matrices_only = model;

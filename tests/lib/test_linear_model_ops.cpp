@@ -274,6 +274,24 @@ TEST(Feedback, AlgebraicLoopAndBadNames) {
   EXPECT_THROW(Feedback(p, c, {}, {}, 2.0), std::invalid_argument);
 }
 
+TEST(Feedback, MalformedPartsNamed) {
+  LinearModel p = FirstOrder(1, 1, "p"), c = Gain(1.0, "c");
+  p.B = Eigen::MatrixXd::Zero(2, 1);
+  ExpectInputError([&] { Feedback(p, c, {}, {}, -1); }, "feedback plant: B has 2 rows but A is 1x1");
+  c.output_names.clear();
+  ExpectInputError([&] { Feedback(FirstOrder(1, 1, "p"), c, {}, {}, -1); },
+                   "feedback controller: 0 output names for 1 output");
+  ExpectInputError([&] { Series(FirstOrder(1, 1, "p"), c, {}); }, "series, second model: 0 output names for 1 output");
+  ExpectInputError([&] { Append(c, FirstOrder(1, 1, "p")); }, "append, first model: 0 output names for 1 output");
+}
+
+TEST(SelectSubsystem, ExplicitSourceInMessages) {
+  LinearModel m = TwoByTwo();
+  m.provenance.source = "cases/liftoff.toml";
+  ExpectInputError([&] { SelectSubsystem(m, {"u9"}, {}, "export/model.mat"); },
+                   "export/model.mat: unknown input 'u9'; closest known: u1 u2");
+}
+
 TEST(PrefixSignalNames, MakesAppendPossible) {
   const LinearModel a = TwoByTwo();
   ExpectInputError([&] { Append(a, a); }, "append: state name 'x1' is used twice (states 1 and 3)");

@@ -137,6 +137,11 @@ TEST(MatIo, EmptyDMeansNoFeedThrough) {
   RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd(0, 0));
   const LinearModel m = ReadMat(file);
   EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
+  // No inputs: B is 2x0 and D = [] stands for the 1x0 feed-through.
+  RawMat(file).Abcd(kA, Eigen::MatrixXd(2, 0), kC, Eigen::MatrixXd(0, 0));
+  const LinearModel free = ReadMat(file);
+  EXPECT_EQ(free.D.rows(), 1);
+  EXPECT_EQ(free.D.cols(), 0);
 }
 
 TEST(MatIo, OtherToolsNameForms) {
