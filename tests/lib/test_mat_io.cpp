@@ -22,7 +22,8 @@ using namespace lvlin::testing;
 // Writes a .mat file variable by variable, as another tool would.
 class RawMat {
  public:
-  explicit RawMat(const fs::path& path) : mat_(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5)) {}
+  explicit RawMat(const fs::path& path, mat_ft version = MAT_FT_MAT5)
+      : mat_(Mat_CreateVer(path.c_str(), nullptr, version)) {}
   ~RawMat() { Mat_Close(mat_); }
   void Put(matvar_t* v) {
     ASSERT_NE(v, nullptr);
@@ -169,6 +170,21 @@ TEST(MatIo, OtherToolsNameForms) {
   EXPECT_EQ(m.input_names, (std::vector<std::string>{"\u03b4_cmd"}));
   EXPECT_EQ(m.output_units, (std::vector<std::string>{""}));
   EXPECT_EQ(m.output_names, (std::vector<std::string>{"y1"}));
+}
+
+TEST(MatIo, Level73HdfFilesAreRead) {
+  // MATLAB's save -v7.3 (HDF5), read through libmatio's HDF5 support.
+  const fs::path file = Scratch("mat_v73") / "big.mat";
+  {
+    RawMat raw(file, MAT_FT_MAT73);
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    size_t dims[2] = {2, 1};
+    matvar_t* cells[2] = {RawMat::Utf8(nullptr, "aero.alpha"), RawMat::Utf8(nullptr, "body.rate.q")};
+    raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
+  }
+  const LinearModel m = ReadMat(file);
+  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"aero.alpha", "body.rate.q"}));
 }
 
 TEST(MatIo, SparseMatricesAreAccepted) {
@@ -366,6 +382,24 @@ TEST(MatIo, OctaveLoadsEveryBitAndName) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_EQ(ReadText(dir / "dump.txt"), ExpectedDump(TrickyModel()) + "cell 4x1\n");
 }
+
+TEST(MatIo, ReadsWhatOctaveSaves) {
+  // Octave's save -v7 is MAT5 with zlib-compressed variables; names as a
+  // column cell, D = [] and 'char' units as Octave users write them.
+  const fs::path file = Scratch("mat_octave_saved") / "octave.mat";
+  const std::string script =
+      "A = [0 1; -4 -0.4]; B = [0; 1]; C = [1 0]; D = []; StateName = {'body.pitch'; 'body.rate.q'};"
+      "InputName = {'nozzle.pitch.cmd'}; OutputUnit = {'rad'}; save('-v7', '" + file.string() +
+      "', 'A', 'B', 'C', 'D', 'StateName', 'InputName', 'OutputUnit');";
+  const std::string cmd = std::string(LVLIN_OCTAVE_CLI) + " -q --no-gui --eval \"" + script + "\" 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const LinearModel m = ReadMat(file);
+  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"body.pitch", "body.rate.q"}));
+  EXPECT_EQ(m.input_names, (std::vector<std::string>{"nozzle.pitch.cmd"}));
+  EXPECT_EQ(m.output_units, (std::vector<std::string>{"rad"}));
+}
 #endif
 
 #ifdef LVLIN_PYTHON_SCIPY
@@ -388,6 +422,26 @@ TEST(MatIo, ScipyLoadmatReadsEveryBitAndName) {
                           " " + (dir / "dump.txt").string();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_EQ(ReadText(dir / "dump.txt"), ExpectedDump(TrickyModel()) + "object 4x1\n");
+}
+
+TEST(MatIo, ReadsWhatScipySaves) {
+  // scipy.io.savemat: names as an object array (a cell), compressed or not.
+  const fs::path dir = Scratch("mat_scipy_saved");
+  WriteText(dir / "save.py",
+            "import sys, numpy as np, scipy.io\n"
+            "names = np.empty((2, 1), dtype=object); names[0, 0] = 'body.pitch'; names[1, 0] = 'body.rate.q'\n"
+            "m = {'A': np.array([[0, 1], [-4, -0.4]]), 'B': np.array([[0.0], [1.0]]),\n"
+            "     'C': np.array([[1.0, 0.0]]), 'D': np.zeros((1, 1)), 'StateName': names}\n"
+            "scipy.io.savemat(sys.argv[1], m, do_compression=True)\n"
+            "scipy.io.savemat(sys.argv[2], m)\n");
+  const std::string cmd = std::string(LVLIN_PYTHON_SCIPY) + " " + (dir / "save.py").string() + " " +
+                          (dir / "z.mat").string() + " " + (dir / "plain.mat").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  for (const char* f : {"z.mat", "plain.mat"}) {
+    const LinearModel m = ReadMat(dir / f);
+    EXPECT_TRUE(BitwiseEqual(m.A, kA)) << f;
+    EXPECT_EQ(m.state_names, (std::vector<std::string>{"body.pitch", "body.rate.q"})) << f;
+  }
 }
 #endif
 
