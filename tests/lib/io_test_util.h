@@ -86,6 +86,16 @@ inline LinearModel TrickyModel() {
   return m;
 }
 
+/// TrickyModel with its largest entry moved just inside CHOLMOD's range.
+inline LinearModel TrickyModelBelow1e308() {
+  LinearModel m = TrickyModel();
+  m.A(3, 3) = std::nextafter(1e308, 0.0);
+  for (auto* mat : {&m.A, &m.B, &m.C, &m.D})
+    for (Eigen::Index k = 0; k < mat->size(); ++k)
+      if (std::abs(mat->data()[k]) >= 1e308) mat->data()[k] = -9.999999999999999e307;
+  return m;
+}
+
 /// Expects every number, name, unit and provenance field of b to equal a's.
 inline void ExpectSameModel(const LinearModel& a, const LinearModel& b, bool with_provenance = true) {
   EXPECT_TRUE(BitwiseEqual(a.A, b.A)) << "A\n" << b.A;

@@ -17,16 +17,6 @@ std::string ReadAll(const fs::path& f) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// TrickyModel with its largest entry moved just inside CHOLMOD's range.
-LinearModel TrickyModelBelow1e308() {
-  LinearModel m = TrickyModel();
-  m.A(3, 3) = std::nextafter(1e308, 0.0);
-  for (auto* mat : {&m.A, &m.B, &m.C, &m.D})
-    for (Eigen::Index k = 0; k < mat->size(); ++k)
-      if (std::abs(mat->data()[k]) >= 1e308) mat->data()[k] = -9.999999999999999e307;
-  return m;
-}
-
 // ---- JSON ------------------------------------------------------------------
 
 TEST(JsonIo, RoundTripIsBitwiseExact) {
