@@ -254,6 +254,7 @@ LinearModel Append(const LinearModel& a, const LinearModel& b) {
 
 LinearModel CloseConnections(const LinearModel& model, const std::vector<SignalConnection>& wires, double gain,
                              const std::string& where) {
+  ValidateLinearModel(model, where);
   return CloseWires(model, ResolveWires(model, model, 0, 0, wires, gain, "", "", where), where);
 }
 

@@ -292,6 +292,20 @@ TEST(SelectSubsystem, ExplicitSourceInMessages) {
                    "export/model.mat: unknown input 'u9'; closest known: u1 u2");
 }
 
+TEST(CloseConnections, SelfLoopOfALag) {
+  // 1/(s+1) with its output fed back to its input with gain -3: pole at -4,
+  // and the external input still enters: y/r = 1/(s+4).
+  const LinearModel lag = FirstOrder(1, 1, "p");
+  const LinearModel cl = CloseConnections(lag, {{"p.y", "p.u"}}, -3.0, "loop");
+  EXPECT_EQ(cl.A(0, 0), -4.0);
+  EXPECT_LT(std::abs(Tf(cl, 0, 0, {0.0, 2.0}) - 1.0 / std::complex<double>(4.0, 2.0)), 1e-15);
+  ExpectInputError([&] { CloseConnections(lag, {{"p.q", "p.u"}}, 1.0, "loop"); },
+                   "loop: unknown output 'p.q'; closest known: p.y");
+  // Feed-through gain 1 closed with +1: I - D K = 0.
+  ExpectInputError([&] { CloseConnections(Gain(1.0, "k"), {{"k.y", "k.u"}}, 1.0, "loop"); },
+                   "loop: algebraic loop: I - D*K is singular through k.y->k.u");
+}
+
 TEST(PrefixSignalNames, MakesAppendPossible) {
   const LinearModel a = TwoByTwo();
   ExpectInputError([&] { Append(a, a); }, "append: state name 'x1' is used twice (states 1 and 3)");
