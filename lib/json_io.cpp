@@ -141,8 +141,8 @@ void ReadLinearModelMetadata(const json& j, LinearModel& model, const std::strin
     const Eigen::Index m = DimOr(j, "inputs", model.num_inputs(), source);
     const Eigen::Index p = DimOr(j, "outputs", model.num_outputs(), source);
     if (n != model.num_states() || m != model.num_inputs() || p != model.num_outputs())
-      Fail(source, "dims say " + std::to_string(n) + " states, " + std::to_string(m) + " inputs, " +
-                       std::to_string(p) + " outputs but the matrices have " + std::to_string(model.num_states()) +
+      Fail(source, "dims say " + Counted(n, "state") + ", " + Counted(m, "input") + ", " + Counted(p, "output") +
+                       " but the matrices have " + std::to_string(model.num_states()) +
                        ", " + std::to_string(model.num_inputs()) + ", " + std::to_string(model.num_outputs()));
   }
   const auto n = static_cast<size_t>(model.num_states()), m = static_cast<size_t>(model.num_inputs()),

@@ -78,7 +78,10 @@ void WriteDense(const Eigen::MatrixXd& m, const fs::path& file) {
   view.ncol = static_cast<size_t>(m.cols());
   view.nzmax = static_cast<size_t>(m.size());
   view.d = static_cast<size_t>(m.rows());
-  view.x = const_cast<double*>(m.data());
+  // CHOLMOD rejects a null value array even for an empty matrix (a model
+  // without states or inputs has some): point it at a dummy then.
+  static double empty_dummy = 0.0;
+  view.x = m.size() > 0 ? const_cast<double*>(m.data()) : &empty_dummy;
   view.xtype = CHOLMOD_REAL;
   view.dtype = CHOLMOD_DOUBLE;
   std::unique_ptr<FILE, FileCloser> f(std::fopen(file.c_str(), "w"));

@@ -166,6 +166,15 @@ TEST(MatrixMarketIo, BadInputMessages) {
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n3 2\n1\n2\n3\n4\n5\n6\n");
   ExpectInputError([&] { ReadMatrixMarket(dir); }, dir.string() + ": B has 3 rows but A is 4x4");
   ExpectInputError([&] { ReadMatrixMarket(dir / "nope"); }, (dir / "nope").string() + ": no such folder");
+  // names.json of another model: its sizes disagree with the matrices.
+  const fs::path other = Scratch("mtx_bad_names");
+  WriteMatrixMarket(TrickyModelBelow1e308(), other);
+  const fs::path gain = Scratch("mtx_gain");
+  WriteMatrixMarket(StaticGain(), gain);
+  fs::copy_file(gain / "names.json", other / "names.json", fs::copy_options::overwrite_existing);
+  ExpectInputError([&] { ReadMatrixMarket(other); },
+                   (other / "names.json").string() +
+                       ": dims say 0 states, 2 inputs, 1 output but the matrices have 4, 2, 3");
 }
 
 // ---- CSV -------------------------------------------------------------------
@@ -243,6 +252,24 @@ TEST(ModelIo, ExportWritesEveryFormatAndEachImportsBack) {
   for (const fs::path& p : {dir / "model.mat", dir / "model.json", dir / "mtx", dir / "mtx" / "C.mtx", dir / "csv", dir}) {
     SCOPED_TRACE(p.string());
     ExpectSameModel(m, ImportLinearModel(p));
+  }
+}
+
+TEST(ModelIo, ModelsWithoutStatesOrInputsRoundTripInEveryForm) {
+  LinearModel autonomous;
+  autonomous.A = Eigen::MatrixXd{{0, 1}, {-4, -0.4}};
+  autonomous.B.resize(2, 0);
+  autonomous.C = Eigen::MatrixXd{{1, 0}};
+  autonomous.D.resize(1, 0);
+  FillDefaultNames(autonomous);
+  int k = 0;
+  for (const LinearModel& m : {StaticGain(), autonomous}) {
+    const fs::path dir = Scratch("export_edge_" + std::to_string(k++));
+    ExportLinearModel(m, dir);
+    for (const fs::path& p : {dir / "model.mat", dir / "model.json", dir / "mtx", dir / "csv"}) {
+      SCOPED_TRACE(p.string());
+      ExpectSameModel(m, ImportLinearModel(p), false);
+    }
   }
 }
 
