@@ -1,0 +1,82 @@
+// `lvlin check CASE.toml`: validates a case file without running it.
+//
+// Reads the case with every check the run would apply (syntax, keys, types,
+// physical values, table order, CSV data, unknown keys, signal names) and
+// prints "CASE: ok" and a short summary, exit 0. Bad input: the message
+// "lvlin: error: file:line: key: problem" and exit 2. Writes no file.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <sstream>
+
+#include "analysis/cli/command.h"
+#include "models/case_loader.h"
+
+namespace {
+
+struct CheckOptions {
+  std::string case_file;
+};
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string Sci(double v) {
+  std::ostringstream s;
+  s << std::scientific << std::setprecision(3) << v;
+  return s.str();
+}
+
+int RunCheck(const CheckOptions& opts) {
+  const lvlin::VehicleCase c = lvlin::LoadCase(opts.case_file);
+  const double t = c.analysis.flight_time;
+  const double rad2deg = 180.0 / std::numbers::pi;
+  std::cout << opts.case_file << ": ok\n";
+  std::cout << "  case        " << c.name << ", flight time " << Fixed(t, 2) << " s ("
+            << c.analysis.reference << " reference)\n";
+  std::cout << "  vehicle     mass " << Fixed(c.mass.mass(t), 0) << " kg, CG station "
+            << Fixed(c.mass.cg_station(t), 3) << " m, thrust " << Fixed(c.thrust.thrust(t), 0)
+            << " N\n";
+  std::cout << "  nozzle      pivot station " << Fixed(c.nozzle.pivot_station, 3) << " m, mass "
+            << Fixed(c.nozzle.mass, 1) << " kg, pivot stiffness "
+            << Fixed(c.nozzle.stiffness_pitch, 0) << " / " << Fixed(c.nozzle.stiffness_yaw, 0)
+            << " N m/rad\n";
+  for (int i = 0; i < 2; ++i) {
+    const auto& p = c.pistons[static_cast<size_t>(i)];
+    std::cout << "  piston" << i + 1 << "     length " << Fixed((p.attach - p.anchor).norm(), 3)
+              << " m, rod stiffness " << Sci(p.rod_stiffness) << " N/m, loop gains "
+              << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m\n";
+  }
+  std::cout << "  aero        " << (c.aero.enabled ? "whole vehicle" : "off") << ", "
+            << c.aero.cn_alpha.size() << " Mach points\n";
+  std::cout << "  gnc         " << (c.gnc.enabled ? "on" : "off") << ", pitch controller order "
+            << c.gnc.pitch.den.size() - 1 << ", yaw order " << c.gnc.yaw.den.size() - 1 << "\n";
+  std::cout << "  environment atmosphere "
+            << (c.environment.atmosphere.is_standard() ? "US 1976" : "site table") << ", wind "
+            << (c.environment.wind.calm() ? "calm" : "profile") << ", gust ";
+  if (const auto& g = c.environment.wind.gust())
+    std::cout << Fixed(g->amplitude_m_s, 1) << " m/s at " << Fixed(g->center_altitude_m, 0) << " m";
+  else
+    std::cout << "none";
+  std::cout << "\n  launch      azimuth " << Fixed(c.launch.azimuth * rad2deg, 1) << " deg\n";
+  std::cout << "  analysis    " << c.analysis.inputs.size() << " inputs, "
+            << c.analysis.outputs.size() << " outputs, " << c.analysis.openings.size()
+            << " openings, " << c.analysis.bode.size() << " Bode pairs, " << c.analysis.loops.size()
+            << " loops, " << c.analysis.freq_points << " frequencies from "
+            << Fixed(c.analysis.freq_min_hz, 3) << " to " << Fixed(c.analysis.freq_max_hz, 1)
+            << " Hz\n";
+  return 0;
+}
+
+const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+  auto* sub = app.add_subcommand("check", "Validate a case file without running it");
+  auto opts = std::make_shared<CheckOptions>();
+  sub->add_option("case", opts->case_file, "case file (TOML)")->required();
+  return {sub, [opts] { return RunCheck(*opts); }};
+});
+
+}  // namespace

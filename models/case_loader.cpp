@@ -1,0 +1,539 @@
+#include "models/case_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "lib/closest_names.h"
+#include "lib/modal_toml.h"
+#include "lib/table.h"
+#include "lib/toml_reader.h"
+
+namespace lvlin {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+InputLocation WithLine(InputLocation at, int line) {
+  if (line > 0) at.line = line;
+  return at;
+}
+
+// ------------------------------------------------------------- table columns
+
+// One column of a table, inline in the TOML file or from a CSV file.
+struct Column {
+  std::string name;
+  std::vector<double> values;
+  std::vector<int> lines;  // source line of every value
+  InputLocation where;     // file and key (inline) or file and column (CSV)
+  InputLocation At(size_t i) const { return WithLine(where, i < lines.size() ? lines[i] : 0); }
+};
+
+// The columns of a table section: inline arrays named like the columns, or
+// `csv = "file.csv"` (relative to the case file) with the same column names
+// in its header. Unused CSV columns are reported like unknown keys.
+class ColumnSource {
+ public:
+  ColumnSource(const TomlTable& table, const TomlDocument& doc) : table_(table) {
+    if (table.Has("csv")) {
+      const std::string rel = table.String("csv");
+      const std::filesystem::path resolved = doc.Resolve(rel);
+      std::filesystem::path shown(rel);
+      if (shown.is_relative()) shown = std::filesystem::path(doc.file()).parent_path() / shown;
+      try {
+        csv_ = ReadCsv(resolved, shown.lexically_normal().string());
+      } catch (const InputError& e) {
+        if (e.problem() == "cannot open CSV file")
+          throw InputError(table.Where("csv"), "cannot open CSV file '" + resolved.string() + "'");
+        throw;
+      }
+      have_csv_ = true;
+    }
+  }
+
+  bool Has(const std::string& name) const {
+    if (!have_csv_) return table_.Has(name);
+    return std::find(csv_.header.begin(), csv_.header.end(), name) != csv_.header.end();
+  }
+
+  Column Get(const std::string& name, NumberRule rule = NumberRule::kFinite) {
+    Column c;
+    c.name = name;
+    if (!have_csv_) {
+      c.values = table_.NumberArray(name, rule, &c.lines);
+      c.where = table_.Where(name);
+      if (c.values.empty()) throw table_.Error(name, "table is empty");
+    } else {
+      const int idx = csv_.Column(name);
+      used_.insert(name);
+      c.values = csv_.columns[idx];
+      c.lines = csv_.row_lines;
+      c.where = {csv_.file, std::nullopt, name};
+      for (size_t i = 0; i < c.values.size(); ++i) CheckRule(c.values[i], rule, c.At(i));
+    }
+    return c;
+  }
+
+  // Optional column: `fallback` (one value per row of `like`) when absent.
+  Column GetOr(const std::string& name, const Column& like, double fallback,
+               NumberRule rule = NumberRule::kFinite) {
+    if (Has(name)) return Get(name, rule);
+    Column c = like;
+    c.name = name;
+    std::fill(c.values.begin(), c.values.end(), fallback);
+    return c;
+  }
+
+  // Every column the same length as `x`.
+  static void SameLength(const Column& x, const Column& y) {
+    if (y.values.size() != x.values.size())
+      throw InputError(y.where, "has " + std::to_string(y.values.size()) + " values but " + x.name +
+                                    " has " + std::to_string(x.values.size()));
+  }
+
+  void RejectUnknownColumns() const {
+    if (!have_csv_) return;
+    for (const auto& h : csv_.header) {
+      if (used_.count(h)) continue;
+      std::string best;
+      int best_d = 1 << 30;
+      for (const auto& u : used_)
+        if (int d = EditDistance(h, u); d < best_d) best_d = d, best = u;
+      std::string msg = "unknown column";
+      if (!best.empty() && best_d <= std::max<int>(2, static_cast<int>(h.size()) / 3))
+        msg += "; did you mean '" + best + "'?";
+      throw InputError({csv_.file, csv_.header_line, h}, msg);
+    }
+  }
+
+  static void CheckRule(double v, NumberRule rule, const InputLocation& at) {
+    switch (rule) {
+      case NumberRule::kFinite: break;
+      case NumberRule::kPositive:
+        if (!(v > 0)) throw InputError(at, "must be positive, got " + Num(v));
+        break;
+      case NumberRule::kNonNegative:
+        if (!(v >= 0)) throw InputError(at, "must be non-negative, got " + Num(v));
+        break;
+      case NumberRule::kUnitInterval:
+        if (!(v >= 0 && v <= 1)) throw InputError(at, "must be in [0, 1], got " + Num(v));
+        break;
+    }
+  }
+
+ private:
+  TomlTable table_;
+  bool have_csv_ = false;
+  CsvData csv_;
+  std::set<std::string> used_;
+};
+
+Table1D MakeTable(const Column& x, const Column& y, double y_scale = 1.0) {
+  ColumnSource::SameLength(x, y);
+  std::vector<double> v = y.values;
+  for (double& e : v) e *= y_scale;
+  return Table1D(x.values, std::move(v), x.where, x.lines);
+}
+
+// A 1-D table section with abscissa `x_name` and ordinate `y_name`.
+Table1D ReadTable1D(const TomlTable& t, const TomlDocument& doc, const std::string& x_name,
+                    const std::string& y_name, NumberRule y_rule = NumberRule::kFinite,
+                    double y_scale = 1.0) {
+  ColumnSource src(t, doc);
+  const Column x = src.Get(x_name);
+  const Table1D table = MakeTable(x, src.Get(y_name, y_rule), y_scale);
+  src.RejectUnknownColumns();
+  return table;
+}
+
+Eigen::Vector3d ReadVector3(const TomlTable& t, const std::string& key,
+                            const Eigen::Vector3d& fallback) {
+  if (!t.Has(key)) return fallback;
+  const std::vector<double> v = t.NumberArray(key);
+  if (v.size() != 3)
+    throw t.Error(key, "expected 3 numbers, got " + std::to_string(v.size()));
+  return {v[0], v[1], v[2]};
+}
+
+Eigen::Vector3d ReadVector3(const TomlTable& t, const std::string& key) {
+  if (!t.Has(key)) t.NumberArray(key);  // throws "missing required key"
+  return ReadVector3(t, key, Eigen::Vector3d::Zero());
+}
+
+// Symmetric positive definite (or semi-definite) inertia tensor that
+// satisfies the triangle inequality of a rigid body's principal moments.
+void CheckInertia(const Eigen::Matrix3d& J, const InputLocation& at, bool allow_zero,
+                  const std::string& when) {
+  const double scale = std::max(1.0, J.cwiseAbs().maxCoeff());
+  if (!J.isApprox(J.transpose(), 1e-12) && (J - J.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
+    throw InputError(at, "inertia tensor" + when + " is not symmetric");
+  const Eigen::Vector3d l = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(J).eigenvalues();
+  const std::string eig = Num(l(0)) + ", " + Num(l(1)) + ", " + Num(l(2)) + " kg m^2";
+  const double tol = 1e-9 * scale;
+  if (allow_zero ? l(0) < -tol : !(l(0) > tol))
+    throw InputError(at, "inertia tensor" + when + " is not positive " +
+                             (allow_zero ? "semi-definite" : "definite") + " (principal moments " +
+                             eig + ")");
+  if (l(0) + l(1) < l(2) - tol)
+    throw InputError(at, "inertia tensor" + when +
+                             " violates the triangle inequality of a rigid body (principal "
+                             "moments " + eig + ")");
+}
+
+// ------------------------------------------------------------- sections
+
+void ReadMass(const TomlTable& t, const TomlDocument& doc, MassPropertiesParams& m) {
+  ColumnSource src(t, doc);
+  const Column time = src.Get("time_s");
+  const Column mass = src.Get("mass_kg", NumberRule::kPositive);
+  const Column cg = src.Get("cg_station_m");
+  const Column cg_y = src.GetOr("cg_y_m", time, 0.0);
+  const Column cg_z = src.GetOr("cg_z_m", time, 0.0);
+  const Column jxx = src.Get("Jxx_kg_m2", NumberRule::kPositive);
+  const Column jyy = src.Get("Jyy_kg_m2", NumberRule::kPositive);
+  const Column jzz = src.Get("Jzz_kg_m2", NumberRule::kPositive);
+  const Column jxy = src.GetOr("Jxy_kg_m2", time, 0.0);
+  const Column jxz = src.GetOr("Jxz_kg_m2", time, 0.0);
+  const Column jyz = src.GetOr("Jyz_kg_m2", time, 0.0);
+  for (const Column* c : {&mass, &cg, &cg_y, &cg_z, &jxx, &jyy, &jzz, &jxy, &jxz, &jyz})
+    ColumnSource::SameLength(time, *c);
+  src.RejectUnknownColumns();
+
+  m.mass = MakeTable(time, mass);
+  m.cg_station = MakeTable(time, cg);
+  m.cg_y = MakeTable(time, cg_y);
+  m.cg_z = MakeTable(time, cg_z);
+  const size_t n = time.values.size();
+  Eigen::MatrixXd inertia(static_cast<Eigen::Index>(n), 6);
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::Matrix3d J;
+    J << jxx.values[i], jxy.values[i], jxz.values[i], jxy.values[i], jyy.values[i], jyz.values[i],
+        jxz.values[i], jyz.values[i], jzz.values[i];
+    CheckInertia(J, jxx.At(i), false, " at time_s = " + Num(time.values[i]));
+    inertia.row(static_cast<Eigen::Index>(i)) << jxx.values[i], jyy.values[i], jzz.values[i],
+        jxy.values[i], jxz.values[i], jyz.values[i];
+  }
+  m.inertia = TableVec(time.values, std::move(inertia), time.where, time.lines);
+}
+
+void ReadThrust(const TomlTable& t, const TomlDocument& doc, ThrustParams& p) {
+  p.thrust = ReadTable1D(t, doc, "time_s", "thrust_N", NumberRule::kNonNegative);
+  p.exit_area = t.Number("exit_area_m2", 0.0, NumberRule::kNonNegative);
+  p.misalignment_pitch = t.Number("misalignment_pitch_deg", 0.0) * kDeg;
+  p.misalignment_yaw = t.Number("misalignment_yaw_deg", 0.0) * kDeg;
+}
+
+// A per-axis value: `<base>_pitch_<unit>` / `<base>_yaw_<unit>`, each
+// defaulting to `<base>_<unit>` (required when an axis value is absent).
+std::pair<double, double> ReadAxisPair(const TomlTable& t, const std::string& base,
+                                       const std::string& unit, NumberRule rule) {
+  const std::string both = base + "_" + unit, pitch = base + "_pitch_" + unit,
+                    yaw = base + "_yaw_" + unit;
+  const bool has_pitch = t.Has(pitch), has_yaw = t.Has(yaw);
+  double common = 0;
+  if (!has_pitch || !has_yaw) common = t.Number(both, rule);
+  return {has_pitch ? t.Number(pitch, rule) : common, has_yaw ? t.Number(yaw, rule) : common};
+}
+
+void ReadNozzle(const TomlTable& t, NozzleParams& n) {
+  n.pivot_station = t.Number("pivot_station_m");
+  n.mass = t.Number("mass_kg", NumberRule::kNonNegative);
+  n.cg_offset = t.Number("cg_offset_m");
+  // inertia_cg_kg_m2: [Ixx, Iyy, Izz] (principal, N axes) or a 3 x 3 tensor.
+  const InputLocation at = t.Where("inertia_cg_kg_m2");
+  if (t.IsArrayOfArrays("inertia_cg_kg_m2")) {
+    n.inertia_cg = t.NumberMatrix("inertia_cg_kg_m2", 3, 3);
+  } else {
+    const std::vector<double> d = t.NumberArray("inertia_cg_kg_m2");
+    if (d.size() != 3)
+      throw t.Error("inertia_cg_kg_m2", "expected [Ixx, Iyy, Izz] or a 3 x 3 tensor, got " +
+                                            std::to_string(d.size()) + " numbers");
+    n.inertia_cg = Eigen::Vector3d(d[0], d[1], d[2]).asDiagonal();
+  }
+  CheckInertia(n.inertia_cg, at, true, "");
+  std::tie(n.stiffness_pitch, n.stiffness_yaw) =
+      ReadAxisPair(t, "stiffness", "Nm_rad", NumberRule::kNonNegative);
+  std::tie(n.damping_pitch, n.damping_yaw) =
+      ReadAxisPair(t, "damping", "Nms_rad", NumberRule::kNonNegative);
+  n.neutral_pitch = t.Number("neutral_pitch_deg", 0.0) * kDeg;
+  n.neutral_yaw = t.Number("neutral_yaw_deg", 0.0) * kDeg;
+}
+
+void ReadPiston(const TomlTable& t, PistonParams& p) {
+  p.anchor = ReadVector3(t, "anchor_m");
+  p.attach = ReadVector3(t, "attach_m");
+  if ((p.attach - p.anchor).norm() < 1e-6)
+    throw t.Error("attach_m", "coincides with anchor_m: the actuator has no length");
+  p.rod_stiffness = t.Number("rod_stiffness_N_m", NumberRule::kPositive);
+  p.rod_damping = t.Number("rod_damping_Ns_m", 0.0, NumberRule::kNonNegative);
+  const MotorParams motor_default;
+  if (auto m = t.OptionalTable("motor")) {
+    p.motor.rotor_inertia =
+        m->Number("rotor_inertia_kg_m2", motor_default.rotor_inertia, NumberRule::kPositive);
+    p.motor.screw_lead = m->Number("screw_lead_m", motor_default.screw_lead, NumberRule::kPositive);
+    p.motor.gear_ratio = m->Number("gear_ratio", motor_default.gear_ratio, NumberRule::kPositive);
+    p.motor.viscous = m->Number("viscous_Ns_m", motor_default.viscous, NumberRule::kNonNegative);
+    p.motor.force_limit = m->Number("force_limit_N", kInfinity, NumberRule::kPositive);
+  }
+  const TomlTable loop = t.Table("loop");
+  p.loop.position_gain = loop.Number("position_gain_1_s", NumberRule::kPositive);
+  p.loop.rate_gain = loop.Number("rate_gain_Ns_m", NumberRule::kPositive);
+  p.loop.rate_limit = loop.Number("rate_limit_m_s", kInfinity, NumberRule::kPositive);
+  p.loop.stroke_limit = loop.Number("stroke_limit_m", kInfinity, NumberRule::kPositive);
+}
+
+void ReadAero(const TomlTable& t, const TomlDocument& doc, AeroParams& a) {
+  a.enabled = t.Bool("enabled", true);
+  a.reference_area = t.Number("reference_area_m2", a.enabled ? NumberRule::kPositive
+                                                             : NumberRule::kNonNegative);
+  ColumnSource src(t, doc);
+  const Column mach = src.Get("mach", NumberRule::kNonNegative);
+  a.cn_alpha = MakeTable(mach, src.Get("cn_alpha_1_rad"));
+  a.ca = MakeTable(mach, src.Get("ca"));
+  a.cp_station = MakeTable(mach, src.Get("cp_station_m"));
+  src.RejectUnknownColumns();
+}
+
+TransferFunction ReadTf(const TomlTable& t) {
+  return {t.NumberArray("num"), t.NumberArray("den")};
+}
+
+TransferFunction ReadChannel(const TomlTable& t) {
+  TransferFunction tf;
+  const std::string type = t.Choice("type", {"gain", "pd", "pid", "tf"}, "pd");
+  try {
+    if (type == "gain") {
+      tf = Gain(t.Number("kp"));
+    } else if (type == "pd") {
+      tf = Pd(t.Number("kp"), t.Number("kd_s"), t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative));
+    } else if (type == "pid") {
+      tf = Pid(t.Number("kp"), t.Number("ki_1_s"), t.Number("kd_s"),
+               t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative));
+    } else {
+      tf = ReadTf(t);
+    }
+  } catch (const InputError& e) {
+    if (!e.where().file.empty()) throw;
+    throw InputError(t.Where(), e.problem());
+  }
+  Realize(tf, t.Where());  // the controller alone must be proper
+  for (const TomlTable& f : t.TableArray("filter")) {
+    const std::string ftype = f.Choice("type", {"notch", "lowpass2", "lag", "second_order", "tf"}, "");
+    try {
+      if (ftype == "notch") {
+        tf = Cascade(tf, Notch(kTwoPi * f.Number("freq_hz", NumberRule::kPositive),
+                               f.Number("zeta_num", NumberRule::kNonNegative),
+                               f.Number("zeta_den", NumberRule::kPositive)));
+      } else if (ftype == "lowpass2") {
+        tf = Cascade(tf, LowPass2(kTwoPi * f.Number("freq_hz", NumberRule::kPositive),
+                                  f.Number("zeta", NumberRule::kPositive)));
+      } else if (ftype == "lag") {
+        tf = Cascade(tf, FirstOrderLag(f.Number("tau_s", NumberRule::kPositive)));
+      } else if (ftype == "second_order") {
+        tf = Cascade(tf, SecondOrderFilter(kTwoPi * f.Number("num_freq_hz", NumberRule::kPositive),
+                                           f.Number("num_zeta", NumberRule::kNonNegative),
+                                           kTwoPi * f.Number("den_freq_hz", NumberRule::kPositive),
+                                           f.Number("den_zeta", NumberRule::kPositive)));
+      } else {
+        tf = Cascade(tf, ReadTf(f));
+      }
+    } catch (const InputError& e) {
+      if (!e.where().file.empty()) throw;
+      throw InputError(f.Where(), e.problem());
+    }
+  }
+  Realize(tf, t.Where());  // improper or degenerate: reported here, at the channel
+  return tf;
+}
+
+void ReadGnc(const TomlTable& t, const TomlDocument& doc, GncParams& g) {
+  g.enabled = t.Bool("enabled", true);
+  if (auto c = t.OptionalTable("pitch")) g.pitch = ReadChannel(*c);
+  if (auto c = t.OptionalTable("yaw")) g.yaw = ReadChannel(*c);
+  if (auto c = t.OptionalTable("roll")) g.roll = ReadChannel(*c);
+  if (t.Has("mixing_m_rad")) g.mixing = t.NumberMatrix("mixing_m_rad", 2, 3);
+  if (auto p = t.OptionalTable("pitch_programme"))
+    g.pitch_programme = ReadTable1D(*p, doc, "time_s", "pitch_deg", NumberRule::kFinite, kDeg);
+  if (auto p = t.OptionalTable("yaw_programme"))
+    g.yaw_programme = ReadTable1D(*p, doc, "time_s", "yaw_deg", NumberRule::kFinite, kDeg);
+  if (auto p = t.OptionalTable("roll_programme"))
+    g.roll_programme = ReadTable1D(*p, doc, "time_s", "roll_deg", NumberRule::kFinite, kDeg);
+}
+
+void ReadEarth(const TomlTable& t, EarthParams& e) {
+  const EarthParams d;
+  e.mu = t.Number("mu_m3_s2", d.mu, NumberRule::kPositive);
+  e.radius = t.Number("radius_m", d.radius, NumberRule::kPositive);
+  e.gravity = t.Bool("gravity", d.gravity);
+  e.gravity_gradient = t.Bool("gravity_gradient", d.gravity_gradient);
+}
+
+void ReadEnvironment(const TomlTable& t, const TomlDocument& doc, EnvironmentParams& env) {
+  if (auto a = t.OptionalTable("atmosphere")) {
+    const std::string model = a->Choice("model", {"us1976", "table"}, "us1976");
+    if (model == "table") {
+      ColumnSource src(*a, doc);
+      const Column z = src.Get("altitude_m");
+      const Column T = src.Get("temperature_K", NumberRule::kPositive);
+      const Column p = src.Get("pressure_Pa", NumberRule::kPositive);
+      const Column rho = src.Get("density_kg_m3", NumberRule::kPositive);
+      for (const Column* c : {&T, &p, &rho}) ColumnSource::SameLength(z, *c);
+      src.RejectUnknownColumns();
+      env.atmosphere = Atmosphere::FromTable(z.values, T.values, p.values, rho.values, z.where, z.lines);
+    }
+  }
+  if (auto w = t.OptionalTable("wind")) {
+    ColumnSource src(*w, doc);
+    const Column z = src.Get("altitude_m");
+    const Column v = src.Get("speed_m_s", NumberRule::kNonNegative);
+    const Column dir = src.Get("direction_deg");
+    ColumnSource::SameLength(z, v);
+    ColumnSource::SameLength(z, dir);
+    src.RejectUnknownColumns();
+    env.wind = WindField(z.values, v.values, dir.values, z.where, z.lines);
+  }
+  if (auto g = t.OptionalTable("gust")) {
+    GustParams gust;
+    gust.amplitude_m_s = g->Number("amplitude_m_s", NumberRule::kNonNegative);
+    gust.center_altitude_m = g->Number("center_altitude_m");
+    gust.thickness_m = g->Number("thickness_m", NumberRule::kPositive);
+    gust.direction_deg = g->Number("direction_deg");
+    env.wind.SetGust(gust, g->Where());
+  }
+}
+
+bool IsSignalName(const std::string& s) {
+  // dotted lowercase: block.quantity[.axis], e.g. piston1.cmd, nozzle.hinge_torque.x
+  if (s.empty() || s.front() == '.' || s.back() == '.' || s.find("..") != std::string::npos)
+    return false;
+  if (s.find('.') == std::string::npos) return false;
+  if (!(s[0] >= 'a' && s[0] <= 'z')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.';
+  });
+}
+
+std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key,
+                                     std::vector<SignalNameUse>& uses,
+                                     const std::vector<std::string>& fallback = {}) {
+  const bool present = t.Has(key);
+  std::vector<std::string> names = t.StringArray(key, fallback);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const InputLocation at = present ? t.WhereElement(key, i) : t.Where();
+    if (!IsSignalName(names[i]))
+      throw InputError(at, "'" + names[i] +
+                               "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
+    uses.push_back({names[i], at});
+  }
+  return names;
+}
+
+std::string ReadSignal(const TomlTable& t, const std::string& key,
+                       std::vector<SignalNameUse>& uses) {
+  const std::string name = t.String(key);
+  if (!IsSignalName(name))
+    throw t.Error(key, "'" + name + "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
+  uses.push_back({name, t.Where(key)});
+  return name;
+}
+
+void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
+                  std::vector<SignalNameUse>& uses) {
+  a.flight_time = t.Number("flight_time_s", initial_time);
+  a.reference = t.Choice("reference", {"case", "simulation"}, "case");
+  a.inputs = ReadSignals(t, "inputs", uses);
+  a.outputs = ReadSignals(t, "outputs", uses);
+  a.openings = ReadSignals(t, "openings", uses, {});
+  a.freq_min_hz = t.Number("freq_min_hz", 0.01, NumberRule::kPositive);
+  a.freq_max_hz = t.Number("freq_max_hz", 1000.0, NumberRule::kPositive);
+  if (!(a.freq_max_hz > a.freq_min_hz))
+    throw t.Error("freq_max_hz", "must exceed freq_min_hz (" + Num(a.freq_min_hz) + "), got " +
+                                     Num(a.freq_max_hz));
+  const long long n = t.Integer("freq_points", 400);
+  if (n < 2 || n > 1000000) throw t.Error("freq_points", "must be in [2, 1000000], got " + std::to_string(n));
+  a.freq_points = static_cast<int>(n);
+  for (const TomlTable& b : t.TableArray("bode"))
+    a.bode.push_back({ReadSignal(b, "input", uses), ReadSignal(b, "output", uses)});
+  for (const TomlTable& l : t.TableArray("loop")) {
+    LoopSpec loop;
+    loop.name = l.String("name");
+    loop.input = ReadSignal(l, "input", uses);
+    loop.output = ReadSignal(l, "output", uses);
+    loop.openings = ReadSignals(l, "openings", uses, {});
+    loop.sign = l.Number("sign", -1.0);
+    if (loop.sign != 1.0 && loop.sign != -1.0)
+      throw l.Error("sign", "must be +1 or -1, got " + Num(loop.sign));
+    a.loops.push_back(std::move(loop));
+  }
+}
+
+}  // namespace
+
+LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
+  const TomlDocument doc = TomlDocument::Load(toml, display_name);
+  const TomlTable root = doc.root();
+  LoadedCase out;
+  VehicleCase& c = out.vehicle;
+  c.source_file = doc.file();
+  c.name = toml.stem().string();
+  if (auto meta = root.OptionalTable("case")) {
+    c.name = meta->String("name", c.name);
+    meta->String("description", "");
+  }
+  ReadMass(root.Table("mass"), doc, c.mass);
+  ReadThrust(root.Table("thrust"), doc, c.thrust);
+  ReadNozzle(root.Table("nozzle"), c.nozzle);
+  ReadPiston(root.Table("piston1"), c.pistons[0]);
+  ReadPiston(root.Table("piston2"), c.pistons[1]);
+  ReadAero(root.Table("aero"), doc, c.aero);
+  c.imu.station = root.Table("imu").Number("station_m");
+  if (auto g = root.OptionalTable("gnc")) ReadGnc(*g, doc, c.gnc);
+  if (auto e = root.OptionalTable("earth")) ReadEarth(*e, c.earth);
+  if (auto e = root.OptionalTable("environment")) ReadEnvironment(*e, doc, c.environment);
+  if (auto l = root.OptionalTable("launch")) {
+    c.launch.site_altitude = l->Number("site_altitude_m", 0.0);
+    c.launch.azimuth = l->Number("azimuth_deg", 0.0) * kDeg;
+  }
+  if (auto s = root.OptionalTable("initial")) {
+    c.initial.time = s->Number("time_s", 0.0);
+    c.initial.position = ReadVector3(*s, "position_m", Eigen::Vector3d::Zero());
+    c.initial.velocity = ReadVector3(*s, "velocity_m_s", Eigen::Vector3d::Zero());
+    c.initial.pitch = s->Number("pitch_deg", 0.0) * kDeg;
+    c.initial.yaw = s->Number("yaw_deg", 0.0) * kDeg;
+    c.initial.roll = s->Number("roll_deg", 0.0) * kDeg;
+    c.initial.body_rate = ReadVector3(*s, "body_rate_rad_s", Eigen::Vector3d::Zero());
+  }
+  if (auto m = root.OptionalTable("modes"))
+    c.modes = std::make_shared<const ModalData>(ReadModalSection(*m, doc));
+  ReadAnalysis(root.Table("analysis"), c.initial.time, c.analysis, out.signal_names);
+  doc.RejectUnknownKeys();
+  return out;
+}
+
+void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegistry& registry) {
+  for (const auto& use : names) {
+    try {
+      registry.Resolve(use.name);
+    } catch (const InputError& e) {
+      throw InputError(use.where, e.problem());
+    }
+  }
+}
+
+VehicleCase LoadCase(const std::filesystem::path& toml) {
+  LoadedCase loaded = ReadCaseFile(toml);
+  return std::move(loaded.vehicle);
+}
+
+}  // namespace lvlin

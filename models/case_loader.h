@@ -1,0 +1,63 @@
+#pragma once
+// Case files: a TOML description of a vehicle at a flight condition and the
+// analyses to run on it, loaded into the plant's parameter structs
+// (models/vehicle_params.h). The schema, every key with its unit and
+// default, is documented in the README ("Case file schema").
+//
+// Conventions:
+//   * SI units, the unit in the key name (`mass_kg`, `thrust_N`,
+//     `station_m`); degrees and Hz only in keys ending in `_deg` / `_hz`,
+//     converted to rad and rad/s here;
+//   * tables (mass properties, thrust, aerodynamics, programmes, wind,
+//     atmosphere) are either inline arrays named like their columns or a
+//     CSV file (`csv = "file.csv"`, relative to the case file) whose header
+//     uses the same column names;
+//   * frames as in DESIGN.md: I (x up, y east, z north), body stations in
+//     metres from the aft end along x_B; wind direction meteorological (the
+//     direction it blows FROM, clockwise from north).
+//
+// Everything is checked before anything runs: a TOML syntax error, a missing
+// key, a wrong type, a non-physical value (non-positive mass, an inertia
+// tensor that is not positive definite or violates the triangle inequality,
+// non-finite numbers), an unsorted table, an unknown key (reported with the
+// closest known one) or an unknown signal name in [analysis] throws
+// InputError "file:line: key: message".
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lib/errors.h"
+#include "lib/signals.h"
+#include "models/vehicle_params.h"
+
+namespace lvlin {
+
+/// A signal name written in the case and where it was written.
+struct SignalNameUse {
+  std::string name;
+  InputLocation where;
+};
+
+/// A case as read: the parameters plus the source of every signal name, so
+/// that names can be checked against the plant's registry with their line.
+struct LoadedCase {
+  VehicleCase vehicle;
+  std::vector<SignalNameUse> signal_names;
+};
+
+/// Reads and checks a case file (everything except the signal names' meaning;
+/// their syntax, dotted lowercase, is checked). `display_name` is the file
+/// name used in messages (default: the path as given).
+LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name = {});
+
+/// Checks every name against `registry` (a scalar signal or a group);
+/// throws InputError at the name's location, e.g.
+///   cases/liftoff.toml:88: analysis.outputs: unknown signal 'nozle.yaw'; closest known: nozzle.yaw ...
+void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegistry& registry);
+
+/// ReadCaseFile() and, where the plant's signal registry can be built from the
+/// case, CheckSignalNames() against it.
+VehicleCase LoadCase(const std::filesystem::path& toml);
+
+}  // namespace lvlin

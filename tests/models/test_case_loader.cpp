@@ -1,0 +1,404 @@
+// Case files: the shipped lift-off case loads with its sourced numbers, and
+// every kind of bad input is reported with file, line and key (exact text),
+// by the loader and through `lvlin check` (exit 2, nothing written).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "lib/errors.h"
+#include "lib/signals.h"
+#include "models/case_loader.h"
+
+namespace lvlin {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small valid case, every required key once (line numbers matter below).
+constexpr const char* kMinimalCase = R"([mass]
+time_s = [0.0, 10.0]
+mass_kg = [1000.0, 900.0]
+cg_station_m = [5.0, 5.5]
+Jxx_kg_m2 = [100.0, 90.0]
+Jyy_kg_m2 = [5000.0, 4500.0]
+Jzz_kg_m2 = [5000.0, 4500.0]
+
+[thrust]
+time_s = [0.0, 10.0]
+thrust_N = [20000.0, 20000.0]
+
+[nozzle]
+pivot_station_m = 1.0
+mass_kg = 10.0
+cg_offset_m = 0.2
+inertia_cg_kg_m2 = [1.0, 2.0, 2.0]
+stiffness_Nm_rad = 1000.0
+damping_Nms_rad = 10.0
+
+[piston1]
+anchor_m = [1.5, 0.3, 0.0]
+attach_m = [0.9, 0.3, 0.0]
+rod_stiffness_N_m = 1.0e7
+rod_damping_Ns_m = 100.0
+
+[piston1.loop]
+position_gain_1_s = 40.0
+rate_gain_Ns_m = 1000.0
+
+[piston2]
+anchor_m = [1.5, 0.0, 0.3]
+attach_m = [0.9, 0.0, 0.3]
+rod_stiffness_N_m = 1.0e7
+
+[piston2.loop]
+position_gain_1_s = 40.0
+rate_gain_Ns_m = 1000.0
+
+[aero]
+reference_area_m2 = 0.5
+mach = [0.0, 1.0]
+cn_alpha_1_rad = [2.0, 3.0]
+ca = [0.3, 0.5]
+cp_station_m = [7.0, 7.5]
+
+[imu]
+station_m = 8.0
+
+[analysis]
+inputs = ["piston1.cmd", "piston2.cmd"]
+outputs = ["nozzle.yaw", "piston2.force"]
+openings = ["gnc.piston_cmd"]
+)";
+
+fs::path TmpRoot() {
+  const char* env = std::getenv("LVLIN_TEST_TMP");
+  fs::path dir = fs::path(env ? env : fs::temp_directory_path().string()) / "models_test_case_loader";
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Replaces the one occurrence of `from` by `to` (fails the test otherwise).
+std::string Edit(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  EXPECT_EQ(text.find(from, at + 1), std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// Writes `text` as <dir>/case.toml in a fresh folder named `name`.
+fs::path WriteCase(const std::string& name, const std::string& text) {
+  const fs::path dir = TmpRoot() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "case.toml") << text;
+  return dir / "case.toml";
+}
+
+std::string LoadError(const fs::path& file) {
+  try {
+    ReadCaseFile(file, "case.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+struct CliResult {
+  int exit_code;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs `lvlin check case.toml` inside the case's folder (so messages carry the
+// relative name); stdout/stderr go to files beside the folder.
+CliResult RunCheck(const fs::path& case_file) {
+  const fs::path dir = case_file.parent_path();
+  const fs::path out = dir.string() + ".stdout", err = dir.string() + ".stderr";
+  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(LVLIN_EXE) +
+                          "' check case.toml > '" + out.string() + "' 2> '" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), Slurp(out), Slurp(err)};
+}
+
+std::vector<std::string> FilesIn(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The loader's message and `lvlin check`'s: exit 2, the same text, no file written.
+void ExpectBadCase(const std::string& name, const std::string& text, const std::string& message) {
+  const fs::path file = WriteCase(name, text);
+  EXPECT_EQ(LoadError(file), message);
+  const CliResult r = RunCheck(file);
+  EXPECT_EQ(r.exit_code, 2) << name;
+  EXPECT_EQ(r.err, "lvlin: error: " + message + "\n") << name;
+  EXPECT_EQ(r.out, "") << name;
+  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"}) << name;
+}
+
+TEST(CaseLoader, MinimalCaseLoadsWithDefaults) {
+  const fs::path file = WriteCase("minimal", kMinimalCase);
+  const LoadedCase loaded = ReadCaseFile(file, "case.toml");
+  const VehicleCase& c = loaded.vehicle;
+  EXPECT_EQ(c.name, "case");
+  EXPECT_DOUBLE_EQ(c.mass.mass(5.0), 950.0);
+  EXPECT_DOUBLE_EQ(c.mass.inertia(5.0)(1), 4750.0);
+  EXPECT_DOUBLE_EQ(c.mass.inertia(5.0)(3), 0.0);  // Jxy defaults to 0
+  EXPECT_DOUBLE_EQ(c.nozzle.inertia_cg(1, 1), 2.0);
+  EXPECT_DOUBLE_EQ(c.nozzle.stiffness_yaw, 1000.0);
+  EXPECT_DOUBLE_EQ(c.pistons[1].rod_damping, 0.0);
+  EXPECT_TRUE(std::isinf(c.pistons[1].loop.rate_limit));
+  EXPECT_DOUBLE_EQ(c.pistons[0].motor.screw_lead, 0.010);
+  EXPECT_TRUE(c.environment.atmosphere.is_standard());
+  EXPECT_TRUE(c.environment.wind.calm());
+  EXPECT_EQ(c.analysis.freq_points, 400);
+  EXPECT_DOUBLE_EQ(c.analysis.freq_min_hz, 0.01);
+  ASSERT_EQ(loaded.signal_names.size(), 5u);
+  EXPECT_EQ(loaded.signal_names[3].name, "piston2.force");
+  EXPECT_EQ(*loaded.signal_names[3].where.line, 52);
+  EXPECT_EQ(loaded.signal_names[3].where.key, "analysis.outputs");
+}
+
+TEST(CaseLoader, ShippedLiftoffCase) {
+  const fs::path file = fs::path(LVLIN_SOURCE_DIR) / "cases" / "liftoff.toml";
+  const VehicleCase c = LoadCase(file);
+  // vehicles.md §3: 137 t at lift-off, flexseal 1.52e4 N m/deg, 1.74e2 N m s/deg,
+  // stroke 0.141 m; P80 peak thrust 250 t for 7 s.
+  EXPECT_DOUBLE_EQ(c.mass.mass(0.0), 137000.0);
+  EXPECT_NEAR(c.nozzle.stiffness_pitch, 1.52e4 * 180.0 / std::numbers::pi, 0.001 * 8.709e5);
+  EXPECT_NEAR(c.nozzle.damping_yaw, 1.74e2 * 180.0 / std::numbers::pi, 0.001 * 9.97e3);
+  EXPECT_DOUBLE_EQ(c.pistons[0].loop.stroke_limit, 0.141);
+  EXPECT_NEAR(c.thrust.thrust(5.0), 250e3 * 9.80665, 0.001 * 2.452e6);
+  // Nozzle inertia about the pivot: 1.40e3 kg m^2.
+  EXPECT_NEAR(c.nozzle.inertia_cg(1, 1) + c.nozzle.mass * c.nozzle.cg_offset * c.nozzle.cg_offset,
+              1400.0, 1e-9);
+  // Lever arm 1.35 m of each actuator about the pivot (line parallel to x_B).
+  for (const auto& p : c.pistons) {
+    const Eigen::Vector3d pivot(c.nozzle.pivot_station, 0, 0);
+    const Eigen::Vector3d e = (p.attach - p.anchor).normalized();
+    EXPECT_NEAR(((p.anchor - pivot) - (p.anchor - pivot).dot(e) * e).norm(), 1.35, 1e-12);
+  }
+  // The TVC loop gains reproduce the reduced VEGA TVC model 67.8^2/(s^2 + 90.9 s + 67.8^2)
+  // with a rigid rod: (m_eq + m_L) s^2 + rate_gain s + rate_gain position_gain + k_L.
+  const auto& p = c.pistons[0];
+  const double lead_gain = 2 * std::numbers::pi * p.motor.gear_ratio / p.motor.screw_lead;
+  const double m_eq = p.motor.rotor_inertia * lead_gain * lead_gain;
+  const double m_L = 1400.0 / (1.35 * 1.35), k_L = c.nozzle.stiffness_pitch / (1.35 * 1.35);
+  const double M = m_eq + m_L;
+  EXPECT_NEAR(std::sqrt((p.loop.rate_gain * p.loop.position_gain + k_L) / M), 67.8, 0.01);
+  EXPECT_NEAR(p.loop.rate_gain / M, 90.9, 0.01);
+  // Gust of the seed's off-nominal run: 9 m/s at 3500 m.
+  ASSERT_TRUE(c.environment.wind.gust().has_value());
+  EXPECT_NEAR(c.environment.wind.Speed(3500.0) - c.environment.wind.ProfileVelocityInertial(3500.0).norm(),
+              9.0, 1e-9);
+  EXPECT_EQ(c.analysis.bode.size(), 2u);
+  EXPECT_EQ(c.analysis.bode[0].input, "piston1.cmd");
+  EXPECT_EQ(c.analysis.bode[0].output, "nozzle.yaw");
+  EXPECT_EQ(c.analysis.bode[1].output, "piston2.force");
+  EXPECT_DOUBLE_EQ(c.analysis.freq_max_hz, 1000.0);
+}
+
+TEST(CaseLoader, LiftoffThroughCheckCommand) {
+  const fs::path dir = fs::path(LVLIN_SOURCE_DIR);
+  const fs::path out = TmpRoot() / "liftoff.stdout";
+  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(LVLIN_EXE) +
+                          "' check cases/liftoff.toml > '" + out.string() + "' 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
+  const std::string text = Slurp(out);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "cases/liftoff.toml: ok");
+  EXPECT_NE(text.find("mass 137000 kg"), std::string::npos) << text;
+}
+
+TEST(CaseLoader, MissingKey) {
+  ExpectBadCase("missing_key", Edit(kMinimalCase, "cg_station_m = [5.0, 5.5]\n", ""),
+                "case.toml:1: mass.cg_station_m: missing required key");
+  ExpectBadCase("missing_table", Edit(kMinimalCase, "[imu]\nstation_m = 8.0\n", ""),
+                "case.toml: imu: missing required key");
+}
+
+TEST(CaseLoader, WrongType) {
+  ExpectBadCase("wrong_type", Edit(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = \"heavy\""),
+                "case.toml:3: mass.mass_kg: expected an array of numbers, got a string");
+  ExpectBadCase("wrong_type_scalar", Edit(kMinimalCase, "station_m = 8.0", "station_m = true"),
+                "case.toml:48: imu.station_m: expected a number, got a boolean");
+}
+
+TEST(CaseLoader, NegativeMass) {
+  ExpectBadCase("negative_mass",
+                Edit(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = [1000.0,\n  -900.0]"),
+                "case.toml:4: mass.mass_kg: must be positive, got -900");
+  ExpectBadCase("negative_nozzle_mass", Edit(kMinimalCase, "mass_kg = 10.0", "mass_kg = -10.0"),
+                "case.toml:15: nozzle.mass_kg: must be non-negative, got -10");
+}
+
+TEST(CaseLoader, InertiaNotPositiveDefinite) {
+  ExpectBadCase("inertia_not_pd",
+                Edit(kMinimalCase, "Jzz_kg_m2 = [5000.0, 4500.0]\n",
+                     "Jzz_kg_m2 = [5000.0, 4500.0]\nJxy_kg_m2 = [0.0, 3000.0]\n"),
+                "case.toml:5: mass.Jxx_kg_m2: inertia tensor at time_s = 10 is not positive "
+                "definite (principal moments -1428.17, 4500, 6018.17 kg m^2)");
+  ExpectBadCase("inertia_triangle",
+                Edit(kMinimalCase, "Jxx_kg_m2 = [100.0, 90.0]", "Jxx_kg_m2 = [100.0, 9500.0]"),
+                "case.toml:5: mass.Jxx_kg_m2: inertia tensor at time_s = 10 violates the triangle "
+                "inequality of a rigid body (principal moments 4500, 4500, 9500 kg m^2)");
+  ExpectBadCase("nozzle_inertia",
+                Edit(kMinimalCase, "inertia_cg_kg_m2 = [1.0, 2.0, 2.0]",
+                     "inertia_cg_kg_m2 = [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -2.0]]"),
+                "case.toml:17: nozzle.inertia_cg_kg_m2: inertia tensor is not positive "
+                "semi-definite (principal moments -2, 1, 2 kg m^2)");
+}
+
+TEST(CaseLoader, UnsortedTimeTable) {
+  ExpectBadCase("unsorted_time",
+                Edit(kMinimalCase, "time_s = [0.0, 10.0]\nthrust_N", "time_s = [10.0, 0.0]\nthrust_N"),
+                "case.toml:10: thrust.time_s: must be strictly increasing, got 0 after 10");
+}
+
+TEST(CaseLoader, UnknownKey) {
+  ExpectBadCase("unknown_key",
+                Edit(kMinimalCase, "rod_damping_Ns_m = 100.0", "rod_dampng_Ns_m = 100.0"),
+                "case.toml:25: piston1.rod_dampng_Ns_m: unknown key; did you mean 'rod_damping_Ns_m'?");
+  ExpectBadCase("unknown_table",
+                Edit(kMinimalCase, "station_m = 8.0\n", "station_m = 8.0\n[imu.gyro]\nstation_m = 3.0\n"),
+                "case.toml:49: imu.gyro: unknown key; known keys here: station_m");
+}
+
+TEST(CaseLoader, BadSignalName) {
+  ExpectBadCase("bad_signal",
+                Edit(kMinimalCase, "\"nozzle.yaw\", \"piston2.force\"", "\"nozzle.yaw\", \"Piston2 force\""),
+                "case.toml:52: analysis.outputs: 'Piston2 force' is not a signal name (dotted "
+                "lowercase, e.g. piston1.cmd)");
+}
+
+TEST(CaseLoader, UnknownSignalAgainstRegistry) {
+  const fs::path file = WriteCase("registry", kMinimalCase);
+  const LoadedCase loaded = ReadCaseFile(file, "case.toml");
+  SignalRegistry reg;
+  const int a = reg.Add("piston1.cmd", "m"), b = reg.Add("piston2.cmd", "m");
+  reg.Add("nozzle.yaw", "rad");
+  reg.Add("piston2.pos", "m");
+  reg.AddGroup("gnc.piston_cmd", {a, b});
+  try {
+    CheckSignalNames(loaded.signal_names, reg);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "case.toml:52: analysis.outputs: unknown signal 'piston2.force'; closest "
+                           "known: piston2.pos piston2.cmd piston1.cmd");
+  }
+}
+
+TEST(CaseLoader, TablesFromCsvNameTheirFileAndLine) {
+  const std::string text =
+      Edit(kMinimalCase,
+           "time_s = [0.0, 10.0]\nmass_kg = [1000.0, 900.0]\ncg_station_m = [5.0, 5.5]\n"
+           "Jxx_kg_m2 = [100.0, 90.0]\nJyy_kg_m2 = [5000.0, 4500.0]\nJzz_kg_m2 = [5000.0, 4500.0]\n",
+           "csv = \"data/mass.csv\"\n");
+  const fs::path file = WriteCase("csv_mass", text);
+  fs::create_directories(file.parent_path() / "data");
+  const std::string header = "time_s, mass_kg, cg_station_m, Jxx_kg_m2, Jyy_kg_m2, Jzz_kg_m2\n";
+  std::ofstream(file.parent_path() / "data" / "mass.csv")
+      << "# test\n" << header << "0, 1000, 5, 100, 5000, 5000\n10, 900, 5.5, 90, 4500, 4500\n";
+  EXPECT_DOUBLE_EQ(ReadCaseFile(file, "case.toml").vehicle.mass.cg_station(5.0), 5.25);
+
+  std::ofstream(file.parent_path() / "data" / "mass.csv")
+      << header << "0, 1000, 5, 100, 5000, 5000\n10, -900, 5.5, 90, 4500, 4500\n";
+  EXPECT_EQ(LoadError(file), "data/mass.csv:3: mass_kg: must be positive, got -900");
+  std::ofstream(file.parent_path() / "data" / "mass.csv")
+      << header << "10, 1000, 5, 100, 5000, 5000\n0, 900, 5.5, 90, 4500, 4500\n";
+  EXPECT_EQ(LoadError(file), "data/mass.csv:3: time_s: must be strictly increasing, got 0 after 10");
+  std::ofstream(file.parent_path() / "data" / "mass.csv")
+      << "time_s, mass_kg, cg_station_m, Jxx_kg_m2, Jyy_kg_m2, Jzz_kg_m2, Jxy_kgm2\n"
+      << "0, 1000, 5, 100, 5000, 5000, 0\n";
+  EXPECT_EQ(LoadError(file), "data/mass.csv:1: Jxy_kgm2: unknown column; did you mean 'Jxx_kg_m2'?");
+  fs::remove(file.parent_path() / "data" / "mass.csv");
+  EXPECT_EQ(LoadError(file), "case.toml:2: mass.csv: cannot open CSV file '" +
+                                 (file.parent_path() / "data" / "mass.csv").string() + "'");
+}
+
+TEST(CaseLoader, EnvironmentAndControllerSections) {
+  const std::string extra = R"(
+[gnc.pitch]
+type = "pid"
+kp = 2.0
+ki_1_s = 0.5
+kd_s = 1.0
+tau_filter_s = 0.02
+
+[[gnc.pitch.filter]]
+type = "notch"
+freq_hz = 8.0
+zeta_num = 0.01
+zeta_den = 0.5
+
+[gnc.pitch_programme]
+time_s = [0.0, 10.0]
+pitch_deg = [0.0, 9.0]
+
+[environment.atmosphere]
+model = "table"
+altitude_m = [0.0, 1000.0]
+temperature_K = [300.0, 293.5]
+pressure_Pa = [100000.0, 88000.0]
+density_kg_m3 = [1.16, 1.04]
+
+[environment.wind]
+altitude_m = [0.0, 1000.0]
+speed_m_s = [10.0, 20.0]
+direction_deg = [270.0, 270.0]
+
+[environment.gust]
+amplitude_m_s = 9.0
+center_altitude_m = 500.0
+thickness_m = 200.0
+direction_deg = 270.0
+)";
+  const fs::path file = WriteCase("environment", Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]"));
+  const VehicleCase c = ReadCaseFile(file, "case.toml").vehicle;
+  // Controller: PID times notch, 8 Hz notch depth zeta_num/zeta_den.
+  const std::complex<double> s(0.0, 2 * std::numbers::pi * 8.0);
+  const std::complex<double> pid = 2.0 + 0.5 / s + 1.0 * s / (0.02 * s + 1.0);
+  EXPECT_NEAR(std::abs(Evaluate(c.gnc.pitch, s) / pid), 0.02, 1e-9);
+  EXPECT_NEAR(c.gnc.pitch_programme(5.0), 4.5 * std::numbers::pi / 180, 1e-15);
+  EXPECT_FALSE(c.environment.atmosphere.is_standard());
+  EXPECT_NEAR(c.environment.atmosphere.At(500.0).pressure_Pa, std::sqrt(100000.0 * 88000.0), 1e-6);
+  // West wind (from 270 deg) blows towards +y (east); gust adds 9 m/s at 500 m.
+  EXPECT_NEAR(c.environment.wind.VelocityInertial(500.0).y(), 24.0, 1e-12);
+
+  ExpectBadCase("bad_filter", Edit(Slurp(file), "type = \"notch\"", "type = \"nocth\""),
+                "case.toml:59: gnc.pitch.filter[0].type: must be one of notch, lowpass2, lag, "
+                "second_order, tf, got 'nocth'");
+  ExpectBadCase("improper_tf",
+                Edit(Slurp(file), "type = \"pid\"\nkp = 2.0\nki_1_s = 0.5\nkd_s = 1.0\ntau_filter_s = 0.02\n",
+                     "type = \"tf\"\nnum = [1.0, 2.0, 3.0]\nden = [1.0, 1.0]\n"),
+                "case.toml:51: gnc.pitch: transfer function is improper: numerator degree 2 exceeds "
+                "denominator degree 1");
+  ExpectBadCase("gust_thickness", Edit(Slurp(file), "thickness_m = 200.0", "thickness_m = 0.0"),
+                "case.toml:83: environment.gust.thickness_m: must be positive, got 0");
+  ExpectBadCase("wind_unsorted",
+                Edit(Slurp(file), "altitude_m = [0.0, 1000.0]\nspeed_m_s", "altitude_m = [0.0,\n 0.0]\nspeed_m_s"),
+                "case.toml:77: environment.wind.altitude_m: must be strictly increasing, got 0 after 0");
+}
+
+TEST(CaseLoader, TomlSyntaxError) {
+  ExpectBadCase("syntax", Edit(kMinimalCase, "station_m = 8.0", "station_m = = 8.0"),
+                "case.toml:48: TOML syntax error (column 13): Error while parsing value: could not "
+                "determine value type");
+}
+
+}  // namespace
+}  // namespace lvlin
