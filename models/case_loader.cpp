@@ -362,7 +362,12 @@ void ReadGnc(const TomlTable& t, const TomlDocument& doc, GncParams& g) {
   if (auto c = t.OptionalTable("pitch")) g.pitch = ReadChannel(*c);
   if (auto c = t.OptionalTable("yaw")) g.yaw = ReadChannel(*c);
   if (auto c = t.OptionalTable("roll")) g.roll = ReadChannel(*c);
-  if (t.Has("mixing_m_rad")) g.mixing = t.NumberMatrix("mixing_m_rad", 2, 3);
+  if (t.Has("mixing_m_rad")) {
+    g.mixing = t.NumberMatrix("mixing_m_rad", 2, -1);
+    if (g.mixing.cols() != 2 && g.mixing.cols() != 3)
+      throw t.Error("mixing_m_rad", "expected 2 rows (pistons) of 2 or 3 entries (pitch, yaw[, roll]), got " +
+                                        std::to_string(g.mixing.cols()) + " entries");
+  }
   if (auto p = t.OptionalTable("pitch_programme"))
     g.pitch_programme = ReadTable1D(*p, doc, "time_s", "pitch_deg", NumberRule::kFinite, kDeg);
   if (auto p = t.OptionalTable("yaw_programme"))
