@@ -1,0 +1,156 @@
+#pragma once
+// LaunchVehiclePlant: the nonlinear 3D model of a launcher with a gimballed
+// nozzle and two electromechanical pistons, as a lvlin::System.
+//
+// Frames, angles and sign conventions are those of models/vehicle_params.h:
+//   I  launch-site inertial, x up, y east, z north; L launch frame (azimuth);
+//   B  body, x_B to the nose, origin at station 0; N nozzle (Cardan pivot,
+//      R_BN = Ry(pitch) Rz(yaw)); positive nozzle pitch/yaw give negative
+//      moments about +y_B/+z_B.
+//   Euler angles (body.*, imu.att.*): R_LB = Ry(pitch) Rz(yaw) Rx(roll).
+//   Aerodynamic angles: (u, v, w) the air-relative velocity of the composite
+//   CG in B; alpha = atan2(w, u), beta = atan2(v, u) (u regularised by
+//   0.1 m/s so the outputs are smooth at zero airspeed).
+//   Piston stroke, command and force: extension positive (models/piston.h).
+//
+// Const model: the plant holds only parameters; Evaluate() is a pure
+// function of (t, x, injection) and writes its signals into the caller's
+// SignalValues, so copies of one plant can be evaluated in parallel.
+//
+// ## State (nonlinear x / tangent dx)
+// | block          | x    | size x | dx   | size dx | unit            |
+// |----------------|------|--------|------|---------|-----------------|
+// | position       | 0    | 3      | 0    | 3       | m (body origin O in I) |
+// | velocity       | 3    | 3      | 3    | 3       | m/s (of O, I axes) |
+// | attitude       | 6    | 4      | 6    | 3       | q_IB (w,x,y,z) / rad (B-side error) |
+// | body rate      | 10   | 3      | 9    | 3       | rad/s (p, q, r in B) |
+// | nozzle angle   | 13   | 2      | 12   | 2       | rad (pitch, yaw) |
+// | nozzle rate    | 15   | 2      | 14   | 2       | rad/s |
+// | motor position | 17   | 2      | 16   | 2       | m (motor-screw s_m, piston 1, 2) |
+// | motor rate     | 19   | 2      | 18   | 2       | m/s |
+// | controller     | 21   | n_c    | 20   | n_c     | GNC realisations: pitch, yaw, roll |
+// Bending modes (issue 4) will append their (eta, eta') block after the
+// controller; the accessors below are the only supported way to find a block.
+// Retract(x, dx) = x + dx except q * exp(dtheta / 2) on the attitude.
+//
+// ## Equations
+// Kane's method on the LV body + nozzle (models/lv_nozzle_dynamics.h), with
+// applied loads: gravity at each body's CG (central field mu, Earth centre at
+// -(R_E + site altitude) x_I) and the gravity-gradient torque on each body;
+// thrust on the nozzle at the pivot along its (deflected, misaligned) axis;
+// piston forces along the actual anchor-attach line, equal and opposite;
+// pivot spring/damper as joint torques; whole-vehicle aerodynamics at the
+// centre of pressure (vehicle_params.h, AeroParams). Motor-screw:
+//   m_eq s_m'' = F_motor - F_rod - viscous s_m'.
+// Mass properties, thrust and aerodynamic coefficients are frozen at t.
+//
+// ## Signals and evaluation order (openings cut the loops downstream)
+//  1 body.pitch/yaw/roll, body.rate.p/q/r, body.altitude, body.speed
+//  2 imu.att.pitch/yaw/roll, imu.rate.p/q/r            (rigid: equal to body)
+//  3 gnc.pitch_ref/yaw_ref/roll_ref (programme), gnc.pitch_error/..., then
+//    gnc.pitch_cmd, gnc.yaw_cmd, gnc.roll_cmd (rad, nozzle-angle demands)
+//  4 piston1.cmd, piston2.cmd (m) = mixing * channel commands; group
+//    gnc.piston_cmd. Opening gnc.piston_cmd (or gnc.*_cmd) cuts the GNC loop.
+//  5 per piston: pistonN.pos (geometric stroke), pistonN.rate_cmd (position
+//    loop), pistonN.motor_cmd (motor force, N), pistonN.force (rod force,
+//    N), pistonN.motor_pos. Opening pistonN.motor_cmd cuts that TVC loop.
+//  6 nozzle.pitch, nozzle.yaw, nozzle.pitch_rate, nozzle.yaw_rate
+//  7 wind.disturbance.y/z (m/s, I axes, input points, computed 0),
+//    wind.gust.amplitude (m/s, computed = the case's gust amplitude),
+//    wind.speed, aero.alpha, aero.beta, aero.mach, aero.dynamic_pressure
+//  8 thrust.force (N)
+//  9 nozzle.hinge_force.x/y/z (N), nozzle.hinge_torque.x/y/z (N m): the
+//    force and torque (about the pivot) the LV exerts on the nozzle, B axes,
+//    from the coupled solution.
+// Every signal's description states its sign convention.
+
+#include <Eigen/Dense>
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "lib/signals.h"
+#include "lib/system.h"
+#include "models/lv_nozzle_dynamics.h"
+#include "models/transfer_function.h"
+#include "models/vehicle_params.h"
+
+namespace lvlin {
+
+/// Where a block of the state sits in x and in dx.
+struct StateBlock {
+  int x = 0;        ///< offset in the nonlinear state
+  int x_size = 0;   ///< entries in the nonlinear state
+  int dx = 0;       ///< offset in the tangent state
+  int dx_size = 0;  ///< entries in the tangent state
+};
+
+class LaunchVehiclePlant : public System {
+ public:
+  /// Validates the parameters the plant needs; throws InputError naming the
+  /// offending parameter (key relative to the case, e.g. "nozzle.mass").
+  explicit LaunchVehiclePlant(VehicleCase vehicle);
+
+  // --- System ---
+  int num_states() const override { return num_states_; }
+  int num_tangent() const override { return num_tangent_; }
+  const std::vector<SignalSpec>& tangent_specs() const override { return tangent_specs_; }
+  Eigen::VectorXd tangent_scale(const Eigen::VectorXd& x) const override;
+  Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
+  Eigen::VectorXd Local(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1) const override;
+  const SignalRegistry& signals() const override { return registry_; }
+  void Evaluate(double t, const Eigen::VectorXd& x, const SignalInjection* injection,
+                SignalValues* values, Eigen::VectorXd* xdot) const override;
+
+  // --- State layout (for trim: free variables and residuals) ---
+  StateBlock position() const { return {0, 3, 0, 3}; }
+  StateBlock velocity() const { return {3, 3, 3, 3}; }
+  StateBlock attitude() const { return {6, 4, 6, 3}; }
+  StateBlock body_rate() const { return {10, 3, 9, 3}; }
+  StateBlock nozzle_angle() const { return {13, 2, 12, 2}; }
+  StateBlock nozzle_rate() const { return {15, 2, 14, 2}; }
+  StateBlock motor_position() const { return {17, 2, 16, 2}; }
+  StateBlock motor_rate() const { return {19, 2, 18, 2}; }
+  /// All GNC controller states (pitch, yaw, roll realisations in order).
+  StateBlock controller() const { return {21, num_controller_, 20, num_controller_}; }
+  /// Controller states of one channel: 0 pitch, 1 yaw, 2 roll.
+  StateBlock controller(int channel) const;
+
+  /// The state of `initial`: nozzle at its neutral angles, motor screws at
+  /// the geometric strokes (no rod preload), controllers at zero.
+  Eigen::VectorXd StateFrom(const InitialStateParams& initial) const;
+  Eigen::VectorXd InitialState() const { return StateFrom(vehicle_.initial); }
+
+  /// Id of a signal; throws InputError (with suggestions) for an unknown name.
+  int signal(std::string_view name) const;
+
+  // --- Derived parameters ---
+  const VehicleCase& vehicle() const { return vehicle_; }
+  /// Frozen-time mass properties of the LV body (whole vehicle minus the
+  /// nozzle) and the nozzle at flight time t.
+  LvNozzleMassProperties MassPropertiesAt(double t) const;
+  /// Composite (whole-vehicle) CG body point at flight time t (m).
+  Eigen::Vector3d CompositeCgAt(double t) const;
+  /// Mixing matrix actually used (2 x 3, m/rad).
+  const Eigen::Matrix<double, 2, 3>& mixing() const { return mixing_; }
+  /// R_IL: launch frame to inertial.
+  const Eigen::Matrix3d& R_IL() const { return R_IL_; }
+  /// Reflected motor-screw mass of piston i (kg).
+  double motor_mass(int i) const { return motor_mass_[i]; }
+
+ private:
+  void RegisterSignals();
+  void Validate() const;
+
+  VehicleCase vehicle_;
+  int num_controller_ = 0, num_states_ = 0, num_tangent_ = 0;
+  std::array<SisoStateSpace, 3> controllers_;
+  std::array<int, 3> controller_offset_{};
+  Eigen::Matrix<double, 2, 3> mixing_;
+  Eigen::Matrix3d R_IL_;
+  std::array<double, 2> motor_mass_{};
+  std::vector<SignalSpec> tangent_specs_;
+  SignalRegistry registry_;
+};
+
+}  // namespace lvlin
