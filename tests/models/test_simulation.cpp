@@ -1,0 +1,203 @@
+// Simulation: RK4 and Dormand-Prince against a closed form, the launcher's
+// vertical lift-off, and the linear model against the nonlinear plant for a
+// small piston-command step.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <sys/wait.h>
+#include <filesystem>
+#include <fstream>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "linearize/linearize.h"
+#include "models/launch_vehicle_plant.h"
+#include "models/reference_vehicles.h"
+#include "models/simulation.h"
+
+namespace lvlin {
+namespace {
+
+// x'' = -w^2 x as a System with one output signal "osc.x".
+class Oscillator : public System {
+ public:
+  explicit Oscillator(double w) : w_(w) {
+    id_ = registry_.Add("osc.x", "m", "position");
+    specs_ = {{"x", "m", ""}, {"v", "m/s", ""}};
+  }
+  int num_states() const override { return 2; }
+  int num_tangent() const override { return 2; }
+  const std::vector<SignalSpec>& tangent_specs() const override { return specs_; }
+  Eigen::VectorXd tangent_scale(const Eigen::VectorXd&) const override { return Eigen::Vector2d(1, 1); }
+  const SignalRegistry& signals() const override { return registry_; }
+  void Evaluate(double, const Eigen::VectorXd& x, const SignalInjection* inj, SignalValues* values,
+                Eigen::VectorXd* xdot) const override {
+    values->Reset(registry_, inj);
+    values->Route(id_, x(0));
+    *xdot = Eigen::Vector2d(x(1), -w_ * w_ * x(0));
+  }
+
+ private:
+  double w_;
+  int id_;
+  SignalRegistry registry_;
+  std::vector<SignalSpec> specs_;
+};
+
+TEST(Simulation, Rk4AndDormandPrinceOnAnOscillator) {
+  const double w = 2.0;
+  const Oscillator osc(w);
+  SimulationOptions o;
+  o.t1 = 5.0;
+  o.step = 1e-3;
+  o.log_interval = 0.05;
+  const SimulationResult rk = Simulate(osc, Eigen::Vector2d(1, 0), o);
+  ASSERT_EQ(rk.time.size(), 101u);
+  for (size_t k = 0; k < rk.time.size(); ++k) EXPECT_NEAR(rk.signals(k, 0), std::cos(w * rk.time[k]), 1e-11);
+  o.method = SimulationOptions::Method::kDormandPrince;
+  o.rel_tol = 1e-10;
+  o.abs_tol = 1e-10;
+  o.max_step = 1.0;
+  const SimulationResult dp = Simulate(osc, Eigen::Vector2d(1, 0), o);
+  for (size_t k = 0; k < dp.time.size(); ++k) EXPECT_NEAR(dp.signals(k, 0), std::cos(w * dp.time[k]), 1e-8);
+  EXPECT_LT(dp.evaluations, rk.evaluations / 4);  // adaptive steps are longer
+  EXPECT_NEAR(dp.time.back(), 5.0, 1e-12);
+}
+
+TEST(Simulation, VerticalLiftOffWithTheGncClosed) {
+  // Symmetric vehicle, calm air, vertical programme for 5 s: the vehicle
+  // climbs straight up, the quaternion stays normalised and the altitude
+  // follows the integral of (T(t) - m(t) g)/m(t).
+  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  SimulationOptions o;
+  o.t1 = 3.0;
+  o.step = 1e-3;
+  o.log_interval = 0.1;
+  o.log_signals = {"body.altitude", "body.pitch", "body.yaw", "nozzle.yaw", "piston1.force"};
+  const SimulationResult r = Simulate(plant, plant.InitialState(), o);
+  const Eigen::Vector4d q = r.final_state.segment<4>(plant.attitude().x);
+  EXPECT_NEAR(q.norm(), 1.0, 1e-14);
+  EXPECT_LT(r.series("body.pitch").cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(r.series("body.yaw").cwiseAbs().maxCoeff(), 1e-12);
+  // Reference: trapezoidal double integration of the thrust-only acceleration.
+  const VehicleCase& c = plant.vehicle();
+  double h = 12.0, v = 0.0;
+  const double dt = 1e-4;
+  for (double t = 0; t < 3.0 - 1e-12; t += dt) {
+    auto acc = [&](double tt, double hh) {
+      const double g = c.earth.mu / std::pow(c.earth.radius + hh, 2);
+      return c.thrust.thrust(tt) / c.mass.mass(tt) - g;  // drag: < 1e-3 of this at 20 m/s
+    };
+    const double a0 = acc(t, h), a1 = acc(t + dt, h + v * dt);
+    h += v * dt + (2 * a0 + a1) / 6 * dt * dt;
+    v += 0.5 * (a0 + a1) * dt;
+  }
+  // CG station moves by (17 - 12) / 107 m/s; the altitude is the CG's.
+  const double cg_shift = 5.0 / 107.0 * 3.0;
+  EXPECT_NEAR(r.series("body.altitude")(r.time.size() - 1), h + cg_shift, 0.02);
+}
+
+TEST(Simulation, LinearModelMatchesTheNonlinearPlantForASmallPistonStep) {
+  // GNC opened at gnc.piston_cmd; a 1 mm step on piston1.cmd at t = 0. The
+  // nonlinear response minus the unperturbed run, against the linear model
+  // (x' = A x + B u, exact discretisation) over 2 s: within 1 % of each
+  // output's peak. Mass properties and thrust are held at their lift-off
+  // values, so the frozen-time model is exact in time and the comparison
+  // measures the linearisation (with the tables' 3 % thrust rise over 2 s
+  // the body rate differs by about 2.5 %, the frozen-time error).
+  VehicleCase c = VegaLikeLiftoffCase();
+  c.thrust.thrust = Table1D::Constant(2.2e6);
+  c.mass.mass = Table1D::Constant(137000);
+  c.mass.cg_station = Table1D::Constant(12.0);
+  Eigen::MatrixXd inertia(1, 6);
+  inertia << 1.6e5, 8.0e6, 8.0e6, 0, 0, 0;
+  c.mass.inertia = TableVec({0.0}, inertia);
+  const LaunchVehiclePlant plant(c);
+  const Eigen::VectorXd x0 = plant.InitialState();
+  const std::vector<std::string> outputs = {"nozzle.yaw", "piston1.pos", "piston1.force", "body.rate.r",
+                                            "nozzle.hinge_torque.z"};
+  LinearizationRequest req;
+  req.inputs = {"piston1.cmd"};
+  req.outputs = outputs;
+  req.openings = {"gnc.piston_cmd"};
+  const LinearModel lin = Linearize(plant, 0.0, x0, req);
+
+  const double step = 1e-3;
+  SignalInjection base = SignalInjection::None(plant.signals());
+  for (int id : plant.signals().Resolve("gnc.piston_cmd")) base.opened[id] = 1;
+  SignalInjection pert = base;
+  pert.delta(plant.signal("piston1.cmd")) = step;
+  SimulationOptions o;
+  o.t1 = 2.0;
+  o.step = 2e-4;
+  o.log_interval = 0.01;
+  o.log_signals = outputs;
+  o.injection = &base;
+  const SimulationResult r0 = Simulate(plant, x0, o);
+  o.injection = &pert;
+  const SimulationResult r1 = Simulate(plant, x0, o);
+
+  // Linear response by the exact discretisation of the logged interval.
+  const int n = lin.num_states();
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  aug.topLeftCorner(n, n) = lin.A * o.log_interval;
+  aug.topRightCorner(n, 1) = lin.B.col(0) * o.log_interval;
+  const Eigen::MatrixXd phi = aug.exp();
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd y_lin(r0.time.size(), outputs.size());
+  for (size_t k = 0; k < r0.time.size(); ++k) {
+    y_lin.row(k) = (lin.C * dx + lin.D.col(0) * step).transpose();
+    dx = phi.topLeftCorner(n, n) * dx + phi.topRightCorner(n, 1) * step;
+  }
+  for (size_t j = 0; j < outputs.size(); ++j) {
+    const Eigen::VectorXd y_nl = r1.series(outputs[j]) - r0.series(outputs[j]);
+    const double peak = y_nl.cwiseAbs().maxCoeff();
+    const double err = (y_nl - y_lin.col(j)).cwiseAbs().maxCoeff();
+    RecordProperty(outputs[j] + "_relative_error", std::to_string(err / peak));
+    EXPECT_LT(err, 0.01 * peak) << outputs[j] << ": peak " << peak << ", max error " << err;
+  }
+}
+
+TEST(Simulation, CsvHasAHeaderAndOneRowPerSample) {
+  const Oscillator osc(1.0);
+  SimulationOptions o;
+  o.t1 = 0.1;
+  o.log_interval = 0.05;
+  const SimulationResult r = Simulate(osc, Eigen::Vector2d(1, 0), o);
+  const char* tmp = std::getenv("LVLIN_TEST_TMP");
+  const std::filesystem::path dir = tmp ? tmp : std::filesystem::temp_directory_path();
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "simulation_csv_test.csv";
+  WriteSimulationCsv(r, file);
+  std::ifstream in(file);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "time_s,osc.x[m]");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 3);
+}
+
+TEST(SimulateCommand, WritesSignalsAndFailsCleanlyOnBadInput) {
+  const char* tmp = std::getenv("LVLIN_TEST_TMP");
+  const std::filesystem::path dir =
+      std::filesystem::path(tmp ? tmp : std::filesystem::temp_directory_path().string()) / "simulate_cmd";
+  std::filesystem::remove_all(dir);
+  const std::string exe = LVLIN_EXE;
+  const std::string c = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
+  const std::string ok = exe + " simulate " + c + " --out " + (dir / "ok").string() + " --t1 0.3 >/dev/null 2>&1";
+  ASSERT_EQ(std::system(ok.c_str()), 0);
+  std::ifstream csv(dir / "ok" / "signals.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("time_s,body.pitch[rad],", 0), 0u) << header;
+  const std::string bad =
+      exe + " simulate " + c + " --out " + (dir / "bad").string() + " --method euler >/dev/null 2>&1";
+  const int status = std::system(bad.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+}
+
+}  // namespace
+}  // namespace lvlin
