@@ -193,15 +193,17 @@ TEST(CaseLoader, ShippedLiftoffCase) {
     const Eigen::Vector3d e = (p.attach - p.anchor).normalized();
     EXPECT_NEAR(((p.anchor - pivot) - (p.anchor - pivot).dot(e) * e).norm(), 1.35, 1e-12);
   }
-  // The TVC loop gains reproduce the reduced VEGA TVC model 67.8^2/(s^2 + 90.9 s + 67.8^2)
-  // with a rigid rod: (m_eq + m_L) s^2 + rate_gain s + rate_gain position_gain + k_L.
+  // The TVC loop gains give the 6.4 Hz, damping 0.7 small loop of vehicles.md §3 with a
+  // rigid rod: (m_eq + m_L) s^2 + (rate_gain + c_L) s + rate_gain position_gain + k_L.
   const auto& p = c.pistons[0];
   const double lead_gain = 2 * std::numbers::pi * p.motor.gear_ratio / p.motor.screw_lead;
   const double m_eq = p.motor.rotor_inertia * lead_gain * lead_gain;
-  const double m_L = 1400.0 / (1.35 * 1.35), k_L = c.nozzle.stiffness_pitch / (1.35 * 1.35);
-  const double M = m_eq + m_L;
-  EXPECT_NEAR(std::sqrt((p.loop.rate_gain * p.loop.position_gain + k_L) / M), 67.8, 0.01);
-  EXPECT_NEAR(p.loop.rate_gain / M, 90.9, 0.01);
+  const double arm2 = 1.35 * 1.35;
+  const double M = m_eq + 1400.0 / arm2;
+  const double k_L = c.nozzle.stiffness_pitch / arm2, c_L = c.nozzle.damping_pitch / arm2;
+  const double omega = std::sqrt((p.loop.rate_gain * p.loop.position_gain + k_L) / M);
+  EXPECT_NEAR(omega / (2 * std::numbers::pi), 6.4, 0.001);
+  EXPECT_NEAR((p.loop.rate_gain + c_L) / (2 * M * omega), 0.7, 0.0005);
   // Gust of the seed's off-nominal run: 9 m/s at 3500 m.
   ASSERT_TRUE(c.environment.wind.gust().has_value());
   EXPECT_NEAR(c.environment.wind.Speed(3500.0) - c.environment.wind.ProfileVelocityInertial(3500.0).norm(),
