@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "lib/modal_toml.h"
 #include "lib/table.h"
 #include "lib/toml_reader.h"
+#include "models/launch_vehicle_plant.h"
 
 namespace lvlin {
 namespace {
@@ -538,6 +540,19 @@ void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegis
 
 VehicleCase LoadCase(const std::filesystem::path& toml) {
   LoadedCase loaded = ReadCaseFile(toml);
+  // The plant validates what it needs and registers the signals the
+  // [analysis] names must refer to. Its messages name the parameter; add the
+  // case file.
+  std::optional<LaunchVehiclePlant> plant;
+  try {
+    plant.emplace(loaded.vehicle);
+  } catch (const InputError& e) {
+    if (!e.where().file.empty()) throw;
+    InputLocation at = e.where();
+    at.file = loaded.vehicle.source_file;
+    throw InputError(at, e.problem());
+  }
+  CheckSignalNames(loaded.signal_names, plant->signals());
   return std::move(loaded.vehicle);
 }
 

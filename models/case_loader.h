@@ -56,8 +56,9 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
 ///   cases/liftoff.toml:88: analysis.outputs: unknown signal 'nozle.yaw'; closest known: nozzle.yaw ...
 void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegistry& registry);
 
-/// ReadCaseFile() and, where the plant's signal registry can be built from the
-/// case, CheckSignalNames() against it.
+/// ReadCaseFile(), then builds the plant (models/launch_vehicle_plant.h) from
+/// the case, which checks what the plant needs (its InputErrors get the case
+/// file added), and CheckSignalNames() against the plant's registry.
 VehicleCase LoadCase(const std::filesystem::path& toml);
 
 }  // namespace lvlin

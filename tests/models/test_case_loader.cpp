@@ -396,6 +396,39 @@ direction_deg = 270.0
                 "case.toml:77: environment.wind.altitude_m: must be strictly increasing, got 0 after 0");
 }
 
+TEST(CaseLoader, UnknownSignalThroughCheckCommand) {
+  // Names are checked against the signals the plant registers.
+  const std::string message =
+      "case.toml:52: analysis.outputs: unknown signal 'nozle.yaw'; closest known: nozzle.yaw "
+      "body.yaw nozzle.pitch";
+  const fs::path file = WriteCase("unknown_signal", Edit(kMinimalCase, "\"nozzle.yaw\", ", "\"nozle.yaw\", "));
+  try {
+    const fs::path cwd = fs::current_path();
+    fs::current_path(file.parent_path());
+    struct Back {
+      fs::path p;
+      ~Back() { fs::current_path(p); }
+    } back{cwd};
+    LoadCase("case.toml");
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), message);
+  }
+  const CliResult r = RunCheck(file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "lvlin: error: " + message + "\n");
+  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"});
+}
+
+TEST(CaseLoader, PlantChecksGetTheCaseFile) {
+  // A nozzle heavier than the vehicle passes the loader's own checks; the plant
+  // refuses it, and the message names the case file.
+  const fs::path file = WriteCase("plant_check", Edit(kMinimalCase, "mass_kg = 10.0", "mass_kg = 2000.0"));
+  const CliResult r = RunCheck(file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind("lvlin: error: case.toml: ", 0), 0u) << r.err;
+}
+
 TEST(CaseLoader, TomlSyntaxError) {
   ExpectBadCase("syntax", Edit(kMinimalCase, "station_m = 8.0", "station_m = = 8.0"),
                 "case.toml:48: TOML syntax error (column 13): Error while parsing value: could not "
