@@ -1,0 +1,380 @@
+#include "analysis/frequency_response.h"
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "lib/errors.h"
+
+namespace lvlin {
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+std::string FormatNumber(double x) {
+  std::ostringstream os;
+  os << std::setprecision(6) << x;
+  return os.str();
+}
+
+std::string SignalName(const std::vector<std::string>& names, int index, const char* prefix) {
+  if (index >= 0 && index < static_cast<int>(names.size()) && !names[index].empty()) {
+    return names[index];
+  }
+  return prefix + std::to_string(index + 1);
+}
+
+// Exact diagonal balancing (Parlett & Reinsch 1969; LAPACK dgebal, job 'S'):
+// returns the scaling d (powers of two) and overwrites a with T^{-1} a T,
+// T = diag(d), so that each state's off-diagonal row and column 1-norms are
+// within a factor of two of each other.
+Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+  constexpr double kRadix = 2.0;
+  constexpr double kRadix2 = kRadix * kRadix;
+  // Keep the scaling far from overflow: |log2 d| <= 400.
+  const double d_max = std::ldexp(1.0, 400), d_min = std::ldexp(1.0, -400);
+  bool converged = false;
+  for (int sweep = 0; !converged && sweep < 100; ++sweep) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double c = a.col(i).cwiseAbs().sum() - std::abs(a(i, i));
+      double r = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
+      if (c == 0.0 || r == 0.0) continue;
+      const double s = c + r;
+      double f = 1.0;
+      double g = r / kRadix;
+      while (c < g && d(i) * f < d_max) {
+        f *= kRadix;
+        c *= kRadix2;
+      }
+      g = r * kRadix;
+      while (c >= g && d(i) * f > d_min) {
+        f /= kRadix;
+        c /= kRadix2;
+      }
+      if ((c + r) / f < 0.95 * s) {
+        converged = false;
+        d(i) *= f;
+        a.row(i) /= f;
+        a.col(i) *= f;
+      }
+    }
+  }
+  return d;
+}
+
+// Gaussian elimination with partial pivoting for the upper Hessenberg matrix
+// M = s I - H, by column operations from the last column to the first so that
+// every update runs down a contiguous column (Eigen stores column-major):
+//   U = M P_{n-1} E_{n-1} ... P_1 E_1,  E_k = I - l_k e_k e_{k-1}^T,
+// P_k swaps columns k-1 and k. Hence M^{-1} = P_{n-1} E_{n-1} ... P_1 E_1 U^{-1}.
+struct HessenbergLu {
+  Eigen::MatrixXcd m;  // becomes U in its upper triangle
+  std::vector<std::complex<double>> l;
+  std::vector<char> swapped;
+
+  // Returns the smallest |pivot|.
+  double Factor(const Eigen::MatrixXd& h, std::complex<double> s) {
+    const Eigen::Index n = h.rows();
+    m.resize(n, n);
+    l.assign(n, 0.0);
+    swapped.assign(n, 0);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Index len = std::min<Eigen::Index>(j + 2, n);
+      m.col(j).head(len) = -h.col(j).head(len).cast<std::complex<double>>();
+      m(j, j) += s;
+    }
+    for (Eigen::Index k = n - 1; k >= 1; --k) {
+      if (std::abs(m(k, k - 1)) > std::abs(m(k, k))) {
+        m.col(k).head(k + 1).swap(m.col(k - 1).head(k + 1));
+        swapped[k] = 1;
+      }
+      const std::complex<double> pivot = m(k, k);
+      if (pivot == 0.0) continue;  // whole row k zero: singular, caught below
+      const std::complex<double> lk = m(k, k - 1) / pivot;
+      l[k] = lk;
+      m.col(k - 1).head(k) -= lk * m.col(k).head(k);
+      m(k, k - 1) = 0.0;
+    }
+    double min_pivot = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < n; ++k) min_pivot = std::min(min_pivot, std::abs(m(k, k)));
+    return min_pivot;
+  }
+
+  // Overwrites y (n x r) with M^{-1} y.
+  void Solve(Eigen::MatrixXcd& y) const {
+    const Eigen::Index n = m.rows();
+    for (Eigen::Index j = n - 1; j >= 0; --j) {
+      y.row(j) /= m(j, j);
+      if (j > 0) y.topRows(j).noalias() -= m.col(j).head(j) * y.row(j);
+    }
+    for (Eigen::Index k = 1; k < n; ++k) {
+      if (l[k] != 0.0) y.row(k) -= l[k] * y.row(k - 1);
+      if (swapped[k]) y.row(k).swap(y.row(k - 1));
+    }
+  }
+};
+
+HessenbergLu& ThreadWorkspace() {
+  thread_local HessenbergLu lu;
+  return lu;
+}
+
+[[noreturn]] void ThrowPole(std::complex<double> s) {
+  if (s.real() == 0.0) {
+    const double f_hz = std::abs(s.imag()) / (2.0 * std::numbers::pi);
+    const char* kind = s.imag() == 0.0 ? "integrator" : "undamped mode";
+    throw InputError("the model has a pole on the imaginary axis at " + FormatNumber(f_hz) +
+                     " Hz (" + kind + "); the frequency response is infinite there");
+  }
+  throw InputError("the model has a pole at s = " + FormatNumber(s.real()) +
+                   (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag())) +
+                   "j; the transfer function is infinite there");
+}
+
+bool ParseDouble(std::string_view text, double& out) {
+  if (text.empty()) return false;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (*first == '+') ++first;
+  auto [ptr, ec] = std::from_chars(first, last, out);
+  return ec == std::errc() && ptr == last && std::isfinite(out);
+}
+
+}  // namespace
+
+std::vector<double> LogGridHz(double fmin_hz, double fmax_hz, int n) {
+  if (!(fmin_hz > 0.0) || !(fmax_hz > fmin_hz) || n < 2 || !std::isfinite(fmax_hz)) {
+    throw std::invalid_argument("LogGridHz: need 0 < fmin_hz < fmax_hz and n >= 2, got " +
+                                FormatNumber(fmin_hz) + ", " + FormatNumber(fmax_hz) + ", " +
+                                std::to_string(n));
+  }
+  std::vector<double> f(n);
+  const double a = std::log10(fmin_hz), b = std::log10(fmax_hz);
+  for (int i = 0; i < n; ++i) f[i] = std::pow(10.0, a + (b - a) * i / (n - 1));
+  f.front() = fmin_hz;
+  f.back() = fmax_hz;
+  return f;
+}
+
+std::vector<double> LogGridHz(const FrequencyGridSpec& spec) {
+  return LogGridHz(spec.fmin_hz, spec.fmax_hz, spec.n);
+}
+
+FrequencyGridSpec ParseHzSpec(std::string_view text) {
+  const InputLocation where{"", std::nullopt, "--hz"};
+  const std::string quoted = "'" + std::string(text) + "'";
+  std::vector<std::string_view> parts;
+  size_t start = 0;
+  while (true) {
+    const size_t colon = text.find(':', start);
+    parts.push_back(text.substr(start, colon == std::string_view::npos ? colon : colon - start));
+    if (colon == std::string_view::npos) break;
+    start = colon + 1;
+  }
+  if (parts.size() != 3) {
+    throw InputError(where, "expected MIN:MAX:N in Hz (e.g. 0.01:100:500), got " + quoted);
+  }
+  FrequencyGridSpec spec;
+  if (!ParseDouble(parts[0], spec.fmin_hz)) {
+    throw InputError(where, "MIN is not a finite number in " + quoted);
+  }
+  if (!ParseDouble(parts[1], spec.fmax_hz)) {
+    throw InputError(where, "MAX is not a finite number in " + quoted);
+  }
+  double n = 0;
+  if (!ParseDouble(parts[2], n) || n != std::floor(n) || n > 1e7) {
+    throw InputError(where, "N is not an integer in " + quoted);
+  }
+  spec.n = static_cast<int>(n);
+  if (!(spec.fmin_hz > 0.0)) {
+    throw InputError(where, "MIN must be positive (a logarithmic grid), got " + quoted);
+  }
+  if (!(spec.fmax_hz > spec.fmin_hz)) {
+    throw InputError(where, "MAX must be greater than MIN, got " + quoted);
+  }
+  if (spec.n < 2) throw InputError(where, "N must be at least 2, got " + quoted);
+  return spec;
+}
+
+FrequencyResponseEvaluator::FrequencyResponseEvaluator(const LinearModel& model,
+                                                       FrequencyResponseOptions options)
+    : n_(static_cast<int>(model.A.rows())),
+      m_(static_cast<int>(model.B.cols())),
+      p_(static_cast<int>(model.C.rows())),
+      options_(options) {
+  if (model.A.cols() != n_ || model.B.rows() != n_ || model.C.cols() != n_ ||
+      model.D.rows() != p_ || model.D.cols() != m_) {
+    throw std::invalid_argument(
+        "FrequencyResponseEvaluator: inconsistent sizes A " + std::to_string(model.A.rows()) +
+        "x" + std::to_string(model.A.cols()) + ", B " + std::to_string(model.B.rows()) + "x" +
+        std::to_string(model.B.cols()) + ", C " + std::to_string(model.C.rows()) + "x" +
+        std::to_string(model.C.cols()) + ", D " + std::to_string(model.D.rows()) + "x" +
+        std::to_string(model.D.cols()));
+  }
+  A_ = model.A;
+  B_ = model.B;
+  Eigen::MatrixXd c = model.C;
+  D_ = model.D;
+  if (options_.balance && n_ > 0) {
+    const Eigen::VectorXd d = BalanceInPlace(A_);
+    B_ = d.cwiseInverse().asDiagonal() * B_;
+    c = c * d.asDiagonal();
+  }
+  if (n_ > 0) {
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(A_);
+    H_ = hess.matrixH();
+    Q_ = hess.matrixQ();
+  }
+  Bh_ = Q_.transpose() * B_;
+  Ch_ = (c * Q_).cast<std::complex<double>>();
+  scale_ = n_ > 0 ? H_.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::SolveHessenberg(
+    std::complex<double> s, const Eigen::MatrixXd& rhs_h, const Eigen::MatrixXd& rhs_original) const {
+  HessenbergLu& lu = ThreadWorkspace();
+  const double min_pivot = lu.Factor(H_, s);
+  const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
+  if (!(min_pivot > tol)) ThrowPole(s);
+  Eigen::MatrixXcd z = rhs_h.cast<std::complex<double>>();
+  lu.Solve(z);
+  // sigma_min(s I - H) <= ||b|| / ||z||: a (defective) pole, e.g. a double
+  // integrator whose eigenvalues rounding moved to +-1e-8, can leave every
+  // pivot above tol while the solution still blows up.
+  const double z_norm = z.cwiseAbs().maxCoeff();
+  const double b_norm = rhs_h.cwiseAbs().maxCoeff();
+  if (!(b_norm > tol * z_norm) && b_norm > 0.0) ThrowPole(s);
+  if (options_.iterative_refinement) {
+    // r = B_b - (s I - A_b) x with x = Q z, then z += (s I - H)^{-1} Q^T r.
+    const Eigen::MatrixXcd x = Q_ * z;
+    Eigen::MatrixXcd r = rhs_original.cast<std::complex<double>>() - s * x;
+    r.noalias() += A_ * x;
+    Eigen::MatrixXcd dz = Q_.transpose() * r;
+    lu.Solve(dz);
+    z += dz;
+  }
+  if (!z.allFinite()) ThrowPole(s);
+  return z;
+}
+
+Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
+                                                             std::complex<double> s) const {
+  if (input < 0 || input >= m_) {
+    throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
+                            " outside 0.." + std::to_string(m_ - 1));
+  }
+  Eigen::VectorXcd g = D_.col(input).cast<std::complex<double>>();
+  if (n_ == 0) return g;
+  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
+  g.noalias() += Ch_ * z;
+  return g;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
+  Eigen::MatrixXcd g = D_.cast<std::complex<double>>();
+  if (n_ == 0 || m_ == 0) return g;
+  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_, B_);
+  g.noalias() += Ch_ * z;
+  return g;
+}
+
+Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInput(int input, double omega_rad_s) const {
+  return EvaluateInputAt(input, {0.0, omega_rad_s});
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::Evaluate(double omega_rad_s) const {
+  return EvaluateAt({0.0, omega_rad_s});
+}
+
+std::complex<double> FrequencyResponseEvaluator::Evaluate(int output, int input,
+                                                          double omega_rad_s) const {
+  if (output < 0 || output >= p_) {
+    throw std::out_of_range("FrequencyResponseEvaluator: output index " +
+                            std::to_string(output) + " outside 0.." + std::to_string(p_ - 1));
+  }
+  if (input < 0 || input >= m_) {
+    throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
+                            " outside 0.." + std::to_string(m_ - 1));
+  }
+  const std::complex<double> s(0.0, omega_rad_s);
+  std::complex<double> g = D_(output, input);
+  if (n_ == 0) return g;
+  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
+  g += (Ch_.row(output) * z)(0, 0);
+  return g;
+}
+
+std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response) {
+  std::vector<double> phase(response.size());
+  constexpr double kDeg = 180.0 / std::numbers::pi;
+  for (size_t i = 0; i < response.size(); ++i) {
+    const double wrapped = std::arg(response[i]) * kDeg;  // (-180, 180]
+    if (i == 0) {
+      phase[i] = wrapped;
+      continue;
+    }
+    double step = wrapped - std::remainder(phase[i - 1], 360.0);
+    step = std::remainder(step, 360.0);  // in [-180, 180]
+    phase[i] = phase[i - 1] + step;
+  }
+  return phase;
+}
+
+std::vector<BodeCurve> ComputeBodes(const LinearModel& model, const std::vector<IoPair>& pairs_in,
+                                    const std::vector<double>& freq_hz,
+                                    FrequencyResponseOptions options) {
+  const FrequencyResponseEvaluator eval(model, options);
+  std::vector<IoPair> pairs = pairs_in;
+  if (pairs.empty()) {
+    for (int j = 0; j < eval.num_inputs(); ++j) {
+      for (int i = 0; i < eval.num_outputs(); ++i) pairs.push_back({j, i});
+    }
+  }
+  std::map<int, std::vector<size_t>> by_input;
+  std::vector<BodeCurve> curves(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const IoPair& pr = pairs[k];
+    if (pr.input < 0 || pr.input >= eval.num_inputs() || pr.output < 0 ||
+        pr.output >= eval.num_outputs()) {
+      throw std::out_of_range("ComputeBodes: pair (input " + std::to_string(pr.input) +
+                              ", output " + std::to_string(pr.output) + ") out of range");
+    }
+    by_input[pr.input].push_back(k);
+    curves[k].input = SignalName(model.input_names, pr.input, "u");
+    curves[k].output = SignalName(model.output_names, pr.output, "y");
+    curves[k].freq_hz = freq_hz;
+    curves[k].response.resize(freq_hz.size());
+  }
+  for (size_t i = 0; i < freq_hz.size(); ++i) {
+    const double omega = 2.0 * std::numbers::pi * freq_hz[i];
+    for (const auto& [input, ks] : by_input) {
+      const Eigen::VectorXcd g = eval.EvaluateInput(input, omega);
+      for (size_t k : ks) curves[k].response[i] = g(pairs[k].output);
+    }
+  }
+  for (BodeCurve& c : curves) {
+    c.mag_db.resize(c.response.size());
+    for (size_t i = 0; i < c.response.size(); ++i) {
+      c.mag_db[i] = 20.0 * std::log10(std::abs(c.response[i]));
+    }
+    c.phase_deg = UnwrappedPhaseDeg(c.response);
+  }
+  return curves;
+}
+
+BodeCurve ComputeBode(const LinearModel& model, int input, int output,
+                      const std::vector<double>& freq_hz) {
+  return ComputeBodes(model, {IoPair{input, output}}, freq_hz).front();
+}
+
+}  // namespace lvlin

@@ -1,0 +1,136 @@
+#pragma once
+// Stability margins of a loop broken at one input/output pair of a LinearModel
+//
+//     L(s) = sign * G(s)(output, input)      under unity NEGATIVE feedback:
+//     u_input = r - sign * y_output,  closed loop 1 + L(s) = 0.
+//
+// sign = +1 when the model is the plant as seen by a controller that will
+// subtract it (the textbook case); sign = -1 when the plant's own closure is
+// u = +y, as at a GNC loop opening of a linearised launcher (the opened
+// signal is added back, not subtracted).
+//
+// Reported, for every crossing (all of them, not only the first):
+//   gain crossover  |L(j w_c)| = 1:
+//       phase_margin_deg = 180 + arg L(j w_c), wrapped into (-180, 180]
+//       delay_margin_s   = (phase margin taken in [0, 360)) * pi/180 / w_c
+//                          (the smallest added delay e^{-s tau} that puts the
+//                          loop through -1 at w_c)
+//   phase crossover arg L(j w_p) = -180 + k 360, i.e. Im L = 0 with Re L < 0:
+//       gain_margin_db = -20 log10 |L(j w_p)|  (positive: gain may rise by
+//                        that much; negative: a gain REDUCTION by that much
+//                        reaches -1, the low-frequency margin of an
+//                        aerodynamically unstable launcher)
+//       including w_p = 0 when L(0) is finite, real and negative.
+//
+// Method
+//   1. Grid in w (rad/s): log-spaced `points_per_decade` from w_lo to w_hi,
+//      w_lo = 1e-3 * (smallest nonzero |lambda| of A), w_hi = 1e3 * max(largest
+//      |lambda|, ||A||_1, ||b|| ||c||) (beyond w_hi, |L - d| < 1e-3 ||b|| ||c|| / ||A||),
+//      densified around every eigenvalue lambda =
+//      -sigma + j w_d: `points_per_mode` points over w_d +- `mode_halfwidths`
+//      * max(sigma, 1e-6 w_d), so a lightly damped bending peak is sampled
+//      across its half-power band wherever it falls; then adaptively bisected
+//      (in log w) wherever the phase moves more than `max_phase_step_deg` or
+//      |L| changes by more than `max_gain_step_db` between neighbours.
+//   2. Sign changes of the smooth functions log|L(jw)| (gain crossings) and
+//      Im L / |L| = sin(arg L) (phase crossings; the wrapped phase is never
+//      used for root finding) bracket the crossings.
+//   3. Each bracket is refined by Brent's method (Brent 1973, "Algorithms
+//      for minimization without derivatives", ch. 4) in u = ln w to a
+//      relative frequency tolerance of `rel_tol_freq`. Brackets around a pole
+//      of L on the imaginary axis (a sign change through infinity, not zero)
+//      are rejected by checking the residual at the converged point.
+//   4. Closed-loop verdict from the eigenvalues of
+//          A_cl = A - sign * b (1 + sign d)^{-1} c
+//      (b = B(:, input), c = C(output, :), d = D(output, input)).
+//   5. Nyquist check: the number N of clockwise encirclements of -1 by L
+//      along the Nyquist contour (the imaginary axis, indented to the right
+//      around open-loop poles on it) is counted from the phase of 1 + L and
+//      compared with Z - P, Z and P the closed- and open-loop eigenvalue
+//      counts in the open right half plane. `nyquist_consistent` is false
+//      (and `note` says why) if they disagree: the margins of an open-loop
+//      unstable plant then need a closer look, e.g. a denser grid.
+//
+// Gain and phase crossovers exactly at a grid end are not searched beyond
+// it; a loop whose |L| stays on one side of 1 has no gain crossover, reported
+// as an empty list and explained in `note` ("infinite" margins).
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "lib/linear_model.h"
+
+namespace lvlin {
+
+struct MarginOptions {
+  /// Base grid density. 100/decade resolves any crossing of a loop with
+  /// damping above ~0.05 before densification.
+  int points_per_decade = 100;
+  /// 0: automatic (see above). Otherwise the search range in rad/s.
+  double min_freq_rad_s = 0.0;
+  double max_freq_rad_s = 0.0;
+  /// Extra points per eigenvalue, over +- mode_halfwidths damping bandwidths.
+  int points_per_mode = 41;
+  double mode_halfwidths = 8.0;
+  /// Adaptive bisection thresholds between neighbouring grid points.
+  double max_phase_step_deg = 10.0;
+  double max_gain_step_db = 3.0;
+  int max_bisection_depth = 20;
+  /// Brent tolerance, relative, on the crossing frequency.
+  double rel_tol_freq = 1e-10;
+};
+
+struct GainCrossover {
+  double freq_hz = 0.0;
+  double phase_margin_deg = 0.0;  ///< 180 + arg L, in (-180, 180]
+  double delay_margin_s = 0.0;    ///< phase margin in [0, 360) over w_c
+};
+
+struct PhaseCrossover {
+  double freq_hz = 0.0;          ///< 0 for the static crossover L(0) < 0
+  double gain_margin_db = 0.0;   ///< -20 log10 |L|
+};
+
+struct LoopMargins {
+  std::string input, output;                     ///< signal names of the pair
+  std::vector<GainCrossover> gain_crossovers;    ///< ascending frequency
+  std::vector<PhaseCrossover> phase_crossovers;  ///< ascending frequency
+  bool closed_loop_stable = false;
+  int open_loop_unstable_poles = 0;    ///< P: Re > 0 (loop-at-a-time: other loops closed)
+  int closed_loop_unstable_poles = 0;  ///< Z: Re > 0 of A_cl (all loops closed)
+  int open_loop_imaginary_axis_poles = 0;  ///< indented around in the Nyquist count
+  int closed_loop_imaginary_axis_poles = 0;  ///< marginal closed-loop poles
+  int nyquist_encirclements = 0;       ///< N: clockwise encirclements of -1 by L
+  bool nyquist_consistent = false;     ///< N == Z - P
+  std::vector<std::complex<double>> closed_loop_poles;  ///< eigenvalues of A_cl
+  std::string note;                    ///< plain-language remarks (infinite margins, ...)
+};
+
+/// Margins of L = sign * G(output, input) (0-based indices). Throws
+/// std::out_of_range for a bad index and InputError if 1 + sign * d = 0 (the
+/// closed loop is not well posed) or sign is not +1 or -1.
+LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, double sign = +1.0,
+                               MarginOptions options = {});
+
+/// Loop-at-a-time margins for paired channels (inputs[i], outputs[i]): for
+/// each channel i the others are closed with u_j = r_j - sign * y_j and the
+/// margins of channel i are computed on the result. `closed_loop_stable` is
+/// then the verdict with every channel closed (the same for all channels).
+/// Throws std::invalid_argument if the lists differ in length or repeat an
+/// index.
+std::vector<LoopMargins> ComputeLoopAtATimeMargins(const LinearModel& model,
+                                                   const std::vector<int>& inputs,
+                                                   const std::vector<int>& outputs,
+                                                   double sign = +1.0, MarginOptions options = {});
+
+/// Closes the listed pairs with u_in = r - sign * y_out (same inputs and
+/// outputs as the model, r replacing u at the closed inputs):
+///   K (m x p) with K(in_k, out_k) = sign,  E = (I + D K)^{-1}
+///   A_cl = A - B K E C,  B_cl = B - B K E D,  C_cl = E C,  D_cl = E D.
+/// Throws InputError if I + D K is singular (an algebraic loop that is not
+/// well posed).
+LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
+                       const std::vector<int>& outputs, double sign = +1.0);
+
+}  // namespace lvlin
