@@ -34,3 +34,15 @@ if(LVLIN_PYTHON3 AND TARGET lib_test_mat_io)
     target_compile_definitions(lib_test_mat_io PRIVATE LVLIN_PYTHON_SCIPY="${LVLIN_PYTHON3}")
   endif()
 endif()
+
+# Benchmarks: tests/bench/bench_<topic>.cpp becomes the program bench_<topic>
+# (Google Benchmark), built but not registered with ctest.
+if(LVLIN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(src ${bench_srcs})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE lvlin_analysis benchmark::benchmark lvlin_warnings)
+  endforeach()
+endif()

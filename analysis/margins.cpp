@@ -1,0 +1,585 @@
+#include "analysis/margins.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "analysis/frequency_response.h"
+#include "lib/errors.h"
+
+namespace lvlin {
+
+namespace {
+
+using cd = std::complex<double>;
+constexpr double kPi = std::numbers::pi;
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+std::string Fmt(double x, int digits = 6) {
+  std::ostringstream os;
+  os << std::setprecision(digits) << x;
+  return os.str();
+}
+
+std::string Name(const std::vector<std::string>& names, int k, const char* prefix) {
+  if (k >= 0 && k < static_cast<int>(names.size()) && !names[k].empty()) return names[k];
+  return prefix + std::to_string(k + 1);
+}
+
+Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& a) {
+  if (a.rows() == 0) return {};
+  Eigen::EigenSolver<Eigen::MatrixXd> es(a, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success) {
+    throw std::runtime_error("margins: the QR algorithm did not converge");
+  }
+  return es.eigenvalues();
+}
+
+// Where rounding can put an eigenvalue that is exactly on the imaginary
+// axis: 1e-9 relative, plus sqrt(eps ||A||) for a defective (Jordan) pole
+// such as a double integrator, whose eigenvalues rounding splits to
+// +-sqrt(eps ||A||).
+struct AxisTolerance {
+  double absolute;
+  double Of(cd l) const { return 1e-9 * std::abs(l) + absolute; }
+  bool OnAxis(cd l) const { return std::abs(l.real()) <= Of(l); }
+  bool Unstable(cd l) const { return l.real() > Of(l); }
+  bool AtOrigin(cd l) const { return std::abs(l) <= 2.0 * absolute; }
+};
+
+AxisTolerance MakeAxisTolerance(const Eigen::MatrixXd& a) {
+  const double norm = a.rows() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+  return {std::sqrt(kEps * std::max(norm, 1e-300)) * 4.0};
+}
+
+// Brent's zero finder (Brent 1973, ch. 4, "zeroin"): f(a), f(b) of opposite
+// sign; returns a root to within xtol (absolute).
+double Brent(const std::function<double(double)>& f, double a, double b, double fa, double fb,
+             double xtol) {
+  double c = a, fc = fa, d = b - a, e = d;
+  for (int iter = 0; iter < 200; ++iter) {
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) {
+      c = a;
+      fc = fa;
+      d = e = b - a;
+    }
+    if (std::abs(fc) < std::abs(fb)) {
+      a = b;
+      b = c;
+      c = a;
+      fa = fb;
+      fb = fc;
+      fc = fa;
+    }
+    const double tol1 = 2.0 * kEps * std::abs(b) + 0.5 * xtol;
+    const double xm = 0.5 * (c - b);
+    if (std::abs(xm) <= tol1 || fb == 0.0) return b;
+    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
+      double p, q, r;
+      const double s = fb / fa;
+      if (a == c) {
+        p = 2.0 * xm * s;
+        q = 1.0 - s;
+      } else {
+        q = fa / fc;
+        r = fb / fc;
+        p = s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0));
+        q = (q - 1.0) * (r - 1.0) * (s - 1.0);
+      }
+      if (p > 0) q = -q;
+      p = std::abs(p);
+      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
+    fb = f(b);
+  }
+  return b;
+}
+
+struct Sample {
+  double w;
+  cd l;
+};
+
+class SisoLoop {
+ public:
+  SisoLoop(const LinearModel& siso, double sign) : eval_(siso), sign_(sign) {}
+  cd L(double w) const { return sign_ * eval_.Evaluate(0, 0, w); }
+  cd LAt(cd s) const { return sign_ * eval_.EvaluateInputAt(0, s)(0); }
+
+ private:
+  FrequencyResponseEvaluator eval_;
+  double sign_;
+};
+
+double WrapDeg180(double deg) {  // into (-180, 180]
+  double r = std::remainder(deg, 360.0);
+  if (r <= -180.0) r += 360.0;
+  return r;
+}
+
+// Adaptive bisection in ln w between two samples.
+void Refine(const SisoLoop& loop, const Sample& a, const Sample& b, int depth,
+            const MarginOptions& opt, std::vector<Sample>& out) {
+  const double dphase = std::abs(std::arg(b.l / a.l)) * 180.0 / kPi;
+  const double dgain = std::abs(20.0 * std::log10(std::abs(b.l) / std::abs(a.l)));
+  if (depth >= opt.max_bisection_depth || b.w / a.w - 1.0 < 1e-12 ||
+      (dphase <= opt.max_phase_step_deg && dgain <= opt.max_gain_step_db)) {
+    out.push_back(b);
+    return;
+  }
+  const double wm = std::sqrt(a.w * b.w);
+  Sample m{wm, 0.0};
+  try {
+    m.l = loop.L(wm);
+  } catch (const InputError&) {  // a pole on the axis: leave the gap
+    out.push_back(b);
+    return;
+  }
+  if (!(std::abs(m.l) > 0.0)) {
+    out.push_back(b);
+    return;
+  }
+  Refine(loop, a, m, depth + 1, opt, out);
+  Refine(loop, m, b, depth + 1, opt, out);
+}
+
+// Nyquist winding: accumulates arg(1 + L) along a path s(t), bisecting
+// until each step turns less than 0.5 rad and changes |1 + L| by less than a
+// factor e. Returns false if the path hits a pole or a zero of 1 + L.
+class ArgTracker {
+ public:
+  explicit ArgTracker(const SisoLoop& loop) : loop_(loop) {}
+
+  bool Track(const std::function<cd(double)>& path, double t0, double t1, int initial_steps) {
+    cd f0;
+    if (!F(path(t0), f0)) return false;
+    if (!have_last_) {
+      last_ = f0;
+      have_last_ = true;
+    } else {
+      total_ += std::arg(f0 / last_);
+    }
+    for (int i = 1; i <= initial_steps; ++i) {
+      const double ta = t0 + (t1 - t0) * (i - 1) / initial_steps;
+      const double tb = t0 + (t1 - t0) * i / initial_steps;
+      cd fb;
+      if (!F(path(tb), fb)) return false;
+      if (!Step(path, ta, last_, tb, fb, 0)) return false;
+      last_ = fb;
+    }
+    return true;
+  }
+
+  // Joins the path's end to a final value (the loop at infinity).
+  void Close(cd f_end) { total_ += std::arg(f_end / last_); }
+
+  double total() const { return total_; }
+
+ private:
+  bool F(cd s, cd& f) const {
+    try {
+      f = 1.0 + loop_.LAt(s);
+    } catch (const InputError&) {
+      return false;
+    }
+    return std::abs(f) > 0.0 && std::isfinite(std::abs(f));
+  }
+
+  bool Step(const std::function<cd(double)>& path, double ta, cd fa, double tb, cd fb,
+            int depth) {
+    const double d = std::arg(fb / fa);
+    const double g = std::abs(std::log(std::abs(fb) / std::abs(fa)));
+    if ((std::abs(d) < 0.5 && g < 1.0) || depth > 40) {
+      total_ += d;
+      return true;
+    }
+    const double tm = 0.5 * (ta + tb);
+    cd fm;
+    if (!F(path(tm), fm)) return false;
+    return Step(path, ta, fa, tm, fm, depth + 1) && Step(path, tm, fm, tb, fb, depth + 1);
+  }
+
+  const SisoLoop& loop_;
+  double total_ = 0.0;
+  cd last_ = 1.0;
+  bool have_last_ = false;
+};
+
+}  // namespace
+
+LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
+                       const std::vector<int>& outputs, double sign) {
+  const int m = model.num_inputs(), p = model.num_outputs();
+  if (inputs.size() != outputs.size()) {
+    throw std::invalid_argument("CloseLoops: " + std::to_string(inputs.size()) + " inputs but " +
+                                std::to_string(outputs.size()) + " outputs");
+  }
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(m, p);
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    if (inputs[i] < 0 || inputs[i] >= m || outputs[i] < 0 || outputs[i] >= p) {
+      throw std::out_of_range("CloseLoops: pair (input " + std::to_string(inputs[i]) +
+                              ", output " + std::to_string(outputs[i]) + ") out of range");
+    }
+    k(inputs[i], outputs[i]) = sign;
+  }
+  const Eigen::MatrixXd i_dk = Eigen::MatrixXd::Identity(p, p) + model.D * k;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(i_dk);
+  if (lu.rank() < p || lu.rcond() < 1e-12) {
+    std::string pairs;
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      pairs += (i ? ", " : "") + Name(model.input_names, inputs[i], "u") + ":" +
+               Name(model.output_names, outputs[i], "y");
+    }
+    throw InputError("closing the loops " + pairs +
+                     " is not well posed: I + D K is singular (the feedthrough D cancels the "
+                     "unity feedback)");
+  }
+  const Eigen::MatrixXd e_c = lu.solve(model.C);
+  const Eigen::MatrixXd e_d = lu.solve(model.D);
+  LinearModel r = model;
+  r.A = model.A - model.B * k * e_c;
+  r.B = model.B - model.B * k * e_d;
+  r.C = e_c;
+  r.D = e_d;
+  return r;
+}
+
+LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, double sign,
+                               MarginOptions opt) {
+  if (sign != 1.0 && sign != -1.0) {
+    throw InputError("the loop sign must be +1 or -1, got " + Fmt(sign));
+  }
+  if (input < 0 || input >= model.num_inputs() || output < 0 || output >= model.num_outputs()) {
+    throw std::out_of_range("ComputeLoopMargins: pair (input " + std::to_string(input) +
+                            ", output " + std::to_string(output) + ") out of range");
+  }
+  LoopMargins res;
+  res.input = Name(model.input_names, input, "u");
+  res.output = Name(model.output_names, output, "y");
+  const std::string loop_name = res.input + ":" + res.output;
+
+  LinearModel siso;
+  siso.A = model.A;
+  siso.B = model.B.col(input);
+  siso.C = model.C.row(output);
+  siso.D = model.D.block(output, input, 1, 1);
+  const double d = siso.D(0, 0);
+  const double den = 1.0 + sign * d;
+  if (!(std::abs(den) > 1e-12 * std::max(1.0, std::abs(d)))) {
+    throw InputError("loop " + loop_name +
+                     ": the closed loop is not well posed, 1 + L(infinity) = 0 (D = " + Fmt(d) +
+                     ")");
+  }
+  const SisoLoop loop(siso, sign);
+  const int n = model.num_states();
+
+  // --- Open and closed loop eigenvalues -----------------------------------
+  const AxisTolerance tol = MakeAxisTolerance(model.A);
+  const Eigen::VectorXcd ol = Eigenvalues(model.A);
+  const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
+  const Eigen::VectorXcd cl = Eigenvalues(a_cl);
+  res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
+  for (const cd& l : ol) {
+    if (tol.Unstable(l)) ++res.open_loop_unstable_poles;
+    if (tol.OnAxis(l)) ++res.open_loop_imaginary_axis_poles;
+  }
+  const AxisTolerance tol_cl = MakeAxisTolerance(a_cl);
+  for (const cd& l : cl) {
+    if (tol_cl.Unstable(l)) ++res.closed_loop_unstable_poles;
+    if (tol_cl.OnAxis(l)) ++res.closed_loop_imaginary_axis_poles;
+  }
+  res.closed_loop_stable =
+      res.closed_loop_unstable_poles == 0 && res.closed_loop_imaginary_axis_poles == 0;
+
+  // --- Frequency grid ------------------------------------------------------
+  const double norm_a = n ? model.A.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+  const double bc = siso.B.norm() * siso.C.norm();
+  double lo_scale = std::numeric_limits<double>::infinity(), hi_scale = 0.0;
+  for (const cd& l : ol) {
+    if (tol.AtOrigin(l)) continue;
+    lo_scale = std::min(lo_scale, std::abs(l));
+    hi_scale = std::max(hi_scale, std::abs(l));
+  }
+  if (bc > 0) {
+    lo_scale = std::min(lo_scale, bc);
+    hi_scale = std::max(hi_scale, bc);
+  }
+  if (!std::isfinite(lo_scale)) lo_scale = 1.0;
+  hi_scale = std::max({hi_scale, norm_a, lo_scale});
+  const double w_lo = opt.min_freq_rad_s > 0 ? opt.min_freq_rad_s : 1e-3 * lo_scale;
+  const double w_hi = opt.max_freq_rad_s > 0 ? opt.max_freq_rad_s : 1e3 * hi_scale;
+  if (!(w_hi > w_lo)) {
+    throw std::invalid_argument("ComputeLoopMargins: empty frequency range");
+  }
+  std::vector<double> grid;
+  const int n_base =
+      std::max(2, static_cast<int>(std::ceil(std::log10(w_hi / w_lo) * opt.points_per_decade)) + 1);
+  for (int i = 0; i < n_base; ++i) {
+    grid.push_back(w_lo * std::pow(w_hi / w_lo, static_cast<double>(i) / (n_base - 1)));
+  }
+  for (const cd& l : ol) {
+    if (!(l.imag() > 0.0)) continue;
+    const double wd = l.imag();
+    const double half = std::max(std::abs(l.real()), 1e-6 * std::abs(l));
+    const bool axis = tol.OnAxis(l);
+    for (int i = 0; i < opt.points_per_mode; ++i) {
+      const double t = opt.points_per_mode > 1
+                           ? -opt.mode_halfwidths + 2.0 * opt.mode_halfwidths * i / (opt.points_per_mode - 1)
+                           : 0.0;
+      if (axis && std::abs(t) < 0.25) continue;  // never sample the pole itself
+      const double w = wd + t * half;
+      if (w > w_lo && w < w_hi) grid.push_back(w);
+    }
+  }
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+
+  std::vector<Sample> coarse;
+  for (double w : grid) {
+    try {
+      const cd l = loop.L(w);
+      if (std::abs(l) > 0.0) coarse.push_back({w, l});
+    } catch (const InputError&) {
+      // a pole on the axis at w: skipped; crossings next to it are still bracketed
+    }
+  }
+  std::vector<Sample> samples;
+  if (!coarse.empty()) samples.push_back(coarse.front());
+  for (size_t i = 1; i < coarse.size(); ++i) Refine(loop, coarse[i - 1], coarse[i], 0, opt, samples);
+
+  // --- Crossings: sign changes of smooth functions, refined by Brent -------
+  const double xtol = opt.rel_tol_freq;  // in u = ln w, absolute == relative in w
+  auto log_gain = [&](double u) { return std::log(std::abs(loop.L(std::exp(u)))); };
+  auto sin_phase = [&](double u) {
+    const cd l = loop.L(std::exp(u));
+    return l.imag() / std::abs(l);
+  };
+  auto safe = [&](const std::function<double(double)>& f) {
+    return [&, f](double u) {
+      try {
+        return f(u);
+      } catch (const InputError&) {
+        return std::numeric_limits<double>::quiet_NaN();
+      }
+    };
+  };
+  const auto gain_fn = safe(log_gain);
+  const auto phase_fn = safe(sin_phase);
+
+  std::vector<double> gain_roots, phase_roots;
+  for (size_t i = 1; i < samples.size(); ++i) {
+    const Sample &a = samples[i - 1], &b = samples[i];
+    const double ua = std::log(a.w), ub = std::log(b.w);
+    const double ga = std::log(std::abs(a.l)), gb = std::log(std::abs(b.l));
+    if ((ga < 0) != (gb < 0)) {
+      const double u = Brent(gain_fn, ua, ub, ga, gb, xtol);
+      if (std::abs(gain_fn(u)) < 1e-3) gain_roots.push_back(std::exp(u));
+    }
+    const double pa = a.l.imag() / std::abs(a.l), pb = b.l.imag() / std::abs(b.l);
+    if ((pa < 0) != (pb < 0) && (a.l.real() < 0 || b.l.real() < 0)) {
+      const double u = Brent(phase_fn, ua, ub, pa, pb, xtol);
+      const double w = std::exp(u);
+      const cd l = loop.L(w);
+      if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) phase_roots.push_back(w);
+    }
+  }
+
+  for (double w : gain_roots) {
+    const cd l = loop.L(w);
+    GainCrossover g;
+    g.freq_hz = w / (2.0 * kPi);
+    g.phase_margin_deg = WrapDeg180(180.0 + std::arg(l) * 180.0 / kPi);
+    const double pm360 = g.phase_margin_deg < 0 ? g.phase_margin_deg + 360.0 : g.phase_margin_deg;
+    g.delay_margin_s = pm360 * kPi / 180.0 / w;
+    res.gain_crossovers.push_back(g);
+  }
+
+  // Static phase crossover: L(0) finite, real and negative.
+  std::string static_note;
+  try {
+    const cd l0 = loop.L(0.0);
+    if (l0.real() < 0.0) {
+      res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0.real()))});
+    }
+  } catch (const InputError&) {
+    static_note = "L has a pole at s = 0 (integrator): |L(0)| is infinite. ";
+  }
+  for (double w : phase_roots) {
+    res.phase_crossovers.push_back({w / (2.0 * kPi), -20.0 * std::log10(std::abs(loop.L(w)))});
+  }
+
+  // --- Notes -----------------------------------------------------------------
+  std::string note = static_note;
+  const std::string range =
+      Fmt(w_lo / (2 * kPi), 3) + " to " + Fmt(w_hi / (2 * kPi), 3) + " Hz";
+  if (res.gain_crossovers.empty()) {
+    const bool above = !samples.empty() && std::abs(samples.front().l) > 1.0;
+    note += std::string("No gain crossover: |L| stays ") + (above ? "above" : "below") +
+            " 1 from " + range + ", the phase margin is infinite. ";
+  }
+  if (res.phase_crossovers.empty()) {
+    note += "No phase crossover: the phase of L never reaches -180 deg (mod 360) from 0 to " +
+            Fmt(w_hi / (2 * kPi), 3) + " Hz, the gain margin is infinite. ";
+  }
+
+  // --- Nyquist count -----------------------------------------------------------
+  // Upper half of the contour; the lower half mirrors it (F(conj s) = conj F(s)),
+  // so the counter-clockwise winding number is (arg change over the upper half) / pi.
+  if (res.closed_loop_imaginary_axis_poles > 0) {
+    res.nyquist_consistent = false;
+    note += "The closed loop has " + std::to_string(res.closed_loop_imaginary_axis_poles) +
+            " pole(s) on the imaginary axis (marginally stable); the Nyquist count is not "
+            "defined. ";
+  } else {
+    // Axis poles of the open loop: at the origin, and at +j w_k.
+    bool origin_pole = false;
+    std::vector<double> axis_w;
+    for (const cd& l : ol) {
+      if (!tol.OnAxis(l)) continue;
+      if (tol.AtOrigin(l)) {
+        origin_pole = true;
+      } else if (l.imag() > 0) {
+        axis_w.push_back(l.imag());
+      }
+    }
+    std::sort(axis_w.begin(), axis_w.end());
+    std::vector<double> merged;
+    for (double w : axis_w) {
+      if (merged.empty() || w > merged.back() * (1 + 1e-8)) merged.push_back(w);
+    }
+    // Indentation radii: well inside the distance to every other pole of L
+    // and zero of 1 + L.
+    auto radius = [&](cd centre) {
+      double r = std::numeric_limits<double>::infinity();
+      for (const Eigen::VectorXcd* set : {&ol, &cl}) {
+        for (const cd& l : *set) {
+          const double dist = std::abs(l - centre);
+          if (dist > 4.0 * tol.Of(l) + 1e-300) r = std::min(r, dist);
+        }
+      }
+      if (!std::isfinite(r)) r = std::max(1.0, std::abs(centre));
+      return std::max(1e-2 * r, 1e3 * tol.absolute);
+    };
+    ArgTracker tracker(loop);
+    bool ok = true;
+    double w_start = 0.0;
+    if (origin_pole) {
+      const double r0 = radius(0.0);
+      ok = tracker.Track([&](double th) { return std::polar(r0, th); }, 0.0, kPi / 2, 16);
+      w_start = r0;
+    }
+    // Axis segments between the indentations.
+    std::vector<std::pair<double, double>> segments;  // [w_a, w_b]
+    std::vector<std::pair<double, double>> arcs;      // (centre, radius) following each segment
+    double w_a = w_start;
+    for (double wk : merged) {
+      const double rk = std::min(radius(cd(0, wk)), 0.5 * wk);
+      segments.push_back({w_a, wk - rk});
+      arcs.push_back({wk, rk});
+      w_a = wk + rk;
+    }
+    segments.push_back({w_a, std::max(w_hi, w_a * 10)});
+    for (size_t k = 0; ok && k < segments.size(); ++k) {
+      double a = segments[k].first, b = segments[k].second;
+      if (a < w_lo && b > w_lo) {  // linear from (near) zero up to the log grid
+        ok = tracker.Track([](double w) { return cd(0, w); }, a, w_lo, 8);
+        a = w_lo;
+      }
+      if (ok && b > a) {
+        if (a > 0) {
+          const int steps = std::max(8, static_cast<int>(std::log10(b / a) * opt.points_per_decade));
+          ok = tracker.Track([](double u) { return cd(0, std::exp(u)); }, std::log(a), std::log(b),
+                             steps);
+        } else {
+          ok = tracker.Track([](double w) { return cd(0, w); }, a, b, 8);
+        }
+      }
+      if (ok && k < arcs.size()) {
+        const double wk = arcs[k].first, rk = arcs[k].second;
+        ok = tracker.Track([=](double th) { return cd(0, wk) + std::polar(rk, th); }, -kPi / 2,
+                           kPi / 2, 16);
+      }
+    }
+    if (ok) {
+      tracker.Close(cd(den, 0.0));
+      const double winding_ccw = tracker.total() / kPi;
+      res.nyquist_encirclements = -static_cast<int>(std::lround(winding_ccw));
+      const bool integral = std::abs(winding_ccw - std::round(winding_ccw)) < 0.1;
+      res.nyquist_consistent =
+          integral && res.nyquist_encirclements ==
+                          res.closed_loop_unstable_poles - res.open_loop_unstable_poles;
+      if (!res.nyquist_consistent) {
+        note += "Nyquist count inconsistent: L encircles -1 " +
+                std::to_string(res.nyquist_encirclements) + " time(s) clockwise (winding " +
+                Fmt(winding_ccw, 4) + "), but Z - P = " +
+                std::to_string(res.closed_loop_unstable_poles) + " - " +
+                std::to_string(res.open_loop_unstable_poles) +
+                "; check the margins against a denser grid. ";
+      }
+    } else {
+      res.nyquist_consistent = false;
+      note += "Nyquist count failed: the contour met a pole of L or a zero of 1 + L. ";
+    }
+  }
+  if (res.open_loop_unstable_poles > 0) {
+    note += "The open loop has " + std::to_string(res.open_loop_unstable_poles) +
+            " unstable pole(s): closed-loop stability needs " +
+            std::to_string(res.open_loop_unstable_poles) +
+            " counter-clockwise encirclement(s) of -1, and a gain change in either direction "
+            "(see the negative gain margins) can destabilise the loop. ";
+  }
+  note += res.closed_loop_stable ? "Closed loop stable." : "Closed loop NOT stable.";
+  res.note = note;
+  return res;
+}
+
+std::vector<LoopMargins> ComputeLoopAtATimeMargins(const LinearModel& model,
+                                                   const std::vector<int>& inputs,
+                                                   const std::vector<int>& outputs, double sign,
+                                                   MarginOptions options) {
+  if (inputs.size() != outputs.size()) {
+    throw std::invalid_argument("ComputeLoopAtATimeMargins: " + std::to_string(inputs.size()) +
+                                " inputs but " + std::to_string(outputs.size()) + " outputs");
+  }
+  if (std::set<int>(inputs.begin(), inputs.end()).size() != inputs.size() ||
+      std::set<int>(outputs.begin(), outputs.end()).size() != outputs.size()) {
+    throw std::invalid_argument("ComputeLoopAtATimeMargins: an input or output is repeated");
+  }
+  std::vector<LoopMargins> out;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    std::vector<int> in_others, out_others;
+    for (size_t j = 0; j < inputs.size(); ++j) {
+      if (j == i) continue;
+      in_others.push_back(inputs[j]);
+      out_others.push_back(outputs[j]);
+    }
+    const LinearModel others_closed = CloseLoops(model, in_others, out_others, sign);
+    LoopMargins m = ComputeLoopMargins(others_closed, inputs[i], outputs[i], sign, options);
+    if (inputs.size() > 1) m.note = "Other " + std::to_string(inputs.size() - 1) +
+                                    " loop(s) closed. " + m.note;
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace lvlin
