@@ -314,9 +314,10 @@ TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
       dx[i] = s;
       return stacked(dx, Eigen::VectorXd::Zero(m));
     };
-    const int j = model.vector_state_of_tangent()[i];
-    const double size = j >= 0 ? std::max(model.tangent_scale()[i], std::abs(model.x0()[j]))
-                               : model.tangent_scale()[i];
+    // The tangent scale only, not |x0|: Ridders' first step must stay inside
+    // the region where the model is smooth (a 250 m/s speed would give a
+    // 25 m/s first step, across the knots of a Mach table).
+    const double size = model.tangent_scale()[i];
     const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
     J.A.col(i) = r.derivative.head(nt);
     J.C.col(i) = r.derivative.tail(p);
@@ -329,7 +330,7 @@ TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
       du[k] = s;
       return stacked(Eigen::VectorXd::Zero(nt), du);
     };
-    const double size = std::max(model.input_scale()[k], std::abs(model.u0()[k]));
+    const double size = model.input_scale()[k];
     const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
     J.B.col(k) = r.derivative.head(nt);
     J.D.col(k) = r.derivative.tail(p);

@@ -193,7 +193,9 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
 
 /// Ridders extrapolation on f(dx) = M(x) xdot and y(dx) column by column
 /// (the chart derivative itself by an inner Ridders), starting at
-/// options.ridders_initial_step times each variable's scale. Independent of
+/// options.ridders_initial_step times each variable's tangent (or signal)
+/// scale. Like every derivative, meaningful only where the model is smooth
+/// (not at a knot of a piecewise-linear table). Independent of
 /// the split form used by CentralDifferenceJacobians; up to 2 * table_size
 /// model evaluations per column. Fills the *_error matrices.
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,

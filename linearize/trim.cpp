@@ -126,17 +126,29 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
         for (int c = 0; c < nfs; ++c) Js(i, c) = J.A(residual_idx[i], c) * zscale[c] / si;
         for (int c = 0; c < nsig; ++c) Js(i, nfs + c) = J.B(residual_idx[i], c) * zscale[nfs + c] / si;
       }
+      // Rows and columns equilibrated to unit norm before the QR: the rank
+      // decisions and the backward error are then not set by the units of
+      // the variables (a controllable-canonical controller row can weigh
+      // 1e8 times an attitude row, and would otherwise leave a residual
+      // floor of eps * 1e8 on the light rows). For a consistent square
+      // system this is still Newton's step.
+      Eigen::VectorXd drow = Js.rowwise().norm();
+      for (int i = 0; i < nr; ++i)
+        if (!(drow[i] > 0.0)) drow[i] = 1.0;
+      Js = drow.cwiseInverse().asDiagonal() * Js;
+      const Eigen::VectorXd rn = r.cwiseQuotient(drow);
       Eigen::VectorXd dcol = Js.colwise().norm().transpose();
       for (int c = 0; c < nz; ++c)
         if (!(dcol[c] > 0.0)) dcol[c] = 1.0;
       bool accepted = false;
       while (!accepted) {
+        // Marquardt damping lambda on the equilibrated step w = dcol .* dz.
         Eigen::MatrixXd aug(nr + nz, nz);
-        aug.topRows(nr) = Js;
-        aug.bottomRows(nz) = (std::sqrt(lambda) * dcol).asDiagonal();
+        aug.topRows(nr) = Js * dcol.cwiseInverse().asDiagonal();
+        aug.bottomRows(nz) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(nz, nz);
         Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nr + nz);
-        rhs.head(nr) = -r;
-        const Eigen::VectorXd dz = aug.colPivHouseholderQr().solve(rhs);
+        rhs.head(nr) = -rn;
+        const Eigen::VectorXd dz = aug.colPivHouseholderQr().solve(rhs).cwiseQuotient(dcol);
         OperatingPoint trial = pt;
         Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
         for (int c = 0; c < nfs; ++c) dx[free_states[c]] = dz[c] * zscale[c];
@@ -145,7 +157,7 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
         TangentSpaceModel m = model_at(trial);
         result.evaluations += m.evaluations();
         const Eigen::VectorXd r_try = scaled_residual(m);
-        if (r_try.allFinite() && r_try.norm() < r.norm()) {
+        if (r_try.allFinite() && r_try.cwiseQuotient(drow).norm() < rn.norm()) {
           pt = trial;
           r = r_try;
           f = m.f0();

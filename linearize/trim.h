@@ -18,7 +18,7 @@
 // Marquardt, SIAM J. Appl. Math. 11(2), 1963), Jacobian J of r with respect
 // to z by central differences at each accepted iterate; the step solves
 //     (J'J + lambda diag(J'J)) dz = -J' r
-// by a rank-revealing QR, lambda shrinks by 10 after a step that lowers |r|
+// by a rank-revealing QR on unit-norm columns; lambda shrinks by 10 after a step that lowers |r|
 // and grows by 10 otherwise (lambda -> 0 is Newton's method, so a square,
 // regular problem converges quadratically). Converged when max |r_i| <
 // tolerance.

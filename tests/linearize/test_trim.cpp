@@ -23,7 +23,7 @@ TEST(Trim, BalancesMomentWithNozzleAndReportsAcceleration) {
   // Closed form: sin(delta) = M_d / (T l), q = 0, theta = -delta / k_theta.
   const double delta = std::asin(sys.Md / (sys.T * sys.l));
   EXPECT_NEAR(r.point.x[2], delta, 1e-12);
-  EXPECT_NEAR(r.point.x[1], 0.0, 1e-14);
+  EXPECT_NEAR(r.point.x[1], 0.0, 1e-11);  // residual theta' = q below 1e-9 * 1e-2
   EXPECT_NEAR(r.point.x[0], -delta / sys.ktheta, 1e-12);
   EXPECT_EQ(r.point.x[3], 30.0);  // not free: untouched
   EXPECT_LT(r.trimmed_residual_norm, 1e-9);
