@@ -1,0 +1,198 @@
+// `lvlin analyze MODEL --out DIR [--bode IN:OUT ...] [--loop IN:OUT ...]
+//                 [--loop-sign S] [--hz MIN:MAX:N] [--no-plots]`
+//
+// Analyses a linear model from a file (.mat, .json, or a Matrix Market
+// folder, see lib/model_io.h): eigen table, Bode data, every stability margin
+// of each requested loop, plots; writes DIR/report.json, DIR/report.md and
+// the plots. IN and OUT are signal names or 1-based indices.
+//
+//   --bode IN:OUT   frequency response G(OUT <- IN); repeatable. Default: every
+//                   input/output pair when there are at most 16, else the
+//                   first 16 in input-major order (a note in the report says so).
+//                   Loop pairs are always added.
+//   --loop IN:OUT   loop transfer L = S * G(OUT <- IN) under unity negative
+//                   feedback u = -y; repeatable; margins at every crossing.
+//   --loop-sign S   S = +1 (default: OUT is the feedback signal) or -1 (the
+//                   plant's own closure is u = +y, as at a GNC-output opening).
+//   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000.
+//   --no-plots      numbers only. Without gnuplot on PATH plots are skipped
+//                   with one warning; the numbers are unaffected.
+//
+// Exit status 0 on success, 2 on bad input (nothing written), 1 on an
+// internal error. Every result is computed before the output folder is
+// created, and the folder is written through AtomicOutputDir, so a failed
+// run leaves neither a half-written nor a staging folder.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "analysis/cli/command.h"
+#include "analysis/eigen_table.h"
+#include "analysis/frequency_response.h"
+#include "analysis/margins.h"
+#include "analysis/plots.h"
+#include "analysis/report.h"
+#include "lib/errors.h"
+#include "lib/linear_model_ops.h"
+#include "lib/model_io.h"
+#include "lib/output_dir.h"
+
+namespace lvlin::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kDefaultHz = "0.01:1000:2000";
+constexpr std::size_t kMaxDefaultPairs = 16;
+
+struct AnalyzeOptions {
+  std::string model;
+  std::string out;
+  std::vector<std::string> bode;
+  std::vector<std::string> loops;
+  std::string loop_sign = "+1";
+  std::string hz = kDefaultHz;
+  bool no_plots = false;
+};
+
+struct Pair {
+  int input;   // 0-based
+  int output;  // 0-based
+  bool operator==(const Pair&) const = default;
+};
+
+/// "IN:OUT" -> indices, names or 1-based indices; `option` names the flag.
+Pair ParsePair(const std::string& text, const std::string& option, const LinearModel& model,
+               const std::string& source) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size() ||
+      text.find(':', colon + 1) != std::string::npos)
+    throw InputError(InputLocation{"", std::nullopt, option},
+                     "expected IN:OUT (signal names or 1-based indices), got '" + text + "'");
+  return {ResolveSignalIndex(model.input_names, text.substr(0, colon), "input", source),
+          ResolveSignalIndex(model.output_names, text.substr(colon + 1), "output", source)};
+}
+
+double ParseLoopSign(const std::string& text) {
+  if (text == "1" || text == "+1") return 1.0;
+  if (text == "-1") return -1.0;
+  throw InputError(InputLocation{"", std::nullopt, "--loop-sign"},
+                   "must be +1 or -1, got '" + text + "'");
+}
+
+/// The response of L = sign * G from that of G.
+BodeCurve SignedLoopResponse(BodeCurve g, double sign) {
+  if (sign == 1.0) return g;
+  const double shift_db = 20.0 * std::log10(std::abs(sign));
+  for (auto& m : g.mag_db) m += shift_db;
+  if (sign < 0)
+    for (auto& p : g.phase_deg) p += 180.0;
+  for (auto& r : g.response) r *= sign;
+  return g;
+}
+
+int RunAnalyze(const AnalyzeOptions& opt) {
+  // 1. Everything the user gave, checked before anything is written.
+  const FrequencyGridSpec grid = ParseHzSpec(opt.hz);
+  const double sign = ParseLoopSign(opt.loop_sign);
+  LinearModel model = ImportLinearModel(opt.model);
+  ValidateLinearModel(model, opt.model);
+
+  std::vector<Pair> loops;
+  for (const auto& text : opt.loops) loops.push_back(ParsePair(text, "--loop", model, opt.model));
+
+  AnalysisReport report;
+  report.title = "lvlin analyze: " + fs::path(opt.model).filename().string();
+  report.model_file = opt.model;
+  report.grid = grid;
+
+  std::vector<Pair> bode;
+  auto add_bode = [&bode](Pair p) {
+    if (std::find(bode.begin(), bode.end(), p) == bode.end()) bode.push_back(p);
+  };
+  for (const auto& text : opt.bode) add_bode(ParsePair(text, "--bode", model, opt.model));
+  if (opt.bode.empty()) {
+    const std::size_t all =
+        static_cast<std::size_t>(model.num_inputs()) * static_cast<std::size_t>(model.num_outputs());
+    for (int i = 0; i < model.num_inputs(); ++i)
+      for (int o = 0; o < model.num_outputs(); ++o)
+        if (bode.size() < kMaxDefaultPairs) add_bode({i, o});
+    if (all > kMaxDefaultPairs)
+      report.notes.push_back("no --bode given: the first " + std::to_string(kMaxDefaultPairs) +
+                             " of " + std::to_string(all) +
+                             " input/output pairs (input-major order) are shown; choose pairs "
+                             "with --bode IN:OUT");
+    else if (all > 0)
+      report.notes.push_back("no --bode given: every input/output pair is shown");
+  }
+  for (const auto& l : loops) add_bode(l);
+
+  // 2. The numbers.
+  const std::vector<double> freq_hz = LogGridHz(grid.fmin_hz, grid.fmax_hz, grid.n);
+  report.model = model;
+  report.eigen = ComputeEigenTable(model);
+  std::vector<IoPair> io;
+  for (const auto& p : bode) io.push_back({p.input, p.output});
+  if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz);  // empty would mean "all"
+  for (const auto& l : loops) {
+    LoopAnalysis loop;
+    loop.sign = sign;
+    loop.margins = ComputeLoopMargins(model, l.input, l.output, sign);
+    const auto it = std::find(bode.begin(), bode.end(), l);  // always there: loops join bode
+    loop.loop_response = SignedLoopResponse(report.bode[static_cast<std::size_t>(it - bode.begin())], sign);
+    report.loops.push_back(std::move(loop));
+  }
+
+  // 3. The output folder, atomically.
+  AtomicOutputDir out(opt.out);
+  if (!opt.no_plots) {
+    const PlotResult plots = PlotReport(report, out.staging());
+    for (const auto& f : plots.files) report.plots.push_back(f.filename().string());
+    report.warnings.insert(report.warnings.end(), plots.warnings.begin(), plots.warnings.end());
+  }
+  WriteReportJson(report, out.staging() / "report.json");
+  WriteReportMarkdown(report, out.staging() / "report.md");
+  out.Commit();
+
+  for (const auto& w : report.warnings) std::cerr << "lvlin: warning: " << w << "\n";
+  std::cout << "lvlin analyze: wrote " << out.final_dir().string() << " (report.json, report.md";
+  if (!report.plots.empty()) std::cout << ", " << report.plots.size() << " plot files";
+  std::cout << "): " << model.num_states() << " states, " << report.bode.size()
+            << " Bode pairs, " << report.loops.size() << " loops\n";
+  return 0;
+}
+
+const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+  auto opts = std::make_shared<AnalyzeOptions>();
+  auto* sub = app.add_subcommand(
+      "analyze",
+      "Analyse a linear model (.mat, .json or Matrix Market folder): eigenvalues, Bode data, "
+      "stability margins at every crossing, plots; writes DIR/report.json, DIR/report.md");
+  sub->add_option("model", opts->model, "Model file: .mat (A,B,C,D + names), .json, or mtx folder")
+      ->required();
+  sub->add_option("--out", opts->out, "Output folder (replaced atomically)")->required();
+  sub->add_option("--bode", opts->bode,
+                  "IN:OUT pair for a frequency response (names or 1-based indices); repeatable. "
+                  "Default: all pairs when at most 16")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_option("--loop", opts->loops,
+                  "IN:OUT loop: L = S*G(OUT <- IN) under unity negative feedback; margins at "
+                  "every crossing; repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_option("--loop-sign", opts->loop_sign,
+                  "S in L = S*G: +1 (default) or -1 when the plant closes with u = +y");
+  sub->add_option("--hz", opts->hz, "Frequency grid MIN:MAX:N in Hz (log spacing)")
+      ->default_str(kDefaultHz);
+  sub->add_flag("--no-plots", opts->no_plots, "Write no plots (numbers only)");
+  return {sub, [opts] { return RunAnalyze(*opts); }};
+});
+
+}  // namespace
+}  // namespace lvlin::cli
