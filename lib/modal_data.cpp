@@ -46,6 +46,11 @@ std::string FormatNumber(double v) {
   return os.str();
 }
 
+// "1 value", "3 values": counts in messages read as English.
+std::string Counted(std::size_t n, const std::string& singular) {
+  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
+}
+
 struct CsvRow {
   int line = 0;
   std::vector<std::string> values;  // one per mode
@@ -125,8 +130,8 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
     }
     if (cells.size() != mode_names.size())
       throw InputError({fname, line_no, field},
-                       "expected " + std::to_string(mode_names.size()) +
-                           " values (one per mode in the header), got " +
+                       "expected " + Counted(mode_names.size(), "value") +
+                           " (one per mode in the header), got " +
                            std::to_string(cells.size()));
     if (rows.count(field))
       throw InputError({fname, line_no, field},
@@ -260,8 +265,8 @@ void ValidateModalData(const ModalData& data, const std::string& source) {
       if (c.NumModes(p) != first.NumModes(p))
         throw InputError({where, std::nullopt, "modes"},
                          "t = " + FormatNumber(c.flight_time_s) + " s has " +
-                             std::to_string(c.NumModes(p)) + " " + std::string(BendingPlaneName(p)) +
-                             " modes, but t = " + FormatNumber(first.flight_time_s) + " s has " +
+                             Counted(static_cast<std::size_t>(c.NumModes(p)), std::string(BendingPlaneName(p)) + " mode") +
+                             ", but t = " + FormatNumber(first.flight_time_s) + " s has " +
                              std::to_string(first.NumModes(p)) +
                              " (every condition needs the same number per plane)");
     std::set<std::string> names;
@@ -277,12 +282,12 @@ void ValidateModalData(const ModalData& data, const std::string& source) {
       if (m.displacement.size() != ns || m.slope.size() != ns)
         throw InputError({where, std::nullopt, m.name},
                          "shapes have " + std::to_string(m.displacement.size()) + " displacement and " +
-                             std::to_string(m.slope.size()) + " slope values for " + std::to_string(ns) +
-                             " stations");
+                             std::to_string(m.slope.size()) + " slope values for " +
+                             Counted(static_cast<std::size_t>(ns), "station"));
       if (m.bending_moment.size() != nl)
         throw InputError({where, std::nullopt, m.name},
                          "has " + std::to_string(m.bending_moment.size()) +
-                             " bending-moment values for " + std::to_string(nl) + " load stations");
+                             " bending-moment values for " + Counted(static_cast<std::size_t>(nl), "load station"));
     }
   }
 }

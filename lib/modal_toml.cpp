@@ -7,6 +7,11 @@
 namespace lvlin {
 namespace {
 
+// "1 value", "3 values": counts in messages read as English.
+std::string Counted(std::size_t n, const std::string& singular) {
+  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
+}
+
 BendingPlane ParsePlane(const TomlTable& t, std::string_view key) {
   return t.Choice(key, {"pitch", "yaw"}, "pitch") == "pitch" ? BendingPlane::kPitch : BendingPlane::kYaw;
 }
@@ -79,7 +84,7 @@ ModalCondition ReadInlineCondition(const TomlTable& c, double t, const ModalData
     auto shape = [&](std::string_view key, std::size_t n, const char* what) {
       const std::vector<double> v = mt.NumberArray(key);
       if (v.size() != n)
-        throw mt.Error(key, "expected " + std::to_string(n) + " values (one per " + what + "), got " +
+        throw mt.Error(key, "expected " + Counted(n, "value") + " (one per " + what + "), got " +
                                 std::to_string(v.size()));
       return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
     };

@@ -60,6 +60,11 @@ std::string_view HeaderValue(const std::string& card) {
   return Trim(Columns(card, eq + 2, 72 > eq + 1 ? 72 - (eq + 1) : 0));
 }
 
+// "1 value", "3 values": counts in messages read as English.
+std::string Counted(std::size_t n, const std::string& singular) {
+  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
+}
+
 enum class BlockKind { kNone, kEigenvector, kOther };
 
 }  // namespace
@@ -220,7 +225,7 @@ ModalCondition ModalConditionFromPunch(const PunchFile& punch, double flight_tim
   const int n_file = static_cast<int>(punch.eigenvectors.size());
   if (mapping.expected_mode_count && *mapping.expected_mode_count != n_file)
     throw InputError({fname, std::nullopt, "MODE"},
-                     "the file holds " + std::to_string(n_file) + " eigenvectors, the case expects " +
+                     "the file holds " + Counted(static_cast<std::size_t>(n_file), "eigenvector") + ", the case expects " +
                          std::to_string(*mapping.expected_mode_count));
 
   // Grid of every station.

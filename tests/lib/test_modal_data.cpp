@@ -187,7 +187,7 @@ TEST(ModalData, ValidateChecksTheWholeSet) {
     ValidateModalData(shape, "case.toml");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "case.toml: pitch1: shapes have 1 displacement and 2 slope values for 1 stations");
+    EXPECT_STREQ(e.what(), "case.toml: pitch1: shapes have 1 displacement and 2 slope values for 1 station");
   }
 }
 
