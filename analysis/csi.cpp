@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "analysis/frequency_response.h"
 #include "lib/toml_reader.h"
 
@@ -268,6 +270,79 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
                              std::to_string(rep.margins.closed_loop_imaginary_axis_poles) + " on the imaginary axis");
   rep.pass = rep.violations.empty();
   return rep;
+}
+
+std::vector<NicholsExclusionZone> CsiExclusionZones(const CsiCriteria& c) {
+  return {{"rigid", -180.0 - c.rigid_phase_margin_deg, -180.0 + c.rigid_phase_margin_deg, -c.rigid_gain_margin_db,
+           c.aero_gain_margin_db},
+          {"flexible", -180.0 - c.flex_phase_margin_deg, -180.0 + c.flex_phase_margin_deg, -c.flex_gain_attenuation_db,
+           std::numeric_limits<double>::infinity()}};
+}
+
+std::string CsiMarkdown(const CsiReport& r) {
+  const CsiCriteria& c = r.criteria;
+  std::ostringstream md;
+  md << "### CSI: " << (r.input.empty() ? "input" : r.input) << " -> " << (r.output.empty() ? "output" : r.output)
+     << " (sign " << (r.sign < 0 ? "-1" : "+1") << ")\n\n";
+  md << "Overall: **" << (r.pass ? "PASS" : "FAIL") << "**; closed loop "
+     << (r.closed_loop_stable ? "stable" : "NOT stable") << ".\n\n";
+  md << "| check | frequency | value | criterion | result |\n|---|---|---|---|---|\n";
+  for (const auto& m : r.modes) {
+    std::string value = "peak " + Db(m.peak_gain_db) + ", phase " + Fmt(m.peak_phase_deg, 1) + " deg";
+    if (std::isfinite(m.phase_distance_deg)) value += ", " + Fmt(m.phase_distance_deg, 1) + " deg from -180";
+    md << "| mode " << m.name << " (" << CsiClassName(m.classification) << ") | " << Hz(m.peak_freq_hz) << " | "
+       << value << " | peak <= -" << c.Describe("flex_gain_attenuation_db") << " or phase distance >= "
+       << c.Describe("flex_phase_margin_deg") << " | " << (m.pass ? "pass" : "**FAIL**") << " |\n";
+  }
+  for (const auto& k : r.rigid) {
+    const bool pm = k.kind == "phase margin";
+    const std::string field = pm ? "rigid_phase_margin_deg"
+                              : k.kind == "gain margin (high frequency)" ? "rigid_gain_margin_db"
+                                                                         : "aero_gain_margin_db";
+    md << "| rigid " << k.kind << " | " << Hz(k.freq_hz) << " | " << Fmt(k.value, pm ? 1 : 2) << (pm ? " deg" : " dB")
+       << " | >= " << c.Describe(field) << " | " << (k.pass ? "pass" : "**FAIL**") << " |\n";
+  }
+  if (r.rigid.empty()) md << "| rigid body | - | no crossover outside the mode windows | - | - |\n";
+  if (!r.violations.empty()) {
+    md << "\nViolations:\n\n";
+    for (const auto& v : r.violations) md << "- " << v << "\n";
+  }
+  for (const auto& m : r.modes)
+    if (!m.note.empty()) md << "\nNote, mode " << m.name << ": " << m.note << "\n";
+  return md.str();
+}
+
+nlohmann::json CsiJson(const CsiReport& r) {
+  using nlohmann::json;
+  const CsiCriteria& c = r.criteria;
+  json crit = json::object();
+  for (const char* f : kFields) crit[f] = {{"value", FieldValue(c, f)}, {"default", c.IsDefault(f)}};
+  json modes = json::array();
+  for (const auto& m : r.modes) {
+    json g = json::array(), p = json::array();
+    for (const auto& x : m.gain_crossovers) g.push_back({{"freq_hz", x.freq_hz}, {"phase_margin_deg", x.phase_margin_deg}});
+    for (const auto& x : m.phase_crossovers) p.push_back({{"freq_hz", x.freq_hz}, {"gain_margin_db", x.gain_margin_db}});
+    modes.push_back({{"name", m.name},
+                     {"mode_freq_hz", m.mode_freq_hz},
+                     {"window_hz", {m.window_lo_hz, m.window_hi_hz}},
+                     {"peak_freq_hz", m.peak_freq_hz},
+                     {"peak_gain_db", m.peak_gain_db},
+                     {"peak_phase_deg", m.peak_phase_deg},
+                     {"phase_distance_deg", std::isfinite(m.phase_distance_deg) ? json(m.phase_distance_deg) : json()},
+                     {"gain_crossovers", g},
+                     {"phase_crossovers", p},
+                     {"classification", CsiClassName(m.classification)},
+                     {"pass", m.pass},
+                     {"reason", m.reason},
+                     {"note", m.note}});
+  }
+  json rigid = json::array();
+  for (const auto& k : r.rigid)
+    rigid.push_back({{"kind", k.kind}, {"freq_hz", k.freq_hz}, {"value", k.value}, {"criterion", k.criterion}, {"pass", k.pass}});
+  return {{"input", r.input},   {"output", r.output},   {"sign", r.sign},
+          {"criteria", crit},   {"modes", modes},       {"rigid", rigid},
+          {"closed_loop_stable", r.closed_loop_stable}, {"violations", r.violations},
+          {"pass", r.pass}};
 }
 
 }  // namespace lvlin

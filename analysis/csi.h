@@ -54,6 +54,8 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "analysis/eigen_table.h"
 #include "analysis/margins.h"
 #include "lib/linear_model.h"
@@ -160,5 +162,29 @@ struct CsiReport {
 CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
                      const std::vector<CsiMode>& modes, const CsiCriteria& criteria = {},
                      const CsiOptions& options = {});
+
+/// A rectangle of the Nichols chart (phase deg, gain dB) the loop must keep
+/// out of; it repeats every 360 deg of phase around -180 + k 360.
+struct NicholsExclusionZone {
+  std::string label;  ///< "rigid" or "flexible"
+  double phase_min_deg = 0, phase_max_deg = 0;
+  double gain_min_db = 0, gain_max_db = 0;  ///< gain_max_db = +inf for the flexible zone
+};
+
+/// The zones the criteria define:
+///   rigid:    phase -180 +- rigid_phase_margin_deg, gain from -rigid_gain_margin_db
+///             to +aero_gain_margin_db (a loop through it lacks a rigid margin);
+///   flexible: phase -180 +- flex_phase_margin_deg, gain above
+///             -flex_gain_attenuation_db (a mode through it is neither gain- nor
+///             phase-stabilised).
+std::vector<NicholsExclusionZone> CsiExclusionZones(const CsiCriteria& criteria);
+
+/// Markdown section for report.md: the loop, then a pass/fail table with one
+/// row per bending mode (name, class, peak, phase distance) and per rigid
+/// check, criteria labelled "(lvlin default)" or "(case)", then the violations.
+std::string CsiMarkdown(const CsiReport& report);
+
+/// The same as JSON (numbers in Hz, dB, deg; +inf phase distance as null).
+nlohmann::json CsiJson(const CsiReport& report);
 
 }  // namespace lvlin

@@ -13,6 +13,8 @@
 #include <complex>
 #include <numbers>
 
+#include <nlohmann/json.hpp>
+
 #include "analysis/csi.h"
 #include "analysis/eigen_table.h"
 #include "lib/errors.h"
@@ -214,6 +216,34 @@ TEST(Csi, CriteriaFromCaseFile) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "case.toml:2: criteria.flex_phase_margin_deg: must be positive, got -30");
   }
+}
+
+TEST(Csi, ReportTableJsonAndNicholsZones) {
+  const ModeCase c = MakeCase(-30.0, -45.0, false);
+  const CsiReport r = AnalyzeCsi(ModelOf(c.loop), 0, 0, +1.0, kMode);
+  const std::string md = CsiMarkdown(r);
+  EXPECT_NE(md.find("### CSI: gnc.pitch_cmd -> imu.att.pitch (sign +1)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| mode pitch1 (gain-stabilised) | 5.000 Hz | peak -10.0 dB, phase -45."), std::string::npos) << md;
+  EXPECT_NE(md.find("peak <= -6 dB (lvlin default) or phase distance >= 30 deg (lvlin default) | pass |"),
+            std::string::npos)
+      << md;
+  const nlohmann::json j = CsiJson(r);
+  EXPECT_EQ(j["modes"][0]["classification"], "gain-stabilised");
+  EXPECT_NEAR(j["modes"][0]["peak_gain_db"].get<double>(), -10.0, 0.01);
+  EXPECT_TRUE(j["modes"][0]["phase_distance_deg"].is_null());  // never above -6 dB
+  EXPECT_EQ(j["criteria"]["flex_gain_attenuation_db"]["default"], true);
+
+  CsiCriteria k;
+  k.flex_phase_margin_deg = 45;
+  const auto zones = CsiExclusionZones(k);
+  ASSERT_EQ(zones.size(), 2u);
+  EXPECT_EQ(zones[0].label, "rigid");
+  EXPECT_EQ(zones[0].phase_min_deg, -210.0);
+  EXPECT_EQ(zones[0].gain_min_db, -6.0);
+  EXPECT_EQ(zones[0].gain_max_db, 6.0);
+  EXPECT_EQ(zones[1].phase_max_deg, -135.0);
+  EXPECT_EQ(zones[1].gain_min_db, -6.0);
+  EXPECT_TRUE(std::isinf(zones[1].gain_max_db));
 }
 
 }  // namespace
