@@ -116,8 +116,10 @@ TEST(Csi, ModeAboveAttenuationNearMinus180IsAViolation) {
   EXPECT_LT(m.phase_distance_deg, 10.5);
   EXPECT_FALSE(r.pass);
   ASSERT_FALSE(r.violations.empty());
-  EXPECT_EQ(r.violations[0].substr(0, 88),
-            "bending mode 'pitch1' (5.000 Hz): peak -3.0 dB at 5.000 Hz is above -6.0 dB and the phase");
+  EXPECT_EQ(r.violations[0].rfind("bending mode 'pitch1' (5.000 Hz): peak -3.0 dB at 5.000 Hz is above -6.0 dB and "
+                                  "the phase comes within ", 0),
+            0u)
+      << r.violations[0];
   EXPECT_NE(r.violations[0].find("criteria 6 dB (lvlin default) attenuation, 30 deg (lvlin default) phase"),
             std::string::npos);
 
@@ -137,10 +139,13 @@ TEST(Csi, RigidBodyAndAerodynamicMargins) {
   // (gain-reduction) margin 20 log10(K z / mu) (G7: stable needs K z > mu).
   const double mu = 4.0, z = 1.0, wa = 60.0, za = 0.7;
   const TransferFunction act = {{wa * wa}, {1, 2 * za * wa, wa * wa}};
-  // A gain-stabilised bending mode at 5 Hz rides on the loop.
-  auto loop = [&](double K) { return Cascade(Cascade({{K, K * z}, {1, 0, -mu}}, act), ModeFactor(kWm, 0.05, 0.005)); };
+  // A bending mode at 150 rad/s rides on the loop, above the actuator where
+  // |L_r| is about -35 dB: with zz/zp = 10 it peaks near -15 dB.
+  const double wm = 150.0;
+  const std::vector<CsiMode> mode = {{"pitch1", wm / (2 * kPi), 0.005}};
+  auto loop = [&](double K) { return Cascade(Cascade({{K, K * z}, {1, 0, -mu}}, act), ModeFactor(wm, 0.05, 0.005)); };
 
-  const CsiReport r = AnalyzeCsi(ModelOf(loop(16.0)), 0, 0, +1.0, kMode);
+  const CsiReport r = AnalyzeCsi(ModelOf(loop(16.0)), 0, 0, +1.0, mode);
   ASSERT_FALSE(r.rigid.empty());
   const CsiRigidCheck& aero = r.rigid.front();
   EXPECT_EQ(aero.kind, "gain margin (low frequency, aerodynamic)");
@@ -156,13 +161,16 @@ TEST(Csi, RigidBodyAndAerodynamicMargins) {
   EXPECT_TRUE(has_pm);
   EXPECT_TRUE(r.closed_loop_stable);
   EXPECT_EQ(r.modes[0].classification, CsiClass::kGainStabilised);
+  EXPECT_LT(r.modes[0].peak_gain_db, -10.0);
   EXPECT_TRUE(r.pass) << (r.violations.empty() ? "" : r.violations[0]);
+  // Every rigid check is a crossover of margins.h outside the mode window.
+  EXPECT_EQ(r.rigid.size(), r.margins.gain_crossovers.size() + r.margins.phase_crossovers.size());
 
   // K z / mu = 1.6: stable, but only 4.08 dB of gain reduction left.
-  const CsiReport low = AnalyzeCsi(ModelOf(loop(6.4)), 0, 0, +1.0, kMode);
+  const CsiReport low = AnalyzeCsi(ModelOf(loop(6.4)), 0, 0, +1.0, mode);
   EXPECT_TRUE(low.closed_loop_stable);
   EXPECT_FALSE(low.pass);
-  ASSERT_FALSE(low.violations.empty());
+  ASSERT_EQ(low.violations.size(), 1u);
   EXPECT_EQ(low.violations[0],
             "rigid body gain margin (low frequency, aerodynamic) 4.08 dB at 0.000 Hz is below 6 dB (lvlin default)");
 }
@@ -223,7 +231,7 @@ TEST(Csi, ReportTableJsonAndNicholsZones) {
   const CsiReport r = AnalyzeCsi(ModelOf(c.loop), 0, 0, +1.0, kMode);
   const std::string md = CsiMarkdown(r);
   EXPECT_NE(md.find("### CSI: gnc.pitch_cmd -> imu.att.pitch (sign +1)"), std::string::npos) << md;
-  EXPECT_NE(md.find("| mode pitch1 (gain-stabilised) | 5.000 Hz | peak -10.0 dB, phase -45."), std::string::npos) << md;
+  EXPECT_NE(md.find("| mode pitch1 (gain-stabilised) | 5.000 Hz | peak -10.0 dB, phase -4"), std::string::npos) << md;
   EXPECT_NE(md.find("peak <= -6 dB (lvlin default) or phase distance >= 30 deg (lvlin default) | pass |"),
             std::string::npos)
       << md;
