@@ -7,15 +7,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 InputLocation AtPoint(const InputLocation& where, const std::vector<int>& point_lines, size_t i) {
   InputLocation at = where;
@@ -28,7 +24,7 @@ void CheckFinite(const double* v, size_t n, const InputLocation& where,
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i]))
       throw InputError(AtPoint(where, point_lines, stride_rows ? i % stride_rows : i),
-                       "values must be finite, got " + Num(v[i]));
+                       "values must be finite, got " + FormatNumber(v[i]));
 }
 
 // Segment index k with x_k <= x < x_{k+1} (k in [0, n-2]); requires n >= 2 and
@@ -93,7 +89,7 @@ void CheckStrictlyIncreasing(const std::vector<double>& x, const InputLocation& 
   for (size_t i = 1; i < x.size(); ++i)
     if (!(x[i] > x[i - 1]))
       throw InputError(AtPoint(where, point_lines, i),
-                       "must be strictly increasing, got " + Num(x[i]) + " after " + Num(x[i - 1]));
+                       "must be strictly increasing, got " + FormatNumber(x[i]) + " after " + FormatNumber(x[i - 1]));
 }
 
 // ----------------------------------------------------------------- Table1D

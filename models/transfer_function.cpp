@@ -3,15 +3,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 void CheckFinite(const std::vector<double>& p, const char* which, const InputLocation& where) {
   for (size_t i = 0; i < p.size(); ++i)
@@ -30,7 +26,7 @@ std::vector<double> Multiply(const std::vector<double>& a, const std::vector<dou
 
 void CheckPositive(double v, const char* what) {
   if (!(v > 0.0) || !std::isfinite(v))
-    throw InputError(std::string(what) + " must be positive, got " + Num(v));
+    throw InputError(std::string(what) + " must be positive, got " + FormatNumber(v));
 }
 
 }  // namespace
@@ -97,7 +93,7 @@ TransferFunction Cascade(const TransferFunction& a, const TransferFunction& b) {
 
 TransferFunction Pd(double kp, double kd, double tau) {
   if (tau < 0.0 || !std::isfinite(tau))
-    throw InputError("derivative filter time constant must be >= 0, got " + Num(tau));
+    throw InputError("derivative filter time constant must be >= 0, got " + FormatNumber(tau));
   if (tau == 0.0) {
     if (kd != 0.0)
       throw InputError("an unfiltered derivative (tau = 0) is improper; give a filter time constant");
@@ -108,7 +104,7 @@ TransferFunction Pd(double kp, double kd, double tau) {
 
 TransferFunction Pid(double kp, double ki, double kd, double tau) {
   if (tau < 0.0 || !std::isfinite(tau))
-    throw InputError("derivative filter time constant must be >= 0, got " + Num(tau));
+    throw InputError("derivative filter time constant must be >= 0, got " + FormatNumber(tau));
   if (tau == 0.0) {
     if (kd != 0.0)
       throw InputError("an unfiltered derivative (tau = 0) is improper; give a filter time constant");
@@ -127,7 +123,7 @@ TransferFunction SecondOrderFilter(double wn, double zn, double wd, double zd) {
   CheckPositive(wd, "filter denominator frequency");
   CheckPositive(zd, "filter denominator damping");
   if (!(zn >= 0.0) || !std::isfinite(zn))
-    throw InputError("filter numerator damping must be >= 0, got " + Num(zn));
+    throw InputError("filter numerator damping must be >= 0, got " + FormatNumber(zn));
   return {{1.0 / (wn * wn), 2.0 * zn / wn, 1.0}, {1.0 / (wd * wd), 2.0 * zd / wd, 1.0}};
 }
 

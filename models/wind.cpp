@@ -4,15 +4,11 @@
 #include <numbers>
 #include <sstream>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
@@ -44,9 +40,9 @@ WindField::WindField(std::vector<double> altitude_m, std::vector<double> speed_m
     InputLocation at = where;
     if (i < point_lines.size()) at.line = point_lines[i];
     if (!std::isfinite(speed_m_s[i]) || speed_m_s[i] < 0.0)
-      throw InputError(at, "wind speed must be finite and >= 0, got " + Num(speed_m_s[i]));
+      throw InputError(at, "wind speed must be finite and >= 0, got " + FormatNumber(speed_m_s[i]));
     if (!std::isfinite(direction_deg[i]))
-      throw InputError(at, "wind direction must be finite, got " + Num(direction_deg[i]));
+      throw InputError(at, "wind direction must be finite, got " + FormatNumber(direction_deg[i]));
     const Eigen::Vector3d v = WindVelocityFromDirection(speed_m_s[i], direction_deg[i]);
     east[i] = v.y();
     north[i] = v.z();
@@ -57,9 +53,9 @@ WindField::WindField(std::vector<double> altitude_m, std::vector<double> speed_m
 
 void WindField::SetGust(const GustParams& g, const InputLocation& where) {
   if (!std::isfinite(g.amplitude_m_s) || g.amplitude_m_s < 0.0)
-    throw InputError(where, "gust amplitude must be finite and >= 0, got " + Num(g.amplitude_m_s));
+    throw InputError(where, "gust amplitude must be finite and >= 0, got " + FormatNumber(g.amplitude_m_s));
   if (!std::isfinite(g.thickness_m) || !(g.thickness_m > 0.0))
-    throw InputError(where, "gust thickness must be positive, got " + Num(g.thickness_m));
+    throw InputError(where, "gust thickness must be positive, got " + FormatNumber(g.thickness_m));
   if (!std::isfinite(g.center_altitude_m) || !std::isfinite(g.direction_deg))
     throw InputError(where, "gust altitude and direction must be finite");
   gust_ = g;
