@@ -1,0 +1,168 @@
+#include "models/slice_aerodynamics.h"
+
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "lib/errors.h"
+#include "lib/format_number.h"
+
+namespace lvlin {
+namespace {
+
+// Regularisation of the axial airspeed in alpha_local and beta_local (m/s),
+// the plant's value for aero.alpha / aero.beta.
+constexpr double kAirspeedFloor = 0.1;
+// Below this sin(alpha_total) the coefficient over sin is replaced by its
+// limit (derivative over cos).
+constexpr double kSinFloor = 1e-6;
+
+// C(M, alpha_t) / sin(alpha_t), smooth through alpha_t = 0 when C(M, 0) = 0.
+double OverSin(const Table2D& table, double mach, double alpha_t, double sin_a, double cos_a) {
+  if (sin_a > kSinFloor) return table(mach, alpha_t) / sin_a;
+  return table.DerivativeY(mach, alpha_t) / cos_a;
+}
+
+Eigen::Matrix3d SmallRotation(const Eigen::Vector3d& theta) {
+  const double angle = theta.norm();
+  if (angle == 0.0) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix();
+}
+
+}  // namespace
+
+std::string SliceName(int i, int n) {
+  const int width = n > 99 ? 3 : 2;
+  std::string digits = std::to_string(i + 1);
+  if (static_cast<int>(digits.size()) < width) digits.insert(0, width - digits.size(), '0');
+  return "slice" + digits;
+}
+
+SliceAerodynamics::SliceAerodynamics(std::vector<AeroSliceParams> slices, const std::string& source)
+    : slices_(std::move(slices)) {
+  const int n = size();
+  for (int i = 0; i < n; ++i) {
+    AeroSliceParams& s = slices_[i];
+    if (s.name.empty()) s.name = SliceName(i, n);
+    const std::string key = "aero.slice[" + std::to_string(i) + "].";
+    auto fail = [&](const std::string& k, const std::string& msg) {
+      throw InputError({source, std::nullopt, key + k}, msg);
+    };
+    if (!std::isfinite(s.station)) fail("station_m", "must be finite, got " + FormatNumber(s.station));
+    if (i > 0 && !(s.station > slices_[i - 1].station))
+      fail("station_m", "must exceed the previous slice's station (" +
+                            FormatNumber(slices_[i - 1].station) + " m), got " + FormatNumber(s.station));
+    if (!(s.length > 0)) fail("length_m", "must be positive, got " + FormatNumber(s.length));
+    if (!(s.reference_area > 0))
+      fail("reference_area_m2", "must be positive, got " + FormatNumber(s.reference_area));
+    const std::array<std::pair<const Table2D*, const char*>, 3> tables = {
+        {{&s.cn, "cn"}, {&s.ca, "ca"}, {&s.cm, "cm"}}};
+    for (const auto& [t, name] : tables) {
+      if (t->empty()) fail(name, "missing table");
+      if (t->y().front() != 0.0)
+        fail(name, "the angle-of-attack grid must start at 0 deg (total angle of attack), got " +
+                       FormatNumber(t->y().front() * 180.0 / std::numbers::pi) + " deg");
+      if (t->y().back() > std::numbers::pi + 1e-12)
+        fail(name, "the angle-of-attack grid must end at or below 180 deg, got " +
+                       FormatNumber(t->y().back() * 180.0 / std::numbers::pi) + " deg");
+    }
+    for (const auto& [t, name] : {tables[0], tables[2]})
+      for (int m = 0; m < static_cast<int>(t->x().size()); ++m)
+        if (t->z()(m, 0) != 0.0)
+          fail(name, "must be 0 at 0 deg angle of attack (axisymmetric slice), got " +
+                         FormatNumber(t->z()(m, 0)) + " at Mach " + FormatNumber(t->x()[m]));
+  }
+}
+
+SliceAeroLoads SliceAerodynamics::Evaluate(const SliceFlowInput& flow, const Eigen::Vector3d& reference_point_B,
+                                           const std::vector<SliceElasticState>& elastic) const {
+  const int n = size();
+  if (!elastic.empty() && static_cast<int>(elastic.size()) != n)
+    throw std::invalid_argument("SliceAerodynamics::Evaluate: " + std::to_string(elastic.size()) +
+                                " elastic states for " + std::to_string(n) + " slices");
+  SliceAeroLoads out;
+  out.reference_point_B = reference_point_B;
+  out.slices.resize(n);
+  const Eigen::Matrix3d R_BI = flow.R_IB.transpose();
+  const double rho = flow.density_kg_m3;
+  for (int i = 0; i < n; ++i) {
+    const AeroSliceParams& s = slices_[i];
+    SliceLoad& L = out.slices[i];
+    Eigen::Vector3d p(s.station, 0, 0);
+    Eigen::Vector3d v_el = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d R_BS = Eigen::Matrix3d::Identity();
+    if (!elastic.empty()) {
+      p += elastic[i].displacement;
+      v_el = elastic[i].velocity;
+      R_BS = SmallRotation(elastic[i].rotation);
+    }
+    L.point_B = p;
+    L.altitude = (flow.origin_from_earth_centre_I + flow.R_IB * p).norm() - flow.earth_radius;
+    Eigen::Vector3d v_rel_I = flow.velocity_I;
+    if (flow.wind_I) v_rel_I -= flow.wind_I(L.altitude);
+    const Eigen::Vector3d v_B = R_BI * v_rel_I + flow.omega_B.cross(p) + v_el;
+    const Eigen::Vector3d v_S = R_BS.transpose() * v_B;
+    L.air_velocity_S = v_S;
+    const double u = v_S.x(), v = v_S.y(), w = v_S.z();
+    const double speed = v_S.norm();
+    const double perp = std::hypot(v, w);
+    const double u_reg = std::hypot(u, kAirspeedFloor);
+    L.alpha_local = std::atan2(w, u_reg);
+    L.beta_local = std::atan2(v, u_reg);
+    L.alpha_total = std::atan2(perp, u);
+    L.mach = speed / flow.speed_of_sound_m_s;
+    L.dynamic_pressure = 0.5 * rho * speed * speed;
+
+    const double sin_a = speed > 0 ? perp / speed : 0.0;
+    const double cos_a = speed > 0 ? u / speed : 1.0;
+    const double g_n = OverSin(s.cn, L.mach, L.alpha_total, sin_a, cos_a);
+    const double g_m = OverSin(s.cm, L.mach, L.alpha_total, sin_a, cos_a);
+    const double k = 0.5 * rho * s.reference_area * speed;
+    const Eigen::Vector3d force_S(-L.dynamic_pressure * s.reference_area * s.ca(L.mach, L.alpha_total),
+                                  -k * g_n * v, -k * g_n * w);
+    const Eigen::Vector3d moment_S = k * s.length * g_m * Eigen::Vector3d(0, w, -v);
+    L.force_B = R_BS * force_S;
+    L.moment_B = R_BS * moment_S;
+    out.force_B += L.force_B;
+    out.moment_B += (p - reference_point_B).cross(L.force_B) + L.moment_B;
+  }
+  return out;
+}
+
+std::vector<SliceElasticState> SliceAerodynamics::ElasticStates(const BendingModes& modes,
+                                                                const Eigen::VectorXd& eta,
+                                                                const Eigen::VectorXd& eta_dot) const {
+  std::vector<SliceElasticState> out(slices_.size());
+  if (modes.num_modes() == 0) return out;
+  for (size_t i = 0; i < slices_.size(); ++i) {
+    const StationModalShape& shape = modes.At(slices_[i].name);
+    out[i].displacement = shape.displacement * eta;
+    out[i].rotation = shape.rotation * eta;
+    out[i].velocity = shape.displacement * eta_dot;
+  }
+  return out;
+}
+
+Eigen::VectorXd SliceAerodynamics::GeneralizedForce(const BendingModes& modes,
+                                                    const SliceAeroLoads& loads) const {
+  std::vector<const StationModalShape*> shapes;
+  if (modes.num_modes() == 0) return Eigen::VectorXd::Zero(0);
+  shapes.reserve(slices_.size());
+  for (const AeroSliceParams& s : slices_) shapes.push_back(&modes.At(s.name));
+  return SliceGeneralizedForce(loads, shapes);
+}
+
+Eigen::VectorXd SliceGeneralizedForce(const SliceAeroLoads& loads,
+                                      const std::vector<const StationModalShape*>& shapes) {
+  if (shapes.size() != loads.slices.size())
+    throw std::invalid_argument("SliceGeneralizedForce: " + std::to_string(shapes.size()) +
+                                " shapes for " + std::to_string(loads.slices.size()) + " slices");
+  if (shapes.empty()) return Eigen::VectorXd::Zero(0);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(shapes.front()->displacement.cols());
+  for (size_t i = 0; i < shapes.size(); ++i)
+    q += BendingModes::GeneralizedForce(*shapes[i], loads.slices[i].force_B, loads.slices[i].moment_B);
+  return q;
+}
+
+}  // namespace lvlin

@@ -1,0 +1,287 @@
+// Slice aerodynamics against closed forms: a consistent split of the
+// whole-vehicle model sums to its force and moment to round-off, the local
+// angle of attack carries the pitch rate times the lever arm and the gust at
+// the slice's altitude, elastic slope and velocity enter the local flow, and
+// generalised forces are the virtual work of the slice loads.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "lib/errors.h"
+#include "models/slice_aerodynamics.h"
+#include "models/wind.h"
+
+namespace lvlin {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kRe = 6378137.0;
+
+// Whole-vehicle tables (in Mach) and the alpha grid (rad) of the split.
+const std::vector<double> kMach = {0.0, 0.8, 1.5, 3.0};
+const std::vector<double> kCnAlpha = {2.6, 2.9, 3.1, 2.5};
+const std::vector<double> kCa = {0.32, 0.33, 0.50, 0.32};
+const std::vector<double> kCp = {19.0, 19.6, 19.0, 17.8};
+const std::vector<double> kAlphaDeg = {0.0, 0.1, 1.0, 2.0, 5.0, 10.0, 20.0};
+
+AeroParams WholeVehicle() {
+  AeroParams a;
+  a.reference_area = 7.0686;
+  a.cn_alpha = Table1D(kMach, kCnAlpha);
+  a.ca = Table1D(kMach, kCa);
+  a.cp_station = Table1D(kMach, kCp);
+  return a;
+}
+
+// Table2D(Mach, alpha) with value f(mach index, alpha in rad).
+template <class F>
+Table2D Grid(F f) {
+  std::vector<double> alpha;
+  for (double d : kAlphaDeg) alpha.push_back(d * kDeg);
+  Eigen::MatrixXd z(kMach.size(), alpha.size());
+  for (size_t m = 0; m < kMach.size(); ++m)
+    for (size_t j = 0; j < alpha.size(); ++j) z(m, j) = f(m, alpha[j]);
+  return Table2D(kMach, alpha, z);
+}
+
+// Three slices (nose, body, aft flare) whose normal forces are fractions of
+// the whole vehicle's at every Mach node, placed so that their forces plus a
+// pitching moment of the middle slice put the resultant at the whole
+// vehicle's centre of pressure:
+//   CN_i = f_i S / S_i CN_alpha sin(alpha),  CA_i = g_i S / S_i CA cos(alpha),
+//   CM_2 = c (S / (S_2 L_2)) CN_alpha sin(alpha),
+//   sum f_i x_i + c = x_cp  (per Mach node, solved for c).
+std::vector<AeroSliceParams> ConsistentSplit(const AeroParams& whole) {
+  const double S = whole.reference_area;
+  const std::array<double, 3> x = {27.0, 15.0, 4.0}, f = {0.55, 0.15, 0.30}, g = {0.5, 0.2, 0.3},
+                              area = {5.0, 7.0686, 9.0}, length = {4.0, 12.0, 3.0};
+  std::vector<AeroSliceParams> slices;
+  for (int i = 2; i >= 0; --i) {  // increasing station
+    AeroSliceParams s;
+    s.station = x[i];
+    s.length = length[i];
+    s.reference_area = area[i];
+    s.cn = Grid([&](size_t m, double a) { return f[i] * S / area[i] * kCnAlpha[m] * std::sin(a); });
+    s.ca = Grid([&](size_t m, double a) { return g[i] * S / area[i] * kCa[m] * std::cos(a); });
+    s.cm = Grid([&](size_t m, double a) {
+      if (i != 1) return 0.0;
+      const double c = kCp[m] - (f[0] * x[0] + f[1] * x[1] + f[2] * x[2]);  // moment arm (m)
+      return c * S / (area[i] * length[i]) * kCnAlpha[m] * std::sin(a);
+    });
+    slices.push_back(std::move(s));
+  }
+  return slices;
+}
+
+// The plant's whole-vehicle law (vehicle_params.h, AeroParams): force at the
+// centre of pressure from the air velocity v (B).
+void WholeVehicleLoads(const AeroParams& a, const Eigen::Vector3d& v, double rho, double sound,
+                       const Eigen::Vector3d& c, Eigen::Vector3d* force, Eigen::Vector3d* moment) {
+  const double V = v.norm(), mach = V / sound;
+  const double k = 0.5 * rho * a.reference_area * V;
+  *force = Eigen::Vector3d(-k * a.ca(mach) * v.x(), -k * a.cn_alpha(mach) * v.y(),
+                           -k * a.cn_alpha(mach) * v.z());
+  *moment = (Eigen::Vector3d(a.cp_station(mach), 0, 0) - c).cross(*force);
+}
+
+SliceFlowInput Flow(const Eigen::Vector3d& v_I, double rho = 0.9, double sound = 300.0) {
+  SliceFlowInput f;
+  f.velocity_I = v_I;
+  f.density_kg_m3 = rho;
+  f.speed_of_sound_m_s = sound;
+  f.origin_from_earth_centre_I = Eigen::Vector3d(kRe + 3000.0, 0, 0);
+  f.earth_radius = kRe;
+  return f;
+}
+
+TEST(SliceAerodynamics, ConsistentSplitSumsToWholeVehicleToRoundOff) {
+  const AeroParams whole = WholeVehicle();
+  const SliceAerodynamics slices(ConsistentSplit(whole));
+  const Eigen::Vector3d c(12.3, 0.01, -0.02);  // a CG off the axis
+  const double sound = 300.0;
+  int checked = 0;
+  // Every Mach node and several alpha nodes, in the pitch plane, the yaw plane
+  // and a plane in between (total angle of attack on the node).
+  for (double mach : kMach) {
+    if (mach == 0.0) continue;
+    for (double a_deg : {0.0, 0.1, 2.0, 10.0})
+      for (double phi_deg : {0.0, 90.0, 30.0, -135.0}) {
+        const double a = a_deg * kDeg, phi = phi_deg * kDeg, V = mach * sound;
+        const Eigen::Vector3d v(V * std::cos(a), V * std::sin(a) * std::sin(phi),
+                                V * std::sin(a) * std::cos(phi));
+        const SliceAeroLoads loads = slices.Evaluate(Flow(v, 0.9, sound), c);
+        Eigen::Vector3d F, M;
+        WholeVehicleLoads(whole, v, 0.9, sound, c, &F, &M);
+        const double scale_f = 0.5 * 0.9 * V * V * whole.reference_area * 3.0;  // ~ q S CN
+        EXPECT_LT((loads.force_B - F).norm(), 1e-13 * scale_f) << mach << " " << a_deg << " " << phi_deg;
+        EXPECT_LT((loads.moment_B - M).norm(), 1e-13 * scale_f * 20.0) << mach << " " << a_deg;
+        ++checked;
+      }
+  }
+  EXPECT_EQ(checked, 3 * 4 * 4);
+}
+
+TEST(SliceAerodynamics, LocalAlphaIncludesPitchRateTimesLeverArm) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  // Flying along x_B at V with pitch rate q: a slice at station x sees the
+  // normal velocity w = -q x (omega x p), alpha_local = atan(-q x / V).
+  const double V = 400.0, q = 0.05;
+  SliceFlowInput flow = Flow({V, 0, 0});
+  flow.omega_B = {0, q, 0};
+  const SliceAeroLoads loads = slices.Evaluate(flow, Eigen::Vector3d::Zero());
+  for (int i = 0; i < slices.size(); ++i) {
+    const double x = slices.slices()[i].station;
+    EXPECT_NEAR(loads.slices[i].alpha_local, std::atan(-q * x / V), 1e-9) << i;
+    EXPECT_NEAR(loads.slices[i].beta_local, 0.0, 1e-15);
+    EXPECT_NEAR(loads.slices[i].alpha_total, std::atan(q * x / V), 1e-14);
+  }
+  // Yaw rate r: v = r x, beta_local = atan(r x / V).
+  flow.omega_B = {0, 0, q};
+  const SliceAeroLoads yaw = slices.Evaluate(flow, Eigen::Vector3d::Zero());
+  for (int i = 0; i < slices.size(); ++i)
+    EXPECT_NEAR(yaw.slices[i].beta_local, std::atan(q * slices.slices()[i].station / V), 1e-9) << i;
+}
+
+TEST(SliceAerodynamics, GustAtTheSliceAltitudeChangesAlphaByAtanGustOverV) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  GustParams gust{9.0, 3500.0, 600.0, 0.0};  // from the north: air moves along -z_I
+  WindField wind;
+  wind.SetGust(gust);
+  // Vertical flight (B = I), the origin 20 m below the gust centre: slices
+  // at stations 4, 15, 27 m are at 3484, 3495, 3507 m.
+  const double V = 420.0;
+  SliceFlowInput flow = Flow({V, 0, 0});
+  flow.origin_from_earth_centre_I = Eigen::Vector3d(kRe + 3480.0, 0, 0);
+  const SliceAeroLoads calm = slices.Evaluate(flow, Eigen::Vector3d::Zero());
+  flow.wind_I = [&](double h) { return wind.VelocityInertial(h); };
+  const SliceAeroLoads gusty = slices.Evaluate(flow, Eigen::Vector3d::Zero());
+  for (int i = 0; i < slices.size(); ++i) {
+    const double h = 3480.0 + slices.slices()[i].station;
+    const double vg = 4.5 * (1 - std::cos(2 * std::numbers::pi * (h - 3500.0 + 300.0) / 600.0));
+    EXPECT_NEAR(gusty.slices[i].altitude, h, 1e-6);
+    EXPECT_NEAR(gusty.slices[i].alpha_local - calm.slices[i].alpha_local, std::atan(vg / V), 1e-9) << i;
+    EXPECT_NEAR(gusty.slices[i].beta_local, 0.0, 1e-15);
+  }
+  // At the centre the full 9 m/s: a slice exactly at 3500 m.
+  flow.origin_from_earth_centre_I = Eigen::Vector3d(kRe + 3500.0 - 15.0, 0, 0);
+  EXPECT_NEAR(slices.Evaluate(flow, Eigen::Vector3d::Zero()).slices[1].alpha_local, std::atan(9.0 / V),
+              1e-9);
+}
+
+TEST(SliceAerodynamics, ElasticSlopeAndVelocityEnterTheLocalFlow) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  const double V = 300.0;
+  const SliceFlowInput flow = Flow({V, 0, 0});
+  std::vector<SliceElasticState> el(3);
+  // Pitch-plane bending at slice 1: the axis tilts towards +z_B by slope s
+  // (rotation -s about y_B) and moves at w_el along +z_B:
+  //   alpha_local = atan2(w_el cos s - V sin s, V cos s + w_el sin s) = atan(w_el / V) - s.
+  const double s = 0.01, w_el = 2.0;
+  el[1].rotation = {0, -s, 0};
+  el[1].velocity = {0, 0, w_el};
+  el[1].displacement = {0, 0, 0.05};
+  const SliceAeroLoads loads = slices.Evaluate(flow, Eigen::Vector3d::Zero(), el);
+  EXPECT_NEAR(loads.slices[1].alpha_local, std::atan(w_el / V) - s, 1e-9);
+  EXPECT_NEAR(loads.slices[0].alpha_local, 0.0, 1e-15);
+  EXPECT_DOUBLE_EQ(loads.slices[1].point_B.z(), 0.05);
+  // The normal force follows the deflected axis: it is normal to it in S and
+  // turned back to B, so its B components hold the axial force tilted by s.
+  const SliceAeroLoads rigid = slices.Evaluate(flow, Eigen::Vector3d::Zero());
+  EXPECT_GT(std::abs(loads.slices[1].force_B.z()), 1.0);
+  EXPECT_NEAR(rigid.slices[1].force_B.z(), 0.0, 1e-12);
+  // Yaw-plane: rotation +s about z_B tilts the axis to +y_B: beta = -s.
+  std::vector<SliceElasticState> yaw(3);
+  yaw[2].rotation = {0, 0, s};
+  EXPECT_NEAR(slices.Evaluate(flow, Eigen::Vector3d::Zero(), yaw).slices[2].beta_local, -s, 1e-9);
+  EXPECT_THROW(slices.Evaluate(flow, Eigen::Vector3d::Zero(), std::vector<SliceElasticState>(2)),
+               std::invalid_argument);
+}
+
+TEST(SliceAerodynamics, LoadsAreSmoothThroughZeroIncidenceAndZeroAirspeed) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  // Zero airspeed: no load, finite angles.
+  const SliceAeroLoads rest = slices.Evaluate(Flow(Eigen::Vector3d::Zero()), Eigen::Vector3d::Zero());
+  EXPECT_EQ(rest.force_B.norm(), 0.0);
+  EXPECT_EQ(rest.slices[0].alpha_local, 0.0);
+  // dF_z/dw at w = 0 by central differences equals the slope q S CN_alpha / V
+  // of the linear law, from both sides of zero incidence alike.
+  const double V = 250.0, h = 1e-4;
+  auto fz = [&](double w) {
+    return slices.Evaluate(Flow({V, 0, w}), Eigen::Vector3d::Zero()).force_B.z();
+  };
+  const AeroParams whole = WholeVehicle();
+  const double mach = V / 300.0;
+  const double expected = -0.5 * 0.9 * whole.reference_area * V * whole.cn_alpha(mach);
+  EXPECT_NEAR((fz(h) - fz(-h)) / (2 * h), expected, 1e-6 * std::abs(expected));
+  EXPECT_NEAR((fz(h) - fz(0)) / h, expected, 1e-5 * std::abs(expected));
+}
+
+TEST(SliceAerodynamics, GeneralizedForceIsTheVirtualWorkOfTheSliceLoads) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  const SliceAeroLoads loads =
+      slices.Evaluate(Flow({300.0, 10.0, 20.0}), Eigen::Vector3d::Zero());
+  // Two modes: a pitch-plane one and a yaw-plane one, by hand.
+  std::vector<StationModalShape> shape(3);
+  std::vector<const StationModalShape*> ptr;
+  double expected0 = 0, expected1 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = 0.1 * (i + 1), g = -0.02 * (i + 2);
+    shape[i].displacement = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 2);
+    shape[i].rotation = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 2);
+    shape[i].displacement(2, 0) = d;
+    shape[i].rotation(1, 0) = -g;
+    shape[i].displacement(1, 1) = 2 * d;
+    shape[i].rotation(2, 1) = g;
+    expected0 += d * loads.slices[i].force_B.z() - g * loads.slices[i].moment_B.y();
+    expected1 += 2 * d * loads.slices[i].force_B.y() + g * loads.slices[i].moment_B.z();
+    ptr.push_back(&shape[i]);
+  }
+  const Eigen::VectorXd q = SliceGeneralizedForce(loads, ptr);
+  ASSERT_EQ(q.size(), 2);
+  EXPECT_NEAR(q(0), expected0, 1e-9 * std::abs(expected0));
+  EXPECT_NEAR(q(1), expected1, 1e-9 * std::abs(expected1));
+  EXPECT_NE(expected0, 0.0);
+}
+
+TEST(SliceAerodynamics, NamesAndBadSlices) {
+  EXPECT_EQ(SliceName(6, 30), "slice07");
+  EXPECT_EQ(SliceName(29, 30), "slice30");
+  EXPECT_EQ(SliceName(6, 120), "slice007");
+  const std::vector<AeroSliceParams> good = ConsistentSplit(WholeVehicle());
+  EXPECT_EQ(SliceAerodynamics(good).slices()[2].name, "slice03");
+  auto message = [](std::vector<AeroSliceParams> s) {
+    try {
+      SliceAerodynamics a(std::move(s), "case.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto bad = good;
+  bad[2].station = 15.0;
+  EXPECT_EQ(message(bad),
+            "case.toml: aero.slice[2].station_m: must exceed the previous slice's station (15 m), got 15");
+  bad = good;
+  bad[1].reference_area = 0;
+  EXPECT_EQ(message(bad), "case.toml: aero.slice[1].reference_area_m2: must be positive, got 0");
+  bad = good;
+  bad[0].length = std::nan("");
+  EXPECT_EQ(message(bad), "case.toml: aero.slice[0].length_m: must be positive, got nan");
+  bad = good;
+  bad[0].cm = Table2D();
+  EXPECT_EQ(message(bad), "case.toml: aero.slice[0].cm: missing table");
+  bad = good;
+  bad[0].cn = Table2D({0.0, 1.0}, {0.0, 0.1}, Eigen::Matrix2d{{0.1, 0.3}, {0.0, 0.3}});
+  EXPECT_EQ(message(bad),
+            "case.toml: aero.slice[0].cn: must be 0 at 0 deg angle of attack (axisymmetric slice), got 0.1 at Mach 0");
+  bad = good;
+  bad[0].ca = Table2D({0.0, 1.0}, {-0.1, 0.1}, Eigen::Matrix2d{{0.1, 0.3}, {0.0, 0.3}});
+  EXPECT_EQ(message(bad),
+            "case.toml: aero.slice[0].ca: the angle-of-attack grid must start at 0 deg (total angle of attack), got -5.729577951 deg");
+}
+
+}  // namespace
+}  // namespace lvlin
