@@ -1,6 +1,7 @@
 #include "models/case_loader.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "lib/table.h"
 #include "lib/toml_reader.h"
 #include "models/launch_vehicle_plant.h"
+#include "models/slice_aerodynamics.h"
 
 namespace lvlin {
 namespace {
@@ -295,16 +297,179 @@ void ReadPiston(const TomlTable& t, PistonParams& p) {
   p.loop.stroke_limit = loop.Number("stroke_limit_m", kInfinity, NumberRule::kPositive);
 }
 
+// ------------------------------------------------------------- aero slices
+
+// Where each key of each slice was written, so that the checks of
+// SliceAerodynamics (models/slice_aerodynamics.h), which name
+// "aero.slice[i].<key>", are reported at the file and line of the value.
+using SliceLocations = std::vector<std::map<std::string, InputLocation>>;
+
+// [[aero.slice]]: one table per slice, coefficient matrices with one row per
+// Mach and one entry per angle of attack.
+void ReadInlineSlices(const std::vector<TomlTable>& tables, std::vector<AeroSliceParams>& out,
+                      SliceLocations& where) {
+  for (const TomlTable& t : tables) {
+    AeroSliceParams s;
+    auto& loc = where.emplace_back();
+    s.station = t.Number("station_m");
+    loc["station_m"] = t.Where("station_m");
+    s.length = t.Number("length_m", NumberRule::kPositive);
+    loc["length_m"] = t.Where("length_m");
+    s.reference_area = t.Number("reference_area_m2", NumberRule::kPositive);
+    loc["reference_area_m2"] = t.Where("reference_area_m2");
+    std::vector<int> mach_lines, alpha_lines;
+    const std::vector<double> mach = t.NumberArray("mach", NumberRule::kNonNegative, &mach_lines);
+    if (mach.empty()) throw t.Error("mach", "table is empty");
+    CheckStrictlyIncreasing(mach, t.Where("mach"), mach_lines);
+    std::vector<double> alpha = t.NumberArray("alpha_deg", NumberRule::kNonNegative, &alpha_lines);
+    if (alpha.empty()) throw t.Error("alpha_deg", "table is empty");
+    CheckStrictlyIncreasing(alpha, t.Where("alpha_deg"), alpha_lines);
+    for (double& a : alpha) a *= kDeg;
+    const int rows = static_cast<int>(mach.size()), cols = static_cast<int>(alpha.size());
+    auto table = [&](const char* key, Table2D& dst) {
+      Eigen::MatrixXd z;
+      if (std::string(key) == "cm" && !t.Has("cm")) {
+        z = Eigen::MatrixXd::Zero(rows, cols);  // default: no moment about the slice centre
+      } else {
+        z = t.NumberMatrix(key, rows, cols);
+      }
+      loc[key] = t.Where(key);
+      dst = Table2D(mach, alpha, std::move(z), t.Where(key));
+    };
+    table("cn", s.cn);
+    table("ca", s.ca);
+    table("cm", s.cm);
+    out.push_back(std::move(s));
+  }
+}
+
+// [aero.slices] csv = "file.csv": one row per slice and grid point,
+//   slice, station_m, length_m, reference_area_m2, mach, alpha_deg, cn, ca[, cm]
+// slices numbered 1, 2, ... in order; within a slice Mach-major (every alpha
+// of the first Mach, then of the next), the same alpha grid for every Mach.
+void ReadCsvSlices(const TomlTable& t, const TomlDocument& doc, std::vector<AeroSliceParams>& out,
+                   SliceLocations& where) {
+  if (!t.Has("csv")) throw t.Error("csv", "missing required key");
+  ColumnSource src(t, doc);
+  const Column id = src.Get("slice", NumberRule::kPositive);
+  const Column station = src.Get("station_m");
+  const Column length = src.Get("length_m", NumberRule::kPositive);
+  const Column area = src.Get("reference_area_m2", NumberRule::kPositive);
+  const Column mach = src.Get("mach", NumberRule::kNonNegative);
+  const Column alpha = src.Get("alpha_deg", NumberRule::kNonNegative);
+  const Column cn = src.Get("cn");
+  const Column ca = src.Get("ca");
+  const Column cm = src.GetOr("cm", id, 0.0);
+  src.RejectUnknownColumns();
+  const size_t rows = id.values.size();
+  size_t r = 0;
+  while (r < rows) {
+    const int expected = static_cast<int>(out.size()) + 1;
+    if (id.values[r] != expected)
+      throw InputError(id.At(r), "expected slice " + std::to_string(expected) +
+                                     " (slices numbered 1, 2, ... in order, rows of a slice together), got " +
+                                     Num(id.values[r]));
+    size_t end = r;
+    while (end < rows && id.values[end] == expected) ++end;
+    // The alpha grid: the rows of the first Mach.
+    size_t n_alpha = 0;
+    while (r + n_alpha < end && mach.values[r + n_alpha] == mach.values[r]) ++n_alpha;
+    std::vector<double> alpha_grid(alpha.values.begin() + r, alpha.values.begin() + r + n_alpha);
+    std::vector<int> alpha_lines(alpha.lines.begin() + r, alpha.lines.begin() + r + n_alpha);
+    CheckStrictlyIncreasing(alpha_grid, alpha.where, alpha_lines);
+    if ((end - r) % n_alpha != 0)
+      throw InputError(id.At(end - 1), "slice " + std::to_string(expected) + " has " +
+                                           std::to_string(end - r) + " rows, not a whole number of Mach blocks of " +
+                                           std::to_string(n_alpha) + " angles of attack");
+    const size_t n_mach = (end - r) / n_alpha;
+    std::vector<double> mach_grid;
+    Eigen::MatrixXd zn(n_mach, n_alpha), za(n_mach, n_alpha), zm(n_mach, n_alpha);
+    for (size_t k = r; k < end; ++k) {
+      const size_t m = (k - r) / n_alpha, j = (k - r) % n_alpha;
+      for (const Column* c : {&station, &length, &area})
+        if (c->values[k] != c->values[r])
+          throw InputError(c->At(k), "differs within slice " + std::to_string(expected) + ": " +
+                                         Num(c->values[k]) + " here, " + Num(c->values[r]) + " on line " +
+                                         std::to_string(c->lines[r]));
+      if (j == 0) {
+        if (!mach_grid.empty() && !(mach.values[k] > mach_grid.back()))
+          throw InputError(mach.At(k), "Mach blocks of slice " + std::to_string(expected) +
+                                           " must be strictly increasing, got " + Num(mach.values[k]) +
+                                           " after " + Num(mach_grid.back()));
+        mach_grid.push_back(mach.values[k]);
+      } else if (mach.values[k] != mach_grid.back()) {
+        throw InputError(mach.At(k), "expected Mach " + Num(mach_grid.back()) + " (" +
+                                         std::to_string(n_alpha) + " angles of attack per Mach), got " +
+                                         Num(mach.values[k]));
+      }
+      if (alpha.values[k] != alpha_grid[j])
+        throw InputError(alpha.At(k), "expected " + Num(alpha_grid[j]) +
+                                          " (the angles of attack of the slice's first Mach), got " +
+                                          Num(alpha.values[k]));
+      zn(m, j) = cn.values[k];
+      za(m, j) = ca.values[k];
+      zm(m, j) = cm.values[k];
+    }
+    for (double& a : alpha_grid) a *= kDeg;
+    AeroSliceParams s;
+    s.station = station.values[r];
+    s.length = length.values[r];
+    s.reference_area = area.values[r];
+    s.cn = Table2D(mach_grid, alpha_grid, zn, cn.At(r));
+    s.ca = Table2D(mach_grid, alpha_grid, za, ca.At(r));
+    s.cm = Table2D(mach_grid, alpha_grid, zm, cm.At(r));
+    auto& loc = where.emplace_back();
+    loc["station_m"] = station.At(r);
+    loc["length_m"] = length.At(r);
+    loc["reference_area_m2"] = area.At(r);
+    loc["cn"] = cn.At(r);
+    loc["ca"] = ca.At(r);
+    loc["cm"] = cm.At(r);
+    out.push_back(std::move(s));
+    r = end;
+  }
+}
+
+void ReadSlices(const TomlTable& t, const TomlDocument& doc, AeroParams& a) {
+  const std::vector<TomlTable> inline_slices = t.TableArray("slice");
+  const std::optional<TomlTable> csv = t.OptionalTable("slices");
+  if (!inline_slices.empty() && csv)
+    throw csv->Error("", "give the slices either as [[aero.slice]] tables or in aero.slices.csv, not both");
+  SliceLocations where;
+  std::vector<AeroSliceParams> slices;
+  if (csv) ReadCsvSlices(*csv, doc, slices, where);
+  ReadInlineSlices(inline_slices, slices, where);
+  // The plant's checks (stations increasing, tables vanishing at zero
+  // incidence...), reported where the value was written.
+  try {
+    a.slices = SliceAerodynamics(std::move(slices), doc.file()).slices();
+  } catch (const InputError& e) {
+    const std::string& key = e.where().key;
+    const size_t open = key.find('['), close = key.find("].");
+    if (key.rfind("aero.slice[", 0) == 0 && close != std::string::npos) {
+      const size_t i = std::stoul(key.substr(open + 1, close - open - 1));
+      const auto it = where.at(i).find(key.substr(close + 2));
+      if (it != where[i].end()) throw InputError(it->second, e.problem());
+    }
+    throw;
+  }
+}
+
 void ReadAero(const TomlTable& t, const TomlDocument& doc, AeroParams& a) {
   a.enabled = t.Bool("enabled", true);
   a.reference_area = t.Number("reference_area_m2", a.enabled ? NumberRule::kPositive
                                                              : NumberRule::kNonNegative);
-  ColumnSource src(t, doc);
-  const Column mach = src.Get("mach", NumberRule::kNonNegative);
-  a.cn_alpha = MakeTable(mach, src.Get("cn_alpha_1_rad"));
-  a.ca = MakeTable(mach, src.Get("ca"));
-  a.cp_station = MakeTable(mach, src.Get("cp_station_m"));
-  src.RejectUnknownColumns();
+  ReadSlices(t, doc, a);
+  // Whole-vehicle tables: required without slices; with slices optional
+  // (then kept for reference; the plant uses the slices).
+  if (a.slices.empty() || t.Has("csv") || t.Has("mach")) {
+    ColumnSource src(t, doc);
+    const Column mach = src.Get("mach", NumberRule::kNonNegative);
+    a.cn_alpha = MakeTable(mach, src.Get("cn_alpha_1_rad"));
+    a.ca = MakeTable(mach, src.Get("ca"));
+    a.cp_station = MakeTable(mach, src.Get("cp_station_m"));
+    src.RejectUnknownColumns();
+  }
 }
 
 TransferFunction ReadTf(const TomlTable& t) {

@@ -85,6 +85,7 @@ Eigen::Vector3d GravityGradientTorque(double mu, const Eigen::Vector3d& r_B, con
 
 LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move(vehicle)) {
   Validate();
+  slice_aero_ = SliceAerodynamics(vehicle_.aero.slices);
   const GncParams& gnc = vehicle_.gnc;
   const std::array<const TransferFunction*, 3> tfs = {&gnc.pitch, &gnc.yaw, &gnc.roll};
   const std::array<const char*, 3> keys = {"gnc.pitch", "gnc.yaw", "gnc.roll"};
@@ -194,7 +195,6 @@ void LaunchVehiclePlant::Validate() const {
     if (v.aero.ca.empty()) fail("aero.ca", "missing table");
     if (v.aero.cp_station.empty()) fail("aero.cp_station", "missing table");
   }
-  if (!v.aero.slices.empty()) fail("aero.slices", "slice aerodynamics are not modelled yet");
   if (v.modes) fail("modes", "bending modes are not modelled yet");
   if (v.gnc.mixing.size() != 0 && (v.gnc.mixing.rows() != 2 || v.gnc.mixing.cols() < 2 ||
                                    v.gnc.mixing.cols() > 3))
@@ -267,6 +267,12 @@ void LaunchVehiclePlant::RegisterSignals() {
   add(kHingeTy, "nozzle.hinge_torque.y", "N*m", "torque of the LV on the nozzle about the pivot, y_B");
   add(kHingeTz, "nozzle.hinge_torque.z", "N*m", "torque of the LV on the nozzle about the pivot, z_B");
   if (r.size() != kNumSignals) throw std::logic_error("LaunchVehiclePlant: signal count");
+  slice_signal_base_ = r.size();
+  for (const AeroSliceParams& s : slice_aero_.slices()) {
+    r.Add(s.name + ".alpha_local", "rad",
+          "local angle of attack atan2(w, u) of the slice's air-relative velocity in its (deflected) frame");
+    r.Add(s.name + ".beta_local", "rad", "local sideslip atan2(v, u) of the slice");
+  }
   r.AddGroup("gnc.piston_cmd", {kPiston1Cmd, kPiston2Cmd});
   r.AddGroup("gnc.channel_cmd", {kPitchCmd, kYawCmd, kRollCmd});
   r.AddGroup("wind.disturbance", {kWindDistY, kWindDistZ});
@@ -476,12 +482,17 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const double dist_y = route(kWindDistY, 0.0);
   const double dist_z = route(kWindDistZ, 0.0);
   const double gust_amp = route(kGustAmplitude, gust_case);
-  Eigen::Vector3d wind_I = wind.ProfileVelocityInertial(altitude) + Eigen::Vector3d(0, dist_y, dist_z);
-  if (wind.gust()) {
-    GustParams unit = *wind.gust();
-    unit.amplitude_m_s = 1.0;
-    wind_I += gust_amp * OneCosineGustSpeed(unit, altitude) * WindVelocityFromDirection(1.0, unit.direction_deg);
-  }
+  // Air velocity (I) at a geometric altitude: profile + disturbance inputs + scaled gust.
+  auto wind_at = [&](double h) {
+    Eigen::Vector3d w_I = wind.ProfileVelocityInertial(h) + Eigen::Vector3d(0, dist_y, dist_z);
+    if (wind.gust()) {
+      GustParams unit = *wind.gust();
+      unit.amplitude_m_s = 1.0;
+      w_I += gust_amp * OneCosineGustSpeed(unit, h) * WindVelocityFromDirection(1.0, unit.direction_deg);
+    }
+    return w_I;
+  };
+  const Eigen::Vector3d wind_I = wind_at(altitude);
   route(kWindSpeed, wind_I.norm());
   const Eigen::Vector3d v_air = R_IB.transpose() * (v_cg - wind_I);  // B
   const double airspeed = v_air.norm();
@@ -491,7 +502,31 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const double mach = airspeed / air.speed_of_sound_m_s;
   route(kMach, mach);
   route(kDynamicPressure, 0.5 * air.density_kg_m3 * airspeed * airspeed);
-  if (vc.aero.enabled) {
+  if (!slice_aero_.empty()) {
+    // Slice aerodynamics (models/slice_aerodynamics.h): each slice in its
+    // local flow (rigid translation and rotation, wind at its altitude),
+    // its load applied where it acts. The elastic states stay empty (rigid)
+    // until bending modes supply Phi_u eta, Phi_theta eta and Phi_u eta'.
+    SliceFlowInput flow;
+    flow.R_IB = R_IB;
+    flow.velocity_I = v;
+    flow.omega_B = w;
+    flow.origin_from_earth_centre_I = earth_centre_to_site + r;
+    flow.earth_radius = vc.earth.radius;
+    flow.density_kg_m3 = air.density_kg_m3;
+    flow.speed_of_sound_m_s = air.speed_of_sound_m_s;
+    flow.wind_I = wind_at;
+    const std::vector<SliceElasticState> slice_elastic;
+    const SliceAeroLoads slice_loads = slice_aero_.Evaluate(flow, cg_c, slice_elastic);
+    for (int i = 0; i < slice_aero_.size(); ++i) {
+      const SliceLoad& sl = slice_loads.slices[i];
+      route(slice_signal_base_ + 2 * i, sl.alpha_local);
+      route(slice_signal_base_ + 2 * i + 1, sl.beta_local);
+      if (!vc.aero.enabled) continue;
+      kane.AddForceOnLv(sl.point_B, sl.force_B);
+      kane.AddTorqueOnLv(sl.moment_B);
+    }
+  } else if (vc.aero.enabled) {
     const AeroParams& a = vc.aero;
     const double k = 0.5 * air.density_kg_m3 * a.reference_area * airspeed;
     const Eigen::Vector3d force(-k * a.ca(mach) * v_air.x(), -k * a.cn_alpha(mach) * v_air.y(),

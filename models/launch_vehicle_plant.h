@@ -40,7 +40,10 @@
 // thrust on the nozzle at the pivot along its (deflected, misaligned) axis;
 // piston forces along the actual anchor-attach line, equal and opposite;
 // pivot spring/damper as joint torques; whole-vehicle aerodynamics at the
-// centre of pressure (vehicle_params.h, AeroParams). Motor-screw:
+// centre of pressure (vehicle_params.h, AeroParams) or, when slices are
+// given, each slice's load at its station (models/slice_aerodynamics.h: local
+// flow with rotation rate x lever arm and the wind at the slice's altitude;
+// free-stream density and Mach at the composite CG). Motor-screw:
 //   m_eq s_m'' = F_motor - F_rod - viscous s_m'.
 // Mass properties, thrust and aerodynamic coefficients are frozen at t.
 //
@@ -57,7 +60,10 @@
 //  6 nozzle.pitch, nozzle.yaw, nozzle.pitch_rate, nozzle.yaw_rate
 //  7 wind.disturbance.y/z (m/s, I axes, input points, computed 0),
 //    wind.gust.amplitude (m/s, computed = the case's gust amplitude),
-//    wind.speed, aero.alpha, aero.beta, aero.mach, aero.dynamic_pressure
+//    wind.speed, aero.alpha, aero.beta, aero.mach, aero.dynamic_pressure;
+//    with slices (vehicle_params.h AeroParams::slices, models/
+//    slice_aerodynamics.h) sliceNN.alpha_local, sliceNN.beta_local per slice
+//    (registered after every other signal)
 //  8 thrust.force (N)
 //  9 nozzle.hinge_force.x/y/z (N), nozzle.hinge_torque.x/y/z (N m): the
 //    force and torque (about the pivot) the LV exerts on the nozzle, B axes,
@@ -72,6 +78,7 @@
 #include "lib/signals.h"
 #include "lib/system.h"
 #include "models/lv_nozzle_dynamics.h"
+#include "models/slice_aerodynamics.h"
 #include "models/transfer_function.h"
 #include "models/vehicle_params.h"
 
@@ -137,6 +144,8 @@ class LaunchVehiclePlant : public System {
   const Eigen::Matrix3d& R_IL() const { return R_IL_; }
   /// Reflected motor-screw mass of piston i (kg).
   double motor_mass(int i) const { return motor_mass_[i]; }
+  /// Slice aerodynamics (empty: the whole-vehicle model applies).
+  const SliceAerodynamics& slice_aerodynamics() const { return slice_aero_; }
 
  private:
   void RegisterSignals();
@@ -149,6 +158,8 @@ class LaunchVehiclePlant : public System {
   Eigen::Matrix<double, 2, 3> mixing_;
   Eigen::Matrix3d R_IL_;
   std::array<double, 2> motor_mass_{};
+  SliceAerodynamics slice_aero_;
+  int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;
   SignalRegistry registry_;
 };

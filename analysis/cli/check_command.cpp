@@ -51,8 +51,14 @@ int RunCheck(const CheckOptions& opts) {
               << " m, rod stiffness " << Sci(p.rod_stiffness) << " N/m, loop gains "
               << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m\n";
   }
-  std::cout << "  aero        " << (c.aero.enabled ? "whole vehicle" : "off") << ", "
-            << c.aero.cn_alpha.size() << " Mach points\n";
+  if (!c.aero.slices.empty()) {
+    std::cout << "  aero        " << (c.aero.enabled ? "" : "off, ") << c.aero.slices.size()
+              << " slices, stations " << Fixed(c.aero.slices.front().station, 3) << " to "
+              << Fixed(c.aero.slices.back().station, 3) << " m\n";
+  } else {
+    std::cout << "  aero        " << (c.aero.enabled ? "whole vehicle" : "off") << ", "
+              << c.aero.cn_alpha.size() << " Mach points\n";
+  }
   std::cout << "  gnc         " << (c.gnc.enabled ? "on" : "off") << ", pitch controller order "
             << c.gnc.pitch.den.size() - 1 << ", yaw order " << c.gnc.yaw.den.size() - 1 << "\n";
   std::cout << "  environment atmosphere "

@@ -30,12 +30,16 @@ cd Transfer(const LinearModel& m, int out, int in, cd s) {
 
 // The trim lvlin run uses (analysis/run_case.h): attitude as the case gives
 // it; body rates, nozzle, motor-screw and controller states free, plus the
-// piston-command offsets (the trim command); every rotational rate a residual.
+// piston-command offsets (the trim command); every rotational rate a residual
+// except the roll acceleration, which two pistons cannot steer: slice loads
+// in a wind whose direction turns along the vehicle are not coplanar, and the
+// deflected nozzle's inertia turns their lateral acceleration into a roll
+// torque of order 1e-6 N m that no free variable can cancel.
 TrimProblem RotationalTrim(const LaunchVehiclePlant& plant) {
   TrimProblem p;
   for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
     if (i >= plant.body_rate().dx) p.free_states.push_back(plant.tangent_specs()[i].name);
-    p.residuals.push_back(plant.tangent_specs()[i].name);
+    if (i != plant.body_rate().dx) p.residuals.push_back(plant.tangent_specs()[i].name);
   }
   p.free_signals = {"piston1.cmd", "piston2.cmd"};
   return p;

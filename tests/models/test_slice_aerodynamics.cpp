@@ -1,22 +1,36 @@
 // Slice aerodynamics against closed forms: a consistent split of the
-// whole-vehicle model sums to its force and moment to round-off, the local
-// angle of attack carries the pitch rate times the lever arm and the gust at
-// the slice's altitude, elastic slope and velocity enter the local flow, and
-// generalised forces are the virtual work of the slice loads.
+// whole-vehicle model sums to its force and moment to round-off (and the
+// sliced plant's state derivative equals the whole-vehicle plant's), the
+// local angle of attack carries the pitch rate times the lever arm and the
+// gust at the slice's altitude, elastic slope and velocity enter the local
+// flow, generalised forces are the virtual work of the slice loads; slices
+// in case files (inline and CSV) and their bad-input messages.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include "lib/errors.h"
+#include "models/case_loader.h"
+#include "models/launch_vehicle_plant.h"
+#include "models/reference_vehicles.h"
+#include "models/rotation.h"
 #include "models/slice_aerodynamics.h"
 #include "models/wind.h"
 
 namespace lvlin {
 namespace {
 
+namespace fs = std::filesystem;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kRe = 6378137.0;
 
@@ -281,6 +295,322 @@ TEST(SliceAerodynamics, NamesAndBadSlices) {
   bad[0].ca = Table2D({0.0, 1.0}, {-0.1, 0.1}, Eigen::Matrix2d{{0.1, 0.3}, {0.0, 0.3}});
   EXPECT_EQ(message(bad),
             "case.toml: aero.slice[0].ca: the angle-of-attack grid must start at 0 deg (total angle of attack), got -5.729577951 deg");
+}
+
+// ------------------------------------------------------------ in the plant
+
+// Splits a whole-vehicle model into three slices at stations x (per Mach
+// node m: fractions f with sum 1 and sum f x = x_cp(M)), exact at the nodes.
+std::vector<AeroSliceParams> SplitWholeVehicle(const AeroParams& a, const std::array<double, 3>& x) {
+  const std::vector<double>& mach = a.cn_alpha.x();
+  std::vector<double> alpha;
+  for (double d : kAlphaDeg) alpha.push_back(d * kDeg);
+  std::vector<AeroSliceParams> out(3);
+  for (int i = 0; i < 3; ++i) {
+    Eigen::MatrixXd cn(mach.size(), alpha.size()), ca(mach.size(), alpha.size());
+    for (size_t m = 0; m < mach.size(); ++m) {
+      const double M = mach[m], xcp = a.cp_station(M), f1 = 0.2;  // slice 1 fixed share
+      const double f2 = (xcp - f1 * x[1] - (1 - f1) * x[0]) / (x[2] - x[0]), f0 = 1 - f1 - f2;
+      const std::array<double, 3> f = {f0, f1, f2};
+      for (size_t j = 0; j < alpha.size(); ++j) {
+        cn(m, j) = f[i] * a.cn_alpha(M) * std::sin(alpha[j]);
+        ca(m, j) = (i == 0 ? 0.7 : 0.15) * a.ca(M) * std::cos(alpha[j]);
+      }
+    }
+    out[i].station = x[i];
+    out[i].length = 2.0;
+    out[i].reference_area = a.reference_area;
+    out[i].cn = Table2D(mach, alpha, cn);
+    out[i].ca = Table2D(mach, alpha, ca);
+    out[i].cm = Table2D(mach, alpha, Eigen::MatrixXd::Zero(mach.size(), alpha.size()));
+  }
+  return out;
+}
+
+// A state of `plant` at altitude h with the CG's air velocity in B of Mach
+// `mach` at total angle of attack `alpha` in the plane at `phi` from z_B,
+// and body rate `omega`.
+Eigen::VectorXd StateAt(const LaunchVehiclePlant& plant, double t, double h, double mach, double alpha,
+                        double phi, const Eigen::Vector3d& omega = Eigen::Vector3d::Zero()) {
+  InitialStateParams init;
+  init.time = t;
+  init.pitch = 0.3;
+  init.position = Eigen::Vector3d(h, 0, 0);
+  init.body_rate = omega;
+  const VehicleCase& vc = plant.vehicle();
+  const Eigen::Matrix3d R_IB = plant.R_IL() * RotationFromPitchYawRoll(init.pitch, 0, 0);
+  const Eigen::Vector3d cg = plant.CompositeCgAt(t);
+  const double altitude =
+      (Eigen::Vector3d(vc.earth.radius + vc.launch.site_altitude + h, 0, 0) + R_IB * cg).norm() - vc.earth.radius;
+  const double V = mach * vc.environment.atmosphere.At(altitude).speed_of_sound_m_s;
+  const Eigen::Vector3d v_B(V * std::cos(alpha), V * std::sin(alpha) * std::sin(phi),
+                            V * std::sin(alpha) * std::cos(phi));
+  init.velocity = R_IB * (v_B - omega.cross(cg));  // of the body origin
+  return plant.StateFrom(init);
+}
+
+Eigen::VectorXd Derivative(const LaunchVehiclePlant& plant, double t, const Eigen::VectorXd& x,
+                           SignalValues* values = nullptr) {
+  SignalValues local;
+  Eigen::VectorXd xdot(plant.num_states());
+  plant.Evaluate(t, x, nullptr, values ? values : &local, &xdot);
+  return xdot;
+}
+
+TEST(SliceAerodynamicsInPlant, ConsistentSplitGivesTheWholeVehiclePlantsDerivative) {
+  VehicleCase whole = VegaLikeLiftoffCase();
+  whole.environment.wind = WindField();  // calm: every slice in the same stream
+  VehicleCase sliced = whole;
+  sliced.aero.slices = SplitWholeVehicle(whole.aero, {4.0, 15.0, 27.0});
+  const LaunchVehiclePlant pw(whole), ps(sliced);
+  ASSERT_EQ(ps.slice_aerodynamics().size(), 3);
+  int checked = 0;
+  for (double mach : whole.aero.cn_alpha.x()) {
+    if (mach == 0.0) continue;
+    for (double a_deg : {2.0, 10.0})
+      for (double phi_deg : {0.0, 90.0, 30.0}) {
+        const Eigen::VectorXd x = StateAt(pw, 40.0, 9000.0, mach, a_deg * kDeg, phi_deg * kDeg);
+        const Eigen::VectorXd dw = Derivative(pw, 40.0, x), ds = Derivative(ps, 40.0, x);
+        for (int k = 0; k < dw.size(); ++k)
+          EXPECT_NEAR(ds(k), dw(k), 1e-12 * std::abs(dw(k)) + 1e-12)
+              << "state " << k << " Mach " << mach << " alpha " << a_deg << " phi " << phi_deg;
+        ++checked;
+      }
+  }
+  EXPECT_EQ(checked, 6 * static_cast<int>(whole.aero.cn_alpha.x().size() - 1));
+  // And the aerodynamics matter here: without them the derivative differs.
+  VehicleCase none = whole;
+  none.aero.enabled = false;
+  const Eigen::VectorXd x = StateAt(pw, 40.0, 9000.0, 1.5, 2.0 * kDeg, 0.0);
+  EXPECT_GT((Derivative(LaunchVehiclePlant(none), 40.0, x) - Derivative(pw, 40.0, x)).norm(), 1.0);
+}
+
+TEST(SliceAerodynamicsInPlant, SliceAlphaSignalsCarryThePitchRateLeverArm) {
+  VehicleCase vc = VegaLikeLiftoffCase();
+  vc.environment.wind = WindField();
+  vc.aero.slices = SplitWholeVehicle(vc.aero, {4.0, 15.0, 27.0});
+  const LaunchVehiclePlant plant(vc);
+  const double q = 0.04, t = 40.0;
+  const Eigen::VectorXd x = StateAt(plant, t, 9000.0, 1.5, 0.0, 0.0, {0, q, 0});
+  SignalValues values;
+  Derivative(plant, t, x, &values);
+  const double V = values.computed(plant.signal("body.speed"));  // CG speed (calm air: airspeed)
+  const double x_cg = plant.CompositeCgAt(t).x();
+  for (int i = 0; i < 3; ++i) {
+    const double station = plant.slice_aerodynamics().slices()[i].station;
+    const std::string name = SliceName(i, 3);
+    EXPECT_NEAR(values.computed(plant.signal(name + ".alpha_local")), std::atan(-q * (station - x_cg) / V), 1e-8)
+        << name;
+    EXPECT_NEAR(values.computed(plant.signal(name + ".beta_local")), 0.0, 1e-12);
+    EXPECT_EQ(plant.signals().spec(plant.signal(name + ".alpha_local")).unit, "rad");
+  }
+  EXPECT_NEAR(values.computed(plant.signal("aero.alpha")), 0.0, 1e-12);
+}
+
+TEST(SliceAerodynamicsInPlant, ShippedSlicesSumToTheShippedWholeVehicleTables) {
+  // cases/vega_slices.csv is written with 10 significant digits: the sliced
+  // lift-off case reproduces its own whole-vehicle model to about 1e-10.
+  VehicleCase sliced = LoadCase(fs::path(LVLIN_SOURCE_DIR) / "cases" / "liftoff.toml");
+  ASSERT_EQ(sliced.aero.slices.size(), 30u);
+  EXPECT_EQ(sliced.aero.slices[6].name, "slice07");
+  sliced.environment.wind = WindField();
+  VehicleCase whole = sliced;
+  whole.aero.slices.clear();
+  const LaunchVehiclePlant pw(whole), ps(sliced);
+  for (double mach : {0.5, 1.05, 1.5, 3.0})
+    for (double a_deg : {1.0, 5.0}) {
+      const Eigen::VectorXd x = StateAt(pw, 45.0, 11000.0, mach, a_deg * kDeg, 0.4);
+      const Eigen::VectorXd dw = Derivative(pw, 45.0, x), ds = Derivative(ps, 45.0, x);
+      const StateBlock rate = pw.body_rate(), vel = pw.velocity();
+      EXPECT_LT((ds - dw).segment(rate.x, 3).norm(), 1e-9 * dw.segment(rate.x, 3).norm()) << mach;
+      EXPECT_LT((ds - dw).segment(vel.x, 3).norm(), 1e-9 * dw.segment(vel.x, 3).norm()) << mach;
+    }
+}
+
+// ------------------------------------------------------------ case files
+
+// A copy of the shipped cases folder where `edit` changes one file.
+fs::path EditedCases(const std::string& name, const std::string& file,
+                     const std::function<std::string(std::string)>& edit) {
+  const fs::path dir = fs::temp_directory_path() / ("lvlin_slices_" + name);
+  fs::remove_all(dir);
+  fs::copy(fs::path(LVLIN_SOURCE_DIR) / "cases", dir, fs::copy_options::recursive);
+  std::ifstream in(dir / file);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  std::ofstream(dir / file) << edit(text);
+  return dir;
+}
+
+std::string LoadError(const fs::path& toml) {
+  try {
+    LoadCase(toml);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Replaces every `from` in the rows of one slice of the CSV (field by field).
+std::string EditSliceRows(std::string text, int slice, int column, const std::string& value,
+                          int only_row = -1) {
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] != '#' && line.rfind(std::to_string(slice) + ",", 0) == 0 &&
+        (only_row < 0 || row++ == only_row)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string cell; std::getline(ls, cell, ',');) f.push_back(cell);
+      f[column] = " " + value;
+      line.clear();
+      for (size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + f[k];
+    }
+    out << line << "\n";
+  }
+  return out.str();
+}
+
+// Line of the first row of a slice in the shipped CSV: 12 header lines, then
+// 70 rows (10 Mach x 7 alpha) per slice.
+int FirstLine(int slice) { return 13 + 70 * (slice - 1); }
+
+TEST(SliceCaseFiles, CsvSlicesBadInputNamesFileLineAndColumn) {
+  auto csv_case = [](const std::string& name, const std::function<std::string(std::string)>& edit) {
+    return EditedCases(name, "vega_slices.csv", edit);
+  };
+  fs::path dir = csv_case("unsorted", [](std::string t) { return EditSliceRows(t, 5, 1, "4.0"); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "vega_slices.csv").string() + ":" + std::to_string(FirstLine(5)) +
+                ": station_m: must exceed the previous slice's station (4.2 m), got 4");
+  dir = csv_case("area", [](std::string t) { return EditSliceRows(t, 3, 3, "0", 4); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"), (dir / "vega_slices.csv").string() + ":" +
+                                                 std::to_string(FirstLine(3) + 4) +
+                                                 ": reference_area_m2: must be positive, got 0");
+  dir = csv_case("nan", [](std::string t) { return EditSliceRows(t, 2, 6, "nan", 9); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"), (dir / "vega_slices.csv").string() + ":" +
+                                                 std::to_string(FirstLine(2) + 9) + ": cn: must be finite, got nan");
+  dir = csv_case("cn0", [](std::string t) { return EditSliceRows(t, 30, 6, "0.01", 0); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "vega_slices.csv").string() + ":" + std::to_string(FirstLine(30)) +
+                ": cn: must be 0 at 0 deg angle of attack (axisymmetric slice), got 0.01 at Mach 0");
+  dir = csv_case("alpha", [](std::string t) { return EditSliceRows(t, 4, 5, "3", 8); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "vega_slices.csv").string() + ":" + std::to_string(FirstLine(4) + 8) +
+                ": alpha_deg: expected 0.1 (the angles of attack of the slice's first Mach), got 3");
+  dir = csv_case("order", [](std::string t) { return EditSliceRows(t, 7, 0, "8"); });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "vega_slices.csv").string() + ":" + std::to_string(FirstLine(7)) +
+                ": slice: expected slice 7 (slices numbered 1, 2, ... in order, rows of a slice together), got 8");
+  // A missing table: no cn column.
+  dir = csv_case("nocn", [](std::string t) {
+    const size_t h = t.find("alpha_deg, cn, ca");
+    t.replace(h, 17, "alpha_deg, cx, ca");
+    return t;
+  });
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "vega_slices.csv").string() +
+                ":12: cn: no such column; columns are slice, station_m, length_m, reference_area_m2, mach, "
+                "alpha_deg, cx, ca");
+}
+
+// The lift-off case with its CSV slices replaced by inline tables.
+std::string InlineSlices(std::string toml, const std::string& slices) {
+  const std::string csv = "[aero.slices]\ncsv = \"vega_slices.csv\"\n";
+  const size_t at = toml.find(csv);
+  if (at == std::string::npos) return "[aero.slices] block not found";
+  toml.replace(at, csv.size(), slices);
+  return toml;
+}
+
+constexpr const char* kTwoSlices = R"([[aero.slice]]
+station_m = 8.0
+length_m = 16.0
+reference_area_m2 = 7.0686
+mach = [0.0, 2.0]
+alpha_deg = [0.0, 10.0]
+cn = [[0.0, 0.1], [0.0, 0.12]]
+ca = [[0.3, 0.3], [0.4, 0.4]]
+
+[[aero.slice]]
+station_m = 24.0
+length_m = 12.0
+reference_area_m2 = 7.0686
+mach = [0.0, 2.0]
+alpha_deg = [0.0, 10.0]
+cn = [[0.0, 0.3], [0.0, 0.35]]
+ca = [[0.1, 0.1], [0.1, 0.1]]
+cm = [[0.0, -0.01], [0.0, -0.02]]
+)";
+
+// Line of the n-th occurrence of `key` in `text` (1-based lines).
+int LineOf(const std::string& text, const std::string& key, int occurrence = 1) {
+  size_t pos = 0;
+  for (int k = 0; k < occurrence; ++k) pos = text.find(key, k ? pos + 1 : 0);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n'));
+}
+
+TEST(SliceCaseFiles, InlineSlicesLoadAndBadInputNamesLineAndKey) {
+  auto inline_case = [](const std::string& name, const std::string& from, const std::string& to) {
+    return EditedCases(name, "liftoff.toml", [&](std::string t) {
+      std::string s = kTwoSlices;
+      if (!from.empty()) s.replace(s.find(from), from.size(), to);
+      return InlineSlices(t, s);
+    });
+  };
+  fs::path dir = inline_case("ok", "", "");
+  const VehicleCase vc = LoadCase(dir / "liftoff.toml");
+  ASSERT_EQ(vc.aero.slices.size(), 2u);
+  EXPECT_EQ(vc.aero.slices[1].name, "slice02");
+  EXPECT_DOUBLE_EQ(vc.aero.slices[1].cm(2.0, 10.0 * kDeg), -0.02);
+  EXPECT_DOUBLE_EQ(vc.aero.slices[0].cm(1.0, 5.0 * kDeg), 0.0);  // default
+  EXPECT_DOUBLE_EQ(vc.aero.slices[0].cn(1.0, 5.0 * kDeg), 0.5 * 0.5 * (0.1 + 0.12));
+  std::ifstream in(dir / "liftoff.toml");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string file = (dir / "liftoff.toml").string();
+
+  dir = inline_case("unsorted", "station_m = 24.0", "station_m = 8.0");
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "station_m = 24.0")) +
+                ": aero.slice[1].station_m: must exceed the previous slice's station (8 m), got 8");
+  dir = inline_case("area", "reference_area_m2 = 7.0686\nmach", "reference_area_m2 = -1.0\nmach");
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "reference_area_m2 = 7.0686\nmach")) +
+                ": aero.slice[0].reference_area_m2: must be positive, got -1");
+  dir = inline_case("nan", "length_m = 12.0", "length_m = nan");
+  EXPECT_EQ(LoadError(dir / "liftoff.toml").substr(0, (dir / "liftoff.toml").string().size() + 5 + 25),
+            (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "length_m = 12.0")) +
+                ": aero.slice[1].length_m: ");
+  dir = inline_case("missing", "ca = [[0.3, 0.3], [0.4, 0.4]]\n", "");
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "[[aero.slice]]")) +
+                ": aero.slice[0].ca: missing required key (found 'cn' on line " +
+                std::to_string(LineOf(text, "cn = [[0.0, 0.1]")) + ")");
+  dir = inline_case("cn0", "cn = [[0.0, 0.3]", "cn = [[0.2, 0.3]");
+  EXPECT_EQ(LoadError(dir / "liftoff.toml"),
+            (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "cn = [[0.0, 0.3]")) +
+                ": aero.slice[1].cn: must be 0 at 0 deg angle of attack (axisymmetric slice), got 0.2 at Mach 0");
+  dir = inline_case("shape", "cn = [[0.0, 0.3], [0.0, 0.35]]", "cn = [[0.0, 0.3]]");
+  EXPECT_NE(LoadError(dir / "liftoff.toml").find(":" + std::to_string(LineOf(text, "cn = [[0.0, 0.3]")) +
+                                                 ": aero.slice[1].cn: expected a 2 x 2 matrix"),
+            std::string::npos)
+      << LoadError(dir / "liftoff.toml");
+  (void)file;
+}
+
+TEST(SliceCaseFiles, CheckCommandExitsTwoOnBadSlices) {
+  const fs::path dir = EditedCases("cli", "vega_slices.csv", [](std::string t) { return EditSliceRows(t, 5, 1, "4.0"); });
+  const std::string cmd = std::string(LVLIN_EXE) + " check '" + (dir / "liftoff.toml").string() + "' > '" +
+                          (dir / "out.txt").string() + "' 2> '" + (dir / "err.txt").string() + "'";
+  const int raw = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 2);
+  std::ifstream err(dir / "err.txt");
+  const std::string text((std::istreambuf_iterator<char>(err)), {});
+  EXPECT_EQ(text, "lvlin: error: " + (dir / "vega_slices.csv").string() + ":" + std::to_string(FirstLine(5)) +
+                      ": station_m: must exceed the previous slice's station (4.2 m), got 4\n");
 }
 
 }  // namespace
