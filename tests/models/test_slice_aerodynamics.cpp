@@ -260,6 +260,57 @@ TEST(SliceAerodynamics, GeneralizedForceIsTheVirtualWorkOfTheSliceLoads) {
   EXPECT_NE(expected0, 0.0);
 }
 
+// The calls a flexible plant makes: elastic states from modal coordinates
+// at the stations named like the slices, and the generalised forces of the
+// slice loads through the same shapes.
+TEST(SliceAerodynamics, ElasticStatesAndGeneralizedForceFromBendingModes) {
+  const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
+  ModalCondition c;
+  BendingMode pitch, yaw;
+  pitch.name = "pitch1";
+  pitch.plane = BendingPlane::kPitch;
+  yaw.name = "yaw1";
+  yaw.plane = BendingPlane::kYaw;
+  for (BendingMode* m : {&pitch, &yaw}) {
+    m->omega_rad_s = 20.0;
+    m->displacement = Eigen::Vector4d(0.010, -0.004, 0.006, 0.002);  // slice01..03, imu
+    m->slope = Eigen::Vector4d(-0.001, 0.0005, 0.002, 0.0);
+    c.modes.push_back(*m);
+  }
+  const BendingModes modes(c, {"slice01", "slice02", "slice03", "imu"});
+  const Eigen::Vector2d eta(3.0, -2.0), eta_dot(40.0, 25.0);
+  const std::vector<SliceElasticState> el = slices.ElasticStates(modes, eta, eta_dot);
+  ASSERT_EQ(el.size(), 3u);
+  // slice02 (index 1): pitch plane along z_B, yaw plane along y_B.
+  EXPECT_DOUBLE_EQ(el[1].displacement.z(), -0.004 * 3.0);
+  EXPECT_DOUBLE_EQ(el[1].displacement.y(), -0.004 * -2.0);
+  EXPECT_DOUBLE_EQ(el[1].rotation.y(), -0.0005 * 3.0);  // theta_y = -dw_z/dx
+  EXPECT_DOUBLE_EQ(el[1].rotation.z(), 0.0005 * -2.0);  // theta_z = +dw_y/dx
+  EXPECT_DOUBLE_EQ(el[1].velocity.z(), -0.004 * 40.0);
+  // The flexible slice flow: the elastic velocity adds to w (atan(w_el / V)
+  // less the slope, as in ElasticSlopeAndVelocityEnterTheLocalFlow).
+  const double V = 300.0;
+  const SliceAeroLoads loads = slices.Evaluate(Flow({V, 0, 0}), Eigen::Vector3d::Zero(), el);
+  EXPECT_NEAR(loads.slices[1].alpha_local, std::atan(-0.004 * 40.0 / V) + (-0.0005 * 3.0), 1e-6);
+  const Eigen::VectorXd q = slices.GeneralizedForce(modes, loads);
+  ASSERT_EQ(q.size(), 2);
+  double q0 = 0, q1 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const StationModalShape& sh = modes.At(SliceName(i, 3));
+    q0 += sh.displacement.col(0).dot(loads.slices[i].force_B) + sh.rotation.col(0).dot(loads.slices[i].moment_B);
+    q1 += sh.displacement.col(1).dot(loads.slices[i].force_B) + sh.rotation.col(1).dot(loads.slices[i].moment_B);
+  }
+  EXPECT_NEAR(q(0), q0, 1e-12 * std::abs(q0));
+  EXPECT_NEAR(q(1), q1, 1e-12 * std::abs(q1) + 1e-12);
+  EXPECT_NE(q0, 0.0);
+  // Rigid vehicle: no modes, no elastic motion, no generalised force.
+  EXPECT_EQ(slices.ElasticStates(BendingModes(), Eigen::VectorXd(), Eigen::VectorXd())[2].displacement.norm(), 0.0);
+  EXPECT_EQ(slices.GeneralizedForce(BendingModes(), loads).size(), 0);
+  // Modal data without the slice stations: the plant's InputError.
+  const BendingModes other(c, {"a", "b", "c", "imu"});
+  EXPECT_THROW(slices.ElasticStates(other, eta, eta_dot), InputError);
+}
+
 TEST(SliceAerodynamics, NamesAndBadSlices) {
   EXPECT_EQ(SliceName(6, 30), "slice07");
   EXPECT_EQ(SliceName(29, 30), "slice30");
