@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 
 namespace lvlin {
@@ -206,29 +207,107 @@ FrequencyGridSpec ParseHzSpec(std::string_view text) {
   return spec;
 }
 
+std::string_view ToString(FrequencyResponseMethod method) {
+  switch (method) {
+    case FrequencyResponseMethod::kAuto: return "auto";
+    case FrequencyResponseMethod::kHessenberg: return "dense";
+    case FrequencyResponseMethod::kSparse: return "sparse";
+  }
+  return "auto";
+}
+
+FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text) {
+  if (text == "auto") return FrequencyResponseMethod::kAuto;
+  if (text == "dense") return FrequencyResponseMethod::kHessenberg;
+  if (text == "sparse") return FrequencyResponseMethod::kSparse;
+  throw InputError(InputLocation{"", std::nullopt, "--method"},
+                   "expected auto, dense or sparse, got '" + std::string(text) + "'");
+}
+
+FrequencyResponseMethod ChooseFrequencyResponseMethod(int n, long nnz,
+                                                      const FrequencyResponseOptions& options) {
+  if (options.method != FrequencyResponseMethod::kAuto) return options.method;
+  const double density = n > 0 ? static_cast<double>(nnz) / (static_cast<double>(n) * n) : 1.0;
+  return n >= options.sparse_min_states && density <= options.sparse_max_density
+             ? FrequencyResponseMethod::kSparse
+             : FrequencyResponseMethod::kHessenberg;
+}
+
+SparseStateSpace ToSparseStateSpace(const LinearModel& model) {
+  SparseStateSpace s;
+  s.A = model.A.sparseView(0.0, 0.0);
+  s.B = model.B.sparseView(0.0, 0.0);
+  s.C = model.C.sparseView(0.0, 0.0);
+  s.A.makeCompressed();
+  s.B.makeCompressed();
+  s.C.makeCompressed();
+  s.D = model.D;
+  return s;
+}
+
+namespace {
+
+void CheckSizes(Eigen::Index an, Eigen::Index ac, Eigen::Index br, Eigen::Index bc, Eigen::Index cr,
+                Eigen::Index cc, Eigen::Index dr, Eigen::Index dc) {
+  if (ac != an || br != an || cc != an || dr != cr || dc != bc) {
+    throw std::invalid_argument(
+        "FrequencyResponseEvaluator: inconsistent sizes A " + std::to_string(an) + "x" +
+        std::to_string(ac) + ", B " + std::to_string(br) + "x" + std::to_string(bc) + ", C " +
+        std::to_string(cr) + "x" + std::to_string(cc) + ", D " + std::to_string(dr) + "x" +
+        std::to_string(dc));
+  }
+}
+
+}  // namespace
+
 FrequencyResponseEvaluator::FrequencyResponseEvaluator(const LinearModel& model,
                                                        FrequencyResponseOptions options)
     : n_(static_cast<int>(model.A.rows())),
       m_(static_cast<int>(model.B.cols())),
       p_(static_cast<int>(model.C.rows())),
       options_(options) {
-  if (model.A.cols() != n_ || model.B.rows() != n_ || model.C.cols() != n_ ||
-      model.D.rows() != p_ || model.D.cols() != m_) {
-    throw std::invalid_argument(
-        "FrequencyResponseEvaluator: inconsistent sizes A " + std::to_string(model.A.rows()) +
-        "x" + std::to_string(model.A.cols()) + ", B " + std::to_string(model.B.rows()) + "x" +
-        std::to_string(model.B.cols()) + ", C " + std::to_string(model.C.rows()) + "x" +
-        std::to_string(model.C.cols()) + ", D " + std::to_string(model.D.rows()) + "x" +
-        std::to_string(model.D.cols()));
+  CheckSizes(model.A.rows(), model.A.cols(), model.B.rows(), model.B.cols(), model.C.rows(),
+             model.C.cols(), model.D.rows(), model.D.cols());
+  const long nnz = static_cast<long>((model.A.array() != 0.0).count());
+  method_ = ChooseFrequencyResponseMethod(n_, nnz, options_);
+  if (method_ == FrequencyResponseMethod::kSparse) {
+    InitSparse(ToSparseStateSpace(model));
+  } else {
+    InitHessenberg(model.A, model.B, model.C, model.D);
   }
-  A_ = model.A;
-  B_ = model.B;
-  Eigen::MatrixXd c = model.C;
-  D_ = model.D;
+}
+
+FrequencyResponseEvaluator::FrequencyResponseEvaluator(const SparseStateSpace& model,
+                                                       FrequencyResponseOptions options)
+    : n_(static_cast<int>(model.A.rows())),
+      m_(static_cast<int>(model.B.cols())),
+      p_(static_cast<int>(model.C.rows())),
+      options_(options) {
+  CheckSizes(model.A.rows(), model.A.cols(), model.B.rows(), model.B.cols(), model.C.rows(),
+             model.C.cols(), model.D.rows(), model.D.cols());
+  method_ = options.method == FrequencyResponseMethod::kHessenberg
+                ? FrequencyResponseMethod::kHessenberg
+                : FrequencyResponseMethod::kSparse;
+  if (method_ == FrequencyResponseMethod::kSparse) {
+    InitSparse(model);
+  } else {
+    InitHessenberg(Eigen::MatrixXd(model.A), Eigen::MatrixXd(model.B), Eigen::MatrixXd(model.C),
+                   model.D);
+  }
+}
+
+void FrequencyResponseEvaluator::InitHessenberg(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                                const Eigen::MatrixXd& c_in,
+                                                const Eigen::MatrixXd& d) {
+  method_ = FrequencyResponseMethod::kHessenberg;
+  A_ = a;
+  B_ = b;
+  Eigen::MatrixXd c = c_in;
+  D_ = d;
   if (options_.balance && n_ > 0) {
-    const Eigen::VectorXd d = BalanceInPlace(A_);
-    B_ = d.cwiseInverse().asDiagonal() * B_;
-    c = c * d.asDiagonal();
+    const Eigen::VectorXd t = BalanceInPlace(A_);
+    B_ = t.cwiseInverse().asDiagonal() * B_;
+    c = c * t.asDiagonal();
   }
   if (n_ > 0) {
     Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(A_);
@@ -238,6 +317,73 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const LinearModel& model,
   Bh_ = Q_.transpose() * B_;
   Ch_ = (c * Q_).cast<std::complex<double>>();
   scale_ = n_ > 0 ? H_.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+}
+
+void FrequencyResponseEvaluator::InitSparse(const SparseStateSpace& model) {
+  method_ = FrequencyResponseMethod::kSparse;
+  sparse_lu_ = std::make_shared<const ShiftedSparseLu>(model.A);
+  Bs_ = model.B;
+  Cs_ = model.C;
+  Bs_.makeCompressed();
+  Cs_.makeCompressed();
+  D_ = model.D;
+  scale_ = sparse_lu_->norm1();
+}
+
+size_t FrequencyResponseEvaluator::memory_bytes() const {
+  const auto dense = [](const auto& m) { return static_cast<size_t>(m.size()) * sizeof(m(0, 0)); };
+  const auto sparse = [](const Eigen::SparseMatrix<double>& m) {
+    return static_cast<size_t>(m.nonZeros()) * (sizeof(double) + sizeof(int)) +
+           static_cast<size_t>(m.outerSize() + 1) * sizeof(int);
+  };
+  size_t bytes = dense(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Ch_) + dense(D_) +
+                 sparse(Bs_) + sparse(Cs_);
+  if (sparse_lu_) bytes += sparse_lu_->memory_bytes();
+  return bytes;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(int first_col, int num_cols) const {
+  Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(n_, num_cols);
+  for (int k = 0; k < num_cols; ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Bs_, first_col + k); it; ++it) {
+      rhs(it.row(), k) = it.value();
+    }
+  }
+  return rhs;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::SparseOutput(const Eigen::MatrixXcd& x) const {
+  Eigen::MatrixXcd y = Eigen::MatrixXcd::Zero(p_, x.cols());
+  for (Eigen::Index r = 0; r < x.cols(); ++r) {
+    for (int j = 0; j < n_; ++j) {
+      const std::complex<double> xj = x(j, r);
+      for (Eigen::SparseMatrix<double>::InnerIterator it(Cs_, j); it; ++it) {
+        y(it.row(), r) += it.value() * xj;
+      }
+    }
+  }
+  return y;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::SolveSparse(std::complex<double> s,
+                                                         const Eigen::MatrixXcd& rhs) const {
+  const ShiftedSparseLu::Factor f = sparse_lu_->FactorAt(s);
+  // KLU's rcond is min |U_kk| / max |U_kk| of the row-scaled matrix: near eps
+  // only when a pivot cancelled to rounding, i.e. s is an eigenvalue.
+  if (!f.ok() || !(f.rcond() > n_ * kEps)) ThrowPole(s);
+  Eigen::MatrixXcd x = rhs;
+  f.Solve(x);
+  const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
+  const double x_norm = x.cwiseAbs().maxCoeff();
+  const double b_norm = rhs.cwiseAbs().maxCoeff();
+  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
+  if (options_.iterative_refinement) {
+    Eigen::MatrixXcd r = rhs - sparse_lu_->Apply(s, x);
+    f.Solve(r);
+    x += r;
+  }
+  if (!x.allFinite()) ThrowPole(s);
+  return x;
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::SolveHessenberg(
@@ -275,6 +421,9 @@ Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
   }
   Eigen::VectorXcd g = D_.col(input).cast<std::complex<double>>();
   if (n_ == 0) return g;
+  if (method_ == FrequencyResponseMethod::kSparse) {
+    return g + SparseOutput(SolveSparse(s, SparseRhs(input, 1))).col(0);
+  }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
   g.noalias() += Ch_ * z;
   return g;
@@ -283,6 +432,9 @@ Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
   Eigen::MatrixXcd g = D_.cast<std::complex<double>>();
   if (n_ == 0 || m_ == 0) return g;
+  if (method_ == FrequencyResponseMethod::kSparse) {
+    return g + SparseOutput(SolveSparse(s, SparseRhs(0, m_)));
+  }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_, B_);
   g.noalias() += Ch_ * z;
   return g;
@@ -309,6 +461,10 @@ std::complex<double> FrequencyResponseEvaluator::Evaluate(int output, int input,
   const std::complex<double> s(0.0, omega_rad_s);
   std::complex<double> g = D_(output, input);
   if (n_ == 0) return g;
+  if (method_ == FrequencyResponseMethod::kSparse) {
+    const Eigen::MatrixXcd x = SolveSparse(s, SparseRhs(input, 1));
+    return g + SparseOutput(x)(output, 0);
+  }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
   g += (Ch_.row(output) * z)(0, 0);
   return g;

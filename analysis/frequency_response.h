@@ -33,6 +33,16 @@
 // is about eps * ||A|| / (zeta * omega_n), i.e. 1e-12 for zeta = 0.001; the
 // tests check 1e-9 against closed forms right at resonance.
 //
+// Large sparse models (analysis/sparse_shifted_lu.h): A held as a sparse
+// matrix, (s I - A) factorised at each frequency by KLU (complex) with the
+// symbolic analysis and fill-reducing ordering done once; B and C applied
+// sparsely; one step of iterative refinement with the sparse residual, as on
+// the dense path. Memory O(nnz(A) + nnz(L + U)), no n x n array. For a
+// flexible launcher model (lightly damped 2 x 2 modal blocks bordered by dense
+// rigid-body/actuator rows and columns) the LU fill stays in the border.
+// `FrequencyResponseMethod::kAuto` chooses it for n >= sparse_min_states and
+// nnz(A) <= sparse_max_density * n^2 (see ChooseFrequencyResponseMethod).
+//
 // A pole (numerically) on the imaginary axis at an evaluated frequency makes
 // sI - A singular: evaluation throws InputError naming the frequency
 // ("integrator" at 0 Hz), it never returns Inf or NaN.
@@ -43,6 +53,8 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <memory>
 
 #include "lib/linear_model.h"
 
@@ -67,16 +79,54 @@ FrequencyGridSpec ParseHzSpec(std::string_view text);
 /// The grid of a spec: LogGridHz(spec.fmin_hz, spec.fmax_hz, spec.n).
 std::vector<double> LogGridHz(const FrequencyGridSpec& spec);
 
+/// How G(s) is evaluated: dense balanced Hessenberg (O(n^3) once, O(n^2) per
+/// frequency, memory O(n^2)) or sparse KLU (O(nnz) work and memory per
+/// frequency for bordered block-diagonal A), or chosen automatically.
+enum class FrequencyResponseMethod { kAuto, kHessenberg, kSparse };
+
+/// "auto", "dense" (Hessenberg) or "sparse".
+std::string_view ToString(FrequencyResponseMethod method);
+/// Parses "auto", "dense" or "sparse"; InputError naming `--method` otherwise.
+FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text);
+
 struct FrequencyResponseOptions {
   /// Exact power-of-two diagonal balancing of A before the Hessenberg
-  /// reduction. Off only to demonstrate why it is on.
+  /// reduction. Off only to demonstrate why it is on. (Hessenberg path only:
+  /// the sparse path's LU is row-scaled by KLU and needs no similarity.)
   bool balance = true;
   /// One step of iterative refinement on the (balanced) original system.
+  /// On by default on both paths: without it the Hessenberg path's error at
+  /// the resonance of a lightly damped mode of a badly scaled model is ~1e-6
+  /// (tests/analysis/test_frequency_response.cpp), with it ~1e-10.
   bool iterative_refinement = true;
+  FrequencyResponseMethod method = FrequencyResponseMethod::kAuto;
+  /// kAuto picks kSparse when n >= sparse_min_states and
+  /// nnz(A) <= sparse_max_density * n^2.
+  int sparse_min_states = 150;
+  double sparse_max_density = 0.15;
 };
 
-/// Evaluates G(s) repeatedly for one model: the O(n^3) reductions are done
-/// once in the constructor, each evaluation costs O(n^2 (m + p)).
+/// The method kAuto resolves to for a model with n states and nnz nonzeros in
+/// A (an explicit kHessenberg or kSparse is returned unchanged).
+FrequencyResponseMethod ChooseFrequencyResponseMethod(int n, long nnz,
+                                                      const FrequencyResponseOptions& options);
+
+/// A state-space model held sparse (no n x n array anywhere), for models too
+/// large to store densely. Sizes as for LinearModel.
+struct SparseStateSpace {
+  Eigen::SparseMatrix<double> A, B, C;
+  Eigen::MatrixXd D;
+};
+
+/// The sparse form of a model's A, B, C (exact zeros dropped) and its D.
+SparseStateSpace ToSparseStateSpace(const LinearModel& model);
+
+class ShiftedSparseLu;
+
+/// Evaluates G(s) repeatedly for one model. Hessenberg path: the O(n^3)
+/// reductions are done once in the constructor, each evaluation costs
+/// O(n^2 (m + p)). Sparse path: the KLU symbolic analysis is done once, each
+/// evaluation costs one sparse numeric factorisation and two solves.
 ///
 /// Const and thread-safe: each thread uses its own scratch space.
 class FrequencyResponseEvaluator {
@@ -84,6 +134,18 @@ class FrequencyResponseEvaluator {
   /// Throws std::invalid_argument if A, B, C, D have inconsistent sizes.
   explicit FrequencyResponseEvaluator(const LinearModel& model,
                                       FrequencyResponseOptions options = {});
+  /// From a sparse model: the sparse path unless options.method is
+  /// kHessenberg (which densifies A).
+  explicit FrequencyResponseEvaluator(const SparseStateSpace& model,
+                                      FrequencyResponseOptions options = {});
+
+  /// The method in use (never kAuto).
+  FrequencyResponseMethod method() const { return method_; }
+  /// Bytes of the evaluator's own matrices and factorisation data (excluding
+  /// per-evaluation scratch): O(n^2) dense, O(nnz) sparse.
+  size_t memory_bytes() const;
+  /// Sparse path: the analysed pattern (nullptr on the Hessenberg path).
+  const ShiftedSparseLu* sparse_lu() const { return sparse_lu_.get(); }
 
   int num_states() const { return n_; }
   int num_inputs() const { return m_; }
@@ -112,8 +174,19 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd SolveHessenberg(std::complex<double> s, const Eigen::MatrixXd& rhs_h,
                                    const Eigen::MatrixXd& rhs_original) const;
 
+  // Sparse path: solves (s I - A) X = B(:, cols) by KLU with refinement.
+  Eigen::MatrixXcd SolveSparse(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
+  Eigen::MatrixXcd SparseRhs(int first_col, int num_cols) const;
+  Eigen::MatrixXcd SparseOutput(const Eigen::MatrixXcd& x) const;
+  void InitSparse(const SparseStateSpace& model);
+  void InitHessenberg(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& c,
+                      const Eigen::MatrixXd& d);
+
   int n_ = 0, m_ = 0, p_ = 0;
   FrequencyResponseOptions options_;
+  FrequencyResponseMethod method_ = FrequencyResponseMethod::kHessenberg;
+  std::shared_ptr<const ShiftedSparseLu> sparse_lu_;
+  Eigen::SparseMatrix<double> Bs_, Cs_;  // sparse path: B (n x m), C (p x n)
   Eigen::MatrixXd A_;   // balanced A_b, n x n (for refinement)
   Eigen::MatrixXd H_;   // upper Hessenberg, n x n
   Eigen::MatrixXd Q_;   // orthogonal, A_b = Q H Q^T, n x n
