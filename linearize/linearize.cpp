@@ -53,9 +53,23 @@ TaylorApproximation FirstOrderTaylorApproximation(const System& system, const Op
       ResolveSignals(reg, request.openings, request.where, "openings", true);
 
   const TangentSpaceModel tsm(system, point, in, out, open, options.jacobian);
-  const TangentJacobians J = CentralDifferenceJacobians(tsm);
-
   TaylorApproximation r;
+  TangentJacobians J;
+  std::string method = "central differences";
+  if (options.jacobian_method == JacobianMethod::kColoured) {
+    r.jacobian_pattern = options.jacobian_pattern;
+    if (!r.jacobian_pattern) {
+      r.jacobian_pattern =
+          std::make_shared<const JacobianPattern>(ProbeJacobianPattern(tsm, options.pattern_probe));
+    }
+    SparseJacobianResult sj = ColouredCentralDifferenceJacobians(tsm, *r.jacobian_pattern);
+    J = std::move(sj.jacobians);
+    r.jacobian_colours = sj.num_colours;
+    method = sj.note;
+  } else {
+    J = CentralDifferenceJacobians(tsm);
+  }
+
   LinearModel& lm = r.model;
   lm.A = J.A;
   lm.B = J.B;
@@ -85,10 +99,10 @@ TaylorApproximation FirstOrderTaylorApproximation(const System& system, const Op
   pv.trim_residual_norm = point.trim_residual_norm;
   char buf[160];
   std::snprintf(buf, sizeof buf,
-                "; method: central differences, relative step %.3g, %ld model evaluations; "
+                ", relative step %.3g, %ld model evaluations; "
                 "untrimmed |f0/scale| = %.6g 1/s",
                 options.jacobian.relative_step, r.evaluations, r.f0_scaled.norm());
-  pv.notes = request.ToString() + buf;
+  pv.notes = request.ToString() + "; method: " + method + buf;
   return r;
 }
 

@@ -36,6 +36,7 @@
 // be identical). Empty lists are allowed (e.g. no inputs: eigenvalues only).
 
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,7 @@
 #include "lib/system.h"
 #include "linearize/numerical_jacobian.h"
 #include "linearize/operating_point.h"
+#include "linearize/sparse_jacobian.h"
 
 namespace lvlin {
 
@@ -56,8 +58,20 @@ struct LinearizationRequest {
   std::string ToString() const;
 };
 
+/// How the Jacobians are differenced (linearize/sparse_jacobian.h).
+enum class JacobianMethod {
+  kDense,     ///< one column at a time: 2 (n + m) + 1 model evaluations
+  kColoured,  ///< Curtis-Powell-Reid colouring: 2 colours + 3 (+ a probe if no pattern)
+};
+
 struct LinearizeOptions {
   NumericalJacobianOptions jacobian;
+  JacobianMethod jacobian_method = JacobianMethod::kDense;
+  /// kColoured: the sparsity pattern to use, e.g. TaylorApproximation::
+  /// jacobian_pattern of an earlier linearisation of the same plant and
+  /// request (other flight times). Null: probed (ProbeJacobianPattern).
+  std::shared_ptr<const JacobianPattern> jacobian_pattern;
+  PatternProbeOptions pattern_probe;
   std::string source;  ///< case or model file, copied to Provenance::source
 };
 
@@ -68,6 +82,10 @@ struct TaylorApproximation {
   Eigen::VectorXd u0;  ///< used values of the inputs at the point (size m)
   Eigen::VectorXd y0;  ///< computed outputs at the point (size p)
   long evaluations = 0;  ///< model evaluations used
+  /// kColoured: the pattern used (reuse it through LinearizeOptions) and the
+  /// number of colours; null and 0 for kDense.
+  std::shared_ptr<const JacobianPattern> jacobian_pattern;
+  int jacobian_colours = 0;
 };
 
 /// The scalar signal ids a request list stands for (groups expanded, order
