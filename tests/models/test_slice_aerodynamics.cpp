@@ -159,6 +159,37 @@ TEST(SliceAerodynamics, LocalAlphaIncludesPitchRateTimesLeverArm) {
     EXPECT_NEAR(yaw.slices[i].beta_local, std::atan(q * slices.slices()[i].station / V), 1e-9) << i;
 }
 
+// Rate x lever arm is the aerodynamic pitch damping a whole-vehicle model
+// lacks: at zero incidence dM_y/dq = -1/2 rho V sum_i S_i CN_alpha,i (x_i - c)^2
+// - 1/2 rho V sum_i S_i L_i CM_alpha,i (x_i - c) about c (strip theory),
+// and the normal force shifts by
+// dF_z/dq = 1/2 rho V sum_i S_i CN_alpha,i (x_i - c).
+TEST(SliceAerodynamics, PitchRateGivesStripTheoryDamping) {
+  const AeroParams whole = WholeVehicle();
+  const SliceAerodynamics slices(ConsistentSplit(whole));
+  const double V = 450.0, rho = 0.9, sound = 300.0, h = 1e-5;  // Mach 1.5, a node
+  const Eigen::Vector3d c(13.0, 0, 0);
+  auto loads = [&](double q) {
+    SliceFlowInput f = Flow({V, 0, 0}, rho, sound);
+    f.velocity_I = Eigen::Vector3d(V, 0, 0) - Eigen::Vector3d(0, q, 0).cross(c);  // the point c flies at V
+    f.omega_B = {0, q, 0};
+    return slices.Evaluate(f, c);
+  };
+  const SliceAeroLoads plus = loads(h), minus = loads(-h);
+  double m_q = 0, f_q = 0;
+  for (const AeroSliceParams& s : slices.slices()) {
+    // CN_alpha,i at Mach 1.5 (the slope of the first alpha cell: sin(0.1 deg)/0.1 deg of the nodes).
+    const double a1 = 0.1 * kDeg, slope = s.cn(1.5, a1) / a1;
+    m_q -= 0.5 * rho * V * s.reference_area * slope * (s.station - c.x()) * (s.station - c.x());
+    f_q += 0.5 * rho * V * s.reference_area * slope * (s.station - c.x());
+    // The slice's own couple q S L CM turns with its local alpha too.
+    m_q -= 0.5 * rho * V * s.reference_area * s.length * s.cm(1.5, a1) / a1 * (s.station - c.x());
+  }
+  EXPECT_NEAR((plus.moment_B.y() - minus.moment_B.y()) / (2 * h), m_q, 1e-6 * std::abs(m_q));
+  EXPECT_NEAR((plus.force_B.z() - minus.force_B.z()) / (2 * h), f_q, 1e-6 * std::abs(m_q) / 10.0);
+  EXPECT_LT(m_q, 0.0);  // damping
+}
+
 TEST(SliceAerodynamics, GustAtTheSliceAltitudeChangesAlphaByAtanGustOverV) {
   const SliceAerodynamics slices(ConsistentSplit(WholeVehicle()));
   GustParams gust{9.0, 3500.0, 600.0, 0.0};  // from the north: air moves along -z_I
