@@ -272,6 +272,7 @@ void ReadNozzle(const TomlTable& t, NozzleParams& n) {
       ReadAxisPair(t, "damping", "Nms_rad", NumberRule::kNonNegative);
   n.neutral_pitch = t.Number("neutral_pitch_deg", 0.0) * kDeg;
   n.neutral_yaw = t.Number("neutral_yaw_deg", 0.0) * kDeg;
+  n.clamped = t.Bool("clamped", false);
 }
 
 void ReadPiston(const TomlTable& t, PistonParams& p) {
@@ -669,7 +670,15 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
   ReadPiston(root.Table("piston1"), c.pistons[0]);
   ReadPiston(root.Table("piston2"), c.pistons[1]);
   ReadAero(root.Table("aero"), doc, c.aero);
-  c.imu.station = root.Table("imu").Number("station_m");
+  {
+    const TomlTable imu = root.Table("imu");
+    c.imu.station = imu.Number("station_m");
+    c.imu.gyro2_station = imu.Number("gyro2_station_m", c.imu.gyro2_station);
+  }
+  if (auto m = root.OptionalTable("model")) {
+    const std::string f = m->Choice("formulation", {"schur", "dense"}, "schur");
+    c.model.formulation = f == "dense" ? ModelParams::Formulation::kDense : ModelParams::Formulation::kSchur;
+  }
   if (auto g = root.OptionalTable("gnc")) ReadGnc(*g, doc, c.gnc);
   if (auto e = root.OptionalTable("earth")) ReadEarth(*e, c.earth);
   if (auto e = root.OptionalTable("environment")) ReadEnvironment(*e, doc, c.environment);

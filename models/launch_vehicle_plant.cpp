@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lib/errors.h"
+#include "lib/modal_data.h"
 #include "models/piston.h"
 #include "models/rotation.h"
 
@@ -81,6 +82,52 @@ Eigen::Vector3d GravityGradientTorque(double mu, const Eigen::Vector3d& r_B, con
   return 3.0 * mu / std::pow(r, 5) * r_B.cross(J * r_B);
 }
 
+// Elastic motion of a body point on the cross-section at a station (B axes):
+// u = Phi_u eta + (Phi_theta eta) x o, o the point's offset from the axis.
+struct PointMotion {
+  Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();      // rad (of the cross-section)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s, relative to B
+  Eigen::Vector3d rotation_rate = Eigen::Vector3d::Zero(); // rad/s, relative to B
+};
+
+PointMotion MotionAt(const StationModalShape& shape, const Eigen::Vector3d& offset, const Eigen::VectorXd& eta,
+                     const Eigen::VectorXd& eta_rate) {
+  PointMotion m;
+  m.rotation = shape.rotation * eta;
+  m.rotation_rate = shape.rotation * eta_rate;
+  m.displacement = shape.displacement * eta + m.rotation.cross(offset);
+  m.velocity = shape.displacement * eta_rate + m.rotation_rate.cross(offset);
+  return m;
+}
+
+// Modal force of a force F (B) at a point with axis offset o: (Phi_u - [o]x Phi_theta)^T F.
+Eigen::VectorXd PointModalForce(const StationModalShape& shape, const Eigen::Vector3d& offset,
+                                const Eigen::Vector3d& force) {
+  return BendingModes::GeneralizedForce(shape, force, offset.cross(force));
+}
+
+// Piston geometry on the flexible vehicle: the anchor moves with its
+// station's cross-section, the attach point with the nozzle on the deformed
+// pivot (kane.pivot_deformed(), kane.R_BN_deformed()). Equal to
+// ComputePistonKinematics for zero elastic motion.
+PistonKinematics FlexiblePistonKinematics(const PistonParams& p, const LvNozzleKane& kane,
+                                          const Eigen::Vector3d& pivot, const PointMotion& pivot_motion,
+                                          const PointMotion& anchor_motion) {
+  PistonKinematics k;
+  k.attach_N = p.attach - pivot;
+  const Eigen::Vector3d c = kane.R_BN_deformed() * k.attach_N;
+  k.attach_B = kane.pivot_deformed() + c;
+  const Eigen::Vector3d d = k.attach_B - (p.anchor + anchor_motion.displacement);
+  const double length = d.norm();
+  k.unit = d / length;
+  k.stroke = length - (p.attach - p.anchor).norm();
+  const Eigen::Vector3d v_attach = pivot_motion.velocity + pivot_motion.rotation_rate.cross(c) +
+                                   kane.R_elastic_pivot() * kane.NozzlePointRelativeVelocity(k.attach_N);
+  k.stroke_rate = k.unit.dot(v_attach - anchor_motion.velocity);
+  return k;
+}
+
 }  // namespace
 
 LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move(vehicle)) {
@@ -95,8 +142,9 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
     controller_offset_[c] = num_controller_;
     num_controller_ += controllers_[c].order();
   }
-  num_states_ = kXCtrl + num_controller_;
-  num_tangent_ = kDCtrl + num_controller_;
+  SetUpModes();
+  num_states_ = kXCtrl + num_controller_ + 2 * num_modes_;
+  num_tangent_ = kDCtrl + num_controller_ + 2 * num_modes_;
 
   const Eigen::Vector3d pivot(vehicle_.nozzle.pivot_station, 0, 0);
   if (gnc.mixing.size() == 0) {
@@ -134,7 +182,56 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
     for (int k = 0; k < controllers_[c].order(); ++k)
       add(std::string("gnc.") + ch[c] + ".x" + std::to_string(k + 1), "1",
           "controller state (controllable canonical form)");
+  for (int i = 0; i < num_modes_; ++i)
+    add("mode." + mode_names_[i] + ".eta", "sqrt(kg)*m",
+        std::string("modal coordinate, ") + std::string(BendingPlaneName(mode_planes_[i])) +
+            " plane, mass-normalised");
+  for (int i = 0; i < num_modes_; ++i)
+    add("mode." + mode_names_[i] + ".eta_rate", "sqrt(kg)*m/s", "modal coordinate rate");
   RegisterSignals();
+}
+
+void LaunchVehiclePlant::SetUpModes() {
+  const VehicleCase& v = vehicle_;
+  has_gyro2_ = std::isfinite(v.imu.gyro2_station);
+  if (!v.modes || v.modes->conditions.empty() || v.modes->conditions.front().modes.empty()) return;
+  const ModalData& data = *v.modes;
+  const std::string source = v.source_file.empty() ? std::string("modes") : v.source_file;
+  std::vector<std::string> needed = {"pivot", "piston1.anchor", "piston2.anchor", "imu"};
+  if (has_gyro2_) needed.push_back("gyro2");
+  for (const std::string& st : needed)
+    if (data.StationIndex(st) < 0) {
+      std::string known;
+      for (const auto& k : data.stations) known += (known.empty() ? "" : ", ") + k;
+      throw InputError({v.source_file, std::nullopt, "modes.stations"},
+                       "the plant needs the station '" + st + "' (given: " + known + ")");
+    }
+  modal_ = std::make_shared<const ModalInterpolator>(data, MacOptions{}, source);
+  const std::vector<ModeTrack>& tracks = modal_->tracks();
+  num_modes_ = static_cast<int>(tracks.size());
+  load_stations_ = data.load_stations;
+  eta_scale_.resize(num_modes_);
+  eta_rate_scale_.resize(num_modes_);
+  for (int i = 0; i < num_modes_; ++i) {
+    const ModeTrack& tr = tracks[static_cast<std::size_t>(i)];
+    mode_names_.push_back(tr.name);
+    mode_planes_.push_back(tr.plane);
+    // A characteristic eta: 1 mm of elastic displacement at the station that
+    // moves most, over every condition; its rate at the mode's frequency.
+    double disp = 0, omega = 0;
+    for (std::size_t k = 0; k < data.conditions.size(); ++k) {
+      const BendingMode& m = data.conditions[k].modes[static_cast<std::size_t>(tr.mode_index[k])];
+      disp = std::max(disp, m.displacement.cwiseAbs().maxCoeff());
+      omega = std::max(omega, m.omega_rad_s);
+    }
+    eta_scale_(i) = disp > 0 ? 1e-3 / disp : 1e-3;
+    eta_rate_scale_(i) = eta_scale_(i) * std::max(omega, 1.0);
+  }
+}
+
+BendingModes LaunchVehiclePlant::ModesAt(double t) const {
+  if (!modal_) return {};
+  return BendingModes(modal_->At(t), modal_->data().stations);
 }
 
 void LaunchVehiclePlant::Validate() const {
@@ -195,7 +292,6 @@ void LaunchVehiclePlant::Validate() const {
     if (v.aero.ca.empty()) fail("aero.ca", "missing table");
     if (v.aero.cp_station.empty()) fail("aero.cp_station", "missing table");
   }
-  if (v.modes) fail("modes", "bending modes are not modelled yet");
   if (v.gnc.mixing.size() != 0 && (v.gnc.mixing.rows() != 2 || v.gnc.mixing.cols() < 2 ||
                                    v.gnc.mixing.cols() > 3))
     fail("gnc.mixing", "must be 2 x 2 or 2 x 3 (pistons x channels), got " +
@@ -222,12 +318,12 @@ void LaunchVehiclePlant::RegisterSignals() {
   add(kBodyRateR, "body.rate.r", "rad/s", "body rate about z_B");
   add(kBodyAltitude, "body.altitude", "m", "geometric altitude of the composite CG above the Earth radius");
   add(kBodySpeed, "body.speed", "m/s", "inertial speed of the composite CG");
-  add(kImuPitch, "imu.att.pitch", "rad", "IMU pitch (as body.pitch; rigid vehicle)");
-  add(kImuYaw, "imu.att.yaw", "rad", "IMU yaw (as body.yaw)");
-  add(kImuRoll, "imu.att.roll", "rad", "IMU roll (as body.roll)");
-  add(kImuRateP, "imu.rate.p", "rad/s", "IMU rate about x_B");
-  add(kImuRateQ, "imu.rate.q", "rad/s", "IMU rate about y_B");
-  add(kImuRateR, "imu.rate.r", "rad/s", "IMU rate about z_B");
+  add(kImuPitch, "imu.att.pitch", "rad", "IMU pitch: body attitude turned by the elastic rotation at the IMU (Euler as body.pitch)");
+  add(kImuYaw, "imu.att.yaw", "rad", "IMU yaw (as body.yaw, plus the elastic rotation at the IMU)");
+  add(kImuRoll, "imu.att.roll", "rad", "IMU roll (as body.roll, plus the elastic rotation at the IMU)");
+  add(kImuRateP, "imu.rate.p", "rad/s", "IMU rate about x_B, plus the elastic rotation rate at the IMU");
+  add(kImuRateQ, "imu.rate.q", "rad/s", "IMU rate about y_B, plus Phi_theta(imu) eta'");
+  add(kImuRateR, "imu.rate.r", "rad/s", "IMU rate about z_B, plus Phi_theta(imu) eta'");
   add(kPitchRef, "gnc.pitch_ref", "rad", "pitch programme");
   add(kYawRef, "gnc.yaw_ref", "rad", "yaw programme");
   add(kRollRef, "gnc.roll_ref", "rad", "roll programme");
@@ -272,6 +368,24 @@ void LaunchVehiclePlant::RegisterSignals() {
     r.Add(s.name + ".alpha_local", "rad",
           "local angle of attack atan2(w, u) of the slice's air-relative velocity in its (deflected) frame");
     r.Add(s.name + ".beta_local", "rad", "local sideslip atan2(v, u) of the slice");
+  }
+  mode_signal0_ = r.size();
+  for (int i = 0; i < num_modes_; ++i)
+    r.Add("mode." + mode_names_[i] + ".eta", "sqrt(kg)*m",
+          std::string("modal coordinate (") + std::string(BendingPlaneName(mode_planes_[i])) +
+              " plane, mass-normalised)");
+  gyro2_signal0_ = r.size();
+  if (has_gyro2_) {
+    r.Add("gyro2.rate.p", "rad/s", "second gyro: body rate about x_B plus the elastic rotation rate at gyro2");
+    r.Add("gyro2.rate.q", "rad/s", "second gyro: about y_B, plus Phi_theta(gyro2) eta'");
+    r.Add("gyro2.rate.r", "rad/s", "second gyro: about z_B, plus Phi_theta(gyro2) eta'");
+  }
+  load_signal0_ = r.size();
+  for (const std::string& st : load_stations_) {
+    r.Add("load." + st + ".bending_moment.y", "N*m",
+          "bending moment about y_B (pitch-plane modes, mode-displacement method, modal-data sign)");
+    r.Add("load." + st + ".bending_moment.z", "N*m",
+          "bending moment about z_B (yaw-plane modes, mode-displacement method, modal-data sign)");
   }
   r.AddGroup("gnc.piston_cmd", {kPiston1Cmd, kPiston2Cmd});
   r.AddGroup("gnc.channel_cmd", {kPitchCmd, kYawCmd, kRollCmd});
@@ -335,7 +449,11 @@ Eigen::VectorXd LaunchVehiclePlant::tangent_scale(const Eigen::VectorXd& x) cons
   s.segment<2>(14).setConstant(1e-2);   // rad/s
   s.segment<2>(16).setConstant(1e-3);   // m
   s.segment<2>(18).setConstant(1e-2);   // m/s
-  s.tail(num_controller_).setConstant(1e-3);
+  s.segment(kDCtrl, num_controller_).setConstant(1e-3);
+  if (num_modes_ > 0) {
+    s.segment(kModalDx(), num_modes_) = eta_scale_;
+    s.segment(kModalDx() + num_modes_, num_modes_) = eta_rate_scale_;
+  }
   // Positions and velocities far from zero: relative size.
   for (int i = 0; i < 6; ++i) s(i) = std::max(s(i), 1e-6 * std::abs(x(i)));
   return s;
@@ -400,12 +518,41 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   route(kBodyAltitude, altitude);
   route(kBodySpeed, v_cg.norm());
 
-  // --- 2. IMU (rigid: body attitude and rates) ---
-  const Eigen::Vector3d imu_att(route(kImuPitch, euler(0)), route(kImuYaw, euler(1)),
-                                route(kImuRoll, euler(2)));
-  route(kImuRateP, w(0));
-  route(kImuRateQ, w(1));
-  route(kImuRateR, w(2));
+  // --- 1b. Bending modes at t: coordinates, rates, shapes at the stations ---
+  const int nm = num_modes_;
+  const Eigen::VectorXd eta = x.segment(kModalX(), nm);
+  const Eigen::VectorXd eta_rate = x.segment(kModalX() + nm, nm);
+  const BendingModes modes = ModesAt(t);
+  const Eigen::Vector3d pivot_point(vc.nozzle.pivot_station, 0, 0);
+  PointMotion pivot_motion;
+  std::array<PointMotion, 2> anchor_motion;
+  if (nm > 0) {
+    pivot_motion = MotionAt(modes.At("pivot"), Eigen::Vector3d::Zero(), eta, eta_rate);
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d& a = vc.pistons[i].anchor;
+      anchor_motion[i] = MotionAt(modes.At(i == 0 ? "piston1.anchor" : "piston2.anchor"),
+                                  Eigen::Vector3d(0, a.y(), a.z()), eta, eta_rate);
+    }
+    for (int i = 0; i < nm; ++i) route(mode_signal0_ + i, eta(i));
+  }
+
+  // --- 2. IMU: the body turned by the elastic rotation of its station ---
+  Eigen::Vector3d imu_euler = euler, imu_rate = w;
+  if (nm > 0) {
+    const PointMotion im = MotionAt(modes.At("imu"), Eigen::Vector3d::Zero(), eta, eta_rate);
+    imu_euler = PitchYawRoll(R_IL_.transpose() * R_IB * QuaternionExp(im.rotation).toRotationMatrix());
+    imu_rate = w + im.rotation_rate;
+  }
+  const Eigen::Vector3d imu_att(route(kImuPitch, imu_euler(0)), route(kImuYaw, imu_euler(1)),
+                                route(kImuRoll, imu_euler(2)));
+  route(kImuRateP, imu_rate(0));
+  route(kImuRateQ, imu_rate(1));
+  route(kImuRateR, imu_rate(2));
+  if (has_gyro2_) {
+    Eigen::Vector3d g2 = w;
+    if (nm > 0) g2 += MotionAt(modes.At("gyro2"), Eigen::Vector3d::Zero(), eta, eta_rate).rotation_rate;
+    for (int k = 0; k < 3; ++k) route(gyro2_signal0_ + k, g2(k));
+  }
 
   // --- 3. GNC ---
   const GncParams& gnc = vc.gnc;
@@ -446,12 +593,24 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   motion.omega = w;
   motion.delta = delta;
   motion.delta_rate = delta_rate;
-  LvNozzleKane kane(mass, motion);
+  LvModalState modal_state;
+  if (nm > 0) {
+    const StationModalShape& ps = modes.At("pivot");
+    modal_state.pivot_displacement = ps.displacement;
+    modal_state.pivot_rotation = ps.rotation;
+    modal_state.omega = modes.omega_rad_s();
+    modal_state.zeta = modes.damping_ratio();
+    modal_state.eta = eta;
+    modal_state.eta_rate = eta_rate;
+  }
+  LvNozzleKane kane(mass, motion, nm > 0 ? &modal_state : nullptr);
 
   Eigen::Vector2d motor_accel;
   for (int i = 0; i < 2; ++i) {
     const PistonParams& p = vc.pistons[i];
-    const PistonKinematics k = ComputePistonKinematics(p, mass.pivot, delta, delta_rate);
+    const PistonKinematics k =
+        nm > 0 ? FlexiblePistonKinematics(p, kane, mass.pivot, pivot_motion, anchor_motion[i])
+               : ComputePistonKinematics(p, mass.pivot, delta, delta_rate);
     const double pos = route(PistonSignal(i, kPos), k.stroke);
     const double cmd = Saturate(piston_cmd(i), p.loop.stroke_limit);
     const double rate_cmd =
@@ -463,7 +622,14 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     route(PistonSignal(i, kMotorPos), s_m(i));
     motor_accel(i) = (motor_force - force - p.motor.viscous * s_m_rate(i)) / motor_mass_[i];
     kane.AddForceOnNozzle(k.attach_N, force * k.unit);
-    kane.AddForceOnLv(p.anchor, -force * k.unit);
+    if (nm > 0) {
+      // Reaction at the deformed anchor, and its modal force.
+      kane.AddForceOnLv(p.anchor + anchor_motion[i].displacement, -force * k.unit);
+      kane.AddModalForce(PointModalForce(modes.At(i == 0 ? "piston1.anchor" : "piston2.anchor"),
+                                         Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * k.unit));
+    } else {
+      kane.AddForceOnLv(p.anchor, -force * k.unit);
+    }
   }
 
   // --- 6. Nozzle outputs and pivot spring/damper ---
@@ -505,8 +671,11 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   if (!slice_aero_.empty()) {
     // Slice aerodynamics (models/slice_aerodynamics.h): each slice in its
     // local flow (rigid translation and rotation, wind at its altitude),
-    // its load applied where it acts. The elastic states stay empty (rigid)
-    // until bending modes supply Phi_u eta, Phi_theta eta and Phi_u eta'.
+    // its load applied where it acts. With bending modes each slice moves
+    // with its station's cross-section (elastic displacement, slope and
+    // velocity from the modal shapes of the stations named like the slices),
+    // its load acts at the deformed point and reaches the modes through
+    // the virtual work of the slice loads.
     SliceFlowInput flow;
     flow.R_IB = R_IB;
     flow.velocity_I = v;
@@ -516,7 +685,8 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     flow.density_kg_m3 = air.density_kg_m3;
     flow.speed_of_sound_m_s = air.speed_of_sound_m_s;
     flow.wind_I = wind_at;
-    const std::vector<SliceElasticState> slice_elastic;
+    const std::vector<SliceElasticState> slice_elastic =
+        nm > 0 ? slice_aero_.ElasticStates(modes, eta, eta_rate) : std::vector<SliceElasticState>{};
     const SliceAeroLoads slice_loads = slice_aero_.Evaluate(flow, cg_c, slice_elastic);
     for (int i = 0; i < slice_aero_.size(); ++i) {
       const SliceLoad& sl = slice_loads.slices[i];
@@ -526,6 +696,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
       kane.AddForceOnLv(sl.point_B, sl.force_B);
       kane.AddTorqueOnLv(sl.moment_B);
     }
+    if (nm > 0 && vc.aero.enabled) kane.AddModalForce(slice_aero_.GeneralizedForce(modes, slice_loads));
   } else if (vc.aero.enabled) {
     const AeroParams& a = vc.aero;
     const double k = 0.5 * air.density_kg_m3 * a.reference_area * airspeed;
@@ -533,20 +704,25 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
                                 -k * a.cn_alpha(mach) * v_air.z());
     kane.AddForceOnLv(Eigen::Vector3d(a.cp_station(mach), 0, 0), force);
   }
+  // Aerodynamic generalised forces: a slice's elastic state comes from
+  // MotionAt-equivalent shapes (SliceAerodynamics::ElasticStates) and its
+  // modal force from SliceAerodynamics::GeneralizedForce; other distributed
+  // loads add theirs with kane.AddModalForce. The whole-vehicle model acts on
+  // the rigid coordinates only.
 
   // --- 8. Thrust at the pivot along the (deflected, misaligned) nozzle axis ---
   const double thrust = route(kThrust, std::max(0.0, vc.thrust.thrust(t) - air.pressure_Pa * vc.thrust.exit_area));
   const Eigen::Vector3d thrust_N =
       RotY(vc.thrust.misalignment_pitch) * RotZ(vc.thrust.misalignment_yaw) * Eigen::Vector3d(thrust, 0, 0);
-  kane.AddForceOnNozzle(Eigen::Vector3d::Zero(), kane.R_BN() * thrust_N);
+  // R_BN_deformed = R_el R_BN: the thrust follows the elastic slope at the pivot.
+  kane.AddForceAtPivot(kane.R_BN_deformed() * thrust_N);
 
   // --- Gravity (central field) and gravity-gradient torques ---
   if (vc.earth.gravity) {
     const Eigen::Vector3d r_b_ec = earth_centre_to_site + r + R_IB * mass.lv_cg;
     const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg();
     kane.AddForceOnLv(mass.lv_cg, R_IB.transpose() * (mass.lv_mass * Gravity(vc.earth.mu, r_b_ec)));
-    const Eigen::Vector3d cg_n_N(-nz.cg_offset, 0, 0);
-    kane.AddForceOnNozzle(cg_n_N, R_IB.transpose() * (mass.nozzle_mass * Gravity(vc.earth.mu, r_n_ec)));
+    kane.AddNozzleWeight(R_IB.transpose() * (mass.nozzle_mass * Gravity(vc.earth.mu, r_n_ec)));
     if (vc.earth.gravity_gradient) {
       kane.AddTorqueOnLv(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_b_ec, mass.lv_inertia));
       const Eigen::Matrix3d J_n_B = kane.R_BN() * mass.nozzle_inertia * kane.R_BN().transpose();
@@ -555,7 +731,11 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   }
 
   // --- 9. Coupled solution and pivot reaction ---
-  const LvNozzleAcceleration acc = kane.Solve();
+  const MassMatrixFormulation formulation = vc.model.formulation == ModelParams::Formulation::kDense
+                                                 ? MassMatrixFormulation::kDense
+                                                 : MassMatrixFormulation::kSchur;
+  const LvNozzleAcceleration acc =
+      nz.clamped ? kane.SolvePrescribedNozzle(Eigen::Vector2d::Zero()) : kane.Solve(formulation);
   const HingeReaction hinge = kane.Reaction(acc);
   route(kHingeFx, hinge.force.x());
   route(kHingeFy, hinge.force.y());
@@ -572,10 +752,32 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const Eigen::Quaterniond qd = q_raw * qw;
   xdot->segment<4>(kXQuat) = 0.5 * WxyzFromQuaternion(qd);
   xdot->segment<3>(kXRate) = acc.omega_dot;
-  xdot->segment<2>(kXNoz) = delta_rate;
+  if (nz.clamped) {
+    xdot->segment<2>(kXNoz).setZero();
+  } else {
+    xdot->segment<2>(kXNoz) = delta_rate;
+  }
   xdot->segment<2>(kXNozRate) = acc.delta_ddot;
   xdot->segment<2>(kXMotor) = s_m_rate;
   xdot->segment<2>(kXMotorRate) = motor_accel;
+  if (nm > 0) {
+    xdot->segment(kModalX(), nm) = eta_rate;
+    xdot->segment(kModalX() + nm, nm) = acc.eta_ddot;
+  }
+
+  // --- 10. Bending moments by the mode-displacement method ---
+  if (nm > 0 && !load_stations_.empty()) {
+    for (std::size_t l = 0; l < load_stations_.size(); ++l) {
+      double my = 0, mz = 0;
+      for (int i = 0; i < nm; ++i) {
+        const BendingMode& m = modes.condition().modes[static_cast<std::size_t>(i)];
+        const double bm = m.bending_moment.size() > static_cast<Eigen::Index>(l) ? m.bending_moment(l) * eta(i) : 0.0;
+        (m.plane == BendingPlane::kPitch ? my : mz) += bm;
+      }
+      route(load_signal0_ + 2 * static_cast<int>(l), my);
+      route(load_signal0_ + 2 * static_cast<int>(l) + 1, mz);
+    }
+  }
 }
 
 }  // namespace lvlin

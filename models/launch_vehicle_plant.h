@@ -29,8 +29,13 @@
 // | motor position | 17   | 2      | 16   | 2       | m (motor-screw s_m, piston 1, 2) |
 // | motor rate     | 19   | 2      | 18   | 2       | m/s |
 // | controller     | 21   | n_c    | 20   | n_c     | GNC realisations: pitch, yaw, roll |
-// Bending modes (issue 4) will append their (eta, eta') block after the
-// controller; the accessors below are the only supported way to find a block.
+// | modal coord.   | 21+n_c | n    | 20+n_c | n     | sqrt(kg) m (mode.<name>.eta) |
+// | modal rates    | 21+n_c+n | n  | 20+n_c+n | n   | sqrt(kg) m/s (mode.<name>.eta_rate) |
+// n = 0 for the rigid vehicle (no [modes], or modal data without modes): one
+// code path, the rigid results bit for bit. Modes are the tracks of
+// models/modal_interpolation.h (named after the first flight condition, in
+// its list order), interpolated in flight time with MAC tracking.
+// The accessors below are the only supported way to find a block.
 // Retract(x, dx) = x + dx except q * exp(dtheta / 2) on the attitude.
 //
 // ## Equations
@@ -47,9 +52,30 @@
 //   m_eq s_m'' = F_motor - F_rod - viscous s_m'.
 // Mass properties, thrust and aerodynamic coefficients are frozen at t.
 //
+// ## Bending modes (models/lv_nozzle_dynamics.h, "Bending modes")
+// Modal data of the whole vehicle with the nozzle locked (mean axes, mass
+// normalised), interpolated at flight time t. Stations the plant uses (the
+// [modes] stations list must give them): "pivot", "piston1.anchor",
+// "piston2.anchor", "imu", and "gyro2" when imu.gyro2_station is set. A
+// body point p at station s moves with the beam's cross-section:
+//   u(p) = Phi_u(s) eta + (Phi_theta(s) eta) x o,   o = p - (s, 0, 0),
+// and a force F there has the modal force (Phi_u - [o]x Phi_theta)^T F.
+// Modal loads: thrust at the deformed pivot along the nozzle axis turned by
+// the elastic rotation of the pivot section (thrust follower); the nozzle's
+// inertial reaction through the bordered mass matrix; piston forces at the
+// deformed anchors (the stroke sees the elastic motion of anchor and pivot
+// section); the nozzle's weight relative to the locked vehicle; modal
+// damping and stiffness 2 zeta omega, omega^2. The whole-vehicle
+// aerodynamic model acts on the rigid coordinates only (slice aerodynamics
+// add the elastic angle of attack and modal forces, step 7 below).
+// [model] formulation selects the mass-matrix solution (Schur, O(n), or
+// dense, O(n^3)); both give the same derivative.
+//
 // ## Signals and evaluation order (openings cut the loops downstream)
 //  1 body.pitch/yaw/roll, body.rate.p/q/r, body.altitude, body.speed
-//  2 imu.att.pitch/yaw/roll, imu.rate.p/q/r            (rigid: equal to body)
+//  2 imu.att.pitch/yaw/roll, imu.rate.p/q/r: body attitude turned by the
+//    elastic rotation at the IMU station, rates plus Phi_theta(imu) eta'
+//    (rigid: equal to body); gyro2.rate.p/q/r likewise at gyro2 (if set)
 //  3 gnc.pitch_ref/yaw_ref/roll_ref (programme), gnc.pitch_error/..., then
 //    gnc.pitch_cmd, gnc.yaw_cmd, gnc.roll_cmd (rad, nozzle-angle demands)
 //  4 piston1.cmd, piston2.cmd (m) = mixing * channel commands; group
@@ -68,16 +94,24 @@
 //  9 nozzle.hinge_force.x/y/z (N), nozzle.hinge_torque.x/y/z (N m): the
 //    force and torque (about the pivot) the LV exerts on the nozzle, B axes,
 //    from the coupled solution.
+// 10 mode.<name>.eta (sqrt(kg) m) per mode; load.<station>.bending_moment.y
+//    and .z (N m) per modal-data load station: mode-displacement method,
+//    sum of bending_moment_i eta_i over the pitch-plane (y) and yaw-plane
+//    (z) modes, with the sign of the modal data.
 // Every signal's description states its sign convention.
 
 #include <Eigen/Dense>
 #include <array>
+#include <memory>
+#include <string>
 #include <string_view>
 #include <vector>
 
 #include "lib/signals.h"
 #include "lib/system.h"
+#include "models/bending_modes.h"
 #include "models/lv_nozzle_dynamics.h"
+#include "models/modal_interpolation.h"
 #include "models/slice_aerodynamics.h"
 #include "models/transfer_function.h"
 #include "models/vehicle_params.h"
@@ -122,6 +156,22 @@ class LaunchVehiclePlant : public System {
   StateBlock controller() const { return {21, num_controller_, 20, num_controller_}; }
   /// Controller states of one channel: 0 pitch, 1 yaw, 2 roll.
   StateBlock controller(int channel) const;
+  /// Modal coordinates eta and their rates (n entries each; empty when rigid).
+  StateBlock modal_coordinates() const { return {kModalX(), num_modes_, kModalDx(), num_modes_}; }
+  StateBlock modal_rates() const {
+    return {kModalX() + num_modes_, num_modes_, kModalDx() + num_modes_, num_modes_};
+  }
+
+  /// Number of bending modes n (both planes), 0 for the rigid vehicle.
+  int num_modes() const { return num_modes_; }
+  /// Mode names in state order (the MAC tracks' names).
+  const std::vector<std::string>& mode_names() const { return mode_names_; }
+  /// The modes at flight time t (interpolated, MAC-tracked, at every modal
+  /// data station); no modes when rigid.
+  BendingModes ModesAt(double t) const;
+  /// The modal interpolator (null when rigid); its report() lists mode-order
+  /// swaps between flight conditions.
+  const ModalInterpolator* modal_interpolator() const { return modal_.get(); }
 
   /// The state of `initial`: nozzle at its neutral angles, motor screws at
   /// the geometric strokes (no rod preload), controllers at zero.
@@ -150,6 +200,9 @@ class LaunchVehiclePlant : public System {
  private:
   void RegisterSignals();
   void Validate() const;
+  void SetUpModes();
+  int kModalX() const { return 21 + num_controller_; }
+  int kModalDx() const { return 20 + num_controller_; }
 
   VehicleCase vehicle_;
   int num_controller_ = 0, num_states_ = 0, num_tangent_ = 0;
@@ -162,6 +215,15 @@ class LaunchVehiclePlant : public System {
   int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;
   SignalRegistry registry_;
+  // Bending modes.
+  std::shared_ptr<const ModalInterpolator> modal_;
+  int num_modes_ = 0;
+  std::vector<std::string> mode_names_;
+  std::vector<BendingPlane> mode_planes_;
+  Eigen::VectorXd eta_scale_, eta_rate_scale_;
+  bool has_gyro2_ = false;
+  int mode_signal0_ = -1, gyro2_signal0_ = -1, load_signal0_ = -1;
+  std::vector<std::string> load_stations_;
 };
 
 }  // namespace lvlin

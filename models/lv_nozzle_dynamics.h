@@ -39,10 +39,61 @@
 // spring/damper torque: G^T tau_h = Q_joint.
 //
 // Units SI; all vectors of the interface are in B axes unless named _I.
+//
+// ## Bending modes (n mass-normalised modal coordinates eta)
+// With modes the generalised speeds become u = [v, w, d', eta'] (8 + n).
+// The modal data are the free-free modes of the WHOLE vehicle with the nozzle
+// locked at zero deflection (the usual structural model, the nozzle's mass
+// and inertia in the FEM), mass-normalised and orthogonal to the rigid
+// motions of that vehicle (mean axes): for the locked vehicle the modal mass
+// block is the identity and the rigid-elastic coupling vanishes. What they
+// do not contain is the nozzle's motion relative to its locked position, so
+// the nozzle enters exactly as in the rigid case (LV = whole vehicle minus
+// the nozzle at zero deflection): as its actual contribution minus its
+// locked one. The nozzle rides on the pivot's cross-section, whose elastic
+// displacement and small rotation are Phi_u(P) eta and Phi_theta(P) eta
+// (models/bending_modes.h), so its partial velocities gain the columns
+//   V_n,e = Phi_u(P) - [c]x Phi_theta(P),  W_n,e = Phi_theta(P)      (3 x n)
+// and the mass matrix is the bordered
+//   M = [ M_rr  M_re ]      M_re (8 x n):
+//       [ M_er  I    ]        v rows  m R_IB (V_n,e - V_n,e0)
+//                             w rows  m [r_n]x V_n,e + J_n Phi_theta - (same at zero deflection)
+//                             d rows  G^T (m [c]x V_n,e + J_n Phi_theta)
+// (index 0: the nozzle at zero deflection). The d rows carry the coupling
+// that matters: the nozzle's inertial reaction on the modes (G7's
+// m_n l_n delta'' / M_i forcing) and the modes' on the nozzle. The modal
+// block is kept at I: the change of the nozzle's share of the modal mass
+// with the deflection, m_n (c - c0) and (J_n - J_n0) times Phi_theta^2, is of
+// second order (below 1e-3 of the modal mass at 5.7 deg with the lift-off
+// data) and is neglected, as are the velocity terms that are products of
+// elastic rates with rigid or nozzle rates (they vanish at a trim point and
+// do not enter the linear model there). The velocity terms of the modal rows
+// are the nozzle's relative ones,
+//   f_e = -(m V_n,e^T a_n^rem + Phi_theta^T (J alpha_n^rem + w_n x J w_n))
+//         + (the same for the locked nozzle: m V_n,e0^T w x (w x r_n0) + Phi_theta^T w x J_n0 w)
+//         - 2 zeta omega eta' - omega^2 eta + Q_applied.
+// Geometry of the applied loads on the nozzle is the deformed one: pivot at
+// P + Phi_u(P) eta, nozzle axes R_el R_BN with R_el = exp([Phi_theta(P) eta]x),
+// so thrust follows the elastic slope at the pivot; a nozzle load's modal
+// generalised force is V_n,e(point)^T F + Phi_theta^T tau. The inertia
+// geometry (mass matrix, velocity terms) and the nozzle weight use the
+// undeformed one (AddNozzleWeight: in a uniform field the locked vehicle's
+// weight does no modal work, so only the nozzle's relative share enters).
+// Loads on the LV body reach the modes through AddModalForce (the caller
+// knows the station shapes).
+//
+// Solving M u' = f, two ways (MassMatrixFormulation):
+//   kDense  assemble the (8 + n)^2 matrix and factor it (Cholesky), O(n^3);
+//   kSchur  eliminate the identity block: (M_rr - M_re M_er) u_r' = f_r - M_re f_e,
+//           eta'' = f_e - M_er u_r', O(n) (an 8 x 8 factorisation).
+// With n = 0 kSchur is the rigid 8 x 8 LDLT bit for bit.
 
 #include <Eigen/Dense>
 
 namespace lvlin {
+
+/// How Kane's bordered mass matrix is solved (see the header comment).
+enum class MassMatrixFormulation { kSchur, kDense };
 
 /// Frozen-time mass properties of the two bodies.
 struct LvNozzleMassProperties {
@@ -64,11 +115,25 @@ struct LvNozzleMotion {
   Eigen::Vector2d delta_rate = Eigen::Vector2d::Zero(); ///< (rad/s)
 };
 
+/// Bending modes at one instant, as Kane's equations need them (n modes,
+/// mass-normalised; shapes at the pivot in the convention of
+/// models/bending_modes.h).
+struct LvModalState {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> pivot_displacement;  ///< Phi_u(P), 3 x n (1/sqrt(kg))
+  Eigen::Matrix<double, 3, Eigen::Dynamic> pivot_rotation;      ///< Phi_theta(P), 3 x n (rad/(sqrt(kg) m))
+  Eigen::VectorXd omega;     ///< natural frequencies (rad/s), n
+  Eigen::VectorXd zeta;      ///< damping ratios, n
+  Eigen::VectorXd eta;       ///< modal coordinates (sqrt(kg) m), n
+  Eigen::VectorXd eta_rate;  ///< (sqrt(kg) m/s), n
+  int size() const { return static_cast<int>(eta.size()); }
+};
+
 /// Time derivative of the generalised speeds.
 struct LvNozzleAcceleration {
   Eigen::Vector3d velocity_dot_I = Eigen::Vector3d::Zero();  ///< dv/dt of the body origin, I (m/s^2)
   Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();       ///< B (rad/s^2)
   Eigen::Vector2d delta_ddot = Eigen::Vector2d::Zero();      ///< (rad/s^2)
+  Eigen::VectorXd eta_ddot;                                  ///< modal accelerations, n (empty: rigid)
 };
 
 /// Force and torque the LV exerts on the nozzle at the pivot (B axes).
@@ -79,14 +144,19 @@ struct HingeReaction {
 
 /// Kane's equations of one configuration: construct, add the applied loads,
 /// then Solve(). A value type holding its own scratch; cheap to build (no
-/// allocation).
+/// allocation for the rigid vehicle, O(n) with n modes).
 class LvNozzleKane {
  public:
   using Matrix38 = Eigen::Matrix<double, 3, 8>;
   using Matrix8 = Eigen::Matrix<double, 8, 8>;
   using Vector8 = Eigen::Matrix<double, 8, 1>;
 
-  LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMotion& motion);
+  /// `modes` null or empty: the rigid vehicle (8 generalised speeds).
+  LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMotion& motion,
+               const LvModalState* modes = nullptr);
+
+  /// Number of bending modes n.
+  int num_modes() const { return n_; }
 
   /// R_BN of the current nozzle angles.
   const Eigen::Matrix3d& R_BN() const { return R_BN_; }
@@ -98,31 +168,62 @@ class LvNozzleKane {
   Eigen::Vector3d NozzlePointInBody(const Eigen::Vector3d& p_N) const;
   /// Velocity relative to the LV body of that nozzle point, B axes (m/s).
   Eigen::Vector3d NozzlePointRelativeVelocity(const Eigen::Vector3d& p_N) const;
-  /// Body point of the nozzle CG (m).
+  /// Body point of the nozzle CG (m), undeformed geometry.
   const Eigen::Vector3d& nozzle_cg() const { return r_n_; }
+  /// Deformed geometry of the applied loads: pivot body point P + Phi_u(P)
+  /// eta, nozzle axes R_el R_BN, and R_el (equal to P, R_BN, I when rigid).
+  const Eigen::Vector3d& pivot_deformed() const { return pivot_app_; }
+  const Eigen::Matrix3d& R_BN_deformed() const { return R_BN_app_; }
+  const Eigen::Matrix3d& R_elastic_pivot() const { return R_el_; }
 
-  /// A force (B axes, N) at a body point of the LV.
+  /// A force (B axes, N) at a body point of the LV (rigid coordinates only;
+  /// pass the deformed point, and its modal part through AddModalForce).
   void AddForceOnLv(const Eigen::Vector3d& body_point, const Eigen::Vector3d& force);
-  /// A force (B axes, N) at a nozzle point p_N (N axes from the pivot).
+  /// A force (B axes, N) at a nozzle point p_N (N axes from the pivot),
+  /// deformed geometry; its modal force V_n,e(p)^T F is included.
   void AddForceOnNozzle(const Eigen::Vector3d& p_N, const Eigen::Vector3d& force);
-  /// A pure torque (B axes, N m) on the LV / on the nozzle.
+  /// A force (B axes, N) on the nozzle at the pivot: the thrust. As
+  /// AddForceOnNozzle(0, F), except that the pivot's elastic displacement u_P
+  /// enters the moment to first order, u_P x (F . x_B) x_B: its product with
+  /// the force's lateral components (elastic slope, nozzle deflection), of
+  /// second order, is dropped, so a deflected nozzle on a bent vehicle makes
+  /// no roll torque (which two pistons could not trim). Equal to
+  /// AddForceOnNozzle(0, F) when rigid.
+  void AddForceAtPivot(const Eigen::Vector3d& force);
+  /// The nozzle's weight (B axes, N) at its CG: undeformed geometry, modal
+  /// force (V_n,e - V_n,e0)^T F (the nozzle's share relative to the locked
+  /// vehicle). Equal to AddForceOnNozzle at the CG when rigid.
+  void AddNozzleWeight(const Eigen::Vector3d& force);
+  /// A generalised force on the modal coordinates (n, N m per unit eta...):
+  /// loads on the LV body at stations, aerodynamic slices.
+  void AddModalForce(const Eigen::VectorXd& q);
+  /// A pure torque (B axes, N m) on the LV / on the nozzle. The LV version
+  /// acts on the rigid coordinates only (modal part: AddModalForce).
   void AddTorqueOnLv(const Eigen::Vector3d& torque);
   void AddTorqueOnNozzle(const Eigen::Vector3d& torque);
   /// Generalised joint torques on (pitch, yaw) (N m): pivot spring/damper;
   /// equal and opposite on the two bodies by construction.
   void AddJointTorque(const Eigen::Vector2d& tau);
 
-  /// Mass matrix M (8 x 8) and right-hand side f (8) of M u' = f.
+  /// Rigid block M_rr (8 x 8) and its right-hand side f_r (8) of M u' = f.
   const Matrix8& mass_matrix() const { return M_; }
   Vector8 RightHandSide() const { return f_; }
+  /// Coupling block M_re (8 x n) and the modal right-hand side f_e (n).
+  const Eigen::Matrix<double, 8, Eigen::Dynamic>& coupling_matrix() const { return M_re_; }
+  const Eigen::VectorXd& modal_right_hand_side() const { return f_e_; }
+  /// The whole bordered mass matrix ((8 + n)^2) and right-hand side (8 + n).
+  Eigen::MatrixXd FullMassMatrix() const;
+  Eigen::VectorXd FullRightHandSide() const;
 
-  /// u' from M u' = f (LDLT). Throws std::runtime_error if M is not
-  /// positive definite (e.g. a nozzle with no inertia about a gimbal axis).
-  LvNozzleAcceleration Solve() const;
-  /// The LV's accelerations for a prescribed nozzle motion (angles and
-  /// rates from the motion, angular accelerations `delta_ddot`): the first
-  /// six Kane equations with the nozzle terms moved to the right-hand side.
-  /// Works for a massless nozzle. The result carries delta_ddot.
+  /// u' from M u' = f. Throws std::runtime_error if M is not positive
+  /// definite (e.g. a nozzle with no inertia about a gimbal axis).
+  LvNozzleAcceleration Solve(MassMatrixFormulation formulation = MassMatrixFormulation::kSchur) const;
+  /// The LV's (and the modes') accelerations for a prescribed nozzle motion
+  /// (angles and rates from the motion, angular accelerations `delta_ddot`):
+  /// the Kane equations without the nozzle rows, the nozzle terms moved to
+  /// the right-hand side (Schur complement of the modal block). Works for a
+  /// massless nozzle; with delta_ddot = 0 and delta_rate = 0 it is the
+  /// clamped nozzle. The result carries delta_ddot.
   LvNozzleAcceleration SolvePrescribedNozzle(const Eigen::Vector2d& delta_ddot) const;
 
   /// Newton-Euler on the nozzle for accelerations `acc`: the pivot reaction.
@@ -148,6 +249,15 @@ class LvNozzleKane {
   Eigen::Vector3d a_b_rem_, a_n_rem_, alpha_n_rem_;
   Matrix8 M_;
   Vector8 f_;
+  // Bending modes (n_ = 0: rigid; the matrices are then empty).
+  int n_ = 0;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> phi_u_, phi_t_, V_e_, V_e0_;
+  Eigen::Matrix<double, 8, Eigen::Dynamic> M_re_;
+  Eigen::VectorXd f_e_;
+  // Deformed geometry of the applied loads.
+  Eigen::Vector3d pivot_app_;
+  Eigen::Matrix3d R_BN_app_, R_el_;
+  Eigen::Matrix<double, 3, 2> G_app_;
   // Applied loads on the nozzle (for the reaction): force sum (B) and moment
   // about the pivot (B); on the LV: force sum and moment about its CG.
   Eigen::Vector3d nozzle_force_, nozzle_moment_pivot_, lv_force_, lv_moment_;

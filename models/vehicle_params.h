@@ -93,6 +93,10 @@ struct NozzleParams {
   /// Nozzle angles at zero pivot spring torque (rad): the neutral position.
   double neutral_pitch = 0;
   double neutral_yaw = 0;
+  /// true: the nozzle is locked to the LV at its initial angles (its angles
+  /// and rates stay states with zero derivative; the pistons push on a fixed
+  /// nozzle). For structural checks against locked-nozzle modal data.
+  bool clamped = false;
 };
 
 /// Electric motor and screw of an electromechanical actuator, reflected to a
@@ -171,7 +175,18 @@ struct AeroParams {
 /// Inertial measurement unit (rigid vehicle: it sees the body attitude and
 /// rates; with bending modes it adds the modal slope at its station).
 struct ImuParams {
-  double station = 0;  ///< IMU station (m)
+  double station = 0;  ///< IMU station (m); modal data station "imu"
+  /// Optional second rate-gyro station (m), modal data station "gyro2";
+  /// NaN: none. Signals gyro2.rate.p/q/r.
+  double gyro2_station = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// How the model is built and solved.
+struct ModelParams {
+  /// Solution of Kane's bordered mass matrix (models/lv_nozzle_dynamics.h):
+  /// "schur" (O(n) in the number of modes, the default) or "dense" (O(n^3)).
+  enum class Formulation { kSchur, kDense };
+  Formulation formulation = Formulation::kSchur;
 };
 
 /// GNC: attitude controllers per channel, a mixing matrix to the piston
@@ -269,6 +284,7 @@ struct VehicleCase {
   InitialStateParams initial;
   /// Bending modes; null (or no condition) = rigid vehicle.
   std::shared_ptr<const ModalData> modes;
+  ModelParams model;
 
   AnalysisRequest analysis;
 };

@@ -277,7 +277,7 @@ TEST(CaseLoader, UnknownKey) {
                 "case.toml:25: piston1.rod_dampng_Ns_m: unknown key; did you mean 'rod_damping_Ns_m'?");
   ExpectBadCase("unknown_table",
                 Edit(kMinimalCase, "station_m = 8.0\n", "station_m = 8.0\n[imu.gyro]\nstation_m = 3.0\n"),
-                "case.toml:49: imu.gyro: unknown key; known keys here: station_m");
+                "case.toml:49: imu.gyro: unknown key; known keys here: gyro2_station_m station_m");
 }
 
 TEST(CaseLoader, BadSignalName) {
