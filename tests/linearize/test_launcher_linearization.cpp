@@ -57,11 +57,15 @@ TEST(LauncherLinearization, LiftoffCaseTrimsBelow1e9AndReportsTheAcceleration) {
   const VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
   const LaunchVehiclePlant plant(c);
   const TrimResult r = Trim(plant, c.analysis.flight_time, plant.InitialState(), RotationalTrim(plant));
-  EXPECT_LT(r.trimmed_residual_norm, 1e-9);
+  // Every trimmed residual below the trim tolerance (so their norm below
+  // 1e-9 sqrt(count): the flexible case has some 40 of them).
+  int trimmed = 0;
   for (const TrimResidual& res : r.residuals)
     if (res.trimmed) {
       EXPECT_LT(std::abs(res.scaled), 1e-9) << res.name;
+      ++trimmed;
     }
+  EXPECT_LT(r.trimmed_residual_norm, 1e-9 * std::sqrt(trimmed));
   // Lift-off: thrust exceeds weight, the vertical acceleration is the
   // untrimmed residual (vel.x is up).
   const TrimResidual& up = r.residuals[plant.velocity().dx];

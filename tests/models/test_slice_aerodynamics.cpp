@@ -496,6 +496,7 @@ TEST(SliceAerodynamicsInPlant, ShippedSlicesSumToTheShippedWholeVehicleTables) {
   ASSERT_EQ(sliced.aero.slices.size(), 30u);
   EXPECT_EQ(sliced.aero.slices[6].name, "slice07");
   sliced.environment.wind = WindField();
+  sliced.modes.reset();  // rigid: the whole-vehicle model has no modal forces
   VehicleCase whole = sliced;
   whole.aero.slices.clear();
   const LaunchVehiclePlant pw(whole), ps(sliced);
