@@ -123,12 +123,20 @@ struct Sample {
 class SisoLoop {
  public:
   SisoLoop(const LinearModel& siso, double sign) : eval_(siso), sign_(sign) {}
-  cd L(double w) const { return sign_ * eval_.Evaluate(0, 0, w); }
-  cd LAt(cd s) const { return sign_ * eval_.EvaluateInputAt(0, s)(0); }
+  cd L(double w) const {
+    ++evaluations_;
+    return sign_ * eval_.Evaluate(0, 0, w);
+  }
+  cd LAt(cd s) const {
+    ++evaluations_;
+    return sign_ * eval_.EvaluateInputAt(0, s)(0);
+  }
+  long evaluations() const { return evaluations_; }
 
  private:
   FrequencyResponseEvaluator eval_;
   double sign_;
+  mutable long evaluations_ = 0;
 };
 
 double WrapDeg180(double deg) {  // into (-180, 180]
@@ -137,30 +145,50 @@ double WrapDeg180(double deg) {  // into (-180, 180]
   return r;
 }
 
-// Adaptive bisection in ln w between two samples.
-void Refine(const SisoLoop& loop, const Sample& a, const Sample& b, int depth,
-            const MarginOptions& opt, std::vector<Sample>& out) {
-  const double dphase = std::abs(std::arg(b.l / a.l)) * 180.0 / kPi;
-  const double dgain = std::abs(20.0 * std::log10(std::abs(b.l) / std::abs(a.l)));
-  if (depth >= opt.max_bisection_depth || b.w / a.w - 1.0 < 1e-12 ||
-      (dphase <= opt.max_phase_step_deg && dgain <= opt.max_gain_step_db)) {
-    out.push_back(b);
-    return;
+// Adaptive bisection in ln w, level by level: every neighbour pair whose
+// phase or gain step exceeds the thresholds gets its geometric midpoint, then
+// the new pairs are examined, up to max_bisection_depth levels. Two guards
+// keep the work bounded when L is round-off noise (random phase, so every
+// interval "needs" refinement and depth-first bisection costs 2^depth per
+// interval):
+//   - a pair whose two values are both below magnitude_floor is not refined
+//     (no crossing is searched there, see the caller);
+//   - at most max_refinement_evaluations midpoints in all; the levels are
+//     breadth-first, so an exhausted budget leaves the grid uniformly refined.
+// Returns true if the budget ran out.
+bool Refine(const SisoLoop& loop, std::vector<Sample>& samples, const MarginOptions& opt) {
+  long budget = opt.max_refinement_evaluations;
+  for (int depth = 0; depth < opt.max_bisection_depth; ++depth) {
+    std::vector<Sample> next;
+    next.reserve(samples.size());
+    bool added = false;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (i > 0) {
+        const Sample &a = samples[i - 1], &b = samples[i];
+        const double dphase = std::abs(std::arg(b.l / a.l)) * 180.0 / kPi;
+        const double dgain = std::abs(20.0 * std::log10(std::abs(b.l) / std::abs(a.l)));
+        const bool noise = std::abs(a.l) < opt.magnitude_floor && std::abs(b.l) < opt.magnitude_floor;
+        if (!noise && b.w / a.w - 1.0 >= 1e-12 &&
+            (dphase > opt.max_phase_step_deg || dgain > opt.max_gain_step_db)) {
+          if (budget <= 0) return true;
+          --budget;
+          const double wm = std::sqrt(a.w * b.w);
+          try {
+            const cd lm = loop.L(wm);
+            if (std::abs(lm) > 0.0) {
+              next.push_back({wm, lm});
+              added = true;
+            }
+          } catch (const InputError&) {  // a pole on the axis: leave the gap
+          }
+        }
+      }
+      next.push_back(samples[i]);
+    }
+    samples.swap(next);
+    if (!added) break;
   }
-  const double wm = std::sqrt(a.w * b.w);
-  Sample m{wm, 0.0};
-  try {
-    m.l = loop.L(wm);
-  } catch (const InputError&) {  // a pole on the axis: leave the gap
-    out.push_back(b);
-    return;
-  }
-  if (!(std::abs(m.l) > 0.0)) {
-    out.push_back(b);
-    return;
-  }
-  Refine(loop, a, m, depth + 1, opt, out);
-  Refine(loop, m, b, depth + 1, opt, out);
+  return false;
 }
 
 // Nyquist winding: accumulates arg(1 + L) along a path s(t), bisecting
@@ -168,7 +196,8 @@ void Refine(const SisoLoop& loop, const Sample& a, const Sample& b, int depth,
 // factor e. Returns false if the path hits a pole or a zero of 1 + L.
 class ArgTracker {
  public:
-  explicit ArgTracker(const SisoLoop& loop) : loop_(loop) {}
+  ArgTracker(const SisoLoop& loop, long max_evaluations)
+      : loop_(loop), budget_(max_evaluations) {}
 
   bool Track(const std::function<cd(double)>& path, double t0, double t1, int initial_steps) {
     cd f0;
@@ -196,7 +225,8 @@ class ArgTracker {
   double total() const { return total_; }
 
  private:
-  bool F(cd s, cd& f) const {
+  bool F(cd s, cd& f) {
+    if (--budget_ < 0) return false;
     try {
       f = 1.0 + loop_.LAt(s);
     } catch (const InputError&) {
@@ -220,6 +250,7 @@ class ArgTracker {
   }
 
   const SisoLoop& loop_;
+  long budget_;
   double total_ = 0.0;
   cd last_ = 1.0;
   bool have_last_ = false;
@@ -363,9 +394,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
       // a pole on the axis at w: skipped; crossings next to it are still bracketed
     }
   }
-  std::vector<Sample> samples;
-  if (!coarse.empty()) samples.push_back(coarse.front());
-  for (size_t i = 1; i < coarse.size(); ++i) Refine(loop, coarse[i - 1], coarse[i], 0, opt, samples);
+  std::vector<Sample> samples = std::move(coarse);
+  const bool budget_exhausted = Refine(loop, samples, opt);
 
   // --- Crossings: sign changes of smooth functions, refined by Brent -------
   const double xtol = opt.rel_tol_freq;  // in u = ln w, absolute == relative in w
@@ -387,8 +417,13 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   const auto phase_fn = safe(sin_phase);
 
   std::vector<double> gain_roots, phase_roots;
+  double noise_from_w = std::numeric_limits<double>::infinity();
   for (size_t i = 1; i < samples.size(); ++i) {
     const Sample &a = samples[i - 1], &b = samples[i];
+    if (std::abs(a.l) < opt.magnitude_floor && std::abs(b.l) < opt.magnitude_floor) {
+      noise_from_w = std::min(noise_from_w, a.w);
+      continue;  // round-off level: no crossing searched (see MarginOptions)
+    }
     const double ua = std::log(a.w), ub = std::log(b.w);
     const double ga = std::log(std::abs(a.l)), gb = std::log(std::abs(b.l));
     if ((ga < 0) != (gb < 0)) {
@@ -430,6 +465,17 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
 
   // --- Notes -----------------------------------------------------------------
   std::string note = static_note;
+  if (std::isfinite(noise_from_w)) {
+    note += "|L| is below " + Fmt(20.0 * std::log10(opt.magnitude_floor), 3) +
+            " dB (round-off level) in parts of the range from " + Fmt(noise_from_w / (2 * kPi), 3) +
+            " Hz; no crossing is searched there (a gain margin beyond that is infinite in "
+            "practice). ";
+  }
+  if (budget_exhausted) {
+    note += "The adaptive grid refinement stopped at its budget of " +
+            std::to_string(opt.max_refinement_evaluations) +
+            " evaluations; check the margins against a denser grid. ";
+  }
   const std::string range =
       Fmt(w_lo / (2 * kPi), 3) + " to " + Fmt(w_hi / (2 * kPi), 3) + " Hz";
   if (res.gain_crossovers.empty()) {
@@ -480,7 +526,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
       if (!std::isfinite(r)) r = std::max(1.0, std::abs(centre));
       return std::max(1e-2 * r, 1e3 * tol.absolute);
     };
-    ArgTracker tracker(loop);
+    ArgTracker tracker(loop, opt.max_nyquist_evaluations);
     bool ok = true;
     double w_start = 0.0;
     if (origin_pole) {
@@ -550,6 +596,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   }
   note += res.closed_loop_stable ? "Closed loop stable." : "Closed loop NOT stable.";
   res.note = note;
+  res.evaluations = loop.evaluations();
   return res;
 }
 

@@ -31,7 +31,12 @@
 //      * max(sigma, 1e-6 w_d), so a lightly damped bending peak is sampled
 //      across its half-power band wherever it falls; then adaptively bisected
 //      (in log w) wherever the phase moves more than `max_phase_step_deg` or
-//      |L| changes by more than `max_gain_step_db` between neighbours.
+//      |L| changes by more than `max_gain_step_db` between neighbours. The
+//      bisection is breadth-first with a total budget, and skips (and the
+//      crossing search ignores) neighbours where |L| < `magnitude_floor`: a
+//      loop of high relative degree reaches the round-off level of the solve
+//      inside the range, where its phase is noise and depth-first bisection
+//      would cost 2^depth evaluations per grid interval.
 //   2. Sign changes of the smooth functions log|L(jw)| (gain crossings) and
 //      Im L / |L| = sin(arg L) (phase crossings; the wrapped phase is never
 //      used for root finding) bracket the crossings.
@@ -77,6 +82,17 @@ struct MarginOptions {
   double max_phase_step_deg = 10.0;
   double max_gain_step_db = 3.0;
   int max_bisection_depth = 20;
+  /// |L| below which the computed loop is taken as round-off (-240 dB): a
+  /// pair of neighbours both below it is neither refined nor searched for
+  /// crossings. A high-relative-degree loop (a GNC loop through a TVC loop
+  /// and filters) falls to the round-off level of the solve, 1e-17 and less,
+  /// well inside the automatic range; there its phase is random.
+  double magnitude_floor = 1e-12;
+  /// Midpoints the adaptive refinement may add in all (breadth-first, so
+  /// the refinement is uniform when it runs out; the note then says so).
+  long max_refinement_evaluations = 20000;
+  /// Evaluations the Nyquist contour may use (the count fails beyond it).
+  long max_nyquist_evaluations = 200000;
   /// Brent tolerance, relative, on the crossing frequency.
   double rel_tol_freq = 1e-10;
 };
@@ -105,6 +121,7 @@ struct LoopMargins {
   bool nyquist_consistent = false;     ///< N == Z - P
   std::vector<std::complex<double>> closed_loop_poles;  ///< eigenvalues of A_cl
   std::string note;                    ///< plain-language remarks (infinite margins, ...)
+  long evaluations = 0;                ///< evaluations of L(s) used (grid, refinement, Brent, Nyquist)
 };
 
 /// Margins of L = sign * G(output, input) (0-based indices). Throws

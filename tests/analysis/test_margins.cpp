@@ -382,4 +382,60 @@ TEST(CloseLoops, MatchesTheFeedbackFormulaWithFeedthrough) {
 }
 
 }  // namespace
+// L = 20 / (s (s + 1) (s + 10)) plus a pair of identical lags whose
+// contributions cancel exactly (k/(s+1) - k/(s+1)) and an unobservable fast
+// state, all under an orthogonal similarity transform. Analytically the pair
+// adds nothing; numerically it leaves round-off of about eps k / w, which
+// beyond ~10^5 rad/s exceeds the true |L| (falling as w^-3), so there the
+// computed phase is noise -- the situation of a GNC loop through a TVC loop
+// and filters (relative degree 8 and more). The fast state puts the automatic
+// range up to 10^9 rad/s. Depth-first bisection wherever the phase jumps then
+// cost 2^20 evaluations per grid interval (lvlin run hung on the lift-off
+// case); the margins must stay those of the closed form, found with a bounded
+// number of evaluations.
+TEST(Margins, RoundOffNoiseAtHighFrequencyIsNotRefined) {
+  const int n = 6;
+  const double k = 1e3, fast = 1e6;
+  LinearModel m;
+  m.A = Eigen::MatrixXd::Zero(n, n);
+  m.B = Eigen::MatrixXd::Zero(n, 1);
+  m.C = Eigen::MatrixXd::Zero(1, n);
+  m.D = Eigen::MatrixXd::Zero(1, 1);
+  m.A(0, 1) = 1.0;  // 20 / (s (s + 1) (s + 10)) as a chain
+  m.A(1, 1) = -1.0;
+  m.A(1, 2) = 1.0;
+  m.A(2, 2) = -10.0;
+  m.B(2, 0) = 20.0;
+  m.C(0, 0) = 1.0;
+  m.A(3, 3) = m.A(4, 4) = -1.0;  // the cancelling pair
+  m.B(3, 0) = m.B(4, 0) = 1.0;
+  m.C(0, 3) = k;
+  m.C(0, 4) = -k;
+  m.A(5, 5) = -fast;  // unobservable
+  m.B(5, 0) = 1.0;
+  Eigen::MatrixXd r(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) r(i, j) = std::sin(1.0 + 3 * i + 7 * j * j);
+  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(r).householderQ();
+  m.A = q * m.A * q.transpose();
+  m.B = q * m.B;
+  m.C = m.C * q.transpose();
+
+  const LoopMargins res = ComputeLoopMargins(m, 0, 0, +1.0);
+  // Bounded work: grid + at most the refinement budget + Brent + Nyquist.
+  EXPECT_LT(res.evaluations, 30000);
+  // Closed forms: phase crossover where atan(w) + atan(w/10) = 90 deg, w = sqrt(10),
+  // |L| = 20/110; gain crossover where w^2 (w^2 + 1) (w^2 + 100) = 400.
+  ASSERT_EQ(res.phase_crossovers.size(), 1u);
+  EXPECT_NEAR(res.phase_crossovers[0].freq_hz, Hz(std::sqrt(10.0)), 1e-6);
+  EXPECT_NEAR(res.phase_crossovers[0].gain_margin_db, Db(5.5), 1e-5);
+  const double wc = Bisect([](double w) { return w * w * (w * w + 1) * (w * w + 100) - 400; }, 0.1, 10);
+  ASSERT_EQ(res.gain_crossovers.size(), 1u);
+  EXPECT_NEAR(res.gain_crossovers[0].freq_hz, Hz(wc), 1e-6);
+  EXPECT_NEAR(res.gain_crossovers[0].phase_margin_deg,
+              180 - 90 - (std::atan(wc) + std::atan(wc / 10)) * 180 / kPi, 1e-5);
+  EXPECT_TRUE(res.closed_loop_stable);
+  EXPECT_NE(res.note.find("round-off level"), std::string::npos) << res.note;
+}
+
 }  // namespace lvlin

@@ -1,0 +1,66 @@
+// `lvlin run CASE.toml --out DIR [--no-plots]`
+//
+// The main job: load and check the case, build the nonlinear plant, trim it
+// at the case's flight time, linearise the main request (default: TVC
+// closed, GNC open at gnc.piston_cmd) and one model per analysis loop (GNC
+// pitch/yaw, actuator loops), then write into DIR, atomically:
+//   model_main/, model_<loop>/   .mat, .json, Matrix Market, CSV exports
+//   report.json, report.md       eigen table, Bode pairs, margins at every
+//                                crossing, trim point, residuals
+//   *.png, *.svg                 Bode, Nichols per loop, pole map
+// (analysis/run_case.h). Exit status 0 on success, 2 on bad input (a bad
+// case, an unknown signal, a trim that does not converge: nothing written),
+// 1 on an internal error.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "analysis/cli/command.h"
+#include "analysis/run_case.h"
+#include "models/case_loader.h"
+
+namespace lvlin::cli {
+namespace {
+
+struct RunOptions {
+  std::string case_file;
+  std::string out;
+  bool no_plots = false;
+};
+
+int Run(const RunOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
+  VehicleCase vehicle = LoadCase(opt.case_file);
+  if (vehicle.source_file.empty()) vehicle.source_file = opt.case_file;
+  RunCaseOptions ro;
+  ro.plots = !opt.no_plots;
+  RunCaseResult result = RunCase(vehicle, ro);
+  const std::vector<std::string> warnings = WriteRunOutput(result, opt.out, ro);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const auto& w : warnings) std::cerr << "lvlin: warning: " << w << "\n";
+  const LinearModel& m = result.main.model;
+  std::cout << "lvlin run: wrote " << opt.out << ": trimmed at t = " << m.provenance.flight_time_s
+            << " s (residual " << result.trim.trimmed_residual_norm << " 1/s, "
+            << result.trim.iterations << " iterations); main model " << m.num_states()
+            << " states, " << m.num_inputs() << " inputs, " << m.num_outputs() << " outputs; "
+            << result.loops.size() << " loops; " << result.model_evaluations
+            << " model evaluations; " << seconds << " s\n";
+  return 0;
+}
+
+const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+  auto opts = std::make_shared<RunOptions>();
+  auto* sub = app.add_subcommand(
+      "run",
+      "Trim and linearise a case (TVC closed, GNC open), export the models and write the "
+      "analysis report and plots into DIR");
+  sub->add_option("case", opts->case_file, "Case file (TOML)")->required();
+  sub->add_option("--out", opts->out, "Output folder (replaced atomically)")->required();
+  sub->add_flag("--no-plots", opts->no_plots, "Write no plots (numbers only)");
+  return {sub, [opts] { return Run(*opts); }};
+});
+
+}  // namespace
+}  // namespace lvlin::cli

@@ -1,0 +1,285 @@
+#include "analysis/run_case.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "analysis/eigen_table.h"
+#include "analysis/frequency_response.h"
+#include "analysis/margins.h"
+#include "analysis/plots.h"
+#include "lib/errors.h"
+#include "lib/format_number.h"
+#include "lib/linear_model_ops.h"
+#include "lib/model_io.h"
+#include "lib/output_dir.h"
+#include "models/launch_vehicle_plant.h"
+
+namespace lvlin {
+namespace {
+
+std::string Num(double v) { return FormatNumber(v); }
+
+std::string SafeName(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-') ? c : '_';
+  return out;
+}
+
+/// L = sign * G from G's curve.
+BodeCurve Signed(BodeCurve g, double sign) {
+  if (sign < 0) {
+    for (auto& p : g.phase_deg) p += 180.0;
+    for (auto& r : g.response) r = -r;
+  }
+  return g;
+}
+
+}  // namespace
+
+SimulationResult ReferenceBySimulation(const LaunchVehiclePlant& plant, double flight_time,
+                                       const RunCaseOptions& options) {
+  const VehicleCase& vehicle = plant.vehicle();
+  const double t0 = vehicle.initial.time;
+  if (!(flight_time > t0)) {
+    throw InputError({vehicle.source_file, std::nullopt, "analysis.flight_time_s"},
+                     "with reference = \"simulation\" it must exceed initial.time_s (" +
+                         FormatNumber(t0) + " s), got " + FormatNumber(flight_time) + " s");
+  }
+  SimulationOptions so;
+  so.method = SimulationOptions::Method::kRk4;
+  so.t0 = t0;
+  so.t1 = flight_time;
+  so.step = options.simulation_step;
+  so.log_interval = std::max(flight_time - t0, so.step);
+  so.log_signals = {"body.pitch", "body.yaw", "aero.alpha", "aero.beta"};
+  return Simulate(plant, plant.InitialState(), so);
+}
+
+LinearizationRequest MainRequest(const VehicleCase& vehicle) {
+  const AnalysisRequest& a = vehicle.analysis;
+  LinearizationRequest r;
+  r.inputs = a.inputs;
+  r.outputs = a.outputs;
+  r.openings = a.openings;
+  if (r.inputs.empty())
+    r.inputs = {"piston1.cmd", "piston2.cmd", "wind.disturbance.y", "wind.disturbance.z",
+                "wind.gust.amplitude"};
+  if (r.outputs.empty())
+    r.outputs = {"nozzle.pitch", "nozzle.yaw", "piston1.pos", "piston2.pos", "piston1.force",
+                 "piston2.force", "nozzle.hinge_force.x", "nozzle.hinge_force.y",
+                 "nozzle.hinge_force.z", "nozzle.hinge_torque.x", "nozzle.hinge_torque.y",
+                 "nozzle.hinge_torque.z", "body.pitch", "body.yaw", "body.rate.q", "body.rate.r",
+                 "imu.att.pitch", "imu.att.yaw", "imu.rate.q", "imu.rate.r", "aero.alpha",
+                 "aero.beta", "gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.piston_cmd"};
+  if (a.inputs.empty() && a.outputs.empty() && a.openings.empty()) r.openings = {"gnc.piston_cmd"};
+  r.where = {vehicle.source_file, std::nullopt, "analysis"};
+  return r;
+}
+
+std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
+  if (!vehicle.analysis.loops.empty()) return vehicle.analysis.loops;
+  std::vector<LoopSpec> l;
+  l.push_back({"gnc.pitch", "gnc.pitch_cmd", "gnc.pitch_cmd", {"gnc.pitch_cmd"}, -1.0});
+  l.push_back({"gnc.yaw", "gnc.yaw_cmd", "gnc.yaw_cmd", {"gnc.yaw_cmd"}, -1.0});
+  l.push_back({"piston1.tvc", "piston1.motor_cmd", "piston1.motor_cmd",
+               {"piston1.motor_cmd", "gnc.piston_cmd"}, -1.0});
+  l.push_back({"piston2.tvc", "piston2.motor_cmd", "piston2.motor_cmd",
+               {"piston2.motor_cmd", "gnc.piston_cmd"}, -1.0});
+  return l;
+}
+
+RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options) {
+  RunCaseResult out;
+  out.case_file = vehicle.source_file;
+  const AnalysisRequest& a = vehicle.analysis;
+  const LaunchVehiclePlant plant(vehicle);
+  const double t = a.flight_time;
+  Eigen::VectorXd x_ref = plant.InitialState();
+  if (a.reference == "simulation") {
+    out.reference = ReferenceBySimulation(plant, t, options);
+    x_ref = out.reference.final_state;
+    out.model_evaluations += out.reference.evaluations;
+  } else if (a.reference != "case") {
+    throw InputError({vehicle.source_file, std::nullopt, "analysis.reference"},
+                     "must be \"case\" or \"simulation\", got \"" + a.reference + "\"");
+  }
+
+  // Trim, loops closed.
+  TrimProblem tp;
+  const auto& specs = plant.tangent_specs();
+  // Free: every state from the body rates on (rates, nozzle, motors,
+  // controllers, and whatever the plant adds after them) plus the piston
+  // command offsets. Trimmed: the rate of every state from the attitude on,
+  // except the roll acceleration: a single gimballed nozzle has no roll
+  // authority, so like the translational acceleration it is reported and
+  // left as the affine offset (the roll torque of a deflected nozzle is of
+  // second order in the deflection).
+  const int roll_acceleration = plant.body_rate().dx;
+  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
+    if (i >= plant.body_rate().dx) tp.free_states.push_back(specs[i].name);
+    if (i != roll_acceleration) tp.residuals.push_back(specs[i].name);
+  }
+  tp.free_signals = {"piston1.cmd", "piston2.cmd"};
+  tp.where = {vehicle.source_file, std::nullopt, "trim"};
+  out.trim = Trim(plant, t, x_ref, tp, options.trim);
+  out.model_evaluations += out.trim.evaluations;
+
+  LinearizeOptions lo = options.linearize;
+  lo.source = vehicle.source_file;
+  out.main_request = MainRequest(vehicle);
+  out.main = FirstOrderTaylorApproximation(plant, out.trim.point, out.main_request, lo);
+  out.model_evaluations += out.main.evaluations;
+
+  for (const LoopSpec& spec : LoopSpecs(vehicle)) {
+    LinearizedLoop loop;
+    loop.spec = spec;
+    loop.request.inputs = {spec.input};
+    loop.request.outputs = {spec.output};
+    loop.request.openings = spec.openings;
+    loop.request.where = {vehicle.source_file, std::nullopt, "analysis.loop"};
+    loop.taylor = FirstOrderTaylorApproximation(plant, out.trim.point, loop.request, lo);
+    out.model_evaluations += loop.taylor.evaluations;
+    out.loops.push_back(std::move(loop));
+  }
+
+  // Analyses.
+  AnalysisReport& rep = out.report;
+  rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) +
+              " at t = " + Num(t) + " s";
+  rep.model_file = "model_main";
+  rep.model = out.main.model;
+  rep.grid = {a.freq_min_hz, a.freq_max_hz, a.freq_points};
+  const std::vector<double> f_hz = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
+  rep.eigen = ComputeEigenTable(rep.model);
+  std::vector<BodePair> pairs = a.bode;
+  if (pairs.empty()) pairs = {{"piston1.cmd", "nozzle.yaw"}, {"piston1.cmd", "piston2.force"}};
+  std::vector<IoPair> io;
+  for (const BodePair& p : pairs)
+    io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
+                  ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
+  if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz);
+  for (const LinearizedLoop& loop : out.loops) {
+    LoopAnalysis la;
+    la.sign = loop.spec.sign;
+    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign);
+    la.loop_response = Signed(ComputeBode(loop.taylor.model, 0, 0, f_hz), la.sign);
+    rep.loops.push_back(std::move(la));
+  }
+
+  // Trim point and residuals.
+  const TrimResult& tr = out.trim;
+  {
+    ReportSection s;
+    s.name = "trim";
+    s.title = "Trim point";
+    nlohmann::json vars = nlohmann::json::array();
+    for (const TrimVariable& v : tr.variables) {
+      vars.push_back({{"name", v.name}, {"unit", v.unit}, {"initial", v.initial}, {"final", v.final},
+                      {"is_signal", v.is_signal}});
+    }
+    s.json = {{"flight_time_s", t},
+              {"reference", a.reference},
+              {"reference_simulation_steps", out.reference.steps},
+              {"reference_simulation_evaluations", out.reference.evaluations},
+              {"method", "Levenberg-Marquardt"},
+              {"iterations", tr.iterations},
+              {"model_evaluations", tr.evaluations},
+              {"tolerance_scaled", options.trim.tolerance},
+              {"trimmed_residual_norm", tr.trimmed_residual_norm},
+              {"untrimmed_residual_norm", tr.untrimmed_residual_norm},
+              {"free_variables", vars}};
+    rep.sections.push_back(std::move(s));
+  }
+  {
+    ReportSection s;
+    s.name = "residuals";
+    s.title = "Residuals at the trim point (d(dx)/dt)";
+    nlohmann::json res = nlohmann::json::array();
+    std::string md =
+        "Every component of the tangent-space state derivative at the trim point. Untrimmed "
+        "components (position, velocity: the vehicle accelerates at a frozen flight time) are "
+        "the affine offset f0 that the linear model drops.\n\n"
+        "| state | rate | unit | scaled (1/s) | trimmed |\n|---|---|---|---|---|\n";
+    for (const TrimResidual& r : tr.residuals) {
+      res.push_back({{"name", r.name}, {"unit", r.unit}, {"value", r.value}, {"scaled", r.scaled},
+                     {"trimmed", r.trimmed}});
+      md += "| " + r.name + " | " + Num(r.value) + " | " + r.unit + " | " + Num(r.scaled) + " | " +
+            (r.trimmed ? "yes" : "no") + " |\n";
+    }
+    s.json = res;
+    s.markdown = md;
+    rep.sections.push_back(std::move(s));
+  }
+  {
+    // The trim section's Markdown.
+    const std::string ref =
+        a.reference == "simulation"
+            ? "the nominal flight from " + Num(vehicle.initial.time) + " s (GNC closed, RK4 " +
+                  Num(options.simulation_step) + " s, " + std::to_string(out.reference.steps) +
+                  " steps), attitude and velocity as flown"
+            : std::string("the case's initial state, attitude as given");
+    std::string md = "Flight time " + Num(t) + " s, reference: " + ref +
+                     "; the piston-command offsets are the trim command. "
+                     "Levenberg-Marquardt: " + std::to_string(tr.iterations) + " iterations, " +
+                     std::to_string(tr.evaluations) + " model evaluations; trimmed residual norm " +
+                     Num(tr.trimmed_residual_norm) + " 1/s (each rate over its state's scale), "
+                     "untrimmed " + Num(tr.untrimmed_residual_norm) + " 1/s.\n\n"
+                     "| free variable | unit | initial | trimmed |\n|---|---|---|---|\n";
+    for (const TrimVariable& v : tr.variables)
+      md += "| " + v.name + " | " + v.unit + " | " + Num(v.initial) + " | " + Num(v.final) + " |\n";
+    rep.sections.front().markdown = md;
+  }
+  {
+    ReportSection s;
+    s.name = "linearization";
+    s.title = "Linearisations";
+    nlohmann::json models = nlohmann::json::array();
+    std::string md = "Central differences in the tangent space (quaternion attitude perturbed on "
+                     "the manifold), relative step " + Num(lo.jacobian.relative_step) +
+                     " of each variable's scale. Total model evaluations (trim + linearisations): " +
+                     std::to_string(out.model_evaluations) + ".\n\n"
+                     "| model | request | n | m | p | evaluations |\n|---|---|---|---|---|---|\n";
+    auto add = [&](const std::string& name, const LinearizationRequest& r, const TaylorApproximation& ta) {
+      models.push_back({{"name", name}, {"folder", "model_" + SafeName(name)},
+                        {"request", r.ToString()}, {"n", ta.model.num_states()},
+                        {"m", ta.model.num_inputs()}, {"p", ta.model.num_outputs()},
+                        {"model_evaluations", ta.evaluations}});
+      md += "| model_" + SafeName(name) + " | " + r.ToString() + " | " +
+            std::to_string(ta.model.num_states()) + " | " + std::to_string(ta.model.num_inputs()) +
+            " | " + std::to_string(ta.model.num_outputs()) + " | " + std::to_string(ta.evaluations) + " |\n";
+    };
+    add("main", out.main_request, out.main);
+    for (const LinearizedLoop& l : out.loops) add(l.spec.name, l.request, l.taylor);
+    s.json = {{"method", "central differences, tangent space"},
+              {"relative_step", lo.jacobian.relative_step},
+              {"model_evaluations_total", out.model_evaluations},
+              {"models", models}};
+    s.markdown = md;
+    rep.sections.push_back(std::move(s));
+  }
+  rep.notes.push_back("GNC and actuator loops: L = sign * G(output <- input) of each loop's own "
+                      "model (model_<loop>), sign -1 because the plant closes an opened loop "
+                      "with u = +y.");
+  return out;
+}
+
+std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesystem::path& dir,
+                                        const RunCaseOptions& options) {
+  AtomicOutputDir out(dir);
+  ExportLinearModel(result.main.model, out.staging() / "model_main");
+  for (const LinearizedLoop& l : result.loops)
+    ExportLinearModel(l.taylor.model, out.staging() / ("model_" + SafeName(l.spec.name)));
+  AnalysisReport& rep = result.report;
+  if (options.plots) {
+    const PlotResult plots = PlotReport(rep, out.staging());
+    for (const auto& f : plots.files) rep.plots.push_back(f.filename().string());
+    rep.warnings.insert(rep.warnings.end(), plots.warnings.begin(), plots.warnings.end());
+  }
+  WriteReportJson(rep, out.staging() / "report.json");
+  WriteReportMarkdown(rep, out.staging() / "report.md");
+  out.Commit();
+  return rep.warnings;
+}
+
+}  // namespace lvlin

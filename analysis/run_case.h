@@ -1,0 +1,93 @@
+#pragma once
+// RunCase: the whole `lvlin run` job on a loaded case, without the command
+// line: trim the nonlinear plant at the case's flight time, linearise the
+// main request and one model per loop, analyse, and (WriteRunOutput) write
+// the exports, report and plots atomically.
+//
+//   1. Reference state at analysis.flight_time_s: the case's initial state
+//      (analysis.reference = "case"), or the state reached by the nominal
+//      nonlinear flight from initial.time_s, GNC closed with its pitch
+//      programme (analysis.reference = "simulation", ReferenceBySimulation).
+//   2. Trim (linearize/trim.h), GNC and TVC loops closed, attitude as the
+//      case gives it: free variables are the body rates, nozzle angles and
+//      rates, motor-screw positions and rates, controller states and the
+//      offsets of piston1.cmd / piston2.cmd (the trim command that holds the
+//      nozzle deflection balancing the moments); residuals are the rates of
+//      attitude, body rates, nozzle, motor-screw and controller states. The
+//      position and velocity rates (the vehicle accelerates) stay untrimmed
+//      and are reported as the affine offset.
+//   3. Main model: analysis.inputs / outputs / openings (default: TVC closed,
+//      GNC open at gnc.piston_cmd, the issue's input and output lists).
+//   4. One model per analysis loop (its input, output and openings), e.g.
+//      the GNC pitch and yaw loops broken at gnc.pitch_cmd / gnc.yaw_cmd and
+//      the actuator loops broken at pistonN.motor_cmd (GNC open): margins at
+//      every crossing of L = sign * G.
+//   5. Eigen table and Bode pairs on the main model, on the case's grid.
+//
+// Errors: InputError for a bad case or request (unknown signal names with
+// their location), a trim that does not converge (remaining residuals
+// listed), or an unsupported reference; nothing is written then.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "analysis/report.h"
+#include "lib/linear_model.h"
+#include "linearize/linearize.h"
+#include "linearize/trim.h"
+#include "models/simulation.h"
+#include "models/vehicle_params.h"
+
+namespace lvlin {
+
+struct RunCaseOptions {
+  LinearizeOptions linearize;
+  TrimOptions trim;
+  /// RK4 step of the reference simulation (analysis.reference = "simulation") [s].
+  double simulation_step = 1e-3;
+  bool plots = true;
+};
+
+class LaunchVehiclePlant;
+
+struct LinearizedLoop {
+  LoopSpec spec;
+  LinearizationRequest request;
+  TaylorApproximation taylor;  ///< SISO model: the loop's input and output
+};
+
+struct RunCaseResult {
+  std::string case_file;
+  /// The reference flight (analysis.reference = "simulation"; empty for "case").
+  SimulationResult reference;
+  TrimResult trim;
+  LinearizationRequest main_request;
+  TaylorApproximation main;  ///< main model and its affine offset
+  std::vector<LinearizedLoop> loops;
+  AnalysisReport report;     ///< everything but plots
+  long model_evaluations = 0;  ///< trim + every linearisation
+};
+
+/// The main request and loops of `vehicle.analysis`, with the defaults of
+/// issue 3 where the case gives none.
+LinearizationRequest MainRequest(const VehicleCase& vehicle);
+std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle);
+
+/// The nominal flight from the case's initial state (initial.time_s) to
+/// `flight_time` [s], GNC closed with its programmes, RK4 at
+/// options.simulation_step; the final state is the trim's starting point.
+/// Throws InputError (key analysis.flight_time_s) unless flight_time exceeds
+/// initial.time_s.
+SimulationResult ReferenceBySimulation(const LaunchVehiclePlant& plant, double flight_time,
+                                       const RunCaseOptions& options = {});
+
+RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options = {});
+
+/// Writes into `dir` (replaced atomically): model_main/ and model_<loop>/
+/// (lib/model_io.h exports), report.json, report.md and, if options.plots,
+/// the plots. Returns the warnings (e.g. gnuplot absent).
+std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesystem::path& dir,
+                                        const RunCaseOptions& options = {});
+
+}  // namespace lvlin

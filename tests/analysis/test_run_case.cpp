@@ -1,0 +1,305 @@
+// `lvlin run` on the lift-off case (analysis/run_case.h): trim, the main
+// model and the loop models, the analyses, the files; the simulation
+// reference; and the CLI's bad-input behaviour (exit 2, nothing written).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "analysis/run_case.h"
+#include "analysis/test_util.h"
+#include "lib/errors.h"
+#include "lib/model_io.h"
+#include "models/case_loader.h"
+
+namespace lvlin {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::FreshTempDir;
+using testing::ReadText;
+using testing::RunLvlin;
+
+const std::string kLiftoff = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
+constexpr double kPi = std::numbers::pi;
+
+const VehicleCase& Liftoff() {
+  static const VehicleCase c = LoadCase(kLiftoff);
+  return c;
+}
+
+const RunCaseResult& LiftoffRun() {
+  static const RunCaseResult r = RunCase(Liftoff());
+  return r;
+}
+
+const LoopAnalysis& Loop(const RunCaseResult& r, const std::string& input) {
+  for (const LoopAnalysis& l : r.report.loops)
+    if (l.margins.input == input) return l;
+  throw std::runtime_error("no loop at " + input);
+}
+
+// Every chosen residual of the trim below 1e-9 (scaled, 1/s), every tangent
+// component reported; the untrimmed ones are the translational rates and the
+// roll acceleration (no roll authority).
+TEST(RunCase, LiftoffTrimsBelowTheToleranceAndReportsEveryResidual) {
+  const RunCaseResult& r = LiftoffRun();
+  ASSERT_EQ(static_cast<int>(r.trim.residuals.size()), r.main.model.num_states());
+  int trimmed = 0;
+  for (const TrimResidual& res : r.trim.residuals) {
+    if (!res.trimmed) {
+      EXPECT_TRUE(res.name.rfind("body.pos.", 0) == 0 || res.name.rfind("body.vel.", 0) == 0 ||
+                  res.name == "body.rate.p")
+          << res.name;
+      continue;
+    }
+    ++trimmed;
+    EXPECT_LT(std::abs(res.scaled), 1e-9) << res.name;
+  }
+  EXPECT_EQ(trimmed, r.main.model.num_states() - 7);  // translation and roll acceleration
+  EXPECT_LT(r.trim.trimmed_residual_norm, 1e-9);
+  // The free vertical acceleration (T - W)/m is the one large untrimmed rate:
+  // 2.30e6 N / 137 t - g, about 7 m/s^2.
+  const auto& up = r.trim.residuals[3];
+  EXPECT_EQ(up.name, "body.vel.x");
+  EXPECT_GT(up.value, 5.0);
+  EXPECT_LT(up.value, 9.0);
+}
+
+// The main model has the request and the case's signals; the report
+// carries the trim point and every residual as sections.
+TEST(RunCase, LiftoffMainModelAndReportSections) {
+  const RunCaseResult& r = LiftoffRun();
+  const LinearModel& m = r.main.model;
+  EXPECT_EQ(m.input_names.front(), "piston1.cmd");
+  EXPECT_EQ(m.num_inputs(), 5);
+  EXPECT_EQ(m.num_outputs(), 28);  // gnc.piston_cmd is a 2-vector
+  ASSERT_EQ(r.report.bode.size(), 2u);
+  EXPECT_EQ(r.report.bode[0].output, "nozzle.yaw");
+  EXPECT_EQ(r.report.bode[1].output, "piston2.force");
+  EXPECT_EQ(r.report.bode[0].freq_hz.front(), 0.01);
+  EXPECT_EQ(r.report.bode[0].freq_hz.back(), 1000.0);
+  ASSERT_EQ(r.report.loops.size(), 4u);
+  EXPECT_FALSE(r.report.eigen.empty());
+  const nlohmann::json j = ReportJson(r.report);
+  ASSERT_TRUE(j.contains("trim"));
+  ASSERT_TRUE(j.contains("residuals"));
+  EXPECT_EQ(j["residuals"].size(), static_cast<size_t>(m.num_states()));
+  EXPECT_EQ(j["trim"]["reference"], "case");
+  EXPECT_GT(r.model_evaluations, r.trim.evaluations + r.main.evaluations);
+}
+
+// Piston 1 steers yaw. Below the TVC bandwidth the screw holds the command
+// against the load: the motor force Kr Kp (cmd - x_m) balances the flexseal
+// reflected to the piston, k_L x_s with k_L = K_flex / arm^2, and the rod
+// compresses by k_L x_s / k_rod, so
+//     nozzle.yaw / piston1.cmd = 1 / (arm (1 + k_L / (Kr Kp) + k_L / k_rod))
+// = 0.598 rad/m for the case's numbers. The coupled vehicle adds small
+// static loads on the nozzle (the pendulum of its mass under the thrust
+// acceleration, the inertial reaction of the body's angular acceleration),
+// under 1 %: the test allows 1.5 %.
+TEST(RunCase, LiftoffBodeOfPiston1ToNozzleYawHasTheTvcLoopDcGain) {
+  const VehicleCase& c = Liftoff();
+  const PistonParams& p = c.pistons[0];
+  const double arm = 1.35;  // attach point 1.35 m out along +y_B (case comment)
+  const double k_l = c.nozzle.stiffness_yaw / (arm * arm);
+  const double dc =
+      1.0 / (arm * (1.0 + k_l / (p.loop.rate_gain * p.loop.position_gain) + k_l / p.rod_stiffness));
+  const BodeCurve& b = LiftoffRun().report.bode[0];
+  ASSERT_EQ(b.input, "piston1.cmd");
+  const double g0 = std::abs(b.response.front());
+  EXPECT_NEAR(g0, dc, 0.015 * dc);
+  EXPECT_NEAR(b.phase_deg.front(), 0.0, 1.0);
+  // Piston 2 (pitch) barely feels piston 1: the cross-coupling force is far
+  // below piston 1's own load.
+  const BodeCurve& x = LiftoffRun().report.bode[1];
+  EXPECT_LT(std::abs(x.response.front()), 1e-2 * k_l * dc * arm);
+}
+
+// GNC loops (pitch, yaw; symmetric vehicle: the same numbers) cross over near
+// 0.45 Hz (the case's design note: about 0.5 Hz) with a finite, positive
+// phase margin; the rigid-body gain margin against a gain increase lies above
+// the 8 Hz filter's phase crossover; the actuator loops cross near 10 Hz.
+TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
+  const RunCaseResult& r = LiftoffRun();
+  for (const std::string ch : {"gnc.pitch_cmd", "gnc.yaw_cmd"}) {
+    const LoopMargins& m = Loop(r, ch).margins;
+    EXPECT_EQ(Loop(r, ch).sign, -1.0);
+    ASSERT_EQ(m.gain_crossovers.size(), 1u) << m.note;
+    EXPECT_NEAR(m.gain_crossovers[0].freq_hz, 0.45, 0.05);
+    EXPECT_GT(m.gain_crossovers[0].phase_margin_deg, 30.0);
+    EXPECT_LT(m.gain_crossovers[0].phase_margin_deg, 45.0);
+    EXPECT_TRUE(std::isfinite(m.gain_crossovers[0].delay_margin_s));
+    bool upper = false;
+    for (const PhaseCrossover& p : m.phase_crossovers) {
+      EXPECT_TRUE(std::isfinite(p.gain_margin_db));
+      if (p.freq_hz > 1.0 && p.freq_hz < 5.0) {
+        upper = true;
+        EXPECT_GT(p.gain_margin_db, 12.0);
+        EXPECT_LT(p.gain_margin_db, 25.0);
+      }
+    }
+    EXPECT_TRUE(upper) << m.note;
+  }
+  const LoopMargins& p = Loop(r, "gnc.pitch_cmd").margins;
+  const LoopMargins& y = Loop(r, "gnc.yaw_cmd").margins;
+  EXPECT_NEAR(p.gain_crossovers[0].phase_margin_deg, y.gain_crossovers[0].phase_margin_deg, 0.1);
+  for (const std::string a : {"piston1.motor_cmd", "piston2.motor_cmd"}) {
+    const LoopMargins& m = Loop(r, a).margins;
+    ASSERT_EQ(m.gain_crossovers.size(), 1u) << m.note;
+    EXPECT_GT(m.gain_crossovers[0].freq_hz, 5.0);
+    EXPECT_LT(m.gain_crossovers[0].freq_hz, 20.0);
+    EXPECT_GT(m.gain_crossovers[0].phase_margin_deg, 45.0);
+  }
+}
+
+// The written folder: four exports per model, report.json/.md.
+TEST(RunCase, WritesExportsAndReports) {
+  const fs::path dir = FreshTempDir("run_case_write") / "out";
+  RunCaseResult r = LiftoffRun();
+  RunCaseOptions o;
+  o.plots = false;
+  WriteRunOutput(r, dir, o);
+  for (const std::string model : {"model_main", "model_gnc.pitch", "model_gnc.yaw",
+                                  "model_actuator.piston1", "model_actuator.piston2"}) {
+    for (const std::string f : {"model.mat", "model.json", "mtx/A.mtx", "mtx/D.mtx", "csv/A.csv",
+                                "csv/names.json"})
+      EXPECT_TRUE(fs::exists(dir / model / f)) << model << "/" << f;
+  }
+  EXPECT_TRUE(fs::exists(dir / "report.json"));
+  EXPECT_TRUE(fs::exists(dir / "report.md"));
+  const LinearModel back = ImportLinearModel(dir / "model_main" / "model.mat");
+  EXPECT_EQ(back.A, r.main.model.A);
+  const std::string md = ReadText(dir / "report.md");
+  EXPECT_NE(md.find("Trim point"), std::string::npos);
+  EXPECT_NE(md.find("body.vel.x"), std::string::npos);
+}
+
+// analysis.reference = "simulation": the nominal flight to t = 8 s (past the
+// 6 s vertical rise, into the pitch-over) gives a moving, pitched vehicle, and
+// the trim still converges from there.
+TEST(RunCase, SimulationReferenceFliesToTheFlightTimeAndTrims) {
+  VehicleCase c = Liftoff();
+  c.analysis.reference = "simulation";
+  c.analysis.flight_time = 8.0;
+  c.analysis.freq_points = 50;
+  RunCaseOptions o;
+  o.simulation_step = 2e-3;
+  const RunCaseResult r = RunCase(c, o);
+  EXPECT_EQ(r.reference.steps, 4000);
+  const Eigen::VectorXd& x = r.reference.final_state;
+  EXPECT_GT(x(3), 30.0);  // climbing at tens of m/s after 8 s
+  EXPECT_LT(r.trim.trimmed_residual_norm, 1e-9);
+  EXPECT_EQ(ReportJson(r.report)["trim"]["reference"], "simulation");
+  // Not the case's state: the linearisation point has the velocity flown.
+  EXPECT_NEAR(r.trim.point.x(3), x(3), 1e-12);
+  EXPECT_GT(r.main.model.A.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(RunCase, SimulationReferenceNeedsALaterFlightTime) {
+  VehicleCase c = Liftoff();
+  c.analysis.reference = "simulation";
+  c.analysis.flight_time = 0.0;
+  try {
+    RunCase(c);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("analysis.flight_time_s: with reference = \"simulation\""),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A trim that cannot converge (one LM iteration allowed) is an InputError
+// that lists the remaining residuals.
+TEST(RunCase, NonConvergingTrimListsTheResiduals) {
+  RunCaseOptions o;
+  o.trim.max_iterations = 1;
+  try {
+    RunCase(Liftoff(), o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(": trim: trim did not converge (1 iterations"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("residuals above 1e-09 1/s (scaled): "), std::string::npos) << msg;
+  }
+}
+
+// --- The command -------------------------------------------------------------
+
+std::string CopyCase(const fs::path& dir, const std::string& edit_from, const std::string& edit_to) {
+  for (const char* f : {"liftoff_mass.csv", "liftoff_aero.csv"})
+    fs::copy_file(fs::path(LVLIN_SOURCE_DIR) / "cases" / f, dir / f);
+  std::string text = ReadText(kLiftoff);
+  if (!edit_from.empty()) {
+    const size_t at = text.find(edit_from);
+    if (at == std::string::npos) throw std::runtime_error("not in the case: " + edit_from);
+    text.replace(at, edit_from.size(), edit_to);
+  }
+  std::ofstream(dir / "case.toml") << text;
+  return (dir / "case.toml").string();
+}
+
+TEST(RunCommand, LiftoffWritesTheOutputFolder) {
+  const fs::path dir = FreshTempDir("run_cmd_liftoff");
+  const auto r = RunLvlin("run '" + kLiftoff + "' --out out --no-plots", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("lvlin run: wrote out"), std::string::npos) << r.out;
+  for (const std::string f : {"report.json", "report.md", "model_main/model.mat",
+                              "model_gnc.pitch/model.json", "model_actuator.piston1/mtx/A.mtx"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "out" / "report.json"));
+  EXPECT_EQ(j["margins"].size(), 4u);
+  EXPECT_EQ(j["trim"]["reference"], "case");
+}
+
+TEST(RunCommand, UnknownSignalInAnalysisNamesFileLineAndKey) {
+  const fs::path dir = FreshTempDir("run_cmd_signal");
+  const std::string c = CopyCase(dir, "output = \"nozzle.yaw\"", "output = \"nozle.yaw\"");
+  const std::string text = ReadText(c);
+  const size_t at = text.find("output = \"nozle.yaw\"");
+  const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+  const auto r = RunLvlin("run case.toml --out out", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("lvlin: error: case.toml:" + std::to_string(line) +
+                       ": analysis.bode[0].output: unknown signal 'nozle.yaw'; closest known: "
+                       "nozzle.yaw"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(RunCommand, MissingCaseFileExits2AndWritesNothing) {
+  const fs::path dir = FreshTempDir("run_cmd_missing");
+  const auto r = RunLvlin("run nowhere.toml --out out", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("nowhere.toml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// A trim that cannot converge: the rate and stroke limits saturate a piston
+// (a 1 mm stroke limit cannot hold the nozzle against the thrust
+// misalignment), so the rotational rates cannot all vanish.
+TEST(RunCommand, NonConvergingTrimExits2ListsResidualsAndWritesNothing) {
+  const fs::path dir = FreshTempDir("run_cmd_trim");
+  CopyCase(dir, "misalignment_yaw_deg = 0.0", "misalignment_yaw_deg = 3.0");
+  std::string text = ReadText(dir / "case.toml");
+  const std::string from = "stroke_limit_m = 0.141        # vehicles.md §3";
+  const size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "stroke_limit_m = 0.001");
+  std::ofstream(dir / "case.toml") << text;
+  const auto r = RunLvlin("run case.toml --out out", dir);
+  EXPECT_EQ(r.status, 2) << r.err << r.out;
+  EXPECT_NE(r.err.find("trim did not converge"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("residuals above 1e-09 1/s (scaled): "), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace lvlin
