@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <numbers>
 
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
@@ -56,6 +57,26 @@ SimulationResult ReferenceBySimulation(const LaunchVehiclePlant& plant, double f
   return Simulate(plant, plant.InitialState(), so);
 }
 
+TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant) {
+  // Free: every state from the body rates on (rates, nozzle, motors,
+  // controllers, and whatever the plant adds after them) plus the piston
+  // command offsets. Trimmed: the rate of every state from the attitude on,
+  // except the roll acceleration: a single gimballed nozzle has no roll
+  // authority, so like the translational acceleration it is reported and
+  // left as the affine offset (the roll torque of a deflected nozzle is of
+  // second order in the deflection).
+  TrimProblem tp;
+  const auto& specs = plant.tangent_specs();
+  const int roll_acceleration = plant.body_rate().dx;
+  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
+    if (i >= plant.body_rate().dx) tp.free_states.push_back(specs[i].name);
+    if (i != roll_acceleration) tp.residuals.push_back(specs[i].name);
+  }
+  tp.free_signals = {"piston1.cmd", "piston2.cmd"};
+  tp.where = {plant.vehicle().source_file, std::nullopt, "trim"};
+  return tp;
+}
+
 LinearizationRequest MainRequest(const VehicleCase& vehicle) {
   const AnalysisRequest& a = vehicle.analysis;
   LinearizationRequest r;
@@ -106,22 +127,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   }
 
   // Trim, loops closed.
-  TrimProblem tp;
-  const auto& specs = plant.tangent_specs();
-  // Free: every state from the body rates on (rates, nozzle, motors,
-  // controllers, and whatever the plant adds after them) plus the piston
-  // command offsets. Trimmed: the rate of every state from the attitude on,
-  // except the roll acceleration: a single gimballed nozzle has no roll
-  // authority, so like the translational acceleration it is reported and
-  // left as the affine offset (the roll torque of a deflected nozzle is of
-  // second order in the deflection).
-  const int roll_acceleration = plant.body_rate().dx;
-  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    if (i >= plant.body_rate().dx) tp.free_states.push_back(specs[i].name);
-    if (i != roll_acceleration) tp.residuals.push_back(specs[i].name);
-  }
-  tp.free_signals = {"piston1.cmd", "piston2.cmd"};
-  tp.where = {vehicle.source_file, std::nullopt, "trim"};
+  const TrimProblem tp = LauncherTrimProblem(plant);
   out.trim = Trim(plant, t, x_ref, tp, options.trim);
   out.model_evaluations += out.trim.evaluations;
 
@@ -162,7 +168,10 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   for (const LinearizedLoop& loop : out.loops) {
     LoopAnalysis la;
     la.sign = loop.spec.sign;
-    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign);
+    MarginOptions mo;
+    mo.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
+    mo.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, mo);
     la.loop_response = Signed(ComputeBode(loop.taylor.model, 0, 0, f_hz), la.sign);
     rep.loops.push_back(std::move(la));
   }
@@ -258,6 +267,10 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     s.markdown = md;
     rep.sections.push_back(std::move(s));
   }
+  rep.notes.push_back("Crossings are searched over the case's band, " + Num(a.freq_min_hz) + " to " +
+                      Num(a.freq_max_hz) + " Hz (analysis.freq_min_hz, freq_max_hz); the static "
+                      "crossover at 0 Hz is L(0) of the frozen-time model, which includes the "
+                      "slow translational (drift, gravity) dynamics.");
   rep.notes.push_back("GNC and actuator loops: L = sign * G(output <- input) of each loop's own "
                       "model (model_<loop>), sign -1 because the plant closes an opened loop "
                       "with u = +y.");

@@ -13,15 +13,17 @@
 //      rates, motor-screw positions and rates, controller states and the
 //      offsets of piston1.cmd / piston2.cmd (the trim command that holds the
 //      nozzle deflection balancing the moments); residuals are the rates of
-//      attitude, body rates, nozzle, motor-screw and controller states. The
-//      position and velocity rates (the vehicle accelerates) stay untrimmed
-//      and are reported as the affine offset.
+//      attitude, pitch and yaw body rates, nozzle, motor-screw and controller
+//      states. The position and velocity rates (the vehicle accelerates) and
+//      the roll acceleration (no roll authority) stay untrimmed and are
+//      reported as the affine offset.
 //   3. Main model: analysis.inputs / outputs / openings (default: TVC closed,
 //      GNC open at gnc.piston_cmd, the issue's input and output lists).
 //   4. One model per analysis loop (its input, output and openings), e.g.
 //      the GNC pitch and yaw loops broken at gnc.pitch_cmd / gnc.yaw_cmd and
 //      the actuator loops broken at pistonN.motor_cmd (GNC open): margins at
-//      every crossing of L = sign * G.
+//      every crossing of L = sign * G inside the case's band
+//      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0).
 //   5. Eigen table and Bode pairs on the main model, on the case's grid.
 //
 // Errors: InputError for a bad case or request (unknown signal names with
@@ -68,6 +70,11 @@ struct RunCaseResult {
   AnalysisReport report;     ///< everything but plots
   long model_evaluations = 0;  ///< trim + every linearisation
 };
+
+/// The trim of step 2 (header comment): free body rates and every state
+/// after them plus the piston1.cmd / piston2.cmd offsets; residuals the rates
+/// of the attitude and every state after it except the roll acceleration.
+TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant);
 
 /// The main request and loops of `vehicle.analysis`, with the defaults of
 /// issue 3 where the case gives none.

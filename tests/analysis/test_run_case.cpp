@@ -138,6 +138,7 @@ TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
     bool upper = false;
     for (const PhaseCrossover& p : m.phase_crossovers) {
       EXPECT_TRUE(std::isfinite(p.gain_margin_db));
+      EXPECT_TRUE(p.freq_hz == 0.0 || p.freq_hz >= 0.01) << p.freq_hz;  // the case's band
       if (p.freq_hz > 1.0 && p.freq_hz < 5.0) {
         upper = true;
         EXPECT_GT(p.gain_margin_db, 12.0);
@@ -194,7 +195,10 @@ TEST(RunCase, SimulationReferenceFliesToTheFlightTimeAndTrims) {
   EXPECT_EQ(r.reference.steps, 4000);
   const Eigen::VectorXd& x = r.reference.final_state;
   EXPECT_GT(x(3), 30.0);  // climbing at tens of m/s after 8 s
-  EXPECT_LT(r.trim.trimmed_residual_norm, 1e-9);
+  for (const TrimResidual& res : r.trim.residuals)
+    if (res.trimmed) {
+      EXPECT_LT(std::abs(res.scaled), 1e-9) << res.name;
+    }
   EXPECT_EQ(ReportJson(r.report)["trim"]["reference"], "simulation");
   // Not the case's state: the linearisation point has the velocity flown.
   EXPECT_NEAR(r.trim.point.x(3), x(3), 1e-12);
@@ -233,8 +237,8 @@ TEST(RunCase, NonConvergingTrimListsTheResiduals) {
 // --- The command -------------------------------------------------------------
 
 std::string CopyCase(const fs::path& dir, const std::string& edit_from, const std::string& edit_to) {
-  for (const char* f : {"liftoff_mass.csv", "liftoff_aero.csv"})
-    fs::copy_file(fs::path(LVLIN_SOURCE_DIR) / "cases" / f, dir / f);
+  for (const auto& e : fs::directory_iterator(fs::path(LVLIN_SOURCE_DIR) / "cases"))
+    if (e.path().extension() == ".csv") fs::copy_file(e.path(), dir / e.path().filename());
   std::string text = ReadText(kLiftoff);
   if (!edit_from.empty()) {
     const size_t at = text.find(edit_from);

@@ -33,12 +33,7 @@ const lvlin::VehicleCase& Case() {
 }
 
 lvlin::TrimProblem RotationalTrim(const lvlin::LaunchVehiclePlant& plant) {
-  lvlin::TrimProblem p;
-  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    p.free_states.push_back(plant.tangent_specs()[i].name);
-    p.residuals.push_back(plant.tangent_specs()[i].name);
-  }
-  return p;
+  return lvlin::LauncherTrimProblem(plant);
 }
 
 void BM_PlantEvaluation(benchmark::State& state) {
