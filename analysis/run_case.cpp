@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "analysis/csi.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -14,6 +15,7 @@
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"
 #include "lib/output_dir.h"
+#include "lib/toml_reader.h"
 #include "models/launch_vehicle_plant.h"
 
 namespace lvlin {
@@ -176,6 +178,58 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     rep.loops.push_back(std::move(la));
   }
 
+  // CSI check of the GNC loops: bending modes of the loop's plane (the
+  // eigenvalues whose dominant state is mode.<plane>N...) gain- or
+  // phase-stabilised, rigid and aerodynamic margins, against [criteria].
+  {
+    CsiCriteria criteria;
+    if (!vehicle.source_file.empty() && std::filesystem::exists(vehicle.source_file)) {
+      const TomlDocument doc = TomlDocument::Load(vehicle.source_file);
+      if (auto cr = doc.root().OptionalTable("criteria")) criteria = ReadCsiCriteria(*cr);
+    }
+    CsiOptions co;
+    co.margins.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
+    co.margins.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+    nlohmann::json csi_json = nlohmann::json::array();
+    std::string csi_md;
+    for (const LinearizedLoop& loop : out.loops) {
+      if (loop.spec.name.rfind("gnc.", 0) != 0) continue;
+      const std::string plane = loop.spec.name.substr(4);
+      std::vector<CsiMode> modes;
+      for (const EigenEntry& e : ComputeEigenTable(loop.taylor.model)) {
+        if (!(e.value.imag() > 0) || e.dominant.empty()) continue;
+        const std::string& state = e.dominant.front();
+        if (state.rfind("mode." + plane, 0) != 0) continue;
+        const CsiMode mode{state.substr(0, state.find(".eta")), e.freq_hz, std::max(0.0, e.damping)};
+        // A mode's shape also dominates coupled (nozzle, actuator) roots;
+        // the bending root is the least damped of them.
+        auto same = std::find_if(modes.begin(), modes.end(),
+                                 [&](const CsiMode& m) { return m.name == mode.name; });
+        if (same == modes.end()) {
+          modes.push_back(mode);
+        } else if (mode.damping_ratio < same->damping_ratio) {
+          *same = mode;
+        }
+      }
+      std::sort(modes.begin(), modes.end(),
+                [](const CsiMode& x, const CsiMode& y) { return x.freq_hz < y.freq_hz; });
+      const CsiReport csi = AnalyzeCsi(loop.taylor.model, 0, 0, loop.spec.sign, modes, criteria, co);
+      nlohmann::json j = CsiJson(csi);
+      j["loop"] = loop.spec.name;
+      csi_json.push_back(j);
+      csi_md += "### " + loop.spec.name + "\n\n" + CsiMarkdown(csi) + "\n";
+      out.csi.push_back(csi);
+    }
+    if (!csi_json.empty()) {
+      ReportSection s;
+      s.name = "csi";
+      s.title = "Control-structure interaction";
+      s.json = csi_json;
+      s.markdown = csi_md;
+      rep.sections.push_back(std::move(s));
+    }
+  }
+
   // Trim point and residuals.
   const TrimResult& tr = out.trim;
   {
@@ -237,7 +291,8 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
                      "| free variable | unit | initial | trimmed |\n|---|---|---|---|\n";
     for (const TrimVariable& v : tr.variables)
       md += "| " + v.name + " | " + v.unit + " | " + Num(v.initial) + " | " + Num(v.final) + " |\n";
-    rep.sections.front().markdown = md;
+    for (ReportSection& sec : rep.sections)
+      if (sec.name == "trim") sec.markdown = md;
   }
   {
     ReportSection s;

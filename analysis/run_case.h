@@ -25,6 +25,11 @@
 //      every crossing of L = sign * G inside the case's band
 //      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0).
 //   5. Eigen table and Bode pairs on the main model, on the case's grid.
+//   6. CSI check (analysis/csi.h) of every GNC loop (loop name gnc.<plane>):
+//      the bending modes of that plane (eigenvalues whose dominant state is
+//      mode.<plane>N), the rigid-body and aerodynamic margins, against the
+//      optional [criteria] section (lvlin defaults otherwise); report
+//      section "csi".
 //
 // Errors: InputError for a bad case or request (unknown signal names with
 // their location), a trim that does not converge (remaining residuals
@@ -34,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/csi.h"
 #include "analysis/report.h"
 #include "lib/linear_model.h"
 #include "linearize/linearize.h"
@@ -67,6 +73,7 @@ struct RunCaseResult {
   LinearizationRequest main_request;
   TaylorApproximation main;  ///< main model and its affine offset
   std::vector<LinearizedLoop> loops;
+  std::vector<CsiReport> csi;  ///< CSI check of each GNC loop (gnc.*), criteria from [criteria]
   AnalysisReport report;     ///< everything but plots
   long model_evaluations = 0;  ///< trim + every linearisation
 };

@@ -698,6 +698,13 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
   if (auto m = root.OptionalTable("modes"))
     c.modes = std::make_shared<const ModalData>(ReadModalSection(*m, doc));
   ReadAnalysis(root.Table("analysis"), c.initial.time, c.analysis, out.signal_names);
+  // [criteria] (optional): CSI criteria, read by `lvlin run` through
+  // analysis/csi.h ReadCsiCriteria; checked here so `lvlin check` sees them.
+  if (auto cr = root.OptionalTable("criteria")) {
+    for (const char* key : {"flex_gain_attenuation_db", "flex_phase_margin_deg", "rigid_gain_margin_db",
+                            "rigid_phase_margin_deg", "aero_gain_margin_db"})
+      if (cr->Has(key)) cr->Number(key, NumberRule::kPositive);
+  }
   doc.RejectUnknownKeys();
   return out;
 }

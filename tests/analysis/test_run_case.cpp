@@ -238,6 +238,26 @@ TEST(RunCase, NonConvergingTrimListsTheResiduals) {
   }
 }
 
+// The CSI check of the GNC loops: one report per loop, the first bending
+// mode of the loop's plane (mode.pitch1 in the pitch loop) checked, criteria
+// labelled as lvlin defaults when the case has no [criteria].
+TEST(RunCase, CsiChecksTheGncLoopsBendingModes) {
+  const RunCaseResult& r = LiftoffRun();
+  ASSERT_EQ(r.csi.size(), 2u);
+  EXPECT_EQ(r.csi[0].input, "gnc.pitch_cmd");
+  ASSERT_FALSE(r.csi[0].modes.empty());
+  EXPECT_EQ(r.csi[0].modes[0].name, "mode.pitch1");
+  ASSERT_EQ(r.csi[0].modes.size(), 3u);  // three modes per plane, each once
+  for (const CsiModeResult& m : r.csi[0].modes) EXPECT_EQ(m.name.rfind("mode.pitch", 0), 0u);
+  EXPECT_EQ(r.csi[0].modes[2].name, "mode.pitch3");
+  EXPECT_TRUE(r.csi[0].criteria.user_set.empty());
+  const nlohmann::json j = ReportJson(r.report);
+  ASSERT_TRUE(j.contains("csi"));
+  EXPECT_EQ(j["csi"].size(), 2u);
+  EXPECT_EQ(j["csi"][1]["loop"], "gnc.yaw");
+  EXPECT_NE(ReportMarkdown(r.report).find("(lvlin default)"), std::string::npos);
+}
+
 // --- The command -------------------------------------------------------------
 
 std::string CopyCase(const fs::path& dir, const std::string& edit_from, const std::string& edit_to) {
@@ -307,6 +327,21 @@ TEST(RunCommand, NonConvergingTrimExits2ListsResidualsAndWritesNothing) {
   EXPECT_NE(r.err.find("trim did not converge"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("residuals above 1e-09 1/s (scaled): "), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+
+TEST(RunCommand, CriteriaFromTheCaseAndBadCriteriaKeys) {
+  const fs::path dir = FreshTempDir("run_cmd_criteria");
+  CopyCase(dir, "[analysis]\n", "[criteria]\nrigid_phase_margin_deg = 35.0\n\n[analysis]\n");
+  const auto ok = RunLvlin("run case.toml --out out --no-plots", dir);
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ReadText(dir / "out" / "report.md").find("35 deg (case)"), std::string::npos);
+  const fs::path bad = FreshTempDir("run_cmd_criteria_bad");
+  CopyCase(bad, "[analysis]\n", "[criteria]\nrigid_phase_margn_deg = 35.0\n\n[analysis]\n");
+  const auto r = RunLvlin("run case.toml --out out", bad);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(": criteria.rigid_phase_margn_deg: unknown key"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(bad / "out"));
 }
 
 }  // namespace
