@@ -87,6 +87,11 @@
 //   kSchur  eliminate the identity block: (M_rr - M_re M_er) u_r' = f_r - M_re f_e,
 //           eta'' = f_e - M_er u_r', O(n) (an 8 x 8 factorisation).
 // With n = 0 kSchur is the rigid 8 x 8 LDLT bit for bit.
+// Positive definiteness needs the nozzle rows' Schur complement, about
+// J_pivot - sum_k (m l_n d_k(P) - J_pivot g_k(P))^2 for a pitch axis, to stay
+// positive: true for modal data of a structure that carries the locked
+// nozzle's inertia (the modes' completeness bounds the sum), not for
+// arbitrary shapes with large slopes at the pivot (Solve throws).
 
 #include <Eigen/Dense>
 

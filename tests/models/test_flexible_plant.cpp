@@ -16,6 +16,7 @@
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
+#include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/reference_vehicles.h"
 #include "tests/models/flexible_fixtures.h"
@@ -63,7 +64,7 @@ TrimProblem RotationalTrim(const LaunchVehiclePlant& plant) {
   TrimProblem p;
   for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
     if (i >= plant.body_rate().dx) p.free_states.push_back(plant.tangent_specs()[i].name);
-    p.residuals.push_back(plant.tangent_specs()[i].name);
+    if (i != plant.body_rate().dx) p.residuals.push_back(plant.tangent_specs()[i].name);  // no roll authority
   }
   p.free_signals = {"piston1.cmd", "piston2.cmd"};
   return p;
@@ -146,6 +147,45 @@ TEST(FlexiblePlant, DenseAndSchurFormulationsAgreeTo1e10) {
     EXPECT_LT(h, 1e-10 * va.all_computed().cwiseAbs().maxCoeff());
   }
   RecordProperty("worst_relative_difference", Sci(worst));
+}
+
+// Both formulations give the same linear model of the shipped flexible
+// lift-off case (30 slices, 3 modes per plane), trimmed the same way.
+TEST(FlexiblePlant, DenseAndSchurGiveTheSameLinearModelOfTheLiftoffCase) {
+  VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  ASSERT_EQ(c.model.formulation, ModelParams::Formulation::kSchur);
+  const LaunchVehiclePlant schur(c);
+  c.model.formulation = ModelParams::Formulation::kDense;
+  const LaunchVehiclePlant dense(c);
+  ASSERT_EQ(schur.num_modes(), 6);
+  const TrimResult tr = Trim(schur, 0.0, schur.InitialState(), RotationalTrim(schur));
+  LinearizationRequest req;
+  req.inputs = c.analysis.inputs;
+  req.outputs = c.analysis.outputs;
+  req.openings = c.analysis.openings;
+  const LinearModel a = Linearize(schur, tr.point, req), b = Linearize(dense, tr.point, req);
+  auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    return (x - y).cwiseAbs().maxCoeff() / std::max(x.cwiseAbs().maxCoeff(), 1e-300);
+  };
+  // Central differences of two derivatives equal to round-off: the models
+  // agree to the differencing noise (steps 1e-6 of the scales).
+  EXPECT_LT(rel(a.A, b.A), 1e-8);
+  EXPECT_LT(rel(a.B, b.B), 1e-8);
+  EXPECT_LT(rel(a.C, b.C), 1e-8);
+  RecordProperty("relative_difference_A", Sci(rel(a.A, b.A)));
+  // The lift-off bending modes are in the eigen table, near their input
+  // frequencies (thrust, nozzle and actuator coupling move them a little).
+  const std::vector<EigenEntry> table = ComputeEigenTable(a, 1);
+  const ModalCondition m = schur.ModesAt(0.0).condition();
+  for (const BendingMode& mode : m.modes) {
+    const double f = mode.omega_rad_s / (2 * M_PI);
+    bool found = false;
+    for (const EigenEntry& e : table)
+      if (!e.dominant.empty() && e.dominant[0].rfind("mode." + mode.name + ".", 0) == 0 &&
+          std::abs(e.freq_hz - f) < 0.1 * f)
+        found = true;
+    EXPECT_TRUE(found) << mode.name << " at " << f << " Hz";
+  }
 }
 
 // The bordered mass matrix is symmetric positive definite with the identity
