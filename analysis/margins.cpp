@@ -120,9 +120,16 @@ struct Sample {
   cd l;
 };
 
+// The loop, exact (FrequencyResponseEvaluator: Hessenberg or sparse) and,
+// for large models, a modal (partial-fraction) form for scanning:
+//   L(s) = sign * (d + sum_k r_k / (s - lambda_k)),  r_k = (c V)_k (V^-1 b)_k
+// with A = V diag(lambda) V^-1, O(n) per frequency instead of O(n^2). The
+// scan places the brackets; every crossing is then refined on the exact
+// response (a bracket of the scan is re-bracketed on the exact L).
 class SisoLoop {
  public:
-  SisoLoop(const LinearModel& siso, double sign) : eval_(siso), sign_(sign) {}
+  SisoLoop(const LinearModel& siso, double sign, FrequencyResponseOptions fr)
+      : eval_(siso, fr), sign_(sign) {}
   cd L(double w) const {
     ++evaluations_;
     return sign_ * eval_.Evaluate(0, 0, w);
@@ -133,10 +140,36 @@ class SisoLoop {
   }
   long evaluations() const { return evaluations_; }
 
+  bool modal() const { return modal_; }
+  void SetModal(Eigen::VectorXcd lambda, Eigen::VectorXcd residues, double d) {
+    lambda_ = std::move(lambda);
+    residues_ = std::move(residues);
+    d_ = d;
+    modal_ = true;
+  }
+  cd ModalAt(cd s) const {
+    ++evaluations_;
+    cd g = d_;
+    for (Eigen::Index k = 0; k < lambda_.size(); ++k) {
+      const cd den = s - lambda_[k];
+      if (den == 0.0) throw InputError("pole of the modal form");
+      g += residues_[k] / den;
+    }
+    if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) {
+      throw InputError("pole of the modal form");
+    }
+    return sign_ * g;
+  }
+  cd Scan(double w) const { return modal_ ? ModalAt(cd(0, w)) : L(w); }
+  cd ScanAt(cd s) const { return modal_ ? ModalAt(s) : LAt(s); }
+
  private:
   FrequencyResponseEvaluator eval_;
   double sign_;
   mutable long evaluations_ = 0;
+  bool modal_ = false;
+  Eigen::VectorXcd lambda_, residues_;
+  double d_ = 0.0;
 };
 
 double WrapDeg180(double deg) {  // into (-180, 180]
@@ -174,7 +207,7 @@ bool Refine(const SisoLoop& loop, std::vector<Sample>& samples, const MarginOpti
           --budget;
           const double wm = std::sqrt(a.w * b.w);
           try {
-            const cd lm = loop.L(wm);
+            const cd lm = loop.Scan(wm);
             if (std::abs(lm) > 0.0) {
               next.push_back({wm, lm});
               added = true;
@@ -228,7 +261,7 @@ class ArgTracker {
   bool F(cd s, cd& f) {
     if (--budget_ < 0) return false;
     try {
-      f = 1.0 + loop_.LAt(s);
+      f = 1.0 + loop_.ScanAt(s);
     } catch (const InputError&) {
       return false;
     }
@@ -321,12 +354,53 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
                      ": the closed loop is not well posed, 1 + L(infinity) = 0 (D = " + Fmt(d) +
                      ")");
   }
-  const SisoLoop loop(siso, sign);
+  SisoLoop loop(siso, sign, {.method = opt.frequency_response_method});
   const int n = model.num_states();
 
   // --- Open and closed loop eigenvalues -----------------------------------
   const AxisTolerance tol = MakeAxisTolerance(model.A);
-  const Eigen::VectorXcd ol = Eigenvalues(model.A);
+  Eigen::VectorXcd ol;
+  if (n >= opt.modal_scan_min_states && opt.modal_scan_min_states > 0) {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(model.A, /*computeEigenvectors=*/true);
+    if (es.info() != Eigen::Success) {
+      throw std::runtime_error("margins: the QR algorithm did not converge");
+    }
+    ol = es.eigenvalues();
+    const Eigen::MatrixXcd v = es.eigenvectors();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(v);
+    const Eigen::VectorXcd vb = lu.solve(Eigen::VectorXcd(siso.B.col(0).cast<cd>()));
+    const Eigen::VectorXcd cv = (siso.C.row(0).cast<cd>() * v).transpose();
+    SisoLoop trial = loop;
+    trial.SetModal(ol, cv.cwiseProduct(vb), siso.D(0, 0));
+    // Use the modal scan only where it reproduces the exact response: at 24
+    // log-spaced frequencies over the eigenvalue range and at the damped
+    // frequency of the lightly damped modes (zeta < 0.05, up to 40 of them).
+    double worst = 0.0, lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    std::vector<double> check_w;
+    for (const cd& l : ol) {
+      if (std::abs(l) > 0) {
+        lo = std::min(lo, std::abs(l));
+        hi = std::max(hi, std::abs(l));
+      }
+      if (l.imag() > 0 && -l.real() < 0.05 * std::abs(l) && check_w.size() < 40) {
+        check_w.push_back(l.imag() * (1 + 1e-7));
+      }
+    }
+    if (std::isfinite(lo) && hi > 0) {
+      for (int i = 0; i < 24; ++i) check_w.push_back(0.1 * lo * std::pow(100 * hi / lo, i / 23.0));
+    }
+    for (double w : check_w) {
+      try {
+        const cd e = loop.L(w), m = trial.Scan(w);
+        worst = std::max(worst, std::abs(e - m) / std::max(std::abs(e), 1e-300));
+      } catch (const InputError&) {
+        // an axis pole at a check frequency: not a test point
+      }
+    }
+    if (worst < 1e-6) loop = trial;
+  } else {
+    ol = Eigenvalues(model.A);
+  }
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
   const Eigen::VectorXcd cl = Eigenvalues(a_cl);
   res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
@@ -388,7 +462,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   std::vector<Sample> coarse;
   for (double w : grid) {
     try {
-      const cd l = loop.L(w);
+      const cd l = loop.Scan(w);
       if (std::abs(l) > 0.0) coarse.push_back({w, l});
     } catch (const InputError&) {
       // a pole on the axis at w: skipped; crossings next to it are still bracketed
@@ -415,6 +489,30 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   };
   const auto gain_fn = safe(log_gain);
   const auto phase_fn = safe(sin_phase);
+  const auto scan_gain_fn = safe([&](double u) { return std::log(std::abs(loop.Scan(std::exp(u)))); });
+  const auto scan_phase_fn = safe([&](double u) {
+    const cd l = loop.Scan(std::exp(u));
+    return l.imag() / std::abs(l);
+  });
+  // A root of the exact function f in [ua, ub], bracketed from the scan's
+  // root (the same function when there is no modal scan).
+  auto root = [&](const std::function<double(double)>& scan_f, const std::function<double(double)>& f,
+                  double ua, double ub, double fa, double fb) {
+    const double u = Brent(scan_f, ua, ub, fa, fb, xtol);
+    if (!loop.modal()) return u;
+    for (double delta = 1e-9; delta <= 1e-2; delta *= 10) {
+      const double a = std::max(ua, u - delta), b = std::min(ub, u + delta);
+      const double ea = f(a), eb = f(b);
+      if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) {
+        return Brent(f, a, b, ea, eb, xtol);
+      }
+    }
+    const double ea = f(ua), eb = f(ub);
+    if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) {
+      return Brent(f, ua, ub, ea, eb, xtol);
+    }
+    return u;  // rejected by the residual test below if it is no root of L
+  };
 
   std::vector<double> gain_roots, phase_roots;
   double noise_from_w = std::numeric_limits<double>::infinity();
@@ -427,12 +525,12 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     const double ua = std::log(a.w), ub = std::log(b.w);
     const double ga = std::log(std::abs(a.l)), gb = std::log(std::abs(b.l));
     if ((ga < 0) != (gb < 0)) {
-      const double u = Brent(gain_fn, ua, ub, ga, gb, xtol);
+      const double u = root(scan_gain_fn, gain_fn, ua, ub, ga, gb);
       if (std::abs(gain_fn(u)) < 1e-3) gain_roots.push_back(std::exp(u));
     }
     const double pa = a.l.imag() / std::abs(a.l), pb = b.l.imag() / std::abs(b.l);
     if ((pa < 0) != (pb < 0) && (a.l.real() < 0 || b.l.real() < 0)) {
-      const double u = Brent(phase_fn, ua, ub, pa, pb, xtol);
+      const double u = root(scan_phase_fn, phase_fn, ua, ub, pa, pb);
       const double w = std::exp(u);
       const cd l = loop.L(w);
       if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) phase_roots.push_back(w);
@@ -517,7 +615,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     // and zero of 1 + L.
     auto radius = [&](cd centre) {
       double r = std::numeric_limits<double>::infinity();
-      for (const Eigen::VectorXcd* set : {&ol, &cl}) {
+      for (const Eigen::VectorXcd* set : {static_cast<const Eigen::VectorXcd*>(&ol), &cl}) {
         for (const cd& l : *set) {
           const double dist = std::abs(l - centre);
           if (dist > 4.0 * tol.Of(l) + 1e-300) r = std::min(r, dist);

@@ -37,6 +37,12 @@
 //      loop of high relative degree reaches the round-off level of the solve
 //      inside the range, where its phase is noise and depth-first bisection
 //      would cost 2^depth evaluations per grid interval.
+//      For large models (MarginOptions::modal_scan_min_states) steps 1, 2
+//      and 5 run on the modal form of L from one eigen-decomposition, O(n)
+//      per frequency, once it is checked against the exact response; every
+//      bracket is then re-bracketed on the exact response before step 3
+//      (tests/analysis/test_margins_at_size.cpp counts every crossing of a
+//      241-state flexible loop against a brute-force scan, with and without).
 //   2. Sign changes of the smooth functions log|L(jw)| (gain crossings) and
 //      Im L / |L| = sin(arg L) (phase crossings; the wrapped phase is never
 //      used for root finding) bracket the crossings.
@@ -64,6 +70,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/frequency_response.h"
 #include "lib/linear_model.h"
 
 namespace lvlin {
@@ -95,6 +102,15 @@ struct MarginOptions {
   long max_nyquist_evaluations = 200000;
   /// Brent tolerance, relative, on the crossing frequency.
   double rel_tol_freq = 1e-10;
+  /// Large models (n >= modal_scan_min_states; 0 disables): the grid, the
+  /// adaptive bisection and the Nyquist count run on the modal form
+  /// sign (d + sum_k r_k / (s - lambda_k)) from one eigen-decomposition
+  /// (O(n) per frequency), used only if it matches the exact response to
+  /// 1e-6 at check frequencies (lightly damped modes among them); each
+  /// crossing is then re-bracketed and refined by Brent on the exact response.
+  int modal_scan_min_states = 200;
+  /// How the exact response is evaluated (analysis/frequency_response.h).
+  FrequencyResponseMethod frequency_response_method = FrequencyResponseMethod::kAuto;
 };
 
 struct GainCrossover {

@@ -1,6 +1,7 @@
 #include "analysis/sparse_shifted_lu.h"
 
 #include <stdexcept>
+#include <utility>
 #include <string>
 
 #include <klu.h>
@@ -126,6 +127,15 @@ ShiftedSparseLu::Factor::~Factor() {
 ShiftedSparseLu::Factor::Factor(Factor&& other) noexcept
     : owner_(other.owner_), numeric_(other.numeric_), rcond_(other.rcond_) {
   other.numeric_ = nullptr;
+}
+
+ShiftedSparseLu::Factor& ShiftedSparseLu::Factor::operator=(Factor&& other) noexcept {
+  if (this != &other) {
+    std::swap(owner_, other.owner_);
+    std::swap(numeric_, other.numeric_);
+    std::swap(rcond_, other.rcond_);
+  }
+  return *this;
 }
 
 long ShiftedSparseLu::Factor::lu_nonzeros() const {

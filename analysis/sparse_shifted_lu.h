@@ -47,7 +47,7 @@ class ShiftedSparseLu {
    public:
     ~Factor();
     Factor(Factor&& other) noexcept;
-    Factor& operator=(Factor&&) = delete;
+    Factor& operator=(Factor&& other) noexcept;
     Factor(const Factor&) = delete;
 
     /// False if KLU met an exactly zero pivot (s is an eigenvalue of A to

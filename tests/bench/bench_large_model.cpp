@@ -12,7 +12,8 @@
 //   LU       dense complex LU of (j w I - A), O(n^3) (every 100th frequency)
 // with the ratios, the largest relative disagreement with the dense LU (on
 // its subset and right at the damped frequencies of the 8 lightest-damped
-// modes below 2 Hz) and the memory of each path.
+// modes below 2 Hz), the memory of each path, and the margins of two loops
+// through the model (every crossing) with the modal scan and without.
 //
 // Run: build/tests/bench_large_model   (Release build; ~1 minute on 2 cores)
 
@@ -29,6 +30,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "analysis/frequency_response.h"
+#include "analysis/margins.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "tests/analysis/large_models.h"
 
@@ -156,5 +158,19 @@ int main() {
               sparse.memory_bytes() / 1e6, static_cast<long>(sm.A.nonZeros()), f.lu_nonzeros(),
               hess.memory_bytes() / 1e6, rss_start, rss_sparse, MaxRssMb());
 
+  // --- Margins of loops through the model ----------------------------------
+  for (const auto& [input, output] : {std::pair{0, 0}, std::pair{1, 2}}) {
+    for (int modal_min : {200, 0}) {
+      lvlin::MarginOptions opt;
+      opt.modal_scan_min_states = modal_min;
+      auto m0 = Clock::now();
+      const lvlin::LoopMargins lm = lvlin::ComputeLoopMargins(dm, input, output, +1.0, opt);
+      auto m1 = Clock::now();
+      std::printf("margins u%d -> y%d (%s): %zu gain crossovers, %zu phase crossovers, "
+                  "%.1f s\n",
+                  input + 1, output + 1, modal_min ? "modal scan, exact refinement" : "exact scan",
+                  lm.gain_crossovers.size(), lm.phase_crossovers.size(), Seconds(m0, m1));
+    }
+  }
   return 0;
 }
