@@ -404,12 +404,24 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
   const Eigen::VectorXcd cl = Eigenvalues(a_cl);
   res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
+  const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);
+  auto slow = [slow_limit](cd l) { return std::abs(l) < slow_limit; };
   for (const cd& l : ol) {
+    if (slow(l)) {
+      ++res.open_loop_slow_poles;
+      continue;
+    }
     if (tol.Unstable(l)) ++res.open_loop_unstable_poles;
     if (tol.OnAxis(l)) ++res.open_loop_imaginary_axis_poles;
   }
   const AxisTolerance tol_cl = MakeAxisTolerance(a_cl);
+  double slow_cl_max_re = -std::numeric_limits<double>::infinity();
   for (const cd& l : cl) {
+    if (slow(l)) {
+      ++res.closed_loop_slow_poles;
+      slow_cl_max_re = std::max(slow_cl_max_re, l.real());
+      continue;
+    }
     if (tol_cl.Unstable(l)) ++res.closed_loop_unstable_poles;
     if (tol_cl.OnAxis(l)) ++res.closed_loop_imaginary_axis_poles;
   }
@@ -421,7 +433,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   const double bc = siso.B.norm() * siso.C.norm();
   double lo_scale = std::numeric_limits<double>::infinity(), hi_scale = 0.0;
   for (const cd& l : ol) {
-    if (tol.AtOrigin(l)) continue;
+    if (tol.AtOrigin(l) || slow(l)) continue;
     lo_scale = std::min(lo_scale, std::abs(l));
     hi_scale = std::max(hi_scale, std::abs(l));
   }
@@ -589,6 +601,14 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   // --- Nyquist count -----------------------------------------------------------
   // Upper half of the contour; the lower half mirrors it (F(conj s) = conj F(s)),
   // so the counter-clockwise winding number is (arg change over the upper half) / pi.
+  if (res.open_loop_slow_poles > 0 || res.closed_loop_slow_poles > 0) {
+    note += std::to_string(res.closed_loop_slow_poles) + " closed-loop and " +
+            std::to_string(res.open_loop_slow_poles) + " open-loop pole(s) slower than " +
+            Fmt(slow_limit / (2 * kPi), 3) + " Hz (slow trajectory dynamics";
+    if (res.closed_loop_slow_poles > 0)
+      note += "; largest closed-loop real part " + Fmt(slow_cl_max_re, 3) + " rad/s";
+    note += ") are left out of the verdict and the Nyquist count. ";
+  }
   if (res.closed_loop_imaginary_axis_poles > 0) {
     res.nyquist_consistent = false;
     note += "The closed loop has " + std::to_string(res.closed_loop_imaginary_axis_poles) +
@@ -596,10 +616,10 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
             "defined. ";
   } else {
     // Axis poles of the open loop: at the origin, and at +j w_k.
-    bool origin_pole = false;
+    bool origin_pole = res.open_loop_slow_poles > 0 || res.closed_loop_slow_poles > 0;
     std::vector<double> axis_w;
     for (const cd& l : ol) {
-      if (!tol.OnAxis(l)) continue;
+      if (slow(l) || !tol.OnAxis(l)) continue;
       if (tol.AtOrigin(l)) {
         origin_pole = true;
       } else if (l.imag() > 0) {
@@ -628,7 +648,16 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     bool ok = true;
     double w_start = 0.0;
     if (origin_pole) {
-      const double r0 = radius(0.0);
+      double r0 = radius(0.0);
+      if (res.open_loop_slow_poles > 0 || res.closed_loop_slow_poles > 0) {
+        // Around the whole slow cluster: between the limit and the nearest
+        // pole of L or zero of 1 + L outside it.
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const Eigen::VectorXcd* set : {&ol, &cl})
+          for (const cd& l : *set)
+            if (!slow(l)) nearest = std::min(nearest, std::abs(l));
+        r0 = std::isfinite(nearest) ? std::sqrt(slow_limit * nearest) : 2.0 * slow_limit;
+      }
       ok = tracker.Track([&](double th) { return std::polar(r0, th); }, 0.0, kPi / 2, 16);
       w_start = r0;
     }

@@ -111,6 +111,14 @@ struct MarginOptions {
   int modal_scan_min_states = 200;
   /// How the exact response is evaluated (analysis/frequency_response.h).
   FrequencyResponseMethod frequency_response_method = FrequencyResponseMethod::kAuto;
+  /// Poles (open or closed loop) with |s| below this (rad/s) are slow
+  /// trajectory dynamics, not attitude-loop stability: a launcher's frozen
+  /// model keeps position, roll and the gravity-gradient (altitude) pole,
+  /// sqrt(2 g / R) = 1.75e-3 rad/s, whose time constants exceed the flight
+  /// phase. They are counted apart (open/closed_loop_slow_poles), left out
+  /// of P, Z and the verdict, and the Nyquist contour is indented around the
+  /// whole cluster |s| < limit at the origin. 0: no pole is slow.
+  double slow_pole_limit_rad_s = 0.0;
 };
 
 struct GainCrossover {
@@ -133,6 +141,8 @@ struct LoopMargins {
   int closed_loop_unstable_poles = 0;  ///< Z: Re > 0 of A_cl (all loops closed)
   int open_loop_imaginary_axis_poles = 0;  ///< indented around in the Nyquist count
   int closed_loop_imaginary_axis_poles = 0;  ///< marginal closed-loop poles
+  int open_loop_slow_poles = 0;    ///< |s| < MarginOptions::slow_pole_limit_rad_s, not in P
+  int closed_loop_slow_poles = 0;  ///< |s| < MarginOptions::slow_pole_limit_rad_s, not in Z
   int nyquist_encirclements = 0;       ///< N: clockwise encirclements of -1 by L
   bool nyquist_consistent = false;     ///< N == Z - P
   std::vector<std::complex<double>> closed_loop_poles;  ///< eigenvalues of A_cl

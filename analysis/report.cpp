@@ -125,6 +125,8 @@ json MarginsJson(const LoopAnalysis& loop) {
               {"closed_loop_stable", m.closed_loop_stable},
               {"open_loop_unstable_poles", m.open_loop_unstable_poles},
               {"closed_loop_unstable_poles", m.closed_loop_unstable_poles},
+              {"open_loop_slow_poles", m.open_loop_slow_poles},
+              {"closed_loop_slow_poles", m.closed_loop_slow_poles},
               {"nyquist_consistent", m.nyquist_consistent},
               {"nyquist_encirclements", m.nyquist_encirclements},
               {"closed_loop_poles", poles},
@@ -194,7 +196,12 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
      << "- Loop transfer: " << DescribeLoop(loop) << ".\n"
      << "- Closed loop: " << (m.closed_loop_stable ? "**stable**" : "**UNSTABLE**") << " ("
      << m.closed_loop_unstable_poles << " unstable closed-loop poles; "
-     << m.open_loop_unstable_poles << " unstable open-loop poles).\n"
+     << m.open_loop_unstable_poles << " unstable open-loop poles"
+     << (m.closed_loop_slow_poles + m.open_loop_slow_poles > 0
+             ? "; " + std::to_string(m.closed_loop_slow_poles) + " closed-loop and " +
+                   std::to_string(m.open_loop_slow_poles) + " open-loop slow poles set apart"
+             : std::string())
+     << ").\n"
      << "- Nyquist count " << (m.nyquist_consistent ? "consistent" : "**inconsistent**")
      << " with the closed-loop eigenvalues.\n";
   // The binding margins in launcher vocabulary: the smallest gain-reduction

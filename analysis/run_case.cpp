@@ -173,6 +173,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     MarginOptions mo;
     mo.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
     mo.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+    mo.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, mo);
     la.loop_response = Signed(ComputeBode(loop.taylor.model, 0, 0, f_hz), la.sign);
     rep.loops.push_back(std::move(la));

@@ -264,6 +264,10 @@ struct AnalysisRequest {
   double freq_min_hz = 0.01;
   double freq_max_hz = 1000.0;
   int freq_points = 400;
+  /// Poles slower than this (Hz) are slow trajectory dynamics (position,
+  /// roll, the gravity-gradient altitude pole), kept in the model but left
+  /// out of the loop verdicts (analysis/margins.h). 0: none.
+  double slow_pole_limit_hz = 1e-3;
 };
 
 /// Everything one case file describes.

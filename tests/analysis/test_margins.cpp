@@ -228,6 +228,63 @@ TEST(Margins, RigidLauncherPitchLoopHasNegativeStaticAndPositiveHighFrequencyMar
   }
 }
 
+// A launcher's frozen model keeps slow trajectory states: lateral drift
+// z' = g theta (an integrator the attitude loop does not govern) and the
+// altitude pair h'' = (2 g / R) h of the gravity gradient, poles at 0 and
+// +-sqrt(2 g / R) = +-1.755e-3 rad/s. Taken as they are, they make the
+// closed loop "unstable"; with the slow-pole limit (1 mHz) they are set
+// apart, the verdict and the Nyquist count are those of the attitude loop,
+// and the margins do not move.
+TEST(Margins, SlowTrajectoryPolesAreSetApartFromTheVerdict) {
+  const double mu_alpha = 3.75, mu_c = 4.54, k_a = 2.0, k_r = 0.4, tau = 0.05, k_c = 30.0;
+  const LinearModel base = LauncherPitchLoop(mu_alpha, mu_c, k_a, k_r, k_c, tau);
+  const double g = 9.81, r_earth = 6.371e6, w_h = std::sqrt(2 * g / r_earth);
+  LinearModel m = base;
+  const int n = 7;
+  m.A = Eigen::MatrixXd::Zero(n, n);
+  m.A.topLeftCorner(4, 4) = base.A;
+  m.A(4, 0) = g;          // drift velocity from the attitude
+  m.A(5, 6) = 1;          // h' = v
+  m.A(6, 5) = w_h * w_h;  // v' = (2 g / R) h
+  m.B = Eigen::MatrixXd::Zero(n, 1);
+  m.B.topRows(4) = base.B;
+  m.C = Eigen::MatrixXd::Zero(1, n);
+  m.C.leftCols(4) = base.C;
+  m.state_names = {"body.pitch", "body.rate.q", "nozzle.pitch", "gnc.rate_filter",
+                   "body.vel.z", "body.pos.x", "body.vel.x"};
+  m = testing::Named(m);
+
+  const LoopMargins ref = ComputeLoopMargins(base, 0, 0);
+  const LoopMargins raw = ComputeLoopMargins(m, 0, 0);
+  EXPECT_FALSE(raw.closed_loop_stable);
+  EXPECT_EQ(raw.closed_loop_unstable_poles, 1);  // the altitude pole
+  EXPECT_EQ(raw.open_loop_slow_poles, 0);
+
+  MarginOptions opt;
+  opt.slow_pole_limit_rad_s = 2 * kPi * 1e-3;
+  const LoopMargins set_apart = ComputeLoopMargins(m, 0, 0, +1.0, opt);
+  EXPECT_TRUE(set_apart.closed_loop_stable) << set_apart.note;
+  EXPECT_EQ(set_apart.open_loop_slow_poles, 3);
+  EXPECT_EQ(set_apart.closed_loop_slow_poles, 3);
+  EXPECT_EQ(set_apart.open_loop_unstable_poles, 1);  // the aerodynamic divergence only
+  EXPECT_EQ(set_apart.closed_loop_unstable_poles, 0);
+  EXPECT_EQ(set_apart.nyquist_encirclements, -1);
+  EXPECT_TRUE(set_apart.nyquist_consistent) << set_apart.note;
+  EXPECT_NE(set_apart.note.find("3 closed-loop and 3 open-loop pole(s) slower than 0.001 Hz"),
+            std::string::npos)
+      << set_apart.note;
+  // The crossings are those of the attitude loop (the drift integrator,
+  // unobservable here, only hides the static crossover at 0 Hz, as in the
+  // raw model) and do not depend on the limit.
+  ASSERT_EQ(set_apart.gain_crossovers.size(), 1u);
+  EXPECT_NEAR(set_apart.gain_crossovers[0].phase_margin_deg, ref.gain_crossovers[0].phase_margin_deg,
+              1e-8);
+  ASSERT_EQ(set_apart.phase_crossovers.size(), raw.phase_crossovers.size());
+  ASSERT_FALSE(set_apart.phase_crossovers.empty());
+  EXPECT_NEAR(set_apart.phase_crossovers.back().gain_margin_db,
+              ref.phase_crossovers.back().gain_margin_db, 1e-8);
+}
+
 // Without the roll-off (pure PD, first-order actuator) the phase is
 // -180 + atan(K_R w) - atan(w/K_c) > -180 for all w > 0 when K_R K_c > 1:
 // Routh on s^3 + K_c s^2 + (k K_A K_c mu_c K_R - mu_alpha) s + K_c (k K_A mu_c
