@@ -267,7 +267,7 @@ struct AnalysisRequest {
   /// Poles slower than this (Hz) are slow trajectory dynamics (position,
   /// roll, the gravity-gradient altitude pole), kept in the model but left
   /// out of the loop verdicts (analysis/margins.h). 0: none.
-  double slow_pole_limit_hz = 1e-3;
+  double slow_pole_limit_hz = 2e-3;
 };
 
 /// Everything one case file describes.
