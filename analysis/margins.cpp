@@ -653,9 +653,10 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
         // Around the whole slow cluster: between the limit and the nearest
         // pole of L or zero of 1 + L outside it.
         double nearest = std::numeric_limits<double>::infinity();
-        for (const Eigen::VectorXcd* set : {&ol, &cl})
-          for (const cd& l : *set)
-            if (!slow(l)) nearest = std::min(nearest, std::abs(l));
+        for (const cd& l : ol)
+          if (!slow(l)) nearest = std::min(nearest, std::abs(l));
+        for (const cd& l : cl)
+          if (!slow(l)) nearest = std::min(nearest, std::abs(l));
         r0 = std::isfinite(nearest) ? std::sqrt(slow_limit * nearest) : 2.0 * slow_limit;
       }
       ok = tracker.Track([&](double th) { return std::polar(r0, th); }, 0.0, kPi / 2, 16);
