@@ -303,7 +303,9 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
 // ---- Nichols --------------------------------------------------------------
 
 PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
-                       const std::filesystem::path& stem, const PlotOptions& options) {
+                       const std::filesystem::path& stem, const PlotOptions& options,
+                       const std::vector<NicholsZone>& zones,
+                       const std::vector<NicholsMark>& marks_in) {
   PlotResult result;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<std::vector<double>> rows;
@@ -371,6 +373,19 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
     ymin = std::min(ymin, y);
     ymax = std::max(ymax, y);
   }
+  std::vector<std::vector<double>> mode_rows;
+  for (const auto& m : marks_in) {
+    if (!(Finite(m.phase_deg) && Finite(m.gain_db))) continue;
+    double near = PhaseAt(loop, m.freq_hz);
+    if (!Finite(near)) near = mean_phase;
+    const double x = NearestBranch(m.phase_deg, near);
+    mode_rows.push_back({x, m.gain_db});
+    marks.push_back({m.label, x, m.gain_db, 1.0});
+    xmin = std::min(xmin, x);
+    xmax = std::max(xmax, x);
+    ymin = std::min(ymin, m.gain_db);
+    ymax = std::max(ymax, m.gain_db);
+  }
   ymin = std::min(ymin, 0.0);
   ymax = std::max(ymax, 0.0);
   // Critical points -180 + k*360 within the phase range (at least one).
@@ -419,6 +434,35 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
   if (!gc_rows.empty()) DataBlock(data, "gc", gc_rows);
   if (!pc_rows.empty()) DataBlock(data, "pc", pc_rows);
   if (!decade_rows.empty()) DataBlock(data, "dec", decade_rows);
+  if (!mode_rows.empty()) DataBlock(data, "modes", mode_rows);
+
+  // Exclusion zones around every critical point on the chart, behind the curve.
+  std::ostringstream zone_objects;
+  {
+    static const char* const kZoneColours[] = {"#fdae61", "#abd9e9", "#d9d9d9"};
+    int object_id = 1;
+    const double y_lo = ymin - ypad, y_hi = ymax + ypad;
+    for (std::size_t z = 0; z < zones.size(); ++z) {
+      const NicholsZone& zone = zones[z];
+      const double g_lo = std::max(zone.gain_min_db, y_lo);
+      const double g_hi = std::min(zone.gain_max_db, y_hi);
+      if (!(g_hi > g_lo) || !(zone.phase_max_deg > zone.phase_min_deg)) continue;
+      bool labelled = false;
+      for (const auto& c : crit_rows) {
+        const double shift = c[0] + 180.0;
+        zone_objects << "set object " << object_id++ << " rect from " << zone.phase_min_deg + shift
+                     << "," << g_lo << " to " << zone.phase_max_deg + shift << "," << g_hi
+                     << " back fc rgb '" << kZoneColours[std::min<std::size_t>(z, 2)]
+                     << "' fs transparent solid 0.35 border lc rgb '#808080'\n";
+        if (!labelled) {
+          zone_objects << "set label " << label_id++ << " " << GpQuote(zone.label + " zone")
+                       << " at " << zone.phase_min_deg + shift << "," << g_hi
+                       << " left offset char 0.3, char -0.8 front font ',9' textcolor rgb '#404040'\n";
+          labelled = true;
+        }
+      }
+    }
+  }
 
   std::string verdict = margins.closed_loop_stable ? "closed loop stable" : "closed loop UNSTABLE";
   verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) +
@@ -437,7 +481,8 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
        << "set key outside below horizontal noenhanced spacing 1.3\n"
        << "set label " << label_id++ << " " << GpQuote(verdict)
        << " at graph 0.01, graph 0.97 left front\n"
-       << labels.str() << decade_labels.str() << "plot $loop using 1:2 with lines lw 2 lt 1 title "
+       << zone_objects.str() << labels.str() << decade_labels.str()
+       << "plot $loop using 1:2 with lines lw 2 lt 1 title "
        << GpQuote("L: " + CurveLabel(loop));
   body << ", \\\n  $crit using 1:2 with points pt 1 ps 3 lw 3 lc rgb 'black' title "
        << GpQuote("critical point (-180 + k*360 deg, 0 dB)");
@@ -449,6 +494,9 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
          << GpQuote("phase crossover (phase = -180 + k*360 deg)");
   if (!decade_rows.empty())
     body << ", \\\n  $dec using 1:2 with points pt 6 ps 0.8 lc rgb '#606060' notitle";
+  if (!mode_rows.empty())
+    body << ", \\\n  $modes using 1:2 with points pt 9 ps 1.6 lc rgb '#7b3294' title "
+         << GpQuote("bending-mode peak");
   body << "\n";
   result.Append(RunGnuplot(data.str(), body.str(), stem, options));
   return result;
@@ -585,7 +633,7 @@ PlotResult PlotReport(const AnalysisReport& report, const std::filesystem::path&
     result.Append(PlotNichols(loop.loop_response, loop.margins, title,
                               unique_stem("nichols_" + FileSafe(loop.margins.input) + "_" +
                                           FileSafe(loop.margins.output)),
-                              opt));
+                              opt, loop.nichols_zones, loop.nichols_marks));
   }
   if (!report.eigen.empty())
     result.Append(PlotPoleMap(report.eigen, "Poles" + suffix, unique_stem("poles"), opt));

@@ -67,8 +67,12 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
 /// a phase crossover at (-180 + k*360 deg, -GM dB) labelled "GM .. dB @ .. Hz".
 /// The phase of a crossover is placed on the branch of the unwrapped curve
 /// nearest to it, so marks sit on the curve.
+/// `zones` are shaded around every critical point in the phase range and
+/// `marks` (e.g. bending-mode peaks) labelled on the curve.
 PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
-                       const std::filesystem::path& stem, const PlotOptions& options = {});
+                       const std::filesystem::path& stem, const PlotOptions& options = {},
+                       const std::vector<NicholsZone>& zones = {},
+                       const std::vector<NicholsMark>& marks = {});
 
 /// Pole map of the eigenvalues in `eigen` (real part against imaginary part,
 /// both rad/s), with rays of constant damping ratio 0.1, 0.3, 0.5, 0.7, 0.9 in

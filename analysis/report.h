@@ -52,11 +52,29 @@ namespace lvlin {
 /// One SISO loop: L(s) = sign * G_{output,input}(s), closed by unity negative
 /// feedback u = -y (sign = +1 when the model's output is the feedback signal;
 /// sign = -1 when the plant's own closure is u = +y, as at a GNC loop opening).
+/// A rectangle of the Nichols chart the loop must keep out of, repeated
+/// around every critical point -180 + k 360 deg (e.g. the CSI criteria's
+/// rigid and flexible zones, analysis/csi.h).
+struct NicholsZone {
+  std::string label;
+  double phase_min_deg = 0, phase_max_deg = 0;  ///< about the branch k = 0 (-180 deg)
+  double gain_min_db = 0, gain_max_db = 0;      ///< gain_max_db may be +inf
+};
+
+/// A labelled point of the loop on the Nichols chart, e.g. a bending mode's
+/// peak; the phase is placed on the branch of the unwrapped curve at freq_hz.
+struct NicholsMark {
+  std::string label;
+  double freq_hz = 0, phase_deg = 0, gain_db = 0;
+};
+
 struct LoopAnalysis {
   LoopMargins margins;
   double sign = 1.0;
   /// L(j 2 pi f) on the report grid, phase unwrapped (for the Nichols chart).
   BodeCurve loop_response;
+  std::vector<NicholsZone> nichols_zones;
+  std::vector<NicholsMark> nichols_marks;
 };
 
 /// An extra named section, e.g. "trim" or "residuals" from `lvlin run`.

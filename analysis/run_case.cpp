@@ -191,9 +191,11 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     CsiOptions co;
     co.margins.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
     co.margins.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+    co.margins.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
     nlohmann::json csi_json = nlohmann::json::array();
     std::string csi_md;
-    for (const LinearizedLoop& loop : out.loops) {
+    for (std::size_t loop_index = 0; loop_index < out.loops.size(); ++loop_index) {
+      const LinearizedLoop& loop = out.loops[loop_index];
       if (loop.spec.name.rfind("gnc.", 0) != 0) continue;
       const std::string plane = loop.spec.name.substr(4);
       std::vector<CsiMode> modes;
@@ -219,6 +221,19 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
       j["loop"] = loop.spec.name;
       csi_json.push_back(j);
       csi_md += "### " + loop.spec.name + "\n\n" + CsiMarkdown(csi) + "\n";
+      // The Nichols chart of this loop shows the criteria's exclusion zones
+      // and each bending mode's peak.
+      if (loop_index < rep.loops.size()) {
+        LoopAnalysis& la = rep.loops[loop_index];
+        for (const NicholsExclusionZone& z : CsiExclusionZones(criteria))
+          la.nichols_zones.push_back(
+              {z.label, z.phase_min_deg, z.phase_max_deg, z.gain_min_db, z.gain_max_db});
+        for (const CsiModeResult& m : csi.modes)
+          la.nichols_marks.push_back({m.name.substr(m.name.find('.') + 1) + " " +
+                                          std::string(m.pass ? "" : "FAIL ") +
+                                          FormatNumber(std::round(m.mode_freq_hz * 100) / 100) + " Hz",
+                                      m.peak_freq_hz, m.peak_phase_deg, m.peak_gain_db});
+      }
       out.csi.push_back(csi);
     }
     if (!csi_json.empty()) {
