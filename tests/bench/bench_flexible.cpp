@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"
@@ -119,20 +120,10 @@ double Slope(const std::vector<double>& n, const std::vector<double>& t) {
   return (k * sxy - sx * sy) / (k * sxx - sx * sx);
 }
 
-lvlin::TrimProblem RotationalTrim(const LaunchVehiclePlant& plant) {
-  lvlin::TrimProblem p;
-  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    if (i >= plant.body_rate().dx) p.free_states.push_back(plant.tangent_specs()[i].name);
-    if (i != plant.body_rate().dx) p.residuals.push_back(plant.tangent_specs()[i].name);  // no roll authority
-  }
-  p.free_signals = {"piston1.cmd", "piston2.cmd"};
-  return p;
-}
-
 void TimeLinearisation(const char* what, const VehicleCase& c) {
   const auto t0 = Clock::now();
   const LaunchVehiclePlant plant(c);
-  const lvlin::TrimResult tr = lvlin::Trim(plant, c.analysis.flight_time, plant.InitialState(), RotationalTrim(plant));
+  const lvlin::TrimResult tr = lvlin::Trim(plant, c.analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
   const auto t1 = Clock::now();
   lvlin::LinearizationRequest req;
   req.inputs = c.analysis.inputs;

@@ -32,10 +32,6 @@ const lvlin::VehicleCase& Case() {
   return c;
 }
 
-lvlin::TrimProblem RotationalTrim(const lvlin::LaunchVehiclePlant& plant) {
-  return lvlin::LauncherTrimProblem(plant);
-}
-
 void BM_PlantEvaluation(benchmark::State& state) {
   const lvlin::LaunchVehiclePlant plant(Case());
   const Eigen::VectorXd x = plant.InitialState();
@@ -53,7 +49,7 @@ void BM_Trim(benchmark::State& state) {
   long evals = 0;
   for (auto _ : state) {
     const lvlin::TrimResult r =
-        lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), RotationalTrim(plant));
+        lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
     evals = r.evaluations;
     benchmark::DoNotOptimize(r.trimmed_residual_norm);
   }
@@ -64,7 +60,7 @@ BENCHMARK(BM_Trim)->Unit(benchmark::kMillisecond);
 void BM_Linearize(benchmark::State& state) {
   const lvlin::LaunchVehiclePlant plant(Case());
   const lvlin::TrimResult tr =
-      lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), RotationalTrim(plant));
+      lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
   const lvlin::LinearizationRequest req = lvlin::MainRequest(Case());
   long evals = 0;
   int n = 0, m = 0, p = 0;

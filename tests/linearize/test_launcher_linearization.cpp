@@ -9,11 +9,13 @@
 #include <cmath>
 #include <complex>
 
+#include "analysis/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/reference_vehicles.h"
+#include "tests/linearize/small_signal_step.h"
 
 namespace lvlin {
 namespace {
@@ -28,23 +30,6 @@ cd Transfer(const LinearModel& m, int out, int in, cd s) {
   return (m.C.row(out).cast<cd>() * x)(0) + m.D(out, in);
 }
 
-// The trim lvlin run uses (analysis/run_case.h): attitude as the case gives
-// it; body rates, nozzle, motor-screw and controller states free, plus the
-// piston-command offsets (the trim command); every rotational rate a residual
-// except the roll acceleration, which two pistons cannot steer: slice loads
-// in a wind whose direction turns along the vehicle are not coplanar, and the
-// deflected nozzle's inertia turns their lateral acceleration into a roll
-// torque of order 1e-6 N m that no free variable can cancel.
-TrimProblem RotationalTrim(const LaunchVehiclePlant& plant) {
-  TrimProblem p;
-  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    if (i >= plant.body_rate().dx) p.free_states.push_back(plant.tangent_specs()[i].name);
-    if (i != plant.body_rate().dx) p.residuals.push_back(plant.tangent_specs()[i].name);
-  }
-  p.free_signals = {"piston1.cmd", "piston2.cmd"};
-  return p;
-}
-
 LinearizationRequest GncOpen(std::vector<std::string> inputs, std::vector<std::string> outputs) {
   LinearizationRequest r;
   r.inputs = std::move(inputs);
@@ -56,7 +41,7 @@ LinearizationRequest GncOpen(std::vector<std::string> inputs, std::vector<std::s
 TEST(LauncherLinearization, LiftoffCaseTrimsBelow1e9AndReportsTheAcceleration) {
   const VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
   const LaunchVehiclePlant plant(c);
-  const TrimResult r = Trim(plant, c.analysis.flight_time, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult r = Trim(plant, c.analysis.flight_time, plant.InitialState(), LauncherTrimProblem(plant));
   // Every trimmed residual below the trim tolerance (so their norm below
   // 1e-9 sqrt(count): the flexible case has some 40 of them).
   int trimmed = 0;
@@ -87,7 +72,7 @@ TEST(LauncherLinearization, CentralDifferencesAgreeWithRiddersTo1e6) {
   c.initial.velocity = {250, 0, 0};
   c.gnc.pitch_programme = Table1D::Constant(0);
   const LaunchVehiclePlant plant(c);
-  const TrimResult tr = Trim(plant, 20.0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 20.0, plant.InitialState(), LauncherTrimProblem(plant));
   const SignalRegistry& reg = plant.signals();
   std::vector<int> in = reg.Resolve("gnc.piston_cmd");
   in.push_back(*reg.Find("wind.disturbance.y"));
@@ -141,7 +126,7 @@ TEST(LauncherLinearization, RigidLimitPitchOverNozzleAngle) {
   c.nozzle.stiffness_pitch = c.nozzle.stiffness_yaw = 0;
   c.nozzle.damping_pitch = c.nozzle.damping_yaw = 0;
   const LaunchVehiclePlant plant(c);
-  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
   const TaylorApproximation ta = FirstOrderTaylorApproximation(
       plant, tr.point, GncOpen({"piston2.cmd"}, {"body.pitch", "nozzle.pitch", "thrust.force"}));
   const LinearModel& m = ta.model;
@@ -163,7 +148,7 @@ TEST(LauncherLinearization, TailWagsDogZeroOfPitchOverNozzleAngle) {
   VehicleCase c = VegaLikeLiftoffCase();
   c.aero.enabled = false;
   const LaunchVehiclePlant plant(c);
-  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
   const TaylorApproximation ta = FirstOrderTaylorApproximation(
       plant, tr.point, GncOpen({"piston2.cmd"}, {"body.pitch", "nozzle.pitch", "thrust.force"}));
   const LinearModel& m = ta.model;
@@ -193,7 +178,7 @@ TEST(LauncherLinearization, SymmetricVehicleDecouplesPitchAndYaw) {
   c.initial.velocity = {60, 0, 0};
   c.initial.position = {1500, 0, 0};
   const LaunchVehiclePlant plant(c);
-  const TrimResult tr = Trim(plant, 3.0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 3.0, plant.InitialState(), LauncherTrimProblem(plant));
   const LinearModel m = Linearize(
       plant, tr.point,
       GncOpen({"piston1.cmd", "piston2.cmd"}, {"nozzle.pitch", "nozzle.yaw", "body.pitch", "body.yaw"}));
@@ -231,7 +216,7 @@ AeroPole AeroDivergence(double mass_factor) {
   const double m = c.mass.mass(t) * mass_factor;
   c.mass.mass = Table1D::Constant(m);
   const LaunchVehiclePlant plant(c);
-  const TrimResult tr = Trim(plant, t, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, t, plant.InitialState(), LauncherTrimProblem(plant));
   const TaylorApproximation ta = FirstOrderTaylorApproximation(
       plant, tr.point, GncOpen({"piston2.cmd"}, {"aero.mach", "aero.dynamic_pressure", "thrust.force"}));
   const double mach = ta.y0[0], q = ta.y0[1], T = ta.y0[2];
@@ -276,62 +261,12 @@ TEST(LauncherLinearization, AerodynamicDivergencePoleMatchesPitchDriftPolynomial
 TEST(LauncherLinearization, LinearMatchesNonlinearForASmallPistonStep) {
   const VehicleCase c = VegaLikeLiftoffCase();
   const LaunchVehiclePlant plant(c);
-  const double t0 = 0.0;
-  const TrimResult tr = Trim(plant, t0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
   const std::vector<std::string> outs = {"nozzle.yaw", "body.yaw", "piston1.force", "piston1.pos"};
-  const LinearizationRequest req = GncOpen({"piston1.cmd"}, outs);
-  const LinearModel m = Linearize(plant, tr.point, req);
-  const SignalRegistry& reg = plant.signals();
-  const int cmd = *reg.Find("piston1.cmd");
-  std::vector<int> out_ids;
-  for (const auto& o : outs) out_ids.push_back(*reg.Find(o));
-  const TangentSpaceModel tsm(plant, tr.point, {cmd}, out_ids, reg.Resolve("gnc.piston_cmd"));
-  const double step = 1e-4, dt = 2.5e-4;
-  const int steps = 8000;  // 2 s
-
-  // Nonlinear: RK4 on x with the quaternion renormalised.
-  auto simulate = [&](double du, std::vector<Eigen::VectorXd>* ys) {
-    SignalInjection inj = tsm.injection();
-    inj.delta[cmd] += du;
-    SignalValues v;
-    Eigen::VectorXd x = tr.point.x, k1, k2, k3, k4;
-    auto f = [&](const Eigen::VectorXd& xx, Eigen::VectorXd* d) { plant.Evaluate(t0, xx, &inj, &v, d); };
-    for (int n = 0; n <= steps; ++n) {
-      f(x, &k1);
-      Eigen::VectorXd y(out_ids.size());
-      for (size_t k = 0; k < out_ids.size(); ++k) y[k] = v.computed(out_ids[k]);
-      ys->push_back(y);
-      if (n == steps) break;
-      f(x + 0.5 * dt * k1, &k2);
-      f(x + 0.5 * dt * k2, &k3);
-      f(x + dt * k3, &k4);
-      x += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-      x.segment<4>(plant.attitude().x).normalize();
-    }
-  };
-  std::vector<Eigen::VectorXd> nominal, stepped;
-  simulate(0.0, &nominal);
-  simulate(step, &stepped);
-  // Linear: RK4 on dx' = A dx + B u.
-  Eigen::VectorXd dx = Eigen::VectorXd::Zero(m.num_states());
-  const Eigen::VectorXd bu = m.B.col(0) * step;
-  auto g = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd { return m.A * z + bu; };
-  Eigen::ArrayXd peak = Eigen::ArrayXd::Zero(outs.size()), worst = Eigen::ArrayXd::Zero(outs.size());
-  for (int n = 0; n <= steps; ++n) {
-    const Eigen::VectorXd y_lin = m.C * dx + m.D.col(0) * step;
-    const Eigen::VectorXd y_nl = stepped[n] - nominal[n];
-    peak = peak.max(y_nl.array().abs());
-    worst = worst.max((y_lin - y_nl).array().abs());
-    if (n == steps) break;
-    const Eigen::VectorXd k1 = g(dx), k2 = g(dx + 0.5 * dt * k1), k3 = g(dx + 0.5 * dt * k2),
-                          k4 = g(dx + dt * k3);
-    dx += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  for (size_t k = 0; k < outs.size(); ++k) {
-    EXPECT_GT(peak[k], 0.0) << outs[k];
-    EXPECT_LT(worst[k], 0.01 * peak[k]) << outs[k] << ": worst " << worst[k] << " peak " << peak[k];
-    RecordProperty("relative_error_" + outs[k], std::to_string(worst[k] / peak[k]));
-  }
+  const LinearModel m = Linearize(plant, tr.point, GncOpen({"piston1.cmd"}, outs));
+  testing::ExpectLinearMatchesNonlinear(
+      testing::CompareSmallStep(plant, tr.point, m, "piston1.cmd", outs, "gnc.piston_cmd", 1e-4, 2.5e-4, 8000),
+      0.01);
 }
 
 }  // namespace

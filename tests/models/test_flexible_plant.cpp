@@ -13,12 +13,14 @@
 #include <random>
 
 #include "analysis/eigen_table.h"
+#include "analysis/run_case.h"
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/reference_vehicles.h"
+#include "tests/linearize/small_signal_step.h"
 #include "tests/models/flexible_fixtures.h"
 
 namespace lvlin {
@@ -58,16 +60,6 @@ Eigen::VectorXd PerturbedState(const LaunchVehiclePlant& plant, unsigned seed, d
   for (int i = 0; i < dx.size(); ++i) dx(i) = size * s(i) * u(rng);
   dx.segment<2>(plant.nozzle_angle().dx) = Eigen::Vector2d(0.05, -0.03);  // rad
   return plant.Retract(x0, dx);
-}
-
-TrimProblem RotationalTrim(const LaunchVehiclePlant& plant) {
-  TrimProblem p;
-  for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    if (i >= plant.body_rate().dx) p.free_states.push_back(plant.tangent_specs()[i].name);
-    if (i != plant.body_rate().dx) p.residuals.push_back(plant.tangent_specs()[i].name);  // no roll authority
-  }
-  p.free_signals = {"piston1.cmd", "piston2.cmd"};
-  return p;
 }
 
 TEST(FlexiblePlant, StatesAndSignalsAreNamedAfterTheModes) {
@@ -158,7 +150,7 @@ TEST(FlexiblePlant, DenseAndSchurGiveTheSameLinearModelOfTheLiftoffCase) {
   c.model.formulation = ModelParams::Formulation::kDense;
   const LaunchVehiclePlant dense(c);
   ASSERT_EQ(schur.num_modes(), 6);
-  const TrimResult tr = Trim(schur, 0.0, schur.InitialState(), RotationalTrim(schur));
+  const TrimResult tr = Trim(schur, 0.0, schur.InitialState(), LauncherTrimProblem(schur));
   LinearizationRequest req;
   req.inputs = c.analysis.inputs;
   req.outputs = c.analysis.outputs;
@@ -283,7 +275,7 @@ TEST(FlexiblePlant, RateGyroBendingContributionChangesSignAcrossTheSlopeNode) {
     VehicleCase c = FlexibleCase(BeamModalData(BeamSpec{}, PlantStations(imu_station)));
     c.imu.station = imu_station;
     const LaunchVehiclePlant plant(c);
-    const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), RotationalTrim(plant));
+    const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
     LinearizationRequest req;
     req.inputs = {"piston2.cmd"};
     req.outputs = {"imu.rate.q", "body.rate.q"};
@@ -311,8 +303,7 @@ TEST(FlexiblePlant, RateGyroBendingContributionChangesSignAcrossTheSlopeNode) {
 // simulation's within 1% of their peak over 1.5 s (RK4 on both).
 TEST(FlexiblePlant, LinearMatchesNonlinearForASmallPistonStepWithModes) {
   const LaunchVehiclePlant plant(FlexibleCase(BeamModalData(BeamSpec{}, PlantStations())));
-  const double t0 = 0.0;
-  const TrimResult tr = Trim(plant, t0, plant.InitialState(), RotationalTrim(plant));
+  const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
   const std::vector<std::string> outs = {"nozzle.yaw", "body.yaw", "piston1.force", "imu.rate.r", "imu.att.yaw",
                                          "mode.yaw1.eta"};
   LinearizationRequest req;
@@ -320,54 +311,9 @@ TEST(FlexiblePlant, LinearMatchesNonlinearForASmallPistonStepWithModes) {
   req.outputs = outs;
   req.openings = {"gnc.piston_cmd"};
   const LinearModel m = Linearize(plant, tr.point, req);
-  const SignalRegistry& reg = plant.signals();
-  const int cmd = *reg.Find("piston1.cmd");
-  std::vector<int> out_ids;
-  for (const auto& o : outs) out_ids.push_back(*reg.Find(o));
-  const TangentSpaceModel tsm(plant, tr.point, {cmd}, out_ids, reg.Resolve("gnc.piston_cmd"));
-  const double step = 1e-4, dt = 2.5e-4;
-  const int steps = 6000;
-  auto simulate = [&](double du, std::vector<Eigen::VectorXd>* ys) {
-    SignalInjection inj = tsm.injection();
-    inj.delta[cmd] += du;
-    SignalValues v;
-    Eigen::VectorXd x = tr.point.x, k1, k2, k3, k4;
-    auto f = [&](const Eigen::VectorXd& xx, Eigen::VectorXd* d) { plant.Evaluate(t0, xx, &inj, &v, d); };
-    for (int n = 0; n <= steps; ++n) {
-      f(x, &k1);
-      Eigen::VectorXd y(out_ids.size());
-      for (size_t k = 0; k < out_ids.size(); ++k) y[k] = v.computed(out_ids[k]);
-      ys->push_back(y);
-      if (n == steps) break;
-      f(x + 0.5 * dt * k1, &k2);
-      f(x + 0.5 * dt * k2, &k3);
-      f(x + dt * k3, &k4);
-      x += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-      x.segment<4>(plant.attitude().x).normalize();
-    }
-  };
-  std::vector<Eigen::VectorXd> nominal, stepped;
-  simulate(0.0, &nominal);
-  simulate(step, &stepped);
-  Eigen::VectorXd dx = Eigen::VectorXd::Zero(m.num_states());
-  const Eigen::VectorXd bu = m.B.col(0) * step;
-  auto g = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd { return m.A * z + bu; };
-  Eigen::ArrayXd peak = Eigen::ArrayXd::Zero(outs.size()), worst = Eigen::ArrayXd::Zero(outs.size());
-  for (int n = 0; n <= steps; ++n) {
-    const Eigen::VectorXd y_lin = m.C * dx + m.D.col(0) * step;
-    const Eigen::VectorXd y_nl = stepped[n] - nominal[n];
-    peak = peak.max(y_nl.array().abs());
-    worst = worst.max((y_lin - y_nl).array().abs());
-    if (n == steps) break;
-    const Eigen::VectorXd k1 = g(dx), k2 = g(dx + 0.5 * dt * k1), k3 = g(dx + 0.5 * dt * k2),
-                          k4 = g(dx + dt * k3);
-    dx += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  for (size_t k = 0; k < outs.size(); ++k) {
-    EXPECT_GT(peak[k], 0.0) << outs[k];
-    EXPECT_LT(worst[k], 0.01 * peak[k]) << outs[k] << ": worst " << worst[k] << " peak " << peak[k];
-    RecordProperty("relative_error_" + outs[k], Sci(worst[k] / peak[k]));
-  }
+  testing::ExpectLinearMatchesNonlinear(
+      testing::CompareSmallStep(plant, tr.point, m, "piston1.cmd", outs, "gnc.piston_cmd", 1e-4, 2.5e-4, 6000),
+      0.01);
 }
 
 // Thrust follows the elastic slope at the pivot: with a static modal
