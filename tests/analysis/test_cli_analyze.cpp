@@ -16,6 +16,7 @@
 #include "analysis/plots.h"
 #include "lib/model_io.h"
 #include "tests/analysis/pitch_loop_example.h"
+#include "tests/analysis/test_math.h"
 #include "tests/analysis/test_util.h"
 
 namespace lvlin {
@@ -32,21 +33,7 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 json ReadJson(const fs::path& p) { return json::parse(ReadText(p)); }
 
-/// Root of f on [a, b] by bisection (f(a), f(b) of opposite signs), to 1e-14.
-template <class F>
-double Bisect(F f, double a, double b) {
-  double fa = f(a);
-  for (int i = 0; i < 200 && b - a > 1e-14 * b; ++i) {
-    const double m = 0.5 * (a + b), fm = f(m);
-    if ((fm < 0) == (fa < 0)) {
-      a = m;
-      fa = fm;
-    } else {
-      b = m;
-    }
-  }
-  return 0.5 * (a + b);
-}
+using lvlin::testing::Bisect;
 
 TEST(CliAnalyze, ExampleLoopMarginsMatchTheClosedForm) {
   const fs::path dir = FreshTempDir("cli_example");

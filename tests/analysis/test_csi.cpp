@@ -20,6 +20,7 @@
 #include "lib/errors.h"
 #include "lib/toml_reader.h"
 #include "models/transfer_function.h"
+#include "tests/analysis/test_math.h"
 
 namespace lvlin {
 namespace {
@@ -52,7 +53,7 @@ TransferFunction ModeFactor(double wm, double zz, double zp) {
 // k * p / (s + p) (times -1 if `negative`), the loop seen by the mode.
 TransferFunction Lag(double k, double p) { return {{k * p}, {1, p}}; }
 
-double Db(double x) { return 20 * std::log10(x); }
+using testing::Db;
 
 struct ModeCase {
   TransferFunction loop;

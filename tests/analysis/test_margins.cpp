@@ -8,6 +8,7 @@
 #include "analysis/lti_builders.h"
 #include "analysis/margins.h"
 #include "analysis/polynomial_crossings.h"
+#include "analysis/test_math.h"
 #include "lib/errors.h"
 
 namespace lvlin {
@@ -17,23 +18,9 @@ using testing::cd;
 constexpr double kPi = std::numbers::pi;
 constexpr double kRelFreq = 1e-9;  // Brent refines to 1e-10; the reference to ~1e-15
 
-double Hz(double w) { return w / (2 * kPi); }
-double Db(double x) { return 20 * std::log10(x); }
-
-// Root of a monotone function on [a, b] by bisection (test-side, independent of Brent).
-double Bisect(const std::function<double(double)>& f, double a, double b) {
-  double fa = f(a);
-  for (int i = 0; i < 200; ++i) {
-    const double m = 0.5 * (a + b), fm = f(m);
-    if ((fm < 0) == (fa < 0)) {
-      a = m;
-      fa = fm;
-    } else {
-      b = m;
-    }
-  }
-  return 0.5 * (a + b);
-}
+using testing::Bisect;
+using testing::Db;
+using testing::Hz;
 
 void ExpectCrossingsMatchPolynomials(const LoopMargins& m, const std::vector<double>& num,
                                      const std::vector<double>& den) {
