@@ -167,14 +167,16 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
                   ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
   if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz);
+  // One margin search for every loop and for the CSI check: the case's
+  // frequency range and slow-pole limit.
+  MarginOptions margin_options;
+  margin_options.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
+  margin_options.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+  margin_options.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
   for (const LinearizedLoop& loop : out.loops) {
     LoopAnalysis la;
     la.sign = loop.spec.sign;
-    MarginOptions mo;
-    mo.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
-    mo.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
-    mo.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
-    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, mo);
+    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
     la.loop_response = Signed(ComputeBode(loop.taylor.model, 0, 0, f_hz), la.sign);
     rep.loops.push_back(std::move(la));
   }
@@ -189,9 +191,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
       if (auto cr = doc.root().OptionalTable("criteria")) criteria = ReadCsiCriteria(*cr);
     }
     CsiOptions co;
-    co.margins.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
-    co.margins.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
-    co.margins.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
+    co.margins = margin_options;
     nlohmann::json csi_json = nlohmann::json::array();
     std::string csi_md;
     for (std::size_t loop_index = 0; loop_index < out.loops.size(); ++loop_index) {
