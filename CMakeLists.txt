@@ -17,7 +17,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(LVLIN_WERROR "Treat compiler warnings as errors" ON)
 option(LVLIN_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(LVLIN_BUILD_BENCH "Build the benchmark programs" ON)
+# Benchmarks are for the README's performance tables, not for CI: configure
+# with -DLVLIN_BUILD_BENCH=ON to build tests/bench/bench_*.
+option(LVLIN_BUILD_BENCH "Build the benchmark programs" OFF)
 
 add_library(lvlin_warnings INTERFACE)
 # -Wno-restrict: g++ 12 raises false -Wrestrict positives inside libstdc++'s

@@ -13,6 +13,13 @@ foreach(src ${test_srcs})
   add_executable(${target} ${src})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE lvlin_analysis GTest::gtest_main lvlin_warnings)
+  # The test programs exercise the optimised libraries; their own code is
+  # set-up, reference arithmetic and assertions. -O1 (the last -O wins over
+  # the build type's -O3) cuts their compile time by about a third, which
+  # keeps the whole suite, build included, within budget on 2 cores.
+  # At -O1 g++ 12 loses track of Eigen's dynamic storage and raises false
+  # -Wmaybe-uninitialized positives inside DenseStorage's copy constructor.
+  target_compile_options(${target} PRIVATE -O1 -Wno-maybe-uninitialized)
   target_compile_definitions(${target} PRIVATE
     LVLIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LVLIN_EXE="$<TARGET_FILE:lvlin>")
   add_dependencies(${target} lvlin)
