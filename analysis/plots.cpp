@@ -338,16 +338,17 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
 
   // Crossing marks.
   std::vector<std::vector<double>> gc_rows, pc_rows;
-  // Gain-crossover labels below the 0 dB line, phase-crossover labels
-  // alternately above and below their mark.
+  // Gain-crossover labels below the 0 dB line, on three staggered rows (a
+  // flexible loop has several crossings within a few tens of degrees);
+  // phase-crossover labels alternately above and below their mark.
   struct Mark {
     std::string text;
     double x, y, dy_char;
   };
   std::vector<Mark> marks;
-  int phase_marks = 0;
+  int phase_marks = 0, gain_marks = 0;
   auto add_label = [&](const std::string& text, double x, double y, bool gain_crossover) {
-    const double dy = gain_crossover ? -1.3 : (phase_marks++ % 2 ? -1.3 : 1.0);
+    const double dy = gain_crossover ? -1.3 * (1 + gain_marks++ % 3) : (phase_marks++ % 2 ? -1.3 : 1.0);
     marks.push_back({text, x, y, dy});
   };
   for (const auto& g : margins.gain_crossovers) {
