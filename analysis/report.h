@@ -71,7 +71,9 @@ struct NicholsMark {
 struct LoopAnalysis {
   LoopMargins margins;
   double sign = 1.0;
-  /// L(j 2 pi f) on the report grid, phase unwrapped (for the Nichols chart).
+  /// L(j 2 pi f) on the report grid with the crossing and mark frequencies
+  /// merged in (so the chart passes through them) and refined where the
+  /// curve turns fast (run_case.cpp NicholsLoopResponse), phase unwrapped.
   BodeCurve loop_response;
   std::vector<NicholsZone> nichols_zones;
   std::vector<NicholsMark> nichols_marks;

@@ -38,6 +38,75 @@ BodeCurve Signed(BodeCurve g, double sign) {
   return g;
 }
 
+/// The report grid with `extra_hz` frequencies inside its range merged in,
+/// so a curve drawn through the grid passes through its marks (crossings,
+/// bending-mode peaks) instead of beside them.
+std::vector<double> GridThrough(const std::vector<double>& grid_hz, const std::vector<double>& extra_hz) {
+  std::vector<double> f = grid_hz;
+  for (double e : extra_hz)
+    if (e > grid_hz.front() && e < grid_hz.back()) f.push_back(e);
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  return f;
+}
+
+/// L = sign * G(output 0, input 0) of a loop model for the Nichols chart:
+/// on the report grid through `through_hz` (crossings, mode peaks), then
+/// refined where the curve is undersampled (a lightly damped mode, or a
+/// nearly cancelled pole-zero pair, turns the phase by 180 deg within
+/// 2 zeta of its frequency): every interval whose phase turns by more than
+/// 5 deg or whose gain changes by more than 1 dB is halved in log f, until
+/// none is left or the curve has 6000 points. Only the new points are
+/// evaluated.
+BodeCurve NicholsLoopResponse(const LinearModel& model, double sign, const std::vector<double>& grid_hz,
+                              const std::vector<double>& through_hz) {
+  const FrequencyResponseEvaluator ev(model);
+  auto g = [&](double f_hz) { return ev.Evaluate(0, 0, 2.0 * std::numbers::pi * f_hz); };
+  std::vector<double> f = GridThrough(grid_hz, through_hz);
+  std::vector<std::complex<double>> r(f.size());
+  for (std::size_t i = 0; i < f.size(); ++i) r[i] = g(f[i]);
+  constexpr std::size_t kMaxPoints = 6000;
+  constexpr double kMaxPhaseStepRad = 5.0 * std::numbers::pi / 180.0, kMaxGainStepDb = 1.0;
+  for (;;) {
+    std::vector<double> f2;
+    std::vector<std::complex<double>> r2;
+    f2.reserve(2 * f.size());
+    r2.reserve(2 * f.size());
+    for (std::size_t i = 0; i + 1 < f.size(); ++i) {
+      f2.push_back(f[i]);
+      r2.push_back(r[i]);
+      const bool coarse = r[i] != 0.0 && r[i + 1] != 0.0 &&
+                          (std::abs(std::arg(r[i + 1] / r[i])) > kMaxPhaseStepRad ||
+                           std::abs(20.0 * std::log10(std::abs(r[i + 1] / r[i]))) > kMaxGainStepDb);
+      if (coarse && f2.size() + (f.size() - i) < kMaxPoints) {
+        f2.push_back(std::sqrt(f[i] * f[i + 1]));
+        r2.push_back(g(f2.back()));
+      }
+    }
+    f2.push_back(f.back());
+    r2.push_back(r.back());
+    const bool done = f2.size() == f.size();
+    f = std::move(f2);
+    r = std::move(r2);
+    if (done || f.size() >= kMaxPoints) break;
+  }
+  BodeCurve c;
+  c.input = model.input_names.at(0);
+  c.output = model.output_names.at(0);
+  c.freq_hz = f;
+  c.response = r;
+  for (const auto& z : r) c.mag_db.push_back(20.0 * std::log10(std::abs(z)));
+  c.phase_deg = UnwrappedPhaseDeg(r);
+  return Signed(std::move(c), sign);
+}
+
+std::vector<double> CrossingFrequenciesHz(const LoopMargins& m) {
+  std::vector<double> f;
+  for (const GainCrossover& g : m.gain_crossovers) f.push_back(g.freq_hz);
+  for (const PhaseCrossover& p : m.phase_crossovers) f.push_back(p.freq_hz);
+  return f;
+}
+
 }  // namespace
 
 SimulationResult ReferenceBySimulation(const LaunchVehiclePlant& plant, double flight_time,
@@ -177,7 +246,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     LoopAnalysis la;
     la.sign = loop.spec.sign;
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
-    la.loop_response = Signed(ComputeBode(loop.taylor.model, 0, 0, f_hz), la.sign);
+    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign, f_hz, CrossingFrequenciesHz(la.margins));
     rep.loops.push_back(std::move(la));
   }
 
@@ -233,6 +302,10 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
                                           std::string(m.pass ? "" : "FAIL ") +
                                           FormatNumber(std::round(m.mode_freq_hz * 100) / 100) + " Hz",
                                       m.peak_freq_hz, m.peak_phase_deg, m.peak_gain_db});
+        // Draw the curve through the peaks as well as the crossings.
+        std::vector<double> through = CrossingFrequenciesHz(la.margins);
+        for (const NicholsMark& m : la.nichols_marks) through.push_back(m.freq_hz);
+        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, f_hz, through);
       }
       out.csi.push_back(csi);
     }

@@ -258,6 +258,49 @@ TEST(RunCase, CsiChecksTheGncLoopsBendingModes) {
   EXPECT_NE(ReportMarkdown(r.report).find("(lvlin default)"), std::string::npos);
 }
 
+// The GNC loops' Nichols curves pass through every bending-mode mark and every
+// crossing: their frequencies are points of the drawn curve, and the mark's
+// gain is the curve's there (the 400-point report grid alone misses a
+// lightly damped peak by decibels); and the curve is refined where it turns.
+TEST(RunCase, NicholsCurvesPassThroughTheModeMarksAndCrossings) {
+  const RunCaseResult& r = LiftoffRun();
+  for (const std::string input : {"gnc.pitch_cmd", "gnc.yaw_cmd"}) {
+    const LoopAnalysis& l = Loop(r, input);
+    const BodeCurve& c = l.loop_response;
+    ASSERT_EQ(l.nichols_marks.size(), 3u) << input;
+    auto at = [&](double f_hz) {
+      const auto it = std::find(c.freq_hz.begin(), c.freq_hz.end(), f_hz);
+      return it == c.freq_hz.end() ? -1 : static_cast<int>(it - c.freq_hz.begin());
+    };
+    for (const NicholsMark& m : l.nichols_marks) {
+      const int i = at(m.freq_hz);
+      ASSERT_GE(i, 0) << input << " " << m.label;
+      EXPECT_NEAR(c.mag_db[i], m.gain_db, 1e-6) << input << " " << m.label;
+    }
+    for (const GainCrossover& g : l.margins.gain_crossovers) {
+      const int i = at(g.freq_hz);
+      ASSERT_GE(i, 0) << input << " gain crossover " << g.freq_hz;
+      EXPECT_NEAR(c.mag_db[i], 0.0, 1e-6);
+    }
+    for (const PhaseCrossover& p : l.margins.phase_crossovers) {
+      if (p.freq_hz > c.freq_hz.front() && p.freq_hz < c.freq_hz.back()) {
+        EXPECT_GE(at(p.freq_hz), 0);
+      }
+    }
+    EXPECT_TRUE(std::is_sorted(c.freq_hz.begin(), c.freq_hz.end()));
+    // Refined until no step turns the phase by more than 5 deg or the gain
+    // by more than 1 dB.
+    double phase_step = 0, gain_step = 0;
+    for (std::size_t i = 0; i + 1 < c.freq_hz.size(); ++i) {
+      phase_step = std::max(phase_step, std::abs(c.phase_deg[i + 1] - c.phase_deg[i]));
+      gain_step = std::max(gain_step, std::abs(c.mag_db[i + 1] - c.mag_db[i]));
+    }
+    EXPECT_LE(phase_step, 5.0) << input;
+    EXPECT_LE(gain_step, 1.0) << input;
+    EXPECT_LT(c.freq_hz.size(), 6000u) << input;
+  }
+}
+
 // --- The command -------------------------------------------------------------
 
 std::string CopyCase(const fs::path& dir, const std::string& edit_from, const std::string& edit_to) {
