@@ -174,10 +174,8 @@ std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
   std::vector<LoopSpec> l;
   l.push_back({"gnc.pitch", "gnc.pitch_cmd", "gnc.pitch_cmd", {"gnc.pitch_cmd"}, -1.0});
   l.push_back({"gnc.yaw", "gnc.yaw_cmd", "gnc.yaw_cmd", {"gnc.yaw_cmd"}, -1.0});
-  l.push_back({"piston1.tvc", "piston1.motor_cmd", "piston1.motor_cmd",
-               {"piston1.motor_cmd", "gnc.piston_cmd"}, -1.0});
-  l.push_back({"piston2.tvc", "piston2.motor_cmd", "piston2.motor_cmd",
-               {"piston2.motor_cmd", "gnc.piston_cmd"}, -1.0});
+  l.push_back({"piston1.tvc", "piston1.motor_cmd", "piston1.motor_cmd", {"piston1.motor_cmd"}, -1.0});
+  l.push_back({"piston2.tvc", "piston2.motor_cmd", "piston2.motor_cmd", {"piston2.motor_cmd"}, -1.0});
   return l;
 }
 

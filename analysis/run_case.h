@@ -21,7 +21,8 @@
 //      GNC open at gnc.piston_cmd, the issue's input and output lists).
 //   4. One model per analysis loop (its input, output and openings), e.g.
 //      the GNC pitch and yaw loops broken at gnc.pitch_cmd / gnc.yaw_cmd and
-//      the actuator loops broken at pistonN.motor_cmd (GNC open): margins at
+//      the actuator loops broken at pistonN.motor_cmd (one at a time, every
+//      other loop closed, the GNC one included): margins at
 //      every crossing of L = sign * G inside the case's band
 //      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0).
 //   5. Eigen table and Bode pairs on the main model, on the case's grid.
@@ -84,7 +85,7 @@ struct RunCaseResult {
 TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant);
 
 /// The main request and loops of `vehicle.analysis`, with the defaults of
-/// issue 3 where the case gives none.
+/// lvlin where the case gives none (the loops above).
 LinearizationRequest MainRequest(const VehicleCase& vehicle);
 std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle);
 

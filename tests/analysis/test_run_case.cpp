@@ -160,6 +160,9 @@ TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
     EXPECT_GT(m.gain_crossovers[0].freq_hz, 5.0);
     EXPECT_LT(m.gain_crossovers[0].freq_hz, 20.0);
     EXPECT_GT(m.gain_crossovers[0].phase_margin_deg, 45.0);
+    // Broken one at a time with the GNC loop closed: the vehicle with every
+    // loop closed is stable, whichever loop is opened to measure it.
+    EXPECT_TRUE(m.closed_loop_stable) << a << ": " << m.note;
   }
 }
 
