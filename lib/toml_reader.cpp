@@ -371,6 +371,52 @@ std::filesystem::path TomlDocument::Resolve(const std::string& p) const {
   return path.is_absolute() ? path : state_->base_dir / path;
 }
 
+std::optional<InputLocation> TomlDocument::Locate(std::string_view dotted) const {
+  std::vector<std::string> parts;
+  for (size_t start = 0;;) {
+    const size_t dot = dotted.find('.', start);
+    parts.emplace_back(dotted.substr(start, dot == std::string_view::npos ? dotted.npos : dot - start));
+    if (dot == std::string_view::npos) break;
+    start = dot + 1;
+  }
+  const toml::table* table = &state_->root;
+  std::string path;
+  std::optional<InputLocation> found;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    const toml::node* node = table->get(part);
+    std::string key = part;
+    if (!node && i + 1 == parts.size()) {
+      // A value key carrying the parameter's unit: the shortest "part_<unit>".
+      for (auto&& [k, v] : *table) {
+        const std::string name(k.str());
+        if (name.rfind(part + "_", 0) == 0 && !v.is_table() && (key == part || name.size() < key.size())) {
+          node = &v;
+          key = name;
+        }
+      }
+    }
+    if (!node) break;
+    path = Join(path, key);
+    if (const auto line = LineOf(*node)) found = InputLocation{state_->file, line, path};
+    if (!node->is_table()) break;
+    table = node->as_table();
+  }
+  return found;
+}
+
+InputError WithCaseFileLine(const InputError& error) {
+  const InputLocation& at = error.where();
+  if (at.line || at.key.empty() || std::filesystem::path(at.file).extension() != ".toml") return error;
+  try {
+    const TomlDocument doc = TomlDocument::Load(at.file, at.file);
+    if (const auto found = doc.Locate(at.key)) return InputError(*found, error.problem());
+  } catch (const std::exception&) {
+    // The file changed or vanished since: report the error as it was.
+  }
+  return error;
+}
+
 namespace {
 
 struct Unknown {

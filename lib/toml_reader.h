@@ -141,6 +141,16 @@ class TomlDocument {
   /// Throws InputError for the first key (in line order) never looked up.
   void RejectUnknownKeys() const;
 
+  /// Where a parameter named by its dotted C++ path (e.g.
+  /// "piston1.rod_stiffness", as a model's consistency checks name it) is
+  /// written: each component matches a key of the current table exactly,
+  /// or, for the last one, a key with a unit suffix ("rod_stiffness_N_m").
+  /// The deepest element matched wins: the value's line and full TOML key,
+  /// else the line of the innermost table reached ("[mass]" for
+  /// "mass.inertia" given as a CSV table). nullopt when not even the first
+  /// component is a table of the file. Does not mark keys as known.
+  std::optional<InputLocation> Locate(std::string_view dotted_parameter) const;
+
   TomlDocument(TomlDocument&&) noexcept;
   TomlDocument& operator=(TomlDocument&&) noexcept;
   ~TomlDocument();
@@ -149,5 +159,13 @@ class TomlDocument {
   TomlDocument();
   std::shared_ptr<TomlTable::State> state_;
 };
+
+/// `error` with the line filled in where it names a parameter of a TOML case
+/// file but no line (a model's consistency check knows the parameter, not
+/// where it was written): the file is read again and the parameter located
+/// (TomlDocument::Locate); the key becomes the TOML key found. Returned
+/// unchanged when it has a line, is not about a .toml file, or the file or
+/// the parameter cannot be found.
+InputError WithCaseFileLine(const InputError& error);
 
 }  // namespace lvlin

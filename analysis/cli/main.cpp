@@ -6,6 +6,7 @@
 
 #include "analysis/cli/command.h"
 #include "lib/errors.h"
+#include "lib/toml_reader.h"
 #include "lib/version.h"
 
 namespace lvlin::cli {
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
     for (const auto& h : handlers)
       if (h.subcommand && h.subcommand->parsed()) return h.run();
   } catch (const lvlin::InputError& e) {
-    std::cerr << "lvlin: error: " << e.what() << "\n";
+    std::cerr << "lvlin: error: " << lvlin::WithCaseFileLine(e).what() << "\n";
     return lvlin::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "lvlin: internal error: " << e.what() << "\n";

@@ -348,6 +348,18 @@ TEST(RunCommand, UnknownSignalInAnalysisNamesFileLineAndKey) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// A consistency check of the plant (not of a single value) names the line
+// of the case file where the parameter is written.
+TEST(RunCommand, PlantConsistencyErrorsNameTheCaseFileLine) {
+  const fs::path dir = FreshTempDir("run_cmd_plant_line");
+  const std::string case_file = CopyCase(dir, "[nozzle]\npivot_station_m = 2.0\nmass_kg = 800.0",
+                                         "[nozzle]\npivot_station_m = 2.0\nmass_kg = 2.0e5");
+  const auto r = RunLvlin("run case.toml --out out", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err, "lvlin: error: case.toml:24: mass: whole-vehicle mass at t = 0 s does not exceed the nozzle mass\n");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(RunCommand, MissingCaseFileExits2AndWritesNothing) {
   const fs::path dir = FreshTempDir("run_cmd_missing");
   const auto r = RunLvlin("run nowhere.toml --out out", dir);

@@ -130,5 +130,34 @@ TEST(TomlReader, ResolvesPathsBesideTheFile) {
   EXPECT_EQ(doc.Resolve("/abs/m.csv"), std::filesystem::path("/abs/m.csv"));
 }
 
+// A model's consistency check names a parameter by its C++ path; Locate
+// finds where the file writes it: an exact key, a key with a unit suffix,
+// else the innermost table reached.
+TEST(TomlReader, LocatesParametersByTheirDottedPath) {
+  const TomlDocument doc = TomlDocument::Parse(R"(name = "demo"
+[mass]
+csv = "m.csv"
+
+[piston1]
+rod_stiffness_N_m = 5e8
+rod_damping_Ns_m = 0
+
+[piston1.loop]
+position_gain_1_s = 40
+)",
+                                               "c.toml");
+  auto text = [&](std::string_view key) {
+    const auto at = doc.Locate(key);
+    return at ? FormatInputLocation(*at, "x") : std::string("none");
+  };
+  EXPECT_EQ(text("piston1.rod_stiffness"), "c.toml:6: piston1.rod_stiffness_N_m: x");
+  EXPECT_EQ(text("piston1.rod_damping_Ns_m"), "c.toml:7: piston1.rod_damping_Ns_m: x");
+  EXPECT_EQ(text("piston1.loop.position_gain"), "c.toml:10: piston1.loop.position_gain_1_s: x");
+  EXPECT_EQ(text("piston1.motor"), "c.toml:5: piston1: x");
+  EXPECT_EQ(text("mass.inertia"), "c.toml:2: mass: x");
+  EXPECT_EQ(text("name"), "c.toml:1: name: x");
+  EXPECT_EQ(text("aero.reference_area"), "none");
+}
+
 }  // namespace
 }  // namespace lvlin
