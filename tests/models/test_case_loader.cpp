@@ -422,11 +422,14 @@ TEST(CaseLoader, UnknownSignalThroughCheckCommand) {
 
 TEST(CaseLoader, PlantChecksGetTheCaseFile) {
   // A nozzle heavier than the vehicle passes the loader's own checks; the plant
-  // refuses it, and the message names the case file.
+  // refuses it, and the message names the case file and the line of the
+  // whole-vehicle mass it is checked against.
   const fs::path file = WriteCase("plant_check", Edit(kMinimalCase, "mass_kg = 10.0", "mass_kg = 2000.0"));
   const CliResult r = RunCheck(file);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err.rfind("lvlin: error: case.toml: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err,
+            "lvlin: error: case.toml:3: mass.mass_kg: whole-vehicle mass at t = 0 s does not exceed the nozzle "
+            "mass\n");
 }
 
 TEST(CaseLoader, TomlSyntaxError) {
