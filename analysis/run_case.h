@@ -18,7 +18,8 @@
 //      the roll acceleration (no roll authority) stay untrimmed and are
 //      reported as the affine offset.
 //   3. Main model: analysis.inputs / outputs / openings (default: TVC closed,
-//      GNC open at gnc.piston_cmd, the input and output lists).
+//      GNC open at gnc.piston_cmd, the piston commands in and the nozzle,
+//      piston and attitude signals out).
 //   4. One model per analysis loop (its input, output and openings), e.g.
 //      the GNC pitch and yaw loops broken at gnc.pitch_cmd / gnc.yaw_cmd and
 //      the actuator loops broken at pistonN.motor_cmd (one at a time, every

@@ -1,4 +1,4 @@
-// report.json keeps the shape of issue 2 (plus documented extras) and
+// report.json keeps its documented shape (plus documented extras) and
 // report.md shows every crossing with units and the sign convention.
 #include "analysis/report.h"
 
@@ -67,7 +67,7 @@ AnalysisReport SmallReport() {
   return r;
 }
 
-TEST(Report, JsonHasTheIssueShape) {
+TEST(Report, JsonHasTheDocumentedShape) {
   const json j = ReportJson(SmallReport());
   EXPECT_EQ(j["model"]["n"], 2);
   EXPECT_EQ(j["model"]["states"], json({"x_pos", "x.rate"}));

@@ -70,7 +70,7 @@ TEST(RunCase, LiftoffTrimsBelowTheToleranceAndReportsEveryResidual) {
   EXPECT_LT(up.value, 9.0);
 }
 
-// The main model has the request and the case's signals; the report
+// The main model has the case's request and signals; the report
 // carries the trim point and every residual as sections.
 TEST(RunCase, LiftoffMainModelAndReportSections) {
   const RunCaseResult& r = LiftoffRun();
