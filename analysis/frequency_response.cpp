@@ -5,11 +5,13 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <optional>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
 
+#include "analysis/bordered_shifted_solve.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 
@@ -212,6 +214,7 @@ std::string_view ToString(FrequencyResponseMethod method) {
     case FrequencyResponseMethod::kAuto: return "auto";
     case FrequencyResponseMethod::kHessenberg: return "dense";
     case FrequencyResponseMethod::kSparse: return "sparse";
+    case FrequencyResponseMethod::kBordered: return "bordered";
   }
   return "auto";
 }
@@ -220,17 +223,20 @@ FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text) {
   if (text == "auto") return FrequencyResponseMethod::kAuto;
   if (text == "dense") return FrequencyResponseMethod::kHessenberg;
   if (text == "sparse") return FrequencyResponseMethod::kSparse;
+  if (text == "bordered") return FrequencyResponseMethod::kBordered;
   throw InputError(InputLocation{"", std::nullopt, "--method"},
-                   "expected auto, dense or sparse, got '" + std::string(text) + "'");
+                   "expected auto, dense, sparse or bordered, got '" + std::string(text) + "'");
 }
 
 FrequencyResponseMethod ChooseFrequencyResponseMethod(int n, long nnz,
-                                                      const FrequencyResponseOptions& options) {
+                                                      const FrequencyResponseOptions& options,
+                                                      int border_states) {
   if (options.method != FrequencyResponseMethod::kAuto) return options.method;
+  if (n < options.sparse_min_states) return FrequencyResponseMethod::kHessenberg;
+  if (border_states >= 0) return FrequencyResponseMethod::kBordered;
   const double density = n > 0 ? static_cast<double>(nnz) / (static_cast<double>(n) * n) : 1.0;
-  return n >= options.sparse_min_states && density <= options.sparse_max_density
-             ? FrequencyResponseMethod::kSparse
-             : FrequencyResponseMethod::kHessenberg;
+  return density <= options.sparse_max_density ? FrequencyResponseMethod::kSparse
+                                               : FrequencyResponseMethod::kHessenberg;
 }
 
 SparseStateSpace ToSparseStateSpace(const LinearModel& model) {
@@ -262,37 +268,80 @@ void CheckSizes(Eigen::Index an, Eigen::Index ac, Eigen::Index br, Eigen::Index 
 
 FrequencyResponseEvaluator::FrequencyResponseEvaluator(const LinearModel& model,
                                                        FrequencyResponseOptions options)
-    : n_(static_cast<int>(model.A.rows())),
-      m_(static_cast<int>(model.B.cols())),
-      p_(static_cast<int>(model.C.rows())),
-      options_(options) {
-  CheckSizes(model.A.rows(), model.A.cols(), model.B.rows(), model.B.cols(), model.C.rows(),
-             model.C.cols(), model.D.rows(), model.D.cols());
-  const long nnz = static_cast<long>((model.A.array() != 0.0).count());
-  method_ = ChooseFrequencyResponseMethod(n_, nnz, options_);
-  if (method_ == FrequencyResponseMethod::kSparse) {
-    InitSparse(ToSparseStateSpace(model));
-  } else {
-    InitHessenberg(model.A, model.B, model.C, model.D);
-  }
+    : options_(options) {
+  Init(nullptr, &model);
 }
 
 FrequencyResponseEvaluator::FrequencyResponseEvaluator(const SparseStateSpace& model,
                                                        FrequencyResponseOptions options)
-    : n_(static_cast<int>(model.A.rows())),
-      m_(static_cast<int>(model.B.cols())),
-      p_(static_cast<int>(model.C.rows())),
-      options_(options) {
-  CheckSizes(model.A.rows(), model.A.cols(), model.B.rows(), model.B.cols(), model.C.rows(),
-             model.C.cols(), model.D.rows(), model.D.cols());
-  method_ = options.method == FrequencyResponseMethod::kHessenberg
-                ? FrequencyResponseMethod::kHessenberg
-                : FrequencyResponseMethod::kSparse;
-  if (method_ == FrequencyResponseMethod::kSparse) {
-    InitSparse(model);
+    : options_(options) {
+  Init(&model, nullptr);
+}
+
+void FrequencyResponseEvaluator::Init(const SparseStateSpace* sparse, const LinearModel* dense) {
+  if (sparse != nullptr) {
+    CheckSizes(sparse->A.rows(), sparse->A.cols(), sparse->B.rows(), sparse->B.cols(),
+               sparse->C.rows(), sparse->C.cols(), sparse->D.rows(), sparse->D.cols());
+    n_ = static_cast<int>(sparse->A.rows());
+    m_ = static_cast<int>(sparse->B.cols());
+    p_ = static_cast<int>(sparse->C.rows());
   } else {
-    InitHessenberg(Eigen::MatrixXd(model.A), Eigen::MatrixXd(model.B), Eigen::MatrixXd(model.C),
-                   model.D);
+    CheckSizes(dense->A.rows(), dense->A.cols(), dense->B.rows(), dense->B.cols(), dense->C.rows(),
+               dense->C.cols(), dense->D.rows(), dense->D.cols());
+    n_ = static_cast<int>(dense->A.rows());
+    m_ = static_cast<int>(dense->B.cols());
+    p_ = static_cast<int>(dense->C.rows());
+  }
+  const long nnz = sparse != nullptr ? static_cast<long>(sparse->A.nonZeros())
+                                     : static_cast<long>((dense->A.array() != 0.0).count());
+  // The sparse form, built from a dense model only if a sparse path needs it.
+  SparseStateSpace converted;
+  const auto sparse_form = [&]() -> const SparseStateSpace& {
+    if (sparse != nullptr) return *sparse;
+    if (converted.A.rows() != n_) converted = ToSparseStateSpace(*dense);
+    return converted;
+  };
+
+  const FrequencyResponseMethod requested = options_.method;
+  std::optional<BorderedStructure> structure;
+  const BorderedStructureLimits limits{options_.bordered_max_block,
+                                       DefaultMaxBorder(n_, options_.bordered_border_factor)};
+  if (requested == FrequencyResponseMethod::kBordered ||
+      (requested == FrequencyResponseMethod::kAuto && n_ >= options_.sparse_min_states)) {
+    structure = FindBorderedStructure(sparse_form().A, limits);
+  }
+  if (requested == FrequencyResponseMethod::kBordered && !structure) {
+    throw InputError(InputLocation{"", std::nullopt, "--method"},
+                     "bordered: the state matrix is not bordered block diagonal (blocks of at "
+                     "most " + std::to_string(limits.max_block) + " states once at most " +
+                     std::to_string(limits.max_border) + " of its " + std::to_string(n_) +
+                     " states are set apart as the border); use auto, dense or sparse");
+  }
+  method_ = ChooseFrequencyResponseMethod(
+      n_, nnz, options_, structure ? static_cast<int>(structure->border.size()) : -1);
+  // A sparse model stays sparse unless the dense path is asked for.
+  if (sparse != nullptr && method_ == FrequencyResponseMethod::kHessenberg &&
+      requested != FrequencyResponseMethod::kHessenberg) {
+    method_ = FrequencyResponseMethod::kSparse;
+  }
+
+  switch (method_) {
+    case FrequencyResponseMethod::kHessenberg:
+      if (dense != nullptr) {
+        InitHessenberg(dense->A, dense->B, dense->C, dense->D);
+      } else {
+        InitHessenberg(Eigen::MatrixXd(sparse->A), Eigen::MatrixXd(sparse->B),
+                       Eigen::MatrixXd(sparse->C), sparse->D);
+      }
+      break;
+    case FrequencyResponseMethod::kBordered:
+      InitSparse(sparse_form());
+      bordered_ = std::make_shared<const ShiftedBorderedSchur>(sparse_form().A, std::move(*structure));
+      method_ = FrequencyResponseMethod::kBordered;
+      break;
+    default:
+      InitSparse(sparse_form());
+      break;
   }
 }
 
@@ -339,6 +388,7 @@ size_t FrequencyResponseEvaluator::memory_bytes() const {
   size_t bytes = dense(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Ch_) + dense(D_) +
                  sparse(Bs_) + sparse(Cs_);
   if (sparse_lu_) bytes += sparse_lu_->memory_bytes();
+  if (bordered_) bytes += bordered_->memory_bytes();
   return bytes;
 }
 
@@ -386,6 +436,38 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::SolveSparse(std::complex<double> s,
   return x;
 }
 
+Eigen::MatrixXcd FrequencyResponseEvaluator::SolveBordered(std::complex<double> s,
+                                                           const Eigen::MatrixXcd& rhs) const {
+  const ShiftedBorderedSchur::Factor f = bordered_->FactorAt(s);
+  // A block singular at s (an undamped mode at its own frequency): the
+  // elimination order fails although s I - A may be regular; KLU decides.
+  if (f.status() == ShiftedBorderedSchur::Factor::Status::kSingularBlock) {
+    return SolveSparse(s, rhs);
+  }
+  // det(s I - A) = det(s I - A_dd) det(S): with regular blocks, a singular
+  // (row-equilibrated) S means s is an eigenvalue.
+  if (!f.ok() || !(f.border_rcond() > n_ * kEps)) ThrowPole(s);
+  Eigen::MatrixXcd x = rhs;
+  f.Solve(x);
+  const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
+  const double x_norm = x.cwiseAbs().maxCoeff();
+  const double b_norm = rhs.cwiseAbs().maxCoeff();
+  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
+  if (options_.iterative_refinement) {
+    Eigen::MatrixXcd r = rhs - sparse_lu_->Apply(s, x);
+    f.Solve(r);
+    x += r;
+  }
+  if (!x.allFinite()) ThrowPole(s);
+  return x;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::SolveShifted(std::complex<double> s,
+                                                          const Eigen::MatrixXcd& rhs) const {
+  return method_ == FrequencyResponseMethod::kBordered ? SolveBordered(s, rhs)
+                                                       : SolveSparse(s, rhs);
+}
+
 Eigen::MatrixXcd FrequencyResponseEvaluator::SolveHessenberg(
     std::complex<double> s, const Eigen::MatrixXd& rhs_h, const Eigen::MatrixXd& rhs_original) const {
   HessenbergLu& lu = ThreadWorkspace();
@@ -421,8 +503,8 @@ Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
   }
   Eigen::VectorXcd g = D_.col(input).cast<std::complex<double>>();
   if (n_ == 0) return g;
-  if (method_ == FrequencyResponseMethod::kSparse) {
-    return g + SparseOutput(SolveSparse(s, SparseRhs(input, 1))).col(0);
+  if (method_ != FrequencyResponseMethod::kHessenberg) {
+    return g + SparseOutput(SolveShifted(s, SparseRhs(input, 1))).col(0);
   }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
   g.noalias() += Ch_ * z;
@@ -432,8 +514,8 @@ Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
   Eigen::MatrixXcd g = D_.cast<std::complex<double>>();
   if (n_ == 0 || m_ == 0) return g;
-  if (method_ == FrequencyResponseMethod::kSparse) {
-    return g + SparseOutput(SolveSparse(s, SparseRhs(0, m_)));
+  if (method_ != FrequencyResponseMethod::kHessenberg) {
+    return g + SparseOutput(SolveShifted(s, SparseRhs(0, m_)));
   }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_, B_);
   g.noalias() += Ch_ * z;
@@ -461,8 +543,8 @@ std::complex<double> FrequencyResponseEvaluator::Evaluate(int output, int input,
   const std::complex<double> s(0.0, omega_rad_s);
   std::complex<double> g = D_(output, input);
   if (n_ == 0) return g;
-  if (method_ == FrequencyResponseMethod::kSparse) {
-    const Eigen::MatrixXcd x = SolveSparse(s, SparseRhs(input, 1));
+  if (method_ != FrequencyResponseMethod::kHessenberg) {
+    const Eigen::MatrixXcd x = SolveShifted(s, SparseRhs(input, 1));
     return g + SparseOutput(x)(output, 0);
   }
   const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));

@@ -33,15 +33,34 @@
 // is about eps * ||A|| / (zeta * omega_n), i.e. 1e-12 for zeta = 0.001; the
 // tests check 1e-9 against closed forms right at resonance.
 //
-// Large sparse models (analysis/sparse_shifted_lu.h): A held as a sparse
-// matrix, (s I - A) factorised at each frequency by KLU (complex) with the
-// symbolic analysis and fill-reducing ordering done once; B and C applied
-// sparsely; one step of iterative refinement with the sparse residual, as on
-// the dense path. Memory O(nnz(A) + nnz(L + U)), no n x n array. For a
-// flexible launcher model (lightly damped 2 x 2 modal blocks bordered by dense
-// rigid-body/actuator rows and columns) the LU fill stays in the border.
-// `FrequencyResponseMethod::kAuto` chooses it for n >= sparse_min_states and
-// nnz(A) <= sparse_max_density * n^2 (see ChooseFrequencyResponseMethod).
+// Large sparse models, two paths, both with A held sparse (no n x n array):
+//  - kSparse (analysis/sparse_shifted_lu.h): (s I - A) factorised at each
+//    frequency by KLU (complex) with the symbolic analysis and fill-reducing
+//    ordering done once; memory O(nnz(A) + nnz(L + U)). General sparse A.
+//  - kBordered (analysis/bordered_shifted_solve.h): the Schur complement of a
+//    bordered block-diagonal A. A flexible launcher's A is many small blocks
+//    (the lightly damped 2 x 2 modal blocks) bordered by m dense rigid-body /
+//    nozzle / actuator / controller rows and columns; the border is found
+//    once from the pattern of A (greedy, highest degree first). Per
+//    frequency: tiny pivoted LUs of the blocks, W = (sI - A_dd)^{-1} A_db,
+//    S = (sI - A_bb) - A_bd W by one matrix product (O(n m^2), BLAS-like
+//    speed), a pivoted LU of S. Memory O(nnz(A) + n m). A block singular to
+//    working precision at s (an undamped mode exactly at its frequency) makes
+//    that one frequency use the KLU path instead.
+// Both apply B and C sparsely and take one step of iterative refinement
+// with the sparse residual r = B - (s I - A) x, as on the dense path, so
+// all three paths agree to ~1e-13 on a well-posed model (1e-9 checked in
+// tests/analysis/test_sparse_frequency_response.cpp right at the resonances
+// of the lightest-damped modes, zeta = 0.001).
+//
+// Which path (`FrequencyResponseMethod::kAuto`, ChooseFrequencyResponseMethod):
+// for n >= sparse_min_states, kBordered when the bordered structure exists
+// with blocks of at most bordered_max_block states and a border of at most
+// DefaultMaxBorder(n, bordered_border_factor) = min(n/4, 4 sqrt(n)) states
+// (there its O(n m^2) per frequency beats the O(n^2) Hessenberg solve and
+// KLU's sparse elimination of the same border); otherwise kSparse when
+// nnz(A) <= sparse_max_density * n^2; otherwise kHessenberg. Small models
+// (n < sparse_min_states) use kHessenberg. Every method can be forced.
 //
 // A pole (numerically) on the imaginary axis at an evaluated frequency makes
 // sI - A singular: evaluation throws InputError naming the frequency
@@ -80,13 +99,16 @@ FrequencyGridSpec ParseHzSpec(std::string_view text);
 std::vector<double> LogGridHz(const FrequencyGridSpec& spec);
 
 /// How G(s) is evaluated: dense balanced Hessenberg (O(n^3) once, O(n^2) per
-/// frequency, memory O(n^2)) or sparse KLU (O(nnz) work and memory per
-/// frequency for bordered block-diagonal A), or chosen automatically.
-enum class FrequencyResponseMethod { kAuto, kHessenberg, kSparse };
+/// frequency, memory O(n^2)), sparse KLU (O(nnz) work and memory per
+/// frequency for bordered block-diagonal A), the Schur complement of a
+/// bordered block-diagonal A (O(n m^2) per frequency for a border of m
+/// states, memory O(nnz + n m)), or chosen automatically.
+enum class FrequencyResponseMethod { kAuto, kHessenberg, kSparse, kBordered };
 
-/// "auto", "dense" (Hessenberg) or "sparse".
+/// "auto", "dense" (Hessenberg), "sparse" or "bordered".
 std::string_view ToString(FrequencyResponseMethod method);
-/// Parses "auto", "dense" or "sparse"; InputError naming `--method` otherwise.
+/// Parses "auto", "dense", "sparse" or "bordered"; InputError naming
+/// `--method` otherwise.
 FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text);
 
 struct FrequencyResponseOptions {
@@ -100,16 +122,27 @@ struct FrequencyResponseOptions {
   /// (tests/analysis/test_frequency_response.cpp), with it ~1e-10.
   bool iterative_refinement = true;
   FrequencyResponseMethod method = FrequencyResponseMethod::kAuto;
-  /// kAuto picks kSparse when n >= sparse_min_states and
-  /// nnz(A) <= sparse_max_density * n^2.
+  /// kAuto picks kBordered or kSparse only when n >= sparse_min_states;
+  /// kSparse when nnz(A) <= sparse_max_density * n^2.
   int sparse_min_states = 150;
   double sparse_max_density = 0.15;
+  /// kBordered: the largest diagonal block left once the border is removed
+  /// (2 x 2 modal blocks, a few coupled modes or a small filter fit).
+  int bordered_max_block = 8;
+  /// kBordered: the largest border is DefaultMaxBorder(n, factor) =
+  /// min(n / 4, ceil(factor sqrt(n))) states (127 for n = 1000).
+  double bordered_border_factor = 4.0;
 };
 
-/// The method kAuto resolves to for a model with n states and nnz nonzeros in
-/// A (an explicit kHessenberg or kSparse is returned unchanged).
+/// The method kAuto resolves to for a model with n states, nnz nonzeros in
+/// A and, if FindBorderedStructure found one within the limits of
+/// `options`, a border of `border_states` states (-1: no bordered
+/// structure, or not searched). Rule: an explicit method is returned
+/// unchanged; n < sparse_min_states: kHessenberg; border_states >= 0:
+/// kBordered; nnz <= sparse_max_density n^2: kSparse; else kHessenberg.
 FrequencyResponseMethod ChooseFrequencyResponseMethod(int n, long nnz,
-                                                      const FrequencyResponseOptions& options);
+                                                      const FrequencyResponseOptions& options,
+                                                      int border_states = -1);
 
 /// A state-space model held sparse (no n x n array anywhere), for models too
 /// large to store densely. Sizes as for LinearModel.
@@ -122,30 +155,41 @@ struct SparseStateSpace {
 SparseStateSpace ToSparseStateSpace(const LinearModel& model);
 
 class ShiftedSparseLu;
+class ShiftedBorderedSchur;
 
 /// Evaluates G(s) repeatedly for one model. Hessenberg path: the O(n^3)
 /// reductions are done once in the constructor, each evaluation costs
 /// O(n^2 (m + p)). Sparse path: the KLU symbolic analysis is done once, each
 /// evaluation costs one sparse numeric factorisation and two solves.
+/// Bordered path: the structure is found once, each evaluation costs one
+/// Schur complement (O(n m^2)) and two solves.
 ///
 /// Const and thread-safe: each thread uses its own scratch space.
 class FrequencyResponseEvaluator {
  public:
-  /// Throws std::invalid_argument if A, B, C, D have inconsistent sizes.
+  /// Throws std::invalid_argument if A, B, C, D have inconsistent sizes, and
+  /// InputError naming `--method` if options.method is kBordered and A has
+  /// no bordered block-diagonal structure within the options' limits.
   explicit FrequencyResponseEvaluator(const LinearModel& model,
                                       FrequencyResponseOptions options = {});
-  /// From a sparse model: the sparse path unless options.method is
-  /// kHessenberg (which densifies A).
+  /// From a sparse model: kAuto gives kBordered as for a LinearModel, else
+  /// kSparse (never kHessenberg, which only an explicit request gives: it
+  /// densifies A). Throws as the other constructor.
   explicit FrequencyResponseEvaluator(const SparseStateSpace& model,
                                       FrequencyResponseOptions options = {});
 
   /// The method in use (never kAuto).
   FrequencyResponseMethod method() const { return method_; }
   /// Bytes of the evaluator's own matrices and factorisation data (excluding
-  /// per-evaluation scratch): O(n^2) dense, O(nnz) sparse.
+  /// per-evaluation scratch): O(n^2) dense, O(nnz) sparse, O(nnz + n m)
+  /// bordered.
   size_t memory_bytes() const;
-  /// Sparse path: the analysed pattern (nullptr on the Hessenberg path).
+  /// Sparse and bordered paths: the analysed pattern (the bordered path
+  /// uses it for residuals and at frequencies where a block is singular);
+  /// nullptr on the Hessenberg path.
   const ShiftedSparseLu* sparse_lu() const { return sparse_lu_.get(); }
+  /// Bordered path: the structure and its solver (nullptr otherwise).
+  const ShiftedBorderedSchur* bordered_schur() const { return bordered_.get(); }
 
   int num_states() const { return n_; }
   int num_inputs() const { return m_; }
@@ -176,8 +220,16 @@ class FrequencyResponseEvaluator {
 
   // Sparse path: solves (s I - A) X = B(:, cols) by KLU with refinement.
   Eigen::MatrixXcd SolveSparse(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
+  // Bordered path: solves (s I - A) X = B(:, cols) by the Schur complement
+  // with refinement (KLU where a block is singular at s).
+  Eigen::MatrixXcd SolveBordered(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
+  // The sparse or the bordered solve, whichever method_ is.
+  Eigen::MatrixXcd SolveShifted(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
   Eigen::MatrixXcd SparseRhs(int first_col, int num_cols) const;
   Eigen::MatrixXcd SparseOutput(const Eigen::MatrixXcd& x) const;
+  // Both constructors: size check, method choice (structure detection), set-up.
+  // Exactly one of `sparse`, `dense` is non-null.
+  void Init(const SparseStateSpace* sparse, const LinearModel* dense);
   void InitSparse(const SparseStateSpace& model);
   void InitHessenberg(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& c,
                       const Eigen::MatrixXd& d);
@@ -186,6 +238,7 @@ class FrequencyResponseEvaluator {
   FrequencyResponseOptions options_;
   FrequencyResponseMethod method_ = FrequencyResponseMethod::kHessenberg;
   std::shared_ptr<const ShiftedSparseLu> sparse_lu_;
+  std::shared_ptr<const ShiftedBorderedSchur> bordered_;
   Eigen::SparseMatrix<double> Bs_, Cs_;  // sparse path: B (n x m), C (p x n)
   Eigen::MatrixXd A_;   // balanced A_b, n x n (for refinement)
   Eigen::MatrixXd H_;   // upper Hessenberg, n x n
