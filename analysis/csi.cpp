@@ -118,7 +118,7 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
   rep.output = rep.margins.output;
   rep.closed_loop_stable = rep.margins.closed_loop_stable;
 
-  const FrequencyResponseEvaluator ev(model);
+  const FrequencyResponseEvaluator ev(model, {.method = options.margins.frequency_response_method});
   auto loop = [&](double f_hz) { return sign * ev.Evaluate(output, input, kTwoPi * f_hz); };
   const double att_db = criteria.flex_gain_attenuation_db;
   const std::string att_text = Db(-att_db);

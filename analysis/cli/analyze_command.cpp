@@ -1,5 +1,5 @@
 // `lvlin analyze MODEL --out DIR [--bode IN:OUT ...] [--loop IN:OUT ...]
-//                 [--loop-sign S] [--hz MIN:MAX:N] [--no-plots]`
+//                 [--loop-sign S] [--hz MIN:MAX:N] [--method M] [--no-plots]`
 //
 // Analyses a linear model from a file (.mat, .json, or a Matrix Market
 // folder, see lib/model_io.h): eigen table, Bode data, every stability margin
@@ -15,6 +15,11 @@
 //   --loop-sign S   S = +1 (default: OUT is the feedback signal) or -1 (the
 //                   plant's own closure is u = +y, as at a GNC-output opening).
 //   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000.
+//   --method M      how G(j w) is evaluated for the Bode data and the margins
+//                   (analysis/frequency_response.h): auto (default: chosen by
+//                   size and structure), dense (balanced Hessenberg), sparse
+//                   (KLU) or bordered (Schur complement of the border of a
+//                   bordered block-diagonal A, e.g. modes + rigid body).
 //   --no-plots      numbers only. Without gnuplot on PATH plots are skipped
 //                   with one warning; the numbers are unaffected.
 //
@@ -57,6 +62,7 @@ struct AnalyzeOptions {
   std::vector<std::string> loops;
   std::string loop_sign = "+1";
   std::string hz = kDefaultHz;
+  std::string method = "auto";
   bool no_plots = false;
 };
 
@@ -100,6 +106,8 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   // 1. Everything the user gave, checked before anything is written.
   const FrequencyGridSpec grid = ParseHzSpec(opt.hz);
   const double sign = ParseLoopSign(opt.loop_sign);
+  FrequencyResponseOptions fr;
+  fr.method = ParseFrequencyResponseMethod(opt.method);
   LinearModel model = ImportLinearModel(opt.model);
   ValidateLinearModel(model, opt.model);
 
@@ -138,11 +146,13 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   report.eigen = ComputeEigenTable(model);
   std::vector<IoPair> io;
   for (const auto& p : bode) io.push_back({p.input, p.output});
-  if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz);  // empty would mean "all"
+  if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz, fr);  // empty would mean "all"
+  MarginOptions margin_options;
+  margin_options.frequency_response_method = fr.method;
   for (const auto& l : loops) {
     LoopAnalysis loop;
     loop.sign = sign;
-    loop.margins = ComputeLoopMargins(model, l.input, l.output, sign);
+    loop.margins = ComputeLoopMargins(model, l.input, l.output, sign, margin_options);
     const auto it = std::find(bode.begin(), bode.end(), l);  // always there: loops join bode
     loop.loop_response = SignedLoopResponse(report.bode[static_cast<std::size_t>(it - bode.begin())], sign);
     report.loops.push_back(std::move(loop));
@@ -190,6 +200,10 @@ const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
                   "S in L = S*G: +1 (default) or -1 when the plant closes with u = +y");
   sub->add_option("--hz", opts->hz, "Frequency grid MIN:MAX:N in Hz (log spacing)")
       ->default_str(kDefaultHz);
+  sub->add_option("--method", opts->method,
+                  "Frequency-response method: auto (by size and structure), dense (Hessenberg), "
+                  "sparse (KLU) or bordered (Schur complement of the border)")
+      ->default_str("auto");
   sub->add_flag("--no-plots", opts->no_plots, "Write no plots (numbers only)");
   return {sub, [opts] { return RunAnalyze(*opts); }};
 });

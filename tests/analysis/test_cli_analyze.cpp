@@ -184,6 +184,30 @@ TEST(CliAnalyze, ReadsLvlinsJsonAndMatrixMarketExportsToo) {
   }
 }
 
+TEST(CliAnalyze, EveryFrequencyResponseMethodGivesTheSameMargins) {
+  const fs::path dir = FreshTempDir("cli_methods");
+  const std::string loop = " --loop actuator.cmd:gnc.feedback --hz 0.1:10:20 --no-plots";
+  const auto dflt = RunLvlin("analyze '" + kExample + "' --out auto" + loop, dir);
+  ASSERT_EQ(dflt.status, 0) << dflt.err;
+  const json ref = ReadJson(dir / "auto/report.json");
+  for (const char* method : {"dense", "sparse", "bordered"}) {
+    const auto r = RunLvlin("analyze '" + kExample + "' --out " + method + " --method " + method + loop,
+                            dir);
+    ASSERT_EQ(r.status, 0) << method << ": " << r.err;
+    const json o = ReadJson(dir / method / "report.json");
+    for (const char* kind : {"gain_crossovers", "phase_crossovers"}) {
+      const json& a = o["margins"][0][kind];
+      const json& b = ref["margins"][0][kind];
+      ASSERT_EQ(a.size(), b.size()) << method << " " << kind;
+      ASSERT_GT(a.size() + b.size(), 0u);
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        const double fa = a[i]["freq_hz"].get<double>(), fb = b[i]["freq_hz"].get<double>();
+        EXPECT_NEAR(fa, fb, 1e-8 * fb) << method << " " << kind << " " << i;
+      }
+    }
+  }
+}
+
 // ---- bad input ------------------------------------------------------------
 
 /// Writes a .mat with the given real double matrices (column-major data).
@@ -311,6 +335,20 @@ TEST_F(CliBadInput, MalformedHz) {
 
 TEST_F(CliBadInput, BadLoopSign) {
   ExpectRejected("'" + kExample + "' --loop 1:5 --loop-sign 2", "--loop-sign: must be +1 or -1, got '2'");
+}
+
+TEST_F(CliBadInput, BadFrequencyResponseMethod) {
+  ExpectRejected("'" + kExample + "' --loop 1:5 --method klu",
+                 "--method: expected auto, dense, sparse or bordered, got 'klu'");
+  // bordered where A has no bordered block-diagonal structure: a dense 12 x 12.
+  std::vector<double> a(144, 1.0);
+  for (int i = 0; i < 12; ++i) a[i * 12 + i] = -20.0;
+  WriteMatFile(dir_ / "dense12.mat", {{"A", 12, 12, a}, {"B", 12, 1, std::vector<double>(12, 1.0)},
+                                      {"C", 1, 12, std::vector<double>(12, 1.0)}, {"D", 1, 1, Zeros(1)}});
+  ExpectRejected("dense12.mat --method bordered",
+                 "--method: bordered: the state matrix is not bordered block diagonal (blocks of at "
+                 "most 8 states once at most 3 of its 12 states are set apart as the border); use "
+                 "auto, dense or sparse");
 }
 
 TEST_F(CliBadInput, ExistingOutputIsKeptWhenTheRunFails) {
