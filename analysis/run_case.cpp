@@ -136,16 +136,37 @@ TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant) {
   // authority, so like the translational acceleration it is reported and
   // left as the affine offset (the roll torque of a deflected nozzle is of
   // second order in the deflection).
+  //
+  // With several nozzles every piston command is free (2K offsets: each
+  // nozzle trimmed against its own loads, e.g. the lateral component of the
+  // central gravity field on an off-axis booster nozzle, which the three
+  // channel commands alone cannot balance), more free variables than
+  // moments: Levenberg-Marquardt then takes the least-squares step of the
+  // equilibrated system. Every nozzle's angles, rates and motor states are
+  // free and their rates trimmed; when off-axis nozzles give roll authority
+  // the roll acceleration is trimmed too.
   TrimProblem tp;
   const auto& specs = plant.tangent_specs();
+  const bool several = !plant.vehicle().nozzles.empty();
+  const bool trim_roll = several && plant.has_roll_authority();
   const int roll_acceleration = plant.body_rate().dx;
   for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
     if (i >= plant.body_rate().dx) tp.free_states.push_back(specs[i].name);
-    if (i != roll_acceleration) tp.residuals.push_back(specs[i].name);
+    if (i != roll_acceleration || trim_roll) tp.residuals.push_back(specs[i].name);
   }
-  tp.free_signals = {"piston1.cmd", "piston2.cmd"};
+  for (int k = 0; k < plant.num_nozzles(); ++k)
+    for (const char* p : {"piston1.cmd", "piston2.cmd"}) tp.free_signals.push_back(plant.nozzle_prefix(k) + p);
   tp.where = {plant.vehicle().source_file, std::nullopt, "trim"};
   return tp;
+}
+
+// Name prefixes of the vehicle's nozzles: "" for the single nozzle,
+// "<name>." for each of several (models/launch_vehicle_plant.h).
+std::vector<std::string> NozzlePrefixes(const VehicleCase& vehicle) {
+  if (vehicle.nozzles.empty()) return {""};
+  std::vector<std::string> p;
+  for (const NozzleAssemblyParams& n : vehicle.nozzles) p.push_back(n.name + ".");
+  return p;
 }
 
 LinearizationRequest MainRequest(const VehicleCase& vehicle) {
@@ -154,16 +175,23 @@ LinearizationRequest MainRequest(const VehicleCase& vehicle) {
   r.inputs = a.inputs;
   r.outputs = a.outputs;
   r.openings = a.openings;
-  if (r.inputs.empty())
-    r.inputs = {"piston1.cmd", "piston2.cmd", "wind.disturbance.y", "wind.disturbance.z",
-                "wind.gust.amplitude"};
-  if (r.outputs.empty())
-    r.outputs = {"nozzle.pitch", "nozzle.yaw", "piston1.pos", "piston2.pos", "piston1.force",
-                 "piston2.force", "nozzle.hinge_force.x", "nozzle.hinge_force.y",
-                 "nozzle.hinge_force.z", "nozzle.hinge_torque.x", "nozzle.hinge_torque.y",
-                 "nozzle.hinge_torque.z", "body.pitch", "body.yaw", "body.rate.q", "body.rate.r",
-                 "imu.att.pitch", "imu.att.yaw", "imu.rate.q", "imu.rate.r", "aero.alpha",
-                 "aero.beta", "gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.piston_cmd"};
+  const std::vector<std::string> pre = NozzlePrefixes(vehicle);
+  if (r.inputs.empty()) {
+    for (const std::string& p : pre) r.inputs.insert(r.inputs.end(), {p + "piston1.cmd", p + "piston2.cmd"});
+    r.inputs.insert(r.inputs.end(), {"wind.disturbance.y", "wind.disturbance.z", "wind.gust.amplitude"});
+  }
+  if (r.outputs.empty()) {
+    for (const std::string& p : pre)
+      r.outputs.insert(r.outputs.end(),
+                       {p + "nozzle.pitch", p + "nozzle.yaw", p + "piston1.pos", p + "piston2.pos",
+                        p + "piston1.force", p + "piston2.force", p + "nozzle.hinge_force.x",
+                        p + "nozzle.hinge_force.y", p + "nozzle.hinge_force.z", p + "nozzle.hinge_torque.x",
+                        p + "nozzle.hinge_torque.y", p + "nozzle.hinge_torque.z"});
+    r.outputs.insert(r.outputs.end(),
+                     {"body.pitch", "body.yaw", "body.rate.q", "body.rate.r", "imu.att.pitch", "imu.att.yaw",
+                      "imu.rate.q", "imu.rate.r", "aero.alpha", "aero.beta", "gnc.pitch_cmd", "gnc.yaw_cmd",
+                      "gnc.piston_cmd"});
+  }
   if (a.inputs.empty() && a.outputs.empty() && a.openings.empty()) r.openings = {"gnc.piston_cmd"};
   r.where = {vehicle.source_file, std::nullopt, "analysis"};
   return r;
@@ -174,8 +202,11 @@ std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
   std::vector<LoopSpec> l;
   l.push_back({"gnc.pitch", "gnc.pitch_cmd", "gnc.pitch_cmd", {"gnc.pitch_cmd"}, -1.0});
   l.push_back({"gnc.yaw", "gnc.yaw_cmd", "gnc.yaw_cmd", {"gnc.yaw_cmd"}, -1.0});
-  l.push_back({"piston1.tvc", "piston1.motor_cmd", "piston1.motor_cmd", {"piston1.motor_cmd"}, -1.0});
-  l.push_back({"piston2.tvc", "piston2.motor_cmd", "piston2.motor_cmd", {"piston2.motor_cmd"}, -1.0});
+  if (!vehicle.nozzles.empty()) l.push_back({"gnc.roll", "gnc.roll_cmd", "gnc.roll_cmd", {"gnc.roll_cmd"}, -1.0});
+  for (const std::string& p : NozzlePrefixes(vehicle)) {
+    l.push_back({p + "piston1.tvc", p + "piston1.motor_cmd", p + "piston1.motor_cmd", {p + "piston1.motor_cmd"}, -1.0});
+    l.push_back({p + "piston2.tvc", p + "piston2.motor_cmd", p + "piston2.motor_cmd", {p + "piston2.motor_cmd"}, -1.0});
+  }
   return l;
 }
 
@@ -228,7 +259,10 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   const std::vector<double> f_hz = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
   rep.eigen = ComputeEigenTable(rep.model);
   std::vector<BodePair> pairs = a.bode;
-  if (pairs.empty()) pairs = {{"piston1.cmd", "nozzle.yaw"}, {"piston1.cmd", "piston2.force"}};
+  if (pairs.empty()) {
+    const std::string p = NozzlePrefixes(vehicle).front();
+    pairs = {{p + "piston1.cmd", p + "nozzle.yaw"}, {p + "piston1.cmd", p + "piston2.force"}};
+  }
   std::vector<IoPair> io;
   for (const BodePair& p : pairs)
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
@@ -370,7 +404,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
                   " steps), attitude and velocity as flown"
             : std::string("the case's initial state, attitude as given");
     std::string md = "Flight time " + Num(t) + " s, reference: " + ref +
-                     "; the piston-command offsets are the trim command. "
+                     "; the piston-command offsets are the trim command. " +
                      "Levenberg-Marquardt: " + std::to_string(tr.iterations) + " iterations, " +
                      std::to_string(tr.evaluations) + " model evaluations; trimmed residual norm " +
                      Num(tr.trimmed_residual_norm) + " 1/s (each rate over its state's scale), "

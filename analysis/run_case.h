@@ -83,6 +83,10 @@ struct RunCaseResult {
 /// The trim of step 2 (header comment): free body rates and every state
 /// after them plus the piston1.cmd / piston2.cmd offsets; residuals the rates
 /// of the attitude and every state after it except the roll acceleration.
+/// With several nozzles (VehicleCase::nozzles) every nozzle's piston
+/// commands are free (2K offsets, more than the moments: the least-squares
+/// step) and every nozzle's angles, rates and motor states are free and
+/// trimmed; with off-axis nozzles (roll authority) the roll acceleration too.
 TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant);
 
 /// The main request and loops of `vehicle.analysis`, with the defaults of

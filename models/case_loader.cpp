@@ -250,8 +250,22 @@ std::pair<double, double> ReadAxisPair(const TomlTable& t, const std::string& ba
   return {has_pitch ? t.Number(pitch, rule) : common, has_yaw ? t.Number(yaw, rule) : common};
 }
 
-void ReadNozzle(const TomlTable& t, NozzleParams& n) {
-  n.pivot_station = t.Number("pivot_station_m");
+// The nozzle keys; `multi`: an element of [[nozzles]], whose pivot is
+// `pivot_m = [station, y_B, z_B]` or (on the axis) `pivot_station_m`.
+void ReadNozzle(const TomlTable& t, NozzleParams& n, bool multi = false) {
+  if (multi && t.Has("pivot_m")) {
+    if (t.Has("pivot_station_m"))
+      throw t.Error("pivot_station_m", "give the pivot either as pivot_m = [station, y_B, z_B] or as "
+                                       "pivot_station_m (on the axis), not both");
+    const Eigen::Vector3d p = ReadVector3(t, "pivot_m");
+    n.pivot_station = p.x();
+    n.pivot_y = p.y();
+    n.pivot_z = p.z();
+  } else if (multi && !t.Has("pivot_station_m")) {
+    ReadVector3(t, "pivot_m");  // throws "missing required key"
+  } else {
+    n.pivot_station = t.Number("pivot_station_m");
+  }
   n.mass = t.Number("mass_kg", NumberRule::kNonNegative);
   n.cg_offset = t.Number("cg_offset_m");
   // inertia_cg_kg_m2: [Ixx, Iyy, Izz] (principal, N axes) or a 3 x 3 tensor.
@@ -525,12 +539,19 @@ TransferFunction ReadChannel(const TomlTable& t) {
   return tf;
 }
 
-void ReadGnc(const TomlTable& t, const TomlDocument& doc, GncParams& g) {
+void ReadGnc(const TomlTable& t, const TomlDocument& doc, GncParams& g, int num_nozzles) {
   g.enabled = t.Bool("enabled", true);
   if (auto c = t.OptionalTable("pitch")) g.pitch = ReadChannel(*c);
   if (auto c = t.OptionalTable("yaw")) g.yaw = ReadChannel(*c);
   if (auto c = t.OptionalTable("roll")) g.roll = ReadChannel(*c);
-  if (t.Has("mixing_m_rad")) {
+  if (t.Has("mixing_m_rad") && num_nozzles > 1) {
+    g.mixing = t.NumberMatrix("mixing_m_rad");
+    if (g.mixing.rows() != 2 * num_nozzles || g.mixing.cols() != 3)
+      throw t.Error("mixing_m_rad", "expected " + std::to_string(2 * num_nozzles) + " rows (piston1, piston2 of " +
+                                        std::to_string(num_nozzles) +
+                                        " nozzles) of 3 entries (pitch, yaw, roll), got " +
+                                        std::to_string(g.mixing.rows()) + " x " + std::to_string(g.mixing.cols()));
+  } else if (t.Has("mixing_m_rad")) {
     g.mixing = t.NumberMatrix("mixing_m_rad", 2, -1);
     if (g.mixing.cols() != 2 && g.mixing.cols() != 3)
       throw t.Error("mixing_m_rad", "expected 2 rows (pistons) of 2 or 3 entries (pitch, yaw[, roll]), got " +
@@ -652,6 +673,44 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   }
 }
 
+bool IsLowercaseIdentifier(const std::string& s) {
+  if (s.empty() || !(s[0] >= 'a' && s[0] <= 'z')) return false;
+  return std::all_of(s.begin(), s.end(),
+                     [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
+}
+
+// [[nozzles]]: one table per gimballed motor, each with its name, the
+// [nozzle] keys (pivot as pivot_m or pivot_station_m) and the subtables
+// thrust, piston1, piston2 (the keys of [thrust], [pistonN]).
+std::vector<NozzleAssemblyParams> ReadNozzles(const std::vector<TomlTable>& tables, const TomlDocument& doc) {
+  std::vector<NozzleAssemblyParams> out;
+  std::vector<InputLocation> pivot_at;
+  for (std::size_t k = 0; k < tables.size(); ++k) {
+    const TomlTable& t = tables[k];
+    NozzleAssemblyParams a;
+    a.name = t.String("name");
+    if (!IsLowercaseIdentifier(a.name))
+      throw t.Error("name", "'" + a.name +
+                                "' is not a lowercase identifier (a letter, then letters, digits or _), e.g. core, booster1");
+    for (std::size_t j = 0; j < out.size(); ++j)
+      if (out[j].name == a.name)
+        throw t.Error("name", "duplicate nozzle name '" + a.name + "' (also nozzles[" + std::to_string(j) + "])");
+    ReadNozzle(t, a.nozzle, true);
+    const Eigen::Vector3d p(a.nozzle.pivot_station, a.nozzle.pivot_y, a.nozzle.pivot_z);
+    for (std::size_t j = 0; j < out.size(); ++j) {
+      const Eigen::Vector3d q(out[j].nozzle.pivot_station, out[j].nozzle.pivot_y, out[j].nozzle.pivot_z);
+      if ((p - q).norm() < 1e-6)
+        throw t.Error(t.Has("pivot_m") ? "pivot_m" : "pivot_station_m",
+                      "coincides with the pivot of nozzles[" + std::to_string(j) + "] ('" + out[j].name + "')");
+    }
+    ReadThrust(t.Table("thrust"), doc, a.thrust);
+    ReadPiston(t.Table("piston1"), a.pistons[0]);
+    ReadPiston(t.Table("piston2"), a.pistons[1]);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
 }  // namespace
 
 LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
@@ -666,10 +725,21 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
     meta->String("description", "");
   }
   ReadMass(root.Table("mass"), doc, c.mass);
-  ReadThrust(root.Table("thrust"), doc, c.thrust);
-  ReadNozzle(root.Table("nozzle"), c.nozzle);
-  ReadPiston(root.Table("piston1"), c.pistons[0]);
-  ReadPiston(root.Table("piston2"), c.pistons[1]);
+  // One nozzle ([nozzle], [thrust], [piston1], [piston2]) or several
+  // ([[nozzles]]), not both.
+  const std::vector<TomlTable> nozzles = root.TableArray("nozzles");
+  if (!nozzles.empty()) {
+    for (const char* single : {"nozzle", "thrust", "piston1", "piston2"})
+      if (root.Has(single))
+        throw root.Error(single, std::string("[") + single + "] is the single-nozzle form; with [[nozzles]] give it "
+                                 "inside each nozzle (nozzles.thrust, nozzles.piston1, ...), not both");
+    c.nozzles = ReadNozzles(nozzles, doc);
+  } else {
+    ReadThrust(root.Table("thrust"), doc, c.thrust);
+    ReadNozzle(root.Table("nozzle"), c.nozzle);
+    ReadPiston(root.Table("piston1"), c.pistons[0]);
+    ReadPiston(root.Table("piston2"), c.pistons[1]);
+  }
   ReadAero(root.Table("aero"), doc, c.aero);
   {
     const TomlTable imu = root.Table("imu");
@@ -680,7 +750,8 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
     const std::string f = m->Choice("formulation", {"schur", "dense"}, "schur");
     c.model.formulation = f == "dense" ? ModelParams::Formulation::kDense : ModelParams::Formulation::kSchur;
   }
-  if (auto g = root.OptionalTable("gnc")) ReadGnc(*g, doc, c.gnc);
+  if (auto g = root.OptionalTable("gnc"))
+    ReadGnc(*g, doc, c.gnc, c.nozzles.empty() ? 1 : static_cast<int>(c.nozzles.size()));
   if (auto e = root.OptionalTable("earth")) ReadEarth(*e, c.earth);
   if (auto e = root.OptionalTable("environment")) ReadEnvironment(*e, doc, c.environment);
   if (auto l = root.OptionalTable("launch")) {

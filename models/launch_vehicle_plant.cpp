@@ -15,28 +15,26 @@
 namespace lvlin {
 namespace {
 
-// Signal ids: registered in this order, so the enumerator is the id.
+// Signal ids: registered in this order, so the enumerator is the id. The
+// vehicle-wide signals first; then 2K piston commands (kFirstCmd on), per
+// nozzle the piston blocks and the nozzle angles (NozzleSignal0), the wind
+// and air data (WindSignal0, enum WindSig), per nozzle thrust and hinge
+// loads (ThrustSignal0, enum ThrustSig). K = 1 gives the single-nozzle ids.
 enum Sig : int {
   kBodyPitch, kBodyYaw, kBodyRoll, kBodyRateP, kBodyRateQ, kBodyRateR, kBodyAltitude, kBodySpeed,
   kImuPitch, kImuYaw, kImuRoll, kImuRateP, kImuRateQ, kImuRateR,
   kPitchRef, kYawRef, kRollRef, kPitchError, kYawError, kRollError, kPitchCmd, kYawCmd, kRollCmd,
-  kPiston1Cmd, kPiston2Cmd,
-  kPistonBlock,  // per piston: pos, rate_cmd, motor_cmd, force, motor_pos
-  kNozzlePitch = kPistonBlock + 10, kNozzleYaw, kNozzlePitchRate, kNozzleYawRate,
-  kWindDistY, kWindDistZ, kGustAmplitude, kWindSpeed, kAlpha, kBeta, kMach, kDynamicPressure,
-  kThrust,
-  kHingeFx, kHingeFy, kHingeFz, kHingeTx, kHingeTy, kHingeTz,
-  kNumSignals
+  kFirstCmd
 };
 enum PistonSig : int { kPos, kRateCmd, kMotorCmd, kForce, kMotorPos, kPerPiston };
-static_assert(kPerPiston * 2 == kNozzlePitch - kPistonBlock);
+enum NozzleSig : int { kNozzlePitch = 2 * kPerPiston, kNozzleYaw, kNozzlePitchRate, kNozzleYawRate, kPerNozzle };
+enum WindSig : int { kWindDistY, kWindDistZ, kGustAmplitude, kWindSpeed, kAlpha, kBeta, kMach, kDynamicPressure, kNumWind };
+enum ThrustSig : int { kThrust, kHingeFx, kHingeFy, kHingeFz, kHingeTx, kHingeTy, kHingeTz, kPerThrust };
 
-int PistonSignal(int piston, PistonSig s) { return kPistonBlock + kPerPiston * piston + s; }
-
-// State offsets (see the header's table).
+// State offsets (see the header's table); nozzle k's blocks at + 8k.
 constexpr int kXPos = 0, kXVel = 3, kXQuat = 6, kXRate = 10, kXNoz = 13, kXNozRate = 15,
-              kXMotor = 17, kXMotorRate = 19, kXCtrl = 21;
-constexpr int kDAtt = 6, kDCtrl = 20;
+              kXMotor = 17, kXMotorRate = 19, kXPerNozzle = 8;
+constexpr int kDAtt = 6;
 
 // Regularisation of the axial airspeed in alpha and beta (m/s).
 constexpr double kAirspeedFloor = 0.1;
@@ -111,26 +109,49 @@ Eigen::VectorXd PointModalForce(const StationModalShape& shape, const Eigen::Vec
 // station's cross-section, the attach point with the nozzle on the deformed
 // pivot (kane.pivot_deformed(), kane.R_BN_deformed()). Equal to
 // ComputePistonKinematics for zero elastic motion.
-PistonKinematics FlexiblePistonKinematics(const PistonParams& p, const LvNozzleKane& kane,
+PistonKinematics FlexiblePistonKinematics(const PistonParams& p, const LvNozzleKane& kane, int nozzle,
                                           const Eigen::Vector3d& pivot, const PointMotion& pivot_motion,
                                           const PointMotion& anchor_motion) {
   PistonKinematics k;
   k.attach_N = p.attach - pivot;
-  const Eigen::Vector3d c = kane.R_BN_deformed() * k.attach_N;
-  k.attach_B = kane.pivot_deformed() + c;
+  const Eigen::Vector3d c = kane.R_BN_deformed(nozzle) * k.attach_N;
+  k.attach_B = kane.pivot_deformed(nozzle) + c;
   const Eigen::Vector3d d = k.attach_B - (p.anchor + anchor_motion.displacement);
   const double length = d.norm();
   k.unit = d / length;
   k.stroke = length - (p.attach - p.anchor).norm();
   const Eigen::Vector3d v_attach = pivot_motion.velocity + pivot_motion.rotation_rate.cross(c) +
-                                   kane.R_elastic_pivot() * kane.NozzlePointRelativeVelocity(k.attach_N);
+                                   kane.R_elastic_pivot(nozzle) * kane.NozzlePointRelativeVelocity(k.attach_N, nozzle);
   k.stroke_rate = k.unit.dot(v_attach - anchor_motion.velocity);
   return k;
 }
 
 }  // namespace
 
+int LaunchVehiclePlant::CmdSignal(int k, int piston) const { return kFirstCmd + 2 * k + piston; }
+int LaunchVehiclePlant::NozzleSignal0(int k) const { return kFirstCmd + 2 * num_nozzles() + kPerNozzle * k; }
+int LaunchVehiclePlant::WindSignal0() const { return NozzleSignal0(num_nozzles()); }
+int LaunchVehiclePlant::ThrustSignal0(int k) const { return WindSignal0() + kNumWind + kPerThrust * k; }
+
+Eigen::Vector3d LaunchVehiclePlant::pivot(int k) const {
+  const NozzleParams& n = nozzle_assembly(k).nozzle;
+  return {n.pivot_station, n.pivot_y, n.pivot_z};
+}
+
+bool LaunchVehiclePlant::has_roll_authority() const { return mixing_.col(2).cwiseAbs().maxCoeff() > 0; }
+
 LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move(vehicle)) {
+  if (vehicle_.nozzles.empty()) {
+    NozzleAssemblyParams a;
+    a.nozzle = vehicle_.nozzle;
+    a.thrust = vehicle_.thrust;
+    a.pistons = vehicle_.pistons;
+    assemblies_.push_back(std::move(a));
+    prefixes_.push_back("");
+  } else {
+    assemblies_ = vehicle_.nozzles;
+    for (const NozzleAssemblyParams& a : assemblies_) prefixes_.push_back(a.name + ".");
+  }
   Validate();
   slice_aero_ = SliceAerodynamics(vehicle_.aero.slices);
   const GncParams& gnc = vehicle_.gnc;
@@ -143,19 +164,27 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
     num_controller_ += controllers_[c].order();
   }
   SetUpModes();
-  num_states_ = kXCtrl + num_controller_ + 2 * num_modes_;
-  num_tangent_ = kDCtrl + num_controller_ + 2 * num_modes_;
+  const int K = num_nozzles();
+  num_states_ = CtrlX() + num_controller_ + 2 * num_modes_;
+  num_tangent_ = CtrlDx() + num_controller_ + 2 * num_modes_;
 
-  const Eigen::Vector3d pivot(vehicle_.nozzle.pivot_station, 0, 0);
+  mixing_ = Eigen::MatrixXd::Zero(2 * K, 3);
   if (gnc.mixing.size() == 0) {
-    mixing_.setZero();
-    mixing_.leftCols<2>() = StrokeJacobian(vehicle_.pistons, pivot, Eigen::Vector2d::Zero());
+    // Per nozzle: its stroke Jacobian applied to the angle demand of each
+    // channel; roll deflects an off-axis nozzle along (y, z) / r.
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d p = pivot(k);
+      const Eigen::Matrix2d J = StrokeJacobian(nozzle_assembly(k).pistons, p, Eigen::Vector2d::Zero());
+      mixing_.block<2, 2>(2 * k, 0) = J;
+      const double r = std::hypot(p.y(), p.z());
+      if (r > 0) mixing_.block<2, 1>(2 * k, 2) = J * Eigen::Vector2d(p.y() / r, p.z() / r);
+    }
   } else {
-    mixing_.setZero();
     mixing_.leftCols(gnc.mixing.cols()) = gnc.mixing;
   }
   R_IL_ = LaunchFrame(vehicle_.launch.azimuth);
-  for (int i = 0; i < 2; ++i) motor_mass_[i] = MotorEquivalentMass(vehicle_.pistons[i].motor);
+  for (int k = 0; k < K; ++k)
+    for (int i = 0; i < 2; ++i) motor_mass_.push_back(MotorEquivalentMass(nozzle_assembly(k).pistons[i].motor));
 
   // Tangent coordinates.
   auto add = [&](std::string name, std::string unit, std::string what) {
@@ -169,14 +198,17 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
     add(std::string("body.att.") + a, "rad", std::string("attitude error about ") + a + "_B (q = q0 exp(dtheta/2))");
   for (const char* a : {"p", "q", "r"})
     add(std::string("body.rate.") + a, "rad/s", "body rate in B");
-  add("nozzle.pitch", "rad", "nozzle angle about y_B");
-  add("nozzle.yaw", "rad", "nozzle angle about the pitched z axis");
-  add("nozzle.pitch_rate", "rad/s", "nozzle pitch rate");
-  add("nozzle.yaw_rate", "rad/s", "nozzle yaw rate");
-  add("piston1.motor_pos", "m", "motor-screw position, extension positive");
-  add("piston2.motor_pos", "m", "motor-screw position, extension positive");
-  add("piston1.motor_rate", "m/s", "motor-screw rate");
-  add("piston2.motor_rate", "m/s", "motor-screw rate");
+  for (int k = 0; k < K; ++k) {
+    const std::string& pre = nozzle_prefix(k);
+    add(pre + "nozzle.pitch", "rad", "nozzle angle about y_B");
+    add(pre + "nozzle.yaw", "rad", "nozzle angle about the pitched z axis");
+    add(pre + "nozzle.pitch_rate", "rad/s", "nozzle pitch rate");
+    add(pre + "nozzle.yaw_rate", "rad/s", "nozzle yaw rate");
+    add(pre + "piston1.motor_pos", "m", "motor-screw position, extension positive");
+    add(pre + "piston2.motor_pos", "m", "motor-screw position, extension positive");
+    add(pre + "piston1.motor_rate", "m/s", "motor-screw rate");
+    add(pre + "piston2.motor_rate", "m/s", "motor-screw rate");
+  }
   const std::array<const char*, 3> ch = {"pitch", "yaw", "roll"};
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < controllers_[c].order(); ++k)
@@ -197,7 +229,10 @@ void LaunchVehiclePlant::SetUpModes() {
   if (!v.modes || v.modes->conditions.empty() || v.modes->conditions.front().modes.empty()) return;
   const ModalData& data = *v.modes;
   const std::string source = v.source_file.empty() ? std::string("modes") : v.source_file;
-  std::vector<std::string> needed = {"pivot", "piston1.anchor", "piston2.anchor", "imu"};
+  std::vector<std::string> needed;
+  for (int k = 0; k < num_nozzles(); ++k)
+    for (const char* st : {"pivot", "piston1.anchor", "piston2.anchor"}) needed.push_back(StationName(k, st));
+  needed.push_back("imu");
   if (has_gyro2_) needed.push_back("gyro2");
   for (const std::string& st : needed)
     if (data.StationIndex(st) < 0) {
@@ -250,18 +285,32 @@ void LaunchVehiclePlant::Validate() const {
   if (v.mass.inertia.dim() != 6)
     fail("mass.inertia", "needs 6 columns (Jxx, Jyy, Jzz, Jxy, Jxz, Jyz), got " +
                              std::to_string(v.mass.inertia.dim()));
-  if (v.thrust.thrust.empty()) fail("thrust.thrust", "missing thrust table");
+  const int K = num_nozzles();
+  // Parameter keys of nozzle k: "nozzle.mass", "piston1.rod_stiffness",
+  // "thrust.thrust" for the single nozzle, "nozzles[k].mass",
+  // "nozzles[k].piston1.rod_stiffness", ... with several.
+  auto key_of = [&](int k, const std::string& block, const std::string& key) {
+    if (v.nozzles.empty()) return block + "." + key;
+    return "nozzles[" + std::to_string(k) + "]." + (block == "nozzle" ? "" : block + ".") + key;
+  };
+  for (int k = 0; k < K; ++k)
+    if (nozzle_assembly(k).thrust.thrust.empty()) fail(key_of(k, "thrust", "thrust"), "missing thrust table");
   for (double m : v.mass.mass.y())
     if (!(m > 0)) fail("mass.mass", "must be positive, got " + num(m));
-  const NozzleParams& n = v.nozzle;
-  if (!(n.mass >= 0)) fail("nozzle.mass", "must be non-negative, got " + num(n.mass));
-  if (!(n.inertia_cg.isApprox(n.inertia_cg.transpose())))
-    fail("nozzle.inertia_cg", "must be symmetric");
-  const double jp = n.inertia_cg(1, 1) + n.mass * n.cg_offset * n.cg_offset;
-  const double jy = n.inertia_cg(2, 2) + n.mass * n.cg_offset * n.cg_offset;
-  if (!(jp > 0) || !(jy > 0))
-    fail("nozzle.inertia_cg", "the nozzle needs inertia about both gimbal axes (pitch " + num(jp) +
-                                  ", yaw " + num(jy) + " kg m^2 about the pivot)");
+  for (int k = 0; k < K; ++k) {
+    const NozzleParams& n = nozzle_assembly(k).nozzle;
+    if (!(n.mass >= 0)) fail(key_of(k, "nozzle", "mass"), "must be non-negative, got " + num(n.mass));
+    if (!(n.inertia_cg.isApprox(n.inertia_cg.transpose())))
+      fail(key_of(k, "nozzle", "inertia_cg"), "must be symmetric");
+    const double jp = n.inertia_cg(1, 1) + n.mass * n.cg_offset * n.cg_offset;
+    const double jy = n.inertia_cg(2, 2) + n.mass * n.cg_offset * n.cg_offset;
+    if (!(jp > 0) || !(jy > 0))
+      fail(key_of(k, "nozzle", "inertia_cg"), "the nozzle needs inertia about both gimbal axes (pitch " +
+                                                  num(jp) + ", yaw " + num(jy) + " kg m^2 about the pivot)");
+    for (int j = 0; j < k; ++j)
+      if ((pivot(j) - pivot(k)).norm() < 1e-6)
+        fail(key_of(k, "nozzle", "pivot"), "coincides with the pivot of nozzle " + std::to_string(j));
+  }
   // LV body = whole vehicle minus nozzle, at every breakpoint of the tables.
   std::set<double> times(v.mass.mass.x().begin(), v.mass.mass.x().end());
   times.insert(v.mass.cg_station.x().begin(), v.mass.cg_station.x().end());
@@ -276,15 +325,18 @@ void LaunchVehiclePlant::Validate() const {
                                " s minus the nozzle's is not positive definite (smallest eigenvalue " +
                                num(eig.eigenvalues().minCoeff()) + " kg m^2)");
   }
-  for (int i = 0; i < 2; ++i) {
-    const PistonParams& p = v.pistons[i];
-    const std::string key = "piston" + std::to_string(i + 1);
-    if (!(p.rod_stiffness > 0)) fail(key + ".rod_stiffness", "must be positive, got " + num(p.rod_stiffness));
-    if (!(p.rod_damping >= 0)) fail(key + ".rod_damping", "must be non-negative, got " + num(p.rod_damping));
-    if (!(MotorEquivalentMass(p.motor) > 0))
-      fail(key + ".motor", "rotor inertia, screw lead and gear ratio must be positive");
-    if (!((p.attach - p.anchor).norm() > 1e-6)) fail(key + ".attach", "coincides with the anchor");
-  }
+  for (int k = 0; k < K; ++k)
+    for (int i = 0; i < 2; ++i) {
+      const PistonParams& p = nozzle_assembly(k).pistons[static_cast<std::size_t>(i)];
+      const std::string key = "piston" + std::to_string(i + 1);
+      if (!(p.rod_stiffness > 0))
+        fail(key_of(k, key, "rod_stiffness"), "must be positive, got " + num(p.rod_stiffness));
+      if (!(p.rod_damping >= 0))
+        fail(key_of(k, key, "rod_damping"), "must be non-negative, got " + num(p.rod_damping));
+      if (!(MotorEquivalentMass(p.motor) > 0))
+        fail(key_of(k, key, "motor"), "rotor inertia, screw lead and gear ratio must be positive");
+      if (!((p.attach - p.anchor).norm() > 1e-6)) fail(key_of(k, key, "attach"), "coincides with the anchor");
+    }
   if (v.aero.enabled && v.aero.slices.empty()) {
     if (!(v.aero.reference_area > 0))
       fail("aero.reference_area", "must be positive, got " + num(v.aero.reference_area));
@@ -292,16 +344,22 @@ void LaunchVehiclePlant::Validate() const {
     if (v.aero.ca.empty()) fail("aero.ca", "missing table");
     if (v.aero.cp_station.empty()) fail("aero.cp_station", "missing table");
   }
-  if (v.gnc.mixing.size() != 0 && (v.gnc.mixing.rows() != 2 || v.gnc.mixing.cols() < 2 ||
-                                   v.gnc.mixing.cols() > 3))
+  if (K == 1 && v.gnc.mixing.size() != 0 &&
+      (v.gnc.mixing.rows() != 2 || v.gnc.mixing.cols() < 2 || v.gnc.mixing.cols() > 3))
     fail("gnc.mixing", "must be 2 x 2 or 2 x 3 (pistons x channels), got " +
                            std::to_string(v.gnc.mixing.rows()) + " x " + std::to_string(v.gnc.mixing.cols()));
-  if (v.gnc.mixing.size() == 0) {
-    const Eigen::Matrix2d j =
-        StrokeJacobian(v.pistons, Eigen::Vector3d(n.pivot_station, 0, 0), Eigen::Vector2d::Zero());
-    if (!(std::abs(j.determinant()) > 1e-9 * j.squaredNorm()))
-      fail("gnc.mixing", "no mixing given and the piston geometry cannot steer both axes");
-  }
+  if (K > 1 && v.gnc.mixing.size() != 0 && (v.gnc.mixing.rows() != 2 * K || v.gnc.mixing.cols() != 3))
+    fail("gnc.mixing", "must be " + std::to_string(2 * K) + " x 3 (2 pistons x " + std::to_string(K) +
+                           " nozzles, channels pitch, yaw, roll), got " + std::to_string(v.gnc.mixing.rows()) +
+                           " x " + std::to_string(v.gnc.mixing.cols()));
+  if (v.gnc.mixing.size() == 0)
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Matrix2d j = StrokeJacobian(nozzle_assembly(k).pistons, pivot(k), Eigen::Vector2d::Zero());
+      if (!(std::abs(j.determinant()) > 1e-9 * j.squaredNorm()))
+        fail(K == 1 ? std::string("gnc.mixing") : key_of(k, "piston1", "attach"),
+             K == 1 ? std::string("no mixing given and the piston geometry cannot steer both axes")
+                    : std::string("no gnc mixing given and the nozzle's piston geometry cannot steer both axes"));
+    }
 }
 
 void LaunchVehiclePlant::RegisterSignals() {
@@ -333,36 +391,50 @@ void LaunchVehiclePlant::RegisterSignals() {
   add(kPitchCmd, "gnc.pitch_cmd", "rad", "nozzle pitch demand (same sign as nozzle.pitch)");
   add(kYawCmd, "gnc.yaw_cmd", "rad", "nozzle yaw demand (same sign as nozzle.yaw)");
   add(kRollCmd, "gnc.roll_cmd", "rad", "roll channel demand");
-  add(kPiston1Cmd, "piston1.cmd", "m", "piston 1 stroke command, extension positive");
-  add(kPiston2Cmd, "piston2.cmd", "m", "piston 2 stroke command, extension positive");
-  for (int i = 0; i < 2; ++i) {
-    const std::string p = "piston" + std::to_string(i + 1);
-    add(PistonSignal(i, kPos), p + ".pos", "m", "geometric stroke (anchor-attach length - neutral), extension positive");
-    add(PistonSignal(i, kRateCmd), p + ".rate_cmd", "m/s", "TVC position-loop rate demand");
-    add(PistonSignal(i, kMotorCmd), p + ".motor_cmd", "N", "TVC rate-loop motor force (actuator-loop opening point)");
-    add(PistonSignal(i, kForce), p + ".force", "N", "rod force, positive pushing anchor and attach apart");
-    add(PistonSignal(i, kMotorPos), p + ".motor_pos", "m", "motor-screw position, extension positive");
+  const int K = num_nozzles();
+  for (int k = 0; k < K; ++k) {
+    const std::string& pre = nozzle_prefix(k);
+    add(CmdSignal(k, 0), pre + "piston1.cmd", "m", "piston 1 stroke command, extension positive");
+    add(CmdSignal(k, 1), pre + "piston2.cmd", "m", "piston 2 stroke command, extension positive");
   }
-  add(kNozzlePitch, "nozzle.pitch", "rad", "nozzle angle about y_B; positive gives a negative moment about y_B");
-  add(kNozzleYaw, "nozzle.yaw", "rad", "nozzle angle about the pitched z; positive gives a negative moment about z_B");
-  add(kNozzlePitchRate, "nozzle.pitch_rate", "rad/s", "nozzle pitch rate");
-  add(kNozzleYawRate, "nozzle.yaw_rate", "rad/s", "nozzle yaw rate");
-  add(kWindDistY, "wind.disturbance.y", "m/s", "air velocity added along y_I (east); input point");
-  add(kWindDistZ, "wind.disturbance.z", "m/s", "air velocity added along z_I (north); input point");
-  add(kGustAmplitude, "wind.gust.amplitude", "m/s", "1-cosine gust amplitude (case value)");
-  add(kWindSpeed, "wind.speed", "m/s", "air speed over ground at the CG altitude (profile + gust + disturbance)");
-  add(kAlpha, "aero.alpha", "rad", "angle of attack atan2(w, u), air-relative CG velocity in B");
-  add(kBeta, "aero.beta", "rad", "sideslip atan2(v, u)");
-  add(kMach, "aero.mach", "1", "Mach number");
-  add(kDynamicPressure, "aero.dynamic_pressure", "Pa", "1/2 rho V^2");
-  add(kThrust, "thrust.force", "N", "delivered thrust along the nozzle axis");
-  add(kHingeFx, "nozzle.hinge_force.x", "N", "force of the LV on the nozzle at the pivot, x_B");
-  add(kHingeFy, "nozzle.hinge_force.y", "N", "force of the LV on the nozzle at the pivot, y_B");
-  add(kHingeFz, "nozzle.hinge_force.z", "N", "force of the LV on the nozzle at the pivot, z_B");
-  add(kHingeTx, "nozzle.hinge_torque.x", "N*m", "torque of the LV on the nozzle about the pivot, x_B");
-  add(kHingeTy, "nozzle.hinge_torque.y", "N*m", "torque of the LV on the nozzle about the pivot, y_B");
-  add(kHingeTz, "nozzle.hinge_torque.z", "N*m", "torque of the LV on the nozzle about the pivot, z_B");
-  if (r.size() != kNumSignals) throw std::logic_error("LaunchVehiclePlant: signal count");
+  for (int k = 0; k < K; ++k) {
+    const std::string& pre = nozzle_prefix(k);
+    const int b = NozzleSignal0(k);
+    for (int i = 0; i < 2; ++i) {
+      const std::string p = pre + "piston" + std::to_string(i + 1);
+      const int pb = b + kPerPiston * i;
+      add(pb + kPos, p + ".pos", "m", "geometric stroke (anchor-attach length - neutral), extension positive");
+      add(pb + kRateCmd, p + ".rate_cmd", "m/s", "TVC position-loop rate demand");
+      add(pb + kMotorCmd, p + ".motor_cmd", "N", "TVC rate-loop motor force (actuator-loop opening point)");
+      add(pb + kForce, p + ".force", "N", "rod force, positive pushing anchor and attach apart");
+      add(pb + kMotorPos, p + ".motor_pos", "m", "motor-screw position, extension positive");
+    }
+    add(b + kNozzlePitch, pre + "nozzle.pitch", "rad", "nozzle angle about y_B; positive gives a negative moment about y_B");
+    add(b + kNozzleYaw, pre + "nozzle.yaw", "rad", "nozzle angle about the pitched z; positive gives a negative moment about z_B");
+    add(b + kNozzlePitchRate, pre + "nozzle.pitch_rate", "rad/s", "nozzle pitch rate");
+    add(b + kNozzleYawRate, pre + "nozzle.yaw_rate", "rad/s", "nozzle yaw rate");
+  }
+  const int wb = WindSignal0();
+  add(wb + kWindDistY, "wind.disturbance.y", "m/s", "air velocity added along y_I (east); input point");
+  add(wb + kWindDistZ, "wind.disturbance.z", "m/s", "air velocity added along z_I (north); input point");
+  add(wb + kGustAmplitude, "wind.gust.amplitude", "m/s", "1-cosine gust amplitude (case value)");
+  add(wb + kWindSpeed, "wind.speed", "m/s", "air speed over ground at the CG altitude (profile + gust + disturbance)");
+  add(wb + kAlpha, "aero.alpha", "rad", "angle of attack atan2(w, u), air-relative CG velocity in B");
+  add(wb + kBeta, "aero.beta", "rad", "sideslip atan2(v, u)");
+  add(wb + kMach, "aero.mach", "1", "Mach number");
+  add(wb + kDynamicPressure, "aero.dynamic_pressure", "Pa", "1/2 rho V^2");
+  for (int k = 0; k < K; ++k) {
+    const std::string& pre = nozzle_prefix(k);
+    const int tb = ThrustSignal0(k);
+    add(tb + kThrust, pre + "thrust.force", "N", "delivered thrust along the nozzle axis");
+    add(tb + kHingeFx, pre + "nozzle.hinge_force.x", "N", "force of the LV on the nozzle at the pivot, x_B");
+    add(tb + kHingeFy, pre + "nozzle.hinge_force.y", "N", "force of the LV on the nozzle at the pivot, y_B");
+    add(tb + kHingeFz, pre + "nozzle.hinge_force.z", "N", "force of the LV on the nozzle at the pivot, z_B");
+    add(tb + kHingeTx, pre + "nozzle.hinge_torque.x", "N*m", "torque of the LV on the nozzle about the pivot, x_B");
+    add(tb + kHingeTy, pre + "nozzle.hinge_torque.y", "N*m", "torque of the LV on the nozzle about the pivot, y_B");
+    add(tb + kHingeTz, pre + "nozzle.hinge_torque.z", "N*m", "torque of the LV on the nozzle about the pivot, z_B");
+  }
+  if (r.size() != ThrustSignal0(K)) throw std::logic_error("LaunchVehiclePlant: signal count");
   slice_signal_base_ = r.size();
   for (const AeroSliceParams& s : slice_aero_.slices()) {
     r.Add(s.name + ".alpha_local", "rad",
@@ -387,14 +459,18 @@ void LaunchVehiclePlant::RegisterSignals() {
     r.Add("load." + st + ".bending_moment.z", "N*m",
           "bending moment about z_B (yaw-plane modes, mode-displacement method, modal-data sign)");
   }
-  r.AddGroup("gnc.piston_cmd", {kPiston1Cmd, kPiston2Cmd});
+  std::vector<int> cmds;
+  for (int k = 0; k < K; ++k) cmds.insert(cmds.end(), {CmdSignal(k, 0), CmdSignal(k, 1)});
+  r.AddGroup("gnc.piston_cmd", cmds);
+  if (!vehicle_.nozzles.empty())
+    for (int k = 0; k < K; ++k) r.AddGroup(nozzle_prefix(k) + "piston_cmd", {CmdSignal(k, 0), CmdSignal(k, 1)});
   r.AddGroup("gnc.channel_cmd", {kPitchCmd, kYawCmd, kRollCmd});
   r.AddGroup("wind.disturbance", {kWindDistY, kWindDistZ});
 }
 
 StateBlock LaunchVehiclePlant::controller(int channel) const {
   const int n = controllers_.at(channel).order();
-  return {kXCtrl + controller_offset_[channel], n, kDCtrl + controller_offset_[channel], n};
+  return {CtrlX() + controller_offset_[channel], n, CtrlDx() + controller_offset_[channel], n};
 }
 
 int LaunchVehiclePlant::signal(std::string_view name) const {
@@ -407,19 +483,29 @@ Eigen::Vector3d LaunchVehiclePlant::CompositeCgAt(double t) const {
 }
 
 LvNozzleMassProperties LaunchVehiclePlant::MassPropertiesAt(double t) const {
-  const NozzleParams& n = vehicle_.nozzle;
   LvNozzleMassProperties p;
   const double M = vehicle_.mass.mass(t);
   const Eigen::Vector3d c = CompositeCgAt(t);
   const Eigen::Matrix3d Jc = InertiaTensor(vehicle_.mass.inertia(t));
-  p.pivot = {n.pivot_station, 0, 0};
-  p.nozzle_mass = n.mass;
-  p.nozzle_cg_offset = n.cg_offset;
-  p.nozzle_inertia = n.inertia_cg;
-  const Eigen::Vector3d r_n0 = p.pivot + Eigen::Vector3d(-n.cg_offset, 0, 0);  // undeflected
-  p.lv_mass = M - n.mass;
-  p.lv_cg = p.lv_mass > 0 ? Eigen::Vector3d((M * c - n.mass * r_n0) / p.lv_mass) : c;
-  p.lv_inertia = Jc - n.inertia_cg - n.mass * ParallelAxis(r_n0 - c) - p.lv_mass * ParallelAxis(p.lv_cg - c);
+  // LV body = whole vehicle minus every nozzle at zero deflection.
+  p.lv_mass = M;
+  Eigen::Vector3d moment = M * c;
+  Eigen::Matrix3d J = Jc;
+  for (int k = 0; k < num_nozzles(); ++k) {
+    const NozzleParams& n = nozzle_assembly(k).nozzle;
+    NozzleMassProperties& nm = p.nozzles.emplace_back();
+    nm.pivot = pivot(k);
+    nm.mass = n.mass;
+    nm.cg_offset = n.cg_offset;
+    nm.inertia = n.inertia_cg;
+    const Eigen::Vector3d r_n0 = nm.pivot + Eigen::Vector3d(-n.cg_offset, 0, 0);  // undeflected
+    p.lv_mass -= n.mass;
+    moment -= n.mass * r_n0;
+    J -= n.inertia_cg;
+    J -= n.mass * ParallelAxis(r_n0 - c);
+  }
+  p.lv_cg = p.lv_mass > 0 ? Eigen::Vector3d(moment / p.lv_mass) : c;
+  p.lv_inertia = J - p.lv_mass * ParallelAxis(p.lv_cg - c);
   return p;
 }
 
@@ -430,12 +516,15 @@ Eigen::VectorXd LaunchVehiclePlant::StateFrom(const InitialStateParams& init) co
   const Eigen::Matrix3d R_IB = R_IL_ * RotationFromPitchYawRoll(init.pitch, init.yaw, init.roll);
   x.segment<4>(kXQuat) = WxyzFromQuaternion(Eigen::Quaterniond(R_IB).normalized());
   x.segment<3>(kXRate) = init.body_rate;
-  const Eigen::Vector2d delta(vehicle_.nozzle.neutral_pitch, vehicle_.nozzle.neutral_yaw);
-  x.segment<2>(kXNoz) = delta;
-  const Eigen::Vector3d pivot(vehicle_.nozzle.pivot_station, 0, 0);
-  for (int i = 0; i < 2; ++i)
-    x(kXMotor + i) =
-        ComputePistonKinematics(vehicle_.pistons[i], pivot, delta, Eigen::Vector2d::Zero()).stroke;
+  for (int k = 0; k < num_nozzles(); ++k) {
+    const NozzleAssemblyParams& a = nozzle_assembly(k);
+    const Eigen::Vector2d delta(a.nozzle.neutral_pitch, a.nozzle.neutral_yaw);
+    x.segment<2>(nozzle_angle(k).x) = delta;
+    for (int i = 0; i < 2; ++i)
+      x(motor_position(k).x + i) =
+          ComputePistonKinematics(a.pistons[static_cast<std::size_t>(i)], pivot(k), delta, Eigen::Vector2d::Zero())
+              .stroke;
+  }
   return x;
 }
 
@@ -445,11 +534,13 @@ Eigen::VectorXd LaunchVehiclePlant::tangent_scale(const Eigen::VectorXd& x) cons
   s.segment<3>(3).setConstant(0.1);     // m/s
   s.segment<3>(6).setConstant(1e-3);    // rad
   s.segment<3>(9).setConstant(1e-3);    // rad/s
-  s.segment<2>(12).setConstant(1e-3);   // rad
-  s.segment<2>(14).setConstant(1e-2);   // rad/s
-  s.segment<2>(16).setConstant(1e-3);   // m
-  s.segment<2>(18).setConstant(1e-2);   // m/s
-  s.segment(kDCtrl, num_controller_).setConstant(1e-3);
+  for (int k = 0; k < num_nozzles(); ++k) {
+    s.segment<2>(nozzle_angle(k).dx).setConstant(1e-3);    // rad
+    s.segment<2>(nozzle_rate(k).dx).setConstant(1e-2);     // rad/s
+    s.segment<2>(motor_position(k).dx).setConstant(1e-3);  // m
+    s.segment<2>(motor_rate(k).dx).setConstant(1e-2);      // m/s
+  }
+  s.segment(CtrlDx(), num_controller_).setConstant(1e-3);
   if (num_modes_ > 0) {
     s.segment(kModalDx(), num_modes_) = eta_scale_;
     s.segment(kModalDx() + num_modes_, num_modes_) = eta_rate_scale_;
@@ -497,10 +588,13 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const Eigen::Quaterniond q = q_raw.normalized();
   const Eigen::Matrix3d R_IB = q.toRotationMatrix();
   const Eigen::Vector3d w = x.segment<3>(kXRate);
-  const Eigen::Vector2d delta = x.segment<2>(kXNoz);
-  const Eigen::Vector2d delta_rate = x.segment<2>(kXNozRate);
-  const Eigen::Vector2d s_m = x.segment<2>(kXMotor);
-  const Eigen::Vector2d s_m_rate = x.segment<2>(kXMotorRate);
+  const int K = num_nozzles();
+  // Nozzle angles and rates of all nozzles, stacked (pitch_1, yaw_1, ...).
+  Eigen::VectorXd deltas(2 * K), delta_rates(2 * K);
+  for (int k = 0; k < K; ++k) {
+    deltas.segment<2>(2 * k) = x.segment<2>(kXNoz + kXPerNozzle * k);
+    delta_rates.segment<2>(2 * k) = x.segment<2>(kXNozRate + kXPerNozzle * k);
+  }
 
   // --- 1. Body kinematics ---
   const Eigen::Vector3d euler = PitchYawRoll(R_IL_.transpose() * R_IB);
@@ -523,15 +617,21 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const Eigen::VectorXd eta = x.segment(kModalX(), nm);
   const Eigen::VectorXd eta_rate = x.segment(kModalX() + nm, nm);
   const BendingModes modes = ModesAt(t);
-  const Eigen::Vector3d pivot_point(vc.nozzle.pivot_station, 0, 0);
-  PointMotion pivot_motion;
-  std::array<PointMotion, 2> anchor_motion;
+  // Per nozzle: the elastic motion of its pivot section (the pivot's axis
+  // offset included) and of its two anchors.
+  std::vector<PointMotion> pivot_motion(static_cast<std::size_t>(K));
+  std::vector<std::array<PointMotion, 2>> anchor_motion(static_cast<std::size_t>(K));
   if (nm > 0) {
-    pivot_motion = MotionAt(modes.At("pivot"), Eigen::Vector3d::Zero(), eta, eta_rate);
-    for (int i = 0; i < 2; ++i) {
-      const Eigen::Vector3d& a = vc.pistons[i].anchor;
-      anchor_motion[i] = MotionAt(modes.At(i == 0 ? "piston1.anchor" : "piston2.anchor"),
-                                  Eigen::Vector3d(0, a.y(), a.z()), eta, eta_rate);
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d p = pivot(k);
+      pivot_motion[static_cast<std::size_t>(k)] =
+          MotionAt(modes.At(StationName(k, "pivot")), Eigen::Vector3d(0, p.y(), p.z()), eta, eta_rate);
+      for (int i = 0; i < 2; ++i) {
+        const Eigen::Vector3d& a = nozzle_assembly(k).pistons[static_cast<std::size_t>(i)].anchor;
+        anchor_motion[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+            MotionAt(modes.At(StationName(k, i == 0 ? "piston1.anchor" : "piston2.anchor")),
+                     Eigen::Vector3d(0, a.y(), a.z()), eta, eta_rate);
+      }
     }
     for (int i = 0; i < nm; ++i) route(mode_signal0_ + i, eta(i));
   }
@@ -565,7 +665,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     const double e = route(err_id[c], imu_att(c) - ref(c));
     const SisoStateSpace& ss = controllers_[c];
     const int n = ss.order();
-    const int off = kXCtrl + controller_offset_[c];
+    const int off = CtrlX() + controller_offset_[c];
     double y = 0;
     if (gnc.enabled) {
       if (n > 0) {
@@ -581,23 +681,36 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     channel_cmd(c) = route(cmd_id[c], y);
   }
 
-  // --- 4. Mixing to the piston commands ---
-  const Eigen::Vector2d mixed = mixing_ * channel_cmd;
-  const Eigen::Vector2d piston_cmd(route(kPiston1Cmd, mixed(0)), route(kPiston2Cmd, mixed(1)));
+  // --- 4. Mixing to the piston commands (2K) ---
+  Eigen::VectorXd piston_cmd(2 * K);
+  for (int j = 0; j < 2 * K; ++j) {
+    const double mixed =
+        mixing_(j, 0) * channel_cmd(0) + mixing_(j, 1) * channel_cmd(1) + mixing_(j, 2) * channel_cmd(2);
+    piston_cmd(j) = route(CmdSignal(j / 2, j % 2), mixed);
+  }
 
-  // --- 5. Pistons: geometry, TVC small loop, rod force ---
+  // --- 5. Pistons: geometry, TVC small loop, rod force (per nozzle) ---
   LvNozzleMassProperties mass = MassPropertiesAt(t);
   LvNozzleMotion motion;
   motion.R_IB = R_IB;
   motion.velocity_I = v;
   motion.omega = w;
-  motion.delta = delta;
-  motion.delta_rate = delta_rate;
+  motion.delta = deltas;
+  motion.delta_rate = delta_rates;
   LvModalState modal_state;
   if (nm > 0) {
-    const StationModalShape& ps = modes.At("pivot");
-    modal_state.pivot_displacement = ps.displacement;
-    modal_state.pivot_rotation = ps.rotation;
+    for (int k = 0; k < K; ++k) {
+      // The pivot's own cross-section motion: Phi_u - [o]x Phi_theta for an
+      // off-axis pivot at offset o (models/bending_modes.h).
+      const StationModalShape& ps = modes.At(StationName(k, "pivot"));
+      const Eigen::Vector3d p = pivot(k);
+      const Eigen::Vector3d o(0, p.y(), p.z());
+      if (o.squaredNorm() == 0)
+        modal_state.pivot_displacement.push_back(ps.displacement);
+      else
+        modal_state.pivot_displacement.push_back(ps.displacement - Skew(o) * ps.rotation);
+      modal_state.pivot_rotation.push_back(ps.rotation);
+    }
     modal_state.omega = modes.omega_rad_s();
     modal_state.zeta = modes.damping_ratio();
     modal_state.eta = eta;
@@ -605,49 +718,63 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   }
   LvNozzleKane kane(mass, motion, nm > 0 ? &modal_state : nullptr);
 
-  Eigen::Vector2d motor_accel;
-  for (int i = 0; i < 2; ++i) {
-    const PistonParams& p = vc.pistons[i];
-    const PistonKinematics k =
-        nm > 0 ? FlexiblePistonKinematics(p, kane, mass.pivot, pivot_motion, anchor_motion[i])
-               : ComputePistonKinematics(p, mass.pivot, delta, delta_rate);
-    const double pos = route(PistonSignal(i, kPos), k.stroke);
-    const double cmd = Saturate(piston_cmd(i), p.loop.stroke_limit);
-    const double rate_cmd =
-        route(PistonSignal(i, kRateCmd), Saturate(p.loop.position_gain * (cmd - pos), p.loop.rate_limit));
-    const double motor_force = route(PistonSignal(i, kMotorCmd),
-                                     Saturate(p.loop.rate_gain * (rate_cmd - s_m_rate(i)), p.motor.force_limit));
-    const double force = route(PistonSignal(i, kForce), p.rod_stiffness * (s_m(i) - k.stroke) +
-                                                            p.rod_damping * (s_m_rate(i) - k.stroke_rate));
-    route(PistonSignal(i, kMotorPos), s_m(i));
-    motor_accel(i) = (motor_force - force - p.motor.viscous * s_m_rate(i)) / motor_mass_[i];
-    kane.AddForceOnNozzle(k.attach_N, force * k.unit);
-    if (nm > 0) {
-      // Reaction at the deformed anchor, and its modal force.
-      kane.AddForceOnLv(p.anchor + anchor_motion[i].displacement, -force * k.unit);
-      kane.AddModalForce(PointModalForce(modes.At(i == 0 ? "piston1.anchor" : "piston2.anchor"),
-                                         Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * k.unit));
-    } else {
-      kane.AddForceOnLv(p.anchor, -force * k.unit);
+  Eigen::VectorXd motor_accel(2 * K);
+  for (int k = 0; k < K; ++k) {
+    const NozzleAssemblyParams& as = nozzle_assembly(k);
+    const Eigen::Vector2d delta = deltas.segment<2>(2 * k);
+    const Eigen::Vector2d delta_rate = delta_rates.segment<2>(2 * k);
+    const Eigen::Vector2d s_m = x.segment<2>(kXMotor + kXPerNozzle * k);
+    const Eigen::Vector2d s_m_rate = x.segment<2>(kXMotorRate + kXPerNozzle * k);
+    const NozzleMassProperties& nmp = mass.nozzles[static_cast<std::size_t>(k)];
+    const int sb = NozzleSignal0(k);
+    for (int i = 0; i < 2; ++i) {
+      const PistonParams& p = as.pistons[static_cast<std::size_t>(i)];
+      const PointMotion& am = anchor_motion[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+      const int pb = sb + kPerPiston * i;
+      const PistonKinematics pk =
+          nm > 0 ? FlexiblePistonKinematics(p, kane, k, nmp.pivot, pivot_motion[static_cast<std::size_t>(k)], am)
+                 : ComputePistonKinematics(p, nmp.pivot, delta, delta_rate);
+      const double pos = route(pb + kPos, pk.stroke);
+      const double cmd = Saturate(piston_cmd(2 * k + i), p.loop.stroke_limit);
+      const double rate_cmd =
+          route(pb + kRateCmd, Saturate(p.loop.position_gain * (cmd - pos), p.loop.rate_limit));
+      const double motor_force =
+          route(pb + kMotorCmd, Saturate(p.loop.rate_gain * (rate_cmd - s_m_rate(i)), p.motor.force_limit));
+      const double force = route(pb + kForce, p.rod_stiffness * (s_m(i) - pk.stroke) +
+                                                  p.rod_damping * (s_m_rate(i) - pk.stroke_rate));
+      route(pb + kMotorPos, s_m(i));
+      motor_accel(2 * k + i) =
+          (motor_force - force - p.motor.viscous * s_m_rate(i)) / motor_mass_[static_cast<std::size_t>(2 * k + i)];
+      kane.AddForceOnNozzle(pk.attach_N, force * pk.unit, k);
+      if (nm > 0) {
+        // Reaction at the deformed anchor, and its modal force.
+        kane.AddForceOnLv(p.anchor + am.displacement, -force * pk.unit);
+        kane.AddModalForce(PointModalForce(modes.At(StationName(k, i == 0 ? "piston1.anchor" : "piston2.anchor")),
+                                           Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * pk.unit));
+      } else {
+        kane.AddForceOnLv(p.anchor, -force * pk.unit);
+      }
     }
+
+    // --- 6. Nozzle outputs and pivot spring/damper ---
+    route(sb + kNozzlePitch, delta(0));
+    route(sb + kNozzleYaw, delta(1));
+    route(sb + kNozzlePitchRate, delta_rate(0));
+    route(sb + kNozzleYawRate, delta_rate(1));
+    const NozzleParams& nz = as.nozzle;
+    kane.AddJointTorque({-nz.stiffness_pitch * (delta(0) - nz.neutral_pitch) - nz.damping_pitch * delta_rate(0),
+                         -nz.stiffness_yaw * (delta(1) - nz.neutral_yaw) - nz.damping_yaw * delta_rate(1)},
+                        k);
   }
 
-  // --- 6. Nozzle outputs and pivot spring/damper ---
-  route(kNozzlePitch, delta(0));
-  route(kNozzleYaw, delta(1));
-  route(kNozzlePitchRate, delta_rate(0));
-  route(kNozzleYawRate, delta_rate(1));
-  const NozzleParams& nz = vc.nozzle;
-  kane.AddJointTorque({-nz.stiffness_pitch * (delta(0) - nz.neutral_pitch) - nz.damping_pitch * delta_rate(0),
-                       -nz.stiffness_yaw * (delta(1) - nz.neutral_yaw) - nz.damping_yaw * delta_rate(1)});
-
   // --- 7. Environment and aerodynamics ---
+  const int wb = WindSignal0();
   const AtmosphereSample air = vc.environment.atmosphere.At(altitude);
   const WindField& wind = vc.environment.wind;
   const double gust_case = wind.gust() ? wind.gust()->amplitude_m_s : 0.0;
-  const double dist_y = route(kWindDistY, 0.0);
-  const double dist_z = route(kWindDistZ, 0.0);
-  const double gust_amp = route(kGustAmplitude, gust_case);
+  const double dist_y = route(wb + kWindDistY, 0.0);
+  const double dist_z = route(wb + kWindDistZ, 0.0);
+  const double gust_amp = route(wb + kGustAmplitude, gust_case);
   // Air velocity (I) at a geometric altitude: profile + disturbance inputs + scaled gust.
   auto wind_at = [&](double h) {
     Eigen::Vector3d w_I = wind.ProfileVelocityInertial(h) + Eigen::Vector3d(0, dist_y, dist_z);
@@ -659,15 +786,15 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     return w_I;
   };
   const Eigen::Vector3d wind_I = wind_at(altitude);
-  route(kWindSpeed, wind_I.norm());
+  route(wb + kWindSpeed, wind_I.norm());
   const Eigen::Vector3d v_air = R_IB.transpose() * (v_cg - wind_I);  // B
   const double airspeed = v_air.norm();
   const double u_reg = std::hypot(v_air.x(), kAirspeedFloor);
-  route(kAlpha, std::atan2(v_air.z(), u_reg));
-  route(kBeta, std::atan2(v_air.y(), u_reg));
+  route(wb + kAlpha, std::atan2(v_air.z(), u_reg));
+  route(wb + kBeta, std::atan2(v_air.y(), u_reg));
   const double mach = airspeed / air.speed_of_sound_m_s;
-  route(kMach, mach);
-  route(kDynamicPressure, 0.5 * air.density_kg_m3 * airspeed * airspeed);
+  route(wb + kMach, mach);
+  route(wb + kDynamicPressure, 0.5 * air.density_kg_m3 * airspeed * airspeed);
   if (!slice_aero_.empty()) {
     // Slice aerodynamics (models/slice_aerodynamics.h): each slice in its
     // local flow (rigid translation and rotation, wind at its altitude),
@@ -710,39 +837,57 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   // loads add theirs with kane.AddModalForce. The whole-vehicle model acts on
   // the rigid coordinates only.
 
-  // --- 8. Thrust at the pivot along the (deflected, misaligned) nozzle axis ---
-  const double thrust = route(kThrust, std::max(0.0, vc.thrust.thrust(t) - air.pressure_Pa * vc.thrust.exit_area));
-  const Eigen::Vector3d thrust_N =
-      RotY(vc.thrust.misalignment_pitch) * RotZ(vc.thrust.misalignment_yaw) * Eigen::Vector3d(thrust, 0, 0);
-  // R_BN_deformed = R_el R_BN: the thrust follows the elastic slope at the pivot.
-  kane.AddForceAtPivot(kane.R_BN_deformed() * thrust_N);
+  // --- 8. Thrust at each pivot along the (deflected, misaligned) nozzle axis ---
+  for (int k = 0; k < K; ++k) {
+    const ThrustParams& th = nozzle_assembly(k).thrust;
+    const double thrust =
+        route(ThrustSignal0(k) + kThrust, std::max(0.0, th.thrust(t) - air.pressure_Pa * th.exit_area));
+    const Eigen::Vector3d thrust_N =
+        RotY(th.misalignment_pitch) * RotZ(th.misalignment_yaw) * Eigen::Vector3d(thrust, 0, 0);
+    // R_BN_deformed = R_el R_BN: the thrust follows the elastic slope at the pivot.
+    kane.AddForceAtPivot(kane.R_BN_deformed(k) * thrust_N, k);
+  }
 
   // --- Gravity (central field) and gravity-gradient torques ---
   if (vc.earth.gravity) {
     const Eigen::Vector3d r_b_ec = earth_centre_to_site + r + R_IB * mass.lv_cg;
-    const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg();
     kane.AddForceOnLv(mass.lv_cg, R_IB.transpose() * (mass.lv_mass * Gravity(vc.earth.mu, r_b_ec)));
-    kane.AddNozzleWeight(R_IB.transpose() * (mass.nozzle_mass * Gravity(vc.earth.mu, r_n_ec)));
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg(k);
+      kane.AddNozzleWeight(
+          R_IB.transpose() * (mass.nozzles[static_cast<std::size_t>(k)].mass * Gravity(vc.earth.mu, r_n_ec)), k);
+    }
     if (vc.earth.gravity_gradient) {
       kane.AddTorqueOnLv(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_b_ec, mass.lv_inertia));
-      const Eigen::Matrix3d J_n_B = kane.R_BN() * mass.nozzle_inertia * kane.R_BN().transpose();
-      kane.AddTorqueOnNozzle(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_n_ec, J_n_B));
+      for (int k = 0; k < K; ++k) {
+        const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg(k);
+        const Eigen::Matrix3d J_n_B =
+            kane.R_BN(k) * mass.nozzles[static_cast<std::size_t>(k)].inertia * kane.R_BN(k).transpose();
+        kane.AddTorqueOnNozzle(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_n_ec, J_n_B), k);
+      }
     }
   }
 
-  // --- 9. Coupled solution and pivot reaction ---
+  // --- 9. Coupled solution and pivot reactions ---
   const MassMatrixFormulation formulation = vc.model.formulation == ModelParams::Formulation::kDense
                                                  ? MassMatrixFormulation::kDense
                                                  : MassMatrixFormulation::kSchur;
+  // Clamped nozzles (structural checks) are locked to the LV: all of them
+  // when one is (the prescribed-motion solve), their angles held.
+  bool clamped = false;
+  for (int k = 0; k < K; ++k) clamped = clamped || nozzle_assembly(k).nozzle.clamped;
   const LvNozzleAcceleration acc =
-      nz.clamped ? kane.SolvePrescribedNozzle(Eigen::Vector2d::Zero()) : kane.Solve(formulation);
-  const HingeReaction hinge = kane.Reaction(acc);
-  route(kHingeFx, hinge.force.x());
-  route(kHingeFy, hinge.force.y());
-  route(kHingeFz, hinge.force.z());
-  route(kHingeTx, hinge.torque.x());
-  route(kHingeTy, hinge.torque.y());
-  route(kHingeTz, hinge.torque.z());
+      clamped ? kane.SolvePrescribedNozzle(Eigen::VectorXd::Zero(2 * K)) : kane.Solve(formulation);
+  for (int k = 0; k < K; ++k) {
+    const HingeReaction hinge = kane.Reaction(acc, k);
+    const int tb = ThrustSignal0(k);
+    route(tb + kHingeFx, hinge.force.x());
+    route(tb + kHingeFy, hinge.force.y());
+    route(tb + kHingeFz, hinge.force.z());
+    route(tb + kHingeTx, hinge.torque.x());
+    route(tb + kHingeTy, hinge.torque.y());
+    route(tb + kHingeTz, hinge.torque.z());
+  }
 
   // --- State derivative ---
   xdot->segment<3>(kXPos) = v;
@@ -752,14 +897,17 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const Eigen::Quaterniond qd = q_raw * qw;
   xdot->segment<4>(kXQuat) = 0.5 * WxyzFromQuaternion(qd);
   xdot->segment<3>(kXRate) = acc.omega_dot;
-  if (nz.clamped) {
-    xdot->segment<2>(kXNoz).setZero();
-  } else {
-    xdot->segment<2>(kXNoz) = delta_rate;
+  for (int k = 0; k < K; ++k) {
+    const int o = kXPerNozzle * k;
+    if (clamped) {
+      xdot->segment<2>(kXNoz + o).setZero();
+    } else {
+      xdot->segment<2>(kXNoz + o) = delta_rates.segment<2>(2 * k);
+    }
+    xdot->segment<2>(kXNozRate + o) = acc.delta_ddot.segment<2>(2 * k);
+    xdot->segment<2>(kXMotor + o) = x.segment<2>(kXMotorRate + o);
+    xdot->segment<2>(kXMotorRate + o) = motor_accel.segment<2>(2 * k);
   }
-  xdot->segment<2>(kXNozRate) = acc.delta_ddot;
-  xdot->segment<2>(kXMotor) = s_m_rate;
-  xdot->segment<2>(kXMotorRate) = motor_accel;
   if (nm > 0) {
     xdot->segment(kModalX(), nm) = eta_rate;
     xdot->segment(kModalX() + nm, nm) = acc.eta_ddot;

@@ -1,6 +1,7 @@
 #pragma once
-// LaunchVehiclePlant: the nonlinear 3D model of a launcher with a gimballed
-// nozzle and two electromechanical pistons, as a lvlin::System.
+// LaunchVehiclePlant: the nonlinear 3D model of a launcher with K >= 1
+// gimballed nozzles, each with two electromechanical pistons, as a
+// lvlin::System.
 //
 // Frames, angles and sign conventions are those of models/vehicle_params.h:
 //   I  launch-site inertial, x up, y east, z north; L launch frame (azimuth);
@@ -31,6 +32,12 @@
 // | controller     | 21   | n_c    | 20   | n_c     | GNC realisations: pitch, yaw, roll |
 // | modal coord.   | 21+n_c | n    | 20+n_c | n     | sqrt(kg) m (mode.<name>.eta) |
 // | modal rates    | 21+n_c+n | n  | 20+n_c+n | n   | sqrt(kg) m/s (mode.<name>.eta_rate) |
+// The table is the single-nozzle vehicle's. With K nozzles the four nozzle
+// blocks (angle, rate, motor position, motor rate: 8 entries) repeat per
+// nozzle in the case's order, nozzle k's at x = 13 + 8k, dx = 12 + 8k, and
+// the controller starts at x = 13 + 8K, dx = 12 + 8K (K = 1: the table).
+// Tangent names of nozzle k carry its name: `core.nozzle.pitch`,
+// `core.piston1.motor_pos`, `booster3.piston2.motor_rate`, ...
 // n = 0 for the rigid vehicle (no [modes], or modal data without modes): one
 // code path, the rigid results bit for bit. Modes are the tracks of
 // models/modal_interpolation.h (named after the first flight condition, in
@@ -56,7 +63,9 @@
 // Modal data of the whole vehicle with the nozzle locked (mean axes, mass
 // normalised), interpolated at flight time t. Stations the plant uses (the
 // [modes] stations list must give them): "pivot", "piston1.anchor",
-// "piston2.anchor", "imu", and "gyro2" when imu.gyro2_station is set. A
+// "piston2.anchor", "imu", and "gyro2" when imu.gyro2_station is set; with
+// K > 1 nozzles the first three per nozzle, prefixed: "core.pivot",
+// "core.piston1.anchor", "booster2.piston2.anchor", ... A
 // body point p at station s moves with the beam's cross-section:
 //   u(p) = Phi_u(s) eta + (Phi_theta(s) eta) x o,   o = p - (s, 0, 0),
 // and a force F there has the modal force (Phi_u - [o]x Phi_theta)^T F.
@@ -99,6 +108,19 @@
 //    sum of bending_moment_i eta_i over the pitch-plane (y) and yaw-plane
 //    (z) modes, with the sign of the modal data.
 // Every signal's description states its sign convention.
+//
+// ## Several nozzles (VehicleCase::nozzles non-empty, K of them)
+// Each nozzle is its own body on its own pivot (a body point, possibly off
+// the axis) with its own thrust table and two pistons; Kane's equations
+// couple all of them (models/lv_nozzle_dynamics.h). Every per-nozzle signal
+// above (pistonN.*, nozzle.*, thrust.force, nozzle.hinge_*) is prefixed with
+// the nozzle's name: `core.piston1.cmd`, `booster3.piston2.force`,
+// `core.nozzle.pitch`, `core.nozzle.hinge_torque.x`, `booster1.thrust.force`.
+// `gnc.piston_cmd` groups all 2K piston commands (nozzle order, piston1
+// then piston2), `<name>.piston_cmd` the two of one nozzle. The mixing
+// matrix is 2K x 3 (vehicle_params.h GncParams::mixing: the roll channel
+// deflects the off-axis nozzles). The single-nozzle vehicle (empty
+// VehicleCase::nozzles) keeps the unprefixed names.
 
 #include <Eigen/Dense>
 #include <array>
@@ -148,12 +170,14 @@ class LaunchVehiclePlant : public System {
   StateBlock velocity() const { return {3, 3, 3, 3}; }
   StateBlock attitude() const { return {6, 4, 6, 3}; }
   StateBlock body_rate() const { return {10, 3, 9, 3}; }
-  StateBlock nozzle_angle() const { return {13, 2, 12, 2}; }
-  StateBlock nozzle_rate() const { return {15, 2, 14, 2}; }
-  StateBlock motor_position() const { return {17, 2, 16, 2}; }
-  StateBlock motor_rate() const { return {19, 2, 18, 2}; }
+  /// Nozzle k's (0-based, case order) angles, rates, motor-screw positions
+  /// and rates (2 entries each).
+  StateBlock nozzle_angle(int k = 0) const { return {13 + 8 * k, 2, 12 + 8 * k, 2}; }
+  StateBlock nozzle_rate(int k = 0) const { return {15 + 8 * k, 2, 14 + 8 * k, 2}; }
+  StateBlock motor_position(int k = 0) const { return {17 + 8 * k, 2, 16 + 8 * k, 2}; }
+  StateBlock motor_rate(int k = 0) const { return {19 + 8 * k, 2, 18 + 8 * k, 2}; }
   /// All GNC controller states (pitch, yaw, roll realisations in order).
-  StateBlock controller() const { return {21, num_controller_, 20, num_controller_}; }
+  StateBlock controller() const { return {CtrlX(), num_controller_, CtrlDx(), num_controller_}; }
   /// Controller states of one channel: 0 pitch, 1 yaw, 2 roll.
   StateBlock controller(int channel) const;
   /// Modal coordinates eta and their rates (n entries each; empty when rigid).
@@ -161,6 +185,19 @@ class LaunchVehiclePlant : public System {
   StateBlock modal_rates() const {
     return {kModalX() + num_modes_, num_modes_, kModalDx() + num_modes_, num_modes_};
   }
+
+  /// Number of nozzles K (1 for the single-nozzle vehicle).
+  int num_nozzles() const { return static_cast<int>(assemblies_.size()); }
+  /// Nozzle k's parameters (the single nozzle's from VehicleCase::nozzle,
+  /// thrust, pistons with an empty name when VehicleCase::nozzles is empty).
+  const NozzleAssemblyParams& nozzle_assembly(int k) const { return assemblies_.at(static_cast<std::size_t>(k)); }
+  /// Prefix of nozzle k's signal, state and station names: "" for the
+  /// single-nozzle vehicle, "<name>." otherwise.
+  const std::string& nozzle_prefix(int k) const { return prefixes_.at(static_cast<std::size_t>(k)); }
+  /// Body point of nozzle k's pivot (m).
+  Eigen::Vector3d pivot(int k) const;
+  /// True if the roll channel reaches the pistons (some nozzle off the axis).
+  bool has_roll_authority() const;
 
   /// Number of bending modes n (both planes), 0 for the rigid vehicle.
   int num_modes() const { return num_modes_; }
@@ -184,16 +221,16 @@ class LaunchVehiclePlant : public System {
   // --- Derived parameters ---
   const VehicleCase& vehicle() const { return vehicle_; }
   /// Frozen-time mass properties of the LV body (whole vehicle minus the
-  /// nozzle) and the nozzle at flight time t.
+  /// nozzles) and the nozzles at flight time t.
   LvNozzleMassProperties MassPropertiesAt(double t) const;
   /// Composite (whole-vehicle) CG body point at flight time t (m).
   Eigen::Vector3d CompositeCgAt(double t) const;
-  /// Mixing matrix actually used (2 x 3, m/rad).
-  const Eigen::Matrix<double, 2, 3>& mixing() const { return mixing_; }
+  /// Mixing matrix actually used (2K x 3, m/rad).
+  const Eigen::MatrixXd& mixing() const { return mixing_; }
   /// R_IL: launch frame to inertial.
   const Eigen::Matrix3d& R_IL() const { return R_IL_; }
-  /// Reflected motor-screw mass of piston i (kg).
-  double motor_mass(int i) const { return motor_mass_[i]; }
+  /// Reflected motor-screw mass of piston i of nozzle k (kg).
+  double motor_mass(int i, int k = 0) const { return motor_mass_.at(static_cast<std::size_t>(2 * k + i)); }
   /// Slice aerodynamics (empty: the whole-vehicle model applies).
   const SliceAerodynamics& slice_aerodynamics() const { return slice_aero_; }
 
@@ -201,16 +238,27 @@ class LaunchVehiclePlant : public System {
   void RegisterSignals();
   void Validate() const;
   void SetUpModes();
-  int kModalX() const { return 21 + num_controller_; }
-  int kModalDx() const { return 20 + num_controller_; }
+  int CtrlX() const { return 13 + 8 * num_nozzles(); }
+  int CtrlDx() const { return 12 + 8 * num_nozzles(); }
+  int kModalX() const { return CtrlX() + num_controller_; }
+  int kModalDx() const { return CtrlDx() + num_controller_; }
+  // Signal ids of the per-nozzle blocks (registration order; K = 1 gives
+  // the single-nozzle vehicle's ids).
+  int CmdSignal(int k, int piston) const;
+  int NozzleSignal0(int k) const;  // pistons (2 x 5), then nozzle pitch, yaw, rates
+  int WindSignal0() const;
+  int ThrustSignal0(int k) const;  // thrust.force, then hinge force xyz, torque xyz
+  std::string StationName(int k, const std::string& station) const { return nozzle_prefix(k) + station; }
 
   VehicleCase vehicle_;
+  std::vector<NozzleAssemblyParams> assemblies_;
+  std::vector<std::string> prefixes_;
   int num_controller_ = 0, num_states_ = 0, num_tangent_ = 0;
   std::array<SisoStateSpace, 3> controllers_;
   std::array<int, 3> controller_offset_{};
-  Eigen::Matrix<double, 2, 3> mixing_;
+  Eigen::MatrixXd mixing_;
   Eigen::Matrix3d R_IL_;
-  std::array<double, 2> motor_mass_{};
+  std::vector<double> motor_mass_;
   SliceAerodynamics slice_aero_;
   int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;

@@ -10,92 +10,149 @@ namespace lvlin {
 LvNozzleKane::LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMotion& motion,
                            const LvModalState* modes)
     : mass_(mass), motion_(motion) {
-  const Eigen::Matrix3d Ry = RotY(motion.delta(0));
-  R_BN_ = Ry * RotZ(motion.delta(1));
-  G_.col(0) = Eigen::Vector3d::UnitY();
-  G_.col(1) = Ry * Eigen::Vector3d::UnitZ();
-  omega_rel_ = G_ * motion.delta_rate;
-  Gdot_ddelta_ = motion.delta_rate(0) * motion.delta_rate(1) * Eigen::Vector3d::UnitY().cross(G_.col(1));
-  c_ = R_BN_ * Eigen::Vector3d(-mass.nozzle_cg_offset, 0, 0);
-  r_n_ = mass.pivot + c_;
-  J_n_B_ = R_BN_ * mass.nozzle_inertia * R_BN_.transpose();
-  const Eigen::Vector3d& w = motion.omega;
-  omega_n_ = w + omega_rel_;
+  K_ = static_cast<int>(mass.nozzles.size());
+  if (K_ < 1) throw std::invalid_argument("LvNozzleKane: the vehicle needs at least one nozzle");
+  r_ = 6 + 2 * K_;
+  if (motion_.delta.size() == 0) motion_.delta = Eigen::VectorXd::Zero(2 * K_);
+  if (motion_.delta_rate.size() == 0) motion_.delta_rate = Eigen::VectorXd::Zero(2 * K_);
+  if (motion_.delta.size() != 2 * K_ || motion_.delta_rate.size() != 2 * K_)
+    throw std::invalid_argument("LvNozzleKane: nozzle angles and rates need 2 entries per nozzle (" +
+                                std::to_string(2 * K_) + "), got " + std::to_string(motion_.delta.size()) +
+                                " and " + std::to_string(motion_.delta_rate.size()));
+  n_ = modes ? modes->size() : 0;
+  if (n_ > 0 && (static_cast<int>(modes->pivot_displacement.size()) != K_ ||
+                 static_cast<int>(modes->pivot_rotation.size()) != K_))
+    throw std::invalid_argument("LvNozzleKane: one pair of pivot mode shapes per nozzle needed");
 
+  const Eigen::Vector3d& w = motion.omega;
   const Eigen::Matrix3d Rt = motion.R_IB.transpose();
+  // --- LV body: V_b = [R^T, -[r_b]x, 0], W_b = [0, 1, 0] over [v, w, d_1] ---
   V_b_.setZero();
   V_b_.leftCols<3>() = Rt;
   V_b_.middleCols<3>(3) = -Skew(mass.lv_cg);
-  W_b_.setZero();
-  W_b_.middleCols<3>(3).setIdentity();
-  V_n_.setZero();
-  V_n_.leftCols<3>() = Rt;
-  V_n_.middleCols<3>(3) = -Skew(r_n_);
-  V_n_.rightCols<2>() = -Skew(c_) * G_;
-  W_n_ = W_b_;
-  W_n_.rightCols<2>() = G_;
-
+  Matrix38 W_b;
+  W_b.setZero();
+  W_b.middleCols<3>(3).setIdentity();
   a_b_rem_ = w.cross(w.cross(mass.lv_cg));
-  a_n_rem_ = w.cross(w.cross(r_n_)) + 2.0 * w.cross(omega_rel_.cross(c_)) +
-             omega_rel_.cross(omega_rel_.cross(c_)) + Gdot_ddelta_.cross(c_);
-  alpha_n_rem_ = Gdot_ddelta_ + w.cross(omega_rel_);
-
   const Eigen::Matrix3d& J_b = mass.lv_inertia;
-  M_ = mass.lv_mass * V_b_.transpose() * V_b_ + W_b_.transpose() * J_b * W_b_ +
-       mass.nozzle_mass * V_n_.transpose() * V_n_ + W_n_.transpose() * J_n_B_ * W_n_;
-  f_ = -(mass.lv_mass * V_b_.transpose() * a_b_rem_ + W_b_.transpose() * (w.cross(J_b * w)) +
-         mass.nozzle_mass * V_n_.transpose() * a_n_rem_ +
-         W_n_.transpose() * (J_n_B_ * alpha_n_rem_ + omega_n_.cross(J_n_B_ * omega_n_)));
-  nozzle_force_.setZero();
-  nozzle_moment_pivot_.setZero();
+  M_ = Eigen::MatrixXd::Zero(r_, r_);
+  f_ = Eigen::VectorXd::Zero(r_);
+
+  // --- Nozzles: compact partial velocities over [v, w, d_k] ---
+  nz_.resize(static_cast<std::size_t>(K_));
+  for (int k = 0; k < K_; ++k) {
+    Nozzle& z = nz_[static_cast<std::size_t>(k)];
+    const NozzleMassProperties& nm = mass.nozzles[static_cast<std::size_t>(k)];
+    const Eigen::Vector2d delta = motion_.delta.segment<2>(2 * k);
+    const Eigen::Vector2d delta_rate = motion_.delta_rate.segment<2>(2 * k);
+    const Eigen::Matrix3d Ry = RotY(delta(0));
+    z.R_BN = Ry * RotZ(delta(1));
+    z.G.col(0) = Eigen::Vector3d::UnitY();
+    z.G.col(1) = Ry * Eigen::Vector3d::UnitZ();
+    z.omega_rel = z.G * delta_rate;
+    z.Gdot_ddelta = delta_rate(0) * delta_rate(1) * Eigen::Vector3d::UnitY().cross(z.G.col(1));
+    z.c = z.R_BN * Eigen::Vector3d(-nm.cg_offset, 0, 0);
+    z.r_n = nm.pivot + z.c;
+    z.J_B = z.R_BN * nm.inertia * z.R_BN.transpose();
+    z.omega_n = w + z.omega_rel;
+    z.V.setZero();
+    z.V.leftCols<3>() = Rt;
+    z.V.middleCols<3>(3) = -Skew(z.r_n);
+    z.V.rightCols<2>() = -Skew(z.c) * z.G;
+    z.W.setZero();
+    z.W.middleCols<3>(3).setIdentity();
+    z.W.rightCols<2>() = z.G;
+    z.a_rem = w.cross(w.cross(z.r_n)) + 2.0 * w.cross(z.omega_rel.cross(z.c)) +
+              z.omega_rel.cross(z.omega_rel.cross(z.c)) + z.Gdot_ddelta.cross(z.c);
+    z.alpha_rem = z.Gdot_ddelta + w.cross(z.omega_rel);
+    // M = sum m V^T V + W^T J W, f = -sum (m V^T a_rem + W^T (J alpha_rem + w x J w)).
+    // The LV body's terms join the first nozzle's in one 8 x 8 expression
+    // (the single-nozzle vehicle's arithmetic, bit for bit).
+    if (k == 0) {
+      ScatterAddMass(mass.lv_mass * V_b_.transpose() * V_b_ + W_b.transpose() * J_b * W_b +
+                     nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W,
+                 k);
+      ScatterAddRhs(-(mass.lv_mass * V_b_.transpose() * a_b_rem_ + W_b.transpose() * (w.cross(J_b * w)) +
+                   nm.mass * z.V.transpose() * z.a_rem +
+                   z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
+                 k);
+    } else {
+      ScatterAddMass(nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W, k);
+      ScatterAddRhs(-(nm.mass * z.V.transpose() * z.a_rem +
+                   z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
+                 k);
+    }
+    z.force.setZero();
+    z.moment_pivot.setZero();
+    z.pivot_app = nm.pivot;
+    z.R_BN_app = z.R_BN;
+    z.R_el.setIdentity();
+    z.G_app = z.G;
+  }
   lv_force_.setZero();
   lv_moment_.setZero();
-
-  pivot_app_ = mass.pivot;
-  R_BN_app_ = R_BN_;
-  R_el_.setIdentity();
-  G_app_ = G_;
-  n_ = modes ? modes->size() : 0;
   if (n_ == 0) return;
 
-  // --- Bending modes (header: "Bending modes") ---
+  // --- Bending modes (header: "Bending modes"), each nozzle on its pivot ---
   const LvModalState& md = *modes;
-  phi_u_ = md.pivot_displacement;
-  phi_t_ = md.pivot_rotation;
-  const Eigen::Vector3d theta_p = phi_t_ * md.eta;
-  pivot_app_ = mass.pivot + phi_u_ * md.eta;
-  R_el_ = QuaternionExp(theta_p).toRotationMatrix();
-  R_BN_app_ = R_el_ * R_BN_;
-  G_app_ = R_el_ * G_;
+  M_re_ = Eigen::MatrixXd::Zero(r_, n_);
+  f_e_ = Eigen::VectorXd::Zero(n_);
+  for (int k = 0; k < K_; ++k) {
+    Nozzle& z = nz_[static_cast<std::size_t>(k)];
+    const NozzleMassProperties& nm = mass.nozzles[static_cast<std::size_t>(k)];
+    z.phi_u = md.pivot_displacement[static_cast<std::size_t>(k)];
+    z.phi_t = md.pivot_rotation[static_cast<std::size_t>(k)];
+    if (z.phi_u.cols() != n_ || z.phi_t.cols() != n_)
+      throw std::invalid_argument("LvNozzleKane: pivot mode shapes of nozzle " + std::to_string(k + 1) +
+                                  " have the wrong number of modes");
+    const Eigen::Vector3d theta_p = z.phi_t * md.eta;
+    z.pivot_app = nm.pivot + z.phi_u * md.eta;
+    z.R_el = QuaternionExp(theta_p).toRotationMatrix();
+    z.R_BN_app = z.R_el * z.R_BN;
+    z.G_app = z.R_el * z.G;
 
-  const double m = mass.nozzle_mass;
-  const Eigen::Vector3d c0(-mass.nozzle_cg_offset, 0, 0);
-  const Eigen::Vector3d r_n0 = mass.pivot + c0;
-  const Eigen::Matrix3d& J0 = mass.nozzle_inertia;  // N = B at zero deflection
-  V_e_ = phi_u_ - Skew(c_) * phi_t_;
-  V_e0_ = phi_u_ - Skew(c0) * phi_t_;
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> J_phi = J_n_B_ * phi_t_;
-  const Eigen::Matrix<double, 3, Eigen::Dynamic> mcV = m * Skew(c_) * V_e_ + J_phi;
-  M_re_.resize(8, n_);
-  M_re_.topRows<3>() = (m * motion.R_IB) * (V_e_ - V_e0_);
-  M_re_.middleRows<3>(3) = m * Skew(r_n_) * V_e_ + J_phi - (m * Skew(r_n0) * V_e0_ + J0 * phi_t_);
-  M_re_.bottomRows<2>() = G_.transpose() * mcV;
+    const double m = nm.mass;
+    const Eigen::Vector3d c0(-nm.cg_offset, 0, 0);
+    const Eigen::Vector3d r_n0 = nm.pivot + c0;
+    const Eigen::Matrix3d& J0 = nm.inertia;  // N = B at zero deflection
+    z.V_e = z.phi_u - Skew(z.c) * z.phi_t;
+    z.V_e0 = z.phi_u - Skew(c0) * z.phi_t;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> J_phi = z.J_B * z.phi_t;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> mcV = m * Skew(z.c) * z.V_e + J_phi;
+    M_re_.topRows<3>() += (m * motion.R_IB) * (z.V_e - z.V_e0);
+    M_re_.middleRows<3>(3) += m * Skew(z.r_n) * z.V_e + J_phi - (m * Skew(r_n0) * z.V_e0 + J0 * z.phi_t);
+    M_re_.middleRows<2>(d(k)) = z.G.transpose() * mcV;
 
-  const Eigen::Vector3d inertial_n = J_n_B_ * alpha_n_rem_ + omega_n_.cross(J_n_B_ * omega_n_);
-  const Eigen::Vector3d a_n0_rem = w.cross(w.cross(r_n0));
-  const Eigen::Vector3d inertial_n0 = w.cross(J0 * w);
-  f_e_ = -(V_e_.transpose() * (m * a_n_rem_) + phi_t_.transpose() * inertial_n) +
-         (V_e0_.transpose() * (m * a_n0_rem) + phi_t_.transpose() * inertial_n0);
+    const Eigen::Vector3d inertial_n = z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n);
+    const Eigen::Vector3d a_n0_rem = w.cross(w.cross(r_n0));
+    const Eigen::Vector3d inertial_n0 = w.cross(J0 * w);
+    f_e_ += -(z.V_e.transpose() * (m * z.a_rem) + z.phi_t.transpose() * inertial_n) +
+            (z.V_e0.transpose() * (m * a_n0_rem) + z.phi_t.transpose() * inertial_n0);
+  }
   f_e_ -= (2.0 * md.zeta.cwiseProduct(md.omega)).cwiseProduct(md.eta_rate) +
           md.omega.cwiseAbs2().cwiseProduct(md.eta);
 }
 
-Eigen::Vector3d LvNozzleKane::NozzlePointInBody(const Eigen::Vector3d& p_N) const {
-  return mass_.pivot + R_BN_ * p_N;
+void LvNozzleKane::ScatterAddMass(const Matrix8& block, int k) {
+  const int j = d(k);
+  M_.topLeftCorner<6, 6>() += block.topLeftCorner<6, 6>();
+  M_.block<6, 2>(0, j) += block.topRightCorner<6, 2>();
+  M_.block<2, 6>(j, 0) += block.bottomLeftCorner<2, 6>();
+  M_.block<2, 2>(j, j) += block.bottomRightCorner<2, 2>();
 }
 
-Eigen::Vector3d LvNozzleKane::NozzlePointRelativeVelocity(const Eigen::Vector3d& p_N) const {
-  return omega_rel_.cross(R_BN_ * p_N);
+void LvNozzleKane::ScatterAddRhs(const Vector8& f, int k) {
+  f_.head<6>() += f.head<6>();
+  f_.segment<2>(d(k)) += f.tail<2>();
+}
+
+Eigen::Vector3d LvNozzleKane::NozzlePointInBody(const Eigen::Vector3d& p_N, int k) const {
+  return mass_.nozzles[static_cast<std::size_t>(k)].pivot + nz_[static_cast<std::size_t>(k)].R_BN * p_N;
+}
+
+Eigen::Vector3d LvNozzleKane::NozzlePointRelativeVelocity(const Eigen::Vector3d& p_N, int k) const {
+  const Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  return z.omega_rel.cross(z.R_BN * p_N);
 }
 
 void LvNozzleKane::AddForceOnLv(const Eigen::Vector3d& body_point, const Eigen::Vector3d& force) {
@@ -106,36 +163,40 @@ void LvNozzleKane::AddForceOnLv(const Eigen::Vector3d& body_point, const Eigen::
   lv_moment_ += (body_point - mass_.lv_cg).cross(force);
 }
 
-void LvNozzleKane::AddForceOnNozzle(const Eigen::Vector3d& p_N, const Eigen::Vector3d& force) {
-  const Eigen::Vector3d c = R_BN_app_ * p_N;
-  const Eigen::Vector3d r = pivot_app_ + c;
+void LvNozzleKane::AddForceOnNozzle(const Eigen::Vector3d& p_N, const Eigen::Vector3d& force, int k) {
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const Eigen::Vector3d c = z.R_BN_app * p_N;
+  const Eigen::Vector3d r = z.pivot_app + c;
   const Eigen::Vector3d moment = c.cross(force);
   f_.head<3>() += motion_.R_IB * force;
   f_.segment<3>(3) += r.cross(force);
-  f_.tail<2>() += G_app_.transpose() * moment;
-  if (n_ > 0) f_e_ += phi_u_.transpose() * force + phi_t_.transpose() * moment;
-  nozzle_force_ += force;
-  nozzle_moment_pivot_ += moment;
+  f_.segment<2>(d(k)) += z.G_app.transpose() * moment;
+  if (n_ > 0) f_e_ += z.phi_u.transpose() * force + z.phi_t.transpose() * moment;
+  z.force += force;
+  z.moment_pivot += moment;
 }
 
-void LvNozzleKane::AddForceAtPivot(const Eigen::Vector3d& force) {
+void LvNozzleKane::AddForceAtPivot(const Eigen::Vector3d& force, int k) {
   if (n_ == 0) {
-    AddForceOnNozzle(Eigen::Vector3d::Zero(), force);
+    AddForceOnNozzle(Eigen::Vector3d::Zero(), force, k);
     return;
   }
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const Eigen::Vector3d& pivot = mass_.nozzles[static_cast<std::size_t>(k)].pivot;
   f_.head<3>() += motion_.R_IB * force;
-  f_.segment<3>(3) += mass_.pivot.cross(force) + (pivot_app_ - mass_.pivot).cross(Eigen::Vector3d(force.x(), 0, 0));
-  f_e_ += phi_u_.transpose() * force;
-  nozzle_force_ += force;
+  f_.segment<3>(3) += pivot.cross(force) + (z.pivot_app - pivot).cross(Eigen::Vector3d(force.x(), 0, 0));
+  f_e_ += z.phi_u.transpose() * force;
+  z.force += force;
 }
 
-void LvNozzleKane::AddNozzleWeight(const Eigen::Vector3d& force) {
+void LvNozzleKane::AddNozzleWeight(const Eigen::Vector3d& force, int k) {
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
   f_.head<3>() += motion_.R_IB * force;
-  f_.segment<3>(3) += r_n_.cross(force);
-  f_.tail<2>() += G_.transpose() * c_.cross(force);
-  if (n_ > 0) f_e_ += (V_e_ - V_e0_).transpose() * force;
-  nozzle_force_ += force;
-  nozzle_moment_pivot_ += c_.cross(force);
+  f_.segment<3>(3) += z.r_n.cross(force);
+  f_.segment<2>(d(k)) += z.G.transpose() * z.c.cross(force);
+  if (n_ > 0) f_e_ += (z.V_e - z.V_e0).transpose() * force;
+  z.force += force;
+  z.moment_pivot += z.c.cross(force);
 }
 
 void LvNozzleKane::AddModalForce(const Eigen::VectorXd& q) {
@@ -150,31 +211,27 @@ void LvNozzleKane::AddTorqueOnLv(const Eigen::Vector3d& torque) {
   lv_moment_ += torque;
 }
 
-void LvNozzleKane::AddTorqueOnNozzle(const Eigen::Vector3d& torque) {
+void LvNozzleKane::AddTorqueOnNozzle(const Eigen::Vector3d& torque, int k) {
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
   f_.segment<3>(3) += torque;
-  f_.tail<2>() += G_app_.transpose() * torque;
-  if (n_ > 0) f_e_ += phi_t_.transpose() * torque;
-  nozzle_moment_pivot_ += torque;
+  f_.segment<2>(d(k)) += z.G_app.transpose() * torque;
+  if (n_ > 0) f_e_ += z.phi_t.transpose() * torque;
+  z.moment_pivot += torque;
 }
 
-void LvNozzleKane::AddJointTorque(const Eigen::Vector2d& tau) { f_.tail<2>() += tau; }
+void LvNozzleKane::AddJointTorque(const Eigen::Vector2d& tau, int k) { f_.segment<2>(d(k)) += tau; }
 
-LvNozzleKane::Vector8 LvNozzleKane::Stack(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector2d& c) {
+LvNozzleKane::Vector8 LvNozzleKane::CompactUDot(const LvNozzleAcceleration& acc, int k) const {
   Vector8 u;
-  u << a, b, c;
+  u << acc.velocity_dot_I, acc.omega_dot, acc.delta_ddot.segment<2>(2 * k);
   return u;
-}
-
-LvNozzleKane::Vector8 LvNozzleKane::UDot(const LvNozzleAcceleration& acc) const {
-  return Stack(acc.velocity_dot_I, acc.omega_dot, acc.delta_ddot);
 }
 
 namespace {
 
 [[noreturn]] void NotPositiveDefinite() {
   throw std::runtime_error(
-      "LV-nozzle mass matrix is not positive definite (does the nozzle have inertia about "
+      "LV-nozzle mass matrix is not positive definite (does every nozzle have inertia about "
       "both gimbal axes?)");
 }
 
@@ -185,102 +242,128 @@ void CheckLdlt(const Ldlt& ldlt) {
     NotPositiveDefinite();
 }
 
+// LDLT solve of the rigid (Schur-complemented) block S u = b. K = 1 uses the
+// fixed 8 x 8 types (the single-nozzle vehicle's arithmetic, and faster).
+template <typename Rhs>
+Eigen::VectorXd SolveRigid(const Eigen::MatrixXd& S, const Rhs& b) {
+  if (S.rows() == 8) {
+    const LvNozzleKane::Matrix8 S8 = S;
+    const LvNozzleKane::Vector8 b8 = b;
+    const Eigen::LDLT<LvNozzleKane::Matrix8> ldlt(S8);
+    CheckLdlt(ldlt);
+    const LvNozzleKane::Vector8 u = ldlt.solve(b8);  // fixed-size triangular solves
+    return u;
+  }
+  const Eigen::VectorXd bx = b;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  CheckLdlt(ldlt);
+  return ldlt.solve(bx);
+}
+
 }  // namespace
 
 Eigen::MatrixXd LvNozzleKane::FullMassMatrix() const {
-  Eigen::MatrixXd m(8 + n_, 8 + n_);
-  m.topLeftCorner<8, 8>() = M_;
+  Eigen::MatrixXd m(r_ + n_, r_ + n_);
+  m.topLeftCorner(r_, r_) = M_;
   if (n_ > 0) {
-    m.topRightCorner(8, n_) = M_re_;
-    m.bottomLeftCorner(n_, 8) = M_re_.transpose();
+    m.topRightCorner(r_, n_) = M_re_;
+    m.bottomLeftCorner(n_, r_) = M_re_.transpose();
     m.bottomRightCorner(n_, n_).setIdentity();
   }
   return m;
 }
 
 Eigen::VectorXd LvNozzleKane::FullRightHandSide() const {
-  Eigen::VectorXd f(8 + n_);
-  f.head<8>() = f_;
+  Eigen::VectorXd f(r_ + n_);
+  f.head(r_) = f_;
   if (n_ > 0) f.tail(n_) = f_e_;
   return f;
 }
 
 LvNozzleAcceleration LvNozzleKane::Solve(MassMatrixFormulation formulation) const {
-  Vector8 ud;
+  Eigen::VectorXd ud;
   LvNozzleAcceleration acc;
   if (n_ == 0) {
-    const Eigen::LDLT<Matrix8> ldlt(M_);
-    CheckLdlt(ldlt);
-    ud = ldlt.solve(f_);
+    ud = SolveRigid(M_, f_);
   } else if (formulation == MassMatrixFormulation::kSchur) {
-    // Schur complement of the identity modal block, O(n).
-    const Matrix8 S = M_ - M_re_ * M_re_.transpose();
-    const Eigen::LDLT<Matrix8> ldlt(S);
-    CheckLdlt(ldlt);
-    ud = ldlt.solve(f_ - M_re_ * f_e_);
-    acc.eta_ddot = f_e_ - M_re_.transpose() * ud;
+    // Schur complement of the identity modal block: O(n r^2) for the Gram
+    // block, O(n r) for the rest (header).
+    if (r_ == 8) {
+      const Eigen::Matrix<double, 8, Eigen::Dynamic> B = M_re_;
+      const Matrix8 S = Matrix8(M_) - B * B.transpose();
+      ud = SolveRigid(S, Vector8(f_) - B * f_e_);
+      acc.eta_ddot = f_e_ - B.transpose() * Vector8(ud);
+    } else {
+      Eigen::MatrixXd S = M_;
+      S.noalias() -= M_re_ * M_re_.transpose();
+      ud = SolveRigid(S, f_ - M_re_ * f_e_);
+      acc.eta_ddot = f_e_ - M_re_.transpose() * ud;
+    }
   } else {
-    // Whole bordered matrix, Cholesky, O(n^3).
+    // Whole bordered matrix, Cholesky, O((r + n)^3).
     const Eigen::LLT<Eigen::MatrixXd> llt(FullMassMatrix());
     if (llt.info() != Eigen::Success) NotPositiveDefinite();
     const Eigen::VectorXd u = llt.solve(FullRightHandSide());
-    ud = u.head<8>();
+    ud = u.head(r_);
     acc.eta_ddot = u.tail(n_);
   }
   acc.velocity_dot_I = ud.head<3>();
   acc.omega_dot = ud.segment<3>(3);
-  acc.delta_ddot = ud.tail<2>();
+  acc.delta_ddot = ud.tail(2 * K_);
   return acc;
 }
 
-LvNozzleAcceleration LvNozzleKane::SolvePrescribedNozzle(const Eigen::Vector2d& delta_ddot) const {
+LvNozzleAcceleration LvNozzleKane::SolvePrescribedNozzle(const Eigen::VectorXd& delta_ddot) const {
+  if (delta_ddot.size() != 2 * K_)
+    throw std::invalid_argument("LvNozzleKane::SolvePrescribedNozzle: " + std::to_string(delta_ddot.size()) +
+                                " nozzle accelerations for " + std::to_string(K_) + " nozzles");
   const Eigen::Matrix<double, 6, 6> Maa = M_.topLeftCorner<6, 6>();
-  Eigen::Matrix<double, 6, 1> rhs = f_.head<6>() - M_.topRightCorner<6, 2>() * delta_ddot;
+  Eigen::Matrix<double, 6, 1> rhs = f_.head<6>() - M_.topRightCorner(6, 2 * K_) * delta_ddot;
   LvNozzleAcceleration acc;
+  acc.delta_ddot = delta_ddot;
   if (n_ == 0) {
     const Eigen::Matrix<double, 6, 1> a = Maa.ldlt().solve(rhs);
     acc.velocity_dot_I = a.head<3>();
     acc.omega_dot = a.tail<3>();
-    acc.delta_ddot = delta_ddot;
     return acc;
   }
   const auto B = M_re_.topRows<6>();
-  const Eigen::VectorXd g = f_e_ - M_re_.bottomRows<2>().transpose() * delta_ddot;
+  const Eigen::VectorXd g = f_e_ - M_re_.bottomRows(2 * K_).transpose() * delta_ddot;
   const Eigen::Matrix<double, 6, 6> S = Maa - B * B.transpose();
   rhs -= B * g;
   const Eigen::Matrix<double, 6, 1> a = S.ldlt().solve(rhs);
   acc.velocity_dot_I = a.head<3>();
   acc.omega_dot = a.tail<3>();
-  acc.delta_ddot = delta_ddot;
   acc.eta_ddot = g - B.transpose() * a;
   return acc;
 }
 
 Eigen::Vector3d LvNozzleKane::LvCgAcceleration(const LvNozzleAcceleration& acc) const {
-  return V_b_ * UDot(acc) + a_b_rem_;
+  return V_b_ * CompactUDot(acc, 0) + a_b_rem_;
 }
 
-Eigen::Vector3d LvNozzleKane::NozzleCgAcceleration(const LvNozzleAcceleration& acc) const {
-  Eigen::Vector3d a = V_n_ * UDot(acc) + a_n_rem_;
-  if (n_ > 0 && acc.eta_ddot.size() == n_) a += V_e_ * acc.eta_ddot;
+Eigen::Vector3d LvNozzleKane::NozzleCgAcceleration(const LvNozzleAcceleration& acc, int k) const {
+  const Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  Eigen::Vector3d a = z.V * CompactUDot(acc, k) + z.a_rem;
+  if (n_ > 0 && acc.eta_ddot.size() == n_) a += z.V_e * acc.eta_ddot;
   return a;
 }
 
-HingeReaction LvNozzleKane::Reaction(const LvNozzleAcceleration& acc) const {
-  const Vector8 ud = UDot(acc);
-  Eigen::Vector3d a_n = V_n_ * ud + a_n_rem_;
-  Eigen::Vector3d alpha_n = W_n_ * ud + alpha_n_rem_;
+HingeReaction LvNozzleKane::Reaction(const LvNozzleAcceleration& acc, int k) const {
+  const Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const Vector8 ud = CompactUDot(acc, k);
+  Eigen::Vector3d a_n = z.V * ud + z.a_rem;
+  Eigen::Vector3d alpha_n = z.W * ud + z.alpha_rem;
   if (n_ > 0 && acc.eta_ddot.size() == n_) {
-    a_n += V_e_ * acc.eta_ddot;
-    alpha_n += phi_t_ * acc.eta_ddot;
+    a_n += z.V_e * acc.eta_ddot;
+    alpha_n += z.phi_t * acc.eta_ddot;
   }
-  const double m = mass_.nozzle_mass;
+  const double m = mass_.nozzles[static_cast<std::size_t>(k)].mass;
   HingeReaction h;
   // m a = F_applied + F_h;   about the pivot:
   // J alpha + w x J w + c x m a = M_applied(P) + tau_h.
-  h.force = m * a_n - nozzle_force_;
-  h.torque = J_n_B_ * alpha_n + omega_n_.cross(J_n_B_ * omega_n_) + c_.cross(m * a_n) -
-             nozzle_moment_pivot_;
+  h.force = m * a_n - z.force;
+  h.torque = z.J_B * alpha_n + z.omega_n.cross(z.J_B * z.omega_n) + z.c.cross(m * a_n) - z.moment_pivot;
   return h;
 }
 

@@ -1,13 +1,23 @@
 #pragma once
-// Coupled equations of motion of the launch-vehicle body (LV) and the
-// gimballed nozzle, by Kane's method.
+// Coupled equations of motion of the launch-vehicle body (LV) and its K
+// gimballed nozzles, by Kane's method.
 //
-// Two rigid bodies: the LV body B and the nozzle N, joined at the pivot P by a
-// Cardan joint with R_BN = Ry(delta_p) Rz(delta_y) (models/vehicle_params.h).
-// Generalised speeds (8):
+// K + 1 rigid bodies: the LV body B and the nozzles N_1..N_K, each joined to
+// B at its own pivot P_k (a body point, on or off the vehicle axis) by a
+// Cardan joint with R_BN_k = Ry(delta_p,k) Rz(delta_y,k)
+// (models/vehicle_params.h). Generalised speeds (6 + 2K):
 //   u = [ v (3)  : inertial velocity of the body origin O (station 0), I axes
 //         w (3)  : LV angular velocity, B axes
-//         d' (2) : nozzle pitch and yaw rates (rad/s) ]
+//         d_1' (2) ... d_K' (2) : nozzle k's pitch and yaw rates (rad/s) ]
+// The formulas below are written for one nozzle (index k dropped): a nozzle's
+// partial velocities are zero in the columns of every other nozzle, so the
+// rigid mass matrix is an arrow: a dense 6 x 6 LV block, the 6 x 2 borders
+// of each nozzle and a 2 x 2 block per nozzle, and no nozzle-nozzle terms.
+// The nozzles couple with each other only through the LV's rigid motion and
+// (with modes) through the elastic motion of their pivots, both of which come
+// out of the one coupled solution: each nozzle's inertial reaction ("tail
+// wags dog") acts on the LV, on the modes and through them on the others.
+// Dimensions "8" below read 6 + 2K for the whole vehicle.
 // Angular velocity of N relative to B (B axes): w_rel = G d',
 //   G = [ y_B , Ry(delta_p) z_B ]                                 (3 x 2).
 // Every velocity below is linear in u, v_X = V_X u + (nothing: no
@@ -82,11 +92,23 @@
 // Loads on the LV body reach the modes through AddModalForce (the caller
 // knows the station shapes).
 //
-// Solving M u' = f, two ways (MassMatrixFormulation):
-//   kDense  assemble the (8 + n)^2 matrix and factor it (Cholesky), O(n^3);
+// With K nozzles every nozzle adds its own terms to the v and w rows of M_re
+// and f_e, with the shapes at its own pivot P_k (LvModalState holds one pair
+// of pivot shapes per nozzle), and owns the d_k rows.
+//
+// Solving M u' = f (r = 6 + 2K rigid speeds), two ways (MassMatrixFormulation):
+//   kDense  assemble the (r + n)^2 matrix and factor it (Cholesky), O((r + n)^3);
 //   kSchur  eliminate the identity block: (M_rr - M_re M_er) u_r' = f_r - M_re f_e,
-//           eta'' = f_e - M_er u_r', O(n) (an 8 x 8 factorisation).
-// With n = 0 kSchur is the rigid 8 x 8 LDLT bit for bit.
+//           eta'' = f_e - M_er u_r', then an r x r LDLT.
+// Operation count of kSchur: assembling M_rr, f_r, M_re and f_e is O(n K)
+// (each nozzle touches its own 8 columns of u and the n modes); the Gram
+// block M_re M_er is O(n r^2) = O(n K^2): through the modes every nozzle
+// couples with every other, so its 2K x 2K nozzle-nozzle part is dense; the
+// r x r factorisation is O(K^3) with no n, and eta'' = f_e - M_er u_r' is
+// O(n K). So the cost is linear in the modes at fixed K and quadratic in K
+// at fixed n for large n (tests/bench/bench_nozzles.cpp measures it).
+// With K = 1 the rigid block is factored as a fixed 8 x 8 (the single-nozzle
+// vehicle's arithmetic); with n = 0 kSchur is the rigid r x r LDLT.
 // Positive definiteness needs the nozzle rows' Schur complement, about
 // J_pivot - sum_k (m l_n d_k(P) - J_pivot g_k(P))^2 for a pitch axis, to stay
 // positive: true for modal data of a structure that carries the locked
@@ -94,38 +116,48 @@
 // arbitrary shapes with large slopes at the pivot (Solve throws).
 
 #include <Eigen/Dense>
+#include <vector>
 
 namespace lvlin {
 
 /// How Kane's bordered mass matrix is solved (see the header comment).
 enum class MassMatrixFormulation { kSchur, kDense };
 
-/// Frozen-time mass properties of the two bodies.
-struct LvNozzleMassProperties {
-  double lv_mass = 0;                                     ///< LV body without nozzle (kg)
-  Eigen::Vector3d lv_cg = Eigen::Vector3d::Zero();        ///< body point of the LV CG (m)
-  Eigen::Matrix3d lv_inertia = Eigen::Matrix3d::Zero();   ///< about lv_cg, B axes (kg m^2)
-  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();        ///< body point of the pivot (m)
-  double nozzle_mass = 0;                                 ///< (kg)
-  double nozzle_cg_offset = 0;                            ///< pivot to nozzle CG, aft along x_N (m)
-  Eigen::Matrix3d nozzle_inertia = Eigen::Matrix3d::Zero();  ///< about the nozzle CG, N axes (kg m^2)
+/// Frozen-time mass properties of one nozzle body.
+struct NozzleMassProperties {
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  ///< body point of the pivot (m)
+  double mass = 0;                                  ///< (kg)
+  double cg_offset = 0;                             ///< pivot to nozzle CG, aft along x_N (m)
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the nozzle CG, N axes (kg m^2)
 };
 
-/// Configuration and generalised speeds of the two bodies.
+/// Frozen-time mass properties of the LV body and its K >= 1 nozzles.
+struct LvNozzleMassProperties {
+  double lv_mass = 0;                                     ///< LV body without the nozzles (kg)
+  Eigen::Vector3d lv_cg = Eigen::Vector3d::Zero();        ///< body point of the LV CG (m)
+  Eigen::Matrix3d lv_inertia = Eigen::Matrix3d::Zero();   ///< about lv_cg, B axes (kg m^2)
+  std::vector<NozzleMassProperties> nozzles;              ///< K entries, in state order
+};
+
+/// Configuration and generalised speeds of the K + 1 bodies.
 struct LvNozzleMotion {
   Eigen::Matrix3d R_IB = Eigen::Matrix3d::Identity();  ///< body to inertial
   Eigen::Vector3d velocity_I = Eigen::Vector3d::Zero(); ///< v of the body origin (m/s)
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();      ///< LV body rate, B axes (rad/s)
-  Eigen::Vector2d delta = Eigen::Vector2d::Zero();      ///< nozzle pitch, yaw (rad)
-  Eigen::Vector2d delta_rate = Eigen::Vector2d::Zero(); ///< (rad/s)
+  /// Nozzle angles (pitch_1, yaw_1, ..., pitch_K, yaw_K) (rad), 2K; empty: all zero.
+  Eigen::VectorXd delta;
+  /// Their rates (rad/s), 2K; empty: all zero.
+  Eigen::VectorXd delta_rate;
 };
 
 /// Bending modes at one instant, as Kane's equations need them (n modes,
-/// mass-normalised; shapes at the pivot in the convention of
+/// mass-normalised; shapes at each nozzle's pivot in the convention of
 /// models/bending_modes.h).
 struct LvModalState {
-  Eigen::Matrix<double, 3, Eigen::Dynamic> pivot_displacement;  ///< Phi_u(P), 3 x n (1/sqrt(kg))
-  Eigen::Matrix<double, 3, Eigen::Dynamic> pivot_rotation;      ///< Phi_theta(P), 3 x n (rad/(sqrt(kg) m))
+  /// Phi_u(P_k), one 3 x n matrix per nozzle (1/sqrt(kg)).
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> pivot_displacement;
+  /// Phi_theta(P_k), one 3 x n matrix per nozzle (rad/(sqrt(kg) m)).
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> pivot_rotation;
   Eigen::VectorXd omega;     ///< natural frequencies (rad/s), n
   Eigen::VectorXd zeta;      ///< damping ratios, n
   Eigen::VectorXd eta;       ///< modal coordinates (sqrt(kg) m), n
@@ -137,135 +169,157 @@ struct LvModalState {
 struct LvNozzleAcceleration {
   Eigen::Vector3d velocity_dot_I = Eigen::Vector3d::Zero();  ///< dv/dt of the body origin, I (m/s^2)
   Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();       ///< B (rad/s^2)
-  Eigen::Vector2d delta_ddot = Eigen::Vector2d::Zero();      ///< (rad/s^2)
-  Eigen::VectorXd eta_ddot;                                  ///< modal accelerations, n (empty: rigid)
+  Eigen::VectorXd delta_ddot;  ///< nozzle angular accelerations, 2K (rad/s^2), as LvNozzleMotion::delta
+  Eigen::VectorXd eta_ddot;    ///< modal accelerations, n (empty: rigid)
+  /// Pitch and yaw accelerations of nozzle k.
+  Eigen::Vector2d nozzle_ddot(int k) const { return delta_ddot.segment<2>(2 * k); }
 };
 
-/// Force and torque the LV exerts on the nozzle at the pivot (B axes).
+/// Force and torque the LV exerts on a nozzle at its pivot (B axes).
 struct HingeReaction {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< (N)
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< about the pivot (N m)
 };
 
 /// Kane's equations of one configuration: construct, add the applied loads,
-/// then Solve(). A value type holding its own scratch; cheap to build (no
-/// allocation for the rigid vehicle, O(n) with n modes).
+/// then Solve(). A value type holding its own scratch. Every nozzle argument
+/// `k` (0-based, the order of LvNozzleMassProperties::nozzles) defaults to
+/// the first nozzle, so a single-nozzle vehicle reads as before.
 class LvNozzleKane {
  public:
   using Matrix38 = Eigen::Matrix<double, 3, 8>;
   using Matrix8 = Eigen::Matrix<double, 8, 8>;
   using Vector8 = Eigen::Matrix<double, 8, 1>;
 
-  /// `modes` null or empty: the rigid vehicle (8 generalised speeds).
+  /// `modes` null or empty: the rigid vehicle (6 + 2K generalised speeds).
+  /// Throws std::invalid_argument for no nozzle or mis-sized angles/shapes.
   LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMotion& motion,
                const LvModalState* modes = nullptr);
 
-  /// Number of bending modes n.
+  /// Number of nozzles K, of bending modes n, of rigid speeds 6 + 2K.
+  int num_nozzles() const { return K_; }
   int num_modes() const { return n_; }
+  int num_rigid() const { return r_; }
 
-  /// R_BN of the current nozzle angles.
-  const Eigen::Matrix3d& R_BN() const { return R_BN_; }
-  /// Angular velocity of the nozzle relative to the LV, B axes (rad/s).
-  const Eigen::Vector3d& omega_rel() const { return omega_rel_; }
+  /// R_BN of nozzle k's current angles.
+  const Eigen::Matrix3d& R_BN(int k = 0) const { return nz_[k].R_BN; }
+  /// Angular velocity of nozzle k relative to the LV, B axes (rad/s).
+  const Eigen::Vector3d& omega_rel(int k = 0) const { return nz_[k].omega_rel; }
   /// G (3 x 2): nozzle-relative angular velocity per nozzle angle rate.
-  const Eigen::Matrix<double, 3, 2>& G() const { return G_; }
-  /// Body point of a nozzle point given in N axes from the pivot (m).
-  Eigen::Vector3d NozzlePointInBody(const Eigen::Vector3d& p_N) const;
+  const Eigen::Matrix<double, 3, 2>& G(int k = 0) const { return nz_[k].G; }
+  /// Body point of a point of nozzle k given in N axes from its pivot (m).
+  Eigen::Vector3d NozzlePointInBody(const Eigen::Vector3d& p_N, int k = 0) const;
   /// Velocity relative to the LV body of that nozzle point, B axes (m/s).
-  Eigen::Vector3d NozzlePointRelativeVelocity(const Eigen::Vector3d& p_N) const;
-  /// Body point of the nozzle CG (m), undeformed geometry.
-  const Eigen::Vector3d& nozzle_cg() const { return r_n_; }
+  Eigen::Vector3d NozzlePointRelativeVelocity(const Eigen::Vector3d& p_N, int k = 0) const;
+  /// Body point of nozzle k's CG (m), undeformed geometry.
+  const Eigen::Vector3d& nozzle_cg(int k = 0) const { return nz_[k].r_n; }
   /// Deformed geometry of the applied loads: pivot body point P + Phi_u(P)
   /// eta, nozzle axes R_el R_BN, and R_el (equal to P, R_BN, I when rigid).
-  const Eigen::Vector3d& pivot_deformed() const { return pivot_app_; }
-  const Eigen::Matrix3d& R_BN_deformed() const { return R_BN_app_; }
-  const Eigen::Matrix3d& R_elastic_pivot() const { return R_el_; }
+  const Eigen::Vector3d& pivot_deformed(int k = 0) const { return nz_[k].pivot_app; }
+  const Eigen::Matrix3d& R_BN_deformed(int k = 0) const { return nz_[k].R_BN_app; }
+  const Eigen::Matrix3d& R_elastic_pivot(int k = 0) const { return nz_[k].R_el; }
 
   /// A force (B axes, N) at a body point of the LV (rigid coordinates only;
   /// pass the deformed point, and its modal part through AddModalForce).
   void AddForceOnLv(const Eigen::Vector3d& body_point, const Eigen::Vector3d& force);
-  /// A force (B axes, N) at a nozzle point p_N (N axes from the pivot),
+  /// A force (B axes, N) at a point p_N of nozzle k (N axes from its pivot),
   /// deformed geometry; its modal force V_n,e(p)^T F is included.
-  void AddForceOnNozzle(const Eigen::Vector3d& p_N, const Eigen::Vector3d& force);
-  /// A force (B axes, N) on the nozzle at the pivot: the thrust. As
+  void AddForceOnNozzle(const Eigen::Vector3d& p_N, const Eigen::Vector3d& force, int k = 0);
+  /// A force (B axes, N) on nozzle k at its pivot: the thrust. As
   /// AddForceOnNozzle(0, F), except that the pivot's elastic displacement u_P
   /// enters the moment to first order, u_P x (F . x_B) x_B: its product with
   /// the force's lateral components (elastic slope, nozzle deflection), of
   /// second order, is dropped, so a deflected nozzle on a bent vehicle makes
   /// no roll torque (which two pistons could not trim). Equal to
   /// AddForceOnNozzle(0, F) when rigid.
-  void AddForceAtPivot(const Eigen::Vector3d& force);
-  /// The nozzle's weight (B axes, N) at its CG: undeformed geometry, modal
+  void AddForceAtPivot(const Eigen::Vector3d& force, int k = 0);
+  /// Nozzle k's weight (B axes, N) at its CG: undeformed geometry, modal
   /// force (V_n,e - V_n,e0)^T F (the nozzle's share relative to the locked
   /// vehicle). Equal to AddForceOnNozzle at the CG when rigid.
-  void AddNozzleWeight(const Eigen::Vector3d& force);
+  void AddNozzleWeight(const Eigen::Vector3d& force, int k = 0);
   /// A generalised force on the modal coordinates (n, N m per unit eta...):
   /// loads on the LV body at stations, aerodynamic slices.
   void AddModalForce(const Eigen::VectorXd& q);
-  /// A pure torque (B axes, N m) on the LV / on the nozzle. The LV version
+  /// A pure torque (B axes, N m) on the LV / on nozzle k. The LV version
   /// acts on the rigid coordinates only (modal part: AddModalForce).
   void AddTorqueOnLv(const Eigen::Vector3d& torque);
-  void AddTorqueOnNozzle(const Eigen::Vector3d& torque);
-  /// Generalised joint torques on (pitch, yaw) (N m): pivot spring/damper;
-  /// equal and opposite on the two bodies by construction.
-  void AddJointTorque(const Eigen::Vector2d& tau);
+  void AddTorqueOnNozzle(const Eigen::Vector3d& torque, int k = 0);
+  /// Generalised joint torques on nozzle k's (pitch, yaw) (N m): pivot
+  /// spring/damper; equal and opposite on the two bodies by construction.
+  void AddJointTorque(const Eigen::Vector2d& tau, int k = 0);
 
-  /// Rigid block M_rr (8 x 8) and its right-hand side f_r (8) of M u' = f.
-  const Matrix8& mass_matrix() const { return M_; }
-  Vector8 RightHandSide() const { return f_; }
-  /// Coupling block M_re (8 x n) and the modal right-hand side f_e (n).
-  const Eigen::Matrix<double, 8, Eigen::Dynamic>& coupling_matrix() const { return M_re_; }
+  /// Rigid block M_rr (r x r) and its right-hand side f_r (r) of M u' = f.
+  const Eigen::MatrixXd& mass_matrix() const { return M_; }
+  const Eigen::VectorXd& RightHandSide() const { return f_; }
+  /// Coupling block M_re (r x n) and the modal right-hand side f_e (n).
+  const Eigen::MatrixXd& coupling_matrix() const { return M_re_; }
   const Eigen::VectorXd& modal_right_hand_side() const { return f_e_; }
-  /// The whole bordered mass matrix ((8 + n)^2) and right-hand side (8 + n).
+  /// The whole bordered mass matrix ((r + n)^2) and right-hand side (r + n).
   Eigen::MatrixXd FullMassMatrix() const;
   Eigen::VectorXd FullRightHandSide() const;
 
   /// u' from M u' = f. Throws std::runtime_error if M is not positive
   /// definite (e.g. a nozzle with no inertia about a gimbal axis).
   LvNozzleAcceleration Solve(MassMatrixFormulation formulation = MassMatrixFormulation::kSchur) const;
-  /// The LV's (and the modes') accelerations for a prescribed nozzle motion
-  /// (angles and rates from the motion, angular accelerations `delta_ddot`):
-  /// the Kane equations without the nozzle rows, the nozzle terms moved to
-  /// the right-hand side (Schur complement of the modal block). Works for a
-  /// massless nozzle; with delta_ddot = 0 and delta_rate = 0 it is the
-  /// clamped nozzle. The result carries delta_ddot.
-  LvNozzleAcceleration SolvePrescribedNozzle(const Eigen::Vector2d& delta_ddot) const;
+  /// The LV's (and the modes') accelerations for prescribed motions of all
+  /// nozzles (angles and rates from the motion, angular accelerations
+  /// `delta_ddot`, 2K): the Kane equations without the nozzle rows, the
+  /// nozzle terms moved to the right-hand side (Schur complement of the
+  /// modal block). Works for massless nozzles; with delta_ddot = 0 and
+  /// delta_rate = 0 it is the clamped vehicle. The result carries delta_ddot.
+  LvNozzleAcceleration SolvePrescribedNozzle(const Eigen::VectorXd& delta_ddot) const;
 
-  /// Newton-Euler on the nozzle for accelerations `acc`: the pivot reaction.
-  HingeReaction Reaction(const LvNozzleAcceleration& acc) const;
-  /// Inertial acceleration (B axes) of the LV CG / nozzle CG for `acc`.
+  /// Newton-Euler on nozzle k for accelerations `acc`: its pivot reaction.
+  HingeReaction Reaction(const LvNozzleAcceleration& acc, int k = 0) const;
+  /// Inertial acceleration (B axes) of the LV CG / nozzle k's CG for `acc`.
   Eigen::Vector3d LvCgAcceleration(const LvNozzleAcceleration& acc) const;
-  Eigen::Vector3d NozzleCgAcceleration(const LvNozzleAcceleration& acc) const;
+  Eigen::Vector3d NozzleCgAcceleration(const LvNozzleAcceleration& acc, int k = 0) const;
   /// Sum of the applied forces (B) and of their moments about the LV CG
   /// (B, N m) on the LV body (for the LV-side balance check in tests).
   const Eigen::Vector3d& lv_applied_force() const { return lv_force_; }
   const Eigen::Vector3d& lv_applied_moment_about_cg() const { return lv_moment_; }
+  /// Sum of the applied forces (B) on nozzle k and of their moments about
+  /// its pivot (B, N m).
+  const Eigen::Vector3d& nozzle_applied_force(int k = 0) const { return nz_[k].force; }
+  const Eigen::Vector3d& nozzle_applied_moment_about_pivot(int k = 0) const { return nz_[k].moment_pivot; }
 
  private:
-  static Vector8 Stack(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector2d& c);
-  Vector8 UDot(const LvNozzleAcceleration& acc) const;
+  // One nozzle's kinematics, partial velocities (compact: the columns
+  // [v, w, d_k] of u) and applied-load sums.
+  struct Nozzle {
+    Eigen::Matrix3d R_BN, J_B;
+    Eigen::Matrix<double, 3, 2> G;
+    Eigen::Vector3d omega_rel, c, r_n, omega_n, Gdot_ddelta;
+    Matrix38 V, W;
+    Eigen::Vector3d a_rem, alpha_rem;
+    Eigen::Matrix<double, 3, Eigen::Dynamic> phi_u, phi_t, V_e, V_e0;
+    Eigen::Vector3d pivot_app;
+    Eigen::Matrix3d R_BN_app, R_el;
+    Eigen::Matrix<double, 3, 2> G_app;
+    Eigen::Vector3d force, moment_pivot;
+  };
+  // u' restricted to the columns [v, w, d_k] of nozzle k.
+  Vector8 CompactUDot(const LvNozzleAcceleration& acc, int k) const;
+  // Adds an 8 x 8 compact block of nozzle k into M_ (rows and columns [v, w, d_k]).
+  void ScatterAddMass(const Matrix8& block, int k);
+  // Adds an 8-vector of nozzle k into f_ (entries [v, w, d_k]).
+  void ScatterAddRhs(const Vector8& f, int k);
+  int d(int k) const { return 6 + 2 * k; }  // first index of d_k in u
 
   LvNozzleMassProperties mass_;
   LvNozzleMotion motion_;
-  Eigen::Matrix3d R_BN_, J_n_B_;
-  Eigen::Matrix<double, 3, 2> G_;
-  Eigen::Vector3d omega_rel_, c_, r_n_, omega_n_, Gdot_ddelta_;
-  Matrix38 V_b_, W_b_, V_n_, W_n_;
-  Eigen::Vector3d a_b_rem_, a_n_rem_, alpha_n_rem_;
-  Matrix8 M_;
-  Vector8 f_;
+  int K_ = 0, r_ = 0;
+  std::vector<Nozzle> nz_;
+  Matrix38 V_b_;  // LV CG partial velocity over [v, w, d_1] (zero d columns)
+  Eigen::Vector3d a_b_rem_;
+  Eigen::MatrixXd M_;
+  Eigen::VectorXd f_;
   // Bending modes (n_ = 0: rigid; the matrices are then empty).
   int n_ = 0;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> phi_u_, phi_t_, V_e_, V_e0_;
-  Eigen::Matrix<double, 8, Eigen::Dynamic> M_re_;
+  Eigen::MatrixXd M_re_;
   Eigen::VectorXd f_e_;
-  // Deformed geometry of the applied loads.
-  Eigen::Vector3d pivot_app_;
-  Eigen::Matrix3d R_BN_app_, R_el_;
-  Eigen::Matrix<double, 3, 2> G_app_;
-  // Applied loads on the nozzle (for the reaction): force sum (B) and moment
-  // about the pivot (B); on the LV: force sum and moment about its CG.
-  Eigen::Vector3d nozzle_force_, nozzle_moment_pivot_, lv_force_, lv_moment_;
+  // Applied loads on the LV: force sum and moment about its CG.
+  Eigen::Vector3d lv_force_, lv_moment_;
 };
 
 }  // namespace lvlin

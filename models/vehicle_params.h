@@ -77,7 +77,12 @@ struct ThrustParams {
 /// Movable nozzle: a rigid body on a 2-DOF (Cardan) pivot with rotational
 /// stiffness and damping per axis (flexseal).
 struct NozzleParams {
-  double pivot_station = 0;  ///< station of the pivot on the vehicle axis (m)
+  double pivot_station = 0;  ///< station of the pivot (m)
+  /// Lateral offset of the pivot from the vehicle axis along y_B, z_B (m):
+  /// the pivot is the body point (pivot_station, pivot_y, pivot_z). 0 for a
+  /// single central nozzle; a strap-on booster's nozzle sits off the axis.
+  double pivot_y = 0;
+  double pivot_z = 0;
   double mass = 0;           ///< nozzle mass (kg), >= 0
   /// Distance from the pivot to the nozzle CG along the nozzle axis (m),
   /// positive AFT of the pivot (towards -x_N).
@@ -145,6 +150,18 @@ struct PistonParams {
   TvcLoopParams loop;
 };
 
+/// One gimballed motor of a vehicle with several (core stage and strap-on
+/// boosters): its nozzle body on its own pivot, its own thrust table and its
+/// own two pistons with their TVC small loops. Signals, tangent states and
+/// modal-data stations of the motor are prefixed with `name.`
+/// (models/launch_vehicle_plant.h).
+struct NozzleAssemblyParams {
+  std::string name;  ///< lowercase identifier, unique in the vehicle (e.g. "core", "booster1")
+  NozzleParams nozzle;
+  ThrustParams thrust;
+  std::array<PistonParams, 2> pistons;  ///< piston1, piston2, about 90 deg apart
+};
+
 /// One aerodynamic slice (flexible-vehicle issue); unused while empty.
 struct AeroSliceParams {
   std::string name;        ///< e.g. "slice07"
@@ -201,11 +218,18 @@ struct GncParams {
   bool enabled = true;         ///< false: piston commands held at 0 (open loop)
   TransferFunction pitch = Gain(0);
   TransferFunction yaw = Gain(0);
-  TransferFunction roll = Gain(0);  ///< two pistons cannot steer roll; kept for cases with more
-  /// 2 x 3 (m/rad): piston commands per channel command. Empty: derived from
-  /// the piston geometry at zero deflection, the stroke Jacobian
-  /// d(stroke_i)/d(nozzle pitch, yaw) (so a channel command is a nozzle-angle
-  /// demand), roll column zero.
+  /// Roll: one central nozzle cannot steer roll; nozzles off the axis can.
+  TransferFunction roll = Gain(0);
+  /// 2K x 3 (m/rad), K nozzles: piston commands (nozzle order, piston1 then
+  /// piston2) per channel command. Empty: derived from each nozzle's piston
+  /// geometry at zero deflection, its stroke Jacobian J_k = d(stroke_i)/
+  /// d(nozzle pitch, yaw) (so a channel command is a nozzle-angle demand)
+  /// applied to the angle demand of the channel: pitch and yaw channels
+  /// deflect every nozzle by the command; the roll channel deflects a nozzle
+  /// whose pivot is off the axis by (pitch, yaw) = (y_k, z_k) / r_k per rad,
+  /// r_k = |(y_k, z_k)|, which makes a negative roll moment (as a positive
+  /// nozzle angle makes a negative pitch/yaw moment); on-axis nozzles get no
+  /// roll. With one nozzle 2 x 2 is also accepted (roll column zero).
   Eigen::MatrixXd mixing;
   Table1D pitch_programme = Table1D::Constant(0);  ///< reference pitch (rad) vs flight time (s)
   Table1D yaw_programme = Table1D::Constant(0);    ///< reference yaw (rad) vs flight time (s)
@@ -276,9 +300,13 @@ struct VehicleCase {
   std::string source_file;  ///< path of the case file (for messages); may be empty
 
   MassPropertiesParams mass;
+  /// The single-nozzle vehicle's motor: used while `nozzles` is empty.
   ThrustParams thrust;
   NozzleParams nozzle;
   std::array<PistonParams, 2> pistons;  ///< piston1, piston2, about 90 deg apart
+  /// Several gimballed motors (case file [[nozzles]]); when non-empty they
+  /// replace `thrust`, `nozzle` and `pistons`, which are then unused.
+  std::vector<NozzleAssemblyParams> nozzles;
   AeroParams aero;
   ImuParams imu;
   GncParams gnc;

@@ -9,6 +9,8 @@
 #include <memory>
 #include <numbers>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "analysis/cli/command.h"
 #include "models/case_loader.h"
@@ -38,18 +40,29 @@ int RunCheck(const CheckOptions& opts) {
   std::cout << opts.case_file << ": ok\n";
   std::cout << "  case        " << c.name << ", flight time " << Fixed(t, 2) << " s ("
             << c.analysis.reference << " reference)\n";
+  // The single nozzle, or each of several (name-prefixed lines).
+  std::vector<lvlin::NozzleAssemblyParams> nozzles = c.nozzles;
+  if (nozzles.empty()) nozzles.push_back({"", c.nozzle, c.thrust, c.pistons});
+  double thrust = 0;
+  for (const auto& n : nozzles) thrust += n.thrust.thrust(t);
   std::cout << "  vehicle     mass " << Fixed(c.mass.mass(t), 0) << " kg, CG station "
-            << Fixed(c.mass.cg_station(t), 3) << " m, thrust " << Fixed(c.thrust.thrust(t), 0)
-            << " N\n";
-  std::cout << "  nozzle      pivot station " << Fixed(c.nozzle.pivot_station, 3) << " m, mass "
-            << Fixed(c.nozzle.mass, 1) << " kg, pivot stiffness "
-            << Fixed(c.nozzle.stiffness_pitch, 0) << " / " << Fixed(c.nozzle.stiffness_yaw, 0)
-            << " N m/rad\n";
-  for (int i = 0; i < 2; ++i) {
-    const auto& p = c.pistons[static_cast<size_t>(i)];
-    std::cout << "  piston" << i + 1 << "     length " << Fixed((p.attach - p.anchor).norm(), 3)
-              << " m, rod stiffness " << Sci(p.rod_stiffness) << " N/m, loop gains "
-              << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m\n";
+            << Fixed(c.mass.cg_station(t), 3) << " m, thrust " << Fixed(thrust, 0) << " N"
+            << (nozzles.size() > 1 ? " (" + std::to_string(nozzles.size()) + " nozzles)" : std::string()) << "\n";
+  for (const auto& n : nozzles) {
+    const std::string pre = n.name.empty() ? "" : n.name + ".";
+    std::cout << "  " << pre << "nozzle      pivot station " << Fixed(n.nozzle.pivot_station, 3) << " m";
+    if (n.nozzle.pivot_y != 0 || n.nozzle.pivot_z != 0)
+      std::cout << " (y " << Fixed(n.nozzle.pivot_y, 3) << ", z " << Fixed(n.nozzle.pivot_z, 3) << " m)";
+    std::cout << ", mass " << Fixed(n.nozzle.mass, 1) << " kg, pivot stiffness "
+              << Fixed(n.nozzle.stiffness_pitch, 0) << " / " << Fixed(n.nozzle.stiffness_yaw, 0) << " N m/rad";
+    if (!n.name.empty()) std::cout << ", thrust " << Fixed(n.thrust.thrust(t), 0) << " N";
+    std::cout << "\n";
+    for (int i = 0; i < 2; ++i) {
+      const auto& p = n.pistons[static_cast<size_t>(i)];
+      std::cout << "  " << pre << "piston" << i + 1 << "     length " << Fixed((p.attach - p.anchor).norm(), 3)
+                << " m, rod stiffness " << Sci(p.rod_stiffness) << " N/m, loop gains "
+                << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m\n";
+    }
   }
   if (!c.aero.slices.empty()) {
     std::cout << "  aero        " << (c.aero.enabled ? "" : "off, ") << c.aero.slices.size()

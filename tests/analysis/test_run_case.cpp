@@ -402,5 +402,79 @@ TEST(RunCommand, CriteriaFromTheCaseAndBadCriteriaKeys) {
   EXPECT_FALSE(fs::exists(bad / "out"));
 }
 
+// ------------------------------------------------------------ heavy lifter
+// cases/heavy_lift.toml: a core and four boosters, five gimballed nozzles.
+const RunCaseResult& HeavyLiftRun() {
+  static const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml"));
+  return r;
+}
+
+// The trim frees every piston command and trims every nozzle's states and
+// the roll acceleration (the boosters give roll authority): only the
+// translational rates stay untrimmed. At lift-off, symmetric, the trim is the
+// undeflected vehicle.
+TEST(RunCase, HeavyLiftTrimsEveryNozzleAndRoll) {
+  const RunCaseResult& r = HeavyLiftRun();
+  const int n = r.main.model.num_states();
+  EXPECT_EQ(n, 13 - 1 + 8 * 5 + 9);  // rigid body (tangent), 5 nozzles, 3 PD + low-pass controllers
+  int trimmed = 0;
+  for (const TrimResidual& res : r.trim.residuals) {
+    if (!res.trimmed) {
+      EXPECT_TRUE(res.name.rfind("body.pos.", 0) == 0 || res.name.rfind("body.vel.", 0) == 0) << res.name;
+      continue;
+    }
+    ++trimmed;
+    EXPECT_LT(std::abs(res.scaled), 1e-9) << res.name;
+  }
+  EXPECT_EQ(trimmed, n - 6);
+  // Thrust 1.0e7 N on 600 t: (T - W) / m = 6.9 m/s^2 up.
+  EXPECT_NEAR(r.trim.residuals[3].value, 1.0e7 / 6.0e5 - 9.80, 0.05);
+  EXPECT_EQ(r.main.model.input_names.front(), "core.piston1.cmd");
+}
+
+// The core's yaw actuator: the single nozzle's DC gain formula (its
+// flexseal, loop and rod) to 1.5 %; booster1's nozzle feels it only through
+// the vehicle's motion (far below); all five loops of the case have margins.
+TEST(RunCase, HeavyLiftBodesAndLoops) {
+  const RunCaseResult& r = HeavyLiftRun();
+  const VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml");
+  const NozzleAssemblyParams& core = c.nozzles[0];
+  const PistonParams& p = core.pistons[0];
+  const double arm = 1.35;
+  const double k_l = core.nozzle.stiffness_yaw / (arm * arm);
+  const double dc = 1.0 / (arm * (1.0 + k_l / (p.loop.rate_gain * p.loop.position_gain) + k_l / p.rod_stiffness));
+  ASSERT_EQ(r.report.bode.size(), 3u);
+  const BodeCurve& b = r.report.bode[0];
+  EXPECT_EQ(b.input, "core.piston1.cmd");
+  EXPECT_EQ(b.output, "core.nozzle.yaw");
+  EXPECT_NEAR(std::abs(b.response.front()), dc, 0.015 * dc);
+  const BodeCurve& x = r.report.bode[1];
+  EXPECT_EQ(x.output, "booster1.nozzle.yaw");
+  EXPECT_LT(std::abs(x.response.front()), 1e-2 * dc);
+  EXPECT_GT(std::abs(x.response.front()), 0.0);
+  ASSERT_EQ(r.report.loops.size(), 5u);
+  for (const std::string ch : {"gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.roll_cmd"}) {
+    const LoopMargins& m = Loop(r, ch).margins;
+    ASSERT_GE(m.gain_crossovers.size(), 1u) << ch << ": " << m.note;
+    EXPECT_GT(m.gain_crossovers[0].phase_margin_deg, 20.0) << ch;
+  }
+  // Pitch and yaw of the symmetric vehicle are the same loop.
+  EXPECT_NEAR(Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].freq_hz,
+              Loop(r, "gnc.yaw_cmd").margins.gain_crossovers[0].freq_hz, 1e-6);
+  // Roll: the four boosters' thrust at 3.5 m on the roll inertia,
+  // mu = 4 T r / Jxx = 5.9 1/s^2, crosses a PD (1, 0.4 s) above pitch.
+  EXPECT_GT(Loop(r, "gnc.roll_cmd").margins.gain_crossovers[0].freq_hz,
+            Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].freq_hz);
+  for (const std::string a : {"core.piston1.motor_cmd", "booster1.piston2.motor_cmd"})
+    EXPECT_GE(Loop(r, a).margins.gain_crossovers.size(), 1u) << a;
+}
+
+TEST(RunCommand, HeavyLiftWritesTheOutputFolder) {
+  const fs::path dir = FreshTempDir("run_heavy_lift");
+  const auto r = RunLvlin("run '" + std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml' --out out --no-plots", dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "report.md"));
+}
+
 }  // namespace
 }  // namespace lvlin

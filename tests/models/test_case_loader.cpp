@@ -438,5 +438,103 @@ TEST(CaseLoader, TomlSyntaxError) {
                 "determine value type");
 }
 
+// ------------------------------------------------------------ [[nozzles]]
+// The minimal case with two nozzles: "core" on the axis and "side" off it.
+std::string TwoNozzleCase() {
+  const std::string m = kMinimalCase;
+  const size_t from = m.find("[thrust]"), to = m.find("[aero]");
+  std::string nozzles;
+  const char* names[2] = {"core", "side"};
+  const char* pivots[2] = {"[1.0, 0.0, 0.0]", "[1.0, 0.5, 0.0]"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string y = k == 0 ? "0.0" : "0.5";
+    const std::string y1 = k == 0 ? "0.3" : "0.8";
+    nozzles += std::string("[[nozzles]]\nname = \"") + names[k] + "\"\npivot_m = " + pivots[k] +
+               "\nmass_kg = 10.0\ncg_offset_m = 0.2\ninertia_cg_kg_m2 = [1.0, 2.0, 2.0]\n"
+               "stiffness_Nm_rad = 1000.0\ndamping_Nms_rad = 10.0\n\n"
+               "[nozzles.thrust]\ntime_s = [0.0, 10.0]\nthrust_N = [10000.0, " +
+               (k == 0 ? "10000.0" : "0.0") + "]\n\n"
+               "[nozzles.piston1]\nanchor_m = [1.5, " + y1 + ", 0.0]\nattach_m = [0.9, " + y1 +
+               ", 0.0]\nrod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+               "rate_gain_Ns_m = 1000.0\n\n"
+               "[nozzles.piston2]\nanchor_m = [1.5, " + y + ", 0.3]\nattach_m = [0.9, " + y +
+               ", 0.3]\nrod_stiffness_N_m = 1.0e7\n\n[nozzles.piston2.loop]\nposition_gain_1_s = 40.0\n"
+               "rate_gain_Ns_m = 1000.0\n\n";
+  }
+  std::string out = m.substr(0, from) + nozzles + m.substr(to);
+  out = Edit(out, "inputs = [\"piston1.cmd\", \"piston2.cmd\"]", "inputs = [\"core.piston1.cmd\", \"side.piston2.cmd\"]");
+  out = Edit(out, "outputs = [\"nozzle.yaw\", \"piston2.force\"]", "outputs = [\"core.nozzle.yaw\", \"side.piston2.force\"]");
+  return out;
+}
+
+TEST(CaseLoader, SeveralNozzlesLoadWithTheirOwnThrustAndPistons) {
+  const fs::path file = WriteCase("two_nozzles", TwoNozzleCase());
+  const VehicleCase c = LoadCase(file);
+  ASSERT_EQ(c.nozzles.size(), 2u);
+  EXPECT_EQ(c.nozzles[0].name, "core");
+  EXPECT_EQ(c.nozzles[1].name, "side");
+  EXPECT_EQ(c.nozzles[1].nozzle.pivot_station, 1.0);
+  EXPECT_EQ(c.nozzles[1].nozzle.pivot_y, 0.5);
+  EXPECT_EQ(c.nozzles[1].nozzle.pivot_z, 0.0);
+  EXPECT_EQ(c.nozzles[0].thrust.thrust(10.0), 10000.0);
+  EXPECT_EQ(c.nozzles[1].thrust.thrust(10.0), 0.0);  // its own table
+  EXPECT_EQ(c.nozzles[1].pistons[0].anchor, Eigen::Vector3d(1.5, 0.8, 0.0));
+  EXPECT_EQ(c.nozzles[1].pistons[1].loop.position_gain, 40.0);
+  // pivot_station_m means on the axis.
+  const VehicleCase on_axis = LoadCase(WriteCase(
+      "two_nozzles_station", Edit(TwoNozzleCase(), "pivot_m = [1.0, 0.0, 0.0]", "pivot_station_m = 1.2")));
+  EXPECT_EQ(on_axis.nozzles[0].nozzle.pivot_station, 1.2);
+  EXPECT_EQ(on_axis.nozzles[0].nozzle.pivot_y, 0.0);
+}
+
+TEST(CaseLoader, SeveralNozzlesBadInput) {
+  const std::string two = TwoNozzleCase();
+  ExpectBadCase("nozzles_duplicate_name", Edit(two, "name = \"side\"", "name = \"core\""),
+                "case.toml:41: nozzles[1].name: duplicate nozzle name 'core' (also nozzles[0])");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_bad_name", Edit(two, "name = \"side\"", "name = \"Side-1\""))),
+            "case.toml:41: nozzles[1].name: 'Side-1' is not a lowercase identifier (a letter, then letters, "
+            "digits or _), e.g. core, booster1");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_coincident",
+                                Edit(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.0, 0.0]"))),
+            "case.toml:42: nozzles[1].pivot_m: coincides with the pivot of nozzles[0] ('core')");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_both_pivots",
+                                Edit(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.5, 0.0]\npivot_station_m = 1.0"))),
+            "case.toml:43: nozzles[1].pivot_station_m: give the pivot either as pivot_m = [station, y_B, z_B] "
+            "or as pivot_station_m (on the axis), not both");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_no_pivot", Edit(two, "pivot_m = [1.0, 0.5, 0.0]\n", ""))),
+            "case.toml:40: nozzles[1].pivot_m: missing required key");
+  // The second nozzle's thrust table is missing (its piston1 follows).
+  const size_t at = two.find("[nozzles.thrust]", two.find("name = \"side\""));
+  std::string no_thrust = two;
+  no_thrust.erase(at, no_thrust.find("[nozzles.piston1]", at) - at);
+  EXPECT_EQ(LoadError(WriteCase("nozzles_no_thrust", no_thrust)), "case.toml:40: nozzles[1].thrust: missing required key");
+  ExpectBadCase("nozzles_mixed_forms",
+                Edit(two, "[aero]", "[thrust]\ntime_s = [0.0]\nthrust_N = [1.0]\n\n[aero]"),
+                "case.toml:71: thrust: [thrust] is the single-nozzle form; with [[nozzles]] give it inside each "
+                "nozzle (nozzles.thrust, nozzles.piston1, ...), not both");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_unknown_key",
+                                Edit(two, "rod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+                                          "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]",
+                                     "rod_stifness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+                                     "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]"))),
+            "case.toml:53: nozzles[1].piston1.rod_stiffness_N_m: missing required key (found "
+            "'rod_stifness_N_m' on line 56)");
+  EXPECT_EQ(LoadError(WriteCase("nozzles_mixing_size",
+                                Edit(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
+            "case.toml:79: gnc.mixing_m_rad: expected 4 rows (piston1, piston2 of 2 nozzles) of 3 entries "
+            "(pitch, yaw, roll), got 2 x 3");
+  // Single-nozzle signal names do not exist on a vehicle with several.
+  const fs::path unprefixed = WriteCase(
+      "nozzles_unprefixed", Edit(two, "\"core.nozzle.yaw\", \"side.piston2.force\"", "\"nozzle.yaw\", \"side.piston2.force\""));
+  try {
+    LoadCase(unprefixed);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), unprefixed.string() +
+                                         ":83: analysis.outputs: unknown signal 'nozzle.yaw'; closest known: "
+                                         "body.yaw core.nozzle.yaw side.nozzle.yaw");
+  }
+}
+
 }  // namespace
 }  // namespace lvlin

@@ -190,8 +190,8 @@ TEST(FlexiblePlant, MassMatrixIsBorderedWithTheNozzleCoupling) {
   const LaunchVehiclePlant plant(c);
   const BendingModes modes = plant.ModesAt(0.0);
   LvModalState ms;
-  ms.pivot_displacement = modes.At("pivot").displacement;
-  ms.pivot_rotation = modes.At("pivot").rotation;
+  ms.pivot_displacement = {modes.At("pivot").displacement};
+  ms.pivot_rotation = {modes.At("pivot").rotation};
   ms.omega = modes.omega_rad_s();
   ms.zeta = modes.damping_ratio();
   ms.eta = Eigen::VectorXd::Zero(6);
