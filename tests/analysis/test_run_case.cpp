@@ -416,7 +416,7 @@ const RunCaseResult& HeavyLiftRun() {
 TEST(RunCase, HeavyLiftTrimsEveryNozzleAndRoll) {
   const RunCaseResult& r = HeavyLiftRun();
   const int n = r.main.model.num_states();
-  EXPECT_EQ(n, 13 - 1 + 8 * 5 + 9);  // rigid body (tangent), 5 nozzles, 3 PD + low-pass controllers
+  EXPECT_EQ(n, 13 - 1 + 8 * 5 + 9 + 12);  // rigid body (tangent), 5 nozzles, 3 PD + low-pass controllers, 6 modes
   int trimmed = 0;
   for (const TrimResidual& res : r.trim.residuals) {
     if (!res.trimmed) {
@@ -474,6 +474,11 @@ TEST(RunCommand, HeavyLiftWritesTheOutputFolder) {
   const auto r = RunLvlin("run '" + std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml' --out out --no-plots", dir);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "out" / "report.md"));
+  const auto check = RunLvlin("check '" + std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml'", dir);
+  EXPECT_EQ(check.status, 0) << check.err;
+  EXPECT_NE(check.out.find("thrust 10000000 N (5 nozzles)"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("booster4.nozzle      pivot station 2.000 m (y 0.000, z -3.500 m)"), std::string::npos)
+      << check.out;
 }
 
 }  // namespace

@@ -666,6 +666,34 @@ TEST(LaunchVehiclePlantK, RollMixingGivesANegativeRollMoment) {
   EXPECT_LT(std::abs(w_dot.z()), 1e-9 * std::abs(w_dot.x()));
 }
 
+// The flexible heavy lifter (5 nozzles, 6 modes): the dense Cholesky of the
+// whole (16 + 6)^2 matrix and the Schur complement give the same derivative
+// at a general perturbed state, and their linear models agree.
+TEST(LaunchVehiclePlantK, HeavyLiftDenseAndSchurAgree) {
+  VehicleCase c = HeavyLiftCase();
+  ASSERT_EQ(c.model.formulation, ModelParams::Formulation::kSchur);
+  const LaunchVehiclePlant schur(c);
+  ASSERT_EQ(schur.num_modes(), 6);
+  c.model.formulation = ModelParams::Formulation::kDense;
+  const LaunchVehiclePlant dense(c);
+  const Eigen::VectorXd scale = schur.tangent_scale(schur.InitialState());
+  Eigen::VectorXd dx(schur.num_tangent());
+  for (int i = 0; i < dx.size(); ++i) dx(i) = 3.0 * std::sin(1.3 * i + 0.2) * scale(i);
+  const Eigen::VectorXd x = schur.Retract(schur.InitialState(), dx);
+  const Eigen::VectorXd a = EvaluatePlant(schur, 0.0, x).xdot, b = EvaluatePlant(dense, 0.0, x).xdot;
+  // Block by block (rigid accelerations, each nozzle's, the modes').
+  EXPECT_LT((a - b).segment<3>(3).norm(), 1e-10 * b.segment<3>(3).norm());
+  EXPECT_LT((a - b).segment<3>(10).norm(), 1e-10 * b.segment<3>(10).norm());
+  for (int k = 0; k < 5; ++k)
+    EXPECT_LT((a - b).segment<2>(schur.nozzle_rate(k).x).norm(), 1e-10 * b.segment<2>(schur.nozzle_rate(k).x).norm())
+        << k;
+  const StateBlock er = schur.modal_rates();
+  EXPECT_LT((a - b).segment(er.x, er.x_size).norm(), 1e-10 * b.segment(er.x, er.x_size).norm());
+  const Eigen::MatrixXd A = TangentJacobian(schur, 0.0, schur.InitialState(), nullptr);
+  const Eigen::MatrixXd B = TangentJacobian(dense, 0.0, dense.InitialState(), nullptr);
+  EXPECT_LT((A - B).norm(), 1e-10 * B.norm());
+}
+
 // Linear against nonlinear: the tangent Jacobian A at the lift-off state
 // predicts the derivative at a small perturbation of every state to second
 // order: the remainder falls by 4 when the perturbation halves.
