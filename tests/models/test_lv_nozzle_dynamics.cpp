@@ -408,16 +408,19 @@ TEST(LvNozzleKaneK, TailWagsDogZeroOfEveryNozzle) {
     const double l_c = cg.x() - n.pivot.x();
     const double Jp = n.inertia(1, 1) + n.mass * n.cg_offset * n.cg_offset;
     const double omega_twd = std::sqrt(ThrustOf(k) * l_c / (Jp + n.mass * n.cg_offset * l_c));
-    EXPECT_NEAR(omega_model / omega_twd, 1.0, 0.01) << "nozzle " << k << ": " << omega_model << " vs " << omega_twd;
+    // The closed form drops O(m_k / M) terms: 0.05 % here; 0.2 % allowed.
+    EXPECT_NEAR(omega_model / omega_twd, 1.0, 2e-3) << "nozzle " << k << ": " << omega_model << " vs " << omega_twd;
     // The thrust-moment coefficient, with the composite inertia: T_k l_c
     // plus the moment of the total thrust F about the composite CG that
     // the nozzle's swing (m_k l_k delta along z_B) shifts: F m_k l_k / M,
-    // 0.1 % for the core, whose thrust is a ninth of F. Then 1e-4.
+    // 0.1 % for the core, whose thrust is a ninth of F. With it the
+    // coefficient agrees to 1e-7 (the boosters on the z axis: their own
+    // offset in pitch), 1e-12 for the others; 1e-6 allowed.
     double F = 0;
     for (int j = 0; j < h.K(); ++j) F += ThrustOf(j);
     const double want =
         -(ThrustOf(k) * l_c + F * n.mass * n.cg_offset / h.CompositeMass()) / h.CompositePitchInertia();
-    EXPECT_NEAR(a_delta, want, 1e-4 * std::abs(want)) << "nozzle " << k;
+    EXPECT_NEAR(a_delta, want, 1e-6 * std::abs(want)) << "nozzle " << k;
   }
 }
 
@@ -439,7 +442,7 @@ TEST(LvNozzleKaneK, FourBoostersPitchedTogetherMakeNoRollAndFourTimesOneBoosters
   const Eigen::Vector3d one = accel({1}) - none;
   EXPECT_LT(std::abs(four.x()), 1e-9 * std::abs(four.y())) << four.transpose();
   EXPECT_LT(std::abs(four.z()), 1e-9 * std::abs(four.y())) << four.transpose();
-  EXPECT_NEAR(four.y() / one.y(), 4.0, 4e-6);
+  EXPECT_NEAR(four.y() / one.y(), 4.0, 1e-8);
   // One booster alone does roll the vehicle: a positive pitch of the +y
   // booster turns its thrust to -z_B, a negative moment about x_B.
   EXPECT_LT(one.x(), 0.0);
