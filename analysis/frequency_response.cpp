@@ -306,8 +306,14 @@ void FrequencyResponseEvaluator::Init(const SparseStateSpace* sparse, const Line
   std::optional<BorderedStructure> structure;
   const BorderedStructureLimits limits{options_.bordered_max_block,
                                        DefaultMaxBorder(n_, options_.bordered_border_factor)};
-  if (requested == FrequencyResponseMethod::kBordered ||
-      (requested == FrequencyResponseMethod::kAuto && n_ >= options_.sparse_min_states)) {
+  // Every nonzero of a bordered block-diagonal A lies in a block or in a
+  // border row or column: a denser A is not searched (nor made sparse).
+  const bool may_be_bordered =
+      static_cast<double>(nnz) <=
+      static_cast<double>(n_) * (limits.max_block + 2.0 * limits.max_border);
+  if (may_be_bordered &&
+      (requested == FrequencyResponseMethod::kBordered ||
+       (requested == FrequencyResponseMethod::kAuto && n_ >= options_.sparse_min_states))) {
     structure = FindBorderedStructure(sparse_form().A, limits);
   }
   if (requested == FrequencyResponseMethod::kBordered && !structure) {

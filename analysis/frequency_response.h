@@ -114,10 +114,11 @@ FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text);
 struct FrequencyResponseOptions {
   /// Exact power-of-two diagonal balancing of A before the Hessenberg
   /// reduction. Off only to demonstrate why it is on. (Hessenberg path only:
-  /// the sparse path's LU is row-scaled by KLU and needs no similarity.)
+  /// the sparse paths need no similarity: KLU row-scales its LU, the
+  /// bordered path pivots within each block and row-equilibrates S.)
   bool balance = true;
   /// One step of iterative refinement on the (balanced) original system.
-  /// On by default on both paths: without it the Hessenberg path's error at
+  /// On by default on every path: without it the Hessenberg path's error at
   /// the resonance of a lightly damped mode of a badly scaled model is ~1e-6
   /// (tests/analysis/test_frequency_response.cpp), with it ~1e-10.
   bool iterative_refinement = true;
