@@ -162,7 +162,7 @@ struct NozzleAssemblyParams {
   std::array<PistonParams, 2> pistons;  ///< piston1, piston2, about 90 deg apart
 };
 
-/// One aerodynamic slice (flexible-vehicle issue); unused while empty.
+/// One aerodynamic slice (models/slice_aerodynamics.h); unused while empty.
 struct AeroSliceParams {
   std::string name;        ///< e.g. "slice07"
   double station = 0;      ///< slice centre station (m)

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/analysis/test_util.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,9 +31,7 @@ std::string Read(const fs::path& file) {
 }
 
 TEST(MaxQCase, ChecksAndSimulatesThroughTheGust) {
-  const fs::path dir = fs::temp_directory_path() / "lvlin_cli_maxq";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = lvlin::testing::FreshTempDir("cli_maxq");
   const std::string maxq = "'" + (fs::path(LVLIN_SOURCE_DIR) / "cases" / "maxq.toml").string() + "'";
   ASSERT_EQ(RunLvlin("check " + maxq, dir / "check.txt"), 0) << Read(dir / "check.txt");
   EXPECT_NE(Read(dir / "check.txt").find("30 slices, stations 0.600 to 29.750 m"), std::string::npos)

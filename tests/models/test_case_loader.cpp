@@ -204,7 +204,7 @@ TEST(CaseLoader, ShippedLiftoffCase) {
   const double omega = std::sqrt((p.loop.rate_gain * p.loop.position_gain + k_L) / M);
   EXPECT_NEAR(omega / (2 * std::numbers::pi), 6.4, 0.001);
   EXPECT_NEAR((p.loop.rate_gain + c_L) / (2 * M * omega), 0.7, 0.0005);
-  // Gust of the seed's off-nominal run: 9 m/s at 3500 m.
+  // The off-nominal gust of the flexible-vehicle study: 9 m/s at 3500 m.
   ASSERT_TRUE(c.environment.wind.gust().has_value());
   EXPECT_NEAR(c.environment.wind.Speed(3500.0) - c.environment.wind.ProfileVelocityInertial(3500.0).norm(),
               9.0, 1e-9);

@@ -26,6 +26,7 @@
 #include "models/rotation.h"
 #include "models/slice_aerodynamics.h"
 #include "models/wind.h"
+#include "tests/analysis/test_util.h"
 
 namespace lvlin {
 namespace {
@@ -515,8 +516,7 @@ TEST(SliceAerodynamicsInPlant, ShippedSlicesSumToTheShippedWholeVehicleTables) {
 // A copy of the shipped cases folder where `edit` changes one file.
 fs::path EditedCases(const std::string& name, const std::string& file,
                      const std::function<std::string(std::string)>& edit) {
-  const fs::path dir = fs::temp_directory_path() / ("lvlin_slices_" + name);
-  fs::remove_all(dir);
+  const fs::path dir = testing::FreshTempDir("slices_" + name);
   fs::copy(fs::path(LVLIN_SOURCE_DIR) / "cases", dir, fs::copy_options::recursive);
   std::ifstream in(dir / file);
   std::string text((std::istreambuf_iterator<char>(in)), {});
