@@ -467,6 +467,15 @@ TEST(RunCase, HeavyLiftBodesAndLoops) {
             Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].freq_hz);
   for (const std::string a : {"core.piston1.motor_cmd", "booster1.piston2.motor_cmd"})
     EXPECT_GE(Loop(r, a).margins.gain_crossovers.size(), 1u) << a;
+  // The case's attitude controller meets the default CSI criteria: rigid
+  // phase margin about 40 deg (>= 30), bending modes stabilised, every GNC
+  // loop closed-loop stable.
+  ASSERT_EQ(r.csi.size(), 3u);
+  for (const CsiReport& csi : r.csi) {
+    EXPECT_TRUE(csi.pass) << csi.input;
+    EXPECT_TRUE(csi.closed_loop_stable) << csi.input;
+  }
+  EXPECT_NEAR(Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].phase_margin_deg, 39.8, 1.0);
 }
 
 TEST(RunCommand, HeavyLiftWritesTheOutputFolder) {
