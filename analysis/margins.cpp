@@ -559,15 +559,23 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     res.gain_crossovers.push_back(g);
   }
 
-  // Static phase crossover: L(0) finite, real and negative.
+  // Static phase crossover: L(0) finite, real and negative. Not with slow
+  // poles set apart: L(0) then lies inside the slow cluster, set by the
+  // trajectory dynamics (and, with their near-zero eigenvalues, by round-off:
+  // the solve paths disagree on it), so the lowest crossing above the
+  // cluster is the low-frequency margin.
   std::string static_note;
-  try {
-    const cd l0 = loop.L(0.0);
-    if (l0.real() < 0.0) {
-      res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0.real()))});
+  if (res.open_loop_slow_poles > 0) {
+    static_note = "No static (f = 0) margin: L(0) lies inside the slow-pole cluster. ";
+  } else {
+    try {
+      const cd l0 = loop.L(0.0);
+      if (l0.real() < 0.0) {
+        res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0.real()))});
+      }
+    } catch (const InputError&) {
+      static_note = "L has a pole at s = 0 (integrator): |L(0)| is infinite. ";
     }
-  } catch (const InputError&) {
-    static_note = "L has a pole at s = 0 (integrator): |L(0)| is infinite. ";
   }
   for (double w : phase_roots) {
     res.phase_crossovers.push_back({w / (2.0 * kPi), -20.0 * std::log10(std::abs(loop.L(w)))});

@@ -20,7 +20,8 @@
 //                        that much; negative: a gain REDUCTION by that much
 //                        reaches -1, the low-frequency margin of an
 //                        aerodynamically unstable launcher)
-//       including w_p = 0 when L(0) is finite, real and negative.
+//       including w_p = 0 when L(0) is finite, real and negative and no slow
+//       poles are set apart (with them L(0) lies inside the slow cluster).
 //
 // Method
 //   1. Grid in w (rad/s): log-spaced `points_per_decade` from w_lo to w_hi,

@@ -63,7 +63,7 @@ const char* kConventionText =
     "by unity negative feedback u = -y. Phase margin = 180 deg + arg L at |L| = 1, wrapped; delay "
     "margin = phase margin taken in [0, 360) deg divided by the crossover angular frequency. "
     "Gain margin = -20 log10 |L| at arg L = -180 + k*360 deg (including f = 0 when L(0) is real "
-    "and negative): positive means the loop tolerates that gain increase, negative means a gain "
+    "and negative and no slow poles are set apart): positive means the loop tolerates that gain increase, negative means a gain "
     "reduction by that much destabilises it (the low-frequency margin of an aerodynamically "
     "unstable vehicle). Closed-loop stability is decided from the closed-loop eigenvalues.";
 

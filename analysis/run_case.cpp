@@ -59,8 +59,8 @@ std::vector<double> GridThrough(const std::vector<double>& grid_hz, const std::v
 /// none is left or the curve has 6000 points. Only the new points are
 /// evaluated.
 BodeCurve NicholsLoopResponse(const LinearModel& model, double sign, const std::vector<double>& grid_hz,
-                              const std::vector<double>& through_hz) {
-  const FrequencyResponseEvaluator ev(model);
+                              const std::vector<double>& through_hz, const FrequencyResponseOptions& options) {
+  const FrequencyResponseEvaluator ev(model, options);
   auto g = [&](double f_hz) { return ev.Evaluate(0, 0, 2.0 * std::numbers::pi * f_hz); };
   std::vector<double> f = GridThrough(grid_hz, through_hz);
   std::vector<std::complex<double>> r(f.size());
@@ -267,18 +267,36 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   for (const BodePair& p : pairs)
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
                   ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
-  if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz);
+  // The case's frequency-response method, for every response below; an
+  // explicit method a model cannot use is reported at the case key.
+  FrequencyResponseOptions response_options;
+  response_options.method = ParseFrequencyResponseMethod(a.frequency_response_method);
+  if (response_options.method != FrequencyResponseMethod::kAuto) {
+    auto check = [&](const LinearModel& m, const std::string& name) {
+      try {
+        const FrequencyResponseEvaluator probe(m, response_options);
+      } catch (const InputError& e) {
+        throw InputError({vehicle.source_file, std::nullopt, "analysis.frequency_response_method"},
+                         e.problem() + " (model " + name + ")");
+      }
+    };
+    check(rep.model, "main");
+    for (const LinearizedLoop& loop : out.loops) check(loop.taylor.model, loop.spec.name);
+  }
+  if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz, response_options);
   // One margin search for every loop and for the CSI check: the case's
   // frequency range and slow-pole limit.
   MarginOptions margin_options;
   margin_options.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
   margin_options.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
   margin_options.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
+  margin_options.frequency_response_method = response_options.method;
   for (const LinearizedLoop& loop : out.loops) {
     LoopAnalysis la;
     la.sign = loop.spec.sign;
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
-    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign, f_hz, CrossingFrequenciesHz(la.margins));
+    la.loop_response =
+        NicholsLoopResponse(loop.taylor.model, la.sign, f_hz, CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
 
@@ -337,7 +355,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
         // Draw the curve through the peaks as well as the crossings.
         std::vector<double> through = CrossingFrequenciesHz(la.margins);
         for (const NicholsMark& m : la.nichols_marks) through.push_back(m.freq_hz);
-        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, f_hz, through);
+        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, f_hz, through, response_options);
       }
       out.csi.push_back(csi);
     }

@@ -25,7 +25,8 @@
 //      the actuator loops broken at pistonN.motor_cmd (one at a time, every
 //      other loop closed, the GNC one included): margins at
 //      every crossing of L = sign * G inside the case's band
-//      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0).
+//      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0), when
+//      no slow poles are set apart.
 //   5. Eigen table and Bode pairs on the main model, on the case's grid.
 //   6. CSI check (analysis/csi.h) of every GNC loop (loop name gnc.<plane>):
 //      the bending modes of that plane (eigenvalues whose dominant state is

@@ -658,6 +658,8 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   if (n < 2 || n > 1000000) throw t.Error("freq_points", "must be in [2, 1000000], got " + std::to_string(n));
   a.freq_points = static_cast<int>(n);
   a.slow_pole_limit_hz = t.Number("slow_pole_limit_hz", 2e-3, NumberRule::kNonNegative);
+  a.frequency_response_method =
+      t.Choice("frequency_response_method", {"auto", "dense", "sparse", "bordered"}, "auto");
   for (const TomlTable& b : t.TableArray("bode"))
     a.bode.push_back({ReadSignal(b, "input", uses), ReadSignal(b, "output", uses)});
   for (const TomlTable& l : t.TableArray("loop")) {

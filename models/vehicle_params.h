@@ -292,6 +292,10 @@ struct AnalysisRequest {
   /// roll, the gravity-gradient altitude pole), kept in the model but left
   /// out of the loop verdicts (analysis/margins.h). 0: none.
   double slow_pole_limit_hz = 2e-3;
+  /// How the frequency responses are evaluated: "auto" (by size and
+  /// structure), "dense" (Hessenberg), "sparse" (KLU) or "bordered" (Schur
+  /// complement of the border): analysis/frequency_response.h.
+  std::string frequency_response_method = "auto";
 };
 
 /// Everything one case file describes.

@@ -270,6 +270,37 @@ TEST(Margins, SlowTrajectoryPolesAreSetApartFromTheVerdict) {
   ASSERT_FALSE(set_apart.phase_crossovers.empty());
   EXPECT_NEAR(set_apart.phase_crossovers.back().gain_margin_db,
               ref.phase_crossovers.back().gain_margin_db, 1e-8);
+  for (const PhaseCrossover& p : set_apart.phase_crossovers) EXPECT_GT(p.freq_hz, 0.0);
+  EXPECT_NE(set_apart.note.find("No static (f = 0) margin: L(0) lies inside the slow-pole cluster."),
+            std::string::npos)
+      << set_apart.note;
+
+  // Without the drift integrator L(0) is finite: the raw model reports the
+  // static (f = 0) margin of the aerodynamically unstable attitude loop, the
+  // model with the slow altitude pair set apart does not (L(0) lies inside
+  // the slow cluster), and every other crossing is the same.
+  LinearModel alt = base;
+  alt.A = Eigen::MatrixXd::Zero(6, 6);
+  alt.A.topLeftCorner(4, 4) = base.A;
+  alt.A(4, 5) = 1;
+  alt.A(5, 4) = w_h * w_h;
+  alt.B = Eigen::MatrixXd::Zero(6, 1);
+  alt.B.topRows(4) = base.B;
+  alt.C = Eigen::MatrixXd::Zero(1, 6);
+  alt.C.leftCols(4) = base.C;
+  alt.state_names = {"body.pitch", "body.rate.q", "nozzle.pitch", "gnc.rate_filter", "body.pos.x", "body.vel.x"};
+  alt = testing::Named(alt);
+  const LoopMargins alt_raw = ComputeLoopMargins(alt, 0, 0);
+  const LoopMargins alt_apart = ComputeLoopMargins(alt, 0, 0, +1.0, opt);
+  ASSERT_FALSE(ref.phase_crossovers.empty());
+  ASSERT_EQ(ref.phase_crossovers.front().freq_hz, 0.0);
+  ASSERT_EQ(alt_raw.phase_crossovers.size(), ref.phase_crossovers.size());
+  EXPECT_EQ(alt_raw.phase_crossovers.front().freq_hz, 0.0);
+  EXPECT_NEAR(alt_raw.phase_crossovers.front().gain_margin_db, ref.phase_crossovers.front().gain_margin_db, 1e-8);
+  ASSERT_EQ(alt_apart.phase_crossovers.size(), ref.phase_crossovers.size() - 1);
+  for (std::size_t i = 0; i < alt_apart.phase_crossovers.size(); ++i)
+    EXPECT_NEAR(alt_apart.phase_crossovers[i].gain_margin_db, ref.phase_crossovers[i + 1].gain_margin_db, 1e-8);
+  EXPECT_EQ(alt_apart.open_loop_slow_poles, 2);
 }
 
 // Without the roll-off (pure PD, first-order actuator) the phase is

@@ -360,6 +360,51 @@ TEST(RunCommand, PlantConsistencyErrorsNameTheCaseFileLine) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// [analysis] frequency_response_method chooses the evaluation of every
+// response of the run: the sparse path gives the lift-off margins of the
+// default (dense) one; bordered is refused for a model without the
+// structure, at the case key and naming the model; a bad word is refused.
+TEST(RunCase, FrequencyResponseMethodOfTheCase) {
+  VehicleCase c = Liftoff();
+  c.analysis.frequency_response_method = "sparse";
+  const RunCaseResult sparse = RunCase(c);
+  const LoopMargins& d = Loop(LiftoffRun(), "gnc.pitch_cmd").margins;
+  const LoopMargins& s = Loop(sparse, "gnc.pitch_cmd").margins;
+  ASSERT_EQ(s.gain_crossovers.size(), d.gain_crossovers.size());
+  for (std::size_t i = 0; i < s.gain_crossovers.size(); ++i) {
+    EXPECT_NEAR(s.gain_crossovers[i].freq_hz, d.gain_crossovers[i].freq_hz, 1e-9 * d.gain_crossovers[i].freq_hz);
+    EXPECT_NEAR(s.gain_crossovers[i].phase_margin_deg, d.gain_crossovers[i].phase_margin_deg, 1e-6);
+  }
+  ASSERT_EQ(s.phase_crossovers.size(), d.phase_crossovers.size());
+  for (std::size_t i = 0; i < s.phase_crossovers.size(); ++i) {
+    EXPECT_NEAR(s.phase_crossovers[i].freq_hz, d.phase_crossovers[i].freq_hz, 1e-9 * d.phase_crossovers[i].freq_hz);
+    EXPECT_NEAR(s.phase_crossovers[i].gain_margin_db, d.phase_crossovers[i].gain_margin_db, 1e-6);
+  }
+  // No static margin: L(0) lies among the slow trajectory poles.
+  EXPECT_GT(d.phase_crossovers.front().freq_hz, 0.0);
+}
+
+TEST(RunCommand, FrequencyResponseMethodErrorsNameTheCaseKey) {
+  const fs::path dir = FreshTempDir("run_cmd_method");
+  CopyCase(dir, "[analysis]\n", "[analysis]\nfrequency_response_method = \"bordered\"\n");
+  const auto r = RunLvlin("run case.toml --out out", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("lvlin: error: case.toml:", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(": analysis.frequency_response_method: bordered: the state matrix is not bordered block "
+                       "diagonal"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("use auto, dense or sparse (model main)\n"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  const fs::path bad = FreshTempDir("run_cmd_method_word");
+  CopyCase(bad, "[analysis]\n", "[analysis]\nfrequency_response_method = \"fast\"\n");
+  const auto w = RunLvlin("run case.toml --out out", bad);
+  EXPECT_EQ(w.status, 2) << w.err;
+  EXPECT_NE(w.err.find(": analysis.frequency_response_method: must be one of"), std::string::npos) << w.err;
+  EXPECT_NE(w.err.find(", got 'fast'\n"), std::string::npos) << w.err;
+  EXPECT_FALSE(fs::exists(bad / "out"));
+}
+
 TEST(RunCommand, MissingCaseFileExits2AndWritesNothing) {
   const fs::path dir = FreshTempDir("run_cmd_missing");
   const auto r = RunLvlin("run nowhere.toml --out out", dir);
