@@ -694,6 +694,22 @@ std::vector<NozzleAssemblyParams> ReadNozzles(const std::vector<TomlTable>& tabl
     if (!IsLowercaseIdentifier(a.name))
       throw t.Error("name", "'" + a.name +
                                 "' is not a lowercase identifier (a letter, then letters, digits or _), e.g. core, booster1");
+    // A nozzle's name prefixes its signals, so it must not be one of the
+    // plant's own blocks ("gnc" would make gnc.piston_cmd, the group of all
+    // piston commands, that nozzle's pair).
+    static const std::vector<std::string> kPlantBlocks = {"aero", "body", "gnc",  "gyro2", "imu",
+                                                           "load", "mode", "nozzle", "thrust", "wind"};
+    const bool numbered_block = [&] {
+      for (const std::string prefix : {"piston", "slice"})
+        if (a.name.size() > prefix.size() && a.name.rfind(prefix, 0) == 0 &&
+            a.name.find_first_not_of("0123456789", prefix.size()) == std::string::npos)
+          return true;
+      return false;
+    }();
+    if (numbered_block || std::find(kPlantBlocks.begin(), kPlantBlocks.end(), a.name) != kPlantBlocks.end())
+      throw t.Error("name", "'" + a.name +
+                                "' is a block of the plant's signals (aero, body, gnc, gyro2, imu, load, mode, "
+                                "nozzle, thrust, wind, pistonN, sliceNN); choose another name");
     for (std::size_t j = 0; j < out.size(); ++j)
       if (out[j].name == a.name)
         throw t.Error("name", "duplicate nozzle name '" + a.name + "' (also nozzles[" + std::to_string(j) + "])");

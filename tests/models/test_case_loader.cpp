@@ -491,6 +491,12 @@ TEST(CaseLoader, SeveralNozzlesBadInput) {
   const std::string two = TwoNozzleCase();
   ExpectBadCase("nozzles_duplicate_name", Edit(two, "name = \"side\"", "name = \"core\""),
                 "case.toml:41: nozzles[1].name: duplicate nozzle name 'core' (also nozzles[0])");
+  for (const std::string block : {"gnc", "piston2", "slice07"})
+    EXPECT_EQ(LoadError(WriteCase("nozzles_block_name_" + block,
+                                  Edit(two, "name = \"side\"", "name = \"" + block + "\""))),
+              "case.toml:41: nozzles[1].name: '" + block +
+                  "' is a block of the plant's signals (aero, body, gnc, gyro2, imu, load, mode, nozzle, thrust, "
+                  "wind, pistonN, sliceNN); choose another name");
   EXPECT_EQ(LoadError(WriteCase("nozzles_bad_name", Edit(two, "name = \"side\"", "name = \"Side-1\""))),
             "case.toml:41: nozzles[1].name: 'Side-1' is not a lowercase identifier (a letter, then letters, "
             "digits or _), e.g. core, booster1");
