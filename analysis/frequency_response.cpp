@@ -421,25 +421,38 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::SparseOutput(const Eigen::MatrixXcd
   return y;
 }
 
+namespace {
+
+// The common part of the factored sparse and bordered solves: X = F^{-1} R,
+// a pole when the solution grows beyond what round-off allows (|R| <= tol
+// |X|), one step of refinement with the sparse residual R - (s I - A) X.
+template <class Factor>
+Eigen::MatrixXcd SolveFactored(const Factor& f, const ShiftedSparseLu& a, std::complex<double> s,
+                               const Eigen::MatrixXcd& rhs, int n, double scale, bool refine) {
+  Eigen::MatrixXcd x = rhs;
+  f.Solve(x);
+  const double tol = 8.0 * n * kEps * (scale + std::abs(s));
+  const double x_norm = x.cwiseAbs().maxCoeff();
+  const double b_norm = rhs.cwiseAbs().maxCoeff();
+  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
+  if (refine) {
+    Eigen::MatrixXcd r = rhs - a.Apply(s, x);
+    f.Solve(r);
+    x += r;
+  }
+  if (!x.allFinite()) ThrowPole(s);
+  return x;
+}
+
+}  // namespace
+
 Eigen::MatrixXcd FrequencyResponseEvaluator::SolveSparse(std::complex<double> s,
                                                          const Eigen::MatrixXcd& rhs) const {
   const ShiftedSparseLu::Factor f = sparse_lu_->FactorAt(s);
   // KLU's rcond is min |U_kk| / max |U_kk| of the row-scaled matrix: near eps
   // only when a pivot cancelled to rounding, i.e. s is an eigenvalue.
   if (!f.ok() || !(f.rcond() > n_ * kEps)) ThrowPole(s);
-  Eigen::MatrixXcd x = rhs;
-  f.Solve(x);
-  const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
-  const double x_norm = x.cwiseAbs().maxCoeff();
-  const double b_norm = rhs.cwiseAbs().maxCoeff();
-  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
-  if (options_.iterative_refinement) {
-    Eigen::MatrixXcd r = rhs - sparse_lu_->Apply(s, x);
-    f.Solve(r);
-    x += r;
-  }
-  if (!x.allFinite()) ThrowPole(s);
-  return x;
+  return SolveFactored(f, *sparse_lu_, s, rhs, n_, scale_, options_.iterative_refinement);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::SolveBordered(std::complex<double> s,
@@ -453,19 +466,7 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::SolveBordered(std::complex<double> 
   // det(s I - A) = det(s I - A_dd) det(S): with regular blocks, a singular
   // (row-equilibrated) S means s is an eigenvalue.
   if (!f.ok() || !(f.border_rcond() > n_ * kEps)) ThrowPole(s);
-  Eigen::MatrixXcd x = rhs;
-  f.Solve(x);
-  const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
-  const double x_norm = x.cwiseAbs().maxCoeff();
-  const double b_norm = rhs.cwiseAbs().maxCoeff();
-  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
-  if (options_.iterative_refinement) {
-    Eigen::MatrixXcd r = rhs - sparse_lu_->Apply(s, x);
-    f.Solve(r);
-    x += r;
-  }
-  if (!x.allFinite()) ThrowPole(s);
-  return x;
+  return SolveFactored(f, *sparse_lu_, s, rhs, n_, scale_, options_.iterative_refinement);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::SolveShifted(std::complex<double> s,
