@@ -22,6 +22,7 @@
 #include "lib/modal_data.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
+#include "tests/bench/plant_timing.h"
 
 namespace {
 
@@ -32,9 +33,11 @@ using lvlin::ModalCondition;
 using lvlin::ModalData;
 using lvlin::NozzleAssemblyParams;
 using lvlin::VehicleCase;
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+using lvlin::bench::Clock;
+using lvlin::bench::EvalTiming;
+using lvlin::bench::Seconds;
+using lvlin::bench::Slope;
+using lvlin::bench::TimeEvaluations;
 
 // The heavy lifter with K nozzles: the case's core, then boosters cloned from
 // its booster1 on a ring of radius 3.5 m (pistons moved with the pivot).
@@ -101,37 +104,6 @@ ModalData SyntheticModes(const VehicleCase& c, int per_plane) {
     }
   d.conditions.push_back(std::move(cond));
   return d;
-}
-
-struct EvalTiming {
-  double seconds = 0;
-  Eigen::VectorXd xdot;
-};
-
-EvalTiming TimeEvaluations(const LaunchVehiclePlant& plant, const Eigen::VectorXd& x, double min_seconds) {
-  lvlin::SignalValues v;
-  EvalTiming r;
-  plant.Evaluate(0.0, x, nullptr, &v, &r.xdot);  // warm-up
-  int reps = 0;
-  const auto t0 = Clock::now();
-  auto t1 = t0;
-  do {
-    plant.Evaluate(0.0, x, nullptr, &v, &r.xdot);
-    ++reps;
-    t1 = Clock::now();
-  } while (Seconds(t0, t1) < min_seconds);
-  r.seconds = Seconds(t0, t1) / reps;
-  return r;
-}
-
-double Slope(const std::vector<double>& n, const std::vector<double>& t) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double k = static_cast<double>(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    const double x = std::log(n[i]), y = std::log(t[i]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return (k * sxy - sx * sy) / (k * sxx - sx * sx);
 }
 
 }  // namespace
