@@ -37,6 +37,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(BLAS REQUIRED)
 find_package(LAPACK REQUIRED)
+find_package(Threads REQUIRED)
 
 # SuiteSparse 5.12 ships neither CMake nor pkg-config files on Debian 12.
 find_path(SUITESPARSE_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -473,7 +473,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
 
 std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesystem::path& dir,
                                         const RunCaseOptions& options) {
-  AtomicOutputDir out(dir);
+  AtomicOutputDir out(dir, {result.case_file});
   ExportLinearModel(result.main.model, out.staging() / "model_main");
   for (const LinearizedLoop& l : result.loops)
     ExportLinearModel(l.taylor.model, out.staging() / ("model_" + SafeName(l.spec.name)));

@@ -110,6 +110,7 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   fr.method = ParseFrequencyResponseMethod(opt.method);
   LinearModel model = ImportLinearModel(opt.model);
   ValidateLinearModel(model, opt.model);
+  CheckReplaceableOutputDir(opt.out, {opt.model});
 
   std::vector<Pair> loops;
   for (const auto& text : opt.loops) loops.push_back(ParsePair(text, "--loop", model, opt.model));
@@ -159,7 +160,7 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   }
 
   // 3. The output folder, atomically.
-  AtomicOutputDir out(opt.out);
+  AtomicOutputDir out(opt.out, {opt.model});
   if (!opt.no_plots) {
     const PlotResult plots = PlotReport(report, out.staging());
     for (const auto& f : plots.files) report.plots.push_back(f.filename().string());

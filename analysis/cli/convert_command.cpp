@@ -31,7 +31,7 @@ int RunConvert(const ConvertOptions& opt) {
   // Refuse what an export form cannot hold before any output exists, in
   // terms of the file the user named (not of the staging folder).
   lvlin::CheckMatrixMarketRange(model, opt.model);
-  lvlin::AtomicOutputDir out(opt.out);
+  lvlin::AtomicOutputDir out(opt.out, {opt.model});
   lvlin::ExportLinearModel(model, out.staging());
   out.Commit();
   std::cout << opt.out << ": " << model.num_states() << " states, " << model.num_inputs() << " inputs, "

@@ -6,6 +6,7 @@
 
 #include "analysis/cli/command.h"
 #include "lib/errors.h"
+#include "lib/output_dir.h"
 #include "lib/toml_reader.h"
 #include "lib/version.h"
 
@@ -26,6 +27,7 @@ const std::vector<CommandSetup>& RegisteredCommands() { return Registry(); }
 }  // namespace lvlin::cli
 
 int main(int argc, char** argv) {
+  lvlin::InstallOutputCleanupOnSignals();  // before any thread starts
   CLI::App app{"lvlin: launch-vehicle thrust-vector-control linear analysis"};
   app.set_version_flag("--version", std::string("lvlin ") + lvlin::kVersion);
   app.require_subcommand(1);

@@ -18,6 +18,7 @@
 
 #include "analysis/cli/command.h"
 #include "analysis/run_case.h"
+#include "lib/output_dir.h"
 #include "models/case_loader.h"
 
 namespace lvlin::cli {
@@ -31,6 +32,7 @@ struct RunOptions {
 
 int Run(const RunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
+  CheckReplaceableOutputDir(opt.out, {opt.case_file});  // before minutes of work, not after
   VehicleCase vehicle = LoadCase(opt.case_file);
   if (vehicle.source_file.empty()) vehicle.source_file = opt.case_file;
   RunCaseOptions ro;

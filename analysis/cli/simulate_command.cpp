@@ -44,7 +44,9 @@ struct PlotSpec {
 
 bool HaveGnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
 
-// One PNG and one SVG per plot, from columns of signals.csv.
+// One PNG and one SVG per plot, from columns of signals.csv. plots.gp names
+// its files relative to the output folder, so it reruns there
+// (`cd DIR && gnuplot plots.gp`) after the folder has moved into place.
 void WritePlots(const lvlin::SimulationResult& r, const std::filesystem::path& dir,
                 const std::vector<PlotSpec>& plots) {
   std::ofstream gp(dir / "plots.gp");
@@ -53,23 +55,24 @@ void WritePlots(const lvlin::SimulationResult& r, const std::filesystem::path& d
   for (const PlotSpec& p : plots) {
     for (const char* term : {"pngcairo size 1000,600", "svg size 1000,600"}) {
       const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
-      gp << "set terminal " << term << "\nset output '" << (dir / (p.file + ext)).string() << "'\n";
+      gp << "set terminal " << term << "\nset output '" << p.file << ext << "'\n";
       gp << "set title '" << p.title << "'\nset ylabel '" << p.ylabel << "'\nplot ";
       for (size_t i = 0; i < p.signals.size(); ++i) {
         const int col = r.column(p.signals[i]) + 2;  // column 1 is time
-        gp << (i ? ", " : "") << "'" << (dir / "signals.csv").string() << "' every ::1 using 1:($" << col
+        gp << (i ? ", " : "") << "'signals.csv' every ::1 using 1:($" << col
            << "*" << p.scale << ") with lines lw 2 title '" << p.signals[i] << "'";
       }
       gp << "\nunset output\n";
     }
   }
   gp.close();
-  const std::string cmd = "gnuplot '" + (dir / "plots.gp").string() + "' 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp 2>&1";
   if (std::system(cmd.c_str()) != 0) std::cerr << "lvlin: warning: gnuplot failed; plots incomplete\n";
 }
 
 int RunSimulate(const SimulateOptions& o) {
   const lvlin::VehicleCase vehicle = lvlin::LoadCase(o.case_file);
+  lvlin::CheckReplaceableOutputDir(o.out_dir, {o.case_file});
   const lvlin::LaunchVehiclePlant plant(vehicle);
   lvlin::SimulationOptions s;
   s.t0 = o.t0.value_or(vehicle.initial.time);
@@ -85,7 +88,7 @@ int RunSimulate(const SimulateOptions& o) {
   } else {
     throw lvlin::InputError({"", std::nullopt, "--method"}, "must be rk4 or dopri, got '" + o.method + "'");
   }
-  lvlin::AtomicOutputDir out(o.out_dir);
+  lvlin::AtomicOutputDir out(o.out_dir, {o.case_file});
   const lvlin::SimulationResult r = lvlin::Simulate(plant, plant.StateFrom(vehicle.initial), s);
   lvlin::WriteSimulationCsv(r, out.staging() / "signals.csv");
   const double deg = 180.0 / 3.14159265358979323846;

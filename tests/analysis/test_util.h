@@ -10,19 +10,13 @@
 #include <sstream>
 #include <string>
 
+#include "tests/utilities/scratch.h"
+
 namespace lvlin::testing {
 
-/// A new empty folder $LVLIN_TEST_TMP/lvlin_<name> (CTest sets LVLIN_TEST_TMP;
-/// else /tmp), emptied first, so reruns do not pile up. Names must be unique
-/// across tests that may run in parallel.
-inline std::filesystem::path FreshTempDir(const std::string& name) {
-  const char* root = std::getenv("LVLIN_TEST_TMP");
-  const std::filesystem::path base = root && *root ? root : std::filesystem::temp_directory_path();
-  const std::filesystem::path dir = base / ("lvlin_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+/// A new empty folder `name` under the running test's own scratch root
+/// (tests/utilities/scratch.h), so names cannot collide between tests.
+inline std::filesystem::path FreshTempDir(const std::string& name) { return ScratchDir(name); }
 
 inline std::string ReadText(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

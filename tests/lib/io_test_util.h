@@ -15,19 +15,14 @@
 #include "lib/errors.h"
 #include "lib/linear_model.h"
 #include "lib/linear_model_ops.h"
+#include "tests/utilities/scratch.h"
 
 namespace lvlin::testing {
 
 namespace fs = std::filesystem;
 
 /// A fresh, empty scratch folder for one test.
-inline fs::path Scratch(const std::string& name) {
-  const char* base = std::getenv("LVLIN_TEST_TMP");
-  fs::path dir = fs::path(base ? base : fs::temp_directory_path().string()) / ("io_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+inline fs::path Scratch(const std::string& name) { return ScratchDir(name); }
 
 inline void WriteText(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
 

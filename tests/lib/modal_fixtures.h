@@ -10,16 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/utilities/scratch.h"
+
 namespace lvlin::testing {
 
 /// A fresh directory for one test's files, under LVLIN_TEST_TMP (or /tmp).
-inline std::filesystem::path FreshTestDir(const std::string& name) {
-  const char* env = std::getenv("LVLIN_TEST_TMP");
-  std::filesystem::path dir = std::filesystem::path(env ? env : "/tmp") / ("modal_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+inline std::filesystem::path FreshTestDir(const std::string& name) { return ScratchDir(name); }
 
 inline std::filesystem::path WriteText(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file) << text;

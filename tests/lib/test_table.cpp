@@ -5,17 +5,12 @@
 
 #include "lib/errors.h"
 #include "lib/table.h"
+#include "tests/utilities/scratch.h"
 
 namespace lvlin {
 namespace {
 
-std::filesystem::path TmpDir() {
-  const char* env = std::getenv("LVLIN_TEST_TMP");
-  std::filesystem::path dir = env ? env : std::filesystem::temp_directory_path();
-  dir /= "lib_test_table";
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path TmpDir() { return testing::TestScratchRoot(); }
 
 std::filesystem::path WriteFile(const std::string& name, const std::string& text) {
   const auto p = TmpDir() / name;

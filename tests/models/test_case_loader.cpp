@@ -14,6 +14,7 @@
 #include "lib/errors.h"
 #include "lib/signals.h"
 #include "models/case_loader.h"
+#include "tests/utilities/scratch.h"
 
 namespace lvlin {
 namespace {
@@ -76,12 +77,7 @@ outputs = ["nozzle.yaw", "piston2.force"]
 openings = ["gnc.piston_cmd"]
 )";
 
-fs::path TmpRoot() {
-  const char* env = std::getenv("LVLIN_TEST_TMP");
-  fs::path dir = fs::path(env ? env : fs::temp_directory_path().string()) / "models_test_case_loader";
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path TmpRoot() { return testing::TestScratchRoot(); }
 
 // Replaces the one occurrence of `from` by `to` (fails the test otherwise).
 std::string Edit(std::string text, const std::string& from, const std::string& to) {

@@ -15,6 +15,7 @@
 #include "models/launch_vehicle_plant.h"
 #include "models/reference_vehicles.h"
 #include "models/simulation.h"
+#include "tests/utilities/scratch.h"
 
 namespace lvlin {
 namespace {
@@ -165,9 +166,7 @@ TEST(Simulation, CsvHasAHeaderAndOneRowPerSample) {
   o.t1 = 0.1;
   o.log_interval = 0.05;
   const SimulationResult r = Simulate(osc, Eigen::Vector2d(1, 0), o);
-  const char* tmp = std::getenv("LVLIN_TEST_TMP");
-  const std::filesystem::path dir = tmp ? tmp : std::filesystem::temp_directory_path();
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = testing::TestScratchRoot();
   const std::filesystem::path file = dir / "simulation_csv_test.csv";
   WriteSimulationCsv(r, file);
   std::ifstream in(file);
@@ -180,10 +179,7 @@ TEST(Simulation, CsvHasAHeaderAndOneRowPerSample) {
 }
 
 TEST(SimulateCommand, WritesSignalsAndFailsCleanlyOnBadInput) {
-  const char* tmp = std::getenv("LVLIN_TEST_TMP");
-  const std::filesystem::path dir =
-      std::filesystem::path(tmp ? tmp : std::filesystem::temp_directory_path().string()) / "simulate_cmd";
-  std::filesystem::remove_all(dir);
+  const std::filesystem::path dir = testing::ScratchDir("simulate_cmd");
   const std::string exe = LVLIN_EXE;
   const std::string c = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
   const std::string ok = exe + " simulate " + c + " --out " + (dir / "ok").string() + " --t1 0.3 >/dev/null 2>&1";
