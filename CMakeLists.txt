@@ -2,9 +2,12 @@ cmake_minimum_required(VERSION 3.25)
 project(lvlin VERSION 0.1.0 LANGUAGES CXX)
 
 # lvlin: launch-vehicle thrust-vector-control linear analysis.
-# One library target per folder, following the data flow
-#   lib (foundation) -> models (nonlinear plant) -> linearize (trim, Jacobians)
-#   -> analysis (frequency domain, eigen, margins, reports, plots, CLI).
+# One library target per folder; dependencies point down only:
+#   app (case requests, pipelines, reports, plots, CLI)
+#    ├─> analysis (frequency response, eigen, margins, CSI) ─> lib
+#    └─> linearize (trim, Jacobians) ─> models (nonlinear plant) ─> lib
+# lvlin_check_layering (below) fails the configure step when a source
+# includes a header of a layer it may not see.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -59,10 +62,35 @@ function(lvlin_folder_library name dir)
   target_link_libraries(${name} PRIVATE lvlin_warnings)
 endfunction()
 
+# Which folders' headers each folder may include (its own always).
+set(LVLIN_LAYERS_lib "")
+set(LVLIN_LAYERS_models "lib")
+set(LVLIN_LAYERS_linearize "models;lib")
+set(LVLIN_LAYERS_analysis "lib")
+set(LVLIN_LAYERS_app "analysis;linearize;models;lib")
+function(lvlin_check_layering dir)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp ${PROJECT_SOURCE_DIR}/${dir}/*.h)
+  set(allowed ${dir} ${LVLIN_LAYERS_${dir}})
+  foreach(src ${srcs})
+    file(STRINGS ${src} includes REGEX "^#include \"(lib|models|linearize|analysis|app)/")
+    foreach(line ${includes})
+      string(REGEX REPLACE "^#include \"([a-z]+)/.*" "\\1" layer "${line}")
+      if(NOT layer IN_LIST allowed)
+        file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${src})
+        message(FATAL_ERROR "${rel}: ${line}: the ${dir}/ layer may include only ${allowed}")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+foreach(layer lib models linearize analysis app)
+  lvlin_check_layering(${layer})
+endforeach()
+
 add_subdirectory(lib)
 add_subdirectory(models)
 add_subdirectory(linearize)
 add_subdirectory(analysis)
+add_subdirectory(app)
 
 if(LVLIN_BUILD_TESTS)
   enable_testing()

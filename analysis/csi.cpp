@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/frequency_response.h"
-#include "lib/toml_reader.h"
 
 namespace lvlin {
 namespace {
@@ -36,19 +35,32 @@ double DistanceFromMinus180Deg(std::complex<double> z) {
   return std::min(std::abs(x), std::abs(360.0 - x));
 }
 
-constexpr const char* kFields[] = {"flex_gain_attenuation_db", "flex_phase_margin_deg", "rigid_gain_margin_db",
-                                   "rigid_phase_margin_deg", "aero_gain_margin_db"};
-
-double FieldValue(const CsiCriteria& c, std::string_view field) {
-  if (field == "flex_gain_attenuation_db") return c.flex_gain_attenuation_db;
-  if (field == "flex_phase_margin_deg") return c.flex_phase_margin_deg;
-  if (field == "rigid_gain_margin_db") return c.rigid_gain_margin_db;
-  if (field == "rigid_phase_margin_deg") return c.rigid_phase_margin_deg;
-  if (field == "aero_gain_margin_db") return c.aero_gain_margin_db;
+double* FieldOf(CsiCriteria& c, std::string_view field) {
+  if (field == "flex_gain_attenuation_db") return &c.flex_gain_attenuation_db;
+  if (field == "flex_phase_margin_deg") return &c.flex_phase_margin_deg;
+  if (field == "rigid_gain_margin_db") return &c.rigid_gain_margin_db;
+  if (field == "rigid_phase_margin_deg") return &c.rigid_phase_margin_deg;
+  if (field == "aero_gain_margin_db") return &c.aero_gain_margin_db;
   throw std::invalid_argument("unknown CSI criterion '" + std::string(field) + "'");
 }
 
+double FieldValue(const CsiCriteria& c, std::string_view field) {
+  return *FieldOf(const_cast<CsiCriteria&>(c), field);
+}
+
 }  // namespace
+
+const std::vector<std::string_view>& CsiCriteria::FieldNames() {
+  static const std::vector<std::string_view> names = {"flex_gain_attenuation_db", "flex_phase_margin_deg",
+                                                      "rigid_gain_margin_db", "rigid_phase_margin_deg",
+                                                      "aero_gain_margin_db"};
+  return names;
+}
+
+void CsiCriteria::Set(std::string_view field, double value) {
+  *FieldOf(*this, field) = value;
+  if (IsDefault(field)) user_set.emplace_back(field);
+}
 
 bool CsiCriteria::IsDefault(std::string_view field) const {
   FieldValue(*this, field);  // checks the name
@@ -61,18 +73,6 @@ std::string CsiCriteria::Describe(std::string_view field) const {
   std::ostringstream os;
   os << v;
   return os.str() + (deg ? " deg" : " dB") + (IsDefault(field) ? " (lvlin default)" : " (case)");
-}
-
-CsiCriteria ReadCsiCriteria(const TomlTable& t) {
-  CsiCriteria c;
-  double* targets[] = {&c.flex_gain_attenuation_db, &c.flex_phase_margin_deg, &c.rigid_gain_margin_db,
-                       &c.rigid_phase_margin_deg, &c.aero_gain_margin_db};
-  for (std::size_t i = 0; i < std::size(kFields); ++i) {
-    if (!t.Has(kFields[i])) continue;
-    *targets[i] = t.Number(kFields[i], NumberRule::kPositive);
-    c.user_set.emplace_back(kFields[i]);
-  }
-  return c;
 }
 
 std::vector<CsiMode> CsiModesFromModalCondition(const ModalCondition& condition, BendingPlane plane) {
@@ -316,7 +316,8 @@ nlohmann::json CsiJson(const CsiReport& r) {
   using nlohmann::json;
   const CsiCriteria& c = r.criteria;
   json crit = json::object();
-  for (const char* f : kFields) crit[f] = {{"value", FieldValue(c, f)}, {"default", c.IsDefault(f)}};
+  for (std::string_view f : CsiCriteria::FieldNames())
+    crit[std::string(f)] = {{"value", FieldValue(c, f)}, {"default", c.IsDefault(f)}};
   json modes = json::array();
   for (const auto& m : r.modes) {
     json g = json::array(), p = json::array();

@@ -63,8 +63,6 @@
 
 namespace lvlin {
 
-class TomlTable;
-
 struct CsiCriteria {
   double flex_gain_attenuation_db = 6.0;  ///< gain-stabilised: peak |L| <= -this
   double flex_phase_margin_deg = 30.0;    ///< phase-stabilised: phase distance >= this
@@ -74,14 +72,17 @@ struct CsiCriteria {
   /// Fields set by the user (names as above); the others are lvlin defaults.
   std::vector<std::string> user_set;
 
+  /// The field names, in the order above (the case file's [criteria] keys).
+  static const std::vector<std::string_view>& FieldNames();
+  /// Sets `field` to `value` and marks it user-set; std::invalid_argument for
+  /// an unknown field. (Reading the case file's table is the application's
+  /// job: app/case_criteria.h.)
+  void Set(std::string_view field, double value);
+
   bool IsDefault(std::string_view field) const;
   /// "6 dB (lvlin default)" or "9 dB (case)".
   std::string Describe(std::string_view field) const;
 };
-
-/// Reads a `[criteria]` table (all keys optional, names as the fields of
-/// CsiCriteria, values > 0). Throws InputError naming file, line and key.
-CsiCriteria ReadCsiCriteria(const TomlTable& criteria);
 
 /// A bending mode to check in a loop.
 struct CsiMode {

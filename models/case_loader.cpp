@@ -732,12 +732,15 @@ std::vector<NozzleAssemblyParams> ReadNozzles(const std::vector<TomlTable>& tabl
 }  // namespace
 
 LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
-  const TomlDocument doc = TomlDocument::Load(toml, display_name);
+  return ReadCaseDocument(TomlDocument::Load(toml, display_name), toml.stem().string());
+}
+
+LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
   const TomlTable root = doc.root();
   LoadedCase out;
   VehicleCase& c = out.vehicle;
   c.source_file = doc.file();
-  c.name = toml.stem().string();
+  c.name = default_name;
   if (auto meta = root.OptionalTable("case")) {
     c.name = meta->String("name", c.name);
     meta->String("description", "");
@@ -789,7 +792,7 @@ LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& di
     c.modes = std::make_shared<const ModalData>(ReadModalSection(*m, doc));
   ReadAnalysis(root.Table("analysis"), c.initial.time, c.analysis, out.signal_names);
   // [criteria] (optional): CSI criteria, read by `lvlin run` through
-  // analysis/csi.h ReadCsiCriteria; checked here so `lvlin check` sees them.
+  // app/case_criteria.h ReadCsiCriteria; checked here so `lvlin check` sees them.
   if (auto cr = root.OptionalTable("criteria")) {
     for (const char* key : {"flex_gain_attenuation_db", "flex_phase_margin_deg", "rigid_gain_margin_db",
                             "rigid_phase_margin_deg", "aero_gain_margin_db"})
@@ -810,7 +813,11 @@ void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegis
 }
 
 VehicleCase LoadCase(const std::filesystem::path& toml) {
-  LoadedCase loaded = ReadCaseFile(toml);
+  return LoadCaseDocument(TomlDocument::Load(toml), toml.stem().string());
+}
+
+VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
+  LoadedCase loaded = ReadCaseDocument(doc, default_name);
   // The plant validates what it needs and registers the signals the
   // [analysis] names must refer to. Its messages name the parameter; add the
   // case file.

@@ -33,6 +33,8 @@
 
 namespace lvlin {
 
+class TomlDocument;
+
 /// A signal name written in the case and where it was written.
 struct SignalNameUse {
   std::string name;
@@ -51,6 +53,12 @@ struct LoadedCase {
 /// name used in messages (default: the path as given).
 LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name = {});
 
+/// ReadCaseFile() on a parsed document. Sections another layer reads from
+/// the same document (the campaign sections [sweep] and [montecarlo]) must
+/// have been read before: the check for unknown keys runs at the end.
+/// `default_name` names the case when it has no case.name.
+LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name);
+
 /// Checks every name against `registry` (a scalar signal or a group);
 /// throws InputError at the name's location, e.g.
 ///   cases/liftoff.toml:88: analysis.outputs: unknown signal 'nozle.yaw'; closest known: nozzle.yaw ...
@@ -60,5 +68,7 @@ void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegis
 /// the case, which checks what the plant needs (its InputErrors get the case
 /// file added), and CheckSignalNames() against the plant's registry.
 VehicleCase LoadCase(const std::filesystem::path& toml);
+/// LoadCase() on a parsed document (see ReadCaseDocument).
+VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name);
 
 }  // namespace lvlin

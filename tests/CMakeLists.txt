@@ -12,7 +12,7 @@ foreach(src ${test_srcs})
   set(target ${folder}_${topic})
   add_executable(${target} ${src})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${target} PRIVATE lvlin_analysis GTest::gtest_main lvlin_warnings)
+  target_link_libraries(${target} PRIVATE lvlin_app GTest::gtest_main lvlin_warnings)
   # The test programs exercise the optimised libraries; their own code is
   # set-up, reference arithmetic and assertions. -O1 (the last -O wins over
   # the build type's -O3) cuts their compile time by about a third, which
@@ -50,7 +50,7 @@ if(LVLIN_BUILD_BENCH)
   foreach(src ${bench_srcs})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE lvlin_analysis benchmark::benchmark lvlin_warnings)
+    target_link_libraries(${name} PRIVATE lvlin_app benchmark::benchmark lvlin_warnings)
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE
       LVLIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LVLIN_EXE="$<TARGET_FILE:lvlin>")

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/csi.h"
+#include "app/case_criteria.h"
 #include "analysis/eigen_table.h"
 #include "lib/errors.h"
 #include "lib/toml_reader.h"

@@ -5,7 +5,7 @@
 #include <set>
 
 #include "analysis/eigen_table.h"
-#include "analysis/lti_builders.h"
+#include "tests/analysis/lti_builders.h"
 
 namespace lvlin {
 namespace {

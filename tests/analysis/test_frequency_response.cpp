@@ -4,7 +4,7 @@
 #include <numbers>
 
 #include "analysis/frequency_response.h"
-#include "analysis/lti_builders.h"
+#include "tests/analysis/lti_builders.h"
 #include "lib/errors.h"
 
 namespace lvlin {

@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "analysis/frequency_response.h"
-#include "analysis/lti_builders.h"
+#include "tests/analysis/lti_builders.h"
 #include "analysis/margins.h"
 #include "analysis/polynomial_crossings.h"
 #include "analysis/test_math.h"

@@ -16,7 +16,7 @@
 #include "analysis/bordered_shifted_solve.h"
 #include "analysis/frequency_response.h"
 #include "analysis/large_models.h"
-#include "analysis/lti_builders.h"
+#include "tests/analysis/lti_builders.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 

@@ -27,7 +27,7 @@
 #include <utility>
 #include <vector>
 
-#include "analysis/run_case.h"
+#include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"

@@ -17,7 +17,7 @@
 #include <filesystem>
 #include <string>
 
-#include "analysis/run_case.h"
+#include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <complex>
 
-#include "analysis/run_case.h"
+#include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "models/case_loader.h"

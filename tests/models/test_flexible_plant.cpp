@@ -13,7 +13,7 @@
 #include <random>
 
 #include "analysis/eigen_table.h"
-#include "analysis/run_case.h"
+#include "app/run_case.h"
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"

@@ -26,7 +26,7 @@
 #include "models/rotation.h"
 #include "models/slice_aerodynamics.h"
 #include "models/wind.h"
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {

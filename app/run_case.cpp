@@ -1,4 +1,4 @@
-#include "analysis/run_case.h"
+#include "app/run_case.h"
 
 #include <algorithm>
 #include <cctype>
@@ -6,10 +6,11 @@
 #include <numbers>
 
 #include "analysis/csi.h"
+#include "app/case_criteria.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
-#include "analysis/plots.h"
+#include "app/plots.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
 #include "lib/linear_model_ops.h"

@@ -1,4 +1,4 @@
-#include "analysis/plots.h"
+#include "app/plots.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "analysis/report.h"
+#include "app/report.h"
 
 #include <algorithm>
 #include <cmath>

@@ -36,12 +36,12 @@
 #include <utility>
 #include <vector>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
-#include "analysis/plots.h"
-#include "analysis/report.h"
+#include "app/plots.h"
+#include "app/report.h"
 #include "lib/errors.h"
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"

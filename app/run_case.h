@@ -43,7 +43,7 @@
 #include <vector>
 
 #include "analysis/csi.h"
-#include "analysis/report.h"
+#include "app/report.h"
 #include "lib/linear_model.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"

@@ -1,6 +1,6 @@
 // Plots: files written and complete when the call returns, legends and
 // labels present, and a missing or failing gnuplot gives warnings only.
-#include "analysis/plots.h"
+#include "app/plots.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "tests/analysis/pitch_loop_example.h"
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {

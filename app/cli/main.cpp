@@ -1,10 +1,10 @@
-// The `lvlin` command: dispatches to the subcommands in analysis/cli/.
+// The `lvlin` command: dispatches to the subcommands in app/cli/.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 #include <vector>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "lib/errors.h"
 #include "lib/output_dir.h"
 #include "lib/toml_reader.h"

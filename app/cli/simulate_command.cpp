@@ -19,7 +19,7 @@
 #include <memory>
 #include <sstream>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "lib/errors.h"
 #include "lib/output_dir.h"
 #include "models/case_loader.h"

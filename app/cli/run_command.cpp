@@ -16,8 +16,8 @@
 #include <memory>
 #include <string>
 
-#include "analysis/cli/command.h"
-#include "analysis/run_case.h"
+#include "app/cli/command.h"
+#include "app/run_case.h"
 #include "lib/output_dir.h"
 #include "models/case_loader.h"
 

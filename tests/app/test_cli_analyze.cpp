@@ -13,11 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "analysis/plots.h"
+#include "app/plots.h"
 #include "lib/model_io.h"
 #include "tests/analysis/pitch_loop_example.h"
 #include "tests/analysis/test_math.h"
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {

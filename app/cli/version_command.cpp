@@ -1,7 +1,7 @@
 // `lvlin version`: prints the version (same as --version).
 #include <iostream>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "lib/version.h"
 
 namespace {

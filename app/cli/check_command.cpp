@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "models/case_loader.h"
 
 namespace {

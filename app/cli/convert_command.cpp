@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/cli/command.h"
+#include "app/cli/command.h"
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"
 #include "lib/output_dir.h"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace {
 

@@ -1,12 +1,12 @@
 // report.json keeps its documented shape (plus documented extras) and
 // report.md shows every crossing with units and the sign convention.
-#include "analysis/report.h"
+#include "app/report.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {

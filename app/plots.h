@@ -28,7 +28,7 @@
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
-#include "analysis/report.h"
+#include "app/report.h"
 
 namespace lvlin {
 

@@ -1,7 +1,7 @@
 #pragma once
 // Subcommand registry of the `lvlin` command.
 //
-// Each analysis/cli/<name>_command.cpp registers itself at static-
+// Each app/cli/<name>_command.cpp registers itself at static-
 // initialisation time:
 //
 //   static const bool registered = lvlin::cli::RegisterCommand(

@@ -11,8 +11,8 @@
 #include <numbers>
 #include <string>
 
-#include "analysis/run_case.h"
-#include "analysis/test_util.h"
+#include "app/run_case.h"
+#include "tests/utilities/run_lvlin.h"
 #include "lib/errors.h"
 #include "lib/model_io.h"
 #include "models/case_loader.h"

@@ -12,7 +12,7 @@
 #include <string>
 #include <thread>
 
-#include "tests/analysis/test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {
