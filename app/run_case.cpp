@@ -211,33 +211,46 @@ std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
   return l;
 }
 
-RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options) {
-  RunCaseResult out;
-  out.case_file = vehicle.source_file;
+ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOptions& options) {
+  const VehicleCase& vehicle = plant.vehicle();
   const AnalysisRequest& a = vehicle.analysis;
-  const LaunchVehiclePlant plant(vehicle);
-  const double t = a.flight_time;
-  Eigen::VectorXd x_ref = plant.InitialState();
+  ReferencePoint ref;
+  ref.flight_time_s = a.flight_time;
+  ref.kind = a.reference;
   if (a.reference == "simulation") {
-    out.reference = ReferenceBySimulation(plant, t, options);
-    x_ref = out.reference.final_state;
-    out.model_evaluations += out.reference.evaluations;
-  } else if (a.reference != "case") {
+    ref.flight = ReferenceBySimulation(plant, a.flight_time, options);
+    ref.state = ref.flight.final_state;
+  } else if (a.reference == "case") {
+    ref.state = plant.InitialState();
+  } else {
     throw InputError({vehicle.source_file, std::nullopt, "analysis.reference"},
                      "must be \"case\" or \"simulation\", got \"" + a.reference + "\"");
   }
+  return ref;
+}
 
-  // Trim, loops closed.
-  const TrimProblem tp = LauncherTrimProblem(plant);
-  out.trim = Trim(plant, t, x_ref, tp, options.trim);
+namespace {
+
+// Step 2: the trim, every loop closed, from the reference state.
+void TrimStep(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const RunCaseOptions& options,
+              RunCaseResult& out) {
+  out.trim = Trim(plant, ref.flight_time_s, ref.state, LauncherTrimProblem(plant), options.trim);
   out.model_evaluations += out.trim.evaluations;
+}
 
+LinearizeOptions CaseLinearizeOptions(const VehicleCase& vehicle, const RunCaseOptions& options) {
   LinearizeOptions lo = options.linearize;
   lo.source = vehicle.source_file;
+  return lo;
+}
+
+// Step 3: the main model and one SISO model per loop at the trim point.
+void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& options, RunCaseResult& out) {
+  const VehicleCase& vehicle = plant.vehicle();
+  const LinearizeOptions lo = CaseLinearizeOptions(vehicle, options);
   out.main_request = MainRequest(vehicle);
   out.main = FirstOrderTaylorApproximation(plant, out.trim.point, out.main_request, lo);
   out.model_evaluations += out.main.evaluations;
-
   for (const LoopSpec& spec : LoopSpecs(vehicle)) {
     LinearizedLoop loop;
     loop.spec = spec;
@@ -249,11 +262,45 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     out.model_evaluations += loop.taylor.evaluations;
     out.loops.push_back(std::move(loop));
   }
+}
 
-  // Analyses.
+// The case's frequency-response method; an explicit method a model cannot
+// use is reported at the case key.
+FrequencyResponseOptions CaseResponseOptions(const VehicleCase& vehicle, const RunCaseResult& out) {
+  FrequencyResponseOptions response_options;
+  response_options.method = ParseFrequencyResponseMethod(vehicle.analysis.frequency_response_method);
+  if (response_options.method == FrequencyResponseMethod::kAuto) return response_options;
+  auto check = [&](const LinearModel& m, const std::string& name) {
+    try {
+      const FrequencyResponseEvaluator probe(m, response_options);
+    } catch (const InputError& e) {
+      throw InputError({vehicle.source_file, std::nullopt, "analysis.frequency_response_method"},
+                       e.problem() + " (model " + name + ")");
+    }
+  };
+  check(out.main.model, "main");
+  for (const LinearizedLoop& loop : out.loops) check(loop.taylor.model, loop.spec.name);
+  return response_options;
+}
+
+// One margin search for every loop and for the CSI check: the case's
+// frequency range and slow-pole limit.
+MarginOptions CaseMarginOptions(const AnalysisRequest& a, const FrequencyResponseOptions& response_options) {
+  MarginOptions margin_options;
+  margin_options.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
+  margin_options.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
+  margin_options.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
+  margin_options.frequency_response_method = response_options.method;
+  return margin_options;
+}
+
+// Step 4: eigen table and Bode pairs of the main model, margins of every loop.
+void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
+                 const MarginOptions& margin_options, RunCaseResult& out) {
+  const AnalysisRequest& a = vehicle.analysis;
   AnalysisReport& rep = out.report;
-  rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) +
-              " at t = " + Num(t) + " s";
+  rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) + " at t = " +
+              Num(out.trim.point.t) + " s";
   rep.model_file = "model_main";
   rep.model = out.main.model;
   rep.grid = {a.freq_min_hz, a.freq_max_hz, a.freq_points};
@@ -268,30 +315,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   for (const BodePair& p : pairs)
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
                   ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
-  // The case's frequency-response method, for every response below; an
-  // explicit method a model cannot use is reported at the case key.
-  FrequencyResponseOptions response_options;
-  response_options.method = ParseFrequencyResponseMethod(a.frequency_response_method);
-  if (response_options.method != FrequencyResponseMethod::kAuto) {
-    auto check = [&](const LinearModel& m, const std::string& name) {
-      try {
-        const FrequencyResponseEvaluator probe(m, response_options);
-      } catch (const InputError& e) {
-        throw InputError({vehicle.source_file, std::nullopt, "analysis.frequency_response_method"},
-                         e.problem() + " (model " + name + ")");
-      }
-    };
-    check(rep.model, "main");
-    for (const LinearizedLoop& loop : out.loops) check(loop.taylor.model, loop.spec.name);
-  }
   if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz, response_options);
-  // One margin search for every loop and for the CSI check: the case's
-  // frequency range and slow-pole limit.
-  MarginOptions margin_options;
-  margin_options.min_freq_rad_s = 2.0 * std::numbers::pi * a.freq_min_hz;
-  margin_options.max_freq_rad_s = 2.0 * std::numbers::pi * a.freq_max_hz;
-  margin_options.slow_pole_limit_rad_s = 2.0 * std::numbers::pi * a.slow_pole_limit_hz;
-  margin_options.frequency_response_method = response_options.method;
   for (const LinearizedLoop& loop : out.loops) {
     LoopAnalysis la;
     la.sign = loop.spec.sign;
@@ -300,16 +324,19 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
         NicholsLoopResponse(loop.taylor.model, la.sign, f_hz, CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
+}
 
+// Step 5: CSI check of the GNC loops.
+void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
+             const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
+  const AnalysisRequest& a = vehicle.analysis;
+  AnalysisReport& rep = out.report;
+  const std::vector<double> f_hz = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
   // CSI check of the GNC loops: bending modes of the loop's plane (the
   // eigenvalues whose dominant state is mode.<plane>N...) gain- or
   // phase-stabilised, rigid and aerodynamic margins, against [criteria].
   {
-    CsiCriteria criteria;
-    if (!vehicle.source_file.empty() && std::filesystem::exists(vehicle.source_file)) {
-      const TomlDocument doc = TomlDocument::Load(vehicle.source_file);
-      if (auto cr = doc.root().OptionalTable("criteria")) criteria = ReadCsiCriteria(*cr);
-    }
+    const CsiCriteria& criteria = options.criteria;
     CsiOptions co;
     co.margins = margin_options;
     nlohmann::json csi_json = nlohmann::json::array();
@@ -370,6 +397,15 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
     }
   }
 
+}
+
+// Step 6: the report sections of the trim point, residuals and models.
+void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoint& ref,
+                                  const RunCaseOptions& options, RunCaseResult& out) {
+  const AnalysisRequest& a = vehicle.analysis;
+  AnalysisReport& rep = out.report;
+  const double t = ref.flight_time_s;
+  const LinearizeOptions lo = CaseLinearizeOptions(vehicle, options);
   // Trim point and residuals.
   const TrimResult& tr = out.trim;
   {
@@ -382,7 +418,7 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
                       {"is_signal", v.is_signal}});
     }
     s.json = {{"flight_time_s", t},
-              {"reference", a.reference},
+              {"reference", ref.kind},
               {"reference_simulation_steps", out.reference.steps},
               {"reference_simulation_evaluations", out.reference.evaluations},
               {"method", "Levenberg-Marquardt"},
@@ -416,13 +452,13 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   }
   {
     // The trim section's Markdown.
-    const std::string ref =
-        a.reference == "simulation"
+    const std::string from =
+        ref.kind == "simulation"
             ? "the nominal flight from " + Num(vehicle.initial.time) + " s (GNC closed, RK4 " +
                   Num(options.simulation_step) + " s, " + std::to_string(out.reference.steps) +
                   " steps), attitude and velocity as flown"
             : std::string("the case's initial state, attitude as given");
-    std::string md = "Flight time " + Num(t) + " s, reference: " + ref +
+    std::string md = "Flight time " + Num(t) + " s, reference: " + from +
                      "; the piston-command offsets are the trim command. " +
                      "Levenberg-Marquardt: " + std::to_string(tr.iterations) + " iterations, " +
                      std::to_string(tr.evaluations) + " model evaluations; trimmed residual norm " +
@@ -469,7 +505,30 @@ RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options)
   rep.notes.push_back("GNC and actuator loops: L = sign * G(output <- input) of each loop's own "
                       "model (model_<loop>), sign -1 because the plant closes an opened loop "
                       "with u = +y.");
+}
+
+
+}  // namespace
+
+RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const RunCaseOptions& options) {
+  const VehicleCase& vehicle = plant.vehicle();
+  RunCaseResult out;
+  out.case_file = vehicle.source_file;
+  out.reference = ref.flight;
+  out.model_evaluations += ref.flight.evaluations;
+  TrimStep(plant, ref, options, out);
+  LinearizeStep(plant, options, out);
+  const FrequencyResponseOptions response_options = CaseResponseOptions(vehicle, out);
+  const MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
+  AnalyzeStep(vehicle, response_options, margin_options, out);
+  CsiStep(vehicle, response_options, margin_options, options, out);
+  TrimAndLinearizationSections(vehicle, ref, options, out);
   return out;
+}
+
+RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options) {
+  const LaunchVehiclePlant plant(vehicle);
+  return RunCaseFrom(plant, ReferenceState(plant, options), options);
 }
 
 std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesystem::path& dir,

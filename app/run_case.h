@@ -55,6 +55,9 @@ namespace lvlin {
 struct RunCaseOptions {
   LinearizeOptions linearize;
   TrimOptions trim;
+  /// What every verdict is judged against: the case file's [criteria]
+  /// (app/case_file.h reads them), lvlin's defaults otherwise.
+  CsiCriteria criteria;
   /// RK4 step of the reference simulation (analysis.reference = "simulation") [s].
   double simulation_step = 1e-3;
   bool plots = true;
@@ -103,6 +106,23 @@ std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle);
 SimulationResult ReferenceBySimulation(const LaunchVehiclePlant& plant, double flight_time,
                                        const RunCaseOptions& options = {});
 
+/// Where the trim starts: the flight time and the state there.
+struct ReferencePoint {
+  double flight_time_s = 0.0;
+  Eigen::VectorXd state;     ///< the plant's state vector
+  std::string kind = "case";  ///< "case" (initial state as given) or "simulation" (the nominal flight)
+  SimulationResult flight;   ///< the flight that reached it (empty for "case")
+};
+
+/// Step 1: the reference state of analysis.reference at analysis.flight_time_s.
+/// Throws InputError (key analysis.reference) for an unknown reference.
+ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOptions& options = {});
+
+/// Steps 2 to 6 from a given reference point (a sweep point, a sample).
+RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint& reference,
+                          const RunCaseOptions& options = {});
+
+/// The whole job: ReferenceState() then RunCaseFrom().
 RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options = {});
 
 /// Writes into `dir` (replaced atomically): model_main/ and model_<loop>/

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
-#include "models/case_loader.h"
+#include "app/case_file.h"
 
 namespace {
 
@@ -34,7 +34,7 @@ std::string Sci(double v) {
 }
 
 int RunCheck(const CheckOptions& opts) {
-  const lvlin::VehicleCase c = lvlin::LoadCase(opts.case_file);
+  const lvlin::VehicleCase c = lvlin::LoadCaseFile(opts.case_file).vehicle;
   const double t = c.analysis.flight_time;
   const double rad2deg = 180.0 / std::numbers::pi;
   std::cout << opts.case_file << ": ok\n";

@@ -19,7 +19,7 @@
 #include "app/cli/command.h"
 #include "app/run_case.h"
 #include "lib/output_dir.h"
-#include "models/case_loader.h"
+#include "app/case_file.h"
 
 namespace lvlin::cli {
 namespace {
@@ -33,9 +33,11 @@ struct RunOptions {
 int Run(const RunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   CheckReplaceableOutputDir(opt.out, {opt.case_file});  // before minutes of work, not after
-  VehicleCase vehicle = LoadCase(opt.case_file);
+  CaseFile case_file = LoadCaseFile(opt.case_file);
+  VehicleCase& vehicle = case_file.vehicle;
   if (vehicle.source_file.empty()) vehicle.source_file = opt.case_file;
   RunCaseOptions ro;
+  ro.criteria = case_file.criteria;
   ro.plots = !opt.no_plots;
   RunCaseResult result = RunCase(vehicle, ro);
   const std::vector<std::string> warnings = WriteRunOutput(result, opt.out, ro);

@@ -22,7 +22,7 @@
 #include "app/cli/command.h"
 #include "lib/errors.h"
 #include "lib/output_dir.h"
-#include "models/case_loader.h"
+#include "app/case_file.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/simulation.h"
 
@@ -71,7 +71,7 @@ void WritePlots(const lvlin::SimulationResult& r, const std::filesystem::path& d
 }
 
 int RunSimulate(const SimulateOptions& o) {
-  const lvlin::VehicleCase vehicle = lvlin::LoadCase(o.case_file);
+  const lvlin::VehicleCase vehicle = lvlin::LoadCaseFile(o.case_file).vehicle;
   lvlin::CheckReplaceableOutputDir(o.out_dir, {o.case_file});
   const lvlin::LaunchVehiclePlant plant(vehicle);
   lvlin::SimulationOptions s;

@@ -1,0 +1,110 @@
+#include "app/case_file.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "app/case_criteria.h"
+#include "lib/format_number.h"
+#include "lib/toml_reader.h"
+#include "models/case_loader.h"
+
+namespace lvlin {
+namespace {
+
+std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Every section, each by its reader, then the vehicle (whose reader rejects
+// the keys nobody looked up).
+CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::string text,
+                      const std::string& default_name) {
+  CaseFile c;
+  c.path = std::move(path);
+  c.text = std::move(text);
+  const TomlTable root = doc.root();
+  if (auto cr = root.OptionalTable("criteria")) c.criteria = ReadCsiCriteria(*cr);
+  c.sweep = ReadSweepRequest(root);
+  c.montecarlo = ReadMonteCarloRequest(root, c.text);
+  c.vehicle = LoadCaseDocument(doc, default_name);
+  if (c.sweep && c.sweep->flight_times_s.front() < c.vehicle.initial.time)
+    throw InputError(c.sweep->where, "the first flight time (" + FormatNumber(c.sweep->flight_times_s.front()) +
+                                         " s) precedes initial.time_s (" + FormatNumber(c.vehicle.initial.time) +
+                                         " s): the nominal flight starts there");
+  return c;
+}
+
+std::vector<double> SweepTimes(const TomlTable& s) {
+  if (s.Has("flight_times_s")) {
+    for (const char* k : {"start_s", "stop_s", "count"})
+      if (s.Has(k)) throw s.Error(k, "give flight_times_s or start_s/stop_s/count, not both");
+    std::vector<int> lines;
+    std::vector<double> t = s.NumberArray("flight_times_s", NumberRule::kNonNegative, &lines);
+    if (t.empty()) throw s.Error("flight_times_s", "names no flight time");
+    for (std::size_t i = 1; i < t.size(); ++i)
+      if (!(t[i] > t[i - 1]))
+        throw InputError(s.WhereElement("flight_times_s", i),
+                         "must be strictly increasing, got " + FormatNumber(t[i]) + " s after " +
+                             FormatNumber(t[i - 1]) + " s");
+    return t;
+  }
+  const double start = s.Number("start_s", NumberRule::kNonNegative);
+  const double stop = s.Number("stop_s", NumberRule::kNonNegative);
+  const long long count = s.Integer("count");
+  if (count < 1) throw s.Error("count", "must be at least 1, got " + std::to_string(count));
+  if (count > 100000) throw s.Error("count", "must be at most 100000, got " + std::to_string(count));
+  if (count == 1 && stop != start) throw s.Error("count", "1 point needs stop_s = start_s");
+  if (count > 1 && !(stop > start))
+    throw s.Error("stop_s", "must exceed start_s (" + FormatNumber(start) + " s), got " + FormatNumber(stop) + " s");
+  std::vector<double> t;
+  for (long long k = 0; k < count; ++k)
+    t.push_back(count == 1 ? start : start + (stop - start) * static_cast<double>(k) / static_cast<double>(count - 1));
+  t.back() = stop;  // exact end point
+  return t;
+}
+
+}  // namespace
+
+std::optional<SweepRequest> ReadSweepRequest(const TomlTable& root) {
+  const std::optional<TomlTable> s = root.OptionalTable("sweep");
+  if (!s) return std::nullopt;
+  SweepRequest r;
+  r.where = s->Where();
+  r.flight_times_s = SweepTimes(*s);
+  r.save_models = s->Bool("save_models", false);
+  return r;
+}
+
+std::optional<MonteCarloRequest> ReadMonteCarloRequest(const TomlTable& root, const std::string& case_text) {
+  const std::optional<TomlTable> m = root.OptionalTable("montecarlo");
+  if (!m) return std::nullopt;
+  MonteCarloRequest r;
+  r.where = m->Where();
+  r.samples = m->Integer("samples");
+  if (r.samples < 1) throw m->Error("samples", "must be at least 1, got " + std::to_string(r.samples));
+  if (r.samples > 100000000) throw m->Error("samples", "must be at most 100000000, got " + std::to_string(r.samples));
+  const long long seed = m->Integer("seed", 1);
+  if (seed < 0) throw m->Error("seed", "must be non-negative, got " + std::to_string(seed));
+  r.seed = static_cast<std::uint64_t>(seed);
+  const std::string sampling = m->Choice("sampling", {"random", "latin_hypercube"}, "random");
+  r.sampling = sampling == "random" ? Sampling::kIndependent : Sampling::kLatinHypercube;
+  r.dispersions = ReadDispersions(*m, r.sampling, case_text);
+  if (r.dispersions.empty()) throw m->Error("dispersion", "no [[montecarlo.dispersion]] entry: nothing to disperse");
+  return r;
+}
+
+CaseFile LoadCaseFile(const std::filesystem::path& path) {
+  const TomlDocument doc = TomlDocument::Load(path);
+  return LoadDocument(doc, path, ReadBytes(path), path.stem().string());
+}
+
+CaseFile LoadCaseText(const std::string& text, const std::string& display_name, const std::filesystem::path& base_dir,
+                      const std::string& default_name) {
+  const TomlDocument doc = TomlDocument::Parse(text, display_name, base_dir);
+  return LoadDocument(doc, display_name, text, default_name);
+}
+
+}  // namespace lvlin
