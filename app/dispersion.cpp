@@ -166,7 +166,7 @@ void ApplyOne(toml::table& root, const DispersionSpec& d, double value, const st
     parent->insert_or_assign(leaf, std::move(changed));
     return;
   }
-  throw InputError(d.where, "'" + d.key + "' is " + KindOf(*n));
+  throw InputError(d.where, "'" + d.key + "' is " + KindOf(*n) + "; only numbers and table columns can be dispersed");
 }
 
 // Every relative file reference (csv, punch) made absolute, recursively.
@@ -228,8 +228,9 @@ std::string DispersedCaseText(const std::string& case_text, const std::string& c
                               const std::filesystem::path& case_dir, const std::vector<DispersionSpec>& dispersions,
                               const std::vector<double>& values) {
   toml::table root = ParseCase(case_text, case_name);
-  for (std::size_t k = 0; k < dispersions.size(); ++k) ApplyOne(root, dispersions[k], values.at(k), case_dir);
-  AbsolutePaths(root, case_dir);
+  const std::filesystem::path dir = case_dir.empty() ? std::filesystem::current_path() : std::filesystem::absolute(case_dir);
+  for (std::size_t k = 0; k < dispersions.size(); ++k) ApplyOne(root, dispersions[k], values.at(k), dir);
+  AbsolutePaths(root, dir);
   root.erase("montecarlo");  // a sample is one vehicle, not a campaign
   root.erase("sweep");
   std::ostringstream os;

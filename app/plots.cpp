@@ -230,6 +230,13 @@ double NearestBranch(double angle_deg, double near_deg) {
 
 }  // namespace
 
+PlotResult RunGnuplotScript(const std::string& data, const std::string& body, const std::filesystem::path& stem,
+                            const PlotOptions& options) {
+  return RunGnuplot(data, body, stem, options);
+}
+
+std::string GnuplotQuote(const std::string& s) { return GpQuote(s); }
+
 // ---- Bode -----------------------------------------------------------------
 
 PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& title,

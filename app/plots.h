@@ -48,6 +48,17 @@ struct PlotResult {
   void Append(const PlotResult& other);
 };
 
+/// Runs a gnuplot script: `data` (datablocks, "$name << EOD ... EOD"), then
+/// `body` (the plot commands, without terminal or output) once per format
+/// of `options`, writing <stem>.png / <stem>.svg. For plots of other layers
+/// of the application (campaign plots); never throws for gnuplot problems,
+/// they come back as warnings.
+PlotResult RunGnuplotScript(const std::string& data, const std::string& body, const std::filesystem::path& stem,
+                            const PlotOptions& options = {});
+
+/// A gnuplot single-quoted string ('' stands for ').
+std::string GnuplotQuote(const std::string& s);
+
 /// The path of an executable "gnuplot" on PATH, or nothing.
 std::optional<std::filesystem::path> FindGnuplot();
 

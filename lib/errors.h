@@ -3,6 +3,7 @@
 //
 //   InputError     bad user input: file, case key, signal name, option.  exit 2
 //   (anything else) an internal error: a bug or an unexpected failure.   exit 1
+//   (no exception) a failed verdict under --strict (run, sweep, ...)     exit 3
 //
 // An InputError names where the problem is: the file, the line (when known)
 // and the key or signal, in the form
@@ -19,6 +20,9 @@ namespace lvlin {
 inline constexpr int kExitBadInput = 2;
 /// Exit status of the `lvlin` command for an internal error.
 inline constexpr int kExitInternalError = 1;
+/// Exit status of `run`, `sweep` and `montecarlo` with --strict when a
+/// verdict failed (the computation itself succeeded).
+inline constexpr int kExitVerdictFailed = 3;
 
 /// Where in a user's input a problem sits. Every field is optional.
 struct InputLocation {

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "app/cli/command.h"
+#include "app/loop_verdict.h"
 #include "app/run_case.h"
 #include "lib/output_dir.h"
 #include "app/case_file.h"
@@ -28,6 +29,7 @@ struct RunOptions {
   std::string case_file;
   std::string out;
   bool no_plots = false;
+  bool strict = false;
 };
 
 int Run(const RunOptions& opt) {
@@ -51,7 +53,7 @@ int Run(const RunOptions& opt) {
             << " states, " << m.num_inputs() << " inputs, " << m.num_outputs() << " outputs; "
             << result.loops.size() << " loops; " << result.model_evaluations
             << " model evaluations; " << seconds << " s\n";
-  return 0;
+  return opt.strict && !AllPass(LoopVerdicts(result)) ? kExitVerdictFailed : 0;
 }
 
 const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
@@ -63,6 +65,7 @@ const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
   sub->add_option("case", opts->case_file, "Case file (TOML)")->required();
   sub->add_option("--out", opts->out, "Output folder (replaced atomically)")->required();
   sub->add_flag("--no-plots", opts->no_plots, "Write no plots (numbers only)");
+  sub->add_flag("--strict", opts->strict, "Exit 3 when any loop verdict is a fail (a CI gate)");
   return {sub, [opts] { return Run(*opts); }};
 });
 

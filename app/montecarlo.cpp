@@ -1,0 +1,530 @@
+#include "app/montecarlo.h"
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <type_traits>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "app/campaign_plots.h"
+#include "app/parallel_for.h"
+#include "lib/atomic_file.h"
+#include "lib/format_number.h"
+#include "lib/output_dir.h"
+#include "lib/statistics.h"
+#include "lib/version.h"
+
+namespace lvlin {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+std::string ReadBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// FNV-1a, 64 bit (Fowler, Noll, Vo): the campaign's fingerprint of the case.
+std::string Fnv1a64Hex(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+double ParseExact(const Json& j) {
+  const std::string s = j.get<std::string>();
+  if (s == "inf") return std::numeric_limits<double>::infinity();
+  if (s == "-inf") return -std::numeric_limits<double>::infinity();
+  if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+  double v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) throw std::runtime_error("not a number: '" + s + "'");
+  return v;
+}
+
+std::string SampleFileName(std::int64_t i) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%09lld.json", static_cast<long long>(i));
+  return buf;
+}
+
+// ---- Sample records as JSON (every double as its exact text) ----------------
+
+Json RecordJson(const SampleRecord& r) {
+  Json j;
+  j["sample"] = r.sample;
+  j["status"] = r.status;
+  j["message"] = r.message;
+  Json values = Json::array();
+  for (double v : r.values) values.push_back(ExactNumber(v));
+  j["values"] = values;
+  Json loops = Json::array();
+  for (const LoopVerdict& v : r.verdicts)
+    loops.push_back({{"loop", v.loop},
+                     {"closed_loop_stable", v.closed_loop_stable},
+                     {"phase_margin_deg", ExactNumber(v.phase_margin_deg)},
+                     {"phase_margin_freq_hz", ExactNumber(v.phase_margin_freq_hz)},
+                     {"delay_margin_s", ExactNumber(v.delay_margin_s)},
+                     {"gain_margin_hf_db", ExactNumber(v.gain_margin_hf_db)},
+                     {"gain_margin_hf_freq_hz", ExactNumber(v.gain_margin_hf_freq_hz)},
+                     {"gain_margin_lf_db", ExactNumber(v.gain_margin_lf_db)},
+                     {"gain_margin_lf_freq_hz", ExactNumber(v.gain_margin_lf_freq_hz)},
+                     {"violations", v.violations},
+                     {"pass", v.pass}});
+  j["loops"] = loops;
+  j["pass"] = r.pass;
+  return j;
+}
+
+SampleRecord RecordFromJson(const Json& j) {
+  SampleRecord r;
+  r.sample = j.at("sample").get<std::int64_t>();
+  r.status = j.at("status").get<std::string>();
+  r.message = j.at("message").get<std::string>();
+  for (const Json& v : j.at("values")) r.values.push_back(ParseExact(v));
+  for (const Json& l : j.at("loops")) {
+    LoopVerdict v;
+    v.loop = l.at("loop").get<std::string>();
+    v.closed_loop_stable = l.at("closed_loop_stable").get<bool>();
+    v.phase_margin_deg = ParseExact(l.at("phase_margin_deg"));
+    v.phase_margin_freq_hz = ParseExact(l.at("phase_margin_freq_hz"));
+    v.delay_margin_s = ParseExact(l.at("delay_margin_s"));
+    v.gain_margin_hf_db = ParseExact(l.at("gain_margin_hf_db"));
+    v.gain_margin_hf_freq_hz = ParseExact(l.at("gain_margin_hf_freq_hz"));
+    v.gain_margin_lf_db = ParseExact(l.at("gain_margin_lf_db"));
+    v.gain_margin_lf_freq_hz = ParseExact(l.at("gain_margin_lf_freq_hz"));
+    v.violations = l.at("violations").get<int>();
+    v.pass = l.at("pass").get<bool>();
+    r.verdicts.push_back(std::move(v));
+  }
+  r.pass = j.at("pass").get<bool>();
+  return r;
+}
+
+// The finished samples of a campaign folder (files that do not parse are
+// left for recomputation: an interrupted write leaves only a hidden temporary).
+std::map<std::int64_t, SampleRecord> LoadRecords(const fs::path& dir) {
+  std::map<std::int64_t, SampleRecord> out;
+  const fs::path samples = dir / "samples";
+  std::error_code ec;
+  if (!fs::is_directory(samples, ec)) return out;
+  for (const auto& e : fs::directory_iterator(samples)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
+    try {
+      SampleRecord r = RecordFromJson(Json::parse(ReadBytes(e.path())));
+      if (e.path().filename() == SampleFileName(r.sample)) out[r.sample] = std::move(r);
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
+// ---- The campaign folder --------------------------------------------------------
+
+// A new folder, or the same campaign's folder to resume; never another's.
+void PrepareCampaignFolder(const fs::path& dir, const CampaignIdentity& id, const std::vector<fs::path>& inputs) {
+  CheckReplaceableOutputDir(dir, inputs);
+  const InputLocation where{dir.string(), std::nullopt, {}};
+  const fs::path idfile = dir / "campaign.json";
+  std::error_code ec;
+  if (fs::exists(idfile, ec)) {
+    const CampaignIdentity found = CampaignIdentity::FromJson(ReadBytes(idfile), idfile.string());
+    if (!(found == id)) {
+      std::string what = found.case_hash != id.case_hash   ? "case file"
+                         : found.seed != id.seed           ? "seed (" + std::to_string(found.seed) + " there, " + std::to_string(id.seed) + " here)"
+                         : found.samples != id.samples     ? "sample count (" + std::to_string(found.samples) + " there, " + std::to_string(id.samples) + " here)"
+                                                           : "dispersions or sampling";
+      throw InputError(where, "holds another campaign (its " + what +
+                                  " differs); choose another --out, or remove the folder to start again");
+    }
+  } else if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
+    throw InputError(where, "is an lvlin output folder but not a campaign (no campaign.json); choose another --out");
+  }
+  fs::create_directories(dir / "samples");
+  WriteOutputMarker(dir);
+  if (!fs::exists(idfile, ec)) WriteFileAtomically(idfile, id.Json());
+}
+
+// ---- Tables and summary ---------------------------------------------------------
+
+const std::vector<std::string>& LoopColumns() {
+  static const std::vector<std::string> c = {"closed_loop_stable", "phase_margin_deg", "delay_margin_s",
+                                             "gain_margin_hf_db", "gain_margin_lf_db", "violations", "verdict"};
+  return c;
+}
+
+std::vector<std::string> ValueColumns(const CampaignIdentity& id) {
+  std::vector<std::string> cols;
+  for (const std::string& d : id.dispersions) {
+    std::string key = d.substr(0, d.find(' '));
+    const std::string apply = d.substr(d.find(' ') + 1, d.find(' ', d.find(' ') + 1) - d.find(' ') - 1);
+    if (apply != "set") key += "." + apply;
+    while (std::find(cols.begin(), cols.end(), key) != cols.end()) key += "'";
+    cols.push_back(key);
+  }
+  return cols;
+}
+
+Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::vector<SampleRecord>& records,
+                 std::string& md) {
+  static const std::vector<double> percents = {1, 5, 50, 95, 99};
+  std::vector<std::uint64_t> index;
+  for (const SampleRecord& r : records) index.push_back(static_cast<std::uint64_t>(r.sample));
+  Json outcomes = Json::object();
+  md += "| outcome | n | none | mean | std | min (sample) | p5 | p50 | p95 | max (sample) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& loop : id.loops) {
+    for (const char* q : {"phase_margin_deg", "delay_margin_s", "gain_margin_hf_db", "gain_margin_lf_db"}) {
+      const std::string col = loop + "." + q;
+      std::vector<double> v = t.Numbers(col);
+      std::size_t none = 0;
+      for (double& x : v)
+        if (std::isinf(x)) {
+          x = std::numeric_limits<double>::quiet_NaN();
+          ++none;
+        }
+      std::size_t finite = 0;
+      for (double x : v) finite += std::isfinite(x) ? 1 : 0;
+      if (finite == 0) {
+        outcomes[col] = {{"count", 0}, {"no_crossing", none}};
+        continue;
+      }
+      const SummaryStatistics s = Summarize(v, percents, index);
+      auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
+      Json pj = Json::object();
+      for (std::size_t k = 0; k < percents.size(); ++k) pj["p" + FormatNumber(percents[k])] = num(s.percentiles[k]);
+      outcomes[col] = {{"count", s.count}, {"no_crossing", none}, {"mean", num(s.mean)}, {"std", num(s.std_dev)},
+                       {"min", num(s.min)}, {"min_sample", s.min_sample}, {"max", num(s.max)},
+                       {"max_sample", s.max_sample}, {"percentiles", pj}};
+      auto f = [](double x) { return std::isfinite(x) ? FormatNumber(std::round(x * 1000) / 1000) : std::string("-"); };
+      md += "| " + col + " | " + std::to_string(s.count) + " | " + std::to_string(none) + " | " + f(s.mean) + " | " +
+            f(s.std_dev) + " | " + f(s.min) + " (" + std::to_string(s.min_sample) + ") | " + f(s.percentiles[1]) +
+            " | " + f(s.percentiles[2]) + " | " + f(s.percentiles[3]) + " | " + f(s.max) + " (" +
+            std::to_string(s.max_sample) + ") |\n";
+    }
+  }
+  std::uint64_t failures = 0, errors = 0;
+  std::map<std::string, std::uint64_t> loop_failures;
+  for (const SampleRecord& r : records) {
+    failures += r.pass ? 0 : 1;
+    errors += r.status == "ok" ? 0 : 1;
+    for (const LoopVerdict& v : r.verdicts) loop_failures[v.loop] += v.pass ? 0 : 1;
+  }
+  const FailureProbability p = EstimateFailureProbability(failures, records.size(), 0.95);
+  Json fp = {{"failures", p.failures}, {"samples", p.samples}, {"estimate", p.estimate},
+             {"lower", p.lower}, {"upper", p.upper}, {"confidence", p.confidence},
+             {"method", "Clopper-Pearson (exact binomial)"}};
+  md += "\nFailure probability (a sample fails when its run fails or any loop verdict is a fail): " +
+        std::to_string(failures) + " of " + std::to_string(records.size()) + " = " + FormatNumber(p.estimate) +
+        ", 95 % Clopper-Pearson interval [" + FormatNumber(p.lower) + ", " + FormatNumber(p.upper) + "]; " +
+        std::to_string(errors) + " sample(s) did not complete.\n";
+  Json per_loop = Json::object();
+  for (const std::string& loop : id.loops) {
+    const FailureProbability lp = EstimateFailureProbability(loop_failures[loop], records.size(), 0.95);
+    per_loop[loop] = {{"failures", lp.failures}, {"estimate", lp.estimate}, {"lower", lp.lower}, {"upper", lp.upper}};
+  }
+  return {{"campaign", Json::parse(id.Json())},
+          {"samples", records.size()},
+          {"incomplete_samples", errors},
+          {"failure_probability", fp},
+          {"loop_failure_probability", per_loop},
+          {"outcomes", outcomes},
+          {"statistics", "mean, sample standard deviation (n - 1), percentiles by linear interpolation between "
+                         "order statistics (numpy's default), over the samples with a crossing"}};
+}
+
+std::vector<std::string> WriteCampaignTables(const fs::path& dir, const CampaignIdentity& id,
+                                             const std::vector<SampleRecord>& records, bool plots) {
+  const CampaignTable t = SamplesTable(id, records);
+  t.Write(dir, "samples");
+  std::string md = "# lvlin montecarlo: " + id.case_name + "\n\n" + std::to_string(id.samples) + " samples, seed " +
+                   std::to_string(id.seed) + ", " + id.sampling + " sampling; dispersions:\n\n";
+  for (const std::string& d : id.dispersions) md += "- " + d + "\n";
+  md += "\n";
+  const Json summary = SummaryJson(id, t, records, md);
+  WriteFileAtomically(dir / "summary.json", summary.dump(1) + "\n");
+  WriteFileAtomically(dir / "summary.md", md);
+  std::vector<std::string> warnings;
+  if (!plots) return warnings;
+  PlotResult pr;
+  const std::vector<std::string> vc = ValueColumns(id);
+  if (vc.size() >= 2)
+    pr.Append(PlotSampleScatter(t, vc[0], vc[1], id.case_name + ": dispersed samples, failures starred",
+                                dir / "scatter", {}));
+  for (const std::string& loop : id.loops)
+    if (loop.rfind("gnc.", 0) == 0)
+      pr.Append(PlotHistogram(t, loop + ".phase_margin_deg", id.case_name + ": " + loop + " binding phase margin (deg)",
+                              dir / ("histogram_" + loop + "_phase_margin"), {}));
+  return pr.warnings;
+}
+
+}  // namespace
+
+ShardSpec ParseShard(const std::string& text) {
+  const InputLocation where{"", std::nullopt, "--shard"};
+  const std::size_t slash = text.find('/');
+  long long k = 0, n = 0;
+  const auto ok = [&](const std::string& s, long long& v) {
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
+  };
+  if (slash == std::string::npos || !ok(text.substr(0, slash), k) || !ok(text.substr(slash + 1), n) || n < 1 ||
+      k < 1 || k > n)
+    throw InputError(where, "must be K/N with 1 <= K <= N (e.g. 3/16), got '" + text + "'");
+  return {k, n};
+}
+
+std::string CampaignIdentity::Json() const {
+  lvlin::Json j;
+  j["lvlin_version"] = kVersion;
+  j["case"] = case_name;
+  j["case_fnv1a64"] = case_hash;
+  j["seed"] = seed;
+  j["samples"] = samples;
+  j["sampling"] = sampling;
+  j["dispersions"] = dispersions;
+  j["loops"] = loops;
+  return j.dump(1) + "\n";
+}
+
+CampaignIdentity CampaignIdentity::FromJson(const std::string& text, const std::string& file) {
+  try {
+    const lvlin::Json j = lvlin::Json::parse(text);
+    CampaignIdentity id;
+    id.case_name = j.at("case").get<std::string>();
+    id.case_hash = j.at("case_fnv1a64").get<std::string>();
+    id.seed = j.at("seed").get<std::uint64_t>();
+    id.samples = j.at("samples").get<std::int64_t>();
+    id.sampling = j.at("sampling").get<std::string>();
+    id.dispersions = j.at("dispersions").get<std::vector<std::string>>();
+    id.loops = j.at("loops").get<std::vector<std::string>>();
+    return id;
+  } catch (const std::exception& e) {
+    throw InputError({file, std::nullopt, {}}, std::string("is not a campaign description: ") + e.what());
+  }
+}
+
+CampaignIdentity IdentityOf(const CaseFile& c, const MonteCarloRequest& r) {
+  CampaignIdentity id;
+  id.case_name = c.vehicle.name.empty() ? c.path.stem().string() : c.vehicle.name;
+  id.case_hash = Fnv1a64Hex(c.text);
+  id.seed = r.seed;
+  id.samples = r.samples;
+  id.sampling = r.sampling == Sampling::kIndependent ? "random" : "latin_hypercube";
+  for (const DispersionSpec& d : r.dispersions) {
+    const char* kinds[] = {"uniform", "gaussian", "grid", "circle"};
+    id.dispersions.push_back(d.key + " " + DispersionApplyName(d.apply) + " " + kinds[d.distribution.index()]);
+  }
+  for (const LoopSpec& l : LoopSpecs(c.vehicle)) id.loops.push_back(l.name);
+  return id;
+}
+
+MonteCarloRequest EffectiveRequest(const CaseFile& c, const MonteCarloOptions& o) {
+  if (!c.montecarlo)
+    throw InputError({c.path.string(), std::nullopt, "montecarlo"},
+                     "the case has no [montecarlo] section (samples, seed, [[montecarlo.dispersion]])");
+  MonteCarloRequest r = *c.montecarlo;
+  if (o.seed) r.seed = *o.seed;
+  if (o.samples) {
+    if (*o.samples < 1) throw InputError({"", std::nullopt, "--samples"}, "must be at least 1, got " + std::to_string(*o.samples));
+    r.samples = *o.samples;
+  }
+  if (o.only_sample && (*o.only_sample < 0 || *o.only_sample >= r.samples))
+    throw InputError({"", std::nullopt, "--sample"}, "must be in 0.." + std::to_string(r.samples - 1) + ", got " +
+                                                         std::to_string(*o.only_sample));
+  return r;
+}
+
+namespace {
+
+std::string DispersedText(const CaseFile& c, const MonteCarloRequest& r, const std::vector<double>& values) {
+  return DispersedCaseText(c.text, c.path.string(), c.path.parent_path(), r.dispersions, values);
+}
+
+// Each dispersion applied alone at its neutral value (offset 0, scale 1, set
+// to the mean or the range's middle) must give a case the loader accepts:
+// a key the schema does not know is bad input of the campaign, reported at
+// the dispersion's entry, not a failure of every sample.
+void ValidateDispersions(const CaseFile& c, const MonteCarloRequest& r) {
+  for (std::size_t k = 0; k < r.dispersions.size(); ++k) {
+    const DispersionSpec& d = r.dispersions[k];
+    double neutral = d.apply == DispersionApply::kScale ? 1.0 : 0.0;
+    if (d.apply == DispersionApply::kSet)
+      neutral = std::visit(
+          [](const auto& dist) -> double {
+            using T = std::decay_t<decltype(dist)>;
+            if constexpr (std::is_same_v<T, Gaussian>) return dist.mean;
+            else if constexpr (std::is_same_v<T, CircleGrid>) return 0.0;
+            else return 0.5 * (dist.min + dist.max);
+          },
+          d.distribution);
+    const std::string text = DispersedCaseText(c.text, c.path.string(), c.path.parent_path(), {d}, {neutral});
+    try {
+      LoadCaseText(text, c.path.string(), c.path.parent_path(), c.vehicle.name);
+    } catch (const InputError& e) {
+      if (e.problem().find("unknown key") != std::string::npos || e.where().key == d.key)
+        throw InputError(d.where, "'" + d.key + "' is not a key the case accepts: " + e.problem());
+    }
+  }
+}
+
+}  // namespace
+
+SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64_t sample, const RunCaseOptions& run) {
+  SampleRecord rec;
+  rec.sample = sample;
+  rec.values = DrawSample(r.dispersions, r.seed, static_cast<std::uint64_t>(sample), static_cast<std::uint64_t>(r.samples));
+  try {
+    const std::string name = c.path.string() + " (sample " + std::to_string(sample) + ")";
+    const CaseFile sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
+    RunCaseOptions o = run;
+    o.criteria = c.criteria;
+    rec.verdicts = LoopVerdicts(RunCase(sc.vehicle, o));
+    rec.pass = AllPass(rec.verdicts);
+  } catch (const std::exception& e) {
+    rec.status = "failed";
+    rec.message = e.what();
+    rec.verdicts.clear();
+    rec.pass = false;
+  }
+  return rec;
+}
+
+CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleRecord>& records) {
+  CampaignTable t;
+  t.columns = {"sample", "status", "message"};
+  const std::vector<std::string> vc = ValueColumns(id);
+  t.columns.insert(t.columns.end(), vc.begin(), vc.end());
+  for (const std::string& loop : id.loops)
+    for (const std::string& q : LoopColumns()) t.columns.push_back(loop + "." + q);
+  t.columns.push_back("verdict");
+  for (const SampleRecord& r : records) {
+    std::vector<TableCell> row = {static_cast<double>(r.sample), r.status, r.message};
+    for (double v : r.values) row.emplace_back(std::in_place_type<double>, v);
+    for (const std::string& loop : id.loops) {
+      const auto it = std::find_if(r.verdicts.begin(), r.verdicts.end(), [&](const LoopVerdict& v) { return v.loop == loop; });
+      if (it == r.verdicts.end()) {
+        row.insert(row.end(), LoopColumns().size(), std::monostate{});
+        continue;
+      }
+      row.insert(row.end(), {std::string(it->closed_loop_stable ? "yes" : "no"), it->phase_margin_deg,
+                             it->delay_margin_s, it->gain_margin_hf_db, it->gain_margin_lf_db,
+                             static_cast<double>(it->violations), std::string(it->pass ? "pass" : "fail")});
+    }
+    row.push_back(std::string(r.pass ? "pass" : "fail"));
+    t.AddRow(std::move(row));
+  }
+  return t;
+}
+
+MonteCarloSummary RunMonteCarlo(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
+  const auto start = std::chrono::steady_clock::now();
+  const MonteCarloRequest r = EffectiveRequest(c, o);
+  const CampaignIdentity id = IdentityOf(c, r);
+  ValidateDispersions(c, r);
+  PrepareCampaignFolder(dir, id, {c.path});
+  MonteCarloSummary summary;
+  std::map<std::int64_t, SampleRecord> done = LoadRecords(dir);
+  std::vector<std::int64_t> todo;
+  if (o.only_sample) {
+    todo.push_back(*o.only_sample);
+    done.erase(*o.only_sample);  // --sample reruns it
+    const std::vector<double> values =
+        DrawSample(r.dispersions, r.seed, static_cast<std::uint64_t>(*o.only_sample), static_cast<std::uint64_t>(r.samples));
+    WriteFileAtomically(dir / ("sample_" + std::to_string(*o.only_sample) + ".toml"),
+                        "# lvlin montecarlo: sample " + std::to_string(*o.only_sample) + " of " + id.case_name +
+                            " (seed " + std::to_string(r.seed) + "), dispersed; run it with lvlin run or simulate\n" +
+                            DispersedText(c, r, values));
+  } else {
+    for (std::int64_t i = 0; i < r.samples; ++i)
+      if (o.shard.Contains(i) && !done.count(i)) todo.push_back(i);
+  }
+  summary.resumed = static_cast<std::int64_t>(done.size());
+  std::mutex mutex;
+  ParallelFor(todo.size(), o.jobs, [&](std::size_t k) {
+    SampleRecord rec = RunSample(c, r, todo[k], o.run);
+    WriteFileAtomically(dir / "samples" / SampleFileName(rec.sample), RecordJson(rec).dump(1) + "\n");
+    std::lock_guard lock(mutex);
+    done[rec.sample] = std::move(rec);
+  });
+  summary.computed = static_cast<std::int64_t>(todo.size());
+  summary.complete = static_cast<std::int64_t>(done.size()) == r.samples;
+  if (summary.complete) {
+    std::vector<SampleRecord> records;
+    for (auto& [i, rec] : done) records.push_back(rec);
+    for (const SampleRecord& rec : records) summary.failures += rec.pass ? 0 : 1;
+    summary.warnings = WriteCampaignTables(dir, id, records, o.plots);
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+MonteCarloSummary MergeCampaigns(const std::vector<fs::path>& parts, const fs::path& dir, bool plots) {
+  if (parts.empty()) throw InputError({"", std::nullopt, "merge"}, "names no part folder");
+  std::optional<CampaignIdentity> id;
+  std::map<std::int64_t, SampleRecord> all;
+  std::vector<fs::path> inputs;
+  for (const fs::path& part : parts) {
+    const fs::path idfile = part / "campaign.json";
+    std::error_code ec;
+    if (!fs::exists(idfile, ec))
+      throw InputError({part.string(), std::nullopt, {}}, "is not a campaign folder (no campaign.json)");
+    const CampaignIdentity pid = CampaignIdentity::FromJson(ReadBytes(idfile), idfile.string());
+    if (id && !(pid == *id))
+      throw InputError({part.string(), std::nullopt, {}},
+                       "belongs to another campaign than " + parts.front().string() +
+                           " (case, seed, sample count or dispersions differ)");
+    id = pid;
+    for (auto& [i, rec] : LoadRecords(part)) {
+      if (all.count(i))
+        throw InputError({part.string(), std::nullopt, {}}, "repeats sample " + std::to_string(i) + " (also in another part)");
+      all[i] = std::move(rec);
+    }
+    inputs.push_back(part);
+  }
+  std::vector<std::int64_t> missing;
+  for (std::int64_t i = 0; i < id->samples && missing.size() < 5; ++i)
+    if (!all.count(i)) missing.push_back(i);
+  if (!missing.empty()) {
+    std::string list;
+    for (std::int64_t i : missing) list += (list.empty() ? "" : ", ") + std::to_string(i);
+    throw InputError({"", std::nullopt, "merge"},
+                     "the parts hold " + std::to_string(all.size()) + " of " + std::to_string(id->samples) +
+                         " samples; missing " + list + (missing.size() == 5 ? ", ..." : ""));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  AtomicOutputDir out(dir, inputs);
+  fs::create_directories(out.staging() / "samples");
+  WriteFileAtomically(out.staging() / "campaign.json", id->Json());
+  std::vector<SampleRecord> records;
+  for (auto& [i, rec] : all) {
+    WriteFileAtomically(out.staging() / "samples" / SampleFileName(i), RecordJson(rec).dump(1) + "\n");
+    records.push_back(rec);
+  }
+  MonteCarloSummary summary;
+  summary.resumed = static_cast<std::int64_t>(records.size());
+  summary.complete = true;
+  for (const SampleRecord& rec : records) summary.failures += rec.pass ? 0 : 1;
+  summary.warnings = WriteCampaignTables(out.staging(), *id, records, plots);
+  out.Commit();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace lvlin

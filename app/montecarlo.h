@@ -1,0 +1,115 @@
+#pragma once
+// Monte Carlo campaigns (`lvlin montecarlo`): the case's vehicle dispersed
+// by its [montecarlo] section (app/case_file.h, app/dispersion.h), every
+// sample analysed as `lvlin run` does at the case's flight time, and the
+// verdicts summarised with their statistics.
+//
+//   1. Identity: the campaign is fixed by the case text, the seed, the
+//      sample count, the sampling and the dispersions (campaign.json). An
+//      output folder holding another campaign is refused; one holding the
+//      same campaign is resumed: finished samples are kept, not recomputed.
+//   2. Samples, in parallel (--jobs): sample i draws its values from its own
+//      streams (seed, i, dimension) (lib/random_stream.h), so the values and
+//      results do not depend on threads, shards or processes; the dispersed
+//      case text is loaded and run (RunCase); a failure (trim, analysis, a
+//      dispersed value the case loader refuses) is the sample's status, never
+//      the end of the campaign. Each sample is written as it finishes
+//      (samples/<i>.json, atomically).
+//   3. Tables (when every sample of the campaign is present): samples.csv/json
+//      (one row per sample: dispersed values, every loop's verdict numbers,
+//      status), summary.json/md (mean, standard deviation, percentiles, min
+//      and max with their sample, failure probability with its 95 %
+//      Clopper-Pearson interval), plots. The tables are a function of the
+//      sample records alone: a merge of shards gives the same bytes.
+//
+// Shards (--shard K/N) compute samples i with i mod N = K - 1 into their own
+// folders; MergeCampaigns joins them.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/campaign_table.h"
+#include "app/case_file.h"
+#include "app/loop_verdict.h"
+#include "app/run_case.h"
+
+namespace lvlin {
+
+/// One share of a campaign: samples i with i mod count == index - 1.
+struct ShardSpec {
+  std::int64_t index = 1;  ///< 1 .. count
+  std::int64_t count = 1;
+  bool Contains(std::int64_t sample) const { return sample % count == index - 1; }
+};
+
+/// Parses "K/N" (1 <= K <= N); InputError at --shard otherwise.
+ShardSpec ParseShard(const std::string& text);
+
+struct MonteCarloOptions {
+  RunCaseOptions run;
+  int jobs = 0;                               ///< threads; 0: every core
+  bool plots = true;
+  std::optional<std::uint64_t> seed;          ///< overrides [montecarlo] seed
+  std::optional<std::int64_t> samples;        ///< overrides [montecarlo] samples
+  ShardSpec shard;
+  std::optional<std::int64_t> only_sample;    ///< --sample I: this sample only, plus its case file
+};
+
+struct SampleRecord {
+  std::int64_t sample = 0;
+  std::vector<double> values;       ///< one per dispersion, in the key's unit
+  std::string status = "ok";        ///< "ok" or "failed"
+  std::string message;              ///< the failure's message
+  std::vector<LoopVerdict> verdicts;
+  bool pass = false;                ///< ok and every verdict a pass
+};
+
+/// What fixes a campaign's results (campaign.json).
+struct CampaignIdentity {
+  std::string case_name;
+  std::string case_hash;  ///< FNV-1a 64 of the case file's bytes, hex
+  std::uint64_t seed = 1;
+  std::int64_t samples = 0;
+  std::string sampling;
+  std::vector<std::string> dispersions;  ///< "key apply distribution"
+  std::vector<std::string> loops;        ///< the loops every sample reports
+  std::string Json() const;
+  static CampaignIdentity FromJson(const std::string& text, const std::string& file);
+  bool operator==(const CampaignIdentity&) const = default;
+};
+
+CampaignIdentity IdentityOf(const CaseFile& case_file, const MonteCarloRequest& request);
+
+/// The campaign request of the case with the options' overrides; InputError
+/// when the case has no [montecarlo] section.
+MonteCarloRequest EffectiveRequest(const CaseFile& case_file, const MonteCarloOptions& options);
+
+/// Sample i alone (no files): its values, its dispersed case and its verdicts.
+SampleRecord RunSample(const CaseFile& case_file, const MonteCarloRequest& request, std::int64_t sample,
+                       const RunCaseOptions& run);
+
+struct MonteCarloSummary {
+  std::int64_t computed = 0, resumed = 0;  ///< samples run now, found done
+  bool complete = false;                   ///< every sample present: tables written
+  std::int64_t failures = 0;               ///< samples that are not a pass (complete only)
+  double seconds = 0.0;
+  std::vector<std::string> warnings;
+};
+
+/// Steps 1 to 3 into `dir`.
+MonteCarloSummary RunMonteCarlo(const CaseFile& case_file, const MonteCarloOptions& options,
+                                const std::filesystem::path& dir);
+
+/// Joins shard folders into `dir` (tables as a single run writes them).
+/// InputError for parts of different campaigns, a missing or duplicated
+/// sample, or a part that is not a campaign folder.
+MonteCarloSummary MergeCampaigns(const std::vector<std::filesystem::path>& parts, const std::filesystem::path& dir,
+                                 bool plots);
+
+/// The samples table of complete records (sample order).
+CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleRecord>& records);
+
+}  // namespace lvlin

@@ -1,0 +1,336 @@
+// Campaigns end to end: `lvlin sweep`, `lvlin montecarlo`, `lvlin merge` on
+// a copy of the lift-off case, checked against single runs (RunCase), for
+// independence from threads and shards, resumption, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "app/case_file.h"
+#include "app/dispersion.h"
+#include "app/loop_verdict.h"
+#include "app/montecarlo.h"
+#include "app/run_case.h"
+#include "app/sweep.h"
+#include "lib/errors.h"
+#include "tests/utilities/run_lvlin.h"
+
+namespace lvlin {
+namespace {
+namespace fs = std::filesystem;
+using testing::ReadText;
+using testing::RunLvlin;
+
+const char* kSweep = R"(
+[sweep]
+flight_times_s = [0.0, 1.0, 2.0]
+)";
+
+// A thrust-misalignment circle (6 points of 0.3 deg) and a Gaussian offset
+// of the CG column of liftoff_mass.csv.
+const char* kMonteCarlo = R"(
+[montecarlo]
+samples = 6
+seed = 7
+[[montecarlo.dispersion]]
+key = "thrust.misalignment_pitch_deg"
+distribution = "circle"
+radius = 0.3
+count = 6
+axis = "cos"
+[[montecarlo.dispersion]]
+key = "thrust.misalignment_yaw_deg"
+distribution = "circle"
+radius = 0.3
+count = 6
+axis = "sin"
+[[montecarlo.dispersion]]
+key = "mass.cg_station_m"
+apply = "offset"
+distribution = "gaussian"
+sigma = 0.05
+)";
+
+// Equal margins: the same number, or both infinite (no crossing).
+::testing::AssertionResult SameMargin(double a, double b, double tol) {
+  if (a == b || std::abs(a - b) <= tol) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << a << " vs " << b << " (tolerance " << tol << ")";
+}
+
+// The lift-off case and its tables in <scratch>/case, with `extra` appended.
+fs::path LiftoffCase(const std::string& extra, const std::string& folder = "case") {
+  const fs::path dir = testing::ScratchDir(folder), src = fs::path(LVLIN_SOURCE_DIR) / "cases";
+  for (const auto& e : fs::directory_iterator(src))
+    if (e.path().filename().string().rfind("liftoff", 0) == 0 || e.path().filename() == "vega_slices.csv")
+      fs::copy_file(e.path(), dir / e.path().filename());
+  std::ofstream(dir / "liftoff.toml", std::ios::app) << extra;
+  return dir / "liftoff.toml";
+}
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const std::size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
+// ---- Sweep -----------------------------------------------------------------
+
+TEST(Sweep, PointsAreTheRunsOfTheirTimesAndDoNotDependOnJobs) {
+  const fs::path c = LiftoffCase(kSweep);
+  const fs::path root = c.parent_path();
+  testing::RunResult r = RunLvlin("sweep liftoff.toml --out one --jobs 1 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunLvlin("sweep liftoff.toml --out two --jobs 2 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadText(root / "one" / "sweep.csv"), ReadText(root / "two" / "sweep.csv"));
+  EXPECT_EQ(ReadText(root / "one" / "modes.csv"), ReadText(root / "two" / "modes.csv"));
+
+  // t = 0 is the case's own point; t = 1 s is the point `lvlin run` reaches
+  // with reference = "simulation" (the same RK4 flight from 0 s).
+  const CaseFile cf = LoadCaseFile(c);
+  SweepOptions so;
+  so.run.criteria = cf.criteria;
+  so.plots = false;
+  const SweepResult sweep = RunSweep(cf, so);
+  ASSERT_EQ(sweep.points.size(), 3u);
+  const std::vector<LoopVerdict> at0 = LoopVerdicts(RunCase(cf.vehicle));
+  VehicleCase at1_case = cf.vehicle;
+  at1_case.analysis.flight_time = 1.0;
+  at1_case.analysis.reference = "simulation";
+  const std::vector<LoopVerdict> at1 = LoopVerdicts(RunCase(at1_case));
+  ASSERT_EQ(sweep.points[0].verdicts.size(), 4u);
+  for (std::size_t l = 0; l < 4; ++l) {
+    EXPECT_EQ(sweep.points[0].verdicts[l].phase_margin_deg, at0[l].phase_margin_deg) << at0[l].loop;
+    EXPECT_EQ(sweep.points[0].verdicts[l].gain_margin_lf_db, at0[l].gain_margin_lf_db) << at0[l].loop;
+    EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].phase_margin_deg, at1[l].phase_margin_deg, 1e-9)) << at1[l].loop;
+    EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].gain_margin_hf_db, at1[l].gain_margin_hf_db, 1e-9)) << at1[l].loop;
+    EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].gain_margin_lf_db, at1[l].gain_margin_lf_db, 1e-9)) << at1[l].loop;
+  }
+  // The margins move with flight time (mass, thrust and modes change).
+  EXPECT_GT(std::abs(sweep.points[2].verdicts[0].gain_margin_lf_db - sweep.points[0].verdicts[0].gain_margin_lf_db), 1.0);
+  const std::string csv = ReadText(root / "one" / "sweep.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "flight_time_s,loop,status,closed_loop_stable,phase_margin_deg,phase_margin_freq_hz,delay_margin_s,"
+            "gain_margin_hf_db,gain_margin_hf_freq_hz,gain_margin_lf_db,gain_margin_lf_freq_hz,violations,"
+            "bending_modes,verdict");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
+}
+
+TEST(Sweep, StrictExitsThreeOnAFailedVerdict) {
+  // The lift-off GNC loops fail the default CSI criteria at their second
+  // bending mode (12.4 Hz pitch, 12.8 Hz yaw): a failed verdict, not an error.
+  const fs::path c = LiftoffCase("\n[sweep]\nflight_times_s = [0.0]\n");
+  testing::RunResult r = RunLvlin("sweep liftoff.toml --out s --strict --no-plots", c.parent_path());
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_TRUE(fs::exists(c.parent_path() / "s" / "sweep.csv"));
+  r = RunLvlin("run liftoff.toml --out r --strict --no-plots", c.parent_path());
+  EXPECT_EQ(r.status, 3) << r.err;
+  r = RunLvlin("run liftoff.toml --out r2 --no-plots", c.parent_path());
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+TEST(Sweep, BadSectionsNameFileLineAndKey) {
+  struct Bad {
+    std::string section, message;
+  };
+  const std::vector<Bad> cases = {
+      {"[sweep]\nflight_times_s = [0.0, 2.0, 1.0]\n",
+       ": sweep.flight_times_s: must be strictly increasing, got 1 s after 2 s"},
+      {"[sweep]\nflight_times_s = [0.0]\ncount = 3\n", ": sweep.count: give flight_times_s or start_s/stop_s/count, not both"},
+      {"[sweep]\nstart_s = 0.0\nstop_s = 10.0\ncount = 0\n", ": sweep.count: must be at least 1, got 0"},
+      {"[sweep]\nstart_s = 5.0\nstop_s = 1.0\ncount = 3\n", ": sweep.stop_s: must exceed start_s (5 s), got 1 s"},
+      {"[sweep]\nflight_times_s = []\n", ": sweep.flight_times_s: names no flight time"},
+      {"[sweep]\nflight_times_s = [1.0]\nsave_modls = true\n", ": sweep.save_modls: unknown key; did you mean 'save_models'?"},
+  };
+  for (const Bad& b : cases) {
+    const fs::path c = LiftoffCase("\n" + b.section, "bad");
+    const testing::RunResult r = RunLvlin("sweep liftoff.toml --out s", c.parent_path());
+    EXPECT_EQ(r.status, 2) << b.section;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.rfind("lvlin: error: liftoff.toml:", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(c.parent_path() / "s"));
+  }
+  const fs::path c = LiftoffCase("", "none");
+  const testing::RunResult r = RunLvlin("sweep liftoff.toml --out s", c.parent_path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "lvlin: error: liftoff.toml: sweep: the case has no [sweep] section (flight_times_s, or start_s, "
+                   "stop_s and count)\n");
+}
+
+// ---- Dispersions --------------------------------------------------------------
+
+TEST(Dispersion, CaseTextSetsOffsetsAndScalesKeysAndColumns) {
+  const fs::path c = LiftoffCase(kMonteCarlo);
+  const CaseFile cf = LoadCaseFile(c);
+  ASSERT_TRUE(cf.montecarlo);
+  const std::vector<DispersionSpec>& d = cf.montecarlo->dispersions;
+  ASSERT_EQ(d.size(), 3u);
+  // Sample k of the circle: pitch = r cos(2 pi k / 6), yaw = r sin(2 pi k / 6).
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    const std::vector<double> v = DrawSample(d, 7, k, 6);
+    EXPECT_NEAR(v[0], 0.3 * std::cos(2 * std::numbers::pi * k / 6.0), 1e-15);
+    EXPECT_NEAR(v[1], 0.3 * std::sin(2 * std::numbers::pi * k / 6.0), 1e-15);
+  }
+  const std::string text = DispersedCaseText(cf.text, "liftoff.toml", c.parent_path(), d, {0.25, -0.1, 0.5});
+  const CaseFile sample = LoadCaseText(text, "sample", c.parent_path(), "sample");
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  EXPECT_NEAR(sample.vehicle.thrust.misalignment_pitch, 0.25 * kDeg, 1e-15);
+  EXPECT_NEAR(sample.vehicle.thrust.misalignment_yaw, -0.1 * kDeg, 1e-15);
+  // The CG column of the CSV table moved by +0.5 m at every row.
+  for (double t : {0.0, 30.0, 100.0})
+    EXPECT_NEAR(sample.vehicle.mass.cg_station(t), cf.vehicle.mass.cg_station(t) + 0.5, 1e-12) << t;
+  // A scale of the same column, and a column given `set`, which is refused.
+  DispersionSpec scale = d[2];
+  scale.apply = DispersionApply::kScale;
+  const CaseFile scaled =
+      LoadCaseText(DispersedCaseText(cf.text, "x", c.parent_path(), {scale}, {1.1}), "s", c.parent_path(), "s");
+  EXPECT_NEAR(scaled.vehicle.mass.cg_station(0.0), 1.1 * cf.vehicle.mass.cg_station(0.0), 1e-12);
+  DispersionSpec set = d[2];
+  set.apply = DispersionApply::kSet;
+  set.where = {"liftoff.toml", 9, "montecarlo.dispersion[2].key"};
+  try {
+    DispersedCaseText(cf.text, "x", c.parent_path(), {set}, {1.0});
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "liftoff.toml:9: montecarlo.dispersion[2].key: 'mass.cg_station_m' is a table "
+                                     "column; it takes apply = \"offset\" or \"scale\"");
+  }
+}
+
+// ---- Monte Carlo -------------------------------------------------------------
+
+TEST(MonteCarlo, ThreadsShardsAndResumeGiveTheSameBytes) {
+  const fs::path c = LiftoffCase(kMonteCarlo);
+  const fs::path root = c.parent_path();
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out j1 --jobs 1 --no-plots", root).status, 0);
+  testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out j2 --jobs 2 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string samples = ReadText(root / "j1" / "samples.csv");
+  EXPECT_EQ(ReadText(root / "j2" / "samples.csv"), samples);
+  EXPECT_EQ(ReadText(root / "j2" / "summary.json"), ReadText(root / "j1" / "summary.json"));
+  EXPECT_EQ(std::count(samples.begin(), samples.end(), '\n'), 7);
+
+  // Two shards, then a merge: the single run's bytes.
+  r = RunLvlin("montecarlo liftoff.toml --out p1 --shard 1/2 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("campaign incomplete"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(root / "p1" / "samples.csv"));
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out p2 --shard 2/2 --no-plots", root).status, 0);
+  r = RunLvlin("merge p1 p2 --out merged --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadText(root / "merged" / "samples.csv"), samples);
+  EXPECT_EQ(ReadText(root / "merged" / "samples.json"), ReadText(root / "j1" / "samples.json"));
+  EXPECT_EQ(ReadText(root / "merged" / "summary.json"), ReadText(root / "j1" / "summary.json"));
+
+  // Resume: a lost sample is recomputed, the others are kept.
+  fs::remove(root / "j1" / "samples" / "000000004.json");
+  r = RunLvlin("montecarlo liftoff.toml --out j1 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find(": 1 samples computed, 5 already done"), std::string::npos) << r.out;
+  EXPECT_EQ(ReadText(root / "j1" / "samples.csv"), samples);
+}
+
+TEST(MonteCarlo, OneSampleRerunsAsAStandaloneCase) {
+  const fs::path c = LiftoffCase(kMonteCarlo);
+  const fs::path root = c.parent_path();
+  testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out one --sample 2 --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(fs::exists(root / "one" / "sample_2.toml"));
+  // The standalone case runs anywhere (its tables are absolute paths) and
+  // gives the sample's verdicts.
+  fs::create_directories(root / "elsewhere");
+  fs::copy_file(root / "one" / "sample_2.toml", root / "elsewhere" / "s2.toml");
+  const CaseFile s2 = LoadCaseFile(root / "elsewhere" / "s2.toml");
+  const std::vector<LoopVerdict> v = LoopVerdicts(RunCase(s2.vehicle));
+  const CaseFile cf = LoadCaseFile(c);
+  const SampleRecord rec = RunSample(cf, *cf.montecarlo, 2, {});
+  ASSERT_EQ(rec.status, "ok") << rec.message;
+  ASSERT_EQ(rec.verdicts.size(), v.size());
+  for (std::size_t l = 0; l < v.size(); ++l) EXPECT_EQ(rec.verdicts[l].phase_margin_deg, v[l].phase_margin_deg);
+  // A misaligned thrust changes the trim, hence the margins, a little.
+  const std::vector<LoopVerdict> nominal = LoopVerdicts(RunCase(cf.vehicle));
+  EXPECT_NE(rec.verdicts[0].phase_margin_deg, nominal[0].phase_margin_deg);
+  EXPECT_NEAR(rec.verdicts[0].phase_margin_deg, nominal[0].phase_margin_deg, 1.0);
+}
+
+TEST(MonteCarlo, ABadSampleIsARowNotTheEndOfTheCampaign) {
+  // Scaling the nozzle stiffness by a uniform factor in [-1, 1]: samples with
+  // a negative stiffness are refused by the case loader, the others run.
+  const fs::path c = LiftoffCase(R"(
+[montecarlo]
+samples = 4
+seed = 3
+[[montecarlo.dispersion]]
+key = "nozzle.stiffness_Nm_rad"
+apply = "scale"
+distribution = "grid"
+min = -1.0
+max = 1.0
+count = 4
+)");
+  const testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc --no-plots --strict", c.parent_path());
+  EXPECT_EQ(r.status, 3) << r.err;
+  const std::string csv = ReadText(c.parent_path() / "mc" / "samples.csv");
+  EXPECT_NE(csv.find("\n0,failed,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n0,failed,\"liftoff.toml (sample 0):216: nozzle.stiffness_Nm_rad: must be non-negative, got "
+                     "-870900\",-1,"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("\n3,ok,,1,"), std::string::npos) << csv;
+  const std::string summary = ReadText(c.parent_path() / "mc" / "summary.json");
+  EXPECT_NE(summary.find("\"incomplete_samples\": 2"), std::string::npos) << summary;
+}
+
+TEST(MonteCarlo, BadInputExitsTwoAndWritesNothing) {
+  struct Bad {
+    std::string from, to, message;
+  };
+  const std::vector<Bad> cases = {
+      {"sigma = 0.05", "sigma = -1", ": montecarlo.dispersion[2].distribution: sigma must be >= 0, got -1"},
+      {"samples = 6", "samples = 0", ": montecarlo.samples: must be at least 1, got 0"},
+      {"key = \"mass.cg_station_m\"", "key = \"mass.cg_statoin_m\"",
+       ": montecarlo.dispersion[2].key: 'mass.cg_statoin_m' is not in the case file (it takes lvlin's default); only "
+       "apply = \"set\" can disperse it"},
+      {"key = \"thrust.misalignment_pitch_deg\"", "key = \"thrust.misalignmnt_pitch_deg\"",
+       ": montecarlo.dispersion[0].key: 'thrust.misalignmnt_pitch_deg' is not a key the case accepts: unknown key; "
+       "did you mean 'misalignment_pitch_deg'?"},
+      {"key = \"thrust.misalignment_yaw_deg\"", "key = \"case.name\"",
+       ": montecarlo.dispersion[1].key: 'case.name' is a string; only numbers and table columns can be dispersed"},
+      {"sigma = 0.05", "sigma = 0.05\ntruncate = [0.1, 0.2]",
+       ": montecarlo.dispersion[2].distribution: truncation interval [0.1, 0.2] excludes the mean 0"},
+  };
+  for (const Bad& b : cases) {
+    const fs::path c = LiftoffCase(Replace(kMonteCarlo, b.from, b.to), "bad");
+    const testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc", c.parent_path());
+    EXPECT_EQ(r.status, 2) << b.to;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.rfind("lvlin: error: liftoff.toml:", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(c.parent_path() / "mc")) << b.to;
+  }
+  const fs::path c = LiftoffCase(kMonteCarlo, "other");
+  const fs::path root = c.parent_path();
+  testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc --shard 3/2", root);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "lvlin: error: --shard: must be K/N with 1 <= K <= N (e.g. 3/16), got '3/2'\n");
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out mc --shard 1/2 --no-plots", root).status, 0);
+  // The same folder for another seed: another campaign, refused.
+  r = RunLvlin("montecarlo liftoff.toml --out mc --seed 8", root);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "lvlin: error: mc: holds another campaign (its seed (7 there, 8 here) differs); choose another "
+                   "--out, or remove the folder to start again\n");
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out s8 --seed 8 --shard 2/2 --no-plots", root).status, 0);
+  r = RunLvlin("merge mc s8 --out m", root);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "lvlin: error: s8: belongs to another campaign than mc (case, seed, sample count or dispersions "
+                   "differ)\n");
+  r = RunLvlin("merge mc --out m", root);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "lvlin: error: merge: the parts hold 3 of 6 samples; missing 1, 3, 5\n");
+  EXPECT_FALSE(fs::exists(root / "m"));
+}
+
+}  // namespace
+}  // namespace lvlin
