@@ -41,6 +41,8 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(BLAS REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(Threads REQUIRED)
+# OpenMPI (Debian libopenmpi-dev): the cluster entry lvlin-mpi, when present.
+find_package(MPI COMPONENTS CXX QUIET)
 
 # SuiteSparse 5.12 ships neither CMake nor pkg-config files on Debian 12.
 find_path(SUITESPARSE_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -53,10 +55,11 @@ target_include_directories(lvlin_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCL
 target_link_libraries(lvlin_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES}
   LAPACK::LAPACK BLAS::BLAS)
 
-# Helper: a library made of every .cpp in a folder (sub-folder cli/ excluded).
+# Helper: a library made of every .cpp in a folder (the executables' sub-
+# folders cli/ and mpi/ excluded).
 function(lvlin_folder_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
-  list(FILTER srcs EXCLUDE REGEX "/cli/")
+  list(FILTER srcs EXCLUDE REGEX "/(cli|mpi)/")
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE lvlin_warnings)

@@ -414,65 +414,85 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
   for (const std::string& loop : id.loops)
     for (const std::string& q : LoopColumns()) t.columns.push_back(loop + "." + q);
   t.columns.push_back("verdict");
+  // Cells built in place (g++ 12 sees a variant temporary as maybe uninitialised).
   for (const SampleRecord& r : records) {
-    std::vector<TableCell> row = {static_cast<double>(r.sample), r.status, r.message};
-    for (double v : r.values) row.emplace_back(std::in_place_type<double>, v);
+    std::vector<TableCell> row;
+    auto num = [&row](double v) { row.emplace_back(std::in_place_type<double>, v); };
+    auto text = [&row](const std::string& v) { row.emplace_back(std::in_place_type<std::string>, v); };
+    num(static_cast<double>(r.sample));
+    text(r.status);
+    text(r.message);
+    for (double v : r.values) num(v);
     for (const std::string& loop : id.loops) {
       const auto it = std::find_if(r.verdicts.begin(), r.verdicts.end(), [&](const LoopVerdict& v) { return v.loop == loop; });
       if (it == r.verdicts.end()) {
-        row.insert(row.end(), LoopColumns().size(), std::monostate{});
+        for (std::size_t k = 0; k < LoopColumns().size(); ++k) row.emplace_back(std::in_place_type<std::monostate>);
         continue;
       }
-      row.insert(row.end(), {std::string(it->closed_loop_stable ? "yes" : "no"), it->phase_margin_deg,
-                             it->delay_margin_s, it->gain_margin_hf_db, it->gain_margin_lf_db,
-                             static_cast<double>(it->violations), std::string(it->pass ? "pass" : "fail")});
+      text(it->closed_loop_stable ? "yes" : "no");
+      num(it->phase_margin_deg);
+      num(it->delay_margin_s);
+      num(it->gain_margin_hf_db);
+      num(it->gain_margin_lf_db);
+      num(static_cast<double>(it->violations));
+      text(it->pass ? "pass" : "fail");
     }
-    row.push_back(std::string(r.pass ? "pass" : "fail"));
+    text(r.pass ? "pass" : "fail");
     t.AddRow(std::move(row));
   }
   return t;
 }
 
-MonteCarloSummary RunMonteCarlo(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
-  const auto start = std::chrono::steady_clock::now();
-  const MonteCarloRequest r = EffectiveRequest(c, o);
-  const CampaignIdentity id = IdentityOf(c, r);
-  ValidateDispersions(c, r);
-  PrepareCampaignFolder(dir, id, {c.path});
-  MonteCarloSummary summary;
-  std::map<std::int64_t, SampleRecord> done = LoadRecords(dir);
-  std::vector<std::int64_t> todo;
+CampaignPlan PlanCampaign(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
+  CampaignPlan plan{c, o, dir, EffectiveRequest(c, o), {}, {}, {}, std::chrono::steady_clock::now()};
+  plan.identity = IdentityOf(c, plan.request);
+  ValidateDispersions(c, plan.request);
+  PrepareCampaignFolder(dir, plan.identity, {c.path});
+  plan.done = LoadRecords(dir);
   if (o.only_sample) {
-    todo.push_back(*o.only_sample);
-    done.erase(*o.only_sample);  // --sample reruns it
-    const std::vector<double> values =
-        DrawSample(r.dispersions, r.seed, static_cast<std::uint64_t>(*o.only_sample), static_cast<std::uint64_t>(r.samples));
-    WriteFileAtomically(dir / ("sample_" + std::to_string(*o.only_sample) + ".toml"),
-                        "# lvlin montecarlo: sample " + std::to_string(*o.only_sample) + " of " + id.case_name +
-                            " (seed " + std::to_string(r.seed) + "), dispersed; run it with lvlin run or simulate\n" +
-                            DispersedText(c, r, values));
+    const std::int64_t i = *o.only_sample;
+    plan.todo.push_back(i);
+    plan.done.erase(i);  // --sample reruns it
+    const std::vector<double> values = DrawSample(plan.request.dispersions, plan.request.seed,
+                                                  static_cast<std::uint64_t>(i),
+                                                  static_cast<std::uint64_t>(plan.request.samples));
+    WriteFileAtomically(dir / ("sample_" + std::to_string(i) + ".toml"),
+                        "# lvlin montecarlo: sample " + std::to_string(i) + " of " + plan.identity.case_name +
+                            " (seed " + std::to_string(plan.request.seed) +
+                            "), dispersed; run it with lvlin run or simulate\n" + DispersedText(c, plan.request, values));
   } else {
-    for (std::int64_t i = 0; i < r.samples; ++i)
-      if (o.shard.Contains(i) && !done.count(i)) todo.push_back(i);
+    for (std::int64_t i = 0; i < plan.request.samples; ++i)
+      if (o.shard.Contains(i) && !plan.done.count(i)) plan.todo.push_back(i);
   }
-  summary.resumed = static_cast<std::int64_t>(done.size());
-  std::mutex mutex;
-  ParallelFor(todo.size(), o.jobs, [&](std::size_t k) {
-    SampleRecord rec = RunSample(c, r, todo[k], o.run);
-    WriteFileAtomically(dir / "samples" / SampleFileName(rec.sample), RecordJson(rec).dump(1) + "\n");
-    std::lock_guard lock(mutex);
-    done[rec.sample] = std::move(rec);
-  });
-  summary.computed = static_cast<std::int64_t>(todo.size());
-  summary.complete = static_cast<std::int64_t>(done.size()) == r.samples;
+  return plan;
+}
+
+SampleRecord ComputeAndStoreSample(const CampaignPlan& plan, std::int64_t sample) {
+  SampleRecord rec = RunSample(plan.case_file, plan.request, sample, plan.options.run);
+  WriteFileAtomically(plan.dir / "samples" / SampleFileName(rec.sample), RecordJson(rec).dump(1) + "\n");
+  return rec;
+}
+
+MonteCarloSummary FinishCampaign(const CampaignPlan& plan) {
+  MonteCarloSummary summary;
+  const std::map<std::int64_t, SampleRecord> done = LoadRecords(plan.dir);
+  summary.computed = static_cast<std::int64_t>(plan.todo.size());
+  summary.resumed = static_cast<std::int64_t>(done.size()) - summary.computed;
+  summary.complete = static_cast<std::int64_t>(done.size()) == plan.request.samples;
   if (summary.complete) {
     std::vector<SampleRecord> records;
-    for (auto& [i, rec] : done) records.push_back(rec);
+    for (const auto& [i, rec] : done) records.push_back(rec);
     for (const SampleRecord& rec : records) summary.failures += rec.pass ? 0 : 1;
-    summary.warnings = WriteCampaignTables(dir, id, records, o.plots);
+    summary.warnings = WriteCampaignTables(plan.dir, plan.identity, records, plan.options.plots);
   }
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - plan.start).count();
   return summary;
+}
+
+MonteCarloSummary RunMonteCarlo(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
+  const CampaignPlan plan = PlanCampaign(c, o, dir);
+  ParallelFor(plan.todo.size(), o.jobs, [&](std::size_t k) { ComputeAndStoreSample(plan, plan.todo[k]); });
+  return FinishCampaign(plan);
 }
 
 MonteCarloSummary MergeCampaigns(const std::vector<fs::path>& parts, const fs::path& dir, bool plots) {

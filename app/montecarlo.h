@@ -25,7 +25,9 @@
 // Shards (--shard K/N) compute samples i with i mod N = K - 1 into their own
 // folders; MergeCampaigns joins them.
 
+#include <chrono>
 #include <cstdint>
+#include <map>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -99,7 +101,31 @@ struct MonteCarloSummary {
   std::vector<std::string> warnings;
 };
 
-/// Steps 1 to 3 into `dir`.
+/// A campaign ready to run: its request, identity, folder (prepared: new,
+/// or the same campaign's, resumed), the finished samples and the ones to
+/// compute (this shard's, or --sample's).
+struct CampaignPlan {
+  const CaseFile& case_file;
+  MonteCarloOptions options;
+  std::filesystem::path dir;
+  MonteCarloRequest request;
+  CampaignIdentity identity;
+  std::map<std::int64_t, SampleRecord> done;
+  std::vector<std::int64_t> todo;
+  std::chrono::steady_clock::time_point start;
+};
+
+/// Step 1: checks the request (bad dispersions, another campaign in `dir`:
+/// InputError), prepares the folder and lists the work.
+CampaignPlan PlanCampaign(const CaseFile& case_file, const MonteCarloOptions& options,
+                          const std::filesystem::path& dir);
+/// Step 2 for one sample: RunSample, then samples/<i>.json atomically.
+/// Thread-safe; any process may compute any sample of the plan.
+SampleRecord ComputeAndStoreSample(const CampaignPlan& plan, std::int64_t sample);
+/// Step 3: the tables from every sample file, when the campaign is complete.
+MonteCarloSummary FinishCampaign(const CampaignPlan& plan);
+
+/// Steps 1 to 3 into `dir`, the samples on options.jobs threads.
 MonteCarloSummary RunMonteCarlo(const CaseFile& case_file, const MonteCarloOptions& options,
                                 const std::filesystem::path& dir);
 

@@ -27,6 +27,13 @@ foreach(src ${test_srcs})
     PROPERTIES ENVIRONMENT "LVLIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endforeach()
 
+# With MPI, the campaign tests also run lvlin-mpi on 2 local ranks.
+if(TARGET lvlin-mpi AND TARGET app_test_campaigns)
+  target_compile_definitions(app_test_campaigns PRIVATE LVLIN_MPI_EXE="$<TARGET_FILE:lvlin-mpi>"
+    LVLIN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(app_test_campaigns lvlin-mpi)
+endif()
+
 # Where Octave or scipy is installed, the .mat tests also load lvlin's files
 # with them (the tests exist only there; libmatio checks the layout everywhere).
 find_program(LVLIN_OCTAVE_CLI octave-cli)

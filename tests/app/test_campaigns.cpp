@@ -2,6 +2,7 @@
 // a copy of the lift-off case, checked against single runs (RunCase), for
 // independence from threads and shards, resumption, and bad input.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <filesystem>
@@ -232,6 +233,34 @@ TEST(MonteCarlo, ThreadsShardsAndResumeGiveTheSameBytes) {
   EXPECT_NE(r.out.find(": 1 samples computed, 5 already done"), std::string::npos) << r.out;
   EXPECT_EQ(ReadText(root / "j1" / "samples.csv"), samples);
 }
+
+#ifdef LVLIN_MPI_EXE
+// The MPI entry on 2 local ranks: rank 0 deals the samples, both compute;
+// the tables are the threaded run's, byte for byte.
+TEST(MonteCarlo, MpiOnTwoRanksWritesTheThreadedRunsBytes) {
+  const fs::path c = LiftoffCase(kMonteCarlo);
+  const fs::path root = c.parent_path();
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out threads --jobs 2 --no-plots", root).status, 0);
+  const std::string mpi = std::string("'") + LVLIN_MPIEXEC + "' --allow-run-as-root --oversubscribe -n 2 '" +
+                          LVLIN_MPI_EXE + "' montecarlo liftoff.toml --out mpi --no-plots";
+  const int raw = std::system(("cd '" + root.string() + "' && " + mpi + " >mpi.out 2>mpi.err").c_str());
+  ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << ReadText(root / "mpi.err");
+  EXPECT_NE(ReadText(root / "mpi.out").find("on 2 ranks: 6 samples computed"), std::string::npos)
+      << ReadText(root / "mpi.out");
+  EXPECT_EQ(ReadText(root / "mpi" / "samples.csv"), ReadText(root / "threads" / "samples.csv"));
+  EXPECT_EQ(ReadText(root / "mpi" / "summary.json"), ReadText(root / "threads" / "summary.json"));
+  // Bad input on every rank: exit 2, one message.
+  const int bad = std::system(("cd '" + root.string() + "' && '" + LVLIN_MPIEXEC +
+                               "' --allow-run-as-root --oversubscribe -n 2 '" + LVLIN_MPI_EXE +
+                               "' montecarlo liftoff.toml --out mpi --seed 9 >bad.out 2>bad.err")
+                                  .c_str());
+  EXPECT_TRUE(WIFEXITED(bad) && WEXITSTATUS(bad) == 2) << ReadText(root / "bad.err");
+  EXPECT_NE(ReadText(root / "bad.err")
+                .find("lvlin-mpi: error: mpi: holds another campaign (its seed (7 there, 9 here) differs)"),
+            std::string::npos)
+      << ReadText(root / "bad.err");
+}
+#endif
 
 TEST(MonteCarlo, OneSampleRerunsAsAStandaloneCase) {
   const fs::path c = LiftoffCase(kMonteCarlo);
