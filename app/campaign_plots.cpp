@@ -56,7 +56,8 @@ PlotResult PlotSweep(const SweepResult& sweep, const CaseFile& case_file, const 
     data << "$m << EOD\n";
     bool finite[3] = {false, false, false};
     std::string failing_times;
-    for (const SweepPoint& p : sweep.points)
+    for (const SweepPoint& p : sweep.points) {
+      if (p.status != "ok") data << "\n";  // a blank line: the curve breaks at a time not analysed
       for (const LoopVerdict& v : p.verdicts)
         if (v.loop == loop) {
           data << ExactNumber(p.flight_time_s) << " " << Value(v.phase_margin_deg) << " " << Value(v.gain_margin_hf_db)
@@ -66,12 +67,24 @@ PlotResult PlotSweep(const SweepResult& sweep, const CaseFile& case_file, const 
           finite[2] |= std::isfinite(v.gain_margin_lf_db);
           if (!v.pass) failing_times += (failing_times.empty() ? "" : ", ") + FormatNumber(p.flight_time_s);
         }
+    }
     data << "EOD\n";
     const std::string verdict =
         failing_times.empty() ? "loop verdict: pass at every time" : "loop verdict FAILS at t = " + failing_times + " s";
     std::ostringstream body;
+    // A point that could not be analysed (its trim failed, ...): a dotted
+    // vertical line in every panel, so the gap is not read as a good margin.
+    int arrow = 10;
+    for (const SweepPoint& p : sweep.points)
+      if (p.status != "ok")
+        body << "set arrow " << arrow++ << " from " << ExactNumber(p.flight_time_s) << ", graph 0 to "
+             << ExactNumber(p.flight_time_s) << ", graph 1 nohead dt 3 lw 2 lc rgb '#999999'\n";
+    const std::string gaps = arrow > 10 ? "; dotted: time not analysed, see sweep.csv" : "";
+    if (!sweep.points.empty())
+      body << "set xrange [" << ExactNumber(sweep.points.front().flight_time_s) << ":"
+           << ExactNumber(std::max(sweep.points.back().flight_time_s, sweep.points.front().flight_time_s + 1e-9)) << "]\n";
     body << "set multiplot layout 3,1 title " << GnuplotQuote(name + ": binding margins of " + loop +
-                                                             " against flight time (" + verdict + ")")
+                                                             " against flight time (" + verdict + gaps + ")")
          << "\nset grid\nset key top right font ',9'\nset lmargin 12\n";
     MarginPanel(body, "m", 2, finite[0], "phase margin (deg)", cr.rigid_phase_margin_deg, false);
     MarginPanel(body, "m", 3, finite[1], "gain margin, increase (dB)", cr.rigid_gain_margin_db, false);

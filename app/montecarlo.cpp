@@ -203,6 +203,7 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
       for (double x : v) finite += std::isfinite(x) ? 1 : 0;
       if (finite == 0) {
         outcomes[col] = {{"count", 0}, {"no_crossing", none}};
+        md += "| " + col + " | 0 | " + std::to_string(none) + " | no crossing in any sample | | | | | | |\n";
         continue;
       }
       const SummaryStatistics s = Summarize(v, percents, index);
@@ -235,9 +236,12 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
         ", 95 % Clopper-Pearson interval [" + FormatNumber(p.lower) + ", " + FormatNumber(p.upper) + "]; " +
         std::to_string(errors) + " sample(s) did not complete.\n";
   Json per_loop = Json::object();
+  md += "\n| loop | failing samples | estimate | 95 % interval |\n|---|---|---|---|\n";
   for (const std::string& loop : id.loops) {
     const FailureProbability lp = EstimateFailureProbability(loop_failures[loop], records.size(), 0.95);
     per_loop[loop] = {{"failures", lp.failures}, {"estimate", lp.estimate}, {"lower", lp.lower}, {"upper", lp.upper}};
+    md += "| " + loop + " | " + std::to_string(lp.failures) + " | " + FormatNumber(lp.estimate) + " | [" +
+          FormatNumber(lp.lower) + ", " + FormatNumber(lp.upper) + "] |\n";
   }
   return {{"campaign", Json::parse(id.Json())},
           {"samples", records.size()},

@@ -18,6 +18,8 @@ struct TomlTable::State {
   toml::table root;
   // Known keys: parent path -> child keys looked up (present or not).
   std::map<std::string, std::set<std::string>> known;
+  // Paths of sections another reader owns: not checked for unknown keys.
+  std::set<std::string> skipped;
 };
 
 namespace {
@@ -115,6 +117,11 @@ InputError TomlTable::Error(std::string_view key, const std::string& message) co
 }
 
 void TomlTable::MarkKnown(std::string_view key) const { state_->known[path_].insert(std::string(key)); }
+
+void TomlTable::SkipSection(std::string_view key) const {
+  MarkKnown(key);
+  state_->skipped.insert(KeyPath(key));
+}
 
 bool TomlTable::Has(std::string_view key) const { return Get(key) != nullptr; }
 
@@ -426,7 +433,7 @@ struct Unknown {
 };
 
 void CollectUnknown(const toml::table& table, const std::string& path,
-                    const std::map<std::string, std::set<std::string>>& known,
+                    const std::map<std::string, std::set<std::string>>& known, const std::set<std::string>& skipped,
                     std::vector<Unknown>& out) {
   const auto it = known.find(path);
   static const std::set<std::string> none;
@@ -453,11 +460,12 @@ void CollectUnknown(const toml::table& table, const std::string& path,
       out.push_back({line, child, msg});
       continue;
     }
+    if (skipped.count(child)) continue;
     if (const auto* t = v.as_table()) {
-      CollectUnknown(*t, child, known, out);
+      CollectUnknown(*t, child, known, skipped, out);
     } else if (const auto* a = v.as_array(); a && a->is_array_of_tables()) {
       for (size_t i = 0; i < a->size(); ++i)
-        CollectUnknown(*a->get(i)->as_table(), child + "[" + std::to_string(i) + "]", known, out);
+        CollectUnknown(*a->get(i)->as_table(), child + "[" + std::to_string(i) + "]", known, skipped, out);
     }
   }
 }
@@ -466,7 +474,7 @@ void CollectUnknown(const toml::table& table, const std::string& path,
 
 void TomlDocument::RejectUnknownKeys() const {
   std::vector<Unknown> unknown;
-  CollectUnknown(state_->root, "", state_->known, unknown);
+  CollectUnknown(state_->root, "", state_->known, state_->skipped, unknown);
   if (unknown.empty()) return;
   const auto first = std::min_element(unknown.begin(), unknown.end(),
                                       [](const Unknown& a, const Unknown& b) { return a.line < b.line; });

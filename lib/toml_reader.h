@@ -69,6 +69,10 @@ class TomlTable {
   bool Has(std::string_view key) const;
   /// Marks a key known without reading it.
   void MarkKnown(std::string_view key) const;
+  /// Marks a key known and leaves what is below it unchecked: a section
+  /// another reader owns and checks (the campaign sections, for readers of
+  /// the vehicle alone).
+  void SkipSection(std::string_view key) const;
   /// Keys present in this table, in file order (marks none known).
   std::vector<std::string> Keys() const;
 

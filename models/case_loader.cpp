@@ -731,8 +731,20 @@ std::vector<NozzleAssemblyParams> ReadNozzles(const std::vector<TomlTable>& tabl
 
 }  // namespace
 
+namespace {
+
+// The vehicle alone: the application's campaign sections ([sweep],
+// [montecarlo], app/case_file.h) are left to their reader, unchecked here.
+TomlDocument LoadVehicleDocument(const std::filesystem::path& toml, const std::string& display_name = {}) {
+  TomlDocument doc = TomlDocument::Load(toml, display_name);
+  for (const char* section : {"sweep", "montecarlo"}) doc.root().SkipSection(section);
+  return doc;
+}
+
+}  // namespace
+
 LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
-  return ReadCaseDocument(TomlDocument::Load(toml, display_name), toml.stem().string());
+  return ReadCaseDocument(LoadVehicleDocument(toml, display_name), toml.stem().string());
 }
 
 LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
@@ -813,7 +825,7 @@ void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegis
 }
 
 VehicleCase LoadCase(const std::filesystem::path& toml) {
-  return LoadCaseDocument(TomlDocument::Load(toml), toml.stem().string());
+  return LoadCaseDocument(LoadVehicleDocument(toml), toml.stem().string());
 }
 
 VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name) {

@@ -49,7 +49,8 @@ struct LoadedCase {
 };
 
 /// Reads and checks a case file (everything except the signal names' meaning;
-/// their syntax, dotted lowercase, is checked). `display_name` is the file
+/// their syntax, dotted lowercase, is checked; the campaign sections [sweep]
+/// and [montecarlo] are app/case_file.h's and left unchecked). `display_name` is the file
 /// name used in messages (default: the path as given).
 LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name = {});
 

@@ -61,13 +61,17 @@ sigma = 0.05
   return ::testing::AssertionFailure() << a << " vs " << b << " (tolerance " << tol << ")";
 }
 
-// The lift-off case and its tables in <scratch>/case, with `extra` appended.
+// The lift-off case and its tables in <scratch>/case, its campaign sections
+// replaced by `extra`.
 fs::path LiftoffCase(const std::string& extra, const std::string& folder = "case") {
   const fs::path dir = testing::ScratchDir(folder), src = fs::path(LVLIN_SOURCE_DIR) / "cases";
   for (const auto& e : fs::directory_iterator(src))
     if (e.path().filename().string().rfind("liftoff", 0) == 0 || e.path().filename() == "vega_slices.csv")
       fs::copy_file(e.path(), dir / e.path().filename());
-  std::ofstream(dir / "liftoff.toml", std::ios::app) << extra;
+  // The shipped case's own campaign sections give way to the test's.
+  std::string text = ReadText(dir / "liftoff.toml");
+  text = text.substr(0, text.find("# ---- Campaigns"));
+  std::ofstream(dir / "liftoff.toml", std::ios::trunc) << text << extra;
   return dir / "liftoff.toml";
 }
 
