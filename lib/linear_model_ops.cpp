@@ -167,6 +167,17 @@ void ValidateLinearModel(const LinearModel& model, const std::string& source) {
   CheckFinite(model.D, "D", source);
 }
 
+void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,
+                     const InputLocation& where) {
+  const std::string shape = name + " is " + std::to_string(rows) + "x" + std::to_string(cols);
+  const std::string limit = ", more than lvlin's limit of " + std::to_string(kMaxReaderSize) + " ";
+  if (rows > kMaxReaderSize) throw InputError(where, shape + limit + "rows per matrix");
+  if (cols > kMaxReaderSize) throw InputError(where, shape + limit + "columns per matrix");
+  if (entries_stored || rows * cols <= kMaxReaderSize) return;
+  throw InputError(where, shape + " (" + std::to_string(rows * cols) + " entries, sparse)" + limit +
+                              "entries per matrix not stored entry by entry");
+}
+
 void FillDefaultNames(LinearModel& model) {
   auto fill = [](std::vector<std::string>& names, std::vector<std::string>& units, Eigen::Index count,
                  const char* letter) {

@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "lib/errors.h"
 #include "lib/linear_model.h"
 
 namespace lvlin {
@@ -46,6 +47,22 @@ namespace lvlin {
 /// Indices in messages are 1-based, as users and MATLAB count.
 /// Throws InputError at the first problem found, in the order above.
 void ValidateLinearModel(const LinearModel& model, const std::string& source);
+
+/// Size limit of the model readers (.mat, Matrix Market, JSON): a header may
+/// claim at most this many rows or columns for one matrix (each becomes a
+/// named signal or state), nor this many entries for a matrix whose entries
+/// the file does not all store (sparse forms, converted to dense), so a
+/// malformed header cannot make lvlin allocate terabytes.
+inline constexpr long long kMaxReaderSize = 100'000'000;
+
+/// Throws InputError at `where` if a `rows` x `cols` matrix called `name`
+/// breaks kMaxReaderSize; `entries_stored`: the file holds every entry (so
+/// only rows and columns are limited). Messages:
+///   "A is 200000000x0, more than lvlin's limit of 100000000 rows per matrix"
+///   "A is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit
+///    of 100000000 entries per matrix not stored entry by entry"
+void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,
+                     const InputLocation& where);
 
 /// Fills every *empty* name list with the defaults x1..xn, u1..um, y1..yp and
 /// every empty unit list with n/m/p empty strings (unit unknown), as other
