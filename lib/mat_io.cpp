@@ -7,10 +7,12 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "lib/errors.h"
 #include "lib/linear_model_ops.h"
+#include "lib/mat5_layout.h"
 #include "lib/version.h"
 
 namespace lvlin {
@@ -194,30 +196,161 @@ size_t NumElements(const matvar_t* v) {
   return n;
 }
 
-Eigen::MatrixXd ReadDouble(mat_t* mat, const char* name, const fs::path& path) {
+std::string VarText(const char* name) { return std::string("variable '") + name + "'"; }
+
+bool IsIntegerClass(matio_classes c) {
+  return c == MAT_C_INT8 || c == MAT_C_UINT8 || c == MAT_C_INT16 || c == MAT_C_UINT16 || c == MAT_C_INT32 ||
+         c == MAT_C_UINT32 || c == MAT_C_INT64 || c == MAT_C_UINT64;
+}
+
+// A matrix of real numbers: 2-D, not complex, double, integer, logical or sparse.
+void CheckMatrixVar(const matvar_t* v, const char* name, const fs::path& path) {
+  if (v->rank != 2)
+    Fail(path, VarText(name) + " has " + std::to_string(v->rank) + " dimensions, must be a matrix");
+  if (v->isComplex) Fail(path, VarText(name) + " is complex, must be real double");
+  if (v->class_type != MAT_C_DOUBLE && v->class_type != MAT_C_SPARSE && !IsIntegerClass(v->class_type))
+    Fail(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
+}
+
+// Header of variable `name` only: nothing of its data is allocated yet.
+MatVar ReadVarInfo(mat_t* mat, const char* name, const fs::path& path) {
+  MatVar info(Mat_VarReadInfo(mat, name));
+  CheckNotDamaged(path);
+  if (!info) Fail(path, std::string("no variable '") + name + "'");
+  CheckMatrixVar(info.get(), name, path);
+  return info;
+}
+
+// ---- numbers of any integer class as doubles (as MATLAB's double(x)) --------
+
+struct Conversion {
+  size_t bad = SIZE_MAX;  // index of the first value without an exact double
+  std::string bad_text;
+};
+
+template <class T>
+bool RoundTrips(T x, double d) {
+  if constexpr (sizeof(T) < 8 || std::is_floating_point_v<T>) {
+    return true;
+  } else {
+    const double limit = std::is_signed_v<T> ? 0x1p63 : 0x1p64;
+    return d < limit && static_cast<T>(d) == x;
+  }
+}
+
+template <class T>
+Conversion ConvertAll(const void* data, size_t count, double* out) {
+  const T* in = static_cast<const T*>(data);
+  for (size_t k = 0; k < count; ++k) {
+    out[k] = static_cast<double>(in[k]);
+    if (!RoundTrips(in[k], out[k])) return {k, std::to_string(in[k])};
+  }
+  return {};
+}
+
+// Values of matio type `type` into `out`; false for a type that is not a
+// real double or integer.
+bool ConvertValues(const void* data, matio_types type, size_t count, double* out, Conversion& result) {
+  switch (type) {
+    case MAT_T_DOUBLE: result = ConvertAll<double>(data, count, out); return true;
+    case MAT_T_INT8: result = ConvertAll<mat_int8_t>(data, count, out); return true;
+    case MAT_T_UINT8: result = ConvertAll<mat_uint8_t>(data, count, out); return true;
+    case MAT_T_INT16: result = ConvertAll<mat_int16_t>(data, count, out); return true;
+    case MAT_T_UINT16: result = ConvertAll<mat_uint16_t>(data, count, out); return true;
+    case MAT_T_INT32: result = ConvertAll<mat_int32_t>(data, count, out); return true;
+    case MAT_T_UINT32: result = ConvertAll<mat_uint32_t>(data, count, out); return true;
+    case MAT_T_INT64: result = ConvertAll<mat_int64_t>(data, count, out); return true;
+    case MAT_T_UINT64: result = ConvertAll<mat_uint64_t>(data, count, out); return true;
+    default: return false;
+  }
+}
+
+[[noreturn]] void FailInexact(const fs::path& path, const char* name, const std::string& entry, const std::string& value,
+                              const matvar_t* v) {
+  Fail(path, VarText(name) + ": " + name + entry + " = " + value + " (" + ClassName(v) +
+                 ") is not exactly representable as a double");
+}
+
+std::string EntryText(Eigen::Index i, Eigen::Index j) {
+  return "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ")";
+}
+
+Eigen::MatrixXd DenseToDouble(const matvar_t* v, const char* name, const fs::path& path) {
+  const auto rows = static_cast<Eigen::Index>(v->dims[0]), cols = static_cast<Eigen::Index>(v->dims[1]);
+  Eigen::MatrixXd m(rows, cols);
+  Conversion c;
+  if (!ConvertValues(v->data, v->data_type, static_cast<size_t>(m.size()), m.data(), c))
+    Fail(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
+  if (c.bad != SIZE_MAX)
+    FailInexact(path, name, EntryText(static_cast<Eigen::Index>(c.bad) % rows, static_cast<Eigen::Index>(c.bad) / rows),
+                c.bad_text, v);
+  return m;
+}
+
+// ---- sparse (compressed columns) ---------------------------------------------
+
+// Column pointers: cols + 1 of them, from 0, never decreasing, within the
+// row indices and values the file holds.
+void CheckColumnPointers(const mat_sparse_t& sp, Eigen::Index cols, const char* name, const fs::path& path) {
+  const auto needed = static_cast<size_t>(cols) + 1;
+  if (sp.njc < needed || !sp.jc)
+    Fail(path, VarText(name) + ": sparse matrix has " + Counted(sp.njc, "column pointer") + " for " +
+                   Counted(cols, "column") + " (needs " + std::to_string(needed) + ")");
+  if (sp.jc[0] != 0) Fail(path, VarText(name) + ": sparse column pointers start at " + std::to_string(sp.jc[0]) + ", must start at 0");
+  for (size_t j = 0; j + 1 < needed; ++j)
+    if (sp.jc[j + 1] < sp.jc[j])
+      Fail(path, VarText(name) + ": sparse column pointers decrease at column " + std::to_string(j + 1) + " (" +
+                     std::to_string(sp.jc[j]) + ", then " + std::to_string(sp.jc[j + 1]) + ")");
+  const size_t entries = sp.jc[needed - 1];
+  if (entries > sp.nir || entries > sp.ndata)
+    Fail(path, VarText(name) + ": sparse column pointers claim " + Counted(static_cast<long long>(entries), "entry", "entries") +
+                   ", the file holds " + Counted(sp.nir, "row index", "row indices") + " and " + Counted(sp.ndata, "value"));
+}
+
+void CheckRowIndices(const mat_sparse_t& sp, Eigen::Index rows, Eigen::Index cols, const char* name,
+                     const fs::path& path) {
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (mat_uint32_t k = sp.jc[j]; k < sp.jc[j + 1]; ++k)
+      if (static_cast<Eigen::Index>(sp.ir[k]) >= rows)
+        Fail(path, VarText(name) + ": sparse row index " + std::to_string(sp.ir[k] + 1ull) + " (column " +
+                       std::to_string(j + 1) + ") is out of range 1.." + std::to_string(rows));
+}
+
+Eigen::MatrixXd SparseToDouble(const matvar_t* v, const char* name, const fs::path& path) {
+  const auto rows = static_cast<Eigen::Index>(v->dims[0]), cols = static_cast<Eigen::Index>(v->dims[1]);
+  const auto& sp = *static_cast<const mat_sparse_t*>(v->data);
+  CheckColumnPointers(sp, cols, name, path);
+  CheckRowIndices(sp, rows, cols, name, path);
+  const size_t entries = sp.jc[cols];
+  std::vector<double> x(entries);
+  Conversion c;
+  if (entries > 0 && (!sp.data || !ConvertValues(sp.data, v->data_type, entries, x.data(), c)))
+    Fail(path, VarText(name) + " is a sparse matrix of an unsupported type, must be real double or logical");
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(rows, cols);
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (mat_uint32_t k = sp.jc[j]; k < sp.jc[j + 1]; ++k) {
+      if (k == c.bad) FailInexact(path, name, EntryText(sp.ir[k], j), c.bad_text, v);
+      m(static_cast<Eigen::Index>(sp.ir[k]), j) = x[k];
+    }
+  return m;
+}
+
+// A real matrix, converted to double. The header is checked before libmatio
+// allocates anything; `layout_checked`: CheckMat5Layout vouched that every
+// dense entry is in the file.
+Eigen::MatrixXd ReadDouble(mat_t* mat, const char* name, const fs::path& path, bool layout_checked) {
+  const MatVar info = ReadVarInfo(mat, name, path);
+  const bool sparse = info->class_type == MAT_C_SPARSE;
+  CheckReaderSize(static_cast<long long>(info->dims[0]), static_cast<long long>(info->dims[1]),
+                  layout_checked && !sparse, name, InputLocation{path.string(), std::nullopt, {}});
   MatVar v(Mat_VarRead(mat, name));
   CheckNotDamaged(path);
   if (!v) Fail(path, std::string("no variable '") + name + "'");
-  if (v->rank != 2)
-    Fail(path, std::string("variable '") + name + "' has " + std::to_string(v->rank) + " dimensions, must be a matrix");
+  CheckMatrixVar(v.get(), name, path);
   const auto rows = static_cast<Eigen::Index>(v->dims[0]), cols = static_cast<Eigen::Index>(v->dims[1]);
-  const bool sparse = v->class_type == MAT_C_SPARSE;
-  if (v->isComplex) Fail(path, std::string("variable '") + name + "' is complex, must be real double");
-  if (v->isLogical || (v->class_type != MAT_C_DOUBLE && !(sparse && v->data_type == MAT_T_DOUBLE)))
-    Fail(path, std::string("variable '") + name + "' is " + ClassName(v.get()) + ", must be real double");
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(rows, cols);
-  if (rows * cols == 0) return m;
-  if (!v->data) Fail(path, std::string("variable '") + name + "' has no data");
-  if (sparse) {
-    const auto* sp = static_cast<const mat_sparse_t*>(v->data);
-    const auto* x = static_cast<const double*>(sp->data);
-    for (Eigen::Index j = 0; j < cols && static_cast<mat_uint32_t>(j) + 1 < sp->njc; ++j)
-      for (mat_uint32_t k = sp->jc[j]; k < sp->jc[j + 1] && k < sp->ndata && k < sp->nir; ++k)
-        m(static_cast<Eigen::Index>(sp->ir[k]), j) = x[k];
-    return m;
-  }
-  std::copy_n(static_cast<const double*>(v->data), rows * cols, m.data());
-  return m;
+  if (rows * cols == 0) return Eigen::MatrixXd::Zero(rows, cols);
+  if (!v->data) Fail(path, VarText(name) + " has no data");
+  return sparse ? SparseToDouble(v.get(), name, path) : DenseToDouble(v.get(), name, path);
 }
 
 // Text of a char array (a row), or of row `row` of a char matrix.
@@ -333,6 +466,9 @@ LinearModel ReadMat(const fs::path& path) {
     std::string why = matio_last_message.empty() ? std::string() : ": " + matio_last_message;
     Fail(path, "not a MATLAB .mat file (or unreadable)" + why);
   }
+  // Layout first: libmatio allocates whatever a header claims.
+  const bool layout_checked = Mat_GetVersion(mat.get()) == MAT_FT_MAT5;
+  if (layout_checked) CheckMat5Layout(path);
   // A scan over every variable header finds a truncated last variable, which
   // reading it by name would not (libmatio then reads short data silently).
   while (MatVar info{Mat_VarReadNextInfo(mat.get())}) {
@@ -340,10 +476,10 @@ LinearModel ReadMat(const fs::path& path) {
   CheckNotDamaged(path);
   Mat_Rewind(mat.get());
   LinearModel model;
-  model.A = ReadDouble(mat.get(), "A", path);
-  model.B = ReadDouble(mat.get(), "B", path);
-  model.C = ReadDouble(mat.get(), "C", path);
-  model.D = ReadDouble(mat.get(), "D", path);
+  model.A = ReadDouble(mat.get(), "A", path, layout_checked);
+  model.B = ReadDouble(mat.get(), "B", path, layout_checked);
+  model.C = ReadDouble(mat.get(), "C", path, layout_checked);
+  model.D = ReadDouble(mat.get(), "D", path, layout_checked);
   // Other tools write D = [] for "no feed-through".
   if (model.D.size() == 0)
     model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());

@@ -27,6 +27,10 @@
 //    units to "" (see FillDefaultNames);
 //  - D empty (e.g. D = [], 0x0): D = zeros(p, m);
 //  - sparse double matrices (converted to dense);
+//  - integer classes (int8..uint64) and logical, dense or sparse, converted
+//    exactly to double as MATLAB's ss() does (scipy writes numpy int64
+//    arrays as int64); a value without an exact double (|x| > 2^53, odd) is
+//    refused;
 //  - name lists as cell arrays of char (column or row) or as a char matrix
 //    (one name per row, trailing blanks removed);
 //  - level 7.3 (HDF5) files when libmatio was built with HDF5.
@@ -34,11 +38,17 @@
 //     "model.mat: no such file"
 //     "model.mat: not a MATLAB .mat file (or unreadable): <libmatio's reason>"
 //     "model.mat: no variable 'B'"
-//     "model.mat: variable 'A' is single, must be real double"
+//     "model.mat: variable 'A' is single, must be real double, integer or logical"
 //     "model.mat: variable 'A' is complex, must be real double"
 //     "model.mat: variable 'A' has 3 dimensions, must be a matrix"
 //     "model.mat: variable 'StateName' is double, must be a cell array of char"
 //     "model.mat: StateName has 3 entries for 4 states"
+//     "model.mat: variable 'A': sparse row index 6 (column 2) is out of range 1..2"
+//     "model.mat: variable 'A': sparse column pointers decrease at column 2 (3, then 1)"
+//     "model.mat: variable 'B': B(2,1) = 9007199254740993 (int64) is not exactly representable as a double"
+// Before libmatio reads anything, the layout of a level 5 file is checked
+// (lib/mat5_layout.h: data shorter than a header says, huge dimensions) and
+// sizes are limited as CheckReaderSize() says (lib/linear_model_ops.h).
 // and every ValidateLinearModel() message (non-square A, NaN entries, ...).
 // Provenance.source of the result is the stored source, or `path` when the
 // file has none.

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "lib/mat_io.h"
 #include "tests/lib/io_test_util.h"
@@ -22,12 +23,13 @@ using namespace lvlin::testing;
 // Writes a .mat file variable by variable, as another tool would.
 class RawMat {
  public:
-  explicit RawMat(const fs::path& path, mat_ft version = MAT_FT_MAT5)
-      : mat_(Mat_CreateVer(path.c_str(), nullptr, version)) {}
+  explicit RawMat(const fs::path& path, mat_ft version = MAT_FT_MAT5,
+                  matio_compression compression = MAT_COMPRESSION_NONE)
+      : mat_(Mat_CreateVer(path.c_str(), nullptr, version)), compression_(compression) {}
   ~RawMat() { Mat_Close(mat_); }
   void Put(matvar_t* v) {
     ASSERT_NE(v, nullptr);
-    ASSERT_EQ(Mat_VarWrite(mat_, v, MAT_COMPRESSION_NONE), 0);
+    ASSERT_EQ(Mat_VarWrite(mat_, v, compression_), 0);
     Mat_VarFree(v);
   }
   void Double(const char* name, const Eigen::MatrixXd& m) {
@@ -50,6 +52,43 @@ class RawMat {
 
  private:
   mat_t* mat_;
+  matio_compression compression_;
+};
+
+// A MAT5 file byte by byte (little-endian), for headers libmatio never writes.
+class HandMat {
+ public:
+  static std::string U32(std::uint32_t x) { return std::string(reinterpret_cast<const char*>(&x), 4); }
+  static std::string Padded(std::string s) { return s + std::string((8 - s.size() % 8) % 8, '\0'); }
+  /// A data element: tag (type, byte count) and the bytes, padded to 8.
+  static std::string Data(std::uint32_t type, const std::string& bytes) {
+    return U32(type) + U32(static_cast<std::uint32_t>(bytes.size())) + Padded(bytes);
+  }
+  static std::string Doubles(std::initializer_list<double> xs) {
+    std::string out;
+    for (double x : xs) out += std::string(reinterpret_cast<const char*>(&x), 8);
+    return Data(9, out);  // miDOUBLE
+  }
+  static std::string Ints(std::initializer_list<std::uint32_t> xs) {
+    std::string out;
+    for (std::uint32_t x : xs) out += U32(x);
+    return Data(5, out);  // miINT32
+  }
+  /// A miMATRIX element of class `cls` (6 double, 5 sparse, 1 cell) whose
+  /// data elements (after flags, dims and name) are `body`.
+  static std::string Matrix(std::uint32_t cls, std::initializer_list<std::uint32_t> dims, const std::string& name,
+                            const std::string& body) {
+    std::string dim_bytes;
+    for (std::uint32_t d : dims) dim_bytes += U32(d);
+    const std::string e = Data(6, U32(cls) + U32(0)) + Data(5, dim_bytes) + Data(1, name) + body;
+    return U32(14) + U32(static_cast<std::uint32_t>(e.size())) + e;
+  }
+  static void Write(const fs::path& file, const std::string& elements) {
+    std::string header(116, ' ');
+    header.replace(0, 10, "MATLAB 5.0");
+    header += std::string(8, '\0') + std::string("\x00\x01IM", 4);
+    std::ofstream(file, std::ios::binary) << header << elements;
+  }
 };
 
 const Eigen::MatrixXd kA{{0, 1}, {-4, -0.4}}, kB{{0}, {1}}, kC{{1, 0}};
@@ -271,7 +310,7 @@ TEST(MatIo, WrongClassesRejected) {
     raw.Put(Mat_VarCreate("A", MAT_C_SINGLE, MAT_T_SINGLE, 2, dims, a, 0));
   }
   ExpectInputError([&] { ReadMat(dir / "single.mat"); },
-                   (dir / "single.mat").string() + ": variable 'A' is single, must be real double");
+                   (dir / "single.mat").string() + ": variable 'A' is single, must be real double, integer or logical");
   {
     RawMat raw(dir / "complex.mat");
     raw.Double("A", kA);
@@ -290,8 +329,8 @@ TEST(MatIo, WrongClassesRejected) {
     size_t dims[2] = {1, 2};
     raw.Put(Mat_VarCreate("C", MAT_C_INT32, MAT_T_INT32, 2, dims, c, 0));
   }
-  ExpectInputError([&] { ReadMat(dir / "int.mat"); },
-                   (dir / "int.mat").string() + ": variable 'C' is int32, must be real double");
+  // int32 C is read (see IntegerAndLogicalClassesConvertExactly); the file lacks D.
+  ExpectInputError([&] { ReadMat(dir / "int.mat"); }, (dir / "int.mat").string() + ": no variable 'D'");
   {
     RawMat raw(dir / "cube.mat");
     double a[8] = {};
@@ -343,6 +382,138 @@ TEST(MatIo, WriterRefusesMalformedModel) {
   const fs::path file = Scratch("mat_refuse") / "m.mat";
   ExpectInputError([&] { WriteMat(m, file); }, file.string() + ": B(2,1) is NaN");
   EXPECT_FALSE(fs::exists(file));
+}
+
+// ---- malformed files (found with AddressSanitizer and a corpus) --------------
+
+void PutSparse(RawMat& raw, const char* name, std::vector<mat_uint32_t> ir, std::vector<mat_uint32_t> jc,
+               std::vector<double> x, size_t rows, size_t cols) {
+  mat_sparse_t sp{};
+  sp.nzmax = static_cast<mat_uint32_t>(x.size()), sp.ir = ir.data(), sp.nir = static_cast<mat_uint32_t>(ir.size());
+  sp.jc = jc.data(), sp.njc = static_cast<mat_uint32_t>(jc.size());
+  sp.ndata = static_cast<mat_uint32_t>(x.size()), sp.data = x.data();
+  size_t dims[2] = {rows, cols};
+  raw.Put(Mat_VarCreate(name, MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp, MAT_F_DONT_COPY_DATA));
+}
+
+TEST(MatIo, SparseRowIndexOutOfRangeRefused) {
+  const fs::path file = Scratch("mat_sparse_row") / "m.mat";
+  {
+    RawMat raw(file);
+    PutSparse(raw, "A", {1, 0, 5}, {0, 1, 3}, {-4, 1, -0.4}, 2, 2);  // row 6 of a 2x2
+    raw.Double("B", kB);
+    raw.Double("C", kC);
+    raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
+  }
+  ExpectInputError([&] { ReadMat(file); },
+                   file.string() + ": variable 'A': sparse row index 6 (column 2) is out of range 1..2");
+}
+
+TEST(MatIo, SparseDecreasingColumnPointersRefused) {
+  const fs::path file = Scratch("mat_sparse_jc") / "m.mat";
+  {
+    RawMat raw(file);
+    PutSparse(raw, "A", {1, 0, 1}, {0, 3, 1}, {-4, 1, -0.4}, 2, 2);
+    raw.Double("B", kB);
+    raw.Double("C", kC);
+    raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
+  }
+  ExpectInputError([&] { ReadMat(file); },
+                   file.string() + ": variable 'A': sparse column pointers decrease at column 2 (3, then 1)");
+  {
+    RawMat raw(file);
+    PutSparse(raw, "A", {1, 0, 1}, {0, 1, 4}, {-4, 1, -0.4}, 2, 2);  // 4 entries claimed, 3 stored
+    raw.Double("B", kB);
+  }
+  ExpectInputError([&] { ReadMat(file); }, file.string() +
+                                              ": variable 'A': sparse column pointers claim 4 entries, the file "
+                                              "holds 3 row indices and 3 values");
+}
+
+TEST(MatIo, DataShorterThanHeaderRefused) {
+  const fs::path file = Scratch("mat_short_data") / "m.mat";
+  // A says 2x2 but holds 2 doubles; B follows, whose bytes libmatio read as A's.
+  HandMat::Write(file, HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1})) +
+                           HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})));
+  ExpectInputError([&] { ReadMat(file); },
+                   file.string() + ": variable 'A': 2x2 double needs 32 bytes of data, the file holds 16");
+}
+
+TEST(MatIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
+  const fs::path dir = Scratch("mat_huge");
+  HandMat::Write(dir / "dense.mat", HandMat::Matrix(6, {100000, 100000}, "A", HandMat::Doubles({0, 1})));
+  ExpectInputError([&] { ReadMat(dir / "dense.mat"); },
+                   (dir / "dense.mat").string() +
+                       ": variable 'A': 100000x100000 double needs 80000000000 bytes of data, the file holds 16");
+  // A sparse header holds only its entries; the dense model would not fit.
+  HandMat::Write(dir / "sparse.mat", HandMat::Matrix(5, {100000, 100000}, "A",
+                                                     HandMat::Ints({0}) + HandMat::Ints({0, 1}) +
+                                                         HandMat::Doubles({1})));
+  ExpectInputError([&] { ReadMat(dir / "sparse.mat"); },
+                   (dir / "sparse.mat").string() +
+                       ": A is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of 100000000 "
+                       "entries per matrix not stored entry by entry");
+  // 0 x 10^9 holds no entry at all but would be 10^9 named inputs.
+  HandMat::Write(dir / "wide.mat", HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1, -4, -0.4})) +
+                                       HandMat::Matrix(6, {0, 1000000000}, "B", HandMat::Data(9, "")));
+  ExpectInputError([&] { ReadMat(dir / "wide.mat"); },
+                   (dir / "wide.mat").string() +
+                       ": B is 0x1000000000, more than lvlin's limit of 100000000 columns per matrix");
+  // A cell array of 10^9 names in 0 bytes.
+  HandMat::Write(dir / "cell.mat", HandMat::Matrix(1, {1000000000, 1}, "StateName", ""));
+  ExpectInputError([&] { ReadMat(dir / "cell.mat"); },
+                   (dir / "cell.mat").string() +
+                       ": variable 'StateName': 1000000000x1 cell needs at least 8000000000 bytes of data, the "
+                       "file holds 0");
+}
+
+TEST(MatIo, CompressedVariablesPassTheLayoutCheck) {
+  const fs::path file = Scratch("mat_zlib") / "m.mat";
+  {
+    RawMat raw(file, MAT_FT_MAT5, MAT_COMPRESSION_ZLIB);
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    size_t dims[2] = {2, 1};
+    matvar_t* cells[2] = {RawMat::Utf8(nullptr, "aero.alpha"), RawMat::Utf8(nullptr, "body.rate.q")};
+    raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
+  }
+  const LinearModel m = ReadMat(file);
+  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"aero.alpha", "body.rate.q"}));
+}
+
+TEST(MatIo, IntegerAndLogicalClassesConvertExactly) {
+  // As scipy.io.savemat writes numpy int64 arrays, and MATLAB logical/intN.
+  const fs::path file = Scratch("mat_int") / "m.mat";
+  {
+    RawMat raw(file);
+    mat_int64_t a[4] = {0, -4, 1, -9007199254740992LL};  // -2^53: exact
+    size_t dims[2] = {2, 2};
+    raw.Put(Mat_VarCreate("A", MAT_C_INT64, MAT_T_INT64, 2, dims, a, 0));
+    mat_uint8_t b[2] = {0, 1};
+    size_t bdims[2] = {2, 1};
+    raw.Put(Mat_VarCreate("B", MAT_C_UINT8, MAT_T_UINT8, 2, bdims, b, MAT_F_LOGICAL));
+    mat_uint64_t c[2] = {18446744073709549568ULL, 0};  // 2^64 - 2048: exact
+    size_t cdims[2] = {1, 2};
+    raw.Put(Mat_VarCreate("C", MAT_C_UINT64, MAT_T_UINT64, 2, cdims, c, 0));
+    mat_int16_t d[1] = {-3};
+    size_t ddims[2] = {1, 1};
+    raw.Put(Mat_VarCreate("D", MAT_C_INT16, MAT_T_INT16, 2, ddims, d, 0));
+  }
+  const LinearModel m = ReadMat(file);
+  EXPECT_EQ(m.A, (Eigen::MatrixXd{{0, 1}, {-4, -9007199254740992.0}}));
+  EXPECT_EQ(m.B, kB);
+  EXPECT_EQ(m.C, (Eigen::MatrixXd{{18446744073709549568.0, 0}}));
+  EXPECT_EQ(m.D, Eigen::MatrixXd::Constant(1, 1, -3));
+  {
+    RawMat raw(file);
+    raw.Double("A", kA);
+    mat_int64_t b[2] = {0, 9007199254740993LL};  // 2^53 + 1: no double
+    size_t dims[2] = {2, 1};
+    raw.Put(Mat_VarCreate("B", MAT_C_INT64, MAT_T_INT64, 2, dims, b, 0));
+  }
+  ExpectInputError([&] { ReadMat(file); },
+                   file.string() +
+                       ": variable 'B': B(2,1) = 9007199254740993 (int64) is not exactly representable as a double");
 }
 
 #if defined(LVLIN_OCTAVE_CLI) || defined(LVLIN_PYTHON_SCIPY)
