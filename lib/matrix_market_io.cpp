@@ -2,6 +2,8 @@
 
 #include <cholmod.h>
 
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "lib/errors.h"
 #include "lib/json_io.h"
@@ -91,50 +94,190 @@ void WriteDense(const Eigen::MatrixXd& m, const fs::path& file) {
   if (std::fclose(f.release()) != 0) throw std::runtime_error(file.string() + ": write failed");
 }
 
+// ---- pre-scan: the file's structure, with line numbers, before CHOLMOD ----
+//
+// cholmod_read_matrix allocates what the size line declares, reports a bad
+// entry without its line, and leaks its matrix when it refuses a file that
+// ends early. The scan below reads the text once (storing nothing), so every
+// structural problem is an InputError naming the line, and CHOLMOD only ever
+// parses a file whose entries match its header.
+
+[[noreturn]] void FailAt(const fs::path& file, int line, const std::string& message) {
+  throw InputError(InputLocation{file.string(), line, {}}, message);
+}
+
+struct MtxHeader {
+  bool coordinate = true;  // a file without banner is CHOLMOD's triplet form
+  int values_per_entry = 1;  // 0 for pattern, 2 for complex
+  std::string symmetry = "general";
+  long long rows = 0, cols = 0, declared = 0;  // declared entries
+  int size_line = 0;
+};
+
+std::vector<std::string> Words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) {
+    for (char& c : w) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    words.push_back(w);
+  }
+  return words;
+}
+
+bool ParseCount(const std::string& text, long long& value) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && ptr == text.data() + text.size() && value >= 0;
+}
+
+// Data or size line: neither blank nor a '%' comment.
+bool IsDataLine(const std::string& line) {
+  const auto first = line.find_first_not_of(" \t\r");
+  return first != std::string::npos && line[first] != '%';
+}
+
+void ReadBanner(const std::string& line, MtxHeader& h) {
+  const std::vector<std::string> w = Words(line);
+  if (w.empty() || w[0] != "%%matrixmarket") return;
+  if (w.size() > 2) h.coordinate = w[2] == "coordinate";
+  if (w.size() > 3) h.values_per_entry = w[3] == "pattern" ? 0 : w[3] == "complex" ? 2 : 1;
+  if (w.size() > 4) h.symmetry = w[4];
+}
+
+// Entries an array file holds for its size and symmetry.
+long long ArrayEntries(const MtxHeader& h) {
+  if (h.symmetry == "symmetric" || h.symmetry == "hermitian") return h.rows * (h.rows + 1) / 2;
+  if (h.symmetry == "skew-symmetric") return h.rows * (h.rows - 1) / 2;
+  return h.rows * h.cols;
+}
+
+// The size line "rows cols [entries]"; false if it is not one (CHOLMOD says why).
+bool ReadSizeLine(const std::string& line, int line_no, const fs::path& file, MtxHeader& h) {
+  const std::vector<std::string> w = Words(line);
+  const size_t needed = h.coordinate ? 3 : 2;
+  if (w.size() < needed || !ParseCount(w[0], h.rows) || !ParseCount(w[1], h.cols)) return false;
+  if (h.coordinate && !ParseCount(w[2], h.declared)) return false;
+  h.size_line = line_no;
+  CheckReaderSize(h.rows, h.cols, !h.coordinate, "the matrix", InputLocation{file.string(), line_no, {}});
+  if (!h.coordinate) h.declared = ArrayEntries(h);
+  return true;
+}
+
+std::string EntriesText(long long n) { return std::to_string(n) + (n == 1 ? " entry" : " entries"); }
+
+// Values of an entry (words from `first` on) are numbers.
+void CheckValues(const std::vector<std::string>& w, size_t first, int line_no, const fs::path& file) {
+  for (size_t k = first; k < w.size(); ++k) {
+    const char* b = w[k].data() + (w[k].front() == '+' ? 1 : 0);
+    const char* e = w[k].data() + w[k].size();
+    double x = 0;
+    const auto [ptr, ec] = std::from_chars(b, e, x);
+    if (ptr != e || (ec != std::errc() && ec != std::errc::result_out_of_range))
+      FailAt(file, line_no, "'" + w[k] + "' is not a number");
+  }
+}
+
+void CheckArrayEntry(const std::string& line, int line_no, const fs::path& file, const MtxHeader& h) {
+  const std::vector<std::string> w = Words(line);
+  if (w.size() != static_cast<size_t>(h.values_per_entry))
+    FailAt(file, line_no, "expected " + std::string(h.values_per_entry == 2 ? "'value imaginary'" : "one value") +
+                              " per line, got '" + line + "'");
+  CheckValues(w, 0, line_no, file);
+}
+
+// One coordinate entry "i j [value...]": indices within the declared size.
+void CheckCoordinateEntry(const std::string& line, int line_no, const fs::path& file, const MtxHeader& h) {
+  const std::vector<std::string> w = Words(line);
+  long long i = 0, j = 0;
+  if (w.size() < 2 + static_cast<size_t>(h.values_per_entry) || !ParseCount(w[0], i) || !ParseCount(w[1], j))
+    FailAt(file, line_no, "expected 'row column" + std::string(h.values_per_entry ? " value" : "") +
+                              (h.values_per_entry == 2 ? " imaginary" : "") + "', got '" + line + "'");
+  if (i < 1 || i > h.rows)
+    FailAt(file, line_no, "row index " + std::to_string(i) + " out of range 1.." + std::to_string(h.rows) +
+                              " (size on line " + std::to_string(h.size_line) + ")");
+  if (j < 1 || j > h.cols)
+    FailAt(file, line_no, "column index " + std::to_string(j) + " out of range 1.." + std::to_string(h.cols) +
+                              " (size on line " + std::to_string(h.size_line) + ")");
+  CheckValues(w, 2, line_no, file);
+}
+
+void ScanMatrixMarket(const fs::path& file) {
+  std::ifstream in(file);
+  MtxHeader h;
+  long long entries = 0;
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (line_no == 1) ReadBanner(line, h);
+    if (!IsDataLine(line)) continue;
+    if (h.size_line == 0) {
+      if (!ReadSizeLine(line, line_no, file, h)) return;
+      continue;
+    }
+    if (++entries > h.declared)
+      FailAt(file, line_no, "entry " + std::to_string(entries) + " is one more than the " +
+                                EntriesText(h.declared) + " the size line (line " + std::to_string(h.size_line) +
+                                ") declares");
+    if (h.coordinate) CheckCoordinateEntry(line, line_no, file, h);
+    if (!h.coordinate) CheckArrayEntry(line, line_no, file, h);
+  }
+  if (h.size_line != 0 && entries < h.declared)
+    FailAt(file, line_no, "the file ends after " + EntriesText(entries) + ", the size line (line " +
+                              std::to_string(h.size_line) + ") declares " + std::to_string(h.declared));
+}
+
+// ---- reading through CHOLMOD ------------------------------------------------
+
+// Frees what cholmod_read_matrix returns, whatever happens next.
+struct CholmodFree {
+  cholmod_common* common;
+  void operator()(cholmod_dense* d) const { cholmod_free_dense(&d, common); }
+  void operator()(cholmod_sparse* s) const { cholmod_free_sparse(&s, common); }
+  void operator()(cholmod_triplet* t) const { cholmod_free_triplet(&t, common); }
+};
+template <class T>
+using CholmodPtr = std::unique_ptr<T, CholmodFree>;
+
+Eigen::MatrixXd DenseToEigen(const cholmod_dense& d, const fs::path& file) {
+  if (d.xtype != CHOLMOD_REAL) Fail(file, "complex matrix, must be real");
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(d.nrow), static_cast<Eigen::Index>(d.ncol));
+  const auto* x = static_cast<const double*>(d.x);
+  for (size_t j = 0; j < d.ncol; ++j)
+    for (size_t i = 0; i < d.nrow; ++i) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = x[i + j * d.d];
+  return m;
+}
+
+Eigen::MatrixXd SparseToEigen(const cholmod_sparse& s, const fs::path& file) {
+  if (s.xtype != CHOLMOD_REAL && s.xtype != CHOLMOD_PATTERN) Fail(file, "complex matrix, must be real");
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s.nrow), static_cast<Eigen::Index>(s.ncol));
+  const int* p = static_cast<const int*>(s.p);
+  const int* i = static_cast<const int*>(s.i);
+  const int* nz = static_cast<const int*>(s.nz);
+  const double* x = static_cast<const double*>(s.x);
+  for (size_t j = 0; j < s.ncol; ++j) {
+    const int end = s.packed ? p[j + 1] : p[j] + nz[j];
+    for (int k = p[j]; k < end; ++k)
+      m(i[k], static_cast<Eigen::Index>(j)) += s.xtype == CHOLMOD_PATTERN ? 1.0 : x[k];
+  }
+  return m;
+}
+
 Eigen::MatrixXd ReadMatrix(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) Fail(file, "no such file");
   std::unique_ptr<FILE, FileCloser> f(std::fopen(file.c_str(), "r"));
   if (!f) Fail(file, "cannot open file");
+  ScanMatrixMarket(file);
   Cholmod cm;
   int mtype = 0;
   // prefer = 1: a symmetric sparse file comes back with both triangles.
   void* raw = cholmod_read_matrix(f.get(), 1, &mtype, cm.get());
   if (!raw) Fail(file, "not a Matrix Market file (CHOLMOD: " + cholmod_message + ")");
-  if (mtype == CHOLMOD_DENSE) {
-    cholmod_dense* d = static_cast<cholmod_dense*>(raw);
-    const bool real = d->xtype == CHOLMOD_REAL;
-    Eigen::MatrixXd m(static_cast<Eigen::Index>(d->nrow), static_cast<Eigen::Index>(d->ncol));
-    if (real)
-      for (size_t j = 0; j < d->ncol; ++j)
-        for (size_t i = 0; i < d->nrow; ++i)
-          m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = static_cast<const double*>(d->x)[i + j * d->d];
-    cholmod_free_dense(&d, cm.get());
-    if (!real) Fail(file, "complex matrix, must be real");
-    return m;
-  }
-  if (mtype == CHOLMOD_SPARSE) {
-    cholmod_sparse* s = static_cast<cholmod_sparse*>(raw);
-    const bool ok = s->xtype == CHOLMOD_REAL || s->xtype == CHOLMOD_PATTERN;
-    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s->nrow), static_cast<Eigen::Index>(s->ncol));
-    if (ok) {
-      const int* p = static_cast<const int*>(s->p);
-      const int* i = static_cast<const int*>(s->i);
-      const int* nz = static_cast<const int*>(s->nz);
-      const double* x = static_cast<const double*>(s->x);
-      for (size_t j = 0; j < s->ncol; ++j) {
-        const int end = s->packed ? p[j + 1] : p[j] + nz[j];
-        for (int k = p[j]; k < end; ++k)
-          m(i[k], static_cast<Eigen::Index>(j)) += s->xtype == CHOLMOD_PATTERN ? 1.0 : x[k];
-      }
-    }
-    cholmod_free_sparse(&s, cm.get());
-    if (!ok) Fail(file, "complex matrix, must be real");
-    return m;
-  }
+  const CholmodFree free{cm.get()};
+  if (mtype == CHOLMOD_DENSE) return DenseToEigen(*CholmodPtr<cholmod_dense>(static_cast<cholmod_dense*>(raw), free), file);
+  if (mtype == CHOLMOD_SPARSE)
+    return SparseToEigen(*CholmodPtr<cholmod_sparse>(static_cast<cholmod_sparse*>(raw), free), file);
   // Triplet form is only returned for prefer = 0; free it and complain.
-  cholmod_triplet* t = static_cast<cholmod_triplet*>(raw);
-  cholmod_free_triplet(&t, cm.get());
+  CholmodPtr<cholmod_triplet> t(static_cast<cholmod_triplet*>(raw), free);
   Fail(file, "unexpected Matrix Market form");
 }
 

@@ -21,6 +21,13 @@
 // Errors (InputError naming the file): "mtx/B.mtx: no such file",
 // "mtx/A.mtx: not a Matrix Market file (CHOLMOD: ...)",
 // "mtx/A.mtx: complex matrix, must be real", plus ValidateLinearModel's.
+// Before CHOLMOD reads a file, a scan checks it line by line, so a problem
+// names its line and CHOLMOD never allocates more than the file holds:
+//   "mtx/B.mtx:4: column index 3 out of range 1..2 (size on line 2)"
+//   "mtx/B.mtx:3: the file ends after 1 entry, the size line (line 2) declares 3"
+//   "mtx/B.mtx:8: entry 5 is one more than the 4 entries the size line (line 3) declares"
+//   "mtx/B.mtx:4: 'abc' is not a number"
+// and sizes are limited as CheckReaderSize() says (lib/linear_model_ops.h).
 
 #include <filesystem>
 #include <string>

@@ -177,6 +177,56 @@ TEST(MatrixMarketIo, BadInputMessages) {
                        ": dims say 0 states, 2 inputs, 1 output but the matrices have 4, 2, 3");
 }
 
+TEST(MatrixMarketIo, EntryCountsMustMatchTheSizeLine) {
+  // CHOLMOD leaked its matrix refusing short files and kept extra lines silently.
+  const fs::path dir = Scratch("mtx_counts");
+  WriteMatrixMarket(TrickyModelBelow1e308(), dir);
+  const std::string b = (dir / "B.mtx").string();
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 3\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":3: the file ends after 1 entry, the size line (line 2) declares 3");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 2\n1\n2\n3\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":5: the file ends after 3 entries, the size line (line 2) declares 8");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n% note\n4 1\n1\n2\n3\n4\n5\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":8: entry 5 is one more than the 4 entries the size line (line 3) declares");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n1 1 1\n2 2 2\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":4: entry 2 is one more than the 1 entry the size line (line 2) declares");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\nabc\n3\n4\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: 'abc' is not a number");
+}
+
+TEST(MatrixMarketIo, IndexOutOfRangeNamesTheLine) {
+  const fs::path dir = Scratch("mtx_index");
+  WriteMatrixMarket(TrickyModelBelow1e308(), dir);
+  const std::string b = (dir / "B.mtx").string();
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 2\n1 1 1\n2 3 5\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: column index 3 out of range 1..2 (size on line 2)");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n0 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: row index 0 out of range 1..4 (size on line 2)");
+}
+
+TEST(MatrixMarketIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
+  const fs::path dir = Scratch("mtx_huge");
+  WriteMatrixMarket(TrickyModelBelow1e308(), dir);
+  const std::string a = (dir / "A.mtx").string();
+  WriteText(dir / "A.mtx", "%%MatrixMarket matrix array real general\n100000 100000\n1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   a + ":3: the file ends after 1 entry, the size line (line 2) declares 10000000000");
+  WriteText(dir / "A.mtx", "%%MatrixMarket matrix coordinate real general\n4 4 1000000000000\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   a + ":3: the file ends after 1 entry, the size line (line 2) declares 1000000000000");
+  WriteText(dir / "A.mtx", "%%MatrixMarket matrix coordinate real general\n100000 100000 1\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   a + ":2: the matrix is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of "
+                       "100000000 entries per matrix not stored entry by entry");
+  WriteText(dir / "A.mtx", "%%MatrixMarket matrix array real general\n0 200000000\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   a + ":2: the matrix is 0x200000000, more than lvlin's limit of 100000000 columns per matrix");
+}
+
 // ---- CSV -------------------------------------------------------------------
 
 TEST(CsvIo, RoundTripIsBitwiseExact) {
