@@ -4,6 +4,8 @@
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "lib/errors.h"
 #include "lib/linear_model_ops.h"
@@ -38,15 +40,16 @@ json MatrixToJson(const Eigen::MatrixXd& m) {
 }
 
 // Rows of `key`, all of `cols` entries; `rows` < 0 means "take what is there".
-Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows, Eigen::Index cols,
-                               const std::string& source) {
+// Every row is checked before the matrix is allocated, so the allocation is
+// no larger than what the file lists.
+const json& RowsFromJson(const json& j, const char* key, Eigen::Index rows, Eigen::Index cols,
+                         const std::string& source) {
   if (!j.contains(key)) Fail(source, std::string("no key '") + key + "'");
   const json& a = j.at(key);
   if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of rows");
   if (rows >= 0 && static_cast<Eigen::Index>(a.size()) != rows)
     Fail(source, std::string(key) + ": has " + Counted(static_cast<long long>(a.size()), "row") + ", expected " +
                      std::to_string(rows));
-  Eigen::MatrixXd m(static_cast<Eigen::Index>(a.size()), cols);
   for (size_t i = 0; i < a.size(); ++i) {
     const json& row = a[i];
     if (!row.is_array()) Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " is not a list");
@@ -54,12 +57,20 @@ Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows
       Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " +
                        Counted(static_cast<long long>(row.size()), "entry", "entries") + ", expected " +
                        std::to_string(cols));
-    for (size_t k = 0; k < row.size(); ++k) {
-      if (!row[k].is_number())
-        Fail(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
-      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = row[k].get<double>();
-    }
   }
+  return a;
+}
+
+Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows, Eigen::Index cols,
+                               const std::string& source) {
+  const json& a = RowsFromJson(j, key, rows, cols, source);
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(a.size()), cols);
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t k = 0; k < a[i].size(); ++k) {
+      if (!a[i][k].is_number())
+        Fail(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = a[i][k].get<double>();
+    }
   return m;
 }
 
@@ -109,8 +120,83 @@ Eigen::Index DimOr(const json& j, const char* key, Eigen::Index fallback, const 
   const json& d = j.at("dims").at(key);
   if (!d.is_number_integer() || d.get<long long>() < 0)
     Fail(source, std::string("dims.") + key + ": must be a non-negative integer");
+  if (d.get<long long>() > kMaxReaderSize)
+    Fail(source, std::string("dims.") + key + ": " + std::to_string(d.get<long long>()) + " is more than lvlin's limit of " +
+                     std::to_string(kMaxReaderSize));
   return static_cast<Eigen::Index>(d.get<long long>());
 }
+
+// nlohmann's message without its "[json.exception.parse_error.101] " prefix.
+std::string WithoutExceptionId(std::string what) {
+  if (const auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != std::string::npos)
+    what = what.substr(close + 2);
+  return what;
+}
+
+// Builds the document as json::parse does and knows where it is: Path() is
+// the entry being parsed ("A(2,3)" for a matrix entry, "provenance.notes",
+// "state_names[2]"), for errors the parser throws mid-way.
+class PathTrackingSax : public nlohmann::detail::json_sax_dom_parser<json> {
+  using Base = nlohmann::detail::json_sax_dom_parser<json>;
+
+ public:
+  explicit PathTrackingSax(json& result) : Base(result, true) {}
+
+  bool null() { return Value(), Base::null(); }
+  bool boolean(bool b) { return Value(), Base::boolean(b); }
+  bool number_integer(number_integer_t x) { return Value(), Base::number_integer(x); }
+  bool number_unsigned(number_unsigned_t x) { return Value(), Base::number_unsigned(x); }
+  bool number_float(number_float_t x, const string_t& s) { return Value(), Base::number_float(x, s); }
+  bool string(string_t& s) { return Value(), Base::string(s); }
+  bool binary(binary_t& b) { return Value(), Base::binary(b); }
+  bool start_object(std::size_t n) { return Open(false), Base::start_object(n); }
+  bool key(string_t& k) { return frames_.back().key = k, Base::key(k); }
+  bool end_object() { return frames_.pop_back(), Base::end_object(); }
+  bool start_array(std::size_t n) { return Open(true), Base::start_array(n); }
+  bool end_array() { return frames_.pop_back(), Base::end_array(); }
+
+  /// The entry whose value comes next (the one that failed).
+  std::string Path() const {
+    std::string out;
+    std::vector<size_t> indices;
+    for (size_t f = 0; f < frames_.size(); ++f) {
+      const Frame& fr = frames_[f];
+      if (!fr.array) {
+        out += (out.empty() ? "" : ".") + fr.key;
+        continue;
+      }
+      // The innermost frame's next value has not started yet.
+      indices.push_back(f + 1 == frames_.size() ? fr.count : fr.count - 1);
+      const bool last_index = f + 1 == frames_.size() || !frames_[f + 1].array;
+      if (last_index) out += Indices(indices, out.size() == 1), indices.clear();
+    }
+    return out;
+  }
+
+ private:
+  struct Frame {
+    bool array = false;
+    size_t count = 0;  // values started in this array
+    std::string key;
+  };
+
+  // A matrix entry A[i][j] reads A(i+1,j+1); other lists name[i].
+  static std::string Indices(const std::vector<size_t>& k, bool matrix) {
+    if (matrix && k.size() == 2) return "(" + std::to_string(k[0] + 1) + "," + std::to_string(k[1] + 1) + ")";
+    std::string out;
+    for (size_t i : k) out += "[" + std::to_string(i) + "]";
+    return out;
+  }
+  void Value() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().count;
+  }
+  void Open(bool array) {
+    Value();
+    frames_.push_back(Frame{array, 0, {}});
+  }
+
+  std::vector<Frame> frames_;
+};
 
 }  // namespace
 
@@ -236,14 +322,18 @@ json ReadJsonFile(const fs::path& file) {
   if (fs::is_directory(file, ec)) Fail(source, "is a folder, not a JSON file");
   std::ifstream in(file);
   if (!in) Fail(source, "cannot open file");
+  json result;
+  PathTrackingSax sax(result);
   try {
-    return json::parse(in);
+    json::sax_parse(in, &sax);
   } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    if (const auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != std::string::npos)
-      what = what.substr(close + 2);  // drop nlohmann's "[json.exception.parse_error.101] "
-    Fail(source, "invalid JSON: " + what);
+    Fail(source, "invalid JSON: " + WithoutExceptionId(e.what()));
+  } catch (const json::out_of_range& e) {
+    // nlohmann throws "number overflow parsing '1e400'" (id 406) mid-parse.
+    throw InputError(InputLocation{source, std::nullopt, sax.Path()}, WithoutExceptionId(e.what()) +
+                                                                          " (beyond the range of a double)");
   }
+  return result;
 }
 
 LinearModel ReadJson(const fs::path& file) { return LinearModelFromJson(ReadJsonFile(file), file.string()); }

@@ -25,6 +25,8 @@
 //   "model.json: A: row 2 has 3 entries, expected 4"
 //   "model.json: A(2,3) is not a number"
 //   "model.json: state_names: must be a list of strings"
+//   "model.json: A(2,1): number overflow parsing '1e400' (beyond the range of a double)"
+//   "model.json: dims.inputs: 1000000000000 is more than lvlin's limit of 100000000"
 // and every ValidateLinearModel() message.
 
 #include <filesystem>

@@ -88,6 +88,34 @@ TEST(JsonIo, BadInputMessages) {
 
 // ---- Matrix Market ---------------------------------------------------------
 
+TEST(JsonIo, HugeDimensionsRefusedBeforeAllocating) {
+  const fs::path dir = Scratch("json_huge");
+  const std::string f = (dir / "m.json").string();
+  WriteText(dir / "m.json",
+            R"({"dims": {"states": 0, "inputs": 1000000000000, "outputs": 0}, "A": [], "B": [], "C": [], "D": []})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); },
+                   f + ": dims.inputs: 1000000000000 is more than lvlin's limit of 100000000");
+  // Within the limit, but D's rows do not hold what dims say: refused before D is allocated.
+  WriteText(dir / "m.json",
+            R"({"dims": {"states": 0, "inputs": 100000000, "outputs": 2}, "A": [], "B": [], "C": [[], []],
+                "D": [[1], [2]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": D: row 1 has 1 entry, expected 100000000");
+}
+
+TEST(JsonIo, NumberBeyondDoubleRangeNamesTheEntry) {
+  const fs::path dir = Scratch("json_1e400");
+  const std::string f = (dir / "m.json").string();
+  WriteText(dir / "m.json", R"({"A": [[0, 1], [1e400, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); },
+                   f + ": A(2,1): number overflow parsing '1e400' (beyond the range of a double)");
+  WriteText(dir / "m.json", R"({"A": [[0]], "B": [[0]], "C": [[1]], "D": [[0]], "provenance": {"flight_time_s": -1e999}})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); },
+                   f + ": provenance.flight_time_s: number overflow parsing '-1e999' (beyond the range of a double)");
+  WriteText(dir / "m.json", R"({"A": [[0]], "B": [[0]], "C": [[1]], "D": [[0]], "state_names": ["x", 2e308]})");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); },
+                   f + ": state_names[1]: number overflow parsing '2e308' (beyond the range of a double)");
+}
+
 TEST(MatrixMarketIo, RoundTripIsBitwiseExact) {
   const fs::path dir = Scratch("mtx_round_trip");
   const LinearModel m = TrickyModelBelow1e308();
