@@ -109,6 +109,11 @@ PunchFile ReadPunchEigenvectors(const std::filesystem::path& path) {
     if (!ParseDouble(field, v))
       throw InputError({fname, line_no, "GRID " + std::to_string(grid) + " " + kComponentNames[comp]},
                        "not a number (" + ColumnRange(first, 18) + "): '" + std::string(Trim(field)) + "'");
+    // Numbers are right-justified: a line ending inside a field lost digits.
+    if (c.size() < first + 18 - 1)
+      throw InputError({fname, line_no, "GRID " + std::to_string(grid) + " " + kComponentNames[comp]},
+                       "the line ends at column " + std::to_string(c.size()) + ", inside this field (" +
+                           ColumnRange(first, 18) + "): truncated record");
     return v;
   };
 

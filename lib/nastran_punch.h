@@ -44,7 +44,9 @@
 // Errors (InputError, "file:line: field: message"): missing grid in an
 // eigenvector, wrong mode count or a selected MODE absent, non-numeric field,
 // non-positive eigenvalue of a selected mode, a grid line without its
-// -CONT- line, repeated grid or MODE, malformed $EIGENVALUE line.
+// -CONT- line, repeated grid or MODE, malformed $EIGENVALUE line, a line
+// ending inside a number field (a truncated record: numbers are
+// right-justified, so the field lost digits).
 
 #include <array>
 #include <filesystem>

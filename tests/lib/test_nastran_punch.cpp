@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -200,6 +201,20 @@ std::string WithCard(int line, const std::string& card) {
   std::string out = text;
   out.replace(start, 72, c);
   return out;
+}
+
+TEST(NastranPunch, RecordTruncatedInItsLastFieldRefused) {
+  // The file ends 12 columns into the R3 field of the last -CONT- card:
+  // '-2.12' of '-2.126000E-01' would read as a number.
+  std::string text = FixturePunch(true);
+  text.pop_back();                          // the last newline
+  const std::size_t last = text.rfind('\n') + 1;
+  const int last_line = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + 1;
+  ASSERT_EQ(text.substr(last, 6), "-CONT-");
+  text.resize(last + 66);
+  EXPECT_EQ(PunchError("cut_field", text, FixtureMapping(true)),
+            ":" + std::to_string(last_line) +
+                ": GRID 1212 R3: the line ends at column 66, inside this field (columns 55-72): truncated record");
 }
 
 TEST(NastranPunch, ErrorsNameFileLineAndField) {
