@@ -10,6 +10,7 @@
 #include "lib/errors.h"
 #include "lib/json_io.h"
 #include "lib/linear_model_ops.h"
+#include "lib/utf8_bom.h"
 
 namespace lvlin {
 namespace fs = std::filesystem;
@@ -69,7 +70,8 @@ std::vector<Record> ParseCsv(const fs::path& file) {
   if (!fs::exists(file, ec)) Fail(file, std::nullopt, "no such file");
   std::ifstream in(file, std::ios::binary);
   if (!in) Fail(file, std::nullopt, "cannot open file");
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  StripUtf8Bom(text);
   std::vector<Record> records;
   Record rec{1, {}};
   std::string field;

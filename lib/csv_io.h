@@ -15,6 +15,7 @@
 // round trip; at most 17 significant digits, as %.17g) and read with
 // std::from_chars, so round trips are bit for bit exact, -0.0 included.
 //
+// A leading UTF-8 byte-order mark (Excel's "CSV UTF-8") is skipped.
 // Reading checks that the four files agree (the row names of A, B and the
 // header of A and C name the same states, ...) and that names.json, when
 // present, names the same signals; InputError names the file and line:

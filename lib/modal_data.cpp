@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "lib/errors.h"
+#include "lib/utf8_bom.h"
 
 namespace lvlin {
 namespace {
@@ -108,6 +109,7 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
   std::map<std::string, CsvRow> rows;  // field name -> row
   std::string text;
   for (int line_no = 1; std::getline(in, text); ++line_no) {
+    if (line_no == 1) StripUtf8Bom(text);
     const std::string_view line = Trim(text);
     if (line.empty() || line.front() == '#') continue;
     std::vector<std::string> cells = SplitCells(line);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "lib/format_number.h"
+#include "lib/utf8_bom.h"
 
 namespace lvlin {
 namespace {
@@ -237,6 +238,7 @@ CsvData ReadCsv(const std::filesystem::path& path, const std::string& display_na
   bool have_header = false;
   while (std::getline(in, raw)) {
     ++line_no;
+    if (line_no == 1) StripUtf8Bom(raw);
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
     const std::string line = Trim(raw);
     if (line.empty() || line[0] == '#') continue;

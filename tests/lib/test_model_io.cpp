@@ -287,6 +287,18 @@ TEST(CsvIo, WithoutNamesFileAndStaticGain) {
   EXPECT_EQ(m.state_names, (std::vector<std::string>{"a", "b"}));
 }
 
+TEST(CsvIo, Utf8ByteOrderMarkIsSkipped) {
+  // Excel's "CSV UTF-8" starts every file with EF BB BF.
+  const fs::path dir = Scratch("csv_bom");
+  WriteText(dir / "A.csv", "\xEF\xBB\xBFstate,a,b\r\na,0,1\r\nb,-4,-0.4\r\n");
+  WriteText(dir / "B.csv", "\xEF\xBB\xBFstate,f\na,0\nb,1\n");
+  WriteText(dir / "C.csv", "\xEF\xBB\xBFoutput,a,b\ny,1,0\n");
+  WriteText(dir / "D.csv", "\xEF\xBB\xBFoutput,f\ny,0\n");
+  const LinearModel m = ReadCsvModel(dir);
+  EXPECT_EQ(m.A, (Eigen::MatrixXd{{0, 1}, {-4, -0.4}}));
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"a", "b"}));
+}
+
 TEST(CsvIo, BadInputMessages) {
   const fs::path dir = Scratch("csv_bad");
   WriteCsv(TrickyModel(), dir);

@@ -122,6 +122,16 @@ TEST(Csv, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(MessageOf([&] { ReadCsv(empty, "empty.csv"); }), "empty.csv:1: CSV file has no data rows");
 }
 
+TEST(Csv, Utf8ByteOrderMarkIsSkipped) {
+  const auto p = WriteFile("bom.csv", "\xEF\xBB\xBFtime_s, mass_kg\n0, 137000\n10, 120000\n");
+  const CsvData csv = ReadCsv(p, "bom.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"time_s", "mass_kg"}));
+  EXPECT_EQ(csv.row_lines, (std::vector<int>{2, 3}));
+  // Only a leading mark: one inside the file is still text.
+  const auto inner = WriteFile("bom_inner.csv", "t, y\n\xEF\xBB\xBF" "0, 1\n");
+  EXPECT_EQ(MessageOf([&] { ReadCsv(inner, "bom_inner.csv"); }), "bom_inner.csv:2: t: not a number: '\xEF\xBB\xBF" "0'");
+}
+
 TEST(Csv, GridTable) {
   const auto p = WriteFile("cn.csv",
                            "mach\\alpha_rad, 0, 0.1\n"
