@@ -18,7 +18,7 @@ namespace {
 
 // MAT5 element types and array classes (MATLAB "MAT-File Format", level 5).
 enum : uint32_t { kMiInt32 = 5, kMiUInt32 = 6, kMiMatrix = 14, kMiCompressed = 15, kMiUtf8 = 16 };
-enum : uint32_t { kCell = 1, kStruct = 2, kChar = 4, kSparse = 5, kFirstNumeric = 6, kLastNumeric = 15 };
+enum : uint32_t { kCell = 1, kStruct = 2, kChar = 4, kSparse = 5, kFirstNumeric = 6, kLastNumeric = 15, kOpaque = 17 };
 constexpr uint32_t kComplexFlag = 0x0800;
 constexpr uint64_t kFileHeaderBytes = 128;
 constexpr uint64_t kMinElementBytes = 8;  // a tag, for an empty element
@@ -133,6 +133,12 @@ class Walker {
     uint64_t budget = bytes;
     if (budget == 0) return;  // an empty placeholder
     const auto [cls, complex] = ReadFlags(src, budget);
+    // Opaque objects (string arrays, MCOS subsystem data) have no dimensions
+    // sub-element; libmatio does not read them: stay within bounds only.
+    if (cls == kOpaque) {
+      Skip(src, budget, budget, "its data");
+      return;
+    }
     const std::vector<uint64_t> dims = ReadDims(src, budget);
     const std::string name = ReadName(src, budget);
     if (top) variable_ = name;

@@ -3,6 +3,7 @@
 #include <matio.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -335,14 +336,20 @@ Eigen::MatrixXd SparseToDouble(const matvar_t* v, const char* name, const fs::pa
   return m;
 }
 
+// A dimension as a signed count (level 7.3 dimensions are 64-bit).
+long long Signed(size_t d) {
+  return d > static_cast<size_t>(std::numeric_limits<long long>::max()) ? std::numeric_limits<long long>::max()
+                                                                        : static_cast<long long>(d);
+}
+
 // A real matrix, converted to double. The header is checked before libmatio
 // allocates anything; `layout_checked`: CheckMat5Layout vouched that every
 // dense entry is in the file.
 Eigen::MatrixXd ReadDouble(mat_t* mat, const char* name, const fs::path& path, bool layout_checked) {
   const MatVar info = ReadVarInfo(mat, name, path);
   const bool sparse = info->class_type == MAT_C_SPARSE;
-  CheckReaderSize(static_cast<long long>(info->dims[0]), static_cast<long long>(info->dims[1]),
-                  layout_checked && !sparse, name, InputLocation{path.string(), std::nullopt, {}});
+  CheckReaderSize(Signed(info->dims[0]), Signed(info->dims[1]), layout_checked && !sparse, name,
+                  InputLocation{path.string(), std::nullopt, {}});
   MatVar v(Mat_VarRead(mat, name));
   CheckNotDamaged(path);
   if (!v) Fail(path, std::string("no variable '") + name + "'");

@@ -467,6 +467,19 @@ TEST(MatIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
                        "file holds 0");
 }
 
+TEST(MatIo, OpaqueObjectsPassTheLayoutCheck) {
+  // A MATLAB string array is an opaque object: flags, then names, no dimensions.
+  const fs::path file = Scratch("mat_opaque") / "m.mat";
+  const std::string body = HandMat::Data(6, HandMat::U32(17) + HandMat::U32(0)) + HandMat::Data(1, "Notes") +
+                           HandMat::Data(1, "MCOS") + HandMat::Data(1, "string") + HandMat::Data(2, "abc");
+  HandMat::Write(file, HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, -4, 1, -0.4})) +
+                           HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})) +
+                           HandMat::Matrix(6, {1, 2}, "C", HandMat::Doubles({1, 0})) +
+                           HandMat::Matrix(6, {1, 1}, "D", HandMat::Doubles({0})) + HandMat::U32(14) +
+                           HandMat::U32(static_cast<std::uint32_t>(body.size())) + body);
+  EXPECT_TRUE(BitwiseEqual(ReadMat(file).A, kA));
+}
+
 TEST(MatIo, CompressedVariablesPassTheLayoutCheck) {
   const fs::path file = Scratch("mat_zlib") / "m.mat";
   {
