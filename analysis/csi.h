@@ -46,7 +46,7 @@
 // ## Criteria
 // The defaults (6 dB, 30 deg, 6 dB attenuation) are figures commonly quoted
 // in launcher practice for which we found no primary requirements document
-// (shared/reference/equations.md, "Margin vocabulary"): reports label every
+// (docs/references.md, "Margin vocabulary"): reports label every
 // criterion the case did not set as "(lvlin default)".
 
 #include <limits>

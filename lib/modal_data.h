@@ -7,7 +7,7 @@
 // IMU and gyros, each aerodynamic slice), so the plant looks values up by
 // station name and never by a structural grid number.
 //
-// Frames and signs (body frame B, DESIGN.md: x_B along the axis towards the
+// Frames and signs (body frame B, docs/design.md: x_B along the axis towards the
 // nose, stations in metres along +x_B):
 //   pitch-plane bending: the elastic axis deflects along z_B (x_B-z_B plane);
 //                        the cross-section rotates about y_B;
@@ -19,7 +19,7 @@
 // and, by the right-hand rule, the small rotation of the cross-section is
 //   pitch plane: theta_y = -dw_z/dx_B        yaw plane: theta_z = +dw_y/dx_B.
 // G7 tabulates sigma = minus the slope with x measured aft, i.e. sigma =
-// dw/dx_B when its displacement is taken along +z_B (vehicles.md section 2).
+// dw/dx_B when its displacement is taken along +z_B (docs/references.md section 2).
 //
 // Mass normalisation: every shape held here satisfies phi^T M phi = 1 (unit
 // generalised mass), so eta has units sqrt(kg)*m, displacement 1/sqrt(kg),

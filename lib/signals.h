@@ -4,7 +4,7 @@
 //
 // A plant is an interconnection of blocks that exchange scalar signals with
 // stable dotted names (`piston1.cmd`, `nozzle.yaw`, `gnc.pitch_cmd`, see
-// DESIGN.md). A vector signal such as `gnc.piston_cmd` is a named group of
+// docs/design.md). A vector signal such as `gnc.piston_cmd` is a named group of
 // scalar signals. During one evaluation a block hands every signal it
 // produces to SignalValues::Route(), which
 //   1. records the value the block computed  -> `computed(id)`,

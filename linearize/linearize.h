@@ -1,7 +1,7 @@
 #pragma once
 // Linearize: a System at an operating point -> LinearModel with named inputs,
 // outputs and loop openings (the Simulink Control Design convention, see
-// lib/signals.h and DESIGN.md).
+// lib/signals.h and docs/design.md).
 //
 // A LinearizationRequest names
 //   inputs    signals (or groups) where a perturbation u is added to the

@@ -12,7 +12,7 @@
 //     atmosphere) are either inline arrays named like their columns or a
 //     CSV file (`csv = "file.csv"`, relative to the case file) whose header
 //     uses the same column names;
-//   * frames as in DESIGN.md: I (x up, y east, z north), body stations in
+//   * frames as in docs/design.md: I (x up, y east, z north), body stations in
 //     metres from the aft end along x_B; wind direction meteorological (the
 //     direction it blows FROM, clockwise from north).
 //

@@ -4,7 +4,7 @@
 // with their sources).
 //
 // VegaLikeLiftoffCase(): a VEGA-like first stage (P80) at lift-off, from
-// shared/reference/vehicles.md section 3 where it gives numbers:
+// docs/references.md section 3 where it gives numbers:
 //   lift-off mass 137 t, height about 30 m, diameter 3 m; thrust about 2.2 MN
 //   at ignition with a 2.45 MN peak (about 250 t) at 7 s, burn about 107 s;
 //   nozzle inertia 1.40e3 kg m^2 (taken about the pivot); flexseal stiffness

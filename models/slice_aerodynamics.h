@@ -5,7 +5,7 @@
 // by the LOCAL air-relative velocity at the slice.
 //
 // ## Frames and kinematics
-// Body frame B (DESIGN.md): x_B along the axis to the nose, origin O at
+// Body frame B (docs/design.md): x_B along the axis to the nose, origin O at
 // station 0; frame I launch-site inertial (x up, y east, z north). Slice i
 // sits at the body point
 //     p_i = (station_i, 0, 0) + u_el_i                               (B, m)

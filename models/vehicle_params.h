@@ -6,7 +6,7 @@
 // where one is physical (otherwise 0 or an empty table, which the plant
 // rejects with an InputError naming the key).
 //
-// Frames (DESIGN.md):
+// Frames (docs/design.md):
 //   I  inertial, launch-site fixed: x up (local vertical), y east, z north;
 //      the origin is the launch point on the ground; Earth's centre is at
 //      -(R_E + site altitude) x_I.

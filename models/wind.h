@@ -3,7 +3,7 @@
 // optional 1-cosine gust.
 //
 // Frame: inertial launch-site frame I, x up (local vertical), y east,
-// z north (DESIGN.md). The wind has no vertical component.
+// z north (docs/design.md). The wind has no vertical component.
 //
 // Direction convention: METEOROLOGICAL. `direction_deg` is the direction the
 // wind blows FROM, measured clockwise from north seen from above: 0 deg a

@@ -4,7 +4,7 @@ vehicle of cases/liftoff.toml and cases/maxq.toml, a split of the
 whole-vehicle tables in cases/liftoff_aero.csv that sums back to them
 (normal-force slope and centre of pressure at every Mach node, axial force).
 
-Geometry (PLAUSIBLE, chosen, not sourced: vehicles.md section 3 gives only
+Geometry (PLAUSIBLE, chosen, not sourced: docs/references.md section 3 gives only
 30 m and 3 m): stations in metres from the aft end along x_B,
    0.0 - 1.2   aft skirt, 3.0 m           1 slice  (cylinder)
    1.2 - 12.0  P80 case, 3.0 m            9 slices (cylinder)
@@ -107,7 +107,7 @@ def main():
         f.write("# 30 aerodynamic slices of the VEGA-like vehicle (cases/liftoff.toml,\n")
         f.write("# cases/maxq.toml), written by cases/tools/make_vega_slices.py from the\n")
         f.write("# whole-vehicle tables of cases/liftoff_aero.csv. PLAUSIBLE, chosen values\n")
-        f.write("# (vehicles.md section 3 gives no aerodynamic data): geometry, the split\n")
+        f.write("# (docs/references.md section 3 gives no aerodynamic data): geometry, the split\n")
         f.write("# between slender-body lift (nose cone, interstage flare, negative on the\n")
         f.write("# AVUM boat-tail) and cylinder body lift, and the axial shares are\n")
         f.write("# described in the script. The slices sum to the whole vehicle: normal-force\n")

@@ -102,7 +102,7 @@ TEST(Margins, PureIntegrator) {
   }
 }
 
-// The allmargin example of reference/vehicles.md section 5.
+// The allmargin example of reference/docs/references.md section 5.
 TEST(Margins, AllmarginExample) {
   const std::vector<double> num = {25}, den = {1, 10, 10, 10};
   const LoopMargins m = ComputeLoopMargins(testing::FromPolynomials(num, den), 0, 0);
@@ -132,8 +132,8 @@ TEST(Margins, TripleLag) {
   EXPECT_TRUE(m.closed_loop_stable);
 }
 
-// Rigid launcher pitch loop, G7 Table 1 at max q (reference/vehicles.md s.1,
-// equations.md "Simple autopilot conditions"): airframe theta/delta =
+// Rigid launcher pitch loop, G7 Table 1 at max q (docs/references.md §1,
+// docs/references.md §6 "Simple autopilot conditions"): airframe theta/delta =
 // mu_c / (s^2 - mu_alpha), actuator delta/delta_c = K_c / (s + K_c), PD
 // attitude/rate feedback delta_c = -K_A (theta + K_R q) through a first-order
 // rate-gyro/derivative roll-off 1/(1 + tau s).

@@ -420,7 +420,7 @@ TEST(RunCommand, NonConvergingTrimExits2ListsResidualsAndWritesNothing) {
   const fs::path dir = FreshTempDir("run_cmd_trim");
   CopyCase(dir, "misalignment_yaw_deg = 0.0", "misalignment_yaw_deg = 3.0");
   std::string text = ReadText(dir / "case.toml");
-  const std::string from = "stroke_limit_m = 0.141        # vehicles.md §3";
+  const std::string from = "stroke_limit_m = 0.141        # docs/references.md §3";
   const size_t at = text.find(from);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), "stroke_limit_m = 0.001");

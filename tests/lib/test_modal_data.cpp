@@ -1,6 +1,6 @@
 // Modal data model and its CSV form (lib/modal_data.h).
 //
-// Fixture: G7 Appendix A bending data at t = 72 s (shared/reference/vehicles.md
+// Fixture: G7 Appendix A bending data at t = 72 s (docs/references.md
 // section 2): three pitch modes, generalised masses in kg, frequencies in
 // rad/s, sigma (= dw/dx_B in lvlin's convention) at SN400, SN966 and the
 // engine swivel SN1212; shapes normalised to 1 at the swivel. G7 gives no
@@ -24,7 +24,7 @@ using testing::WriteText;
 const std::vector<std::string> kStations = {"sn400", "sn966", "pivot"};
 
 constexpr const char* kG7At72s =
-    "# G7 Appendix A, t = 72 s (vehicles.md section 2)\n"
+    "# G7 Appendix A, t = 72 s (docs/references.md section 2)\n"
     "field,               pitch1,   pitch2,   pitch3\n"
     "plane,               pitch,    pitch,    pitch\n"
     "omega_rad_s,         18.9,     60.7,     87.1\n"

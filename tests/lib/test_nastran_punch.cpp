@@ -2,7 +2,7 @@
 // (lib/modal_toml.h). Fixtures are punch files written card by card in the
 // fixed-field format (80 columns, sequence numbers in 73-80).
 //
-// The modes are G7 Appendix A at t = 72 s (vehicles.md section 2): three
+// The modes are G7 Appendix A at t = 72 s (docs/references.md section 2): three
 // pitch modes, eigenvalue lambda = omega^2 with omega = 18.9, 60.7, 87.1
 // rad/s, shapes normalised to 1 at the swivel (so NORM=MAX-like, with the
 // generalised masses 23204, 139372, 26853 kg given in the mapping), plus a

@@ -143,7 +143,7 @@ TEST(LauncherLinearization, RigidLimitPitchOverNozzleAngle) {
 
 // With nozzle mass and inertia and no aerodynamics, body pitch over nozzle
 // pitch has its zero at omega_twd = sqrt(T l_c / (J_n + m_n l_n l_c))
-// (shared/reference/equations.md, moment form; J_n about the pivot).
+// (docs/references.md, moment form; J_n about the pivot).
 TEST(LauncherLinearization, TailWagsDogZeroOfPitchOverNozzleAngle) {
   VehicleCase c = VegaLikeLiftoffCase();
   c.aero.enabled = false;
@@ -197,7 +197,7 @@ TEST(LauncherLinearization, SymmetricVehicleDecouplesPitchAndYaw) {
 // Rigid vehicle in vertical flight with aerodynamics, the nozzle (nearly
 // massless) held by its TVC loop, GNC open: the unstable real pole of the
 // linear model is the positive root of the classical pitch + drift
-// characteristic polynomial (shared/reference/equations.md, G7 Eqs. 2-4):
+// characteristic polynomial (docs/references.md, G7 Eqs. 2-4):
 //     (s^2 - mu_a)(s + N_a/(m V)) + (mu_a/V)(T - D + N_a)/m = 0,
 //     mu_a = N_a l_a / J,  N_a = q S CN_alpha,  l_a = x_cp - x_cg,
 // and tends to sqrt(mu_a) when the drift coupling vanishes (mass x 1000).

@@ -1,5 +1,5 @@
 // US Standard Atmosphere 1976 against its printed table
-// (/work/shared/reference/vehicles.md §4), to the printed digits: each check
+// (docs/references.md §4), to the printed digits: each check
 // allows half a unit of the last printed digit.
 #include <gtest/gtest.h>
 

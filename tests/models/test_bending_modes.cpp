@@ -12,7 +12,7 @@
 namespace lvlin {
 namespace {
 
-// G7 Appendix A, t = 72 s, mode 1 (vehicles.md section 2): omega 18.9 rad/s,
+// G7 Appendix A, t = 72 s, mode 1 (docs/references.md section 2): omega 18.9 rad/s,
 // generalised mass 23204 kg, shape 1 at the swivel, sigma -0.2126 there;
 // sigma 0.01444 at SN400 and -0.17815 at SN966 (lvlin slope = sigma).
 // A yaw twin of the same mode.

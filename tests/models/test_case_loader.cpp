@@ -173,7 +173,7 @@ TEST(CaseLoader, MinimalCaseLoadsWithDefaults) {
 TEST(CaseLoader, ShippedLiftoffCase) {
   const fs::path file = fs::path(LVLIN_SOURCE_DIR) / "cases" / "liftoff.toml";
   const VehicleCase c = LoadCase(file);
-  // vehicles.md §3: 137 t at lift-off, flexseal 1.52e4 N m/deg, 1.74e2 N m s/deg,
+  // docs/references.md §3: 137 t at lift-off, flexseal 1.52e4 N m/deg, 1.74e2 N m s/deg,
   // stroke 0.141 m; P80 peak thrust 250 t for 7 s.
   EXPECT_DOUBLE_EQ(c.mass.mass(0.0), 137000.0);
   EXPECT_NEAR(c.nozzle.stiffness_pitch, 1.52e4 * 180.0 / std::numbers::pi, 0.001 * 8.709e5);
@@ -189,7 +189,7 @@ TEST(CaseLoader, ShippedLiftoffCase) {
     const Eigen::Vector3d e = (p.attach - p.anchor).normalized();
     EXPECT_NEAR(((p.anchor - pivot) - (p.anchor - pivot).dot(e) * e).norm(), 1.35, 1e-12);
   }
-  // The TVC loop gains give the 6.4 Hz, damping 0.7 small loop of vehicles.md §3 with a
+  // The TVC loop gains give the 6.4 Hz, damping 0.7 small loop of docs/references.md §3 with a
   // rigid rod: (m_eq + m_L) s^2 + (rate_gain + c_L) s + rate_gain position_gain + k_L.
   const auto& p = c.pistons[0];
   const double lead_gain = 2 * std::numbers::pi * p.motor.gear_ratio / p.motor.screw_lead;

@@ -1,5 +1,5 @@
 // Kane's equations of the LV body + gimballed nozzle against closed forms
-// (shared/reference/equations.md, "Tail wags dog"; planar small-angle
+// (docs/references.md, "Tail wags dog"; planar small-angle
 // relations with thrust T at the pivot, l_c pivot to composite CG, l_n pivot
 // to nozzle CG, J_n nozzle inertia about the pivot).
 
@@ -16,7 +16,7 @@
 namespace lvlin {
 namespace {
 
-// A VEGA-like vehicle at lift-off (shared/reference/vehicles.md section 3;
+// A VEGA-like vehicle at lift-off (docs/references.md section 3;
 // inertia and CG chosen, see cases/liftoff.toml).
 struct Planar {
   double M = 137000;       // composite mass (kg)
@@ -189,7 +189,7 @@ namespace {
 
 // ---------------------------------------------------------------- K nozzles
 // A heavy lifter: a core nozzle on the axis and four booster nozzles on
-// pivots 3 m off the axis at +y, -y, +z, -z (shared/reference/vehicles.md
+// pivots 3 m off the axis at +y, -y, +z, -z (docs/references.md
 // has no public numbers for it; masses and inertias of the order of
 // cases/heavy_lift.toml).
 struct HeavyLift {

@@ -122,7 +122,7 @@ TEST(ModalInterpolation, ModeOrderSwapIsTrackedByShapeAndReported) {
   EXPECT_EQ(interp.At(150.0).modes[0].displacement(0), -SwapData().conditions[2].modes[1].displacement(0));
 }
 
-// G7 Appendix A bending data (shared/reference/vehicles.md section 2): three
+// G7 Appendix A bending data (docs/references.md section 2): three
 // pitch modes at t = 0.5, 72 and 152 s, slopes sigma at SN400, SN966 and the
 // swivel, displacement 1 at the swivel (G7 gives none at SN400 and SN966:
 // 0 here). With four numbers per mode the MAC cannot separate the shapes
