@@ -1,5 +1,6 @@
 #include "linearize/trim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -22,6 +23,43 @@ InputLocation KeyAt(const InputLocation& where, const std::string& key) {
   at.key = where.key.empty() ? key : where.key + "." + key;
   return at;
 }
+
+// |z_c| of each free variable in units of its scale, at least 1: a vector
+// state coordinate's value, 1 for a manifold (attitude) coordinate, a
+// signal's used value.
+Eigen::VectorXd FreeMagnitudes(const TangentSpaceModel& m, const OperatingPoint& pt, const std::vector<int>& free_states,
+                               const Eigen::VectorXd& zscale, int nsig) {
+  const int nfs = static_cast<int>(free_states.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Ones(nfs + nsig);
+  const std::vector<int>& vs = m.vector_state_of_tangent();
+  for (int c = 0; c < nfs; ++c) {
+    const int v = vs[static_cast<std::size_t>(free_states[static_cast<std::size_t>(c)])];
+    if (v >= 0) z[c] = std::max(1.0, std::abs(pt.x[v]) / zscale[c]);
+  }
+  for (int c = 0; c < nsig; ++c) z[nfs + c] = std::max(1.0, std::abs(m.u0()[c]) / zscale[nfs + c]);
+  return z;
+}
+
+// The acceptance threshold of each scaled residual r_i: the tolerance, or
+// its round-off floor when that is larger,
+//     floor_i = TrimOptions::roundoff_factor * max(eps sum_c |dr_i/dz_c| |z_c|, noise_i),
+// the larger of the change of r_i that rounding every free variable z_c
+// (scaled, |z_c| >= 1) to double precision causes and the evaluation noise
+// of r_i measured at the iterate (r at a few-ulp move of every free
+// variable, less the Jacobian's linear prediction): no iterate can do
+// better than that, so a residual below it is as trimmed as the plant's
+// evaluation allows.
+Eigen::VectorXd RoundoffAcceptance(const Eigen::MatrixXd& Js, const Eigen::VectorXd& z, const Eigen::VectorXd& noise,
+                                   const TrimOptions& options) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const Eigen::VectorXd floor = options.roundoff_factor * (eps * (Js.cwiseAbs() * z)).cwiseMax(noise);
+  return floor.cwiseMax(options.tolerance);
+}
+
+// Noise probes of the residuals per iteration, each moving every free
+// variable by kNoiseUlps units of its last place (alternating signs).
+constexpr int kNoiseProbes = 3;
+constexpr double kNoiseUlps = 4.0;
 
 }  // namespace
 
@@ -104,21 +142,25 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
     for (int i = 0; i < nr; ++i) r[i] = m.f0()[residual_idx[i]] / scale[residual_idx[i]];
     return r;
   };
-  auto max_abs = [](const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; };
 
   Eigen::VectorXd f = first.f0();
   Eigen::VectorXd r = scaled_residual(first);
   Eigen::VectorXd u_start = first.u0();
   double lambda = options.initial_lambda;
-  bool converged = max_abs(r) < options.tolerance;
+  // Per-residual acceptance: the tolerance, or the round-off floor of the
+  // residual when that is larger (RoundoffFloor, updated with every Jacobian).
+  Eigen::VectorXd accept = Eigen::VectorXd::Constant(nr, options.tolerance);
+  auto within = [&](const Eigen::VectorXd& res) { return (res.cwiseAbs().array() < accept.array()).all(); };
+  auto below_tolerance = [&](const Eigen::VectorXd& res) { return (res.cwiseAbs().array() < options.tolerance).all(); };
+  bool converged = below_tolerance(r);
   bool stuck = false;
   {
     // The model at the current iterate; rebuilt after every accepted step.
     std::optional<TangentSpaceModel> cur;
     cur.emplace(std::move(first));
-    while (!converged && nz > 0 && result.iterations < options.max_iterations) {
-      const TangentJacobians J =
-          CentralDifferenceJacobians(*cur, free_states, AllColumns(nsig));
+    // The scaled Jacobian dr/dz at the current iterate.
+    auto scaled_jacobian = [&] {
+      const TangentJacobians J = CentralDifferenceJacobians(*cur, free_states, AllColumns(nsig));
       result.evaluations += J.evaluations;
       Eigen::MatrixXd Js(nr, nz);
       for (int i = 0; i < nr; ++i) {
@@ -126,6 +168,35 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
         for (int c = 0; c < nfs; ++c) Js(i, c) = J.A(residual_idx[i], c) * zscale[c] / si;
         for (int c = 0; c < nsig; ++c) Js(i, nfs + c) = J.B(residual_idx[i], c) * zscale[nfs + c] / si;
       }
+      return Js;
+    };
+    // The residuals' evaluation noise at the current iterate, measured: r at
+    // the iterate moved by a few ulps of every free variable, less the
+    // Jacobian's prediction.
+    auto measured_noise = [&](const Eigen::MatrixXd& Js) {
+      Eigen::VectorXd noise = Eigen::VectorXd::Zero(nr);
+      const std::vector<int>& vs = cur->vector_state_of_tangent();
+      for (int k = 0; k < kNoiseProbes; ++k) {
+        OperatingPoint probe = pt;
+        Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt), dz(nz);
+        for (int c = 0; c < nz; ++c) {
+          const double sign = ((c + k) % 2 == 0) == (k == 2) ? 1.0 : -1.0;
+          const int v = c < nfs ? vs[static_cast<std::size_t>(free_states[static_cast<std::size_t>(c)])] : -1;
+          const double base = c < nfs ? (v >= 0 ? std::abs(pt.x[v]) : 0.0) : std::abs(cur->u0()[c - nfs]);
+          const double step = kNoiseUlps * std::numeric_limits<double>::epsilon() * std::max(base, zscale[c]) * sign;
+          dz[c] = step / zscale[c];
+          if (c < nfs) dx[free_states[static_cast<std::size_t>(c)]] = step;
+          else probe.injection.delta[free_signals[static_cast<std::size_t>(c - nfs)]] += step;
+        }
+        probe.x = system.Retract(pt.x, dx);
+        TangentSpaceModel m = model_at(probe);
+        result.evaluations += m.evaluations();
+        noise = noise.cwiseMax((scaled_residual(m) - r - Js * dz).cwiseAbs());
+      }
+      return noise;
+    };
+    while (!converged && nz > 0 && result.iterations < options.max_iterations) {
+      Eigen::MatrixXd Js = scaled_jacobian();
       // Rows and columns equilibrated to unit norm before the QR: the rank
       // decisions and the backward error are then not set by the units of
       // the variables (a controllable-canonical controller row can weigh
@@ -174,7 +245,14 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
         break;
       }
       ++result.iterations;
-      converged = max_abs(r) < options.tolerance;
+      converged = below_tolerance(r);
+    }
+    // Iterations run while they lower the residuals; a trim that stops above
+    // the tolerance has converged if it stands at its round-off floor.
+    if (!converged && nz > 0) {
+      const Eigen::MatrixXd Js = scaled_jacobian();
+      accept = RoundoffAcceptance(Js, FreeMagnitudes(*cur, pt, free_states, zscale, nsig), measured_noise(Js), options);
+      converged = within(r);
     }
     // Report.
     for (int i = 0; i < nt; ++i) {
@@ -219,10 +297,14 @@ TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
   if (!converged) {
     std::string msg = "trim did not converge (" + std::to_string(result.iterations) + " iterations" +
                       (stuck ? ", no step lowers the residuals" : "") +
-                      "); residuals above " + Num(options.tolerance) + " 1/s (scaled):";
-    for (const TrimResidual& tr : result.residuals)
-      if (tr.trimmed && std::abs(tr.scaled) >= options.tolerance)
+                      "); residuals above " + Num(options.tolerance) + " 1/s (scaled) and above their round-off floor:";
+    Eigen::VectorXd accept_of_tangent = Eigen::VectorXd::Constant(nt, options.tolerance);
+    for (int i = 0; i < nr; ++i) accept_of_tangent[residual_idx[i]] = accept[i];
+    for (int i = 0; i < nt; ++i) {
+      const TrimResidual& tr = result.residuals[static_cast<std::size_t>(i)];
+      if (tr.trimmed && std::abs(tr.scaled) >= accept_of_tangent[i])
         msg += " " + tr.name + " = " + Num(tr.value) + " " + tr.unit + " (scaled " + Num(tr.scaled) + ")";
+    }
     throw InputError(problem.where, msg);
   }
   pt.trim_residual_norm = result.trimmed_residual_norm;

@@ -20,8 +20,11 @@
 //     (J'J + lambda diag(J'J)) dz = -J' r
 // by a rank-revealing QR on unit-norm columns; lambda shrinks by 10 after a step that lowers |r|
 // and grows by 10 otherwise (lambda -> 0 is Newton's method, so a square,
-// regular problem converges quadratically). Converged when max |r_i| <
-// tolerance.
+// regular problem converges quadratically). Iterates while a step lowers
+// the residuals and some |r_i| is above the tolerance; converged when every
+// |r_i| is then below the tolerance or below its round-off floor, whichever
+// is larger (TrimOptions::roundoff_factor): one criterion, relative to the
+// precision the plant's evaluation can reach.
 //
 // A frozen-time launcher point is not an equilibrium: the translational
 // acceleration cannot be trimmed away. Every tangent component is reported
@@ -55,9 +58,17 @@ struct TrimProblem {
 
 struct TrimOptions {
   /// Largest scaled residual accepted [1/s]: 1e-9 is far below any physical
-  /// rate of interest (a 1e-2 rad attitude scale drifting at 1e-11 rad/s) yet
-  /// well above round-off of f / scale for launcher-sized terms.
+  /// rate of interest (a 1e-2 rad attitude scale drifting at 1e-11 rad/s).
   double tolerance = 1e-9;
+  /// A residual is also accepted at its round-off floor, when that is above
+  /// `tolerance`: roundoff_factor times the larger of eps * sum_c
+  /// |dr_i/dz_c| |z_c| (z the scaled free variables, |z_c| >= 1: what
+  /// rounding the free variables to double precision changes) and the
+  /// evaluation noise of r_i measured at the iterate (r at a few-ulp move of
+  /// the free variables, less the Jacobian's prediction: the plant's sums of
+  /// large, nearly cancelling thrust, gravity and flexseal moments). 10 keeps
+  /// the acceptance an order above the floor LM can reach.
+  double roundoff_factor = 10.0;
   /// Accepted LM iterations; Newton needs ~5 from a reasonable guess.
   int max_iterations = 50;
   /// Initial Marquardt parameter: small, so the first step is nearly Newton.

@@ -70,6 +70,27 @@ TEST(RunCase, LiftoffTrimsBelowTheToleranceAndReportsEveryResidual) {
   EXPECT_LT(up.value, 9.0);
 }
 
+// A tolerance far below round-off (1e-30 1/s) cannot be met by any iterate:
+// the trim then stops at each residual's round-off floor (measured noise and
+// Jacobian-propagated rounding, TrimOptions::roundoff_factor) instead of
+// reporting a failure at round-off, and that floor is far below 1e-9.
+TEST(RunCase, TrimAcceptsTheRoundoffFloorBelowAnUnreachableTolerance) {
+  RunCaseOptions o;
+  o.trim.tolerance = 1e-30;
+  VehicleCase vehicle = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const RunCaseResult r = RunCase(vehicle, o);
+  int trimmed = 0;
+  for (const TrimResidual& res : r.trim.residuals) {
+    if (!res.trimmed) continue;
+    ++trimmed;
+    EXPECT_LT(std::abs(res.scaled), 1e-10) << res.name;
+  }
+  EXPECT_GT(trimmed, 10);
+  // Without the floor the same trim cannot converge.
+  o.trim.roundoff_factor = 0.0;
+  EXPECT_THROW(RunCase(vehicle, o), InputError);
+}
+
 // The main model has the case's request and signals; the report
 // carries the trim point and every residual as sections.
 TEST(RunCase, LiftoffMainModelAndReportSections) {
@@ -237,7 +258,7 @@ TEST(RunCase, NonConvergingTrimListsTheResiduals) {
   } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(": trim: trim did not converge (1 iterations"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("residuals above 1e-09 1/s (scaled): "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("residuals above 1e-09 1/s (scaled) and above their round-off floor: "), std::string::npos) << msg;
   }
 }
 
@@ -428,7 +449,7 @@ TEST(RunCommand, NonConvergingTrimExits2ListsResidualsAndWritesNothing) {
   const auto r = RunLvlin("run case.toml --out out", dir);
   EXPECT_EQ(r.status, 2) << r.err << r.out;
   EXPECT_NE(r.err.find("trim did not converge"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("residuals above 1e-09 1/s (scaled): "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("residuals above 1e-09 1/s (scaled) and above their round-off floor: "), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 

@@ -92,7 +92,7 @@ TEST(Trim, ImpossibleTrimSaysWhichResidualsRemain) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_EQ(what.substr(0, 51), "cases/toy.toml:3: trim: trim did not converge (50 i") << what;
-    EXPECT_NE(what.find("iterations); residuals above 1e-09 1/s (scaled): body.pitch = "),
+    EXPECT_NE(what.find("iterations); residuals above 1e-09 1/s (scaled) and above their round-off floor: body.pitch = "),
               std::string::npos)
         << what;
     EXPECT_NE(what.find(" body.rate.q = "), std::string::npos) << what;
