@@ -193,7 +193,6 @@ LinearizationRequest MainRequest(const VehicleCase& vehicle) {
                       "imu.rate.q", "imu.rate.r", "aero.alpha", "aero.beta", "gnc.pitch_cmd", "gnc.yaw_cmd",
                       "gnc.piston_cmd"});
   }
-  if (a.inputs.empty() && a.outputs.empty() && a.openings.empty()) r.openings = {"gnc.piston_cmd"};
   r.where = {vehicle.source_file, std::nullopt, "analysis"};
   return r;
 }

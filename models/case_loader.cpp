@@ -648,7 +648,9 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   a.reference = t.Choice("reference", {"case", "simulation"}, "case");
   a.inputs = ReadSignals(t, "inputs", uses);
   a.outputs = ReadSignals(t, "outputs", uses);
-  a.openings = ReadSignals(t, "openings", uses, {});
+  // Omitted: TVC closed, GNC open (the documented default); `openings = []`
+  // asks for the closed vehicle.
+  a.openings = ReadSignals(t, "openings", uses, {"gnc.piston_cmd"});
   a.freq_min_hz = t.Number("freq_min_hz", 0.01, NumberRule::kPositive);
   a.freq_max_hz = t.Number("freq_max_hz", 1000.0, NumberRule::kPositive);
   if (!(a.freq_max_hz > a.freq_min_hz))

@@ -282,7 +282,8 @@ struct AnalysisRequest {
   std::string reference = "case";       ///< "case": initial state as given; "simulation": fly to flight_time
   std::vector<std::string> inputs;      ///< input points
   std::vector<std::string> outputs;     ///< output points
-  std::vector<std::string> openings;    ///< loop openings of the main model
+  /// Loop openings of the main model; default GNC open, TVC closed.
+  std::vector<std::string> openings = {"gnc.piston_cmd"};
   std::vector<BodePair> bode;
   std::vector<LoopSpec> loops;
   double freq_min_hz = 0.01;

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <string>
 
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "tests/utilities/run_lvlin.h"
 #include "lib/errors.h"
@@ -68,6 +69,22 @@ TEST(RunCase, LiftoffTrimsBelowTheToleranceAndReportsEveryResidual) {
   EXPECT_EQ(up.name, "body.vel.x");
   EXPECT_GT(up.value, 5.0);
   EXPECT_LT(up.value, 9.0);
+}
+
+// Omitted openings mean the documented default, GNC open at gnc.piston_cmd,
+// whatever else [analysis] names; `openings = []` asks for the closed vehicle.
+TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
+  const std::string text = ReadText(kLiftoff);
+  const std::string with = "openings = [\"gnc.piston_cmd\"]\n";
+  ASSERT_NE(text.find(with), std::string::npos);
+  std::string omitted = text, closed = text;
+  omitted.replace(omitted.find(with), with.size(), "");
+  closed.replace(closed.find(with), with.size(), "openings = []\n");
+  const fs::path dir = fs::path(kLiftoff).parent_path();
+  const VehicleCase a = LoadCaseText(omitted, "omitted.toml", dir, "omitted").vehicle;
+  const VehicleCase b = LoadCaseText(closed, "closed.toml", dir, "closed").vehicle;
+  EXPECT_EQ(MainRequest(a).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
+  EXPECT_TRUE(MainRequest(b).openings.empty());
 }
 
 // A tolerance far below round-off (1e-30 1/s) cannot be met by any iterate:
