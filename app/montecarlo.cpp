@@ -15,6 +15,7 @@
 
 #include "app/campaign_plots.h"
 #include "app/parallel_for.h"
+#include "app/progress.h"
 #include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/output_dir.h"
@@ -495,7 +496,11 @@ MonteCarloSummary FinishCampaign(const CampaignPlan& plan) {
 
 MonteCarloSummary RunMonteCarlo(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
   const CampaignPlan plan = PlanCampaign(c, o, dir);
-  ParallelFor(plan.todo.size(), o.jobs, [&](std::size_t k) { ComputeAndStoreSample(plan, plan.todo[k]); });
+  Progress progress("montecarlo samples", plan.todo.size());
+  ParallelFor(plan.todo.size(), o.jobs, [&](std::size_t k) {
+    ComputeAndStoreSample(plan, plan.todo[k]);
+    progress.Step();
+  });
   return FinishCampaign(plan);
 }
 

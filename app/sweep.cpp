@@ -8,6 +8,7 @@
 
 #include "app/campaign_plots.h"
 #include "app/parallel_for.h"
+#include "app/progress.h"
 #include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/model_io.h"
@@ -87,9 +88,11 @@ SweepResult RunSweep(const CaseFile& case_file, const SweepOptions& options) {
   out.nominal_flight_seconds = SecondsSince(start);
   start = std::chrono::steady_clock::now();
   out.points.resize(refs.size());
+  Progress progress("sweep flight times", refs.size());
   ParallelFor(refs.size(), options.jobs, [&](std::size_t i) {
     const LaunchVehiclePlant own(case_file.vehicle);  // each thread its own plant and workspace
     out.points[i] = AnalysePoint(own, refs[i], options);
+    progress.Step();
   });
   out.points_seconds = SecondsSince(start);
   out.all_pass = true;
