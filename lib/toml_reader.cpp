@@ -3,11 +3,13 @@
 #include "lib/closest_names.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <toml++/toml.h>
 
 namespace lvlin {
@@ -70,6 +72,97 @@ void CheckRule(double v, NumberRule rule, const InputLocation& at) {
       if (!(v >= 0 && v <= 1)) throw InputError(at, "must be in [0, 1], got " + Num(v));
       break;
   }
+}
+
+// Deepest nesting of tables and arrays TomlDocument::Parse accepts. toml++
+// parses nested values and dotted keys recursively, and a file of thousands
+// of '[', '{' or "a.a.a..." overflows the stack; no case file comes near.
+constexpr int kMaxNesting = 100;
+
+// The line where the file nests deeper than kMaxNesting, or nullopt. Counts
+// the open '[' and '{' outside strings and comments, plus the components of
+// dotted keys and of the [table] header they sit under (`[a.b]` then
+// `c.d = {e = 1}` is 5 levels). Unbalanced text is left to the parser.
+std::optional<int> TooDeeplyNested(std::string_view text) {
+  struct Open {
+    char bracket;
+    int levels;  // 1, plus the dots of the key whose value it opens
+  };
+  std::vector<Open> open;  // unclosed '[' / '{' (a header's brackets too)
+  int line = 1;
+  int depth = 0;           // sum of open[].levels
+  bool in_key = true;      // reading a key (or a [table] header)
+  bool in_header = false;
+  int key_dots = 0;        // dots of the key being read
+  int value_dots = 0;      // dots of the key whose value is being read
+  int header_depth = 0;    // levels of the last [table] header
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      ++i;
+      if (open.empty()) in_key = true, key_dots = value_dots = 0;
+      continue;
+    }
+    if (c == '#') {
+      while (i < n && text[i] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const std::string_view delim = c == '"' ? std::string_view("\"\"\"") : std::string_view("'''");
+      if (text.substr(i, 3) == delim) {  // multi-line string
+        for (i += 3; i < n;) {
+          if (text.substr(i, 3) == delim) {
+            i += 3;
+            break;
+          }
+          if (c == '"' && text[i] == '\\' && i + 1 < n) ++i;  // an escape: skip the next character
+          if (text[i] == '\n') ++line;
+          ++i;
+        }
+      } else {  // ends at the quote or, unterminated, at the end of the line
+        for (++i; i < n && text[i] != c && text[i] != '\n'; ++i)
+          if (c == '"' && text[i] == '\\' && i + 1 < n && text[i + 1] != '\n') ++i;
+        if (i < n && text[i] == c) ++i;
+      }
+      continue;
+    }
+    ++i;
+    if (c == '[' || c == '{') {
+      if (c == '[' && in_key && (open.empty() || (in_header && open.size() == 1))) {
+        in_header = true;  // "[" or "[[" of a table header
+        open.push_back({c, 1});
+        depth += 1;
+      } else {
+        open.push_back({c, 1 + value_dots});
+        depth += 1 + value_dots;
+        in_key = c == '{';  // an inline table starts with a key, an array with a value
+        key_dots = value_dots = 0;
+      }
+    } else if (c == ']' || c == '}') {
+      if (!open.empty()) depth -= open.back().levels, open.pop_back();
+      if (in_header && open.empty()) {
+        in_header = false;
+        header_depth = key_dots + 1;
+      }
+      in_key = false;
+      key_dots = value_dots = 0;
+    } else if (c == '=') {
+      in_key = false;
+      value_dots = key_dots;
+      key_dots = 0;
+    } else if (c == ',') {
+      in_key = !open.empty() && open.back().bracket == '{';
+      key_dots = value_dots = 0;
+    } else if (c == '.' && in_key) {
+      ++key_dots;
+    } else {
+      continue;
+    }
+    if (depth + key_dots + (in_header ? 0 : header_depth) > kMaxNesting) return line;
+  }
+  return std::nullopt;
 }
 
 // A number node as double; nullopt when the node is not numeric.
@@ -141,15 +234,40 @@ const toml::node* TomlTable::Get(std::string_view key) const {
 
 const toml::node& TomlTable::Require(std::string_view key) const {
   if (const toml::node* n = Get(key)) return *n;
-  // A typo of a required key is reported as missing; point at the look-alike.
+  // A misspelt required key is reported as missing: point at the key of this
+  // table nobody has looked up (a valid key read before this one is no
+  // misspelling) most like it. Best, the key without its unit suffix ('Jyy'
+  // for 'Jyy_kg_m2'); then the key in other letter case; then
+  // the closest within the unknown-key threshold (ties: the first line). A
+  // valid key read after this one can still be the one named.
+  const std::set<std::string>& known = state_->known[path_];
+  const int threshold = std::max<int>(2, static_cast<int>(key.size()) / 3);
+  auto lower = [](std::string_view s) {
+    std::string out(s);
+    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+  };
   std::string hint;
-  int best = 3;
+  std::tuple<int, int, int> best{3, 0, 0};  // (tier, distance, line); tier 3: no candidate
   for (auto&& [k, v] : *table_) {
-    const int d = EditDistance(k.str(), key);
-    if (d > 0 && d < best) {
-      best = d;
-      hint = " (found '" + std::string(k.str()) + "' on line " +
-             std::to_string(LineOf(v).value_or(0)) + ")";
+    const std::string_view name = k.str();
+    if (known.count(std::string(name))) continue;
+    const int gap = static_cast<int>(name.size() > key.size() ? name.size() - key.size() : key.size() - name.size());
+    int tier = 2, d = gap;
+    if (!name.empty() && name.size() + 1 < key.size() && key.substr(0, name.size()) == name &&
+        key[name.size()] == '_') {
+      tier = 0;  // the unit suffix left out
+    } else if (gap == 0 && lower(name) == lower(key)) {
+      tier = 1;
+    } else if (gap > threshold || (d = EditDistance(name, key)) > threshold) {
+      continue;  // (the length gap bounds the distance from below)
+    }
+    const int line = k.source().begin.line ? static_cast<int>(k.source().begin.line) : LineOf(v).value_or(0);
+    const std::tuple<int, int, int> rank{tier, d, line};
+    if (rank < best) {
+      best = rank;
+      hint = "; is '" + std::string(name) + "' on line " + std::to_string(line) +
+             " meant to be '" + std::string(key) + "'?";
     }
   }
   throw InputError({state_->file, Where().line, KeyPath(key)}, "missing required key" + hint);
@@ -348,6 +466,9 @@ TomlDocument TomlDocument::Parse(std::string_view text, const std::string& displ
   TomlDocument doc;
   doc.state_->file = display_name;
   doc.state_->base_dir = base_dir;
+  if (const auto line = TooDeeplyNested(text))
+    throw InputError({display_name, *line, ""},
+                     "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
   try {
     doc.state_->root = toml::parse(text, display_name);
   } catch (const toml::parse_error& e) {
@@ -362,6 +483,9 @@ TomlDocument TomlDocument::Parse(std::string_view text, const std::string& displ
 
 TomlDocument TomlDocument::Load(const std::filesystem::path& file, const std::string& display_name) {
   const std::string name = display_name.empty() ? file.string() : display_name;
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))  // opens, and reads as an empty file
+    throw InputError({name, std::nullopt, ""}, "is a folder, not a case file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError({name, std::nullopt, ""}, "cannot open case file");
   std::ostringstream text;
@@ -426,46 +550,36 @@ InputError WithCaseFileLine(const InputError& error) {
 
 namespace {
 
-struct Unknown {
-  int line;
-  std::string key_path;
-  std::string message;
+// The first key (in line order) of a table tree nobody looked up.
+struct FirstUnknown {
+  int line = 0;
+  bool found = false;
+  std::string key, key_path;
+  const std::set<std::string>* known_here = nullptr;  // the keys of its table looked up
 };
 
-void CollectUnknown(const toml::table& table, const std::string& path,
-                    const std::map<std::string, std::set<std::string>>& known, const std::set<std::string>& skipped,
-                    std::vector<Unknown>& out) {
+void FindFirstUnknown(const toml::table& table, const std::string& path,
+                      const std::map<std::string, std::set<std::string>>& known,
+                      const std::set<std::string>& skipped, FirstUnknown& first) {
   const auto it = known.find(path);
   static const std::set<std::string> none;
   const std::set<std::string>& here = it == known.end() ? none : it->second;
   for (auto&& [k, v] : table) {
     const std::string key(k.str());
-    const std::string child = Join(path, key);
     if (!here.count(key)) {
-      std::string best;
-      int best_d = 1 << 30;
-      for (const auto& cand : here) {
-        const int d = EditDistance(key, cand);
-        if (d < best_d) best_d = d, best = cand;
-      }
-      std::string msg = "unknown key";
-      if (!best.empty() && best_d <= std::max<int>(2, static_cast<int>(key.size()) / 3)) {
-        msg += "; did you mean '" + best + "'?";
-      } else if (!here.empty()) {
-        msg += "; known keys here:";
-        for (const auto& cand : here) msg += " " + cand;
-      }
       const int line = k.source().begin.line ? static_cast<int>(k.source().begin.line)
                                              : LineOf(v).value_or(0);
-      out.push_back({line, child, msg});
+      if (!first.found || line < first.line) first = {line, true, key, Join(path, key), &here};
       continue;
     }
+    const std::string child = Join(path, key);
     if (skipped.count(child)) continue;
     if (const auto* t = v.as_table()) {
-      CollectUnknown(*t, child, known, skipped, out);
+      FindFirstUnknown(*t, child, known, skipped, first);
     } else if (const auto* a = v.as_array(); a && a->is_array_of_tables()) {
       for (size_t i = 0; i < a->size(); ++i)
-        CollectUnknown(*a->get(i)->as_table(), child + "[" + std::to_string(i) + "]", known, skipped, out);
+        FindFirstUnknown(*a->get(i)->as_table(), child + "[" + std::to_string(i) + "]", known, skipped,
+                         first);
     }
   }
 }
@@ -473,14 +587,27 @@ void CollectUnknown(const toml::table& table, const std::string& path,
 }  // namespace
 
 void TomlDocument::RejectUnknownKeys() const {
-  std::vector<Unknown> unknown;
-  CollectUnknown(state_->root, "", state_->known, state_->skipped, unknown);
-  if (unknown.empty()) return;
-  const auto first = std::min_element(unknown.begin(), unknown.end(),
-                                      [](const Unknown& a, const Unknown& b) { return a.line < b.line; });
-  throw InputError({state_->file, first->line > 0 ? std::optional<int>(first->line) : std::nullopt,
-                    first->key_path},
-                   first->message);
+  FirstUnknown first;
+  FindFirstUnknown(state_->root, "", state_->known, state_->skipped, first);
+  if (!first.found) return;
+  // The suggestion for that key alone: the closest key of its table looked up.
+  const std::set<std::string>& here = *first.known_here;
+  std::string best;
+  int best_d = 1 << 30;
+  for (const auto& cand : here) {
+    const int d = EditDistance(first.key, cand);
+    if (d < best_d) best_d = d, best = cand;
+  }
+  std::string msg = "unknown key";
+  if (!best.empty() && best_d <= std::max<int>(2, static_cast<int>(first.key.size()) / 3)) {
+    msg += "; did you mean '" + best + "'?";
+  } else if (!here.empty()) {
+    msg += "; known keys here:";
+    for (const auto& cand : here) msg += " " + cand;
+  }
+  throw InputError({state_->file, first.line > 0 ? std::optional<int>(first.line) : std::nullopt,
+                    first.key_path},
+                   msg);
 }
 
 }  // namespace lvlin

@@ -6,6 +6,7 @@
 // InputError at the key's source line, e.g.
 //     cases/liftoff.toml:42: mass.mass_kg: must be positive, got -3
 //     cases/liftoff.toml:40: mass.mass_kg: missing required key
+//     cases/liftoff.toml:40: mass.Jyy_kg_m2: missing required key; is 'Jyy' on line 44 meant to be 'Jyy_kg_m2'?
 //     cases/liftoff.toml:43: mass.inertia_kg_m2: expected an array of numbers, got a string
 // Conventions of the case schema (README, "Case file schema"):
 //   * values in SI; the unit is in the key name (`mass_kg`, `thrust_N`,
@@ -16,6 +17,12 @@
 //     file (in line order) nobody looked up, with the closest known key of
 //     the same table:
 //       cases/liftoff.toml:12: nozzle.stifness_Nm_rad: unknown key; did you mean 'stiffness_Nm_rad'?
+//   * a missing required key names the key of its table nobody has looked
+//     up yet that is most like it (the same name without its unit suffix
+//     first), as above;
+//   * tables and arrays nest at most 100 levels (counting the components of
+//     dotted keys): deeper text is refused before toml++, which recurses,
+//     sees it ("cases/x.toml:3: nesting deeper than 100 levels").
 //
 // TomlTable is a cheap view (pointer + path); it shares the document's
 // bookkeeping, so the document must outlive its tables.
@@ -129,9 +136,11 @@ class TomlTable {
 
 class TomlDocument {
  public:
-  /// Parses a file; a missing file or a TOML syntax error throws InputError
-  /// with the line (and column) toml++ reports. `display_name` is the file
-  /// name used in messages (default: the path as given).
+  /// Parses a file; a missing file, a folder ("cases: is a folder, not a
+  /// case file"), nesting deeper than 100 levels or a TOML syntax error
+  /// throws InputError with the line (and column) toml++ reports.
+  /// `display_name` is the file name used in messages (default: the path as
+  /// given).
   static TomlDocument Load(const std::filesystem::path& file, const std::string& display_name = {});
   /// Parses text (for tests); relative paths resolve against `base_dir`.
   static TomlDocument Parse(std::string_view text, const std::string& display_name,

@@ -63,7 +63,7 @@ TEST(TomlReader, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(MessageOf([&] { mass.Number("mass"); }),
             "c.toml:2: mass.mass: missing required key");
   EXPECT_EQ(MessageOf([&] { mass.Number("masskg"); }),
-            "c.toml:2: mass.masskg: missing required key (found 'mass_kg' on line 3)");
+            "c.toml:2: mass.masskg: missing required key; is 'mass_kg' on line 3 meant to be 'masskg'?");
   EXPECT_EQ(MessageOf([&] { mass.Number("kind"); }),
             "c.toml:9: mass.kind: expected a number, got a string");
   EXPECT_EQ(MessageOf([&] { mass.Number("station_m", NumberRule::kNonNegative); }), "no InputError");
@@ -97,6 +97,8 @@ TEST(TomlReader, SyntaxErrorGivesLine) {
             "s.toml:2: TOML syntax error (column 5): ");
   EXPECT_EQ(MessageOf([] { TomlDocument::Load("/nonexistent/x.toml", "x.toml"); }),
             "x.toml: cannot open case file");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Load(LVLIN_SOURCE_DIR "/cases", "cases"); }),
+            "cases: is a folder, not a case file");
 }
 
 TEST(TomlReader, UnknownKeysSuggestClosestKnownKey) {
@@ -110,6 +112,96 @@ TEST(TomlReader, UnknownKeysSuggestClosestKnownKey) {
   n.MarkKnown("stifness_Nm_rad");
   EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
             "u.toml:4: extra: unknown key; known keys here: nozzle");
+}
+
+// Text nested `depth` levels: `x = `, `open` repeated, a value, `close` repeated.
+std::string Nested(const std::string& open, const std::string& value, const std::string& close, int depth) {
+  std::string s = "x = ";
+  for (int i = 0; i < depth; ++i) s += open;
+  s += value;
+  for (int i = 0; i < depth; ++i) s += close;
+  return s + "\n";
+}
+
+TEST(TomlReader, NestingDeeperThan100LevelsIsRefusedBeforeParsing) {
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("[", "1", "]", 100), "n.toml"); }), "no InputError");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("a = 1\n" + Nested("[", "1", "]", 101), "n.toml"); }),
+            "n.toml:2: nesting deeper than 100 levels");
+  // 100000 '[' (toml++ recurses into each), inline tables, dotted keys and
+  // table headers (each component a table).
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("x = " + std::string(100000, '['), "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("# c\n" + std::string(100000, '['), "n.toml"); }),
+            "n.toml:2: nesting deeper than 100 levels");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 100), "n.toml"); }), "no InputError");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 101), "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{ a = [", "1", "]}", 51), "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  std::string dotted;
+  for (int i = 0; i < 100000; ++i) dotted += "a.";
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(dotted + "b = 1\n", "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + dotted + "b]\n", "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("x = {" + dotted + "b = 1}\n", "n.toml"); }),
+            "n.toml:1: nesting deeper than 100 levels");
+  // A header's components and a dotted key under it add up: a header of 50
+  // dots is 51 levels, a key of 48 dots under it 99, one of 50 dots 101.
+  std::string fifty;
+  for (int i = 0; i < 50; ++i) fifty += "a.";
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty.substr(4) + "c = 1\n", "n.toml"); }),
+            "no InputError");
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty + "c = 1\n", "n.toml"); }),
+            "n.toml:2: nesting deeper than 100 levels");
+  // Brackets, braces and dots in strings and comments do not count, nor do
+  // the dots of numbers; the lines of multi-line strings do.
+  const std::string many(1000, '[');
+  std::string floats;
+  for (int i = 0; i < 200; ++i) floats += "1.5, ";
+  const std::string text = "a = \"" + many + "\\\"" + many + "\"\n" +   // 1
+                           "b = '" + many + "'  # " + many + "\n" +     // 2
+                           "c = \"\"\"\n" + many + "\\\n\"\"\"\n" +     // 3-5
+                           "d = '''\n" + many + "'''\n" +              // 6-7
+                           "e = [" + floats + "{f.g = 3.5}]\n" +       // 8
+                           "\"h.i.j\" = {k = 1979-05-27T07:32:00.999}\n";  // 9
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(text, "n.toml"); }), "no InputError");
+  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(text + Nested("[", "1", "]", 101), "n.toml"); }),
+            "n.toml:10: nesting deeper than 100 levels");
+}
+
+TEST(TomlReader, OnlyTheFirstUnknownKeyIsDiagnosed) {
+  // 20000 unknown keys: the first by line is reported, its suggestion alone
+  // computed (not one message per key).
+  std::string text = "[t]\nzz_last = 1\n";
+  for (int i = 0; i < 20000; ++i) text += "k" + std::to_string(i) + "_unknown = 1\n";
+  text = "[t]\nmass_kq = 2\n" + text.substr(4);
+  const TomlDocument doc = TomlDocument::Parse(text, "u.toml");
+  const TomlTable t = doc.root().Table("t");
+  t.Number("mass_kg", 0.0);
+  t.Number("zz_last");
+  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
+            "u.toml:2: t.mass_kq: unknown key; did you mean 'mass_kg'?");
+}
+
+TEST(TomlReader, MissingRequiredKeyNamesTheUnknownKeyMostLikeIt) {
+  const std::string text =
+      "[mass]\ntime_s = [0]\nJxx_kg_m2 = [1]\nJyy = [2]\nJzz_kg_m2 = [3]\nthrust_n = [4]\nstation = [5]\n";
+  const TomlDocument doc = TomlDocument::Parse(text, "m.toml");
+  const TomlTable mass = doc.root().Table("mass");
+  mass.NumberArray("time_s");
+  mass.NumberArray("Jxx_kg_m2");
+  // Not 'Jxx_kg_m2' (read already: a valid key) nor 'Jzz_kg_m2' (2 edits):
+  // 'Jyy' is 'Jyy_kg_m2' without its unit.
+  EXPECT_EQ(MessageOf([&] { mass.NumberArray("Jyy_kg_m2"); }),
+            "m.toml:1: mass.Jyy_kg_m2: missing required key; is 'Jyy' on line 4 meant to be 'Jyy_kg_m2'?");
+  EXPECT_EQ(MessageOf([&] { mass.NumberArray("thrust_N"); }),
+            "m.toml:1: mass.thrust_N: missing required key; is 'thrust_n' on line 6 meant to be 'thrust_N'?");
+  EXPECT_EQ(MessageOf([&] { mass.NumberArray("station_m"); }),
+            "m.toml:1: mass.station_m: missing required key; is 'station' on line 7 meant to be 'station_m'?");
+  // Only keys of the same table, and none read already.
+  EXPECT_EQ(MessageOf([&] { mass.NumberArray("time_t"); }), "m.toml:1: mass.time_t: missing required key");
+  EXPECT_EQ(MessageOf([&] { doc.root().Table("mas"); }), "m.toml: mas: missing required key");
 }
 
 TEST(TomlReader, UnknownKeyInsideArrayOfTables) {

@@ -519,8 +519,8 @@ TEST(CaseLoader, SeveralNozzlesBadInput) {
                                           "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]",
                                      "rod_stifness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
                                      "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]"))),
-            "case.toml:53: nozzles[1].piston1.rod_stiffness_N_m: missing required key (found "
-            "'rod_stifness_N_m' on line 56)");
+            "case.toml:53: nozzles[1].piston1.rod_stiffness_N_m: missing required key; is "
+            "'rod_stifness_N_m' on line 56 meant to be 'rod_stiffness_N_m'?");
   EXPECT_EQ(LoadError(WriteCase("nozzles_mixing_size",
                                 Edit(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
             "case.toml:79: gnc.mixing_m_rad: expected 4 rows (piston1, piston2 of 2 nozzles) of 3 entries "

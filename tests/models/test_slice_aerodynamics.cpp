@@ -669,8 +669,7 @@ TEST(SliceCaseFiles, InlineSlicesLoadAndBadInputNamesLineAndKey) {
   dir = inline_case("missing", "ca = [[0.3, 0.3], [0.4, 0.4]]\n", "");
   EXPECT_EQ(LoadError(dir / "liftoff.toml"),
             (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "[[aero.slice]]")) +
-                ": aero.slice[0].ca: missing required key (found 'cn' on line " +
-                std::to_string(LineOf(text, "cn = [[0.0, 0.1]")) + ")");
+                ": aero.slice[0].ca: missing required key");  // 'cn', read already, is no misspelling
   dir = inline_case("cn0", "cn = [[0.0, 0.3]", "cn = [[0.2, 0.3]");
   EXPECT_EQ(LoadError(dir / "liftoff.toml"),
             (dir / "liftoff.toml").string() + ":" + std::to_string(LineOf(text, "cn = [[0.0, 0.3]")) +
