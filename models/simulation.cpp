@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 
 namespace lvlin {
 namespace {
@@ -57,10 +58,51 @@ int SimulationResult::column(std::string_view name) const {
   throw InputError(InputLocation{"", std::nullopt, std::string(name)}, "signal not logged in this simulation");
 }
 
+double SimulationRows(const SimulationOptions& o) {
+  return std::floor((o.t1 - o.t0) / o.log_interval + 1e-9) + 1;
+}
+
+double SimulationSteps(const SimulationOptions& o) {
+  // Each log interval is integrated on its own, its last step shortened.
+  const double longest = o.method == SimulationOptions::Method::kRk4 ? o.step : o.max_step;
+  return (SimulationRows(o) - 1) * std::max(1.0, std::ceil(o.log_interval / longest * (1 - 1e-12)));
+}
+
+void CheckSimulationOptions(const SimulationOptions& o, const std::string& t0_name, const std::string& t1_name,
+                            const std::string& step_name) {
+  auto error = [](const std::string& name, const std::string& message) {
+    return InputError(InputLocation{"", std::nullopt, name}, message);
+  };
+  if (!std::isfinite(o.t0)) throw error(t0_name, "must be a finite number, got " + FormatNumber(o.t0));
+  if (!std::isfinite(o.t1)) throw error(t1_name, "must be a finite number, got " + FormatNumber(o.t1));
+  if (!(o.t1 > o.t0))
+    throw error(t1_name, "must exceed " + t0_name + " (" + FormatNumber(o.t0) + " s), got " + FormatNumber(o.t1) +
+                             " s");
+  if (!(o.step > 0) || !std::isfinite(o.step))
+    throw error(step_name, "must be a finite positive number, got " + FormatNumber(o.step));
+  if (!(o.log_interval > 0) || !std::isfinite(o.log_interval))
+    throw InputError("simulation: log interval must be a finite positive number, got " +
+                     FormatNumber(o.log_interval));
+  const std::string span = "from " + FormatNumber(o.t0) + " s to " + FormatNumber(o.t1) + " s";
+  const double rows = SimulationRows(o);
+  if (!(rows <= kMaxSimulationRows))
+    throw error(t1_name, "a run " + span + " logs " + FormatNumber(rows) + " rows (one every " +
+                             FormatNumber(o.log_interval) + " s), more than the limit of " +
+                             FormatNumber(kMaxSimulationRows));
+  const double steps = SimulationSteps(o);
+  if (!(steps <= kMaxSimulationSteps))
+    throw error(step_name, "a run " + span + " in steps of " + FormatNumber(o.step) + " s takes " +
+                               FormatNumber(steps) + " integration steps, more than the limit of " +
+                               FormatNumber(kMaxSimulationSteps));
+  // A step the flight time cannot resolve would never advance it.
+  const double t_max = std::max(std::abs(o.t0), std::abs(o.t1));
+  if ((t_max + o.step) - t_max < 0.5 * o.step)
+    throw error(step_name, FormatNumber(o.step) + " s is below the resolution of the flight time at " +
+                               FormatNumber(t_max) + " s");
+}
+
 SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const SimulationOptions& o) {
-  if (!(o.t1 > o.t0)) throw InputError("simulation: end time must exceed start time");
-  if (!(o.step > 0)) throw InputError("simulation: step must be positive");
-  if (!(o.log_interval > 0)) throw InputError("simulation: log interval must be positive");
+  CheckSimulationOptions(o);
   if (x0.size() != system.num_states()) throw std::logic_error("simulation: initial state has the wrong size");
 
   SimulationResult r;
@@ -113,6 +155,10 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
         ++r.steps;
         CheckFinite(x, t);
       } else {
+        // The adaptive step count is not known up front: stop at the bound.
+        if (static_cast<double>(r.steps + r.rejected_steps) >= kMaxSimulationSteps)
+          throw std::runtime_error("simulation: reached the limit of " + FormatNumber(kMaxSimulationSteps) +
+                                   " integration steps at t = " + std::to_string(t) + " s");
         const bool clipped = h >= t_log - t;
         const double hs = clipped ? t_log - t : h;
         const Eigen::VectorXd s2 = in.F(t + c2 * hs, x + hs * (a21 * k1));

@@ -70,6 +70,29 @@ struct SimulationResult {
   Eigen::VectorXd series(std::string_view name) const { return signals.col(column(name)); }
 };
 
+/// Work bounds of one run: Simulate refuses (InputError) a run that needs
+/// more integration steps or logged rows than these, before allocating.
+inline constexpr double kMaxSimulationSteps = 1e8;
+inline constexpr double kMaxSimulationRows = 1e7;
+
+/// Logged rows of a run: t0, then every log_interval up to t1 (as a double:
+/// it may not fit an integer). Needs finite t0 < t1 and log_interval > 0.
+double SimulationRows(const SimulationOptions& options);
+/// Integration steps of a run: exact for RK4; for Dormand-Prince the least
+/// it can take (no step longer than max_step or than a log interval).
+double SimulationSteps(const SimulationOptions& options);
+
+/// Throws InputError unless t0 and t1 are finite, t1 > t0, step and
+/// log_interval positive, the step advances the time at t1, and the run
+/// keeps within kMaxSimulationRows and kMaxSimulationSteps. `t0_name`,
+/// `t1_name` and `step_name` are the names messages give the three (a
+/// command's options, e.g. "--t1"); the defaults are the option fields.
+void CheckSimulationOptions(const SimulationOptions& options, const std::string& t0_name = "t0",
+                            const std::string& t1_name = "t1", const std::string& step_name = "step");
+
+/// Runs CheckSimulationOptions first. A Dormand-Prince run that shrinks its
+/// steps until it would exceed kMaxSimulationSteps stops with
+/// std::runtime_error.
 SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const SimulationOptions& options);
 
 /// Writes `time` and every logged signal, one row per sample, with a header

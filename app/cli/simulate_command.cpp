@@ -11,7 +11,8 @@
 //   alpha.png/.svg   angle of attack and sideslip
 //   hinge_torque.png/.svg nozzle hinge torques
 // Plots need gnuplot on PATH; without it the run still succeeds and prints
-// a warning. Bad input: exit 2, nothing written.
+// a warning. Bad input: exit 2, nothing written; so is a run of more than
+// 1e8 integration steps or 1e7 logged rows (models/simulation.h).
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -73,12 +74,9 @@ void WritePlots(const lvlin::SimulationResult& r, const std::filesystem::path& d
 int RunSimulate(const SimulateOptions& o) {
   const lvlin::VehicleCase vehicle = lvlin::LoadCaseFile(o.case_file).vehicle;
   lvlin::CheckReplaceableOutputDir(o.out_dir, {o.case_file});
-  const lvlin::LaunchVehiclePlant plant(vehicle);
   lvlin::SimulationOptions s;
   s.t0 = o.t0.value_or(vehicle.initial.time);
   s.t1 = o.t1.value_or(s.t0 + 20.0);
-  if (!(s.t1 > s.t0)) throw lvlin::InputError({"", std::nullopt, "--t1"}, "must exceed --t0");
-  if (!(o.step > 0)) throw lvlin::InputError({"", std::nullopt, "--step"}, "must be positive");
   s.step = o.step;
   s.log_interval = 0.01;
   if (o.method == "rk4") {
@@ -88,6 +86,10 @@ int RunSimulate(const SimulateOptions& o) {
   } else {
     throw lvlin::InputError({"", std::nullopt, "--method"}, "must be rk4 or dopri, got '" + o.method + "'");
   }
+  // Finite times, a positive step, and a run within the step and row bounds
+  // (models/simulation.h), before any work.
+  lvlin::CheckSimulationOptions(s, "--t0", "--t1", "--step");
+  const lvlin::LaunchVehiclePlant plant(vehicle);
   lvlin::AtomicOutputDir out(o.out_dir, {o.case_file});
   const lvlin::SimulationResult r = lvlin::Simulate(plant, plant.StateFrom(vehicle.initial), s);
   lvlin::WriteSimulationCsv(r, out.staging() / "signals.csv");

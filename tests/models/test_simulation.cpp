@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "linearize/linearize.h"
@@ -176,6 +177,64 @@ TEST(Simulation, CsvHasAHeaderAndOneRowPerSample) {
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 3);
+}
+
+template <class F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+TEST(Simulation, OptionsAreCheckedByNameAndTheWorkIsBoundedUpFront) {
+  const Oscillator osc(1.0);
+  auto check = [](double t0, double t1, double step, SimulationOptions::Method method =
+                                                          SimulationOptions::Method::kRk4) {
+    SimulationOptions o;
+    o.t0 = t0;
+    o.t1 = t1;
+    o.step = step;
+    o.method = method;
+    return InputErrorOf([&] { CheckSimulationOptions(o, "--t0", "--t1", "--step"); });
+  };
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  EXPECT_EQ(check(0, 20, 1e-3), "no InputError");
+  EXPECT_EQ(check(nan, 20, 1e-3), "--t0: must be a finite number, got nan");
+  EXPECT_EQ(check(0, inf, 1e-3), "--t1: must be a finite number, got inf");
+  EXPECT_EQ(check(0, -inf, 1e-3), "--t1: must be a finite number, got -inf");
+  EXPECT_EQ(check(5, 3, 1e-3), "--t1: must exceed --t0 (5 s), got 3 s");
+  EXPECT_EQ(check(0, 1, 0), "--step: must be a finite positive number, got 0");
+  EXPECT_EQ(check(0, 1, nan), "--step: must be a finite positive number, got nan");
+  EXPECT_EQ(check(0, 1, inf), "--step: must be a finite positive number, got inf");
+  // 1e7 rows (1e5 s at the default 0.01 s) and 1e8 steps are the limits.
+  EXPECT_EQ(check(0, 1e12, 1e-3),
+            "--t1: a run from 0 s to 1e+12 s logs 1e+14 rows (one every 0.01 s), more than the limit of 10000000");
+  EXPECT_EQ(check(0, 20, 1e-12),
+            "--step: a run from 0 s to 20 s in steps of 1e-12 s takes 2e+13 integration steps, more than the "
+            "limit of 100000000");
+  EXPECT_EQ(check(0, 99999.99, 1e-3), "no InputError");
+  EXPECT_EQ(check(0, 100000.55, 1e-3),
+            "--t1: a run from 0 s to 100000.55 s logs 10000056 rows (one every 0.01 s), more than the limit of "
+            "10000000");
+  EXPECT_EQ(check(0, 1000, 1e-5), "no InputError");  // exactly 1e8 steps
+  EXPECT_EQ(check(0, 1000, 0.99e-5),
+            "--step: a run from 0 s to 1000 s in steps of 9.9e-06 s takes 101100000 integration steps, more than "
+            "the limit of 100000000");
+  // Dormand-Prince: its step is only the first one; it never exceeds max_step.
+  EXPECT_EQ(check(0, 20, 1e-12, SimulationOptions::Method::kDormandPrince), "no InputError");
+  // A step the flight time cannot resolve (it would never advance).
+  EXPECT_EQ(check(1e7, 1e7 + 0.02, 9e-10),
+            "--step: 9e-10 s is below the resolution of the flight time at 10000000.02 s");
+  // Simulate checks the same, under the option fields' names, before allocating.
+  SimulationOptions o;
+  o.t1 = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(InputErrorOf([&] { Simulate(osc, Eigen::Vector2d(1, 0), o); }), "t1: must be a finite number, got inf");
+  o.t1 = 1e12;
+  EXPECT_EQ(InputErrorOf([&] { Simulate(osc, Eigen::Vector2d(1, 0), o); }),
+            "t1: a run from 0 s to 1e+12 s logs 1e+14 rows (one every 0.01 s), more than the limit of 10000000");
 }
 
 TEST(SimulateCommand, WritesSignalsAndFailsCleanlyOnBadInput) {
