@@ -1,5 +1,6 @@
 #include "analysis/frequency_response.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iomanip>
@@ -195,10 +196,10 @@ FrequencyGridSpec ParseHzSpec(std::string_view text) {
     throw InputError(where, "MAX is not a finite number in " + quoted);
   }
   double n = 0;
-  if (!ParseDouble(parts[2], n) || n != std::floor(n) || n > 1e7) {
+  if (!ParseDouble(parts[2], n) || n != std::floor(n)) {
     throw InputError(where, "N is not an integer in " + quoted);
   }
-  spec.n = static_cast<int>(n);
+  spec.n = static_cast<int>(std::clamp(n, 0.0, static_cast<double>(kMaxFrequencyPoints) + 1));
   if (!(spec.fmin_hz > 0.0)) {
     throw InputError(where, "MIN must be positive (a logarithmic grid), got " + quoted);
   }
@@ -206,6 +207,10 @@ FrequencyGridSpec ParseHzSpec(std::string_view text) {
     throw InputError(where, "MAX must be greater than MIN, got " + quoted);
   }
   if (spec.n < 2) throw InputError(where, "N must be at least 2, got " + quoted);
+  if (spec.n > kMaxFrequencyPoints) {
+    throw InputError(where, "N must be at most " + std::to_string(kMaxFrequencyPoints) +
+                                " (frequency points per response), got " + quoted);
+  }
   return spec;
 }
 

@@ -90,9 +90,13 @@ struct FrequencyGridSpec {
   int n = 500;
 };
 
+/// Most points of a frequency grid the user may ask for: every Bode pair and
+/// loop is evaluated, stored and reported at each one.
+inline constexpr int kMaxFrequencyPoints = 100000;
+
 /// Parses "MIN:MAX:N" (e.g. "0.01:100:500"). Throws InputError naming `--hz`
-/// for malformed text, non-numeric or non-finite fields, MIN <= 0, MAX <= MIN
-/// or N < 2 (or N not an integer).
+/// for malformed text, non-numeric or non-finite fields, MIN <= 0, MAX <= MIN,
+/// N < 2, N > kMaxFrequencyPoints (or N not an integer).
 FrequencyGridSpec ParseHzSpec(std::string_view text);
 
 /// The grid of a spec: LogGridHz(spec.fmin_hz, spec.fmax_hz, spec.n).

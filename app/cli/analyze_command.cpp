@@ -14,7 +14,7 @@
 //                   feedback u = -y; repeatable; margins at every crossing.
 //   --loop-sign S   S = +1 (default: OUT is the feedback signal) or -1 (the
 //                   plant's own closure is u = +y, as at a GNC-output opening).
-//   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000.
+//   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000; N at most 100000.
 //   --method M      how G(j w) is evaluated for the Bode data and the margins
 //                   (analysis/frequency_response.h): auto (default: chosen by
 //                   size and structure), dense (balanced Hessenberg), sparse

@@ -61,6 +61,14 @@ TEST(ParseHzSpec, MalformedTextNamesTheOption) {
             "--hz: MIN is not a finite number in 'nan:10:5'");
   EXPECT_EQ(InputErrorText([] { ParseHzSpec(""); }),
             "--hz: expected MIN:MAX:N in Hz (e.g. 0.01:100:500), got ''");
+  // At most kMaxFrequencyPoints points (a huge N took gigabytes).
+  EXPECT_EQ(ParseHzSpec("0.01:1000:100000").n, 100000);
+  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:100001"); }),
+            "--hz: N must be at most 100000 (frequency points per response), got '0.01:1000:100001'");
+  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:1e300"); }),
+            "--hz: N must be at most 100000 (frequency points per response), got '0.01:1000:1e300'");
+  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:-1e300"); }),
+            "--hz: N must be at least 2, got '0.01:1000:-1e300'");
 }
 
 // wn^2/(s^2 + 2 zeta wn s + wn^2) on a grid that contains wn exactly, where
