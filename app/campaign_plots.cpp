@@ -176,6 +176,7 @@ PlotResult PlotHistogram(const CampaignTable& samples, const std::string& column
   std::ostringstream body;
   body << "set title " << GnuplotQuote(title) << "\nset grid\nset style fill solid 0.6 border -1\nset boxwidth "
        << ExactNumber(width * 0.95) << "\nset xlabel " << GnuplotQuote(column) << "\nset ylabel 'samples'\nset yrange [0:*]\n"
+       << (*std::max_element(count.begin(), count.end()) <= 10 ? "set ytics 1\n" : "set format y '%.0f'\n")
        << "plot $h using 1:2 with boxes lc rgb '#1f77b4' notitle\n";
   return RunGnuplotScript(data.str(), body.str(), stem, options);
 }
