@@ -4,19 +4,13 @@
 #include <sstream>
 
 #include "app/case_criteria.h"
+#include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/toml_reader.h"
 #include "models/case_loader.h"
 
 namespace lvlin {
 namespace {
-
-std::string ReadBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Every section, each by its reader, then the vehicle (whose reader rejects
 // the keys nobody looked up).
@@ -98,7 +92,7 @@ std::optional<MonteCarloRequest> ReadMonteCarloRequest(const TomlTable& root, co
 
 CaseFile LoadCaseFile(const std::filesystem::path& path) {
   const TomlDocument doc = TomlDocument::Load(path);
-  return LoadDocument(doc, path, ReadBytes(path), path.stem().string());
+  return LoadDocument(doc, path, ReadFileBytes(path), path.stem().string());
 }
 
 CaseFile LoadCaseText(const std::string& text, const std::string& display_name, const std::filesystem::path& base_dir,

@@ -28,13 +28,6 @@ using Json = nlohmann::ordered_json;
 
 namespace {
 
-std::string ReadBytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // FNV-1a, 64 bit (Fowler, Noll, Vo): the campaign's fingerprint of the case.
 std::string Fnv1a64Hex(const std::string& bytes) {
   std::uint64_t h = 14695981039346656037ull;
@@ -128,7 +121,7 @@ std::map<std::int64_t, SampleRecord> LoadRecords(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     if (name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
     try {
-      SampleRecord r = RecordFromJson(Json::parse(ReadBytes(e.path())));
+      SampleRecord r = RecordFromJson(Json::parse(ReadFileBytes(e.path())));
       if (e.path().filename() == SampleFileName(r.sample)) out[r.sample] = std::move(r);
     } catch (const std::exception&) {
     }
@@ -145,7 +138,7 @@ void PrepareCampaignFolder(const fs::path& dir, const CampaignIdentity& id, cons
   const fs::path idfile = dir / "campaign.json";
   std::error_code ec;
   if (fs::exists(idfile, ec)) {
-    const CampaignIdentity found = CampaignIdentity::FromJson(ReadBytes(idfile), idfile.string());
+    const CampaignIdentity found = CampaignIdentity::FromJson(ReadFileBytes(idfile), idfile.string());
     if (!(found == id)) {
       std::string what = found.case_hash != id.case_hash   ? "case file"
                          : found.seed != id.seed           ? "seed (" + std::to_string(found.seed) + " there, " + std::to_string(id.seed) + " here)"
@@ -514,7 +507,7 @@ MonteCarloSummary MergeCampaigns(const std::vector<fs::path>& parts, const fs::p
     std::error_code ec;
     if (!fs::exists(idfile, ec))
       throw InputError({part.string(), std::nullopt, {}}, "is not a campaign folder (no campaign.json)");
-    const CampaignIdentity pid = CampaignIdentity::FromJson(ReadBytes(idfile), idfile.string());
+    const CampaignIdentity pid = CampaignIdentity::FromJson(ReadFileBytes(idfile), idfile.string());
     if (id && !(pid == *id))
       throw InputError({part.string(), std::nullopt, {}},
                        "belongs to another campaign than " + parts.front().string() +

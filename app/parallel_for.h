@@ -13,12 +13,19 @@
 #include <thread>
 #include <vector>
 
+#include "lib/errors.h"
+
 namespace lvlin {
 
 /// Threads for `jobs` (0: std::thread::hardware_concurrency(), at least 1).
 inline int ResolveJobs(int jobs) {
   if (jobs > 0) return jobs;
   return std::max(1u, std::thread::hardware_concurrency());
+}
+
+/// Checks a --jobs option: InputError unless jobs >= 0.
+inline void CheckJobsOption(int jobs) {
+  if (jobs < 0) throw InputError({"", std::nullopt, "--jobs"}, "must be >= 0 (0: every core), got " + std::to_string(jobs));
 }
 
 /// "1 thread", "2 threads".

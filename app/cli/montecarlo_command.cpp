@@ -37,7 +37,7 @@ void Report(const std::string& what, const std::string& out, const MonteCarloSum
 }
 
 int RunMonteCarloCommand(const MonteCarloCommandOptions& opt) {
-  if (opt.jobs < 0) throw InputError({"", std::nullopt, "--jobs"}, "must be >= 0 (0: every core), got " + std::to_string(opt.jobs));
+  CheckJobsOption(opt.jobs);
   if (opt.seed && *opt.seed < 0) throw InputError({"", std::nullopt, "--seed"}, "must be non-negative, got " + std::to_string(*opt.seed));
   MonteCarloOptions o;
   o.shard = ParseShard(opt.shard);

@@ -25,7 +25,7 @@ struct SweepCommandOptions {
 };
 
 int RunSweepCommand(const SweepCommandOptions& opt) {
-  if (opt.jobs < 0) throw InputError({"", std::nullopt, "--jobs"}, "must be >= 0 (0: every core), got " + std::to_string(opt.jobs));
+  CheckJobsOption(opt.jobs);
   const CaseFile c = LoadCaseFile(opt.case_file);
   CheckReplaceableOutputDir(opt.out, {opt.case_file});
   SweepOptions so;
