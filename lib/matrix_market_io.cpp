@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -173,6 +174,13 @@ void CheckValues(const std::vector<std::string>& w, size_t first, int line_no, c
     const auto [ptr, ec] = std::from_chars(b, e, x);
     if (ptr != e || (ec != std::errc() && ec != std::errc::result_out_of_range))
       FailAt(file, line_no, "'" + w[k] + "' is not a number");
+    // A model's entries are finite doubles: say so at the line (the model
+    // check would name only the entry).
+    // (from_chars leaves x alone when out of range; strtod tells overflow,
+    // HUGE_VAL, from underflow, a zero to keep.)
+    if (ec == std::errc::result_out_of_range && std::isinf(std::strtod(w[k].c_str(), nullptr)))
+      FailAt(file, line_no, "'" + w[k] + "' is beyond the range of a double");
+    if (!std::isfinite(x)) FailAt(file, line_no, "'" + w[k] + "' is not a finite number");
   }
 }
 
@@ -188,7 +196,7 @@ void CheckArrayEntry(const std::string& line, int line_no, const fs::path& file,
 void CheckCoordinateEntry(const std::string& line, int line_no, const fs::path& file, const MtxHeader& h) {
   const std::vector<std::string> w = Words(line);
   long long i = 0, j = 0;
-  if (w.size() < 2 + static_cast<size_t>(h.values_per_entry) || !ParseCount(w[0], i) || !ParseCount(w[1], j))
+  if (w.size() != 2 + static_cast<size_t>(h.values_per_entry) || !ParseCount(w[0], i) || !ParseCount(w[1], j))
     FailAt(file, line_no, "expected 'row column" + std::string(h.values_per_entry ? " value" : "") +
                               (h.values_per_entry == 2 ? " imaginary" : "") + "', got '" + line + "'");
   if (i < 1 || i > h.rows)

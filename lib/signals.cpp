@@ -8,12 +8,12 @@
 
 namespace lvlin {
 
-int SignalRegistry::Add(std::string name, std::string unit, std::string description) {
+int SignalRegistry::Add(std::string name, std::string unit, std::string description, SignalUse use) {
   if (index_.count(name) || groups_.count(name))
     throw std::logic_error("signal registered twice: " + name);
   const int id = size();
   index_.emplace(name, id);
-  specs_.push_back({std::move(name), std::move(unit), std::move(description)});
+  specs_.push_back({std::move(name), std::move(unit), std::move(description), use});
   return id;
 }
 
@@ -44,6 +44,19 @@ std::vector<int> SignalRegistry::Resolve(std::string_view name) const {
     for (size_t i = 0; i < std::min<size_t>(3, near.size()); ++i) msg += " " + near[i].second;
   }
   throw InputError(msg);
+}
+
+std::vector<int> SignalRegistry::ResolveInjectable(std::string_view name, std::string_view role) const {
+  std::vector<int> ids = Resolve(name);
+  for (int id : ids) {
+    const SignalSpec& s = specs_[static_cast<size_t>(id)];
+    if (s.use != SignalUse::kReadout) continue;
+    const std::string what = s.name == name ? "'" + s.name + "'"
+                                            : "'" + std::string(name) + "' holds '" + s.name + "', which";
+    throw InputError(what + " is an output point only (the plant records it; no block reads it through the signal router): as " +
+                     std::string(role) + " it would change nothing");
+  }
+  return ids;
 }
 
 SignalInjection SignalInjection::None(const SignalRegistry& registry) {

@@ -29,10 +29,22 @@
 
 namespace lvlin {
 
+/// How the plant uses a signal's routed value.
+enum class SignalUse {
+  /// Downstream blocks use the routed value: the signal is an output point,
+  /// an input point and a loop opening.
+  kRouted,
+  /// Recorded only (a state or a derived quantity no block reads through
+  /// the router, e.g. nozzle.pitch): an output point, never an input point
+  /// or an opening, where an injection would change nothing.
+  kReadout,
+};
+
 struct SignalSpec {
   std::string name;         ///< dotted lowercase, e.g. "piston1.force"
   std::string unit;         ///< SI unit, e.g. "N"; "1" for dimensionless
   std::string description;  ///< one line, including the sign convention
+  SignalUse use = SignalUse::kRouted;
 };
 
 /// The signals a plant can produce; fixed once the plant is built.
@@ -40,7 +52,8 @@ class SignalRegistry {
  public:
   /// Adds a scalar signal and returns its id. Throws std::logic_error on a
   /// duplicate name (a programming error in a block).
-  int Add(std::string name, std::string unit, std::string description = {});
+  int Add(std::string name, std::string unit, std::string description = {},
+          SignalUse use = SignalUse::kRouted);
   /// Adds a named group (vector signal) of existing scalar signals.
   void AddGroup(std::string name, std::vector<int> members);
 
@@ -54,6 +67,10 @@ class SignalRegistry {
   /// group. Throws InputError naming the unknown signal and the closest known
   /// names.
   std::vector<int> Resolve(std::string_view name) const;
+  /// Resolve() for a signal that receives an injection (an input point or a
+  /// loop opening, as `role` says in the message): a readout, or a group
+  /// with one, throws InputError naming it and what it is.
+  std::vector<int> ResolveInjectable(std::string_view name, std::string_view role) const;
 
  private:
   std::vector<SignalSpec> specs_;

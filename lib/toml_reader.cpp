@@ -270,7 +270,36 @@ const toml::node& TomlTable::Require(std::string_view key) const {
              " meant to be '" + std::string(key) + "'?";
     }
   }
+  if (hint.empty()) hint = MisspeltTableHint();
   throw InputError({state_->file, Where().line, KeyPath(key)}, "missing required key" + hint);
+}
+
+std::string TomlTable::MisspeltTableHint() const {
+  // A table that holds only what a misspelt header left behind ("[gnc.yaww]"
+  // written for "[gnc.yaw]" while "[[gnc.yaw.filter]]" is still spelt right)
+  // is missing its keys because they went to the sibling: name the unknown
+  // sibling table of the parent closest to this table's name.
+  const size_t dot = path_.rfind('.');
+  if (path_.empty() || path_.back() == ']' || dot == std::string::npos) return {};
+  const std::string parent_path = path_.substr(0, dot);
+  const std::string name = path_.substr(dot + 1);
+  const toml::table* parent = state_->root.at_path(parent_path).as_table();
+  if (!parent) return {};
+  const std::set<std::string>& known = state_->known[parent_path];
+  const int threshold = std::max<int>(1, static_cast<int>(name.size()) / 3);
+  std::string hint;
+  int best = threshold + 1;
+  for (auto&& [k, v] : *parent) {
+    const std::string_view sibling = k.str();
+    if (!v.is_table() || sibling == name || known.count(std::string(sibling))) continue;
+    const int d = EditDistance(sibling, name);
+    if (d < best) {
+      best = d;
+      hint = "; is '[" + Join(parent_path, sibling) + "]' on line " +
+             std::to_string(LineOf(v).value_or(0)) + " meant to be '[" + path_ + "]'?";
+    }
+  }
+  return hint;
 }
 
 double TomlTable::Number(std::string_view key, NumberRule rule) const {

@@ -127,6 +127,7 @@ class TomlTable {
   TomlTable(std::shared_ptr<State> state, const toml::table* table, std::string path);
   const toml::node* Get(std::string_view key) const;  // marks known; null if absent
   const toml::node& Require(std::string_view key) const;
+  std::string MisspeltTableHint() const;  // "; is '[a.bb]' on line N meant to be '[a.b]'?" or ""
   InputLocation At(const toml::node& node, std::string_view key) const;
 
   std::shared_ptr<State> state_;

@@ -28,7 +28,14 @@ std::vector<int> ResolveSignals(const SignalRegistry& registry,
   for (const std::string& name : names) {
     std::vector<int> r;
     try {
-      r = registry.Resolve(name);
+      // Inputs and openings receive an injection: a readout would give a
+      // zero column or cut nothing.
+      if (list == "inputs" || list == "free_signals")
+        r = registry.ResolveInjectable(name, "an input point");
+      else if (list == "openings")
+        r = registry.ResolveInjectable(name, "a loop opening");
+      else
+        r = registry.Resolve(name);
     } catch (const InputError& e) {
       throw InputError(at, e.problem());
     }

@@ -89,7 +89,9 @@ struct TaylorApproximation {
 };
 
 /// The scalar signal ids a request list stands for (groups expanded, order
-/// kept). Throws InputError at `where` with key `<where.key>.<list>`.
+/// kept). Throws InputError at `where` with key `<where.key>.<list>` for an
+/// unknown name, a repeat (unless allowed), or a readout (SignalUse::kReadout)
+/// in the lists that receive an injection: "inputs", "free_signals", "openings".
 std::vector<int> ResolveSignals(const SignalRegistry& registry,
                                 const std::vector<std::string>& names, const InputLocation& where,
                                 const std::string& list, bool allow_repeats);

@@ -618,7 +618,11 @@ bool IsSignalName(const std::string& s) {
   });
 }
 
-std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key,
+constexpr const char* kAsInput = "an input point";
+constexpr const char* kAsOpening = "a loop opening";
+constexpr const char* kAsOutput = "";
+
+std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key, const char* injected_as,
                                      std::vector<SignalNameUse>& uses,
                                      const std::vector<std::string>& fallback = {}) {
   const bool present = t.Has(key);
@@ -628,17 +632,17 @@ std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key,
     if (!IsSignalName(names[i]))
       throw InputError(at, "'" + names[i] +
                                "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
-    uses.push_back({names[i], at});
+    uses.push_back({names[i], at, injected_as});
   }
   return names;
 }
 
-std::string ReadSignal(const TomlTable& t, const std::string& key,
+std::string ReadSignal(const TomlTable& t, const std::string& key, const char* injected_as,
                        std::vector<SignalNameUse>& uses) {
   const std::string name = t.String(key);
   if (!IsSignalName(name))
     throw t.Error(key, "'" + name + "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
-  uses.push_back({name, t.Where(key)});
+  uses.push_back({name, t.Where(key), injected_as});
   return name;
 }
 
@@ -646,11 +650,11 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
                   std::vector<SignalNameUse>& uses) {
   a.flight_time = t.Number("flight_time_s", initial_time);
   a.reference = t.Choice("reference", {"case", "simulation"}, "case");
-  a.inputs = ReadSignals(t, "inputs", uses);
-  a.outputs = ReadSignals(t, "outputs", uses);
+  a.inputs = ReadSignals(t, "inputs", kAsInput, uses);
+  a.outputs = ReadSignals(t, "outputs", kAsOutput, uses);
   // Omitted: TVC closed, GNC open (the documented default); `openings = []`
   // asks for the closed vehicle.
-  a.openings = ReadSignals(t, "openings", uses, {"gnc.piston_cmd"});
+  a.openings = ReadSignals(t, "openings", kAsOpening, uses, {"gnc.piston_cmd"});
   a.freq_min_hz = t.Number("freq_min_hz", 0.01, NumberRule::kPositive);
   a.freq_max_hz = t.Number("freq_max_hz", 1000.0, NumberRule::kPositive);
   if (!(a.freq_max_hz > a.freq_min_hz))
@@ -663,13 +667,13 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   a.frequency_response_method =
       t.Choice("frequency_response_method", {"auto", "dense", "sparse", "bordered"}, "auto");
   for (const TomlTable& b : t.TableArray("bode"))
-    a.bode.push_back({ReadSignal(b, "input", uses), ReadSignal(b, "output", uses)});
+    a.bode.push_back({ReadSignal(b, "input", kAsInput, uses), ReadSignal(b, "output", kAsOutput, uses)});
   for (const TomlTable& l : t.TableArray("loop")) {
     LoopSpec loop;
     loop.name = l.String("name");
-    loop.input = ReadSignal(l, "input", uses);
-    loop.output = ReadSignal(l, "output", uses);
-    loop.openings = ReadSignals(l, "openings", uses, {});
+    loop.input = ReadSignal(l, "input", kAsInput, uses);
+    loop.output = ReadSignal(l, "output", kAsOutput, uses);
+    loop.openings = ReadSignals(l, "openings", kAsOpening, uses, {});
     loop.sign = l.Number("sign", -1.0);
     if (loop.sign != 1.0 && loop.sign != -1.0)
       throw l.Error("sign", "must be +1 or -1, got " + Num(loop.sign));
@@ -819,7 +823,10 @@ LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_
 void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegistry& registry) {
   for (const auto& use : names) {
     try {
-      registry.Resolve(use.name);
+      if (use.injected_as.empty())
+        registry.Resolve(use.name);
+      else
+        registry.ResolveInjectable(use.name, use.injected_as);
     } catch (const InputError& e) {
       throw InputError(use.where, e.problem());
     }

@@ -39,6 +39,9 @@ class TomlDocument;
 struct SignalNameUse {
   std::string name;
   InputLocation where;
+  /// "an input point" or "a loop opening" where the name receives an
+  /// injection (a readout is refused there); empty for an output point.
+  std::string injected_as;
 };
 
 /// A case as read: the parameters plus the source of every signal name, so

@@ -364,24 +364,29 @@ void LaunchVehiclePlant::Validate() const {
 
 void LaunchVehiclePlant::RegisterSignals() {
   SignalRegistry& r = registry_;
-  auto add = [&](int expected, std::string name, std::string unit, std::string what) {
-    const int id = r.Add(std::move(name), std::move(unit), std::move(what));
+  // Readouts: recorded for output points, used by no block through the
+  // router (Evaluate uses the state or local value directly), so they can
+  // be neither input points nor openings.
+  constexpr SignalUse kReadout = SignalUse::kReadout;
+  auto add = [&](int expected, std::string name, std::string unit, std::string what,
+                 SignalUse use = SignalUse::kRouted) {
+    const int id = r.Add(std::move(name), std::move(unit), std::move(what), use);
     if (id != expected) throw std::logic_error("LaunchVehiclePlant: signal order");
   };
-  add(kBodyPitch, "body.pitch", "rad", "Euler pitch wrt the launch frame, about y (R_LB = Ry Rz Rx)");
-  add(kBodyYaw, "body.yaw", "rad", "Euler yaw wrt the launch frame, about the pitched z");
-  add(kBodyRoll, "body.roll", "rad", "Euler roll wrt the launch frame, about x_B");
-  add(kBodyRateP, "body.rate.p", "rad/s", "body rate about x_B");
-  add(kBodyRateQ, "body.rate.q", "rad/s", "body rate about y_B");
-  add(kBodyRateR, "body.rate.r", "rad/s", "body rate about z_B");
-  add(kBodyAltitude, "body.altitude", "m", "geometric altitude of the composite CG above the Earth radius");
-  add(kBodySpeed, "body.speed", "m/s", "inertial speed of the composite CG");
+  add(kBodyPitch, "body.pitch", "rad", "Euler pitch wrt the launch frame, about y (R_LB = Ry Rz Rx)", kReadout);
+  add(kBodyYaw, "body.yaw", "rad", "Euler yaw wrt the launch frame, about the pitched z", kReadout);
+  add(kBodyRoll, "body.roll", "rad", "Euler roll wrt the launch frame, about x_B", kReadout);
+  add(kBodyRateP, "body.rate.p", "rad/s", "body rate about x_B", kReadout);
+  add(kBodyRateQ, "body.rate.q", "rad/s", "body rate about y_B", kReadout);
+  add(kBodyRateR, "body.rate.r", "rad/s", "body rate about z_B", kReadout);
+  add(kBodyAltitude, "body.altitude", "m", "geometric altitude of the composite CG above the Earth radius", kReadout);
+  add(kBodySpeed, "body.speed", "m/s", "inertial speed of the composite CG", kReadout);
   add(kImuPitch, "imu.att.pitch", "rad", "IMU pitch: body attitude turned by the elastic rotation at the IMU (Euler as body.pitch)");
   add(kImuYaw, "imu.att.yaw", "rad", "IMU yaw (as body.yaw, plus the elastic rotation at the IMU)");
   add(kImuRoll, "imu.att.roll", "rad", "IMU roll (as body.roll, plus the elastic rotation at the IMU)");
-  add(kImuRateP, "imu.rate.p", "rad/s", "IMU rate about x_B, plus the elastic rotation rate at the IMU");
-  add(kImuRateQ, "imu.rate.q", "rad/s", "IMU rate about y_B, plus Phi_theta(imu) eta'");
-  add(kImuRateR, "imu.rate.r", "rad/s", "IMU rate about z_B, plus Phi_theta(imu) eta'");
+  add(kImuRateP, "imu.rate.p", "rad/s", "IMU rate about x_B, plus the elastic rotation rate at the IMU", kReadout);
+  add(kImuRateQ, "imu.rate.q", "rad/s", "IMU rate about y_B, plus Phi_theta(imu) eta'", kReadout);
+  add(kImuRateR, "imu.rate.r", "rad/s", "IMU rate about z_B, plus Phi_theta(imu) eta'", kReadout);
   add(kPitchRef, "gnc.pitch_ref", "rad", "pitch programme");
   add(kYawRef, "gnc.yaw_ref", "rad", "yaw programme");
   add(kRollRef, "gnc.roll_ref", "rad", "roll programme");
@@ -407,57 +412,58 @@ void LaunchVehiclePlant::RegisterSignals() {
       add(pb + kRateCmd, p + ".rate_cmd", "m/s", "TVC position-loop rate demand");
       add(pb + kMotorCmd, p + ".motor_cmd", "N", "TVC rate-loop motor force (actuator-loop opening point)");
       add(pb + kForce, p + ".force", "N", "rod force, positive pushing anchor and attach apart");
-      add(pb + kMotorPos, p + ".motor_pos", "m", "motor-screw position, extension positive");
+      add(pb + kMotorPos, p + ".motor_pos", "m", "motor-screw position, extension positive", kReadout);
     }
-    add(b + kNozzlePitch, pre + "nozzle.pitch", "rad", "nozzle angle about y_B; positive gives a negative moment about y_B");
-    add(b + kNozzleYaw, pre + "nozzle.yaw", "rad", "nozzle angle about the pitched z; positive gives a negative moment about z_B");
-    add(b + kNozzlePitchRate, pre + "nozzle.pitch_rate", "rad/s", "nozzle pitch rate");
-    add(b + kNozzleYawRate, pre + "nozzle.yaw_rate", "rad/s", "nozzle yaw rate");
+    add(b + kNozzlePitch, pre + "nozzle.pitch", "rad", "nozzle angle about y_B; positive gives a negative moment about y_B", kReadout);
+    add(b + kNozzleYaw, pre + "nozzle.yaw", "rad", "nozzle angle about the pitched z; positive gives a negative moment about z_B", kReadout);
+    add(b + kNozzlePitchRate, pre + "nozzle.pitch_rate", "rad/s", "nozzle pitch rate", kReadout);
+    add(b + kNozzleYawRate, pre + "nozzle.yaw_rate", "rad/s", "nozzle yaw rate", kReadout);
   }
   const int wb = WindSignal0();
   add(wb + kWindDistY, "wind.disturbance.y", "m/s", "air velocity added along y_I (east); input point");
   add(wb + kWindDistZ, "wind.disturbance.z", "m/s", "air velocity added along z_I (north); input point");
   add(wb + kGustAmplitude, "wind.gust.amplitude", "m/s", "1-cosine gust amplitude (case value)");
-  add(wb + kWindSpeed, "wind.speed", "m/s", "air speed over ground at the CG altitude (profile + gust + disturbance)");
-  add(wb + kAlpha, "aero.alpha", "rad", "angle of attack atan2(w, u), air-relative CG velocity in B");
-  add(wb + kBeta, "aero.beta", "rad", "sideslip atan2(v, u)");
-  add(wb + kMach, "aero.mach", "1", "Mach number");
-  add(wb + kDynamicPressure, "aero.dynamic_pressure", "Pa", "1/2 rho V^2");
+  add(wb + kWindSpeed, "wind.speed", "m/s", "air speed over ground at the CG altitude (profile + gust + disturbance)", kReadout);
+  add(wb + kAlpha, "aero.alpha", "rad", "angle of attack atan2(w, u), air-relative CG velocity in B", kReadout);
+  add(wb + kBeta, "aero.beta", "rad", "sideslip atan2(v, u)", kReadout);
+  add(wb + kMach, "aero.mach", "1", "Mach number", kReadout);
+  add(wb + kDynamicPressure, "aero.dynamic_pressure", "Pa", "1/2 rho V^2", kReadout);
   for (int k = 0; k < K; ++k) {
     const std::string& pre = nozzle_prefix(k);
     const int tb = ThrustSignal0(k);
     add(tb + kThrust, pre + "thrust.force", "N", "delivered thrust along the nozzle axis");
-    add(tb + kHingeFx, pre + "nozzle.hinge_force.x", "N", "force of the LV on the nozzle at the pivot, x_B");
-    add(tb + kHingeFy, pre + "nozzle.hinge_force.y", "N", "force of the LV on the nozzle at the pivot, y_B");
-    add(tb + kHingeFz, pre + "nozzle.hinge_force.z", "N", "force of the LV on the nozzle at the pivot, z_B");
-    add(tb + kHingeTx, pre + "nozzle.hinge_torque.x", "N*m", "torque of the LV on the nozzle about the pivot, x_B");
-    add(tb + kHingeTy, pre + "nozzle.hinge_torque.y", "N*m", "torque of the LV on the nozzle about the pivot, y_B");
-    add(tb + kHingeTz, pre + "nozzle.hinge_torque.z", "N*m", "torque of the LV on the nozzle about the pivot, z_B");
+    add(tb + kHingeFx, pre + "nozzle.hinge_force.x", "N", "force of the LV on the nozzle at the pivot, x_B", kReadout);
+    add(tb + kHingeFy, pre + "nozzle.hinge_force.y", "N", "force of the LV on the nozzle at the pivot, y_B", kReadout);
+    add(tb + kHingeFz, pre + "nozzle.hinge_force.z", "N", "force of the LV on the nozzle at the pivot, z_B", kReadout);
+    add(tb + kHingeTx, pre + "nozzle.hinge_torque.x", "N*m", "torque of the LV on the nozzle about the pivot, x_B", kReadout);
+    add(tb + kHingeTy, pre + "nozzle.hinge_torque.y", "N*m", "torque of the LV on the nozzle about the pivot, y_B", kReadout);
+    add(tb + kHingeTz, pre + "nozzle.hinge_torque.z", "N*m", "torque of the LV on the nozzle about the pivot, z_B", kReadout);
   }
   if (r.size() != ThrustSignal0(K)) throw std::logic_error("LaunchVehiclePlant: signal count");
   slice_signal_base_ = r.size();
   for (const AeroSliceParams& s : slice_aero_.slices()) {
     r.Add(s.name + ".alpha_local", "rad",
-          "local angle of attack atan2(w, u) of the slice's air-relative velocity in its (deflected) frame");
-    r.Add(s.name + ".beta_local", "rad", "local sideslip atan2(v, u) of the slice");
+          "local angle of attack atan2(w, u) of the slice's air-relative velocity in its (deflected) frame", kReadout);
+    r.Add(s.name + ".beta_local", "rad", "local sideslip atan2(v, u) of the slice", kReadout);
   }
   mode_signal0_ = r.size();
   for (int i = 0; i < num_modes_; ++i)
     r.Add("mode." + mode_names_[i] + ".eta", "sqrt(kg)*m",
           std::string("modal coordinate (") + std::string(BendingPlaneName(mode_planes_[i])) +
-              " plane, mass-normalised)");
+              " plane, mass-normalised)",
+          kReadout);
   gyro2_signal0_ = r.size();
   if (has_gyro2_) {
-    r.Add("gyro2.rate.p", "rad/s", "second gyro: body rate about x_B plus the elastic rotation rate at gyro2");
-    r.Add("gyro2.rate.q", "rad/s", "second gyro: about y_B, plus Phi_theta(gyro2) eta'");
-    r.Add("gyro2.rate.r", "rad/s", "second gyro: about z_B, plus Phi_theta(gyro2) eta'");
+    r.Add("gyro2.rate.p", "rad/s", "second gyro: body rate about x_B plus the elastic rotation rate at gyro2", kReadout);
+    r.Add("gyro2.rate.q", "rad/s", "second gyro: about y_B, plus Phi_theta(gyro2) eta'", kReadout);
+    r.Add("gyro2.rate.r", "rad/s", "second gyro: about z_B, plus Phi_theta(gyro2) eta'", kReadout);
   }
   load_signal0_ = r.size();
   for (const std::string& st : load_stations_) {
     r.Add("load." + st + ".bending_moment.y", "N*m",
-          "bending moment about y_B (pitch-plane modes, mode-displacement method, modal-data sign)");
+          "bending moment about y_B (pitch-plane modes, mode-displacement method, modal-data sign)", kReadout);
     r.Add("load." + st + ".bending_moment.z", "N*m",
-          "bending moment about z_B (yaw-plane modes, mode-displacement method, modal-data sign)");
+          "bending moment about z_B (yaw-plane modes, mode-displacement method, modal-data sign)", kReadout);
   }
   std::vector<int> cmds;
   for (int k = 0; k < K; ++k) cmds.insert(cmds.end(), {CmdSignal(k, 0), CmdSignal(k, 1)});

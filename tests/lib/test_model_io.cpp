@@ -236,6 +236,29 @@ TEST(MatrixMarketIo, IndexOutOfRangeNamesTheLine) {
   ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: row index 0 out of range 1..4 (size on line 2)");
 }
 
+TEST(MatrixMarketIo, MalformedEntryLinesNameTheLine) {
+  // A trailing field used to reach CHOLMOD ("argument missing", no line), and
+  // non-finite values were reported only by entry, after reading.
+  const fs::path dir = Scratch("mtx_entry");
+  WriteMatrixMarket(TrickyModelBelow1e308(), dir);
+  const std::string b = (dir / "B.mtx").string();
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 2\n1 1 1\n2 2 5 7\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: expected 'row column value', got '2 2 5 7'");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n3 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: expected 'row column value', got '3 1'");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n1.5 1 2\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: expected 'row column value', got '1.5 1 2'");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n3 1 nan\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: 'nan' is not a finite number");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\n-inf\n3\n4\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: '-inf' is not a finite number");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\n2\n1e999\n4\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":5: '1e999' is beyond the range of a double");
+  // An underflowing value is a zero, as every reader takes it.
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 2\n1\n2\n1e-999\n4\n0\n0\n0\n0\n");
+  EXPECT_EQ(ReadMatrixMarket(dir).B(2, 0), 0.0);
+}
+
 TEST(MatrixMarketIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
   const fs::path dir = Scratch("mtx_huge");
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);

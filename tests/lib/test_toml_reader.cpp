@@ -204,6 +204,23 @@ TEST(TomlReader, MissingRequiredKeyNamesTheUnknownKeyMostLikeIt) {
   EXPECT_EQ(MessageOf([&] { doc.root().Table("mas"); }), "m.toml: mas: missing required key");
 }
 
+TEST(TomlReader, MissingKeysOfATableLeftByAMisspeltHeaderNameTheHeader) {
+  // "[gnc.yaww]" took the loop's keys; "[[gnc.yaw.filter]]" still made a
+  // gnc.yaw table, which then lacks every key.
+  const std::string text = "[gnc.pitch]\nkp = 1\n[gnc.yaww]\nkp = 2\n[[gnc.yaw.filter]]\nhz = 3\n";
+  const TomlDocument doc = TomlDocument::Parse(text, "g.toml");
+  const TomlTable gnc = doc.root().Table("gnc");
+  gnc.Table("pitch").Number("kp");
+  const TomlTable yaw = gnc.Table("yaw");
+  EXPECT_EQ(MessageOf([&] { yaw.Number("kp"); }),
+            "g.toml:5: gnc.yaw.kp: missing required key; is '[gnc.yaww]' on line 3 meant to be '[gnc.yaw]'?");
+  // A known sibling (read already) is no misspelling.
+  const TomlDocument ok = TomlDocument::Parse("[gnc.pitch]\nkp = 1\n[gnc.yaw]\n", "h.toml");
+  ok.root().Table("gnc").Table("pitch").Number("kp");
+  EXPECT_EQ(MessageOf([&] { ok.root().Table("gnc").Table("yaw").Number("kp"); }),
+            "h.toml:3: gnc.yaw.kp: missing required key");
+}
+
 TEST(TomlReader, UnknownKeyInsideArrayOfTables) {
   const TomlDocument doc =
       TomlDocument::Parse("[[bode]]\ninput = 'a'\noutput = 'b'\n[[bode]]\ninput = 'a'\noutptu = 'b'\n",

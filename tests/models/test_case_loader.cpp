@@ -416,6 +416,28 @@ TEST(CaseLoader, UnknownSignalThroughCheckCommand) {
   EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"});
 }
 
+TEST(CaseLoader, ReadoutsAreNeitherInputPointsNorOpenings) {
+  // nozzle.pitch is recorded from the state; as an input point it passed
+  // check and run and gave an all-zero column of B and D.
+  const fs::path file = WriteCase("readout_input", Edit(kMinimalCase, "inputs = [\"piston1.cmd\", ",
+                                                        "inputs = [\"nozzle.pitch\", "));
+  const CliResult r = RunCheck(file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "lvlin: error: case.toml:51: analysis.inputs: 'nozzle.pitch' is an output point only (the plant "
+            "records it; no block reads it through the signal router): as an input point it would change "
+            "nothing\n");
+  const fs::path opening = WriteCase("readout_opening", Edit(kMinimalCase, "openings = [\"gnc.piston_cmd\"]",
+                                                             "openings = [\"body.rate.q\"]"));
+  const CliResult o = RunCheck(opening);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_EQ(o.err,
+            "lvlin: error: case.toml:53: analysis.openings: 'body.rate.q' is an output point only (the plant "
+            "records it; no block reads it through the signal router): as a loop opening it would change "
+            "nothing\n");
+  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"});
+}
+
 TEST(CaseLoader, PlantChecksGetTheCaseFile) {
   // A nozzle heavier than the vehicle passes the loader's own checks; the plant
   // refuses it, and the message names the case file and the line of the

@@ -319,6 +319,66 @@ TEST(LaunchVehiclePlant, GustAmplitudeIsAnInputPoint) {
   EXPECT_NEAR(Computed(plant, EvaluatePlant(plant, 0.0, x, &inj), "wind.speed"), 10.0, 1e-9);
 }
 
+// Perturbs every scalar signal of `plant` in turn (its delta) and returns, per
+// signal, the largest change it caused in the state derivative or in another
+// signal's used value.
+std::vector<double> ChangeFromEachSignal(const LaunchVehiclePlant& plant) {
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(plant.num_tangent());
+  dx(plant.attitude().dx + 1) = 2e-3;  // pitch and yaw the vehicle a little
+  dx(plant.attitude().dx + 2) = 1e-3;
+  const Eigen::VectorXd x = plant.Retract(plant.InitialState(), dx);
+  const Eval base = EvaluatePlant(plant, 0.0, x);
+  const SignalRegistry& reg = plant.signals();
+  std::vector<double> changes;
+  for (int id = 0; id < reg.size(); ++id) {
+    SignalInjection inj = SignalInjection::None(reg);
+    inj.delta(id) = 1e-2;
+    const Eval e = EvaluatePlant(plant, 0.0, x, &inj);
+    double change = (e.xdot - base.xdot).cwiseAbs().maxCoeff();
+    for (int other = 0; other < reg.size(); ++other)
+      if (other != id) change = std::max(change, std::abs(e.values.used(other) - base.values.used(other)));
+    changes.push_back(change);
+  }
+  return changes;
+}
+
+TEST(LaunchVehiclePlant, SignalUseMatchesWhatAnInjectionChanges) {
+  // The registry's SignalUse is what refuses a readout as an input point or
+  // an opening: check it against the plant itself. A perturbation of a
+  // routed signal reaches the state derivative or another signal; one of a
+  // readout changes nothing but its own used value. The shipped cases with
+  // bending modes, slices and loads, and a gust at the CG altitude so that
+  // every path carries a signal.
+  for (const char* name : {"liftoff", "heavy_lift"}) {
+    SCOPED_TRACE(name);
+    VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + name + ".toml");
+    c.environment.wind.SetGust({9.0, 12.0, 400.0, 90.0});
+    const LaunchVehiclePlant plant(c);
+    const SignalRegistry& reg = plant.signals();
+    const std::vector<double> change = ChangeFromEachSignal(plant);
+    int routed = 0;
+    for (int id = 0; id < reg.size(); ++id) {
+      const std::string& s = reg.spec(id).name;
+      if (reg.spec(id).use == SignalUse::kReadout) {
+        EXPECT_EQ(change[id], 0.0) << s << " is a readout, but a perturbation of it changed the plant";
+        continue;
+      }
+      ++routed;
+      // One nozzle cannot roll the vehicle: its mixing has no roll column,
+      // so the roll channel's routed signals reach nothing there.
+      if (plant.num_nozzles() == 1 && (s == "gnc.roll_error" || s == "gnc.roll_cmd"))
+        EXPECT_EQ(change[id], 0.0) << s;
+      else
+        EXPECT_GT(change[id], 0.0) << s << " is routed, but a perturbation of it changed nothing";
+    }
+    // Routed: 3 IMU angles, the GNC chain (3 references, errors, commands),
+    // 2 piston commands and 4 piston signals per piston per nozzle, 3 wind
+    // inputs and one thrust per nozzle.
+    const int K = plant.num_nozzles();
+    EXPECT_EQ(routed, 3 + 9 + K * (2 + 8 + 1) + 3);
+  }
+}
+
 TEST(LaunchVehiclePlant, BadParametersNameTheKey) {
   VehicleCase c = VegaLikeLiftoffCase();
   c.source_file = "cases/bad.toml";
