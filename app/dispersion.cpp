@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "lib/closest_names.h"
 #include "lib/format_number.h"
 #include "lib/table.h"
 #include "lib/toml_reader.h"
@@ -138,6 +139,28 @@ void InlineCsv(toml::table& table, const std::filesystem::path& case_dir) {
   table.erase("csv");
 }
 
+// The key of a [[montecarlo.dispersion]] table a distribution's problem is
+// about ("sigma must be >= 0" -> sigma; the truncation bounds -> truncate),
+// so the message points at its line; "distribution" when none matches.
+std::string KeyOfProblem(const TomlTable& t, const std::string& problem) {
+  if (problem.empty()) return "distribution";
+  const std::string first = problem.substr(0, problem.find(' '));
+  const std::string key = first == "lo" || first == "hi" || first == "truncation" ? "truncate" : first;
+  return t.Has(key) ? key : "distribution";
+}
+
+// "; did you mean 'nozzle.stiffness_Nm_rad'?" for a dispersed key absent from
+// its table when a key of that table is within a third of its length.
+std::string MisspeltKeyHint(const toml::table& parent, const std::string& leaf, const std::string& dotted) {
+  std::vector<std::string> keys;
+  for (auto&& [k, v] : parent)
+    if (v.is_number() || v.is_array()) keys.emplace_back(k.str());
+  const std::vector<std::string> near = ClosestNames(leaf, keys, 1);
+  if (near.empty() || EditDistance(leaf, near.front()) > std::max<int>(2, static_cast<int>(leaf.size()) / 3))
+    return {};
+  return "; did you mean '" + dotted.substr(0, dotted.size() - leaf.size()) + near.front() + "'?";
+}
+
 void ApplyOne(toml::table& root, const DispersionSpec& d, double value, const std::filesystem::path& case_dir) {
   const std::vector<KeySegment> segs = SplitKey(d.key, d.where);
   if (segs.back().index) throw InputError(d.where, "'" + d.key + "': the last name takes no [index]");
@@ -146,6 +169,9 @@ void ApplyOne(toml::table& root, const DispersionSpec& d, double value, const st
   if (!parent->get(leaf) && parent->get("csv")) InlineCsv(*parent, case_dir);
   toml::node* n = parent->get(leaf);
   if (!n) {
+    if (d.apply != DispersionApply::kSet)
+      if (const std::string hint = MisspeltKeyHint(*parent, leaf, d.key); !hint.empty())
+        throw InputError(d.where, "'" + d.key + "' is not in the case file" + hint);
     if (d.apply != DispersionApply::kSet)
       throw InputError(d.where, "'" + d.key + "' is not in the case file (it takes lvlin's default); only apply = "
                                 "\"set\" can disperse it");
@@ -218,7 +244,7 @@ std::vector<DispersionSpec> ReadDispersions(const TomlTable& montecarlo, Samplin
               : apply == "scale" ? DispersionApply::kScale
                                  : DispersionApply::kSet;
     d.distribution = ReadDistribution(t, d.apply, NominalNumber(root, d.key), sampling);
-    RequireValid(d.distribution, t.Where("distribution"));
+    RequireValid(d.distribution, t.Where(KeyOfProblem(t, Validate(d.distribution))));
     out.push_back(std::move(d));
   }
   return out;

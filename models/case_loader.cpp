@@ -632,6 +632,11 @@ std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key,
     if (!IsSignalName(names[i]))
       throw InputError(at, "'" + names[i] +
                                "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
+    // An input point twice would be two identical columns of B and D
+    // (linearisation refuses it too; `check` should say so first).
+    if (injected_as == kAsInput)
+      for (size_t j = 0; j < i; ++j)
+        if (names[j] == names[i]) throw InputError(at, "signal '" + names[i] + "' listed twice");
     uses.push_back({names[i], at, injected_as});
   }
   return names;

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "app/cli/command.h"
@@ -36,8 +37,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : lvlin::kExitBadInput;
+    // --help and --version are "errors" that exit 0: CLI11 prints them.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    // Anything else is bad input, said in lvlin's one-line form.
+    std::string help = "lvlin --help";
+    for (const CLI::App* sub : app.get_subcommands()) help = "lvlin " + sub->get_name() + " --help";
+    std::cerr << "lvlin: error: " << e.what() << " (see " << help << ")\n";
+    return lvlin::kExitBadInput;
   }
   try {
     for (const auto& h : handlers)

@@ -322,18 +322,18 @@ TEST(MonteCarlo, BadInputExitsTwoAndWritesNothing) {
     std::string from, to, message;
   };
   const std::vector<Bad> cases = {
-      {"sigma = 0.05", "sigma = -1", ": montecarlo.dispersion[2].distribution: sigma must be >= 0, got -1"},
+      {"sigma = 0.05", "sigma = -1", ": montecarlo.dispersion[2].sigma: sigma must be >= 0, got -1"},
       {"samples = 6", "samples = 0", ": montecarlo.samples: must be at least 1, got 0"},
       {"key = \"mass.cg_station_m\"", "key = \"mass.cg_statoin_m\"",
-       ": montecarlo.dispersion[2].key: 'mass.cg_statoin_m' is not in the case file (it takes lvlin's default); only "
-       "apply = \"set\" can disperse it"},
+       ": montecarlo.dispersion[2].key: 'mass.cg_statoin_m' is not in the case file; did you mean "
+       "'mass.cg_station_m'?"},
       {"key = \"thrust.misalignment_pitch_deg\"", "key = \"thrust.misalignmnt_pitch_deg\"",
        ": montecarlo.dispersion[0].key: 'thrust.misalignmnt_pitch_deg' is not a key the case accepts: unknown key; "
        "did you mean 'misalignment_pitch_deg'?"},
       {"key = \"thrust.misalignment_yaw_deg\"", "key = \"case.name\"",
        ": montecarlo.dispersion[1].key: 'case.name' is a string; only numbers and table columns can be dispersed"},
       {"sigma = 0.05", "sigma = 0.05\ntruncate = [0.1, 0.2]",
-       ": montecarlo.dispersion[2].distribution: truncation interval [0.1, 0.2] excludes the mean 0"},
+       ": montecarlo.dispersion[2].truncate: truncation interval [0.1, 0.2] excludes the mean 0"},
   };
   for (const Bad& b : cases) {
     const fs::path c = LiftoffCase(Replace(kMonteCarlo, b.from, b.to), "bad");
