@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "analysis/frequency_response.h"
+#include "analysis/modal_grid.h"
 #include "lib/errors.h"
 
 namespace lvlin {
@@ -454,20 +455,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   for (int i = 0; i < n_base; ++i) {
     grid.push_back(w_lo * std::pow(w_hi / w_lo, static_cast<double>(i) / (n_base - 1)));
   }
-  for (const cd& l : ol) {
-    if (!(l.imag() > 0.0)) continue;
-    const double wd = l.imag();
-    const double half = std::max(std::abs(l.real()), 1e-6 * std::abs(l));
-    const bool axis = tol.OnAxis(l);
-    for (int i = 0; i < opt.points_per_mode; ++i) {
-      const double t = opt.points_per_mode > 1
-                           ? -opt.mode_halfwidths + 2.0 * opt.mode_halfwidths * i / (opt.points_per_mode - 1)
-                           : 0.0;
-      if (axis && std::abs(t) < 0.25) continue;  // never sample the pole itself
-      const double w = wd + t * half;
-      if (w > w_lo && w < w_hi) grid.push_back(w);
-    }
-  }
+  for (const cd& l : ol)
+    AppendModalFrequencies(l, w_lo, w_hi, opt.points_per_mode, opt.mode_halfwidths, tol.OnAxis(l), grid);
   std::sort(grid.begin(), grid.end());
   grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
 

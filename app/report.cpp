@@ -249,6 +249,18 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
   }
 }
 
+}  // namespace
+
+bool BelowRoundOff(const BodeCurve& curve) {
+  for (const auto& g : curve.response)
+    if (std::abs(g) >= kRoundOffGain) return false;
+  for (double db : curve.mag_db)
+    if (std::isfinite(db) && db >= 20.0 * std::log10(kRoundOffGain)) return false;
+  return true;
+}
+
+namespace {
+
 void BodeSection(std::ostringstream& md, const std::vector<BodeCurve>& bode) {
   md << "## Frequency responses\n\n";
   if (bode.empty()) {
@@ -266,6 +278,11 @@ void BodeSection(std::ostringstream& md, const std::vector<BodeCurve>& bode) {
         peak = c.mag_db[i];
         at = c.freq_hz[i];
       }
+    if (BelowRoundOff(c)) {
+      md << "| " << Code(c.input) << " -> " << Code(c.output)
+         << " | zero (below -240 dB everywhere: round-off; no figure) | - | - |\n";
+      continue;
+    }
     md << "| " << Code(c.input) << " -> " << Code(c.output) << " | "
        << (c.mag_db.empty() ? "-" : F(c.mag_db.front(), 2)) << " | " << F(peak, 2) << " | "
        << G(at) << " |\n";
@@ -295,7 +312,14 @@ nlohmann::json ReportJson(const AnalysisReport& r) {
   j["frequency_grid"] = {{"fmin_hz", Num(r.grid.fmin_hz)},
                          {"fmax_hz", Num(r.grid.fmax_hz)},
                          {"n", r.grid.n},
-                         {"spacing", "log"}};
+                         {"spacing", "log"},
+                         // Points added around the lightly damped modes
+                         // (analysis/modal_grid.h): each curve's freq_hz holds them.
+                         {"modal_points", r.bode.empty() || r.bode.front().freq_hz.size() <=
+                                                                 static_cast<std::size_t>(std::max(r.grid.n, 0))
+                                              ? std::size_t{0}
+                                              : r.bode.front().freq_hz.size() -
+                                                    static_cast<std::size_t>(r.grid.n)}};
   j["conventions"] = kConventionText;
   j["eigen"] = json::array();
   for (const auto& e : r.eigen) j["eigen"].push_back(EigenJson(e));
@@ -349,7 +373,13 @@ std::string ReportMarkdown(const AnalysisReport& r) {
   md << "## Conventions\n\n" << kConventionText << "\n\n";
   if (r.grid.n > 0)
     md << "Frequency grid: " << r.grid.n << " points, logarithmic, " << G(r.grid.fmin_hz)
-       << " to " << G(r.grid.fmax_hz) << " Hz.\n\n";
+       << " to " << G(r.grid.fmax_hz) << " Hz"
+       << (!r.bode.empty() && r.bode.front().freq_hz.size() > static_cast<std::size_t>(r.grid.n)
+               ? ", plus " + std::to_string(r.bode.front().freq_hz.size() - static_cast<std::size_t>(r.grid.n)) +
+                     " points around the lightly damped modes of A (a fifth of a half-power "
+                     "half-width apart, so every resonance peak is within 0.1 dB)"
+               : std::string())
+       << ".\n\n";
 
   EigenSection(md, r.eigen);
 

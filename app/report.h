@@ -79,6 +79,15 @@ struct LoopAnalysis {
   std::vector<NicholsMark> nichols_marks;
 };
 
+/// |G| below which a computed response is round-off, not a transfer (-240
+/// dB, as MarginOptions::magnitude_floor): a pair that is zero in exact
+/// arithmetic comes out of the solve at 1e-15 to 1e-17 of its scale.
+inline constexpr double kRoundOffGain = 1e-12;
+
+/// True if |G| < kRoundOffGain at every point of `curve` (a structurally or
+/// numerically zero pair: flagged in report.md, no Bode figure).
+bool BelowRoundOff(const BodeCurve& curve);
+
 /// An extra named section, e.g. "trim" or "residuals" from `lvlin run`.
 struct ReportSection {
   std::string name;      ///< key in report.json; must not clash with a standard key

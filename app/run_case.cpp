@@ -5,11 +5,14 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
+
 #include "analysis/csi.h"
 #include "app/case_criteria.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
+#include "analysis/modal_grid.h"
 #include "app/plots.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
@@ -99,6 +102,18 @@ BodeCurve NicholsLoopResponse(const LinearModel& model, double sign, const std::
   for (const auto& z : r) c.mag_db.push_back(20.0 * std::log10(std::abs(z)));
   c.phase_deg = UnwrappedPhaseDeg(r);
   return Signed(std::move(c), sign);
+}
+
+/// The case's log grid merged with points around every lightly damped mode
+/// of `model` (analysis/modal_grid.h), so the reported and plotted responses
+/// resolve each peak to within 0.1 dB.
+std::vector<double> ResponseGridHz(const AnalysisRequest& a, const LinearModel& model) {
+  std::vector<std::complex<double>> eigenvalues;
+  if (model.num_states() > 0) {
+    const Eigen::VectorXcd l = Eigen::EigenSolver<Eigen::MatrixXd>(model.A, false).eigenvalues();
+    eigenvalues.assign(l.data(), l.data() + l.size());
+  }
+  return ModalResponseGridHz({a.freq_min_hz, a.freq_max_hz, a.freq_points}, eigenvalues);
 }
 
 std::vector<double> CrossingFrequenciesHz(const LoopMargins& m) {
@@ -303,8 +318,10 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
   rep.model_file = "model_main";
   rep.model = out.main.model;
   rep.grid = {a.freq_min_hz, a.freq_max_hz, a.freq_points};
-  const std::vector<double> f_hz = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
   rep.eigen = ComputeEigenTable(rep.model);
+  std::vector<std::complex<double>> eigenvalues;
+  for (const EigenEntry& e : rep.eigen) eigenvalues.push_back(e.value);
+  const std::vector<double> f_hz = ModalResponseGridHz(rep.grid, eigenvalues);
   std::vector<BodePair> pairs = a.bode;
   if (pairs.empty()) {
     const std::string p = NozzlePrefixes(vehicle).front();
@@ -319,8 +336,8 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     LoopAnalysis la;
     la.sign = loop.spec.sign;
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
-    la.loop_response =
-        NicholsLoopResponse(loop.taylor.model, la.sign, f_hz, CrossingFrequenciesHz(la.margins), response_options);
+    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign, ResponseGridHz(a, loop.taylor.model),
+                                           CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
 }
@@ -330,7 +347,6 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
              const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
   const AnalysisRequest& a = vehicle.analysis;
   AnalysisReport& rep = out.report;
-  const std::vector<double> f_hz = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
   // CSI check of the GNC loops: bending modes of the loop's plane (the
   // eigenvalues whose dominant state is mode.<plane>N...) gain- or
   // phase-stabilised, rigid and aerodynamic margins, against [criteria].
@@ -382,7 +398,8 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
         // Draw the curve through the peaks as well as the crossings.
         std::vector<double> through = CrossingFrequenciesHz(la.margins);
         for (const NicholsMark& m : la.nichols_marks) through.push_back(m.freq_hz);
-        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, f_hz, through, response_options);
+        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, ResponseGridHz(a, loop.taylor.model),
+                                               through, response_options);
       }
       out.csi.push_back(csi);
     }

@@ -14,7 +14,8 @@
 //                   feedback u = -y; repeatable; margins at every crossing.
 //   --loop-sign S   S = +1 (default: OUT is the feedback signal) or -1 (the
 //                   plant's own closure is u = +y, as at a GNC-output opening).
-//   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000; N at most 100000.
+//   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000; N at most 100000;
+//                   points around each lightly damped mode are added to it.
 //   --method M      how G(j w) is evaluated for the Bode data and the margins
 //                   (analysis/frequency_response.h): auto (default: chosen by
 //                   size and structure), dense (balanced Hessenberg), sparse
@@ -40,6 +41,7 @@
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
+#include "analysis/modal_grid.h"
 #include "app/plots.h"
 #include "app/report.h"
 #include "lib/errors.h"
@@ -142,9 +144,13 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   for (const auto& l : loops) add_bode(l);
 
   // 2. The numbers.
-  const std::vector<double> freq_hz = LogGridHz(grid.fmin_hz, grid.fmax_hz, grid.n);
   report.model = model;
   report.eigen = ComputeEigenTable(model);
+  // The log grid with points around every lightly damped mode, so each peak
+  // is tabulated and drawn within 0.1 dB (analysis/modal_grid.h).
+  std::vector<std::complex<double>> eigenvalues;
+  for (const EigenEntry& e : report.eigen) eigenvalues.push_back(e.value);
+  const std::vector<double> freq_hz = ModalResponseGridHz(grid, eigenvalues);
   std::vector<IoPair> io;
   for (const auto& p : bode) io.push_back({p.input, p.output});
   if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz, fr);  // empty would mean "all"

@@ -1,0 +1,60 @@
+#include "analysis/modal_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace lvlin {
+
+void AppendModalFrequencies(std::complex<double> lambda, double w_lo_rad_s, double w_hi_rad_s,
+                            int points, double halfwidths, bool avoid_centre,
+                            std::vector<double>& grid_rad_s) {
+  if (!(lambda.imag() > 0.0)) return;
+  const double wd = lambda.imag();
+  const double half = std::max(std::abs(lambda.real()), 1e-6 * std::abs(lambda));
+  for (int i = 0; i < points; ++i) {
+    const double t = points > 1 ? -halfwidths + 2.0 * halfwidths * i / (points - 1) : 0.0;
+    if (avoid_centre && std::abs(t) < 0.25) continue;  // never sample the pole itself
+    const double w = wd + t * half;
+    if (w > w_lo_rad_s && w < w_hi_rad_s) grid_rad_s.push_back(w);
+  }
+}
+
+void ModalGridOptions::Validate() const {
+  if (points_per_mode < 1)
+    throw std::invalid_argument("ModalGridOptions: points_per_mode must be at least 1, got " +
+                                std::to_string(points_per_mode));
+  if (!(mode_halfwidths > 0.0))
+    throw std::invalid_argument("ModalGridOptions: mode_halfwidths must be positive, got " +
+                                std::to_string(mode_halfwidths));
+  if (!(max_log_step_halfwidths > 0.0))
+    throw std::invalid_argument("ModalGridOptions: max_log_step_halfwidths must be positive, got " +
+                                std::to_string(max_log_step_halfwidths));
+}
+
+std::vector<double> ModalResponseGridHz(const FrequencyGridSpec& spec,
+                                        const std::vector<std::complex<double>>& eigenvalues,
+                                        const ModalGridOptions& options) {
+  options.Validate();
+  std::vector<double> grid_hz = LogGridHz(spec);
+  // Relative step of the log grid: w_{i+1} / w_i - 1.
+  const double log_step = std::pow(spec.fmax_hz / spec.fmin_hz, 1.0 / (spec.n - 1)) - 1.0;
+  const double to_rad = 2.0 * std::numbers::pi;
+  std::vector<double> modal_rad_s;
+  for (const std::complex<double>& l : eigenvalues) {
+    if (!(std::isfinite(l.real()) && std::isfinite(l.imag()))) continue;
+    const double half = std::max(std::abs(l.real()), 1e-6 * std::abs(l));
+    if (log_step * l.imag() <= options.max_log_step_halfwidths * half) continue;
+    const bool undamped = std::abs(l.real()) <= 1e-9 * std::abs(l);
+    AppendModalFrequencies(l, to_rad * spec.fmin_hz, to_rad * spec.fmax_hz, options.points_per_mode,
+                           options.mode_halfwidths, undamped, modal_rad_s);
+  }
+  for (double w : modal_rad_s) grid_hz.push_back(w / to_rad);
+  std::sort(grid_hz.begin(), grid_hz.end());
+  grid_hz.erase(std::unique(grid_hz.begin(), grid_hz.end()), grid_hz.end());
+  return grid_hz;
+}
+
+}  // namespace lvlin
