@@ -11,6 +11,7 @@
 #include <gnuplot-iostream.h>
 #include <iomanip>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -75,7 +76,9 @@ std::string Fixed(double v, int digits) {
 std::string FormatHz(double f) {
   std::ostringstream s;
   if (f == 0.0) return "0 Hz";
-  s << std::setprecision(3) << f << " Hz";
+  if (f >= 1000.0) s << std::fixed << std::setprecision(0);  // "1000 Hz", not "1e+03 Hz"
+  else s << std::setprecision(3);
+  s << f << " Hz";
   return s.str();
 }
 
@@ -240,7 +243,8 @@ std::string GnuplotQuote(const std::string& s) { return GpQuote(s); }
 // ---- Bode -----------------------------------------------------------------
 
 PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& title,
-                    const std::filesystem::path& stem, const PlotOptions& options) {
+                    const std::filesystem::path& stem, const PlotOptions& options,
+                    const std::string& gain_unit) {
   PlotResult result;
   std::ostringstream data;
   std::vector<std::pair<std::string, std::string>> drawn;  // (block, label)
@@ -248,6 +252,7 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
   double fmin = std::numeric_limits<double>::infinity(), fmax = 0.0;
   double pmin = std::numeric_limits<double>::infinity();
   double pmax = -std::numeric_limits<double>::infinity();
+  double gmin = std::numeric_limits<double>::infinity(), gmax = -gmin;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const BodeCurve& c = curves[k];
     std::vector<std::vector<double>> rows;
@@ -261,6 +266,8 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
       fmax = std::max(fmax, c.freq_hz[i]);
       pmin = std::min(pmin, c.phase_deg[i]);
       pmax = std::max(pmax, c.phase_deg[i]);
+      gmin = std::min(gmin, c.mag_db[i]);
+      gmax = std::max(gmax, c.mag_db[i]);
     }
     if (rows.empty()) {  // e.g. a structurally zero pair: -inf dB everywhere
       zero_labels.push_back(CurveLabel(c) + ": no finite gain (zero), not drawn");
@@ -276,16 +283,20 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
     return result;
   }
   if (!(fmax > fmin)) fmax = fmin * 10.0;
+  // One pair: the title names it and the panels take the whole width; several
+  // (all in `gain_unit`): a legend on the right.
+  const bool legend = drawn.size() > 1 || !zero_labels.empty();
 
   std::ostringstream body;
   body << "set multiplot title " << GpQuote(title) << " font ',13'\n"
        << "set logscale x\nset format x '%g'\n"
        << "set xrange [" << fmin << ":" << fmax << "]\n"
        << "set grid xtics mxtics ytics lc rgb '#c8c8c8'\n"
-       << "set lmargin at screen 0.09\nset rmargin at screen 0.70\n"
-       << "set key outside right top noenhanced box spacing 1.3\n"
+       << "set lmargin at screen 0.09\nset rmargin at screen " << (legend ? "0.70" : "0.96") << "\n"
+       << (legend ? "set key outside right top noenhanced box spacing 1.3\n" : "unset key\n")
        << "set tmargin at screen 0.91\nset bmargin at screen 0.53\n"
-       << "set ylabel 'Magnitude (dB)'\nunset xlabel\n";
+       << "set ylabel " << GpQuote(BodeGainLabel(gain_unit)) << "\nunset xlabel\n";
+  if (gmax - gmin < 1e-6) body << "set yrange [" << gmin - 10.0 << ":" << gmax + 10.0 << "]\n";
   auto plot = [&](int column) {
     body << "plot ";
     for (std::size_t k = 0; k < drawn.size(); ++k)
@@ -301,13 +312,125 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
   body << "set tmargin at screen 0.47\nset bmargin at screen 0.08\n"
        << "set ylabel 'Phase (deg)'\nset xlabel 'Frequency (Hz)'\nunset key\n"
        << "set ytics " << AngleTickStep(pmax - pmin) << "\n";
+  if (pmax - pmin < 1e-6)  // a constant phase (a static gain): a range gnuplot accepts
+    body << "set yrange [" << pmin - 45.0 << ":" << pmax + 45.0 << "]\n";
   plot(3);
   body << "unset multiplot\n";
   result.Append(RunGnuplot(data.str(), body.str(), stem, options));
   return result;
 }
 
+std::string BodeGainLabel(const std::string& gain_unit) {
+  return gain_unit.empty() ? std::string("Gain (dB)") : "Gain (dB re 1 " + gain_unit + ")";
+}
+
+std::string GainUnit(const std::string& output_unit, const std::string& input_unit) {
+  if (output_unit.empty() || input_unit.empty()) return "";
+  auto compound = [](const std::string& u) {
+    return u.find_first_of("/*^ ") != std::string::npos ? "(" + u + ")" : u;
+  };
+  return (output_unit.find('/') != std::string::npos ? "(" + output_unit + ")" : output_unit) +
+         "/" + compound(input_unit);
+}
+
+
 // ---- Nichols --------------------------------------------------------------
+
+namespace {
+
+/// Places text labels on a chart without overlaps: each label is tried at
+/// candidate positions around its point (right, left, above, below, then
+/// further out) and takes the one with the least overlap with labels
+/// already placed, fixed obstacles, the curve and the chart's edge. Sizes
+/// are estimated from the font (DejaVu Sans: about 0.62 em per character).
+class LabelPlacer {
+ public:
+  struct Box {
+    double x0, y0, x1, y1;  // pixels, y up
+  };
+  LabelPlacer(double width_px, double height_px, double l, double r, double b, double t,
+              double x_lo, double x_hi, double y_lo, double y_hi)
+      : w_(width_px), h_(height_px), l_(l), r_(r), b_(b), t_(t), x_lo_(x_lo), x_hi_(x_hi),
+        y_lo_(y_lo), y_hi_(y_hi) {}
+  double Px(double x) const { return w_ * (l_ + (x - x_lo_) / (x_hi_ - x_lo_) * (r_ - l_)); }
+  double Py(double y) const { return h_ * (b_ + (y - y_lo_) / (y_hi_ - y_lo_) * (t_ - b_)); }
+  double X(double px) const { return x_lo_ + (px / w_ - l_) / (r_ - l_) * (x_hi_ - x_lo_); }
+  double Y(double py) const { return y_lo_ + (py / h_ - b_) / (t_ - b_) * (y_hi_ - y_lo_); }
+  static double TextWidth(const std::string& text, double font_pt) {
+    std::size_t chars = 0;
+    for (unsigned char c : text) chars += (c & 0xC0) != 0x80;  // UTF-8 code points
+    return 0.62 * font_pt * 4.0 / 3.0 * static_cast<double>(chars);
+  }
+  static double TextHeight(double font_pt) { return 1.25 * font_pt * 4.0 / 3.0; }
+  /// A text placed by the caller (fixed position).
+  void AddText(Box b) {
+    placed_.push_back(b);
+    texts_.push_back(b);
+  }
+  void AddCurve(const std::vector<std::vector<double>>& rows) {
+    for (const auto& r : rows) curve_.push_back({Px(r[0]), Py(r[1])});
+  }
+  void AddPointObstacle(double x, double y, double radius_px) {
+    placed_.push_back({Px(x) - radius_px, Py(y) - radius_px, Px(x) + radius_px, Py(y) + radius_px});
+  }
+  /// The box chosen for `text` near (x, y) (data units); the label goes at
+  /// its left end, vertically centred.
+  Box Place(const std::string& text, double x, double y, double font_pt) {
+    const double tw = TextWidth(text, font_pt), th = TextHeight(font_pt);
+    const double px = Px(x), py = Py(y), gap = 0.8 * th;
+    std::vector<Box> candidates;
+    for (int ring = 0; ring < 5; ++ring) {
+      const double d = ring * 1.1 * th;
+      for (double dy : {d, -d}) {
+        candidates.push_back({px + gap, py + dy - th / 2, px + gap + tw, py + dy + th / 2});
+        candidates.push_back({px - gap - tw, py + dy - th / 2, px - gap, py + dy + th / 2});
+        if (ring == 0) break;
+      }
+      const double v = gap + d;
+      candidates.push_back({px - tw / 2, py + v, px + tw / 2, py + v + th});
+      candidates.push_back({px - tw / 2, py - v - th, px + tw / 2, py - v});
+    }
+    double best = std::numeric_limits<double>::infinity();
+    Box chosen = candidates.front();
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const Box& c = candidates[k];
+      double cost = 0.05 * static_cast<double>(k);  // prefer near, in order
+      const double inside_x0 = w_ * l_ + 2, inside_x1 = w_ * r_ - 2;
+      const double inside_y0 = h_ * b_ + 2, inside_y1 = h_ * t_ - 2;
+      if (c.x0 < inside_x0 || c.x1 > inside_x1 || c.y0 < inside_y0 || c.y1 > inside_y1) cost += 1e6;
+      const Box padded{c.x0 - 3, c.y0 - 2, c.x1 + 3, c.y1 + 2};  // keep a gap between texts
+      for (const Box& o : placed_) cost += 100.0 * Overlap(padded, o);
+      for (const auto& q : curve_)
+        if (q.first > c.x0 && q.first < c.x1 && q.second > c.y0 && q.second < c.y1) cost += 20.0;
+      if (cost < best) {
+        best = cost;
+        chosen = c;
+      }
+    }
+    placed_.push_back(chosen);
+    texts_.push_back(chosen);
+    return chosen;
+  }
+  /// True if no two texts overlap.
+  bool NoOverlaps() const {
+    for (std::size_t i = 0; i < texts_.size(); ++i)
+      for (std::size_t j = i + 1; j < texts_.size(); ++j)
+        if (Overlap(texts_[i], texts_[j]) > 0.0) return false;
+    return true;
+  }
+
+ private:
+  static double Overlap(const Box& a, const Box& b) {
+    const double dx = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
+    const double dy = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);
+    return dx > 0 && dy > 0 ? dx * dy : 0.0;
+  }
+  double w_, h_, l_, r_, b_, t_, x_lo_, x_hi_, y_lo_, y_hi_;
+  std::vector<Box> placed_, texts_;
+  std::vector<std::pair<double, double>> curve_;
+};
+
+}  // namespace
 
 PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options,
@@ -315,49 +438,29 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
                        const std::vector<NicholsMark>& marks_in) {
   PlotResult result;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<std::vector<double>> rows;
-  double xmin = kInf, xmax = -kInf, ymin = kInf, ymax = -kInf;
+  std::vector<std::vector<double>> all_rows;
   const std::size_t n =
       std::min({loop.freq_hz.size(), loop.mag_db.size(), loop.phase_deg.size()});
   for (std::size_t i = 0; i < n; ++i) {
     if (!(Finite(loop.mag_db[i]) && Finite(loop.phase_deg[i]))) continue;
-    rows.push_back({loop.phase_deg[i], loop.mag_db[i], loop.freq_hz[i]});
+    all_rows.push_back({loop.phase_deg[i], loop.mag_db[i], loop.freq_hz[i]});
   }
-  if (rows.empty()) {
+  if (all_rows.empty()) {
     result.warnings.push_back("Nichols " + stem.filename().string() + ": loop " +
                               CurveLabel(loop) + " has no finite point, not drawn");
     return result;
   }
-  // Gain axis: the curve within [-80, 80] dB plus every crossing mark.
-  for (const auto& r : rows) {
-    ymin = std::min(ymin, r[1]);
-    ymax = std::max(ymax, r[1]);
-  }
-  ymin = std::max(ymin, -80.0);
-  ymax = std::min(ymax, 80.0);
-  for (const auto& r : rows)
-    if (r[1] >= ymin && r[1] <= ymax) {
-      xmin = std::min(xmin, r[0]);
-      xmax = std::max(xmax, r[0]);
-    }
-  if (!(xmax >= xmin)) xmin = xmax = rows.front()[0];
-  const double mean_phase = 0.5 * (xmin + xmax);
 
-  // Crossing marks.
-  std::vector<std::vector<double>> gc_rows, pc_rows;
-  // Gain-crossover labels below the 0 dB line, on three staggered rows (a
-  // flexible loop has several crossings within a few tens of degrees);
-  // phase-crossover labels alternately above and below their mark.
+  // Crossing and mark points first: the gain axis must hold all of them.
+  double mark_lo = 0.0, mark_hi = 0.0;
+  double mean_phase = 0.0;
+  for (const auto& r : all_rows) mean_phase += r[0] / static_cast<double>(all_rows.size());
   struct Mark {
     std::string text;
-    double x, y, dy_char;
+    double x, y;
   };
   std::vector<Mark> marks;
-  int phase_marks = 0, gain_marks = 0;
-  auto add_label = [&](const std::string& text, double x, double y, bool gain_crossover) {
-    const double dy = gain_crossover ? -1.3 * (1 + gain_marks++ % 3) : (phase_marks++ % 2 ? -1.3 : 1.0);
-    marks.push_back({text, x, y, dy});
-  };
+  std::vector<std::vector<double>> gc_rows, pc_rows, mode_rows;
   for (const auto& g : margins.gain_crossovers) {
     double near = PhaseAt(loop, g.freq_hz);
     if (!Finite(near)) near = mean_phase;
@@ -365,9 +468,7 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
     gc_rows.push_back({x, 0.0});
     std::string text = "PM " + Fixed(g.phase_margin_deg, 1) + " deg";
     if (Finite(g.delay_margin_s)) text += ", DM " + Fixed(g.delay_margin_s, 3) + " s";
-    add_label(text + " @ " + FormatHz(g.freq_hz), x, 0.0, true);
-    xmin = std::min(xmin, x);
-    xmax = std::max(xmax, x);
+    marks.push_back({text + " @ " + FormatHz(g.freq_hz), x, 0.0});
   }
   for (const auto& p : margins.phase_crossovers) {
     double near = p.freq_hz > 0 ? PhaseAt(loop, p.freq_hz) : loop.phase_deg.front();
@@ -375,24 +476,47 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
     const double x = NearestBranch(-180.0, near);
     const double y = Finite(p.gain_margin_db) ? -p.gain_margin_db : 0.0;
     pc_rows.push_back({x, y});
-    add_label("GM " + Fixed(p.gain_margin_db, 2) + " dB @ " + FormatHz(p.freq_hz), x, y, false);
-    xmin = std::min(xmin, x);
-    xmax = std::max(xmax, x);
-    ymin = std::min(ymin, y);
-    ymax = std::max(ymax, y);
+    marks.push_back({"GM " + Fixed(p.gain_margin_db, 2) + " dB @ " + FormatHz(p.freq_hz), x, y});
   }
-  std::vector<std::vector<double>> mode_rows;
   for (const auto& m : marks_in) {
     if (!(Finite(m.phase_deg) && Finite(m.gain_db))) continue;
     double near = PhaseAt(loop, m.freq_hz);
     if (!Finite(near)) near = mean_phase;
     const double x = NearestBranch(m.phase_deg, near);
     mode_rows.push_back({x, m.gain_db});
-    marks.push_back({m.label, x, m.gain_db, 1.0});
-    xmin = std::min(xmin, x);
-    xmax = std::max(xmax, x);
-    ymin = std::min(ymin, m.gain_db);
-    ymax = std::max(ymax, m.gain_db);
+    marks.push_back({m.label, x, m.gain_db});
+  }
+  for (const auto& m : marks) {
+    mark_lo = std::min(mark_lo, m.y);
+    mark_hi = std::max(mark_hi, m.y);
+  }
+
+  // Gain axis: [-80, 80] dB widened to 10 dB beyond every mark. The curve's
+  // ends beyond it (a high-frequency roll-off towards -300 dB, integrators
+  // at low frequency) are cut where they leave the axis, the cut labelled
+  // with its frequency; dips in between are drawn whole.
+  const double floor_db = std::min(-80.0, 10.0 * std::floor((mark_lo - 10.0) / 10.0));
+  const double ceil_db = std::max(80.0, 10.0 * std::ceil((mark_hi + 10.0) / 10.0));
+  std::size_t first = 0, last = all_rows.size() - 1;
+  while (first < last && all_rows[first][1] > ceil_db && all_rows[first + 1][1] > ceil_db) ++first;
+  while (last > first && all_rows[last][1] < floor_db && all_rows[last - 1][1] < floor_db) --last;
+  const bool cut_low_f = first > 0, cut_high_f = last + 1 < all_rows.size();
+  std::vector<std::vector<double>> rows(all_rows.begin() + static_cast<long>(first),
+                                        all_rows.begin() + static_cast<long>(last) + 1);
+  double xmin = kInf, xmax = -kInf, ymin = kInf, ymax = -kInf;
+  for (const auto& r : rows) {
+    ymin = std::min(ymin, std::max(r[1], floor_db));
+    ymax = std::max(ymax, std::min(r[1], ceil_db));
+    xmin = std::min(xmin, r[0]);
+    xmax = std::max(xmax, r[0]);
+  }
+  if (cut_high_f) ymin = floor_db;
+  if (cut_low_f) ymax = ceil_db;
+  for (const auto& m : marks) {
+    xmin = std::min(xmin, m.x);
+    xmax = std::max(xmax, m.x);
+    ymin = std::min(ymin, m.y);
+    ymax = std::max(ymax, m.y);
   }
   ymin = std::min(ymin, 0.0);
   ymax = std::max(ymax, 0.0);
@@ -407,49 +531,37 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
   }
   const double xpad = std::max(20.0, 0.08 * (xmax - xmin));
   const double ypad = std::max(5.0, 0.08 * (ymax - ymin));
-  // Labels beside their marks, towards the middle of the chart so they stay
-  // inside it, alternately above and below the mark.
+  const double x_lo = xmin - xpad, x_hi = xmax + xpad;
+  const double y_lo = cut_high_f ? floor_db : ymin - ypad;
+  const double y_hi = cut_low_f ? ceil_db : ymax + ypad;
+
+  // Fixed screen layout, so labels can be placed in pixels.
+  const double l = 0.08, r = 0.97, b = 0.2, t = 0.89;
+  LabelPlacer placer(options.width_px, options.height_px, l, r, b, t, x_lo, x_hi, y_lo, y_hi);
+  placer.AddCurve(rows);
+  for (const auto* set : {&gc_rows, &pc_rows, &mode_rows, &crit_rows})
+    for (const auto& p : *set) placer.AddPointObstacle(p[0], p[1], 9.0);
+
+  std::string verdict = margins.closed_loop_stable ? "closed loop stable" : "closed loop UNSTABLE";
+  verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) +
+             " closed-loop and " + std::to_string(margins.open_loop_unstable_poles) +
+             " open-loop unstable poles)";
+  if (!margins.nyquist_consistent) verdict += "; Nyquist count INCONSISTENT";
   std::ostringstream labels;
   int label_id = 1;
-  for (std::size_t k = 0; k < marks.size(); ++k) {
-    const bool right_half = marks[k].x > 0.5 * (xmin + xmax);
-    labels << "set label " << label_id++ << " " << GpQuote(marks[k].text) << " at " << marks[k].x
-           << "," << marks[k].y << (right_half ? " right offset char -1.2" : " left offset char 1.2")
-           << ", char " << marks[k].dy_char << " front textcolor rgb '#202020'\n";
-  }
+  // The verdict between the title and the chart, never on it.
+  labels << "set label " << label_id++ << " " << GpQuote(title) << " at screen 0.5, screen 0.965 "
+         << "center front font ',13'\n";
+  labels << "set label " << label_id++ << " " << GpQuote(verdict) << " at screen " << l
+         << ", screen " << t + 0.025 << " left front\n";
 
-  // Frequency marks at every decade inside the curve.
-  std::vector<std::vector<double>> decade_rows;
-  std::ostringstream decade_labels;
-  if (!loop.freq_hz.empty()) {
-    for (int e = -4; e <= 5; ++e) {
-      const double f = std::pow(10.0, e);
-      if (f < loop.freq_hz.front() || f > loop.freq_hz.back()) continue;
-      const auto it = std::lower_bound(loop.freq_hz.begin(), loop.freq_hz.end(), f);
-      const std::size_t i = static_cast<std::size_t>(it - loop.freq_hz.begin());
-      if (i >= n || !Finite(loop.mag_db[i]) || !Finite(loop.phase_deg[i])) continue;
-      if (loop.mag_db[i] < ymin || loop.mag_db[i] > ymax) continue;
-      decade_rows.push_back({loop.phase_deg[i], loop.mag_db[i]});
-      decade_labels << "set label " << label_id++ << " " << GpQuote(FormatHz(f)) << " at "
-                    << loop.phase_deg[i] << "," << loop.mag_db[i]
-                    << " right offset char -0.8, char 0 font ',9' textcolor rgb '#606060'\n";
-    }
-  }
-
-  std::ostringstream data;
-  DataBlock(data, "loop", rows);
-  DataBlock(data, "crit", crit_rows);
-  if (!gc_rows.empty()) DataBlock(data, "gc", gc_rows);
-  if (!pc_rows.empty()) DataBlock(data, "pc", pc_rows);
-  if (!decade_rows.empty()) DataBlock(data, "dec", decade_rows);
-  if (!mode_rows.empty()) DataBlock(data, "modes", mode_rows);
-
-  // Exclusion zones around every critical point on the chart, behind the curve.
+  // Exclusion zones around every critical point on the chart, behind the
+  // curve; the zone's name inside its top left corner.
   std::ostringstream zone_objects;
+  std::vector<std::pair<std::string, std::pair<double, double>>> zone_labels;
   {
     static const char* const kZoneColours[] = {"#fdae61", "#abd9e9", "#d9d9d9"};
     int object_id = 1;
-    const double y_lo = ymin - ypad, y_hi = ymax + ypad;
     for (std::size_t z = 0; z < zones.size(); ++z) {
       const NicholsZone& zone = zones[z];
       const double g_lo = std::max(zone.gain_min_db, y_lo);
@@ -462,33 +574,83 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
                      << "," << g_lo << " to " << zone.phase_max_deg + shift << "," << g_hi
                      << " back fc rgb '" << kZoneColours[std::min<std::size_t>(z, 2)]
                      << "' fs transparent solid 0.35 border lc rgb '#808080'\n";
-        if (!labelled) {
-          zone_objects << "set label " << label_id++ << " " << GpQuote(zone.label + " zone")
-                       << " at " << zone.phase_min_deg + shift << "," << g_hi
-                       << " left offset char 0.3, char -0.8 front font ',9' textcolor rgb '#404040'\n";
+        if (!labelled && zone.phase_min_deg + shift > x_lo) {
+          const std::string text = zone.label + " zone";
+          const double px = placer.Px(zone.phase_min_deg + shift) + 3.0;
+          const double py = std::min(placer.Py(g_hi), options.height_px * t) - 10.0;
+          placer.AddText({px, py - 8.0, px + LabelPlacer::TextWidth(text, 9), py + 8.0});
+          zone_objects << "set label " << label_id++ << " " << GpQuote(text) << " at "
+                       << placer.X(px) << "," << placer.Y(py)
+                       << " left front font ',9' textcolor rgb '#404040'\n";
           labelled = true;
         }
       }
     }
   }
 
-  std::string verdict = margins.closed_loop_stable ? "closed loop stable" : "closed loop UNSTABLE";
-  verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) +
-             " closed-loop and " + std::to_string(margins.open_loop_unstable_poles) +
-             " open-loop unstable poles)";
-  if (!margins.nyquist_consistent) verdict += "; Nyquist count INCONSISTENT";
+  // Margin and mode labels, placed one by one clear of each other; a thin
+  // leader line joins a label pushed away from its mark.
+  for (const auto& m : marks) {
+    const LabelPlacer::Box box = placer.Place(m.text, m.x, m.y, 11);
+    labels << "set label " << label_id++ << " " << GpQuote(m.text) << " at " << placer.X(box.x0)
+           << "," << placer.Y(0.5 * (box.y0 + box.y1)) << " left front textcolor rgb '#202020'\n";
+    const double px = placer.Px(m.x), py = placer.Py(m.y);
+    const double qx = std::clamp(px, box.x0, box.x1), qy = std::clamp(py, box.y0, box.y1);
+    if (std::hypot(qx - px, qy - py) > 22.0)
+      labels << "set arrow from " << m.x << "," << m.y << " to " << placer.X(qx) << ","
+             << placer.Y(qy) << " nohead lw 0.8 lc rgb '#707070' front\n";
+  }
+
+  // Frequency marks at every decade inside the curve, where there is room.
+  std::vector<std::vector<double>> decade_rows;
+  std::ostringstream decade_labels;
+  for (int e = -4; e <= 5; ++e) {
+    const double f = std::pow(10.0, e);
+    const auto it = std::find_if(rows.begin(), rows.end(), [f](const auto& q) { return q[2] >= f; });
+    if (it == rows.end() || (it == rows.begin() && it->at(2) > f * 1.0001)) continue;
+    const auto& q = *it;
+    if (q[1] < y_lo || q[1] > y_hi) continue;
+    decade_rows.push_back({q[0], q[1]});
+    const LabelPlacer::Box box = placer.Place(FormatHz(f), q[0], q[1], 9);
+    decade_labels << "set label " << label_id++ << " " << GpQuote(FormatHz(f)) << " at "
+                  << placer.X(box.x0) << "," << placer.Y(0.5 * (box.y0 + box.y1))
+                  << " left front font ',9' textcolor rgb '#606060'\n";
+  }
+  // Where the curve leaves the gain axis, say so.
+  auto cut_label = [&](const std::vector<double>& at, const std::string& text) {
+    const double x = at[0], y = std::clamp(at[1], y_lo, y_hi);
+    const LabelPlacer::Box box = placer.Place(text, x, y, 9);
+    decade_labels << "set label " << label_id++ << " " << GpQuote(text) << " at "
+                  << placer.X(box.x0) << "," << placer.Y(0.5 * (box.y0 + box.y1))
+                  << " left front font ',9' textcolor rgb '#606060'\n";
+  };
+  if (cut_high_f)
+    cut_label(rows.back(), "below " + Fixed(floor_db, 0) + " dB above " + FormatHz(rows.back()[2]));
+  if (cut_low_f)
+    cut_label(rows.front(), "above " + Fixed(ceil_db, 0) + " dB below " + FormatHz(rows.front()[2]));
+
+  if (!placer.NoOverlaps())
+    result.warnings.push_back("Nichols " + stem.filename().string() +
+                              ": the chart is too crowded to keep every label apart");
+
+  std::ostringstream data;
+  DataBlock(data, "loop", rows);
+  DataBlock(data, "crit", crit_rows);
+  if (!gc_rows.empty()) DataBlock(data, "gc", gc_rows);
+  if (!pc_rows.empty()) DataBlock(data, "pc", pc_rows);
+  if (!decade_rows.empty()) DataBlock(data, "dec", decade_rows);
+  if (!mode_rows.empty()) DataBlock(data, "modes", mode_rows);
 
   std::ostringstream body;
-  body << "set title " << GpQuote(title) << " font ',13'\n"
+  body << "set lmargin at screen " << l << "\nset rmargin at screen " << r << "\n"
+       << "set bmargin at screen " << b << "\nset tmargin at screen " << t << "\n"
        << "set xlabel 'Open-loop phase (deg)'\nset ylabel 'Open-loop gain (dB)'\n"
        << "set grid lc rgb '#c8c8c8'\n"
-       << "set xrange [" << xmin - xpad << ":" << xmax + xpad << "]\n"
-       << "set yrange [" << ymin - ypad << ":" << ymax + ypad << "]\n"
-       << "set xtics " << AngleTickStep(xmax - xmin + 2 * xpad) << "\n"
+       << "set xrange [" << x_lo << ":" << x_hi << "]\n"
+       << "set yrange [" << y_lo << ":" << y_hi << "]\n"
+       << "set xtics " << AngleTickStep(x_hi - x_lo) << "\n"
        << "set xzeroaxis lt -1 lc rgb '#909090'\n"
-       << "set key outside below horizontal noenhanced spacing 1.3\n"
-       << "set label " << label_id++ << " " << GpQuote(verdict)
-       << " at graph 0.01, graph 0.97 left front\n"
+       << "set key at screen 0.5, screen " << b - 0.07 << " center top horizontal noenhanced spacing 1.3\n"
        << zone_objects.str() << labels.str() << decade_labels.str()
        << "plot $loop using 1:2 with lines lw 2 lt 1 title "
        << GpQuote("L: " + CurveLabel(loop));
@@ -512,69 +674,179 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
 
 // ---- Pole map -------------------------------------------------------------
 
+/// "0.01 rad/s", "1 rad/s", "1000 rad/s": a decade as a label.
+std::string FormatDecadeRadS(int exponent) {
+  std::ostringstream s;
+  s << std::pow(10.0, exponent) << " rad/s";
+  return s.str();
+}
+
 PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options) {
   PlotResult result;
-  std::vector<std::vector<double>> stable, unstable;
-  double re_min = 0.0, re_max = 0.0, im_max = 0.0;
+  std::vector<std::complex<double>> stable, unstable;
+  double re_min = 0.0, re_max = 0.0, im_max = 0.0, r_max = 0.0;
   for (const auto& e : eigen) {
     const double re = e.value.real(), im = e.value.imag();
     if (!(Finite(re) && Finite(im))) continue;
-    (e.stable ? stable : unstable).push_back({re, im});
+    (e.stable ? stable : unstable).push_back(e.value);
     re_min = std::min(re_min, re);
     re_max = std::max(re_max, re);
     im_max = std::max(im_max, std::abs(im));
+    r_max = std::max(r_max, std::abs(e.value));
   }
   if (stable.empty() && unstable.empty()) {
     result.warnings.push_back("pole map " + stem.filename().string() + ": no finite eigenvalue");
     return result;
   }
+  // Screen layout: the linear map on the left, the log-radius map (square,
+  // so that circles are round and damping rays keep their angle) on the right.
+  const double W = options.width_px, H = options.height_px;
+  const double top = 0.88, left_l = 0.08, left_r = 0.47, right_l = 0.56, right_r = 0.96;
+  const double bottom = std::max(0.2, top - (right_r - right_l) * W / H);
+
+  // ---- Left: linear axes, as a textbook pole map.
   double span = std::max({re_max - re_min, 2.0 * im_max, 1e-3});
   const double pad = 0.08 * span;
   const double x0 = re_min - pad, x1 = re_max + pad;
   const double y1 = std::max(im_max + pad, 0.25 * (x1 - x0));
-
   // Rays of constant damping ratio zeta: s = r(-zeta +- j sqrt(1 - zeta^2)).
+  const std::vector<double> zetas = {0.1, 0.3, 0.5, 0.7, 0.9};
   std::vector<std::vector<double>> rays;
   std::ostringstream labels;
   int label_id = 1;
   const double r_far = 4.0 * std::hypot(std::max(-x0, x1), y1);
-  for (double zeta : {0.1, 0.3, 0.5, 0.7, 0.9}) {
-    const double c = -zeta, s = std::sqrt(1.0 - zeta * zeta);
+  for (double zeta : zetas) {
+    const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
     rays.push_back({0.0, 0.0});
-    rays.push_back({r_far * c, r_far * s});
+    rays.push_back({r_far * c, r_far * sn});
     rays.push_back({});
     rays.push_back({0.0, 0.0});
-    rays.push_back({r_far * c, -r_far * s});
+    rays.push_back({r_far * c, -r_far * sn});
     rays.push_back({});
     // Label where the upper ray leaves the plotted box, pulled slightly in.
-    const double r_box = std::min(x0 < 0 ? x0 / c : r_far, y1 / s);
+    const double r_box = std::min(x0 < 0 ? x0 / c : r_far, y1 / sn);
     labels << "set label " << label_id++ << " " << GpQuote("ζ = " + Fixed(zeta, 1)) << " at "
-           << 0.85 * r_box * c << "," << 0.85 * r_box * s
+           << 0.85 * r_box * c << "," << 0.85 * r_box * sn
            << " center font ',9' textcolor rgb '#808080' front\n";
   }
+  auto rows_of = [](const std::vector<std::complex<double>>& v) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& z : v) rows.push_back({z.real(), z.imag()});
+    return rows;
+  };
+
+  // ---- Right: log radius. s = r e^{j theta} is drawn at distance
+  // log10(r / r_centre) from the centre at angle theta: damping rays stay
+  // rays, each decade of |s| is a ring, the slow poles spread out.
+  int top_decade = static_cast<int>(std::ceil(std::log10(std::max(r_max, 1e-300))));
+  double r_min = std::numeric_limits<double>::infinity();
+  for (const auto* v : {&stable, &unstable})
+    for (const auto& z : *v)
+      if (std::abs(z) > 1e-12 * r_max) r_min = std::min(r_min, std::abs(z));
+  if (!Finite(r_min)) r_min = r_max;
+  constexpr int kMaxDecades = 8;
+  const int centre_decade =
+      std::max(top_decade - kMaxDecades, static_cast<int>(std::floor(std::log10(std::max(r_min, 1e-300)))));
+  if (top_decade <= centre_decade) top_decade = centre_decade + 1;
+  const double r_centre = std::pow(10.0, centre_decade);
+  const double rho_max = top_decade - centre_decade;
+  int at_centre = 0;
+  auto log_rows = [&](const std::vector<std::complex<double>>& v) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& z : v) {
+      const double r = std::abs(z);
+      if (!(r > r_centre)) {
+        ++at_centre;
+        rows.push_back({0.0, 0.0});
+        continue;
+      }
+      const double rho = std::log10(r / r_centre), th = std::arg(z);
+      rows.push_back({rho * std::cos(th), rho * std::sin(th)});
+    }
+    return rows;
+  };
+  const auto log_stable = log_rows(stable), log_unstable = log_rows(unstable);
+  std::vector<std::vector<double>> rings, log_rays;
+  std::ostringstream log_labels;
+  for (int k = 1; k <= top_decade - centre_decade; ++k) {
+    for (int i = 0; i <= 180; ++i) {
+      const double th = 2.0 * std::numbers::pi * i / 180.0;
+      rings.push_back({k * std::cos(th), k * std::sin(th)});
+    }
+    rings.push_back({});
+    // Ring labels under the positive real axis (the damping-ratio labels
+    // sit outside the rings on the left).
+    log_labels << "set label " << label_id++ << " " << GpQuote(FormatDecadeRadS(centre_decade + k))
+               << " at " << k << ",0 right rotate by 90 offset char 0.45, char -0.5 font ',8' "
+               << "textcolor rgb '#606060' front\n";
+  }
+  for (double zeta : zetas) {
+    const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
+    log_rays.push_back({0.0, 0.0});
+    log_rays.push_back({rho_max * c, rho_max * sn});
+    log_rays.push_back({});
+    log_rays.push_back({0.0, 0.0});
+    log_rays.push_back({rho_max * c, -rho_max * sn});
+    log_rays.push_back({});
+    log_labels << "set label " << label_id++ << " " << GpQuote("ζ = " + Fixed(zeta, 1)) << " at "
+               << 1.04 * rho_max * c << "," << 1.04 * rho_max * sn
+               << " center font ',9' textcolor rgb '#808080' front\n";
+  }
+  if (at_centre > 0)
+    log_labels << "set label " << label_id++ << " "
+               << GpQuote(std::to_string(at_centre) + (at_centre == 1 ? " pole" : " poles") +
+                          " with |s| < " + FormatDecadeRadS(centre_decade) + " at the centre")
+               << " at graph 0.02, graph 0.03 left font ',9' textcolor rgb '#404040' front\n";
+
   std::ostringstream data;
   DataBlock(data, "rays", rays);
-  if (!stable.empty()) DataBlock(data, "stable", stable);
-  if (!unstable.empty()) DataBlock(data, "unstable", unstable);
+  if (!stable.empty()) DataBlock(data, "stable", rows_of(stable));
+  if (!unstable.empty()) DataBlock(data, "unstable", rows_of(unstable));
+  DataBlock(data, "rings", rings);
+  DataBlock(data, "lrays", log_rays);
+  if (!log_stable.empty()) DataBlock(data, "lstable", log_stable);
+  if (!log_unstable.empty()) DataBlock(data, "lunstable", log_unstable);
 
+  const std::string stable_style = "with points pt 2 ps 2 lw 2 lc rgb '#2c7bb6'";
+  const std::string unstable_style = "with points pt 2 ps 2.5 lw 3 lc rgb '#d7191c'";
   std::ostringstream body;
-  body << "set title " << GpQuote(title) << " font ',13'\n"
+  body << "set multiplot title " << GpQuote(title) << " font ',13'\n"
+       << "set tmargin at screen " << top << "\nset bmargin at screen " << bottom << "\n"
+       << "set lmargin at screen " << left_l << "\nset rmargin at screen " << left_r << "\n"
+       << "set title 'Linear axes' font ',11'\n"
        << "set xlabel 'Real part (rad/s)'\nset ylabel 'Imaginary part (rad/s)'\n"
        << "set grid lc rgb '#e0e0e0'\n"
        << "set xrange [" << x0 << ":" << x1 << "]\nset yrange [" << -y1 << ":" << y1 << "]\n"
        << "set xzeroaxis lt -1 lc rgb '#404040'\nset yzeroaxis lt -1 lc rgb '#404040'\n"
-       << "set key outside below horizontal spacing 1.3\n"
+       << "set key at screen 0.5, screen " << std::max(0.02, bottom - 0.09)
+       << " center top horizontal spacing 1.3\n"
        << labels.str()
        << "plot $rays using 1:2 with lines dt 2 lc rgb '#a0a0a0' title "
        << GpQuote("constant damping ratio ζ");
   if (!stable.empty())
-    body << ", \\\n  $stable using 1:2 with points pt 2 ps 2 lw 2 lc rgb '#2c7bb6' title "
+    body << ", \\\n  $stable using 1:2 " << stable_style << " title "
          << GpQuote("stable poles (" + std::to_string(stable.size()) + ")");
   if (!unstable.empty())
-    body << ", \\\n  $unstable using 1:2 with points pt 2 ps 2.5 lw 3 lc rgb '#d7191c' title "
+    body << ", \\\n  $unstable using 1:2 " << unstable_style << " title "
          << GpQuote("unstable poles (" + std::to_string(unstable.size()) + ")");
   body << "\n";
+  // Right panel: no tics (the rings carry |s|), no key (the same marks).
+  const double lim = 1.1 * rho_max;
+  body << "unset label\nunset key\nunset grid\nunset xzeroaxis\nunset yzeroaxis\n"
+       << "set lmargin at screen " << right_l << "\nset rmargin at screen " << right_r << "\n"
+       << "set title 'Log radius: distance from the centre = log10 |s|, angle = arg s' font ',11'\n"
+       << "set xlabel 'Real part (log radius)'\nset ylabel 'Imaginary part (log radius)'\n"
+       << "unset xtics\nunset ytics\n"
+       << "set xrange [" << -lim << ":" << lim << "]\nset yrange [" << -lim << ":" << lim << "]\n"
+       << "set arrow 1 from " << -lim << ",0 to " << lim << ",0 nohead lc rgb '#404040' back\n"
+       << "set arrow 2 from 0," << -lim << " to 0," << lim << " nohead lc rgb '#404040' back\n"
+       << log_labels.str()
+       << "plot $rings using 1:2 with lines lc rgb '#c8c8c8' notitle, \\\n"
+       << "  $lrays using 1:2 with lines dt 2 lc rgb '#a0a0a0' notitle";
+  if (!log_stable.empty()) body << ", \\\n  $lstable using 1:2 " << stable_style << " notitle";
+  if (!log_unstable.empty()) body << ", \\\n  $lunstable using 1:2 " << unstable_style << " notitle";
+  body << "\nunset multiplot\n";
   result.Append(RunGnuplot(data.str(), body.str(), stem, options));
   return result;
 }
@@ -615,29 +887,48 @@ PlotResult PlotReport(const AnalysisReport& report, const std::filesystem::path&
     return dir / s;
   };
 
-  // Bode: one figure per input, in order of first appearance, <= 6 curves.
-  constexpr std::size_t kCurvesPerFigure = 6;
-  std::vector<std::string> inputs;
-  for (const auto& c : report.bode)
-    if (std::find(inputs.begin(), inputs.end(), c.input) == inputs.end()) inputs.push_back(c.input);
-  for (const auto& in : inputs) {
-    std::vector<BodeCurve> group;
-    for (const auto& c : report.bode)
-      if (c.input == in) group.push_back(c);
-    const std::size_t figures = (group.size() + kCurvesPerFigure - 1) / kCurvesPerFigure;
-    for (std::size_t f = 0; f < figures; ++f) {
-      const auto first = group.begin() + static_cast<long>(f * kCurvesPerFigure);
-      const auto last = group.begin() + static_cast<long>(std::min(group.size(), (f + 1) * kCurvesPerFigure));
-      std::string title = "Bode: from " + in + suffix;
-      if (figures > 1) title += ", part " + std::to_string(f + 1) + " of " + std::to_string(figures);
-      result.Append(PlotBode(std::vector<BodeCurve>(first, last), title,
-                             unique_stem("bode_" + FileSafe(in) +
-                                         (figures > 1 ? "_" + std::to_string(f + 1) : "")),
-                             opt));
+  // Bode: one figure per input/output pair, gain in the pair's unit (never
+  // two units on one dB axis); a pair whose gain stays below the round-off
+  // level is left out (report.md lists it as zero).
+  auto unit_of = [](const std::vector<std::string>& names, const std::vector<std::string>& units,
+                    const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    const std::size_t i = static_cast<std::size_t>(it - names.begin());
+    return it != names.end() && i < units.size() ? units[i] : std::string();
+  };
+  auto peak_db = [](const BodeCurve& c) {
+    double peak = -std::numeric_limits<double>::infinity();
+    for (double db : c.mag_db)
+      if (Finite(db)) peak = std::max(peak, db);
+    return peak;
+  };
+  auto unit_of_pair = [&](const BodeCurve& c) {
+    return GainUnit(unit_of(report.model.output_names, report.model.output_units, c.output),
+                    unit_of(report.model.input_names, report.model.input_units, c.input));
+  };
+  for (const auto& c : report.bode) {
+    if (BelowRoundOff(c)) continue;  // report.md lists it as zero
+    const std::string unit = unit_of_pair(c);
+    // A weak cross-coupling says so: its peak beside the strongest pair of
+    // the same input and unit, when that is 60 dB or more above it.
+    std::string weak;
+    if (!unit.empty()) {
+      const BodeCurve* strongest = nullptr;
+      for (const auto& o : report.bode)
+        if (o.input == c.input && unit_of_pair(o) == unit &&
+            (!strongest || peak_db(o) > peak_db(*strongest)))
+          strongest = &o;
+      const double below = strongest ? peak_db(*strongest) - peak_db(c) : 0.0;
+      if (below >= 60.0)
+        weak = ", peak " + Fixed(below, 0) + " dB below " + CurveLabel(*strongest);
     }
+    result.Append(PlotBode({c}, "Bode: " + CurveLabel(c) + suffix + weak,
+                           unique_stem("bode_" + FileSafe(c.input) + "_" + FileSafe(c.output)), opt,
+                           unit));
   }
   for (const auto& loop : report.loops) {
-    const std::string title = "Nichols: " + DescribeLoop(loop) + suffix;
+    const std::string title =
+        "Nichols: " + DescribeLoop(loop) + (loop.model_name.empty() ? suffix : " (" + loop.model_name + ")");
     result.Append(PlotNichols(loop.loop_response, loop.margins, title,
                               unique_stem("nichols_" + FileSafe(loop.margins.input) + "_" +
                                           FileSafe(loop.margins.output)),

@@ -1,14 +1,20 @@
 #pragma once
 // Plots of a linear analysis, drawn by gnuplot through gnuplot-iostream:
 //
-//   Bode      magnitude (dB) and phase (deg) against frequency (Hz, log axis),
-//             one curve per input/output pair, legend "input -> output".
+//   Bode      gain (dB re 1 unit of the pair) and phase (deg) against
+//             frequency (Hz, log axis); a report draws one figure per
+//             input/output pair, so no dB axis mixes units.
 //   Nichols   open-loop gain (dB) against open-loop phase (deg, unwrapped) of a
 //             loop transfer L; the critical points (-180 + k*360 deg, 0 dB) in
 //             the plotted phase range and every gain and phase crossover of
 //             the loop (from LoopMargins) marked and labelled with its margin.
+//             Labels are placed apart from each other, the marks and the
+//             curve; a curve leaving the gain axis ends at its edge, labelled.
 //   Pole map  eigenvalues in the complex plane, real and imaginary parts in
-//             rad/s, unstable poles marked apart, lines of constant damping.
+//             rad/s, unstable poles marked apart, lines of constant damping;
+//             beside it the same poles on a log-radius scale (distance
+//             log10 |s|, angle arg s), where poles at 1e-3 rad/s and at
+//             500 rad/s are both readable.
 //
 // Each figure is written as <stem>.png (pngcairo) and <stem>.svg, as chosen in
 // PlotOptions. The functions return only after gnuplot has exited, so the
@@ -65,12 +71,25 @@ std::optional<std::filesystem::path> FindGnuplot();
 /// The warning given when gnuplot is absent (a single line, names PATH).
 std::string GnuplotMissingWarning();
 
-/// Bode diagram of `curves` (all on one figure; magnitude above, phase below,
-/// shared log frequency axis in Hz). Non-finite points (a structurally zero
-/// response has mag_db = -inf) are left out; a curve with none left is
-/// omitted with a warning. Legends read "input -> output".
+/// Bode diagram of `curves` (all on one figure; gain above, phase below,
+/// shared log frequency axis in Hz). All curves must have the gain unit
+/// `gain_unit` (e.g. "N/m"; the axis reads "Gain (dB re 1 N/m)"; empty:
+/// "Gain (dB)"): curves of different units never share a dB axis.
+/// Non-finite points (a structurally zero response has mag_db = -inf) are
+/// left out; a curve with none left is listed in the legend as not drawn.
+/// One curve: no legend (the title names the pair) and the panels take the
+/// width; several: legends "input -> output" on the right.
 PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& title,
-                    const std::filesystem::path& stem, const PlotOptions& options = {});
+                    const std::filesystem::path& stem, const PlotOptions& options = {},
+                    const std::string& gain_unit = {});
+
+/// The gain axis label of a Bode figure: "Gain (dB re 1 <unit>)", or
+/// "Gain (dB)" for an empty unit.
+std::string BodeGainLabel(const std::string& gain_unit);
+
+/// The unit of a gain output/input: "N/m", "(rad/s)/m", "rad/(m/s)"; empty
+/// if either unit is unknown (empty).
+std::string GainUnit(const std::string& output_unit, const std::string& input_unit);
 
 /// Nichols chart of the loop transfer L whose response is `loop` (its
 /// freq_hz, mag_db, phase_deg), with the crossovers of `margins` marked:
@@ -79,7 +98,11 @@ PlotResult PlotBode(const std::vector<BodeCurve>& curves, const std::string& tit
 /// The phase of a crossover is placed on the branch of the unwrapped curve
 /// nearest to it, so marks sit on the curve.
 /// `zones` are shaded around every critical point in the phase range and
-/// `marks` (e.g. bending-mode peaks) labelled on the curve.
+/// `marks` (e.g. bending-mode peaks) labelled on the curve. The gain axis
+/// spans [-80, 80] dB widened 10 dB beyond every mark (to multiples of 10);
+/// an end of the curve beyond it is cut at the edge and labelled ("below
+/// -80 dB above 48.3 Hz"). Labels go where they overlap nothing (estimated
+/// from the font size); a warning says so if the chart is too crowded.
 PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options = {},
                        const std::vector<NicholsZone>& zones = {},
@@ -87,12 +110,19 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
 
 /// Pole map of the eigenvalues in `eigen` (real part against imaginary part,
 /// both rad/s), with rays of constant damping ratio 0.1, 0.3, 0.5, 0.7, 0.9 in
-/// the left half-plane and the unstable poles drawn in red.
+/// the left half-plane and the unstable poles drawn in red; beside it the
+/// log-radius map: s = r e^{j theta} at distance log10(r / r_c) and angle
+/// theta, a ring per decade of |s| (labelled in rad/s), r_c the decade below
+/// the smallest nonzero |s| but at most 8 decades below the largest; poles
+/// with |s| < r_c are counted at the centre.
 PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options = {});
 
 /// The standard figures of a report, written into `dir` (which must exist):
-///   bode_<input>[_k].png/.svg  one Bode figure per input, at most 6 curves each
+///   bode_<input>_<output>      one Bode figure per pair of report.bode, gain in
+///                              the pair's unit (from report.model's units);
+///                              none for a pair below the round-off level
+///                              (BelowRoundOff; report.md lists it as zero)
 ///   nichols_<input>_<output>   one Nichols chart per loop (report.loops)
 ///   poles                      the pole map of report.eigen
 /// Signal names are kept in file names except characters outside

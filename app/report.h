@@ -77,6 +77,9 @@ struct LoopAnalysis {
   BodeCurve loop_response;
   std::vector<NicholsZone> nichols_zones;
   std::vector<NicholsMark> nichols_marks;
+  /// The model the loop was computed on, for titles (e.g. "model_gnc.pitch",
+  /// the folder `lvlin run` exports it to); empty: the report's model.
+  std::string model_name;
 };
 
 /// |G| below which a computed response is round-off, not a transfer (-240

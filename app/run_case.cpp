@@ -335,6 +335,7 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
   for (const LinearizedLoop& loop : out.loops) {
     LoopAnalysis la;
     la.sign = loop.spec.sign;
+    la.model_name = "model_" + SafeName(loop.spec.name);
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
     la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign, ResponseGridHz(a, loop.taylor.model),
                                            CrossingFrequenciesHz(la.margins), response_options);

@@ -105,11 +105,19 @@ TEST(CliAnalyze, ExampleLoopMarginsMatchTheClosedForm) {
 
   if (FindGnuplot()) {
     EXPECT_TRUE(r.err.empty()) << r.err;
-    for (const char* f : {"bode_actuator.cmd.png", "bode_actuator.cmd.svg", "bode_wind.alpha.png",
-                          "nichols_actuator.cmd_gnc.feedback.png",
+    for (const char* f : {"bode_actuator.cmd_gnc.feedback.png", "bode_actuator.cmd_gnc.feedback.svg",
+                          "bode_wind.alpha_body.pitch.png", "nichols_actuator.cmd_gnc.feedback.png",
                           "nichols_actuator.cmd_gnc.feedback.svg", "poles.png", "poles.svg"})
       EXPECT_GT(fs::file_size(dir / "out" / f), 1000u) << f;
-    EXPECT_EQ(j["plots"].size(), 8u);
+    // One Bode figure per pair that is not zero (round-off) everywhere.
+    std::size_t drawn = 0;
+    for (const auto& b : j["bode"]) {
+      bool finite = false;
+      for (const auto& m : b["mag_db"]) finite = finite || (m.is_number() && m.get<double>() > -240.0);
+      drawn += finite;
+    }
+    EXPECT_GE(drawn, 8u);
+    EXPECT_EQ(j["plots"].size(), 2 * drawn + 4);
   }
   // Only the output folder is left in the working folder.
   std::vector<std::string> left;
