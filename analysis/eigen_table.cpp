@@ -7,7 +7,6 @@
 #include <numeric>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
 
 namespace lvlin {
 
@@ -30,20 +29,18 @@ std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, int num_domi
   }
   if (!model.A.allFinite()) throw std::invalid_argument("ComputeEigenTable: A holds NaN or Inf");
   if (n == 0) return {};
+  return ComputeEigenTable(model, ComputeEigenDecomposition(model.A), num_dominant);
+}
 
-  Eigen::EigenSolver<Eigen::MatrixXd> es(model.A, /*computeEigenvectors=*/true);
-  if (es.info() != Eigen::Success) {
-    throw std::runtime_error("ComputeEigenTable: the QR algorithm did not converge");
-  }
-  const Eigen::VectorXcd lambda = es.eigenvalues();
-  Eigen::MatrixXcd v = es.eigenvectors();  // columns of unit 2-norm
-
-  // Left eigenvectors: rows of V^{-1}, if V is invertible in a useful sense.
-  Eigen::PartialPivLU<Eigen::MatrixXcd> lu(v);
-  const double rcond = lu.rcond();
-  const bool defective = !(rcond > 1e-10);
-  Eigen::MatrixXcd w;  // w.row(i) is the left eigenvector of lambda(i), w V = I
-  if (!defective) w = lu.inverse();
+std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, const EigenDecomposition& eig,
+                                          int num_dominant) {
+  CheckEigenDecompositionOf(model.A, eig, "ComputeEigenTable");
+  const Eigen::Index n = model.A.rows();
+  if (n == 0) return {};
+  const Eigen::VectorXcd& lambda = eig.values;
+  const Eigen::MatrixXcd& v = eig.right;  // columns of unit 2-norm
+  const bool defective = eig.defective();
+  const Eigen::MatrixXcd& w = eig.left;  // w.row(i) is the left eigenvector of lambda(i), w V = I
 
   std::vector<EigenEntry> table(n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -87,7 +84,7 @@ std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, int num_domi
   std::vector<EigenEntry> sorted(n);
   for (Eigen::Index r = 0; r < n; ++r) sorted[r] = std::move(table[order[r]]);
 
-  // Pair conjugates: EigenSolver returns exact conjugates (same real part,
+  // Pair conjugates: dgeev returns exact conjugates (same real part,
   // opposite imaginary part) from each 2x2 block of the real Schur form, and
   // |conj(l)| == |l| exactly, so a partner sits among the following entries
   // of equal frequency.

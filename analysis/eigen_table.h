@@ -2,10 +2,10 @@
 // Eigen table of a LinearModel: the modes of A with their frequency, damping,
 // time constant, stability and the states that take part in each.
 //
-// For each eigenvalue lambda of A (n x n; LAPACK-style real Schur/QR through
-// Eigen::EigenSolver), with right eigenvector v (A v = lambda v) and left
-// eigenvector w (w^T A = lambda w^T, scaled so w^T v = 1, i.e. the rows of
-// V^{-1}):
+// For each eigenvalue lambda of A (n x n; LAPACK dgeev through
+// analysis/eigen_decomposition.h), with right eigenvector v (A v = lambda v)
+// and left eigenvector w (w^T A = lambda w^T, scaled so w^T v = 1, i.e. the
+// rows of V^{-1}, from LAPACK's left eigenvectors without an inverse):
 //
 //   freq_hz          = |lambda| / (2 pi)       natural (undamped) frequency, for
 //                                              complex AND real eigenvalues (a real
@@ -29,7 +29,8 @@
 //
 // A defective A (e.g. a double integrator [0 1; 0 0]) has no basis of
 // eigenvectors: V^{-1} does not exist. When V is numerically singular
-// (reciprocal condition < 1e-10) the participation falls back to |v_k|^2 /
+// (reciprocal 1-norm condition <= 1e-10, EigenDecomposition::defective()) the
+// participation falls back to |v_k|^2 /
 // ||v||^2 of the unit-norm right eigenvector and `participation_from_right_only`
 // is set.
 
@@ -37,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/eigen_decomposition.h"
 #include "lib/linear_model.h"
 
 namespace lvlin {
@@ -59,5 +61,11 @@ struct EigenEntry {
 /// Names come from model.state_names ("x1", "x2", ... where missing).
 /// Throws std::invalid_argument if A is not square or holds NaN/Inf.
 std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, int num_dominant = 3);
+
+/// The same from an eigendecomposition of model.A computed once and shared
+/// (with the margins and the CSI check). Throws std::invalid_argument if
+/// `eig` is not of model.A (CheckEigenDecompositionOf).
+std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, const EigenDecomposition& eig,
+                                          int num_dominant = 3);
 
 }  // namespace lvlin

@@ -15,6 +15,7 @@
 #include "analysis/bordered_shifted_solve.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
+#include "lib/parallel_for.h"
 
 namespace lvlin {
 
@@ -413,6 +414,16 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(int first_col, int num_co
   return rhs;
 }
 
+Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(const std::vector<int>& cols) const {
+  Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(n_, static_cast<Eigen::Index>(cols.size()));
+  for (size_t k = 0; k < cols.size(); ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Bs_, cols[k]); it; ++it) {
+      rhs(it.row(), static_cast<Eigen::Index>(k)) = it.value();
+    }
+  }
+  return rhs;
+}
+
 Eigen::MatrixXcd FrequencyResponseEvaluator::SparseOutput(const Eigen::MatrixXcd& x) const {
   Eigen::MatrixXcd y = Eigen::MatrixXcd::Zero(p_, x.cols());
   for (Eigen::Index r = 0; r < x.cols(); ++r) {
@@ -523,6 +534,32 @@ Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
   return g;
 }
 
+Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateInputsAt(const std::vector<int>& inputs,
+                                                              std::complex<double> s) const {
+  const Eigen::Index k = static_cast<Eigen::Index>(inputs.size());
+  Eigen::MatrixXcd g(p_, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const int input = inputs[static_cast<size_t>(j)];
+    if (input < 0 || input >= m_) {
+      throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
+                              " outside 0.." + std::to_string(m_ - 1));
+    }
+    g.col(j) = D_.col(input).cast<std::complex<double>>();
+  }
+  if (n_ == 0 || k == 0) return g;
+  if (method_ != FrequencyResponseMethod::kHessenberg) {
+    return g + SparseOutput(SolveShifted(s, SparseRhs(inputs)));
+  }
+  Eigen::MatrixXd rhs_h(n_, k), rhs(n_, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    rhs_h.col(j) = Bh_.col(inputs[static_cast<size_t>(j)]);
+    rhs.col(j) = B_.col(inputs[static_cast<size_t>(j)]);
+  }
+  const Eigen::MatrixXcd z = SolveHessenberg(s, rhs_h, rhs);
+  g.noalias() += Ch_ * z;
+  return g;
+}
+
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
   Eigen::MatrixXcd g = D_.cast<std::complex<double>>();
   if (n_ == 0 || m_ == 0) return g;
@@ -605,13 +642,19 @@ std::vector<BodeCurve> ComputeBodes(const LinearModel& model, const std::vector<
     curves[k].freq_hz = freq_hz;
     curves[k].response.resize(freq_hz.size());
   }
-  for (size_t i = 0; i < freq_hz.size(); ++i) {
+  // One factorisation per frequency for every input used; the frequencies
+  // on all threads, each writing only its own samples.
+  std::vector<int> inputs;
+  for (const auto& [input, ks] : by_input) inputs.push_back(input);
+  ParallelFor(freq_hz.size(), options.threads, [&](size_t i) {
     const double omega = 2.0 * std::numbers::pi * freq_hz[i];
+    const Eigen::MatrixXcd g = eval.EvaluateInputsAt(inputs, {0.0, omega});
+    Eigen::Index col = 0;
     for (const auto& [input, ks] : by_input) {
-      const Eigen::VectorXcd g = eval.EvaluateInput(input, omega);
-      for (size_t k : ks) curves[k].response[i] = g(pairs[k].output);
+      for (size_t k : ks) curves[k].response[i] = g(pairs[k].output, col);
+      ++col;
     }
-  }
+  });
   for (BodeCurve& c : curves) {
     c.mag_db.resize(c.response.size());
     for (size_t i = 0; i < c.response.size(); ++i) {

@@ -137,6 +137,11 @@ struct FrequencyResponseOptions {
   /// kBordered: the largest border is DefaultMaxBorder(n, factor) =
   /// min(n / 4, ceil(factor sqrt(n))) states (127 for n = 1000).
   double bordered_border_factor = 4.0;
+  /// Threads for the frequency sweep of ComputeBodes (lib/parallel_for.h):
+  /// 0 every core, 1 serial. The frequencies are independent, so the
+  /// results are bit-identical whatever the count. A caller that already
+  /// runs on every core (a campaign's samples) passes 1.
+  int threads = 0;
 };
 
 /// The method kAuto resolves to for a model with n states, nnz nonzeros in
@@ -216,6 +221,9 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd EvaluateAt(std::complex<double> s) const;
   /// Column `input` of G(s) at any complex s.
   Eigen::VectorXcd EvaluateInputAt(int input, std::complex<double> s) const;
+  /// Columns `inputs` of G(s) (p x inputs.size()) from one factorisation of
+  /// s I - A. Throws std::out_of_range for a bad index.
+  Eigen::MatrixXcd EvaluateInputsAt(const std::vector<int>& inputs, std::complex<double> s) const;
 
  private:
   // Solves (s I - A_b) X = B_b(:, cols) through H; returns X in Hessenberg
@@ -231,6 +239,7 @@ class FrequencyResponseEvaluator {
   // The sparse or the bordered solve, whichever method_ is.
   Eigen::MatrixXcd SolveShifted(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
   Eigen::MatrixXcd SparseRhs(int first_col, int num_cols) const;
+  Eigen::MatrixXcd SparseRhs(const std::vector<int>& cols) const;
   Eigen::MatrixXcd SparseOutput(const Eigen::MatrixXcd& x) const;
   // Both constructors: size check, method choice (structure detection), set-up.
   // Exactly one of `sparse`, `dense` is non-null.
@@ -279,8 +288,10 @@ struct IoPair {
   int output = 0;
 };
 
-/// Several pairs sharing one reduction (each input column solved once per
-/// frequency). An empty `pairs` means every input/output pair, input-major.
+/// Several pairs sharing one reduction: at each frequency s I - A is
+/// factorised once and solved for every input the pairs use. The
+/// frequencies run on options.threads threads. An empty `pairs` means every
+/// input/output pair, input-major.
 std::vector<BodeCurve> ComputeBodes(const LinearModel& model, const std::vector<IoPair>& pairs,
                                     const std::vector<double>& freq_hz,
                                     FrequencyResponseOptions options = {});

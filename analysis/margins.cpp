@@ -1,20 +1,22 @@
 #include "analysis/margins.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
-
+#include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
 #include "analysis/modal_grid.h"
 #include "lib/errors.h"
+#include "lib/parallel_for.h"
 
 namespace lvlin {
 
@@ -35,14 +37,17 @@ std::string Name(const std::vector<std::string>& names, int k, const char* prefi
   return prefix + std::to_string(k + 1);
 }
 
-Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& a) {
-  if (a.rows() == 0) return {};
-  Eigen::EigenSolver<Eigen::MatrixXd> es(a, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success) {
-    throw std::runtime_error("margins: the QR algorithm did not converge");
+// A counter that several threads may bump; copied by value with its loop.
+struct EvaluationCounter {
+  std::atomic<long> count{0};
+  EvaluationCounter() = default;
+  EvaluationCounter(const EvaluationCounter& o) : count(o.count.load()) {}
+  EvaluationCounter& operator=(const EvaluationCounter& o) {
+    count = o.count.load();
+    return *this;
   }
-  return es.eigenvalues();
-}
+  void Add() { count.fetch_add(1, std::memory_order_relaxed); }
+};
 
 // Where rounding can put an eigenvalue that is exactly on the imaginary
 // axis: 1e-9 relative, plus sqrt(eps ||A||) for a defective (Jordan) pole
@@ -132,14 +137,14 @@ class SisoLoop {
   SisoLoop(const LinearModel& siso, double sign, FrequencyResponseOptions fr)
       : eval_(siso, fr), sign_(sign) {}
   cd L(double w) const {
-    ++evaluations_;
+    evaluations_.Add();
     return sign_ * eval_.Evaluate(0, 0, w);
   }
   cd LAt(cd s) const {
-    ++evaluations_;
+    evaluations_.Add();
     return sign_ * eval_.EvaluateInputAt(0, s)(0);
   }
-  long evaluations() const { return evaluations_; }
+  long evaluations() const { return evaluations_.count.load(); }
 
   bool modal() const { return modal_; }
   void SetModal(Eigen::VectorXcd lambda, Eigen::VectorXcd residues, double d) {
@@ -149,7 +154,7 @@ class SisoLoop {
     modal_ = true;
   }
   cd ModalAt(cd s) const {
-    ++evaluations_;
+    evaluations_.Add();
     cd g = d_;
     for (Eigen::Index k = 0; k < lambda_.size(); ++k) {
       const cd den = s - lambda_[k];
@@ -167,7 +172,7 @@ class SisoLoop {
  private:
   FrequencyResponseEvaluator eval_;
   double sign_;
-  mutable long evaluations_ = 0;
+  mutable EvaluationCounter evaluations_;
   bool modal_ = false;
   Eigen::VectorXcd lambda_, residues_;
   double d_ = 0.0;
@@ -193,29 +198,48 @@ double WrapDeg180(double deg) {  // into (-180, 180]
 bool Refine(const SisoLoop& loop, std::vector<Sample>& samples, const MarginOptions& opt) {
   long budget = opt.max_refinement_evaluations;
   for (int depth = 0; depth < opt.max_bisection_depth; ++depth) {
-    std::vector<Sample> next;
-    next.reserve(samples.size());
-    bool added = false;
-    for (size_t i = 0; i < samples.size(); ++i) {
-      if (i > 0) {
-        const Sample &a = samples[i - 1], &b = samples[i];
-        const double dphase = std::abs(std::arg(b.l / a.l)) * 180.0 / kPi;
-        const double dgain = std::abs(20.0 * std::log10(std::abs(b.l) / std::abs(a.l)));
-        const bool noise = std::abs(a.l) < opt.magnitude_floor && std::abs(b.l) < opt.magnitude_floor;
-        if (!noise && b.w / a.w - 1.0 >= 1e-12 &&
-            (dphase > opt.max_phase_step_deg || dgain > opt.max_gain_step_db)) {
-          if (budget <= 0) return true;
-          --budget;
-          const double wm = std::sqrt(a.w * b.w);
-          try {
-            const cd lm = loop.Scan(wm);
-            if (std::abs(lm) > 0.0) {
-              next.push_back({wm, lm});
-              added = true;
-            }
-          } catch (const InputError&) {  // a pole on the axis: leave the gap
-          }
+    // The pairs of this level to bisect (after sample i - 1, before sample i).
+    std::vector<size_t> split;
+    for (size_t i = 1; i < samples.size(); ++i) {
+      const Sample &a = samples[i - 1], &b = samples[i];
+      const double dphase = std::abs(std::arg(b.l / a.l)) * 180.0 / kPi;
+      const double dgain = std::abs(20.0 * std::log10(std::abs(b.l) / std::abs(a.l)));
+      const bool noise = std::abs(a.l) < opt.magnitude_floor && std::abs(b.l) < opt.magnitude_floor;
+      if (!noise && b.w / a.w - 1.0 >= 1e-12 &&
+          (dphase > opt.max_phase_step_deg || dgain > opt.max_gain_step_db)) {
+        split.push_back(i);
+      }
+    }
+    // A level that does not fit the budget is not started: the grid stays
+    // uniformly refined (breadth-first).
+    if (static_cast<long>(split.size()) > budget) return true;
+    budget -= static_cast<long>(split.size());
+    // The midpoints, evaluated on all threads (each into its own slot).
+    std::vector<Sample> mid(split.size());
+    std::vector<char> ok(split.size(), 0);
+    ParallelFor(split.size(), opt.threads, [&](size_t k) {
+      const Sample &a = samples[split[k] - 1], &b = samples[split[k]];
+      const double wm = std::sqrt(a.w * b.w);
+      try {
+        const cd lm = loop.Scan(wm);
+        if (std::abs(lm) > 0.0) {
+          mid[k] = {wm, lm};
+          ok[k] = 1;
         }
+      } catch (const InputError&) {  // a pole on the axis: leave the gap
+      }
+    });
+    bool added = false;
+    std::vector<Sample> next;
+    next.reserve(samples.size() + split.size());
+    size_t k = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (k < split.size() && split[k] == i) {
+        if (ok[k]) {
+          next.push_back(mid[k]);
+          added = true;
+        }
+        ++k;
       }
       next.push_back(samples[i]);
     }
@@ -359,24 +383,33 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   const int n = model.num_states();
 
   // --- Open and closed loop eigenvalues -----------------------------------
+  // The open loop's eigendecomposition is shared when the caller has it
+  // (MarginOptions::open_loop_eigen); its vectors are needed only for the
+  // modal scan of a large model.
   const AxisTolerance tol = MakeAxisTolerance(model.A);
-  Eigen::VectorXcd ol;
-  if (n >= opt.modal_scan_min_states && opt.modal_scan_min_states > 0) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(model.A, /*computeEigenvectors=*/true);
-    if (es.info() != Eigen::Success) {
-      throw std::runtime_error("margins: the QR algorithm did not converge");
-    }
-    ol = es.eigenvalues();
-    const Eigen::MatrixXcd v = es.eigenvectors();
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(v);
-    const Eigen::VectorXcd vb = lu.solve(Eigen::VectorXcd(siso.B.col(0).cast<cd>()));
+  const bool modal_scan = n >= opt.modal_scan_min_states && opt.modal_scan_min_states > 0;
+  std::shared_ptr<const EigenDecomposition> eig = opt.open_loop_eigen;
+  if (eig) {
+    CheckEigenDecompositionOf(model.A, *eig, "ComputeLoopMargins");
+  } else if (modal_scan) {
+    eig = std::make_shared<const EigenDecomposition>(ComputeEigenDecomposition(model.A));
+  }
+  const Eigen::VectorXcd ol = eig ? eig->values : ComputeEigenvalues(model.A);
+  if (modal_scan) {
+    const Eigen::MatrixXcd& v = eig->right;
+    const Eigen::VectorXcd b = siso.B.col(0).cast<cd>();
+    // V^{-1} b from the left eigenvectors (rows of V^{-1}); by a pivoted LU
+    // of V for a defective A (the check below then rejects the modal form).
+    const Eigen::VectorXcd vb =
+        eig->defective() ? Eigen::VectorXcd(Eigen::PartialPivLU<Eigen::MatrixXcd>(v).solve(b))
+                         : Eigen::VectorXcd(eig->left * b);
     const Eigen::VectorXcd cv = (siso.C.row(0).cast<cd>() * v).transpose();
     SisoLoop trial = loop;
     trial.SetModal(ol, cv.cwiseProduct(vb), siso.D(0, 0));
     // Use the modal scan only where it reproduces the exact response: at 24
     // log-spaced frequencies over the eigenvalue range and at the damped
     // frequency of the lightly damped modes (zeta < 0.05, up to 40 of them).
-    double worst = 0.0, lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
     std::vector<double> check_w;
     for (const cd& l : ol) {
       if (std::abs(l) > 0) {
@@ -390,20 +423,20 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     if (std::isfinite(lo) && hi > 0) {
       for (int i = 0; i < 24; ++i) check_w.push_back(0.1 * lo * std::pow(100 * hi / lo, i / 23.0));
     }
-    for (double w : check_w) {
+    std::vector<double> error(check_w.size(), 0.0);
+    ParallelFor(check_w.size(), opt.threads, [&](size_t k) {
       try {
-        const cd e = loop.L(w), m = trial.Scan(w);
-        worst = std::max(worst, std::abs(e - m) / std::max(std::abs(e), 1e-300));
+        const cd e = loop.L(check_w[k]), m = trial.Scan(check_w[k]);
+        error[k] = std::abs(e - m) / std::max(std::abs(e), 1e-300);
       } catch (const InputError&) {
         // an axis pole at a check frequency: not a test point
       }
-    }
+    });
+    const double worst = error.empty() ? 0.0 : *std::max_element(error.begin(), error.end());
     if (worst < 1e-6) loop = trial;
-  } else {
-    ol = Eigenvalues(model.A);
   }
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
-  const Eigen::VectorXcd cl = Eigenvalues(a_cl);
+  const Eigen::VectorXcd cl = ComputeEigenvalues(a_cl);  // eigenvalues only
   res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
   const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);
   auto slow = [slow_limit](cd l) { return std::abs(l) < slow_limit; };
@@ -460,16 +493,25 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   std::sort(grid.begin(), grid.end());
   grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
 
-  std::vector<Sample> coarse;
-  for (double w : grid) {
+  // The grid, evaluated on all threads (each point into its own slot).
+  std::vector<Sample> coarse(grid.size());
+  std::vector<char> coarse_ok(grid.size(), 0);
+  ParallelFor(grid.size(), opt.threads, [&](size_t i) {
     try {
-      const cd l = loop.Scan(w);
-      if (std::abs(l) > 0.0) coarse.push_back({w, l});
+      const cd l = loop.Scan(grid[i]);
+      if (std::abs(l) > 0.0) {
+        coarse[i] = {grid[i], l};
+        coarse_ok[i] = 1;
+      }
     } catch (const InputError&) {
       // a pole on the axis at w: skipped; crossings next to it are still bracketed
     }
+  });
+  std::vector<Sample> samples;
+  samples.reserve(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    if (coarse_ok[i]) samples.push_back(coarse[i]);
   }
-  std::vector<Sample> samples = std::move(coarse);
   const bool budget_exhausted = Refine(loop, samples, opt);
 
   // --- Crossings: sign changes of smooth functions, refined by Brent -------
@@ -515,27 +557,42 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     return u;  // rejected by the residual test below if it is no root of L
   };
 
+  // Brackets in order; each is refined independently, on all threads.
   std::vector<double> gain_roots, phase_roots;
   double noise_from_w = std::numeric_limits<double>::infinity();
+  std::vector<size_t> brackets;
   for (size_t i = 1; i < samples.size(); ++i) {
     const Sample &a = samples[i - 1], &b = samples[i];
     if (std::abs(a.l) < opt.magnitude_floor && std::abs(b.l) < opt.magnitude_floor) {
       noise_from_w = std::min(noise_from_w, a.w);
       continue;  // round-off level: no crossing searched (see MarginOptions)
     }
+    const bool gain = (std::abs(a.l) < 1.0) != (std::abs(b.l) < 1.0);
+    const double pa = a.l.imag() / std::abs(a.l), pb = b.l.imag() / std::abs(b.l);
+    const bool phase = (pa < 0) != (pb < 0) && (a.l.real() < 0 || b.l.real() < 0);
+    if (gain || phase) brackets.push_back(i);
+  }
+  constexpr double kNone = -1.0;
+  std::vector<double> gain_at(brackets.size(), kNone), phase_at(brackets.size(), kNone);
+  ParallelFor(brackets.size(), opt.threads, [&](size_t k) {
+    const Sample &a = samples[brackets[k] - 1], &b = samples[brackets[k]];
     const double ua = std::log(a.w), ub = std::log(b.w);
     const double ga = std::log(std::abs(a.l)), gb = std::log(std::abs(b.l));
     if ((ga < 0) != (gb < 0)) {
       const double u = root(scan_gain_fn, gain_fn, ua, ub, ga, gb);
-      if (std::abs(gain_fn(u)) < 1e-3) gain_roots.push_back(std::exp(u));
+      if (std::abs(gain_fn(u)) < 1e-3) gain_at[k] = std::exp(u);
     }
     const double pa = a.l.imag() / std::abs(a.l), pb = b.l.imag() / std::abs(b.l);
     if ((pa < 0) != (pb < 0) && (a.l.real() < 0 || b.l.real() < 0)) {
       const double u = root(scan_phase_fn, phase_fn, ua, ub, pa, pb);
       const double w = std::exp(u);
       const cd l = loop.L(w);
-      if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) phase_roots.push_back(w);
+      if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) phase_at[k] = w;
     }
+  });
+  for (size_t k = 0; k < brackets.size(); ++k) {
+    if (gain_at[k] != kNone) gain_roots.push_back(gain_at[k]);
+    if (phase_at[k] != kNone) phase_roots.push_back(phase_at[k]);
   }
 
   for (double w : gain_roots) {
@@ -746,7 +803,9 @@ std::vector<LoopMargins> ComputeLoopAtATimeMargins(const LinearModel& model,
       out_others.push_back(outputs[j]);
     }
     const LinearModel others_closed = CloseLoops(model, in_others, out_others, sign);
-    LoopMargins m = ComputeLoopMargins(others_closed, inputs[i], outputs[i], sign, options);
+    MarginOptions channel_options = options;
+    if (!in_others.empty()) channel_options.open_loop_eigen.reset();  // A changed
+    LoopMargins m = ComputeLoopMargins(others_closed, inputs[i], outputs[i], sign, channel_options);
     if (inputs.size() > 1) m.note = "Other " + std::to_string(inputs.size() - 1) +
                                     " loop(s) closed. " + m.note;
     out.push_back(std::move(m));

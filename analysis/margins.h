@@ -52,7 +52,7 @@
 //      relative frequency tolerance of `rel_tol_freq`. Brackets around a pole
 //      of L on the imaginary axis (a sign change through infinity, not zero)
 //      are rejected by checking the residual at the converged point.
-//   4. Closed-loop verdict from the eigenvalues of
+//   4. Closed-loop verdict from the eigenvalues (LAPACK dgeev, no vectors) of
 //          A_cl = A - sign * b (1 + sign d)^{-1} c
 //      (b = B(:, input), c = C(output, :), d = D(output, input)).
 //   5. Nyquist check: the number N of clockwise encirclements of -1 by L
@@ -68,9 +68,11 @@
 // as an empty list and explained in `note` ("infinite" margins).
 
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
 #include "lib/linear_model.h"
 
@@ -120,6 +122,19 @@ struct MarginOptions {
   /// of P, Z and the verdict, and the Nyquist contour is indented around the
   /// whole cluster |s| < limit at the origin. 0: no pole is slow.
   double slow_pole_limit_rad_s = 0.0;
+  /// Threads for the grid, the adaptive bisection levels, the modal-form
+  /// check and the Brent refinement of the brackets (lib/parallel_for.h):
+  /// 0 every core, 1 serial. The results do not depend on it (each
+  /// evaluation is independent and goes to its own slot); the Nyquist count
+  /// is sequential. A caller that already runs on every core passes 1.
+  int threads = 0;
+  /// The eigendecomposition of the model's A when the caller has it (the
+  /// eigen table's, analysis/eigen_decomposition.h), so that it is computed
+  /// once per model; null: the margins compute what they need (eigenvalues
+  /// only below modal_scan_min_states). Must be of the model's A
+  /// (std::invalid_argument otherwise); ComputeLoopAtATimeMargins drops it
+  /// where other loops are closed (a different A).
+  std::shared_ptr<const EigenDecomposition> open_loop_eigen;
 };
 
 struct GainCrossover {

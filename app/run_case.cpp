@@ -107,10 +107,12 @@ BodeCurve NicholsLoopResponse(const LinearModel& model, double sign, const std::
 /// The case's log grid merged with points around every lightly damped mode
 /// of `model` (analysis/modal_grid.h), so the reported and plotted responses
 /// resolve each peak to within 0.1 dB.
-std::vector<double> ResponseGridHz(const AnalysisRequest& a, const LinearModel& model) {
+/// `eigen`, when given, is the model's decomposition (no second call).
+std::vector<double> ResponseGridHz(const AnalysisRequest& a, const LinearModel& model,
+                                   const EigenDecomposition* eigen = nullptr) {
   std::vector<std::complex<double>> eigenvalues;
   if (model.num_states() > 0) {
-    const Eigen::VectorXcd l = Eigen::EigenSolver<Eigen::MatrixXd>(model.A, false).eigenvalues();
+    const Eigen::VectorXcd l = eigen ? eigen->values : ComputeEigenvalues(model.A);
     eigenvalues.assign(l.data(), l.data() + l.size());
   }
   return ModalResponseGridHz({a.freq_min_hz, a.freq_max_hz, a.freq_points}, eigenvalues);
@@ -332,12 +334,22 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
                   ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
   if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz, response_options);
-  for (const LinearizedLoop& loop : out.loops) {
+  for (LinearizedLoop& loop : out.loops) {
+    // One eigendecomposition per loop model where its vectors are used: the
+    // CSI check's eigen table (GNC loops) and the modal scan (large models).
+    const bool gnc = loop.spec.name.rfind("gnc.", 0) == 0;
+    const int n = loop.taylor.model.num_states();
+    if (gnc || (margin_options.modal_scan_min_states > 0 && n >= margin_options.modal_scan_min_states)) {
+      loop.eigen = std::make_shared<const EigenDecomposition>(ComputeEigenDecomposition(loop.taylor.model.A));
+    }
+    MarginOptions loop_options = margin_options;
+    loop_options.open_loop_eigen = loop.eigen;
     LoopAnalysis la;
     la.sign = loop.spec.sign;
     la.model_name = "model_" + SafeName(loop.spec.name);
-    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, margin_options);
-    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign, ResponseGridHz(a, loop.taylor.model),
+    la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, loop_options);
+    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
+                                           ResponseGridHz(a, loop.taylor.model, loop.eigen.get()),
                                            CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
@@ -362,7 +374,10 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
       if (loop.spec.name.rfind("gnc.", 0) != 0) continue;
       const std::string plane = loop.spec.name.substr(4);
       std::vector<CsiMode> modes;
-      for (const EigenEntry& e : ComputeEigenTable(loop.taylor.model)) {
+      co.margins.open_loop_eigen = loop.eigen;
+      const std::vector<EigenEntry> table =
+          loop.eigen ? ComputeEigenTable(loop.taylor.model, *loop.eigen) : ComputeEigenTable(loop.taylor.model);
+      for (const EigenEntry& e : table) {
         if (!(e.value.imag() > 0) || e.dominant.empty()) continue;
         const std::string& state = e.dominant.front();
         if (state.rfind("mode." + plane, 0) != 0) continue;
@@ -399,8 +414,9 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
         // Draw the curve through the peaks as well as the crossings.
         std::vector<double> through = CrossingFrequenciesHz(la.margins);
         for (const NicholsMark& m : la.nichols_marks) through.push_back(m.freq_hz);
-        la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign, ResponseGridHz(a, loop.taylor.model),
-                                               through, response_options);
+        la.loop_response =
+            NicholsLoopResponse(loop.taylor.model, loop.spec.sign,
+                                ResponseGridHz(a, loop.taylor.model, loop.eigen.get()), through, response_options);
       }
       out.csi.push_back(csi);
     }
@@ -535,8 +551,10 @@ RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint&
   out.model_evaluations += ref.flight.evaluations;
   TrimStep(plant, ref, options, out);
   LinearizeStep(plant, options, out);
-  const FrequencyResponseOptions response_options = CaseResponseOptions(vehicle, out);
-  const MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
+  FrequencyResponseOptions response_options = CaseResponseOptions(vehicle, out);
+  response_options.threads = options.threads;
+  MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
+  margin_options.threads = options.threads;
   AnalyzeStep(vehicle, response_options, margin_options, out);
   CsiStep(vehicle, response_options, margin_options, options, out);
   TrimAndLinearizationSections(vehicle, ref, options, out);

@@ -39,10 +39,12 @@
 // listed), or an unsupported reference; nothing is written then.
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "analysis/csi.h"
+#include "analysis/eigen_decomposition.h"
 #include "app/report.h"
 #include "lib/linear_model.h"
 #include "linearize/linearize.h"
@@ -61,6 +63,10 @@ struct RunCaseOptions {
   /// RK4 step of the reference simulation (analysis.reference = "simulation") [s].
   double simulation_step = 1e-3;
   bool plots = true;
+  /// Threads for the frequency sweeps and margin scans of the case
+  /// (lib/parallel_for.h): 0 every core, 1 serial; the results do not depend
+  /// on it. Campaigns that run cases in parallel set 1.
+  int threads = 0;
 };
 
 class LaunchVehiclePlant;
@@ -69,6 +75,10 @@ struct LinearizedLoop {
   LoopSpec spec;
   LinearizationRequest request;
   TaylorApproximation taylor;  ///< SISO model: the loop's input and output
+  /// Eigendecomposition of taylor.model.A, computed once and shared by the
+  /// loop's margins, its eigen table and its CSI check (GNC loops and large
+  /// loop models; null otherwise: the margins need eigenvalues only).
+  std::shared_ptr<const EigenDecomposition> eigen;
 };
 
 struct RunCaseResult {

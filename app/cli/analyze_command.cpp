@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "analysis/eigen_decomposition.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -145,7 +146,9 @@ int RunAnalyze(const AnalyzeOptions& opt) {
 
   // 2. The numbers.
   report.model = model;
-  report.eigen = ComputeEigenTable(model);
+  // One eigendecomposition of A (LAPACK), shared by the eigen table and the margins.
+  const auto eigen = std::make_shared<const EigenDecomposition>(ComputeEigenDecomposition(model.A));
+  report.eigen = ComputeEigenTable(model, *eigen);
   // The log grid with points around every lightly damped mode, so each peak
   // is tabulated and drawn within 0.1 dB (analysis/modal_grid.h).
   std::vector<std::complex<double>> eigenvalues;
@@ -156,6 +159,7 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz, fr);  // empty would mean "all"
   MarginOptions margin_options;
   margin_options.frequency_response_method = fr.method;
+  margin_options.open_loop_eigen = eigen;
   for (const auto& l : loops) {
     LoopAnalysis loop;
     loop.sign = sign;

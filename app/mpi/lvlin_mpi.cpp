@@ -72,6 +72,7 @@ int Run(const Options& opt, int rank, int size) {
   std::optional<lvlin::CaseFile> c;
   std::optional<lvlin::CampaignPlan> plan;
   lvlin::MonteCarloOptions mo;
+  mo.run.threads = 1;  // one rank per core: each sample's sweeps and scans serially
   mo.plots = !opt.no_plots;
   if (opt.seed) mo.seed = static_cast<std::uint64_t>(*opt.seed);
   if (opt.samples) mo.samples = *opt.samples;

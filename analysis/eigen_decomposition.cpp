@@ -1,0 +1,197 @@
+#include "analysis/eigen_decomposition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+// LAPACK (Fortran interface, as the OpenBLAS LAPACK the project links
+// exports it; the two trailing arguments are the hidden lengths of the
+// character arguments).
+extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda,
+                       double* wr, double* wi, double* vl, const int* ldvl, double* vr,
+                       const int* ldvr, double* work, const int* lwork, int* info, std::size_t,
+                       std::size_t);
+
+namespace lvlin {
+
+namespace {
+
+using cd = std::complex<double>;
+
+void CheckInput(const Eigen::MatrixXd& a, const char* who) {
+  if (a.cols() != a.rows()) {
+    throw std::invalid_argument(std::string(who) + ": A is " + std::to_string(a.rows()) + "x" +
+                                std::to_string(a.cols()) + ", not square");
+  }
+  if (!a.allFinite()) throw std::invalid_argument(std::string(who) + ": A holds NaN or Inf");
+}
+
+// Step 1: dgeev on a copy of a. vl, vr are filled only when `vectors`.
+struct RawEigen {
+  std::vector<double> wr, wi;
+  Eigen::MatrixXd vl, vr;
+};
+
+RawEigen RunDgeev(const Eigen::MatrixXd& a_in, bool vectors, const char* who) {
+  const int n = static_cast<int>(a_in.rows());
+  RawEigen out;
+  out.wr.resize(n);
+  out.wi.resize(n);
+  Eigen::MatrixXd a = a_in;
+  const char job = vectors ? 'V' : 'N';
+  if (vectors) {
+    out.vl.resize(n, n);
+    out.vr.resize(n, n);
+  }
+  const int ldv = vectors ? n : 1;
+  double dummy = 0.0;
+  double* vl = vectors ? out.vl.data() : &dummy;
+  double* vr = vectors ? out.vr.data() : &dummy;
+  int info = 0, lwork = -1;
+  double query = 0.0;
+  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), vl, &ldv, vr, &ldv, &query,
+         &lwork, &info, 1, 1);
+  lwork = std::max(static_cast<int>(query), std::max(1, 4 * n));
+  std::vector<double> work(static_cast<std::size_t>(lwork));
+  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), vl, &ldv, vr, &ldv,
+         work.data(), &lwork, &info, 1, 1);
+  if (info > 0) {
+    throw std::runtime_error(std::string(who) + ": the QR algorithm did not converge (LAPACK dgeev info " +
+                             std::to_string(info) + ")");
+  }
+  if (info < 0) {
+    throw std::logic_error(std::string(who) + ": LAPACK dgeev argument " + std::to_string(-info) +
+                           " is invalid");
+  }
+  return out;
+}
+
+// dgeev's real storage of complex vectors: for a pair (j, j+1) with wi(j) > 0,
+// vector j is col(j) + i col(j+1) and vector j+1 its conjugate.
+Eigen::MatrixXcd ComplexVectors(const Eigen::MatrixXd& v, const std::vector<double>& wi) {
+  const Eigen::Index n = v.rows();
+  Eigen::MatrixXcd out(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (wi[j] > 0.0 && j + 1 < n) {
+      for (Eigen::Index k = 0; k < n; ++k) {
+        out(k, j) = cd(v(k, j), v(k, j + 1));
+        out(k, j + 1) = cd(v(k, j), -v(k, j + 1));
+      }
+      ++j;
+    } else {
+      out.col(j) = v.col(j).cast<cd>();
+    }
+  }
+  return out;
+}
+
+double Norm1(const Eigen::MatrixXcd& m) {
+  return m.size() ? m.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+}
+
+// ||W (V x) - x||_inf / ||x||_inf for a fixed x with distinct entries.
+double BiorthogonalityError(const Eigen::MatrixXcd& w, const Eigen::MatrixXcd& v) {
+  const Eigen::Index n = v.rows();
+  Eigen::VectorXcd x(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k + 1) / static_cast<double>(n + 1);
+    x(k) = cd(1.0 + t, 0.5 - t * t);
+  }
+  const Eigen::VectorXcd vx = v * x;
+  const Eigen::VectorXcd r = w * vx - x;
+  return r.cwiseAbs().maxCoeff() / x.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a) {
+  constexpr const char* kWho = "ComputeEigenDecomposition";
+  CheckInput(a, kWho);
+  EigenDecomposition eig;
+  const Eigen::Index n = a.rows();
+  if (n == 0) return eig;
+
+  // Step 1: eigenvalues, right and left eigenvectors (LAPACK).
+  const RawEigen raw = RunDgeev(a, /*vectors=*/true, kWho);
+  eig.values.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) eig.values(i) = cd(raw.wr[i], raw.wi[i]);
+  eig.right = ComplexVectors(raw.vr, raw.wi);
+  const Eigen::MatrixXcd u = ComplexVectors(raw.vl, raw.wi);
+
+  // Step 2: rows of V^{-1} from the left eigenvectors, w_i = u_i^H / (u_i^H v_i).
+  Eigen::MatrixXcd w = u.adjoint();
+  bool usable = true;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const cd s = w.row(i) * eig.right.col(i);
+    if (!(std::abs(s) > 0.0)) {
+      usable = false;
+      break;
+    }
+    w.row(i) /= s;
+  }
+  const double norm_v = Norm1(eig.right);
+  double rcond = usable ? 1.0 / (norm_v * Norm1(w)) : 0.0;
+  if (!std::isfinite(rcond)) rcond = 0.0;
+
+  // Step 3: W V = I, probed; the explicit inverse where it fails or where V
+  // is near singular (there the decision is the LU estimate's, as before).
+  if (!(rcond > EigenDecomposition::kDefectiveRcond) ||
+      !(BiorthogonalityError(w, eig.right) <= EigenDecomposition::kBiorthogonalityTol)) {
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(eig.right);
+    if (!(lu.rcond() > EigenDecomposition::kDefectiveRcond)) return eig;
+    w = lu.inverse();
+    rcond = 1.0 / (norm_v * Norm1(w));
+    eig.left_from_inverse = true;
+  }
+  eig.left = std::move(w);
+  eig.rcond = rcond;
+  return eig;
+}
+
+Eigen::VectorXcd ComputeEigenvalues(const Eigen::MatrixXd& a) {
+  constexpr const char* kWho = "ComputeEigenvalues";
+  CheckInput(a, kWho);
+  const Eigen::Index n = a.rows();
+  Eigen::VectorXcd values(n);
+  if (n == 0) return values;
+  const RawEigen raw = RunDgeev(a, /*vectors=*/false, kWho);
+  for (Eigen::Index i = 0; i < n; ++i) values(i) = cd(raw.wr[i], raw.wi[i]);
+  return values;
+}
+
+void CheckEigenDecompositionOf(const Eigen::MatrixXd& a, const EigenDecomposition& eig,
+                               const char* who) {
+  const Eigen::Index n = a.rows();
+  const bool sizes_ok = a.cols() == n && eig.values.size() == n && eig.right.rows() == n &&
+                        eig.right.cols() == n &&
+                        (eig.left.size() == 0 || (eig.left.rows() == n && eig.left.cols() == n));
+  if (!sizes_ok) {
+    throw std::invalid_argument(std::string(who) + ": the eigendecomposition has " +
+                                std::to_string(eig.values.size()) + " eigenvalues, A has " +
+                                std::to_string(n) + " states");
+  }
+  if (n == 0) return;
+  // Every eigenpair at once: r = A (V x) - V (Lambda x) for a fixed x with
+  // |x_i| <= 1 and unit columns of V, so ||r||_inf <= (||A|| + max |lambda|) eps n.
+  Eigen::VectorXcd x(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k + 1) / static_cast<double>(n + 1);
+    x(k) = cd(1.0 - 0.5 * t, 0.5 * t);
+  }
+  const Eigen::VectorXcd vx = eig.right * x;
+  const Eigen::VectorXcd r = a.cast<cd>() * vx - eig.right * eig.values.cwiseProduct(x);
+  const double norm_a = a.cwiseAbs().colwise().sum().maxCoeff();
+  const double scale =
+      (norm_a + eig.values.cwiseAbs().maxCoeff()) * std::sqrt(static_cast<double>(n));
+  const double residual = r.cwiseAbs().maxCoeff();
+  if (!(residual <= 1e-10 * scale)) {
+    throw std::invalid_argument(std::string(who) +
+                                ": the eigendecomposition is not of this model's A (residual " +
+                                std::to_string(residual / scale) + " relative, more than 1e-10)");
+  }
+}
+
+}  // namespace lvlin
