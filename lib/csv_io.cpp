@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/json_io.h"
 #include "lib/linear_model_ops.h"
 #include "lib/utf8_bom.h"
@@ -21,11 +22,6 @@ namespace {
 }
 
 // ---- writing ---------------------------------------------------------------
-
-// "1 row", "3 rows": counts in messages read as English.
-std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
-  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
-}
 
 std::string Field(const std::string& s) {
   const bool quote = s.find_first_of(",\"\r\n") != std::string::npos ||

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/linear_model_ops.h"
 
 namespace lvlin {
@@ -22,11 +23,6 @@ constexpr int kFormatVersion = 1;
   throw InputError(InputLocation{source, std::nullopt, {}}, message);
 }
 
-// "1 row", "3 rows": counts in messages read as English.
-std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
-  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
-}
-
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json MatrixToJson(const Eigen::MatrixXd& m) {
@@ -37,6 +33,30 @@ json MatrixToJson(const Eigen::MatrixXd& m) {
     rows.push_back(std::move(row));
   }
   return rows;
+}
+
+json VectorToJson(const Eigen::VectorXd& v) {
+  json list = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) list.push_back(v(i));
+  return list;
+}
+
+// operating_point.<key>: a list of numbers, of `expected` entries when
+// `expected` >= 0.
+Eigen::VectorXd VectorFromJson(const json& op, const char* key, long long expected, const std::string& source) {
+  const std::string name = std::string("operating_point.") + key;
+  if (!op.contains(key)) Fail(source, "no key '" + name + "'");
+  const json& a = op.at(key);
+  if (!a.is_array()) Fail(source, name + ": must be a list of numbers");
+  if (expected >= 0 && static_cast<long long>(a.size()) != expected)
+    Fail(source, name + ": has " + Counted(static_cast<long long>(a.size()), "entry", "entries") + ", expected " +
+                     std::to_string(expected));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].is_number()) Fail(source, name + "[" + std::to_string(i) + "] is not a number");
+    v(static_cast<Eigen::Index>(i)) = a[i].get<double>();
+  }
+  return v;
 }
 
 // Rows of `key`, all of `cols` entries; `rows` < 0 means "take what is there".
@@ -90,18 +110,20 @@ Eigen::Index ListSize(const json& j, const char* key) {
   return static_cast<Eigen::Index>(j.at(key).size());
 }
 
+// `label` names the list in messages (default: `key`).
 void ReadStrings(const json& j, const char* key, size_t expected, std::vector<std::string>& out,
-                 const std::string& source) {
+                 const std::string& source, const std::string& label = {}) {
   if (!j.contains(key)) return;
+  const std::string name = label.empty() ? std::string(key) : label;
   const json& a = j.at(key);
-  if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of strings");
+  if (!a.is_array()) Fail(source, name + ": must be a list of strings");
   std::vector<std::string> list;
   for (const json& s : a) {
-    if (!s.is_string()) Fail(source, std::string(key) + ": must be a list of strings");
+    if (!s.is_string()) Fail(source, name + ": must be a list of strings");
     list.push_back(s.get<std::string>());
   }
   if (list.size() != expected)
-    Fail(source, std::string(key) + ": has " + Counted(static_cast<long long>(list.size()), "entry", "entries") +
+    Fail(source, name + ": has " + Counted(static_cast<long long>(list.size()), "entry", "entries") +
                      ", expected " + std::to_string(expected));
   out = std::move(list);
 }
@@ -217,6 +239,15 @@ json LinearModelMetadataToJson(const LinearModel& model) {
                      {"trim_residual_norm", NumberOrNull(p.trim_residual_norm)},
                      {"lvlin_version", p.lvlin_version},
                      {"notes", p.notes}};
+  if (const auto& op = model.operating_point) {
+    j["operating_point"] = {{"t_s", NumberOrNull(op->t_s)},
+                            {"x0_names", op->x0_names},
+                            {"x0_units", op->x0_units},
+                            {"x0", VectorToJson(op->x0)},
+                            {"u0", VectorToJson(op->u0)},
+                            {"y0", VectorToJson(op->y0)},
+                            {"residual", VectorToJson(op->residual)}};
+  }
   return j;
 }
 
@@ -251,6 +282,26 @@ void ReadLinearModelMetadata(const json& j, LinearModel& model, const std::strin
     model.provenance.notes = TextField(pj, "notes");
   }
   if (model.provenance.source.empty()) model.provenance.source = source;
+  model.operating_point.reset();
+  if (j.contains("operating_point") && !j.at("operating_point").is_null()) {
+    const json& oj = j.at("operating_point");
+    if (!oj.is_object()) Fail(source, "operating_point: must be an object");
+    ModelOperatingPoint op;
+    if (oj.contains("t_s") && !oj.at("t_s").is_null()) {
+      if (!oj.at("t_s").is_number()) Fail(source, "operating_point.t_s: must be a number");
+      op.t_s = oj.at("t_s").get<double>();
+    }
+    op.x0 = VectorFromJson(oj, "x0", -1, source);
+    const auto n0 = static_cast<size_t>(op.x0.size());
+    for (const char* key : {"x0_names", "x0_units"})
+      if (!oj.contains(key)) Fail(source, std::string("no key 'operating_point.") + key + "'");
+    ReadStrings(oj, "x0_names", n0, op.x0_names, source, "operating_point.x0_names");
+    ReadStrings(oj, "x0_units", n0, op.x0_units, source, "operating_point.x0_units");
+    op.u0 = VectorFromJson(oj, "u0", model.num_inputs(), source);
+    op.y0 = VectorFromJson(oj, "y0", model.num_outputs(), source);
+    op.residual = VectorFromJson(oj, "residual", model.num_states(), source);
+    model.operating_point = std::move(op);
+  }
 }
 
 json LinearModelToJson(const LinearModel& model) {

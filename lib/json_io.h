@@ -10,6 +10,9 @@
 //     "output_names": [p], "output_units": [p],
 //     "provenance": {"source": "", "flight_time_s": 12.5 | null,
 //                    "trim_residual_norm": 3e-11 | null, "lvlin_version": "", "notes": ""},
+//     "operating_point": {"t_s": 12.5 | null, "x0_names": [N], "x0_units": [N],
+//                         "x0": [N], "u0": [m], "y0": [p], "residual": [n]},
+//                                  (only when the model has one, LinearModel::operating_point)
 //     "A": [[row 1], ..., [row n]],  "B": [[n rows of m]],
 //     "C": [[p rows of n]],          "D": [[p rows of m]]
 //   }
@@ -25,6 +28,8 @@
 //   "model.json: A: row 2 has 3 entries, expected 4"
 //   "model.json: A(2,3) is not a number"
 //   "model.json: state_names: must be a list of strings"
+//   "model.json: operating_point.u0: has 1 entry, expected 2"
+//   "model.json: no key 'operating_point.residual'"
 //   "model.json: A(2,1): number overflow parsing '1e400' (beyond the range of a double)"
 //   "model.json: dims.inputs: 1000000000000 is more than lvlin's limit of 100000000"
 // and every ValidateLinearModel() message.
@@ -37,7 +42,7 @@
 
 namespace lvlin {
 
-/// Dims, names, units and provenance (no matrices): the "names file" that
+/// Dims, names, units, provenance and the operating point (no matrices): the "names file" that
 /// travels with the Matrix Market and CSV exports.
 nlohmann::json LinearModelMetadataToJson(const LinearModel& model);
 

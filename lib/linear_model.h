@@ -21,6 +21,7 @@
 
 #include <Eigen/Dense>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,11 +38,33 @@ struct Provenance {
   std::string notes;  ///< free text: openings, request, method
 };
 
+/// The point a linearised model was taken about, so the deviations x, u, y
+/// of the model can be turned back into absolute values:
+///
+/// | field    | size                | unit                    | meaning |
+/// |----------|---------------------|-------------------------|---------|
+/// | t_s      | 1                   | s                       | flight time (NaN unknown) |
+/// | x0       | nonlinear states N  | x0_units                | the nonlinear state (N may differ from n: an attitude quaternion has 4 entries, its tangent 3) |
+/// | x0_names, x0_units | N         |                         | names and SI units of the entries of x0 |
+/// | u0       | m (model inputs)    | input_units             | used value of each input at the point |
+/// | y0       | p (model outputs)   | output_units            | computed value of each output |
+/// | residual | n (model states)    | state_units per second  | d(dx)/dt at x0: the affine term a frozen-time point keeps (trimmed components ~0, the translational acceleration not) |
+///
+/// Models from other tools have none (LinearModel::operating_point empty).
+struct ModelOperatingPoint {
+  double t_s = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd x0;
+  std::vector<std::string> x0_names, x0_units;
+  Eigen::VectorXd u0, y0, residual;
+};
+
 struct LinearModel {
   Eigen::MatrixXd A, B, C, D;
   std::vector<std::string> state_names, input_names, output_names;
   std::vector<std::string> state_units, input_units, output_units;
   Provenance provenance;
+  /// Where the model was linearised; empty for imported models without one.
+  std::optional<ModelOperatingPoint> operating_point;
 
   int num_states() const { return static_cast<int>(A.rows()); }
   int num_inputs() const { return static_cast<int>(B.cols()); }

@@ -7,17 +7,13 @@
 
 #include "lib/closest_names.h"
 #include "lib/errors.h"
+#include "lib/format_number.h"
 
 namespace lvlin {
 namespace {
 
 [[noreturn]] void Fail(const std::string& source, const std::string& message) {
   throw InputError(InputLocation{source, std::nullopt, {}}, message);
-}
-
-// "1 row", "3 rows": counts in messages read as English.
-std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
-  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
 }
 
 std::string Dims(const Eigen::MatrixXd& m) {
@@ -59,6 +55,36 @@ void CheckFinite(const Eigen::MatrixXd& m, const char* name, const std::string& 
 
 
 // Looks a name up; unknown -> InputError "<source>: unknown <kind> '<name>'<owner>; closest known: ...".
+void CheckFiniteVector(const Eigen::VectorXd& v, const std::string& name, const std::string& source) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v(i)))
+      Fail(source, name + "(" + std::to_string(i + 1) + ") is " + (std::isnan(v(i)) ? "NaN" : v(i) > 0 ? "Inf" : "-Inf"));
+}
+
+// The operating point's vectors match the model's sizes and are finite
+// (every form stores them as numbers; JSON has no NaN).
+void CheckOperatingPoint(const ModelOperatingPoint& op, const LinearModel& model, const std::string& source) {
+  auto size = [&](const Eigen::VectorXd& v, const char* name, long long expected, const char* kind) {
+    if (v.size() != expected)
+      Fail(source, std::string("operating point ") + name + " has " + Counted(v.size(), "entry", "entries") +
+                       " for " + Counted(expected, kind));
+  };
+  size(op.u0, "u0", model.num_inputs(), "input");
+  size(op.y0, "y0", model.num_outputs(), "output");
+  size(op.residual, "residual", model.num_states(), "state");
+  const auto n0 = static_cast<long long>(op.x0.size());
+  if (static_cast<long long>(op.x0_names.size()) != n0 || static_cast<long long>(op.x0_units.size()) != n0)
+    Fail(source, "operating point x0 has " + Counted(n0, "entry", "entries") + " but " +
+                     Counted(static_cast<long long>(op.x0_names.size()), "name") + " and " +
+                     Counted(static_cast<long long>(op.x0_units.size()), "unit"));
+  CheckNames(op.x0_names, "operating point x0 entry", source);
+  if (!std::isfinite(op.t_s) && !std::isnan(op.t_s)) Fail(source, "operating point t_s is infinite");
+  CheckFiniteVector(op.x0, "operating point x0", source);
+  CheckFiniteVector(op.u0, "operating point u0", source);
+  CheckFiniteVector(op.y0, "operating point y0", source);
+  CheckFiniteVector(op.residual, "operating point residual", source);
+}
+
 int ResolveName(const std::vector<std::string>& names, std::string_view name, std::string_view kind,
                 std::string_view owner, const std::string& source) {
   for (size_t i = 0; i < names.size(); ++i)
@@ -165,6 +191,7 @@ void ValidateLinearModel(const LinearModel& model, const std::string& source) {
   CheckFinite(model.B, "B", source);
   CheckFinite(model.C, "C", source);
   CheckFinite(model.D, "D", source);
+  if (model.operating_point) CheckOperatingPoint(*model.operating_point, model, source);
 }
 
 void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,
@@ -238,6 +265,11 @@ LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::str
     sub.output_units.push_back(i < static_cast<int>(model.output_units.size()) ? model.output_units[i] : "");
   }
   sub.provenance = model.provenance;
+  if (model.operating_point) {
+    sub.operating_point = model.operating_point;
+    sub.operating_point->u0 = model.operating_point->u0(in);
+    sub.operating_point->y0 = model.operating_point->y0(out);
+  }
   return sub;
 }
 

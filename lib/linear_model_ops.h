@@ -44,6 +44,10 @@ namespace lvlin {
 ///      "model.mat: output 2 has an empty name"
 ///      "model.mat: input name 'u1' is used twice (inputs 1 and 3)"
 ///  - every entry finite:  "model.mat: A(3,2) is NaN", "model.mat: D(1,1) is -Inf"
+///  - an operating point, when present, of the model's sizes, with one
+///    unique name per x0 entry and finite entries:
+///      "model.mat: operating point u0 has 1 entry for 2 inputs"
+///      "model.mat: operating point y0(2) is NaN"
 /// Indices in messages are 1-based, as users and MATLAB count.
 /// Throws InputError at the first problem found, in the order above.
 void ValidateLinearModel(const LinearModel& model, const std::string& source);

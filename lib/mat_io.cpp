@@ -6,12 +6,14 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/linear_model_ops.h"
 #include "lib/mat5_layout.h"
 #include "lib/version.h"
@@ -60,11 +62,6 @@ using MatVar = std::unique_ptr<matvar_t, VarFreer>;
 
 [[noreturn]] void Fail(const fs::path& path, const std::string& message) {
   throw InputError(InputLocation{path.string(), std::nullopt, {}}, message);
-}
-
-// "1 row", "3 rows": counts in messages read as English.
-std::string Counted(long long n, const std::string& singular, const std::string& plural = {}) {
-  return std::to_string(n) + " " + (n == 1 ? singular : plural.empty() ? singular + "s" : plural);
 }
 
 // ---- UTF-8 <-> UTF-16 ------------------------------------------------------
@@ -147,6 +144,26 @@ matvar_t* ProvenanceVar(const Provenance& p) {
   Mat_VarSetStructFieldByName(s, "trim_residual_norm", 0, ScalarVar(nullptr, p.trim_residual_norm));
   Mat_VarSetStructFieldByName(s, "lvlin_version", 0, CharVar(nullptr, p.lvlin_version));
   Mat_VarSetStructFieldByName(s, "notes", 0, CharVar(nullptr, p.notes));
+  return s;
+}
+
+matvar_t* ColumnVar(const Eigen::VectorXd& v) {
+  size_t dims[2] = {static_cast<size_t>(v.size()), 1};
+  // Copied by libmatio (no MAT_F_DONT_COPY_DATA): the struct owns its fields.
+  return Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(v.data()), 0);
+}
+
+matvar_t* OperatingPointVar(const ModelOperatingPoint& op) {
+  const char* fields[] = {"t_s", "x0", "x0_names", "x0_units", "u0", "y0", "residual", nullptr};
+  size_t dims[2] = {1, 1};
+  matvar_t* s = Mat_VarCreateStruct2("OperatingPoint", 2, dims, fields);
+  Mat_VarSetStructFieldByName(s, "t_s", 0, ScalarVar(nullptr, op.t_s));
+  Mat_VarSetStructFieldByName(s, "x0", 0, ColumnVar(op.x0));
+  Mat_VarSetStructFieldByName(s, "x0_names", 0, CellOfChar(nullptr, op.x0_names));
+  Mat_VarSetStructFieldByName(s, "x0_units", 0, CellOfChar(nullptr, op.x0_units));
+  Mat_VarSetStructFieldByName(s, "u0", 0, ColumnVar(op.u0));
+  Mat_VarSetStructFieldByName(s, "y0", 0, ColumnVar(op.y0));
+  Mat_VarSetStructFieldByName(s, "residual", 0, ColumnVar(op.residual));
   return s;
 }
 
@@ -439,6 +456,52 @@ double FieldNumber(matvar_t* s, const char* field) {
   return *static_cast<const double*>(f->data);
 }
 
+// OperatingPoint.<field>: a column or row of real numbers, `expected`
+// entries when `expected` >= 0.
+Eigen::VectorXd FieldVector(matvar_t* s, const char* field, long long expected, const fs::path& path) {
+  const std::string label = std::string("OperatingPoint.") + field;
+  const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
+  if (!f) Fail(path, "OperatingPoint has no field '" + std::string(field) + "'");
+  CheckMatrixVar(f, label.c_str(), path);
+  if (f->class_type == MAT_C_SPARSE) Fail(path, VarText(label.c_str()) + " is sparse, must be a full column");
+  const Eigen::MatrixXd m = NumElements(f) == 0 ? Eigen::MatrixXd(0, 1) : DenseToDouble(f, label.c_str(), path);
+  if (m.rows() > 1 && m.cols() > 1)
+    Fail(path, VarText(label.c_str()) + " is " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) +
+                   ", must be a column");
+  if (expected >= 0 && m.size() != expected)
+    Fail(path, label + " has " + Counted(m.size(), "entry", "entries") + ", expected " + std::to_string(expected));
+  return m.reshaped();
+}
+
+std::vector<std::string> FieldStrings(matvar_t* s, const char* field, size_t expected, const fs::path& path) {
+  const std::string label = std::string("OperatingPoint.") + field;
+  const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
+  if (!f) Fail(path, "OperatingPoint has no field '" + std::string(field) + "'");
+  std::vector<std::string> list = NumElements(f) == 0 ? std::vector<std::string>{} : ReadStringList(f, label.c_str(), path);
+  if (list.size() != expected)
+    Fail(path, label + " has " + Counted(static_cast<long long>(list.size()), "entry", "entries") + ", expected " +
+                   std::to_string(expected));
+  return list;
+}
+
+std::optional<ModelOperatingPoint> ReadOperatingPoint(mat_t* mat, const LinearModel& model, const fs::path& path) {
+  MatVar s(Mat_VarRead(mat, "OperatingPoint"));
+  CheckNotDamaged(path);
+  if (!s) return std::nullopt;
+  if (s->class_type != MAT_C_STRUCT || NumElements(s.get()) != 1)
+    Fail(path, "variable 'OperatingPoint' is " + ClassName(s.get()) + ", must be a 1x1 struct");
+  ModelOperatingPoint op;
+  const Eigen::VectorXd t = FieldVector(s.get(), "t_s", 1, path);
+  op.t_s = t(0);
+  op.x0 = FieldVector(s.get(), "x0", -1, path);
+  op.x0_names = FieldStrings(s.get(), "x0_names", static_cast<size_t>(op.x0.size()), path);
+  op.x0_units = FieldStrings(s.get(), "x0_units", static_cast<size_t>(op.x0.size()), path);
+  op.u0 = FieldVector(s.get(), "u0", model.num_inputs(), path);
+  op.y0 = FieldVector(s.get(), "y0", model.num_outputs(), path);
+  op.residual = FieldVector(s.get(), "residual", model.num_states(), path);
+  return op;
+}
+
 }  // namespace
 
 void WriteMat(const LinearModel& model, const fs::path& path) {
@@ -458,6 +521,8 @@ void WriteMat(const LinearModel& model, const fs::path& path) {
   WriteVar(mat.get(), CellOfChar("InputUnit", model.input_units), path, "InputUnit");
   WriteVar(mat.get(), CellOfChar("OutputUnit", model.output_units), path, "OutputUnit");
   WriteVar(mat.get(), ProvenanceVar(model.provenance), path, "Provenance");
+  if (model.operating_point)
+    WriteVar(mat.get(), OperatingPointVar(*model.operating_point), path, "OperatingPoint");
 }
 
 LinearModel ReadMat(const fs::path& path) {
@@ -515,6 +580,7 @@ LinearModel ReadMat(const fs::path& path) {
     model.provenance.lvlin_version.clear();  // not written by lvlin
   }
   if (model.provenance.source.empty()) model.provenance.source = path.string();
+  model.operating_point = ReadOperatingPoint(mat.get(), model, path);
   ValidateLinearModel(model, path.string());
   return model;
 }

@@ -14,6 +14,9 @@
 // | StateUnit, InputUnit, OutputUnit | cell of char | n/m/p x 1 | SI units ("" unknown) |
 // | Provenance | struct 1x1          |       | source, lvlin_version, notes (char); |
 // |            |                     |       | flight_time_s, trim_residual_norm (double, NaN unknown) |
+// | OperatingPoint | struct 1x1 (only when the model has one) | | t_s (double, NaN unknown); x0 (N x 1), |
+// |            |                     |       | x0_names, x0_units (N x 1 cells of char); u0 (m x 1), y0 (p x 1), |
+// |            |                     |       | residual (n x 1) doubles (lib/linear_model.h ModelOperatingPoint) |
 //
 // Characters are stored as UTF-16 (miUINT16), the form MATLAB writes; names
 // are UTF-8 inside lvlin. Doubles are stored bit for bit (round trips are
@@ -46,6 +49,8 @@
 //     "model.mat: variable 'A': sparse row index 6 (column 2) is out of range 1..2"
 //     "model.mat: variable 'A': sparse column pointers decrease at column 2 (3, then 1)"
 //     "model.mat: variable 'B': B(2,1) = 9007199254740993 (int64) is not exactly representable as a double"
+//     "model.mat: OperatingPoint.u0 has 1 entry, expected 2"
+//     "model.mat: OperatingPoint has no field 'residual'"
 // Before libmatio reads anything, the layout of a level 5 file is checked
 // (lib/mat5_layout.h: data shorter than a header says, huge dimensions) and
 // sizes are limited as CheckReaderSize() says (lib/linear_model_ops.h).

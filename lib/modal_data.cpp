@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/utf8_bom.h"
 
 namespace lvlin {
@@ -39,17 +40,6 @@ std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
-}
-
-std::string FormatNumber(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-// "1 value", "3 values": counts in messages read as English.
-std::string Counted(std::size_t n, const std::string& singular) {
-  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
 }
 
 struct CsvRow {
@@ -212,18 +202,18 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
     const double f = number(freq_row, freq_field, j);
     if (!(f > 0))
       throw InputError({fname, freq_row.line, freq_field},
-                       "mode " + m.name + ": must be positive, got " + FormatNumber(f));
+                       "mode " + m.name + ": must be positive, got " + FormatNumber(f, 6));
     m.omega_rad_s = has_hz ? 2.0 * std::numbers::pi * f : f;
     m.damping_ratio = number(damp_row, "damping_ratio", j);
     if (m.damping_ratio < 0)
       throw InputError({fname, damp_row.line, "damping_ratio"},
-                       "mode " + m.name + ": must be non-negative, got " + FormatNumber(m.damping_ratio));
+                       "mode " + m.name + ": must be non-negative, got " + FormatNumber(m.damping_ratio, 6));
     if (mass_row) {
       m.input_generalized_mass_kg = number(*mass_row, "generalized_mass_kg", j);
       if (!(m.input_generalized_mass_kg > 0))
         throw InputError({fname, mass_row->line, "generalized_mass_kg"},
                          "mode " + m.name + ": must be positive, got " +
-                             FormatNumber(m.input_generalized_mass_kg));
+                             FormatNumber(m.input_generalized_mass_kg, 6));
     }
     m.displacement.resize(static_cast<Eigen::Index>(stations.size()));
     m.slope.resize(static_cast<Eigen::Index>(stations.size()));
@@ -261,14 +251,14 @@ void ValidateModalData(const ModalData& data, const std::string& source) {
     if (k > 0 && !(c.flight_time_s > data.conditions[k - 1].flight_time_s))
       throw InputError({source, std::nullopt, "modes.condition"},
                        "flight times must be strictly increasing, got " +
-                           FormatNumber(data.conditions[k - 1].flight_time_s) + " s then " +
-                           FormatNumber(c.flight_time_s) + " s");
+                           FormatNumber(data.conditions[k - 1].flight_time_s, 6) + " s then " +
+                           FormatNumber(c.flight_time_s, 6) + " s");
     for (BendingPlane p : {BendingPlane::kPitch, BendingPlane::kYaw})
       if (c.NumModes(p) != first.NumModes(p))
         throw InputError({where, std::nullopt, "modes"},
-                         "t = " + FormatNumber(c.flight_time_s) + " s has " +
+                         "t = " + FormatNumber(c.flight_time_s, 6) + " s has " +
                              Counted(static_cast<std::size_t>(c.NumModes(p)), std::string(BendingPlaneName(p)) + " mode") +
-                             ", but t = " + FormatNumber(first.flight_time_s) + " s has " +
+                             ", but t = " + FormatNumber(first.flight_time_s, 6) + " s has " +
                              std::to_string(first.NumModes(p)) +
                              " (every condition needs the same number per plane)");
     std::set<std::string> names;
@@ -277,10 +267,10 @@ void ValidateModalData(const ModalData& data, const std::string& source) {
         throw InputError({where, std::nullopt, m.name}, "duplicate mode name");
       if (!(m.omega_rad_s > 0))
         throw InputError({where, std::nullopt, m.name},
-                         "frequency must be positive, got " + FormatNumber(m.omega_rad_s) + " rad/s");
+                         "frequency must be positive, got " + FormatNumber(m.omega_rad_s, 6) + " rad/s");
       if (!(m.damping_ratio >= 0))
         throw InputError({where, std::nullopt, m.name},
-                         "damping ratio must be non-negative, got " + FormatNumber(m.damping_ratio));
+                         "damping ratio must be non-negative, got " + FormatNumber(m.damping_ratio, 6));
       if (m.displacement.size() != ns || m.slope.size() != ns)
         throw InputError({where, std::nullopt, m.name},
                          "shapes have " + std::to_string(m.displacement.size()) + " displacement and " +

@@ -3,14 +3,10 @@
 #include <numbers>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 
 namespace lvlin {
 namespace {
-
-// "1 value", "3 values": counts in messages read as English.
-std::string Counted(std::size_t n, const std::string& singular) {
-  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
-}
 
 BendingPlane ParsePlane(const TomlTable& t, std::string_view key) {
   return t.Choice(key, {"pitch", "yaw"}, "pitch") == "pitch" ? BendingPlane::kPitch : BendingPlane::kYaw;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "lib/errors.h"
+#include "lib/format_number.h"
 
 namespace lvlin {
 namespace {
@@ -37,12 +38,6 @@ std::string ColumnRange(std::size_t first, std::size_t width) {
   return "columns " + std::to_string(first) + "-" + std::to_string(first + width - 1);
 }
 
-std::string FormatNumber(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 bool ParseInt(std::string_view text, int& value) {
   text = Trim(text);
   if (text.empty()) return false;
@@ -58,11 +53,6 @@ std::string_view HeaderValue(const std::string& card) {
   const auto eq = card.find('=');
   if (eq == std::string::npos) return {};
   return Trim(Columns(card, eq + 2, 72 > eq + 1 ? 72 - (eq + 1) : 0));
-}
-
-// "1 value", "3 values": counts in messages read as English.
-std::string Counted(std::size_t n, const std::string& singular) {
-  return std::to_string(n) + " " + singular + (n == 1 ? "" : "s");
 }
 
 enum class BlockKind { kNone, kEigenvector, kOther };
@@ -266,7 +256,7 @@ ModalCondition ModalConditionFromPunch(const PunchFile& punch, double flight_tim
       throw InputError({fname, std::nullopt, mode_key}, "not in the file (it holds MODE " + held + ")");
     if (!(ev->eigenvalue > 0))
       throw InputError({fname, ev->header_line, "$EIGENVALUE"},
-                       mode_key + ": must be positive for a bending mode, got " + FormatNumber(ev->eigenvalue) +
+                       mode_key + ": must be positive for a bending mode, got " + FormatNumber(ev->eigenvalue, 6) +
                            " (leave rigid-body modes out of the selection)");
     std::vector<const PunchGridRecord*> recs;
     for (std::size_t s = 0; s < stations.size(); ++s) {
@@ -299,10 +289,10 @@ ModalCondition ModalConditionFromPunch(const PunchFile& punch, double flight_tim
     m.damping_ratio = sel.damping_ratio.value_or(mapping.damping_ratio);
     if (!(m.damping_ratio >= 0))
       throw InputError({fname, std::nullopt, mode_key},
-                       "damping ratio must be non-negative, got " + FormatNumber(m.damping_ratio));
+                       "damping ratio must be non-negative, got " + FormatNumber(m.damping_ratio, 6));
     if (!(sel.generalized_mass_kg > 0))
       throw InputError({fname, std::nullopt, mode_key},
-                       "generalised mass must be positive, got " + FormatNumber(sel.generalized_mass_kg));
+                       "generalised mass must be positive, got " + FormatNumber(sel.generalized_mass_kg, 6));
     m.input_generalized_mass_kg = sel.generalized_mass_kg;
     m.displacement = shape(axes.displacement);
     m.slope = shape(axes.slope);

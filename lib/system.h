@@ -35,6 +35,15 @@ class System {
   virtual int num_tangent() const = 0;
   /// Name, unit and meaning of each tangent coordinate (size num_tangent()).
   virtual const std::vector<SignalSpec>& tangent_specs() const = 0;
+  /// Name, unit and meaning of each entry of the nonlinear state x (size
+  /// num_states()), e.g. for an exported operating point. Default: the
+  /// tangent specs when the sizes agree, else x1..xN without unit.
+  virtual std::vector<SignalSpec> state_specs() const {
+    if (num_states() == num_tangent()) return tangent_specs();
+    std::vector<SignalSpec> specs;
+    for (int i = 1; i <= num_states(); ++i) specs.push_back({"x" + std::to_string(i), "", "state entry"});
+    return specs;
+  }
   /// A characteristic size of each tangent coordinate in its SI unit (e.g.
   /// 1e-2 rad for an angle, 1 m/s for a speed), used to scale finite-
   /// difference steps and trim residuals. Size num_tangent().

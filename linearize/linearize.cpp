@@ -110,6 +110,18 @@ TaylorApproximation FirstOrderTaylorApproximation(const System& system, const Op
                 "untrimmed |f0/scale| = %.6g 1/s",
                 options.jacobian.relative_step, r.evaluations, r.f0_scaled.norm());
   pv.notes = request.ToString() + "; method: " + method + buf;
+
+  ModelOperatingPoint op;
+  op.t_s = point.t;
+  op.x0 = point.x;
+  for (const SignalSpec& s : system.state_specs()) {
+    op.x0_names.push_back(s.name);
+    op.x0_units.push_back(s.unit);
+  }
+  op.u0 = r.u0;
+  op.y0 = r.y0;
+  op.residual = r.f0;
+  lm.operating_point = std::move(op);
   return r;
 }
 

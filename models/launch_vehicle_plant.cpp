@@ -223,6 +223,14 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
   RegisterSignals();
 }
 
+std::vector<SignalSpec> LaunchVehiclePlant::state_specs() const {
+  std::vector<SignalSpec> specs(tangent_specs_.begin(), tangent_specs_.begin() + 6);
+  for (const char* c : {"w", "x", "y", "z"})
+    specs.push_back({std::string("body.q.") + c, "1", std::string("attitude quaternion q_IB, component ") + c});
+  specs.insert(specs.end(), tangent_specs_.begin() + 9, tangent_specs_.end());
+  return specs;
+}
+
 void LaunchVehiclePlant::SetUpModes() {
   const VehicleCase& v = vehicle_;
   has_gyro2_ = std::isfinite(v.imu.gyro2_station);

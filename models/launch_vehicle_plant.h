@@ -158,6 +158,9 @@ class LaunchVehiclePlant : public System {
   int num_states() const override { return num_states_; }
   int num_tangent() const override { return num_tangent_; }
   const std::vector<SignalSpec>& tangent_specs() const override { return tangent_specs_; }
+  /// The tangent specs with the attitude error replaced by the quaternion
+  /// q_IB: body.q.w, body.q.x, body.q.y, body.q.z (unit "1").
+  std::vector<SignalSpec> state_specs() const override;
   Eigen::VectorXd tangent_scale(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
   Eigen::VectorXd Local(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1) const override;

@@ -91,6 +91,29 @@ inline LinearModel TrickyModelBelow1e308() {
   return m;
 }
 
+/// `m` with an operating point of tricky doubles (as TrickyModel's entries,
+/// below 1e308), t_s = 47.5 and a quaternion-like x0 one longer than the
+/// model's state.
+inline LinearModel WithOperatingPoint(LinearModel m) {
+  ModelOperatingPoint op;
+  op.t_s = 47.5;
+  const Eigen::Index n0 = m.num_states() + 1;
+  op.x0.resize(n0);
+  for (Eigen::Index i = 0; i < n0; ++i) {
+    op.x0(i) = std::pow(-3.0, static_cast<double>(i)) / 7.0;
+    op.x0_names.push_back("x0." + std::to_string(i + 1));
+    op.x0_units.push_back(i % 2 ? "m" : "1");
+  }
+  if (n0 > 1) op.x0(1) = std::numeric_limits<double>::denorm_min();
+  op.u0 = Eigen::VectorXd::LinSpaced(m.num_inputs(), -0.0, 1.0 / 3.0);
+  if (m.num_inputs() > 0) op.u0(0) = -0.0;
+  op.y0 = Eigen::VectorXd::Constant(m.num_outputs(), 0.1);
+  op.residual = Eigen::VectorXd::Constant(m.num_states(), 1.29691707e-33);
+  if (m.num_states() > 0) op.residual(0) = 9.80665;
+  m.operating_point = op;
+  return m;
+}
+
 /// Expects every number, name, unit and provenance field of b to equal a's.
 inline void ExpectSameModel(const LinearModel& a, const LinearModel& b, bool with_provenance = true) {
   EXPECT_TRUE(BitwiseEqual(a.A, b.A)) << "A\n" << b.A;
@@ -103,6 +126,17 @@ inline void ExpectSameModel(const LinearModel& a, const LinearModel& b, bool wit
   EXPECT_EQ(a.state_units, b.state_units);
   EXPECT_EQ(a.input_units, b.input_units);
   EXPECT_EQ(a.output_units, b.output_units);
+  ASSERT_EQ(a.operating_point.has_value(), b.operating_point.has_value());
+  if (a.operating_point) {
+    const ModelOperatingPoint &p = *a.operating_point, &q = *b.operating_point;
+    EXPECT_TRUE(BitwiseEqual(Eigen::MatrixXd::Constant(1, 1, p.t_s), Eigen::MatrixXd::Constant(1, 1, q.t_s)));
+    EXPECT_TRUE(BitwiseEqual(p.x0, q.x0)) << "x0\n" << q.x0;
+    EXPECT_TRUE(BitwiseEqual(p.u0, q.u0)) << "u0\n" << q.u0;
+    EXPECT_TRUE(BitwiseEqual(p.y0, q.y0)) << "y0\n" << q.y0;
+    EXPECT_TRUE(BitwiseEqual(p.residual, q.residual)) << "residual\n" << q.residual;
+    EXPECT_EQ(p.x0_names, q.x0_names);
+    EXPECT_EQ(p.x0_units, q.x0_units);
+  }
   if (!with_provenance) return;
   EXPECT_EQ(a.provenance.source, b.provenance.source);
   EXPECT_EQ(a.provenance.notes, b.provenance.notes);

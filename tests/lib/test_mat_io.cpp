@@ -159,6 +159,38 @@ TEST(MatIo, VariableClassesAndSizesAsMatlabExpects) {
   Mat_Close(mat);
 }
 
+TEST(MatIo, OperatingPointStructAndItsMessages) {
+  // Written as a 1x1 struct of columns; what another tool writes in its
+  // place is refused with the field named.
+  const fs::path dir = Scratch("mat_op");
+  const LinearModel m = WithOperatingPoint(TrickyModel());
+  WriteMat(m, dir / "model.mat");
+  ExpectSameModel(m, ReadMat(dir / "model.mat"));
+  {
+    RawMat raw(dir / "double.mat");
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Double("OperatingPoint", Eigen::MatrixXd::Zero(2, 1));
+  }
+  ExpectInputError([&] { ReadMat(dir / "double.mat"); },
+                   (dir / "double.mat").string() + ": variable 'OperatingPoint' is double, must be a 1x1 struct");
+  {
+    RawMat raw(dir / "short.mat");
+    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    const char* fields[] = {"t_s", "x0", "x0_names", "x0_units", "u0", "y0", "residual", nullptr};
+    size_t one[2] = {1, 1}, col[2] = {2, 1}, empty[2] = {0, 1};
+    double t = 1.5, x[2] = {1, 2};
+    matvar_t* st = Mat_VarCreateStruct2("OperatingPoint", 2, one, fields);
+    Mat_VarSetStructFieldByName(st, "t_s", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, one, &t, 0));
+    Mat_VarSetStructFieldByName(st, "x0", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, empty, nullptr, 0));
+    Mat_VarSetStructFieldByName(st, "x0_names", 0, Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, empty, nullptr, 0));
+    Mat_VarSetStructFieldByName(st, "x0_units", 0, Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, empty, nullptr, 0));
+    Mat_VarSetStructFieldByName(st, "u0", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, col, x, 0));
+    raw.Put(st);
+  }
+  ExpectInputError([&] { ReadMat(dir / "short.mat"); },
+                   (dir / "short.mat").string() + ": OperatingPoint.u0 has 2 entries, expected 1");
+}
+
 TEST(MatIo, AbcdOnlyFileGetsDefaultNames) {
   const fs::path file = Scratch("mat_abcd") / "other_tool.mat";
   RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
@@ -606,6 +638,48 @@ TEST(MatIo, ScipyLoadmatReadsEveryBitAndName) {
                           " " + (dir / "dump.txt").string();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_EQ(ReadText(dir / "dump.txt"), ExpectedDump(TrickyModel()) + "object 4x1\n");
+}
+
+TEST(MatIo, ScipyLoadmatReadsTheOperatingPoint) {
+  const fs::path dir = Scratch("mat_scipy_op");
+  const LinearModel m = WithOperatingPoint(TrickyModel());
+  WriteMat(m, dir / "model.mat");
+  WriteText(dir / "dump.py",
+            "import struct, sys, scipy.io\n"
+            "d = scipy.io.loadmat(sys.argv[1], uint16_codec='utf-16')\n"
+            "op = d['OperatingPoint'][0, 0]\n"
+            "with open(sys.argv[2], 'w') as f:\n"
+            "    for k in ['t_s', 'x0', 'u0', 'y0', 'residual']:\n"
+            "        f.write(k + ' %dx%d' % op[k].shape + '\\n')\n"
+            "        for x in op[k].flatten(order='F'):\n"
+            "            f.write(struct.pack('>d', x).hex() + '\\n')\n"
+            "    for k in ['x0_names', 'x0_units']:\n"
+            "        for c in op[k][:, 0]:\n"
+            "            f.write((c[0] if c.size else '') + '\\n')\n");
+  const std::string cmd = std::string(LVLIN_PYTHON_SCIPY) + " " + (dir / "dump.py").string() + " " +
+                          (dir / "model.mat").string() + " " + (dir / "dump.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const ModelOperatingPoint& op = *m.operating_point;
+  std::ostringstream expected;
+  auto hex = [&](const Eigen::VectorXd& v) {
+    for (Eigen::Index k = 0; k < v.size(); ++k) {
+      std::uint64_t bits;
+      std::memcpy(&bits, v.data() + k, sizeof bits);
+      char h[17];
+      std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(bits));
+      expected << h << '\n';
+    }
+  };
+  expected << "t_s 1x1\n";
+  hex(Eigen::VectorXd::Constant(1, op.t_s));
+  for (const auto& [name, v] : {std::pair<const char*, const Eigen::VectorXd*>{"x0", &op.x0}, {"u0", &op.u0},
+                                {"y0", &op.y0}, {"residual", &op.residual}}) {
+    expected << name << " " << v->size() << "x1\n";
+    hex(*v);
+  }
+  for (const auto* list : {&op.x0_names, &op.x0_units})
+    for (const auto& s : *list) expected << s << '\n';
+  EXPECT_EQ(ReadText(dir / "dump.txt"), expected.str());
 }
 
 TEST(MatIo, ReadsWhatScipySaves) {

@@ -386,6 +386,84 @@ TEST(ModelIo, ModelsWithoutStatesOrInputsRoundTripInEveryForm) {
   }
 }
 
+TEST(ModelIo, OperatingPointRoundTripsBitForBitInEveryForm) {
+  // t_s, x0 (with names and units), u0, y0 and the residual: in model.mat
+  // (struct OperatingPoint), model.json and both names.json files.
+  LinearModel autonomous;
+  autonomous.A = Eigen::MatrixXd{{0, 1}, {-4, -0.4}};
+  autonomous.B.resize(2, 0);
+  autonomous.C = Eigen::MatrixXd{{1, 0}};
+  autonomous.D.resize(1, 0);
+  FillDefaultNames(autonomous);
+  int k = 0;
+  for (const LinearModel& m : {WithOperatingPoint(TrickyModelBelow1e308()), WithOperatingPoint(StaticGain()),
+                               WithOperatingPoint(autonomous)}) {
+    const fs::path dir = Scratch("export_op_" + std::to_string(k++));
+    ExportLinearModel(m, dir);
+    for (const fs::path& p : {dir / "model.mat", dir / "model.json", dir / "mtx", dir / "csv", dir}) {
+      SCOPED_TRACE(p.string());
+      const LinearModel back = ImportLinearModel(p);
+      ASSERT_TRUE(back.operating_point.has_value());
+      ExpectSameModel(m, back, false);
+    }
+  }
+}
+
+TEST(ModelIo, UnknownFlightTimeAndModelsWithoutOperatingPoint) {
+  LinearModel m = WithOperatingPoint(TrickyModelBelow1e308());
+  m.operating_point->t_s = std::nan("");
+  const fs::path dir = Scratch("export_op_nan");
+  ExportLinearModel(m, dir);
+  for (const fs::path& p : {dir / "model.mat", dir / "model.json", dir / "mtx", dir / "csv"})
+    EXPECT_TRUE(std::isnan(ImportLinearModel(p).operating_point->t_s)) << p;
+  // Another tool's model has none, and exports and imports without one.
+  const fs::path plain = Scratch("export_op_none");
+  ExportLinearModel(TrickyModelBelow1e308(), plain);
+  for (const fs::path& p : {plain / "model.mat", plain / "model.json", plain / "mtx", plain / "csv"})
+    EXPECT_FALSE(ImportLinearModel(p).operating_point.has_value()) << p;
+}
+
+TEST(ModelIo, SubsystemKeepsTheOperatingPointOfItsSignals) {
+  const LinearModel m = WithOperatingPoint(TrickyModelBelow1e308());
+  const LinearModel sub = SelectSubsystem(m, {"2"}, {"piston1.force", "imu.att.pitch"});
+  ASSERT_TRUE(sub.operating_point.has_value());
+  EXPECT_EQ(sub.operating_point->u0, (Eigen::VectorXd(1) << m.operating_point->u0(1)).finished());
+  EXPECT_EQ(sub.operating_point->y0, (Eigen::VectorXd(2) << m.operating_point->y0(2), m.operating_point->y0(0)).finished());
+  EXPECT_TRUE(BitwiseEqual(sub.operating_point->x0, m.operating_point->x0));
+}
+
+TEST(ModelIo, OperatingPointOfTheWrongSizeIsRefused) {
+  const fs::path dir = Scratch("export_op_bad") / "out";
+  LinearModel m = WithOperatingPoint(TrickyModelBelow1e308());
+  m.operating_point->u0.resize(1);
+  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": operating point u0 has 1 entry for 2 inputs");
+  m = WithOperatingPoint(TrickyModelBelow1e308());
+  m.operating_point->y0(1) = std::nan("");
+  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": operating point y0(2) is NaN");
+  m = WithOperatingPoint(TrickyModelBelow1e308());
+  m.operating_point->x0_names.pop_back();
+  ExpectInputError([&] { ExportLinearModel(m, dir); },
+                   dir.string() + ": operating point x0 has 5 entries but 4 names and 5 units");
+  EXPECT_FALSE(fs::exists(dir));
+
+  // Files: the JSON forms name the key, the .mat form the field.
+  ExportLinearModel(WithOperatingPoint(TrickyModelBelow1e308()), dir);
+  nlohmann::json j = ReadJsonFile(dir / "model.json");
+  j["operating_point"]["u0"] = {1.0};
+  WriteText(dir / "bad.json", j.dump());
+  ExpectInputError([&] { ImportLinearModel(dir / "bad.json"); },
+                   (dir / "bad.json").string() + ": operating_point.u0: has 1 entry, expected 2");
+  j["operating_point"].erase("u0");
+  WriteText(dir / "bad.json", j.dump());
+  ExpectInputError([&] { ImportLinearModel(dir / "bad.json"); },
+                   (dir / "bad.json").string() + ": no key 'operating_point.u0'");
+  j = ReadJsonFile(dir / "mtx" / "names.json");
+  j["operating_point"]["residual"][0] = "x";
+  WriteText(dir / "mtx" / "names.json", j.dump());
+  ExpectInputError([&] { ImportLinearModel(dir / "mtx"); },
+                   (dir / "mtx" / "names.json").string() + ": operating_point.residual[0] is not a number");
+}
+
 TEST(ModelIo, ExportRefusesBadModelBeforeWriting) {
   const fs::path dir = Scratch("export_bad") / "out";
   ExpectInputError([&] { ExportLinearModel(TrickyModel(), dir); },
