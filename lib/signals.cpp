@@ -22,8 +22,11 @@ void SignalRegistry::AddGroup(std::string name, std::vector<int> members) {
     throw std::logic_error("signal registered twice: " + name);
   for (int m : members)
     if (m < 0 || m >= size()) throw std::logic_error("signal group member out of range: " + name);
+  group_names_.push_back(name);
   groups_.emplace(std::move(name), std::move(members));
 }
+
+const std::vector<int>& SignalRegistry::group_members(const std::string& name) const { return groups_.at(name); }
 
 std::optional<int> SignalRegistry::Find(std::string_view name) const {
   auto it = index_.find(std::string(name));

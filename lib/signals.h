@@ -60,6 +60,10 @@ class SignalRegistry {
   int size() const { return static_cast<int>(specs_.size()); }
   const SignalSpec& spec(int id) const { return specs_.at(id); }
   const std::vector<SignalSpec>& specs() const { return specs_; }
+  /// Names of the groups, in the order they were added.
+  const std::vector<std::string>& group_names() const { return group_names_; }
+  /// Member ids of group `name` (std::out_of_range if there is none).
+  const std::vector<int>& group_members(const std::string& name) const;
 
   /// Id of a scalar signal, or nullopt.
   std::optional<int> Find(std::string_view name) const;
@@ -76,6 +80,7 @@ class SignalRegistry {
   std::vector<SignalSpec> specs_;
   std::unordered_map<std::string, int> index_;
   std::unordered_map<std::string, std::vector<int>> groups_;
+  std::vector<std::string> group_names_;
 };
 
 /// Openings and perturbations applied during one evaluation (all sized to

@@ -479,7 +479,7 @@ void LaunchVehiclePlant::RegisterSignals() {
   if (!vehicle_.nozzles.empty())
     for (int k = 0; k < K; ++k) r.AddGroup(nozzle_prefix(k) + "piston_cmd", {CmdSignal(k, 0), CmdSignal(k, 1)});
   r.AddGroup("gnc.channel_cmd", {kPitchCmd, kYawCmd, kRollCmd});
-  r.AddGroup("wind.disturbance", {kWindDistY, kWindDistZ});
+  r.AddGroup("wind.disturbance", {wb + kWindDistY, wb + kWindDistZ});
 }
 
 StateBlock LaunchVehiclePlant::controller(int channel) const {
