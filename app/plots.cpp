@@ -120,6 +120,38 @@ class SigpipeGuard {
   void (*previous_)(int);
 };
 
+/// One output of a figure: the file and the gnuplot terminal that writes it.
+struct PlotTarget {
+  std::filesystem::path file;
+  std::string terminal;
+};
+
+/// <stem>.png and <stem>.svg as `opt` chooses them.
+std::vector<PlotTarget> PlotTargets(const std::filesystem::path& stem, const PlotOptions& opt) {
+  std::vector<PlotTarget> targets;
+  const std::string size = " size " + std::to_string(opt.width_px) + "," +
+                           std::to_string(opt.height_px);
+  if (opt.png)
+    targets.push_back({std::filesystem::path(stem.string() + ".png"),
+                       "pngcairo" + size + " noenhanced font 'DejaVu Sans,11' linewidth 1"});
+  if (opt.svg)
+    targets.push_back({std::filesystem::path(stem.string() + ".svg"),
+                       "svg" + size + " noenhanced font 'DejaVu Sans,11' background '#ffffff'"});
+  return targets;
+}
+
+/// The whole script: `data`, then `body` once per target.
+std::string GnuplotScriptFor(const std::string& data, const std::string& body,
+                             const std::vector<PlotTarget>& targets) {
+  std::ostringstream script;
+  script << "set encoding utf8\n" << data;
+  for (const auto& t : targets)
+    script << "reset\nset terminal " << t.terminal << "\nset output "
+           << GpQuote(t.file.string()) << "\n"
+           << body << "unset output\n";
+  return script.str();
+}
+
 /// Runs `body` (a gnuplot script without terminal or output) once per chosen
 /// format, writing <stem>.png / <stem>.svg. Returns after gnuplot has exited.
 PlotResult RunGnuplot(const std::string& data, const std::string& body,
@@ -143,29 +175,10 @@ PlotResult RunGnuplot(const std::string& data, const std::string& body,
     return result;
   }
 
-  struct Target {
-    std::filesystem::path file;
-    std::string terminal;
-  };
-  std::vector<Target> targets;
-  const std::string size = " size " + std::to_string(opt.width_px) + "," +
-                           std::to_string(opt.height_px);
-  if (opt.png)
-    targets.push_back({std::filesystem::path(stem.string() + ".png"),
-                       "pngcairo" + size + " noenhanced font 'DejaVu Sans,11' linewidth 1"});
-  if (opt.svg)
-    targets.push_back({std::filesystem::path(stem.string() + ".svg"),
-                       "svg" + size + " noenhanced font 'DejaVu Sans,11' background '#ffffff'"});
+  const std::vector<PlotTarget> targets = PlotTargets(stem, opt);
   if (targets.empty()) return result;
-
-  std::ostringstream script;
-  script << "set encoding utf8\n" << data;
-  for (const auto& t : targets) {
-    std::filesystem::remove(t.file, ec);
-    script << "reset\nset terminal " << t.terminal << "\nset output "
-           << GpQuote(t.file.string()) << "\n"
-           << body << "unset output\n";
-  }
+  for (const auto& t : targets) std::filesystem::remove(t.file, ec);
+  const std::string script = GnuplotScriptFor(data, body, targets);
 
   // gnuplot's messages go to a log next to the plots, read and removed after.
   const std::filesystem::path log(stem.string() + ".gnuplot.log");
@@ -174,7 +187,7 @@ PlotResult RunGnuplot(const std::string& data, const std::string& body,
   try {
     SigpipeGuard guard;
     Gnuplot gp(command);
-    gp << script.str();
+    gp << script;
     gp.flush();
     // ~Gnuplot flushes and pcloses: waits for gnuplot to finish the files.
   } catch (const std::exception& e) {
@@ -239,6 +252,11 @@ PlotResult RunGnuplotScript(const std::string& data, const std::string& body, co
 }
 
 std::string GnuplotQuote(const std::string& s) { return GpQuote(s); }
+
+std::string GnuplotScriptText(const std::string& data, const std::string& body, const std::filesystem::path& stem,
+                              const PlotOptions& options) {
+  return GnuplotScriptFor(data, body, PlotTargets(stem, options));
+}
 
 // ---- Bode -----------------------------------------------------------------
 

@@ -62,6 +62,12 @@ struct PlotResult {
 PlotResult RunGnuplotScript(const std::string& data, const std::string& body, const std::filesystem::path& stem,
                             const PlotOptions& options = {});
 
+/// The script RunGnuplotScript runs for `stem`, as text: for a script kept
+/// beside the plots (stem and data file names relative to its folder, so
+/// `cd DIR && gnuplot plots.gp` redraws them).
+std::string GnuplotScriptText(const std::string& data, const std::string& body, const std::filesystem::path& stem,
+                              const PlotOptions& options = {});
+
 /// A gnuplot single-quoted string ('' stands for ').
 std::string GnuplotQuote(const std::string& s);
 

@@ -1,29 +1,37 @@
-// `lvlin simulate CASE.toml --out DIR [--t0 S] [--t1 S] [--step S] [--method rk4|dopri]`:
+// `lvlin simulate CASE.toml --out DIR [--t0 S] [--t1 S] [--step S]
+//                [--method rk4|dopri] [--slices A,B,..] [--no-plots]`:
 // nonlinear time simulation of the case with the GNC loop closed.
 //
-// Starts from the case's initial state (flight time t0, default the case's
-// [initial] time), integrates to t1 (default t0 + 20 s) with fixed-step RK4
-// (default step 1 ms) or adaptive Dormand-Prince, and writes into DIR
-// (atomically: all or nothing):
-//   signals.csv      every plant signal every 10 ms, header name[unit]
-//   yaw.png/.svg     actual vs desired attitude (body.yaw, gnc.yaw_ref, and pitch)
-//   pistons.png/.svg piston positions and commands
-//   alpha.png/.svg   angle of attack and sideslip
-//   hinge_torque.png/.svg nozzle hinge torques
+// Starts from the case's initial state at its [initial] time. A later --t0
+// is reached by flying there first (the nominal flight, GNC closed, the same
+// method and step; the way an [analysis] reference = "simulation" reaches
+// its flight time), so the run starts from the state of that flight, not
+// from the initial state with the thrust and mass of t0; a --t0 before the
+// initial time is refused (the state there is unknown). Integrates from t0
+// to t1 (default t0 + 20 s) with fixed-step RK4 (default step 1 ms) or
+// adaptive Dormand-Prince, and writes into DIR (atomically: all or nothing):
+//   signals.csv      every plant signal every 10 ms from t0, header name[unit]
+//   attitude, pistons, alpha_local, hinge, modes (.png and .svg)
+//                    time histories (app/simulation_plots.h), unless --no-plots
+//   plots.gp         the gnuplot script of the figures, relative to DIR
 // Plots need gnuplot on PATH; without it the run still succeeds and prints
 // a warning. Bad input: exit 2, nothing written; so is a run of more than
 // 1e8 integration steps or 1e7 logged rows (models/simulation.h).
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
+#include <algorithm>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "app/cli/command.h"
-#include "lib/errors.h"
-#include "lib/output_dir.h"
 #include "app/case_file.h"
+#include "app/simulation_plots.h"
+#include "lib/closest_names.h"
+#include "lib/errors.h"
+#include "lib/format_number.h"
+#include "lib/output_dir.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/simulation.h"
 
@@ -35,40 +43,60 @@ struct SimulateOptions {
   std::optional<double> t0, t1;
   double step = 1e-3;
   std::string method = "rk4";
+  std::vector<std::string> slices;
+  bool no_plots = false;
 };
 
-struct PlotSpec {
-  std::string file, title, ylabel;
-  double scale;  // multiplies the SI value (e.g. 180/pi for degrees)
-  std::vector<std::string> signals;
-};
-
-bool HaveGnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
-
-// One PNG and one SVG per plot, from columns of signals.csv. plots.gp names
-// its files relative to the output folder, so it reruns there
-// (`cd DIR && gnuplot plots.gp`) after the folder has moved into place.
-void WritePlots(const lvlin::SimulationResult& r, const std::filesystem::path& dir,
-                const std::vector<PlotSpec>& plots) {
-  std::ofstream gp(dir / "plots.gp");
-  gp << "set datafile separator ','\nset grid\nset key outside bottom center horizontal\n"
-        "set xlabel 'flight time (s)'\n";
-  for (const PlotSpec& p : plots) {
-    for (const char* term : {"pngcairo size 1000,600", "svg size 1000,600"}) {
-      const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
-      gp << "set terminal " << term << "\nset output '" << p.file << ext << "'\n";
-      gp << "set title '" << p.title << "'\nset ylabel '" << p.ylabel << "'\nplot ";
-      for (size_t i = 0; i < p.signals.size(); ++i) {
-        const int col = r.column(p.signals[i]) + 2;  // column 1 is time
-        gp << (i ? ", " : "") << "'signals.csv' every ::1 using 1:($" << col
-           << "*" << p.scale << ") with lines lw 2 title '" << p.signals[i] << "'";
-      }
-      gp << "\nunset output\n";
-    }
+// The slices whose local angles are drawn: those named by --slices, else
+// five spread along the vehicle.
+std::vector<lvlin::PlottedSlice> ChosenSlices(const lvlin::VehicleCase& vehicle, const std::vector<std::string>& names) {
+  std::vector<lvlin::PlottedSlice> all;
+  std::vector<std::string> known;
+  for (const auto& s : vehicle.aero.slices) {
+    all.push_back({s.name, s.station});
+    known.push_back(s.name);
   }
-  gp.close();
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp 2>&1";
-  if (std::system(cmd.c_str()) != 0) std::cerr << "lvlin: warning: gnuplot failed; plots incomplete\n";
+  if (names.empty()) return lvlin::SpreadSlices(all);
+  std::vector<lvlin::PlottedSlice> chosen;
+  for (const std::string& n : names) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const lvlin::PlottedSlice& s) { return s.name == n; });
+    if (it == all.end()) {
+      std::string msg = "unknown slice '" + n + "'";
+      if (known.empty()) {
+        msg += " (the case has no [aero.slices])";
+      } else {
+        msg += "; closest known:";
+        for (const auto& c : lvlin::ClosestNames(n, known)) msg += " " + c;
+      }
+      throw lvlin::InputError({"", std::nullopt, "--slices"}, msg);
+    }
+    chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+// The state at `t0`: the case's initial state at its initial time, or the
+// nominal flight from there (options `s` but for the times and the log).
+Eigen::VectorXd StartState(const lvlin::LaunchVehiclePlant& plant, const lvlin::SimulationOptions& s,
+                           const std::string& case_file, long& steps, long& evaluations) {
+  const lvlin::VehicleCase& vehicle = plant.vehicle();
+  const double t_initial = vehicle.initial.time;
+  if (s.t0 < t_initial)
+    throw lvlin::InputError({"", std::nullopt, "--t0"},
+                            lvlin::FormatNumber(s.t0) + " s is before the initial time of " + case_file + " (" +
+                                lvlin::FormatNumber(t_initial) +
+                                " s, [initial] time_s): the state before it is not known");
+  if (s.t0 == t_initial) return plant.InitialState();
+  lvlin::SimulationOptions fly = s;
+  fly.t0 = t_initial;
+  fly.t1 = s.t0;
+  fly.log_interval = s.t0 - t_initial;  // the end points only
+  fly.log_signals = {"body.speed"};
+  lvlin::CheckSimulationOptions(fly, "the case's initial time", "--t0", "--step");
+  const lvlin::SimulationResult r = lvlin::Simulate(plant, plant.InitialState(), fly);
+  steps = r.steps;
+  evaluations = r.evaluations;
+  return r.final_state;
 }
 
 int RunSimulate(const SimulateOptions& o) {
@@ -89,30 +117,29 @@ int RunSimulate(const SimulateOptions& o) {
   // Finite times, a positive step, and a run within the step and row bounds
   // (models/simulation.h), before any work.
   lvlin::CheckSimulationOptions(s, "--t0", "--t1", "--step");
+  lvlin::SimulationPlotOptions plots;
+  plots.slices = ChosenSlices(vehicle, o.slices);
   const lvlin::LaunchVehiclePlant plant(vehicle);
+  long fly_steps = 0, fly_evaluations = 0;
+  const Eigen::VectorXd x0 = StartState(plant, s, o.case_file, fly_steps, fly_evaluations);
   lvlin::AtomicOutputDir out(o.out_dir, {o.case_file});
-  const lvlin::SimulationResult r = lvlin::Simulate(plant, plant.StateFrom(vehicle.initial), s);
+  const lvlin::SimulationResult r = lvlin::Simulate(plant, x0, s);
   lvlin::WriteSimulationCsv(r, out.staging() / "signals.csv");
-  const double deg = 180.0 / 3.14159265358979323846;
-  if (HaveGnuplot()) {
-    WritePlots(r, out.staging(),
-               {{"yaw", "attitude: actual vs desired", "angle (deg)", deg,
-                 {"body.yaw", "gnc.yaw_ref", "body.pitch", "gnc.pitch_ref"}},
-                {"pistons", "piston positions and commands", "stroke (m)", 1.0,
-                 {"piston1.pos", "piston1.cmd", "piston2.pos", "piston2.cmd"}},
-                {"alpha", "aerodynamic angles", "angle (deg)", deg, {"aero.alpha", "aero.beta"}},
-                {"hinge_torque", "nozzle hinge torque (LV on nozzle, B axes)", "torque (N m)", 1.0,
-                 {"nozzle.hinge_torque.y", "nozzle.hinge_torque.z"}}});
-  } else {
-    std::cerr << "lvlin: warning: gnuplot not found; no plots written\n";
+  if (!o.no_plots) {
+    const lvlin::PlotResult drawn = lvlin::PlotSimulation(r, out.staging(), plots);
+    for (const std::string& w : drawn.warnings) std::cerr << "lvlin: warning: " << w << "\n";
   }
   out.Commit();
+  const double deg = 180.0 / std::numbers::pi;
   const long last = static_cast<long>(r.time.size()) - 1;
-  std::cout << o.case_file << ": simulated " << s.t0 << " s to " << s.t1 << " s (" << r.steps << " steps, "
-            << r.evaluations << " model evaluations)\n"
-            << "  final altitude " << r.signals(last, r.column("body.altitude")) << " m, speed "
-            << r.signals(last, r.column("body.speed")) << " m/s, pitch "
-            << r.signals(last, r.column("body.pitch")) * deg << " deg\n"
+  std::cout << o.case_file << ": simulated " << lvlin::FormatNumber(s.t0) << " s to " << lvlin::FormatNumber(s.t1)
+            << " s (" << r.steps << " steps, " << r.evaluations << " model evaluations)\n";
+  if (fly_steps > 0)
+    std::cout << "  flown from the initial time " << lvlin::FormatNumber(vehicle.initial.time) << " s to t0 first ("
+              << fly_steps << " steps, " << fly_evaluations << " model evaluations)\n";
+  std::cout << "  final altitude " << lvlin::FormatNumber(r.signals(last, r.column("body.altitude")), 4) << " m, speed "
+            << lvlin::FormatNumber(r.signals(last, r.column("body.speed")), 4) << " m/s, pitch "
+            << lvlin::FormatNumber(r.signals(last, r.column("body.pitch")) * deg, 4) << " deg\n"
             << "  output in " << o.out_dir << "\n";
   return 0;
 }
@@ -122,10 +149,14 @@ const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::
   auto* sub = app.add_subcommand("simulate", "Nonlinear time simulation of a case with the GNC loop closed");
   sub->add_option("case", opts->case_file, "case file (TOML)")->required();
   sub->add_option("--out", opts->out_dir, "output folder (signals.csv and plots)")->required();
-  sub->add_option("--t0", opts->t0, "start flight time (s); default: the case's initial time");
+  sub->add_option("--t0", opts->t0,
+                  "start flight time (s), reached by flying from the case's initial time; default: the initial time");
   sub->add_option("--t1", opts->t1, "end flight time (s); default: t0 + 20 s");
   sub->add_option("--step", opts->step, "RK4 step / initial adaptive step (s)")->capture_default_str();
   sub->add_option("--method", opts->method, "rk4 or dopri")->capture_default_str();
+  sub->add_option("--slices", opts->slices, "slices whose local angles are drawn (default: 5 along the vehicle)")
+      ->delimiter(',');
+  sub->add_flag("--no-plots", opts->no_plots, "write signals.csv only");
   return {sub, [opts] { return RunSimulate(*opts); }};
 });
 
