@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lib/format_number.h"
 #include "lib/version.h"
 
 namespace lvlin {
@@ -33,14 +34,10 @@ std::string SignText(double sign) {
   return s.str();
 }
 
-/// %.{digits}g, or a dash for a number that is not finite.
-std::string G(double v, int digits = 4) {
-  if (std::isnan(v)) return "-";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
+/// `digits` significant digits (lib/format_number.h), a dash for NaN; with
+/// a `scale`, round-off of terms of that size prints as 0.
+std::string G(double v, int digits = 4) { return std::isnan(v) ? "-" : FormatNumber(v, digits); }
+std::string G(double v, int digits, double scale) { return std::isnan(v) ? "-" : FormatNumber(v, digits, scale); }
 
 std::string F(double v, int decimals) {
   if (std::isnan(v)) return "-";
@@ -147,11 +144,13 @@ void SignalTable(std::ostringstream& md, const std::string& what,
 
 std::string Eigenvalue(const std::complex<double>& v, bool pair) {
   std::ostringstream s;
-  s << G(v.real(), 6);
+  // A part at the round-off level of |lambda| is the zero it stands for.
+  const double size = std::abs(v);
+  s << G(v.real(), 6, size);
   if (pair)
-    s << " ± " << G(std::abs(v.imag()), 6) << "j";
-  else if (v.imag() != 0.0)
-    s << (v.imag() < 0 ? " - " : " + ") << G(std::abs(v.imag()), 6) << "j";
+    s << " ± " << G(std::abs(v.imag()), 6, size) << "j";
+  else if (v.imag() != 0.0 && std::abs(v.imag()) > kRoundoff * size)
+    s << (v.imag() < 0 ? " - " : " + ") << G(std::abs(v.imag()), 6, size) << "j";
   return s.str();
 }
 
@@ -169,7 +168,7 @@ void EigenSection(std::ostringstream& md, const std::vector<EigenEntry>& eigen) 
   }
   int unstable = 0;
   for (const auto& e : eigen) unstable += e.stable ? 0 : 1;
-  md << eigen.size() << " eigenvalues, " << unstable
+  md << Counted(static_cast<long long>(eigen.size()), "eigenvalue") << ", " << unstable
      << " unstable; sorted by frequency. Complex pairs are shown once as re ± im j. "
         "Frequency is |lambda| / (2 pi), damping ratio -re/|lambda|, time constant "
         "1/|re| (of the envelope, for a pair).\n\n"
@@ -195,11 +194,11 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
   md << "### Loop " << Code(m.input) << " -> " << Code(m.output) << "\n\n"
      << "- Loop transfer: " << DescribeLoop(loop) << ".\n"
      << "- Closed loop: " << (m.closed_loop_stable ? "**stable**" : "**UNSTABLE**") << " ("
-     << m.closed_loop_unstable_poles << " unstable closed-loop poles; "
-     << m.open_loop_unstable_poles << " unstable open-loop poles"
+     << Counted(m.closed_loop_unstable_poles, "unstable closed-loop pole") << "; "
+     << Counted(m.open_loop_unstable_poles, "unstable open-loop pole")
      << (m.closed_loop_slow_poles + m.open_loop_slow_poles > 0
              ? "; " + std::to_string(m.closed_loop_slow_poles) + " closed-loop and " +
-                   std::to_string(m.open_loop_slow_poles) + " open-loop slow poles set apart"
+                   Counted(m.open_loop_slow_poles, "open-loop slow pole") + " set apart"
              : std::string())
      << ").\n"
      << "- Nyquist count " << (m.nyquist_consistent ? "consistent" : "**inconsistent**")
@@ -267,8 +266,8 @@ void BodeSection(std::ostringstream& md, const std::vector<BodeCurve>& bode) {
     md << "None requested.\n\n";
     return;
   }
-  md << "The full curves (" << bode.size()
-     << " pairs) are in report.json under \"bode\". Peak gain over the grid:\n\n"
+  md << "The full curves (" << Counted(static_cast<long long>(bode.size()), "pair")
+     << ") are in report.json under \"bode\". Peak gain over the grid:\n\n"
      << "| input -> output | gain at lowest frequency (dB) | peak gain (dB) | at (Hz) |\n"
      << "|---|---|---|---|\n";
   for (const auto& c : bode) {
@@ -357,13 +356,13 @@ std::string ReportMarkdown(const AnalysisReport& r) {
   }
 
   md << "## Model\n\n"
-     << m.num_states() << " states, " << m.num_inputs() << " inputs, " << m.num_outputs()
-     << " outputs (dx/dt = A x + B u, y = C x + D u; deviations from the operating point, SI "
+     << Counted(m.num_states(), "state") << ", " << Counted(m.num_inputs(), "input") << ", "
+     << Counted(m.num_outputs(), "output") << " (dx/dt = A x + B u, y = C x + D u; deviations from the operating point, SI "
         "units).";
   if (std::isfinite(m.provenance.flight_time_s))
     md << " Flight time " << G(m.provenance.flight_time_s) << " s.";
   if (std::isfinite(m.provenance.trim_residual_norm))
-    md << " Trim residual norm " << G(m.provenance.trim_residual_norm) << ".";
+    md << " Trim residual norm " << G(m.provenance.trim_residual_norm, 2) << " 1/s.";
   if (!m.provenance.notes.empty()) md << " " << m.provenance.notes;
   md << "\n\n";
   SignalTable(md, "state", m.state_names, m.state_units);

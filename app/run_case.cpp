@@ -473,11 +473,15 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoi
         "components (position, velocity: the vehicle accelerates at a frozen flight time) are "
         "the affine offset f0 that the linear model drops.\n\n"
         "| state | rate | unit | scaled (1/s) | trimmed |\n|---|---|---|---|---|\n";
+    // A rate at the round-off level of the largest (scaled) one prints as 0.
+    double largest_scaled = 0;
+    for (const TrimResidual& r : tr.residuals) largest_scaled = std::max(largest_scaled, std::abs(r.scaled));
     for (const TrimResidual& r : tr.residuals) {
       res.push_back({{"name", r.name}, {"unit", r.unit}, {"value", r.value}, {"scaled", r.scaled},
                      {"trimmed", r.trimmed}});
-      md += "| " + r.name + " | " + Num(r.value) + " | " + r.unit + " | " + Num(r.scaled) + " | " +
-            (r.trimmed ? "yes" : "no") + " |\n";
+      const bool roundoff = std::abs(r.scaled) <= kRoundoff * largest_scaled;
+      md += "| " + r.name + " | " + (roundoff ? "0" : FormatNumber(r.value, 4)) + " | " + r.unit + " | " +
+            FormatNumber(r.scaled, 4, largest_scaled) + " | " + (r.trimmed ? "yes" : "no") + " |\n";
     }
     s.json = res;
     s.markdown = md;
@@ -495,11 +499,12 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoi
                      "; the piston-command offsets are the trim command. " +
                      "Levenberg-Marquardt: " + std::to_string(tr.iterations) + " iterations, " +
                      std::to_string(tr.evaluations) + " model evaluations; trimmed residual norm " +
-                     Num(tr.trimmed_residual_norm) + " 1/s (each rate over its state's scale), "
-                     "untrimmed " + Num(tr.untrimmed_residual_norm) + " 1/s.\n\n"
+                     FormatNumber(tr.trimmed_residual_norm, 2) + " 1/s (each rate over its state's scale), "
+                     "untrimmed " + FormatNumber(tr.untrimmed_residual_norm, 4) + " 1/s.\n\n"
                      "| free variable | unit | initial | trimmed |\n|---|---|---|---|\n";
     for (const TrimVariable& v : tr.variables)
-      md += "| " + v.name + " | " + v.unit + " | " + Num(v.initial) + " | " + Num(v.final) + " |\n";
+      md += "| " + v.name + " | " + v.unit + " | " + FormatNumber(v.initial, 6) + " | " + FormatNumber(v.final, 6) +
+            " |\n";
     for (ReportSection& sec : rep.sections)
       if (sec.name == "trim") sec.markdown = md;
   }

@@ -45,6 +45,7 @@
 #include "analysis/modal_grid.h"
 #include "app/plots.h"
 #include "app/report.h"
+#include "lib/format_number.h"
 #include "lib/errors.h"
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"
@@ -182,9 +183,10 @@ int RunAnalyze(const AnalyzeOptions& opt) {
 
   for (const auto& w : report.warnings) std::cerr << "lvlin: warning: " << w << "\n";
   std::cout << "lvlin analyze: wrote " << out.final_dir().string() << " (report.json, report.md";
-  if (!report.plots.empty()) std::cout << ", " << report.plots.size() << " plot files";
-  std::cout << "): " << model.num_states() << " states, " << report.bode.size()
-            << " Bode pairs, " << report.loops.size() << " loops\n";
+  if (!report.plots.empty()) std::cout << ", " << lvlin::Counted(static_cast<long long>(report.plots.size()), "plot file");
+  std::cout << "): " << lvlin::Counted(model.num_states(), "state") << ", "
+            << lvlin::Counted(static_cast<long long>(report.bode.size()), "Bode pair") << ", "
+            << lvlin::Counted(static_cast<long long>(report.loops.size()), "loop") << "\n";
   return 0;
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "lib/format_number.h"
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"
 #include "lib/output_dir.h"
@@ -34,8 +35,9 @@ int RunConvert(const ConvertOptions& opt) {
   lvlin::AtomicOutputDir out(opt.out, {opt.model});
   lvlin::ExportLinearModel(model, out.staging());
   out.Commit();
-  std::cout << opt.out << ": " << model.num_states() << " states, " << model.num_inputs() << " inputs, "
-            << model.num_outputs() << " outputs (model.mat, model.json, mtx/, csv/)\n";
+  std::cout << opt.out << ": " << lvlin::Counted(model.num_states(), "state") << ", "
+            << lvlin::Counted(model.num_inputs(), "input") << ", " << lvlin::Counted(model.num_outputs(), "output")
+            << (model.operating_point ? ", operating point" : "") << " (model.mat, model.json, mtx/, csv/)\n";
   return 0;
 }
 

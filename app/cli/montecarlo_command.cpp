@@ -30,9 +30,9 @@ struct MonteCarloCommandOptions {
 
 void Report(const std::string& what, const std::string& out, const MonteCarloSummary& s) {
   for (const std::string& w : s.warnings) std::cerr << "lvlin: warning: " << w << "\n";
-  std::cout << what << ": wrote " << out << ": " << s.computed << " samples computed, " << s.resumed
-            << " already done, " << FormatNumber(s.seconds) << " s; ";
-  if (s.complete) std::cout << s.failures << " failing samples (summary.md)\n";
+  std::cout << what << ": wrote " << out << ": " << Counted(s.computed, "sample") << " computed, " << s.resumed
+            << " already done, " << FormatNumber(s.seconds, 3) << " s; ";
+  if (s.complete) std::cout << Counted(s.failures, "failing sample") << " (summary.md)\n";
   else std::cout << "campaign incomplete: rerun to resume, or merge the shards\n";
 }
 

@@ -20,6 +20,7 @@
 #include "app/loop_verdict.h"
 #include "app/run_case.h"
 #include "lib/output_dir.h"
+#include "lib/format_number.h"
 #include "app/case_file.h"
 
 namespace lvlin::cli {
@@ -47,12 +48,12 @@ int Run(const RunOptions& opt) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const auto& w : warnings) std::cerr << "lvlin: warning: " << w << "\n";
   const LinearModel& m = result.main.model;
-  std::cout << "lvlin run: wrote " << opt.out << ": trimmed at t = " << m.provenance.flight_time_s
-            << " s (residual " << result.trim.trimmed_residual_norm << " 1/s, "
-            << result.trim.iterations << " iterations); main model " << m.num_states()
-            << " states, " << m.num_inputs() << " inputs, " << m.num_outputs() << " outputs; "
-            << result.loops.size() << " loops; " << result.model_evaluations
-            << " model evaluations; " << seconds << " s\n";
+  std::cout << "lvlin run: wrote " << opt.out << ": trimmed at t = " << FormatNumber(m.provenance.flight_time_s, 4)
+            << " s (residual " << FormatNumber(result.trim.trimmed_residual_norm, 2) << " 1/s, "
+            << Counted(result.trim.iterations, "iteration") << "); main model " << Counted(m.num_states(), "state")
+            << ", " << Counted(m.num_inputs(), "input") << ", " << Counted(m.num_outputs(), "output") << "; "
+            << Counted(static_cast<long long>(result.loops.size()), "loop") << "; "
+            << Counted(result.model_evaluations, "model evaluation") << "; " << FormatNumber(seconds, 3) << " s\n";
   return opt.strict && !AllPass(LoopVerdicts(result)) ? kExitVerdictFailed : 0;
 }
 

@@ -40,9 +40,10 @@ int RunSweepCommand(const SweepCommandOptions& opt) {
     if (p.status != "ok") ++failed;
     for (const LoopVerdict& v : p.verdicts) fails += v.pass ? 0 : 1;
   }
-  std::cout << "lvlin sweep: wrote " << opt.out << ": " << r.points.size() << " flight times, nominal flight "
-            << FormatNumber(r.nominal_flight_seconds) << " s, points " << FormatNumber(r.points_seconds) << " s on "
-            << ResolveJobsText(opt.jobs) << "; " << failed << " failed points, " << fails << " failing loop verdicts\n";
+  std::cout << "lvlin sweep: wrote " << opt.out << ": " << Counted(static_cast<long long>(r.points.size()), "flight time")
+            << ", nominal flight " << FormatNumber(r.nominal_flight_seconds, 3) << " s, points "
+            << FormatNumber(r.points_seconds, 3) << " s on " << ResolveJobsText(opt.jobs) << "; "
+            << Counted(failed, "failed point") << ", " << Counted(fails, "failing loop verdict") << "\n";
   return opt.strict && !r.all_pass ? kExitVerdictFailed : 0;
 }
 

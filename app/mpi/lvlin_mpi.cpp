@@ -113,9 +113,10 @@ int Run(const Options& opt, int rank, int size) {
   MPI_Barrier(MPI_COMM_WORLD);
   const lvlin::MonteCarloSummary s = lvlin::FinishCampaign(*plan);
   for (const std::string& w : s.warnings) std::cerr << "lvlin-mpi: warning: " << w << "\n";
-  std::cout << "lvlin-mpi montecarlo: wrote " << opt.out << " on " << size << " ranks: " << s.computed
-            << " samples computed, " << s.resumed << " already done, " << lvlin::FormatNumber(s.seconds) << " s; "
-            << s.failures << " failing samples (summary.md)\n";
+  std::cout << "lvlin-mpi montecarlo: wrote " << opt.out << " on " << size << " ranks: "
+            << lvlin::Counted(s.computed, "sample") << " computed, " << s.resumed << " already done, "
+            << lvlin::FormatNumber(s.seconds, 3) << " s; " << lvlin::Counted(s.failures, "failing sample")
+            << " (summary.md)\n";
   return opt.strict && s.failures > 0 ? lvlin::kExitVerdictFailed : 0;
 }
 

@@ -234,7 +234,7 @@ TEST(MonteCarlo, ThreadsShardsAndResumeGiveTheSameBytes) {
   fs::remove(root / "j1" / "samples" / "000000004.json");
   r = RunLvlin("montecarlo liftoff.toml --out j1 --no-plots", root);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find(": 1 samples computed, 5 already done"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(": 1 sample computed, 5 already done"), std::string::npos) << r.out;
   EXPECT_EQ(ReadText(root / "j1" / "samples.csv"), samples);
 }
 

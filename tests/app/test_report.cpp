@@ -135,7 +135,7 @@ TEST(Report, MarkdownListsEveryCrossingWithUnitsAndConvention) {
   const std::string md = ReportMarkdown(SmallReport());
   EXPECT_NE(md.find("# test report\n"), std::string::npos);
   EXPECT_NE(md.find("from `models/two.mat`"), std::string::npos);
-  EXPECT_NE(md.find("2 states, 1 inputs, 1 outputs"), std::string::npos);
+  EXPECT_NE(md.find("2 states, 1 input, 1 output ("), std::string::npos);
   EXPECT_NE(md.find("| 1 | `x_pos` | m |"), std::string::npos);
   EXPECT_NE(md.find("| 1 | `nozzle.yaw` | rad |"), std::string::npos);
   // Eigen table: the complex pair once, with units in the header.
@@ -149,7 +149,7 @@ TEST(Report, MarkdownListsEveryCrossingWithUnitsAndConvention) {
   // Loop: definition with the sign, verdict, every crossing.
   EXPECT_NE(md.find("L(s) = -G(nozzle.yaw <- piston1.cmd)(s), unity negative feedback u = -y"),
             std::string::npos);
-  EXPECT_NE(md.find("**UNSTABLE** (2 unstable closed-loop poles; 1 unstable open-loop poles)"),
+  EXPECT_NE(md.find("**UNSTABLE** (2 unstable closed-loop poles; 1 unstable open-loop pole)"),
             std::string::npos);
   EXPECT_NE(md.find("| frequency (Hz) | phase margin (deg) | delay margin (s) |"),
             std::string::npos);
@@ -163,6 +163,31 @@ TEST(Report, MarkdownListsEveryCrossingWithUnitsAndConvention) {
             std::string::npos);
   EXPECT_NE(md.find("- gnuplot not found on PATH"), std::string::npos);
   EXPECT_NE(md.find("unity negative feedback"), std::string::npos);
+}
+
+TEST(Report, NumbersAtTheirMeaningfulPrecision) {
+  // An undamped pair computed as -1.3e-17 ± 12.5j: the real part is
+  // round-off of |lambda|, printed as 0; a real pole's tiny imaginary part
+  // is not printed at all; a trim residual norm with 2 digits and its unit.
+  AnalysisReport r = SmallReport();
+  auto entry = [](std::complex<double> v) {
+    EigenEntry e;
+    e.value = v;
+    e.freq_hz = std::abs(v) / (2 * M_PI);
+    e.stable = true;
+    return e;
+  };
+  r.eigen = {entry({-1.29691707e-17, 12.5}), entry({-1.29691707e-17, -12.5}), entry({-2.0, 3e-16})};
+  r.model.provenance.trim_residual_norm = 3.14159e-11;
+  r.model.provenance.flight_time_s = 2.546610123;
+  const std::string md = ReportMarkdown(r);
+  EXPECT_NE(md.find("| 1 | 0 ± 12.5j | 1.989 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 2 | -2 | 0.3183 |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("e-17"), std::string::npos);
+  EXPECT_NE(md.find("3 eigenvalues, 0 unstable"), std::string::npos);
+  EXPECT_NE(md.find(" Flight time 2.547 s."), std::string::npos);
+  EXPECT_NE(md.find(" Trim residual norm 3.1e-11 1/s."), std::string::npos);
+  EXPECT_NE(md.find("The full curves (1 pair)"), std::string::npos);
 }
 
 TEST(Report, WritersCreateFilesAndNameTheFileOnFailure) {
