@@ -14,6 +14,7 @@
 
 #include "app/cli/command.h"
 #include "app/case_file.h"
+#include "lib/format_number.h"
 
 namespace {
 
@@ -82,10 +83,13 @@ int RunCheck(const CheckOptions& opts) {
   else
     std::cout << "none";
   std::cout << "\n  launch      azimuth " << Fixed(c.launch.azimuth * rad2deg, 1) << " deg\n";
-  std::cout << "  analysis    " << c.analysis.inputs.size() << " inputs, "
-            << c.analysis.outputs.size() << " outputs, " << c.analysis.openings.size()
-            << " openings, " << c.analysis.bode.size() << " Bode pairs, " << c.analysis.loops.size()
-            << " loops, " << c.analysis.freq_points << " frequencies from "
+  auto count = [](std::size_t n, const char* noun, const char* plural = "") {
+    return lvlin::Counted(static_cast<long long>(n), noun, plural);
+  };
+  std::cout << "  analysis    " << count(c.analysis.inputs.size(), "input") << ", "
+            << count(c.analysis.outputs.size(), "output") << ", " << count(c.analysis.openings.size(), "opening")
+            << ", " << count(c.analysis.bode.size(), "Bode pair") << ", " << count(c.analysis.loops.size(), "loop")
+            << ", " << count(static_cast<std::size_t>(c.analysis.freq_points), "frequency", "frequencies") << " from "
             << Fixed(c.analysis.freq_min_hz, 3) << " to " << Fixed(c.analysis.freq_max_hz, 1)
             << " Hz\n";
   return 0;
