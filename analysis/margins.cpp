@@ -353,6 +353,42 @@ LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
   return r;
 }
 
+MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const Eigen::VectorXcd& ol, double bc,
+                                      const MarginOptions& opt) {
+  const AxisTolerance tol = MakeAxisTolerance(a);
+  const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);
+  auto slow = [slow_limit](cd l) { return std::abs(l) < slow_limit; };
+  const double norm_a = a.rows() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+  double lo_scale = std::numeric_limits<double>::infinity(), hi_scale = 0.0;
+  for (const cd& l : ol) {
+    if (tol.AtOrigin(l) || slow(l)) continue;
+    lo_scale = std::min(lo_scale, std::abs(l));
+    hi_scale = std::max(hi_scale, std::abs(l));
+  }
+  if (bc > 0) {
+    lo_scale = std::min(lo_scale, bc);
+    hi_scale = std::max(hi_scale, bc);
+  }
+  if (!std::isfinite(lo_scale)) lo_scale = 1.0;
+  hi_scale = std::max({hi_scale, norm_a, lo_scale});
+  const double w_lo = opt.min_freq_rad_s > 0 ? opt.min_freq_rad_s : 1e-3 * lo_scale;
+  const double w_hi = opt.max_freq_rad_s > 0 ? opt.max_freq_rad_s : 1e3 * hi_scale;
+  if (!(w_hi > w_lo)) {
+    throw std::invalid_argument("ComputeLoopMargins: empty frequency range");
+  }
+  std::vector<double> grid;
+  const int n_base =
+      std::max(2, static_cast<int>(std::ceil(std::log10(w_hi / w_lo) * opt.points_per_decade)) + 1);
+  for (int i = 0; i < n_base; ++i) {
+    grid.push_back(w_lo * std::pow(w_hi / w_lo, static_cast<double>(i) / (n_base - 1)));
+  }
+  for (const cd& l : ol)
+    AppendModalFrequencies(l, w_lo, w_hi, opt.points_per_mode, opt.mode_halfwidths, tol.OnAxis(l), grid);
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  return {w_lo, w_hi, std::move(grid)};
+}
+
 LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, double sign,
                                MarginOptions opt) {
   if (sign != 1.0 && sign != -1.0) {
@@ -463,35 +499,10 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
       res.closed_loop_unstable_poles == 0 && res.closed_loop_imaginary_axis_poles == 0;
 
   // --- Frequency grid ------------------------------------------------------
-  const double norm_a = n ? model.A.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
   const double bc = siso.B.norm() * siso.C.norm();
-  double lo_scale = std::numeric_limits<double>::infinity(), hi_scale = 0.0;
-  for (const cd& l : ol) {
-    if (tol.AtOrigin(l) || slow(l)) continue;
-    lo_scale = std::min(lo_scale, std::abs(l));
-    hi_scale = std::max(hi_scale, std::abs(l));
-  }
-  if (bc > 0) {
-    lo_scale = std::min(lo_scale, bc);
-    hi_scale = std::max(hi_scale, bc);
-  }
-  if (!std::isfinite(lo_scale)) lo_scale = 1.0;
-  hi_scale = std::max({hi_scale, norm_a, lo_scale});
-  const double w_lo = opt.min_freq_rad_s > 0 ? opt.min_freq_rad_s : 1e-3 * lo_scale;
-  const double w_hi = opt.max_freq_rad_s > 0 ? opt.max_freq_rad_s : 1e3 * hi_scale;
-  if (!(w_hi > w_lo)) {
-    throw std::invalid_argument("ComputeLoopMargins: empty frequency range");
-  }
-  std::vector<double> grid;
-  const int n_base =
-      std::max(2, static_cast<int>(std::ceil(std::log10(w_hi / w_lo) * opt.points_per_decade)) + 1);
-  for (int i = 0; i < n_base; ++i) {
-    grid.push_back(w_lo * std::pow(w_hi / w_lo, static_cast<double>(i) / (n_base - 1)));
-  }
-  for (const cd& l : ol)
-    AppendModalFrequencies(l, w_lo, w_hi, opt.points_per_mode, opt.mode_halfwidths, tol.OnAxis(l), grid);
-  std::sort(grid.begin(), grid.end());
-  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  const MarginSearchGrid search = MakeMarginSearchGrid(model.A, ol, bc, opt);
+  const double w_lo = search.min_freq_rad_s, w_hi = search.max_freq_rad_s;
+  const std::vector<double>& grid = search.freq_rad_s;
 
   // The grid, evaluated on all threads (each point into its own slot).
   std::vector<Sample> coarse(grid.size());

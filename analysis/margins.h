@@ -166,6 +166,21 @@ struct LoopMargins {
   long evaluations = 0;                ///< evaluations of L(s) used (grid, refinement, Brent, Nyquist)
 };
 
+/// The frequencies step 1 of the method starts from, before the adaptive
+/// bisection: the base log grid over [min_freq_rad_s, max_freq_rad_s]
+/// (automatic from the eigenvalues `poles` of `a`, ||A||_1 and the loop's
+/// input/output scale `bc` = ||b|| ||c|| when the options give 0), densified
+/// around every eigenvalue with a positive imaginary part. Poles at the
+/// origin and slower than options.slow_pole_limit_rad_s do not set the range.
+/// Shared by every search over a loop's frequency axis (analysis/disk_margins.h).
+struct MarginSearchGrid {
+  double min_freq_rad_s = 0.0, max_freq_rad_s = 0.0;
+  std::vector<double> freq_rad_s;  ///< ascending, both ends included
+};
+/// Throws std::invalid_argument if the range is empty.
+MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const Eigen::VectorXcd& poles, double bc,
+                                      const MarginOptions& options);
+
 /// Margins of L = sign * G(output, input) (0-based indices). Throws
 /// std::out_of_range for a bad index and InputError if 1 + sign * d = 0 (the
 /// closed loop is not well posed) or sign is not +1 or -1.
