@@ -393,6 +393,7 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
     const CaseFile sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
     RunCaseOptions o = run;
     o.criteria = c.criteria;
+    o.disk_margins = false;  // not in the sample records
     rec.verdicts = LoopVerdicts(RunCase(sc.vehicle, o));
     rec.pass = AllPass(rec.verdicts);
   } catch (const std::exception& e) {

@@ -115,7 +115,7 @@ json MarginsJson(const LoopAnalysis& loop) {
                   {"delay_margin_s", Num(g.delay_margin_s)}});
   for (const auto& p : m.phase_crossovers)
     pc.push_back({{"freq_hz", Num(p.freq_hz)}, {"gain_margin_db", Num(p.gain_margin_db)}});
-  return json{{"input", m.input},
+  json j{{"input", m.input},
               {"output", m.output},
               {"sign", loop.sign},
               {"loop", DescribeLoop(loop)},
@@ -130,6 +130,15 @@ json MarginsJson(const LoopAnalysis& loop) {
               {"note", m.note},
               {"gain_crossovers", gc},
               {"phase_crossovers", pc}};
+  if (loop.disk) {
+    json d = DiskMarginJson(loop.disk->margin);
+    d["skew"] = loop.disk->skew;
+    d["status"] = ToString(loop.disk->status);
+    d["peak_at_band_end"] = loop.disk->peak_at_band_end;
+    d["note"] = loop.disk->note;
+    j["disk_margin"] = d;
+  }
+  return j;
 }
 
 // ---- Markdown pieces ------------------------------------------------------
@@ -221,6 +230,12 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
      << "; phase "
      << (pm ? F(pm->phase_margin_deg, 2) + " deg at " + G(pm->freq_hz) + " Hz" : std::string("none"))
      << ".\n";
+  if (loop.disk) {
+    const LoopDiskMargin& d = *loop.disk;
+    md << "- Disk margin (skew " << G(d.skew) << "): "
+       << (d.status == DiskMarginStatus::kComputed ? DiskMarginText(d.margin) : ToString(d.status)) << "."
+       << (d.note.empty() ? "" : " " + d.note) << "\n";
+  }
   if (!m.note.empty()) md << "- Note: " << m.note << "\n";
   const std::string band = G(grid.fmin_hz) + " to " + G(grid.fmax_hz) + " Hz";
   md << "\nGain crossovers (|L| = 1):\n\n";
@@ -301,6 +316,22 @@ const std::set<std::string>& StandardKeys() {
 std::string DescribeLoop(const LoopAnalysis& loop) {
   return "L(s) = " + SignText(loop.sign) + "G(" + loop.margins.output + " <- " +
          loop.margins.input + ")(s), unity negative feedback u = -y";
+}
+
+nlohmann::json DiskMarginJson(const DiskMargin& d) {
+  return json{{"alpha", Num(d.alpha)},
+              {"peak", Num(d.peak)},
+              {"freq_hz", Num(d.freq_hz)},
+              {"gain_margin_lower_db", Num(d.gain_margin_lower_db)},
+              {"gain_margin_upper_db", Num(d.gain_margin_upper_db)},
+              {"phase_margin_deg", Num(d.phase_margin_deg)}};
+}
+
+std::string DiskMarginText(const DiskMargin& d) {
+  const std::string upper = std::isfinite(d.gain_margin_upper_db) ? "+" + F(d.gain_margin_upper_db, 2) + " dB"
+                                                                  : std::string("+inf dB");
+  return "alpha " + G(d.alpha) + ": gain " + F(d.gain_margin_lower_db, 2) + " dB / " + upper + ", phase " +
+         F(d.phase_margin_deg, 2) + " deg, at " + G(d.freq_hz) + " Hz";
 }
 
 nlohmann::json ReportJson(const AnalysisReport& r) {

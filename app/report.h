@@ -26,7 +26,9 @@
 //                  "open_loop_unstable_poles", "closed_loop_unstable_poles",
 //                  "nyquist_consistent", "note",
 //                  "gain_crossovers": [{"freq_hz", "phase_margin_deg", "delay_margin_s"}],
-//                  "phase_crossovers": [{"freq_hz", "gain_margin_db"}]}],
+//                  "phase_crossovers": [{"freq_hz", "gain_margin_db"}],
+//                  "disk_margin": {"skew", "status", "note", "peak_at_band_end",
+//                                  DiskMarginJson fields} (when computed)}],
 //     "plots": [file names relative to the report folder],
 //     "warnings": [..], "notes": [..],
 //     "<section name>": <section json>, ... }
@@ -38,10 +40,12 @@
 // infinite delay margin) is written as JSON null.
 
 #include <filesystem>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "analysis/disk_margins.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -80,6 +84,9 @@ struct LoopAnalysis {
   /// The model the loop was computed on, for titles (e.g. "model_gnc.pitch",
   /// the folder `lvlin run` exports it to); empty: the report's model.
   std::string model_name;
+  /// Disk margin of the loop (analysis/disk_margins.h), when computed:
+  /// report.json "margins"[i]."disk_margin", a line of the loop's section.
+  std::optional<LoopDiskMargin> disk;
 };
 
 /// |G| below which a computed response is round-off, not a transfer (-240
@@ -115,6 +122,12 @@ struct AnalysisReport {
 
 /// "L(s) = +G(gnc.feedback <- actuator.cmd)(s), unity negative feedback u = -y".
 std::string DescribeLoop(const LoopAnalysis& loop);
+
+/// {"alpha", "peak", "freq_hz", "gain_margin_lower_db", "gain_margin_upper_db",
+/// "phase_margin_deg"} (null where infinite).
+nlohmann::json DiskMarginJson(const DiskMargin& margin);
+/// "alpha 0.4606: gain -4.05 dB / +4.05 dB, phase 25.8 deg, at 0.3088 Hz".
+std::string DiskMarginText(const DiskMargin& margin);
 
 /// report.json as a JSON value. Throws std::invalid_argument if a section
 /// name is empty or clashes with a standard key.

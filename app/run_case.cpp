@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <iomanip>
 #include <numbers>
+#include <sstream>
 
 #include <Eigen/Eigenvalues>
 
 #include "analysis/csi.h"
+#include "analysis/disk_margins.h"
 #include "app/case_criteria.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
@@ -26,6 +29,23 @@ namespace lvlin {
 namespace {
 
 std::string Num(double v) { return FormatNumber(v); }
+
+/// Two decimals (dB, deg) for report tables; "inf" / "-inf" spelt out.
+std::string Fixed2(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << (std::abs(v) < 0.005 ? 0.0 : v);
+  return s.str();
+}
+
+/// 4 significant digits for report tables; "inf" / "-inf" spelt out.
+std::string Sig4(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
 
 std::string SafeName(const std::string& s) {
   std::string out;
@@ -227,6 +247,22 @@ std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
   return l;
 }
 
+std::vector<LoopSet> LoopSets(const std::vector<LoopSpec>& loops) {
+  std::vector<LoopSet> sets{{"gnc", {}}, {"actuators", {}}};
+  for (const LoopSpec& l : loops) {
+    const bool single_opening = l.input == l.output && l.openings.size() == 1 && l.openings.front() == l.input;
+    if (single_opening) sets[l.name.rfind("gnc.", 0) == 0 ? 0 : 1].loops.push_back(l);
+  }
+  std::vector<LoopSet> out;
+  for (LoopSet& s : sets) {
+    if (s.loops.size() < 2) continue;
+    const double sign = s.loops.front().sign;
+    if (std::all_of(s.loops.begin(), s.loops.end(), [&](const LoopSpec& l) { return l.sign == sign; }))
+      out.push_back(std::move(s));
+  }
+  return out;
+}
+
 ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOptions& options) {
   const VehicleCase& vehicle = plant.vehicle();
   const AnalysisRequest& a = vehicle.analysis;
@@ -278,6 +314,19 @@ void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& option
     out.model_evaluations += loop.taylor.evaluations;
     out.loops.push_back(std::move(loop));
   }
+  for (const LoopSet& set : options.disk_margins ? LoopSets(LoopSpecs(vehicle)) : std::vector<LoopSet>{}) {
+    LinearizedLoopSet ls;
+    ls.set = set;
+    for (const LoopSpec& l : set.loops) {
+      ls.request.inputs.push_back(l.input);
+      ls.request.outputs.push_back(l.output);
+      ls.request.openings.push_back(l.input);
+    }
+    ls.request.where = {vehicle.source_file, std::nullopt, "analysis.loop"};
+    ls.taylor = FirstOrderTaylorApproximation(plant, out.trim.point, ls.request, lo);
+    out.model_evaluations += ls.taylor.evaluations;
+    out.loop_sets.push_back(std::move(ls));
+  }
 }
 
 // The case's frequency-response method; an explicit method a model cannot
@@ -310,10 +359,75 @@ MarginOptions CaseMarginOptions(const AnalysisRequest& a, const FrequencyRespons
   return margin_options;
 }
 
+DiskMarginOptions CaseDiskMarginOptions(const AnalysisRequest& a, const MarginOptions& margin_options) {
+  DiskMarginOptions o;
+  o.skew = a.disk_margin_skew;
+  o.search = margin_options;
+  return o;
+}
+
+// The report section "disk_margins": every loop set's simultaneous margin
+// beside its loops' loop-at-a-time ones.
+ReportSection DiskMarginSection(const std::vector<LinearizedLoopSet>& sets, double skew) {
+  ReportSection s;
+  s.name = "disk_margins";
+  s.title = "Disk margins, loops together";
+  nlohmann::json js = nlohmann::json::array();
+  std::string md =
+      "Disk margins (skew " + Num(skew) + ", analysis.disk_margin_skew) of the loops broken together: "
+      "the simultaneous margin holds for independent gain and phase changes in every loop of the set at "
+      "once (alpha = 1 / peak of the structured singular value of S + (skew - 1)/2, D-scaled upper bound: "
+      "exact for up to 3 loops, guaranteed otherwise); loop at a time, each loop alone with the others "
+      "closed. Model: all the set's loops opened at once.\n\n"
+      "| set | loops | alpha | gain lower (dB) | gain upper (dB) | phase (deg) | at (Hz) |\n"
+      "|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& set, const std::string& loops, const DiskMargin& d) {
+    md += "| " + set + " | " + loops + " | " + Sig4(d.alpha) + " | " + Fixed2(d.gain_margin_lower_db) + " | " +
+          (std::isfinite(d.gain_margin_upper_db) ? "+" : "") + Fixed2(d.gain_margin_upper_db) + " | " +
+          Fixed2(d.phase_margin_deg) + " | " + Sig4(d.freq_hz) + " |\n";
+  };
+  std::string notes;
+  for (const LinearizedLoopSet& ls : sets) {
+    const MultiLoopDiskMargin& d = ls.disk;
+    nlohmann::json j;
+    j["set"] = ls.set.name;
+    nlohmann::json names = nlohmann::json::array(), lat = nlohmann::json::array();
+    std::string all;
+    for (std::size_t i = 0; i < ls.set.loops.size(); ++i) {
+      names.push_back(ls.set.loops[i].name);
+      all += (i ? ", " : "") + ls.set.loops[i].name;
+      nlohmann::json one = i < d.loop_at_a_time.size() ? DiskMarginJson(d.loop_at_a_time[i]) : nlohmann::json();
+      one["loop"] = ls.set.loops[i].name;
+      lat.push_back(one);
+    }
+    j["loops"] = names;
+    j["request"] = ls.request.ToString();
+    j["status"] = ToString(d.status);
+    j["skew"] = d.skew;
+    j["simultaneous"] = DiskMarginJson(d.simultaneous);
+    j["bound_is_exact"] = d.bound_is_exact;
+    j["peak_at_band_end"] = d.peak_at_band_end;
+    j["loop_at_a_time"] = lat;
+    j["closed_loop_unstable_poles"] = d.closed_loop_unstable_poles;
+    j["note"] = d.note;
+    j["evaluations"] = d.evaluations;
+    js.push_back(j);
+    row(ls.set.name, "all together: " + all, d.simultaneous);
+    for (std::size_t i = 0; i < ls.set.loops.size() && i < d.loop_at_a_time.size(); ++i)
+      row(ls.set.name, ls.set.loops[i].name + " alone", d.loop_at_a_time[i]);
+    if (!d.note.empty()) notes += "- " + ls.set.name + ": " + d.note + "\n";
+  }
+  if (!notes.empty()) md += "\n" + notes;
+  s.json = js;
+  s.markdown = md;
+  return s;
+}
+
 // Step 4: eigen table and Bode pairs of the main model, margins of every loop.
 void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
-                 const MarginOptions& margin_options, RunCaseResult& out) {
+                 const MarginOptions& margin_options, bool disk_margins, RunCaseResult& out) {
   const AnalysisRequest& a = vehicle.analysis;
+  const DiskMarginOptions disk_options = CaseDiskMarginOptions(a, margin_options);
   AnalysisReport& rep = out.report;
   rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) + " at t = " +
               Num(out.trim.point.t) + " s";
@@ -348,11 +462,18 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     la.sign = loop.spec.sign;
     la.model_name = "model_" + SafeName(loop.spec.name);
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, loop_options);
+    if (disk_margins) la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, disk_options);
     la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
                                            ResponseGridHz(a, loop.taylor.model, loop.eigen.get()),
                                            CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
+  for (LinearizedLoopSet& ls : out.loop_sets) {
+    std::vector<int> idx(ls.set.loops.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+    ls.disk = ComputeMultiLoopDiskMargin(ls.taylor.model, idx, idx, ls.set.loops.front().sign, disk_options);
+  }
+  if (!out.loop_sets.empty()) rep.sections.push_back(DiskMarginSection(out.loop_sets, a.disk_margin_skew));
 }
 
 // Step 5: CSI check of the GNC loops.
@@ -560,7 +681,7 @@ RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint&
   response_options.threads = options.threads;
   MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
   margin_options.threads = options.threads;
-  AnalyzeStep(vehicle, response_options, margin_options, out);
+  AnalyzeStep(vehicle, response_options, margin_options, options.disk_margins, out);
   CsiStep(vehicle, response_options, margin_options, options, out);
   TrimAndLinearizationSections(vehicle, ref, options, out);
   return out;

@@ -27,6 +27,10 @@
 //      every crossing of L = sign * G inside the case's band
 //      (analysis.freq_min_hz .. freq_max_hz), plus the static one, L(0), when
 //      no slow poles are set apart.
+//      Disk margin of every loop (skew analysis.disk_margin_skew) on the
+//      same search, and the simultaneous disk margin of each LoopSet (the
+//      GNC channels, the actuator loops) from one multi-input model per set
+//      with all its loops opened, beside the loop-at-a-time values.
 //   5. Eigen table and Bode pairs on the main model, on the case's grid.
 //   6. CSI check (analysis/csi.h) of every GNC loop (loop name gnc.<plane>):
 //      the bending modes of that plane (eigenvalues whose dominant state is
@@ -45,6 +49,7 @@
 
 #include "analysis/csi.h"
 #include "analysis/eigen_decomposition.h"
+#include "analysis/disk_margins.h"
 #include "app/report.h"
 #include "lib/linear_model.h"
 #include "linearize/linearize.h"
@@ -67,6 +72,10 @@ struct RunCaseOptions {
   /// (lib/parallel_for.h): 0 every core, 1 serial; the results do not depend
   /// on it. Campaigns that run cases in parallel set 1.
   int threads = 0;
+  /// Step 4's disk margins (every loop's, and the loop sets' with their extra
+  /// linearisations; about 70 % more CPU time on the lift-off case). The
+  /// campaigns, whose tables hold only the loop verdicts, turn them off.
+  bool disk_margins = true;
 };
 
 class LaunchVehiclePlant;
@@ -81,6 +90,25 @@ struct LinearizedLoop {
   std::shared_ptr<const EigenDecomposition> eigen;
 };
 
+/// Loops analysed together for their simultaneous disk margin
+/// (analysis/disk_margins.h): the GNC channels (loops named gnc.*) and the
+/// actuator loops (the others), each set with two loops or more broken at
+/// one signal each (input = output = the loop's only opening) and one sign.
+/// The set's model has those signals as inputs and outputs and every one of
+/// them opened, so L = sign * G is the k x k loop matrix at the openings.
+struct LoopSet {
+  std::string name;  ///< "gnc" or "actuators"
+  std::vector<LoopSpec> loops;
+};
+std::vector<LoopSet> LoopSets(const std::vector<LoopSpec>& loops);
+
+struct LinearizedLoopSet {
+  LoopSet set;
+  LinearizationRequest request;
+  TaylorApproximation taylor;  ///< k inputs, k outputs (the opened signals)
+  MultiLoopDiskMargin disk;
+};
+
 struct RunCaseResult {
   std::string case_file;
   /// The reference flight (analysis.reference = "simulation"; empty for "case").
@@ -89,6 +117,7 @@ struct RunCaseResult {
   LinearizationRequest main_request;
   TaylorApproximation main;  ///< main model and its affine offset
   std::vector<LinearizedLoop> loops;
+  std::vector<LinearizedLoopSet> loop_sets;  ///< simultaneous disk margins (report section "disk_margins")
   std::vector<CsiReport> csi;  ///< CSI check of each GNC loop (gnc.*), criteria from [criteria]
   AnalysisReport report;     ///< everything but plots
   long model_evaluations = 0;  ///< trim + every linearisation

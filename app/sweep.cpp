@@ -27,7 +27,9 @@ SweepPoint AnalysePoint(const LaunchVehiclePlant& plant, const ReferencePoint& r
   SweepPoint p;
   p.flight_time_s = ref.flight_time_s;
   try {
-    RunCaseResult r = RunCaseFrom(plant, ref, options.run);
+    RunCaseOptions run = options.run;
+    run.disk_margins = false;  // not in the sweep's tables
+    RunCaseResult r = RunCaseFrom(plant, ref, run);
     p.verdicts = LoopVerdicts(r);
     if (options.save_models) p.result = std::move(r);
   } catch (const std::exception& e) {

@@ -671,6 +671,11 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   a.slow_pole_limit_hz = t.Number("slow_pole_limit_hz", 2e-3, NumberRule::kNonNegative);
   a.frequency_response_method =
       t.Choice("frequency_response_method", {"auto", "dense", "sparse", "bordered"}, "auto");
+  // The disk of the disk margins (analysis/disk_margins.h): 0 balanced, +1
+  // S-based, -1 T-based.
+  a.disk_margin_skew = t.Number("disk_margin_skew", 0.0);
+  if (!(a.disk_margin_skew >= -1.0 && a.disk_margin_skew <= 1.0))
+    throw t.Error("disk_margin_skew", "must be in [-1, 1], got " + Num(a.disk_margin_skew));
   for (const TomlTable& b : t.TableArray("bode"))
     a.bode.push_back({ReadSignal(b, "input", kAsInput, uses), ReadSignal(b, "output", kAsOutput, uses)});
   for (const TomlTable& l : t.TableArray("loop")) {

@@ -297,6 +297,9 @@ struct AnalysisRequest {
   /// structure), "dense" (Hessenberg), "sparse" (KLU) or "bordered" (Schur
   /// complement of the border): analysis/frequency_response.h.
   std::string frequency_response_method = "auto";
+  /// Skew sigma of the disk margins' disk (analysis/disk_margins.h): 0
+  /// balanced, +1 S-based, -1 T-based; in [-1, 1].
+  double disk_margin_skew = 0.0;
 };
 
 /// Everything one case file describes.

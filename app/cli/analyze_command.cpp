@@ -1,9 +1,10 @@
 // `lvlin analyze MODEL --out DIR [--bode IN:OUT ...] [--loop IN:OUT ...]
-//                 [--loop-sign S] [--hz MIN:MAX:N] [--method M] [--no-plots]`
+//                 [--loop-sign S] [--disk-skew SIGMA] [--hz MIN:MAX:N] [--method M]
+//                 [--no-plots]`
 //
 // Analyses a linear model from a file (.mat, .json, or a Matrix Market
 // folder, see lib/model_io.h): eigen table, Bode data, every stability margin
-// of each requested loop, plots; writes DIR/report.json, DIR/report.md and
+// and the disk margin (analysis/disk_margins.h) of each requested loop, plots; writes DIR/report.json, DIR/report.md and
 // the plots. IN and OUT are signal names or 1-based indices.
 //
 //   --bode IN:OUT   frequency response G(OUT <- IN); repeatable. Default: every
@@ -14,6 +15,8 @@
 //                   feedback u = -y; repeatable; margins at every crossing.
 //   --loop-sign S   S = +1 (default: OUT is the feedback signal) or -1 (the
 //                   plant's own closure is u = +y, as at a GNC-output opening).
+//   --disk-skew SIGMA  skew of the loops' disk margins, in [-1, 1]: 0
+//                   (default) balanced, +1 S-based, -1 T-based.
 //   --hz MIN:MAX:N  log grid in Hz, default 0.01:1000:2000; N at most 100000;
 //                   points around each lightly damped mode are added to it.
 //   --method M      how G(j w) is evaluated for the Bode data and the margins
@@ -33,12 +36,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "app/cli/command.h"
 #include "analysis/eigen_decomposition.h"
+#include "analysis/disk_margins.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -65,6 +70,7 @@ struct AnalyzeOptions {
   std::vector<std::string> bode;
   std::vector<std::string> loops;
   std::string loop_sign = "+1";
+  std::string disk_skew = "0";
   std::string hz = kDefaultHz;
   std::string method = "auto";
   bool no_plots = false;
@@ -95,6 +101,20 @@ double ParseLoopSign(const std::string& text) {
                    "must be +1 or -1, got '" + text + "'");
 }
 
+double ParseDiskSkew(const std::string& text) {
+  std::size_t used = 0;
+  double v = std::nan("");
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !(v >= -1.0 && v <= 1.0))
+    throw InputError(InputLocation{"", std::nullopt, "--disk-skew"},
+                     "must be a number in [-1, 1], got '" + text + "'");
+  return v;
+}
+
 /// The response of L = sign * G from that of G.
 BodeCurve SignedLoopResponse(BodeCurve g, double sign) {
   if (sign == 1.0) return g;
@@ -110,6 +130,8 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   // 1. Everything the user gave, checked before anything is written.
   const FrequencyGridSpec grid = ParseHzSpec(opt.hz);
   const double sign = ParseLoopSign(opt.loop_sign);
+  DiskMarginOptions disk_options;
+  disk_options.skew = ParseDiskSkew(opt.disk_skew);
   FrequencyResponseOptions fr;
   fr.method = ParseFrequencyResponseMethod(opt.method);
   LinearModel model = ImportLinearModel(opt.model);
@@ -161,10 +183,12 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   MarginOptions margin_options;
   margin_options.frequency_response_method = fr.method;
   margin_options.open_loop_eigen = eigen;
+  disk_options.search = margin_options;
   for (const auto& l : loops) {
     LoopAnalysis loop;
     loop.sign = sign;
     loop.margins = ComputeLoopMargins(model, l.input, l.output, sign, margin_options);
+    loop.disk = ComputeLoopDiskMargin(model, l.input, l.output, sign, disk_options);
     const auto it = std::find(bode.begin(), bode.end(), l);  // always there: loops join bode
     loop.loop_response = SignedLoopResponse(report.bode[static_cast<std::size_t>(it - bode.begin())], sign);
     report.loops.push_back(std::move(loop));
@@ -211,6 +235,9 @@ const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sub->add_option("--loop-sign", opts->loop_sign,
                   "S in L = S*G: +1 (default) or -1 when the plant closes with u = +y");
+  sub->add_option("--disk-skew", opts->disk_skew,
+                  "Skew of the loops' disk margins in [-1, 1]: 0 balanced (default), +1 S-based, -1 T-based")
+      ->default_str("0");
   sub->add_option("--hz", opts->hz, "Frequency grid MIN:MAX:N in Hz (log spacing)")
       ->default_str(kDefaultHz);
   sub->add_option("--method", opts->method,

@@ -125,6 +125,35 @@ TEST(CliAnalyze, ExampleLoopMarginsMatchTheClosedForm) {
   EXPECT_EQ(left, std::vector<std::string>{"out"});
 }
 
+// The disk margin of the example loop against a dense scan of the closed
+// form: sigma = 0 (|S - 1/2|) and, with --disk-skew 1, the distance of L to -1.
+TEST(CliAnalyze, ExampleLoopDiskMarginMatchesTheClosedForm) {
+  for (const double skew : {0.0, 1.0}) {
+    const fs::path dir = FreshTempDir("cli_example_disk");
+    const auto r = RunLvlin("analyze '" + kExample + "' --out out --no-plots --loop actuator.cmd:gnc.feedback" +
+                                (skew == 1.0 ? " --disk-skew 1" : ""),
+                            dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json d = ReadJson(dir / "out/report.json")["margins"][0]["disk_margin"];
+    double at = 0.0, peak = std::abs(1.0 / (1.0 + example::PitchLoopL(0.0)) + 0.5 * (skew - 1.0));
+    for (int i = 0; i <= 400000; ++i) {  // w = 0, then 1e-3 .. 1e3 rad/s
+      const double w = 1e-3 * std::pow(1e6, i / 400000.0);
+      const double v = std::abs(1.0 / (1.0 + example::PitchLoopL(w)) + 0.5 * (skew - 1.0));
+      if (v > peak) {
+        peak = v;
+        at = w;
+      }
+    }
+    EXPECT_EQ(d["skew"].get<double>(), skew);
+    EXPECT_EQ(d["status"], "computed");
+    EXPECT_NEAR(d["peak"].get<double>(), peak, 1e-8 * peak) << skew;
+    EXPECT_NEAR(d["alpha"].get<double>(), 1.0 / peak, 1e-8 / peak) << skew;
+    EXPECT_NEAR(d["freq_hz"].get<double>(), at / kTwoPi, 1e-4 * at / kTwoPi + 1e-12) << skew;
+    // Never beyond the classical gain-reduction margin at 0 Hz (-7.68 dB).
+    EXPECT_GT(d["gain_margin_lower_db"].get<double>(), -7.68) << skew;
+  }
+}
+
 TEST(CliAnalyze, DefaultCommandWorksWithoutLoopsAndSaysHowToAskForMargins) {
   const fs::path dir = FreshTempDir("cli_default");
   const auto r = RunLvlin("analyze '" + kExample + "' --out out/example --no-plots", dir);
@@ -343,6 +372,12 @@ TEST_F(CliBadInput, MalformedHz) {
 
 TEST_F(CliBadInput, BadLoopSign) {
   ExpectRejected("'" + kExample + "' --loop 1:5 --loop-sign 2", "--loop-sign: must be +1 or -1, got '2'");
+}
+
+TEST_F(CliBadInput, BadDiskSkew) {
+  for (const std::string bad : {"2", "-1.5", "nan", "inf", "0.5x", "balanced"})
+    ExpectRejected("'" + kExample + "' --loop 1:5 --disk-skew " + bad,
+                   "--disk-skew: must be a number in [-1, 1], got '" + bad + "'");
 }
 
 TEST_F(CliBadInput, BadFrequencyResponseMethod) {

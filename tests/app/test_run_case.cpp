@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "app/case_file.h"
 #include "app/run_case.h"
@@ -202,6 +204,74 @@ TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
     // loop closed is stable, whichever loop is opened to measure it.
     EXPECT_TRUE(m.closed_loop_stable) << a << ": " << m.note;
   }
+}
+
+// The disk margin of each loop (analysis/disk_margins.h) never exceeds its
+// classical margins; the loop sets' loop-at-a-time margins (diagonal of the
+// set's S, from one model with every loop of the set opened) are the loops'
+// own disk margins (each from its own model) to linearisation accuracy; the
+// simultaneous margin is at most the smallest of them.
+void ExpectDiskMarginsConsistent(const RunCaseResult& r, const std::vector<std::string>& sets) {
+  for (const LoopAnalysis& l : r.report.loops) {
+    ASSERT_TRUE(l.disk.has_value()) << l.margins.input;
+    const LoopDiskMargin& d = *l.disk;
+    ASSERT_EQ(d.status, DiskMarginStatus::kComputed) << d.input << ": " << d.note;
+    EXPECT_GT(d.margin.alpha, 0.1) << d.input;
+    for (const PhaseCrossover& pc : l.margins.phase_crossovers) {
+      if (pc.gain_margin_db < 0) EXPECT_GE(d.margin.gain_margin_lower_db, pc.gain_margin_db - 1e-6) << d.input;
+      else EXPECT_LE(d.margin.gain_margin_upper_db, pc.gain_margin_db + 1e-6) << d.input;
+    }
+    for (const GainCrossover& gc : l.margins.gain_crossovers)
+      EXPECT_LE(d.margin.phase_margin_deg, std::abs(gc.phase_margin_deg) + 1e-6) << d.input;
+  }
+  ASSERT_EQ(r.loop_sets.size(), sets.size());
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    const LinearizedLoopSet& ls = r.loop_sets[s];
+    EXPECT_EQ(ls.set.name, sets[s]);
+    ASSERT_EQ(ls.disk.status, DiskMarginStatus::kComputed) << ls.disk.note;
+    ASSERT_EQ(ls.disk.loop_at_a_time.size(), ls.set.loops.size());
+    EXPECT_EQ(ls.disk.bound_is_exact, ls.set.loops.size() <= 3);
+    for (std::size_t i = 0; i < ls.set.loops.size(); ++i) {
+      const DiskMargin& lat = ls.disk.loop_at_a_time[i];
+      EXPECT_LE(ls.disk.simultaneous.alpha, lat.alpha + 1e-12) << ls.set.loops[i].name;
+      const LoopDiskMargin& own = *Loop(r, ls.set.loops[i].input).disk;
+      EXPECT_NEAR(lat.alpha, own.margin.alpha, 1e-5 * own.margin.alpha) << ls.set.loops[i].name;
+      EXPECT_NEAR(lat.freq_hz, own.margin.freq_hz, 1e-3 * own.margin.freq_hz) << ls.set.loops[i].name;
+    }
+  }
+}
+
+TEST(RunCase, LiftoffDiskMarginsOfEachLoopAndOfTheLoopSets) {
+  const RunCaseResult& r = LiftoffRun();
+  ExpectDiskMarginsConsistent(r, {"gnc", "actuators"});
+  // Pitch and yaw are nearly decoupled at lift-off: the simultaneous margin
+  // is within 1 % of the smaller loop-at-a-time one.
+  const MultiLoopDiskMargin& gnc = r.loop_sets[0].disk;
+  const double smaller = std::min(gnc.loop_at_a_time[0].alpha, gnc.loop_at_a_time[1].alpha);
+  EXPECT_GT(gnc.simultaneous.alpha, 0.99 * smaller);
+  // Each GNC loop's disk margin binds at one of its bending modes (the
+  // second, whose phase the CSI check finds at the critical point).
+  for (const CsiReport& csi : r.csi) {
+    const LoopAnalysis& l = Loop(r, csi.input);
+    bool at_mode = false;
+    for (const CsiModeResult& m : csi.modes)
+      at_mode = at_mode || std::abs(l.disk->margin.freq_hz - m.mode_freq_hz) < 0.01 * m.mode_freq_hz;
+    EXPECT_TRUE(at_mode) << csi.input << " binds at " << l.disk->margin.freq_hz << " Hz";
+  }
+  const nlohmann::json j = ReportJson(r.report);
+  ASSERT_TRUE(j.contains("disk_margins"));
+  EXPECT_EQ(j["disk_margins"].size(), 2u);
+  EXPECT_EQ(j["disk_margins"][0]["set"], "gnc");
+  EXPECT_EQ(j["disk_margins"][0]["loops"], nlohmann::json({"gnc.pitch", "gnc.yaw"}));
+  EXPECT_EQ(j["disk_margins"][0]["loop_at_a_time"].size(), 2u);
+  for (const auto& m : j["margins"]) {
+    ASSERT_TRUE(m.contains("disk_margin")) << m["input"];
+    EXPECT_EQ(m["disk_margin"]["skew"], 0.0);
+    EXPECT_EQ(m["disk_margin"]["status"], "computed");
+  }
+  const std::string md = ReportMarkdown(r.report);
+  EXPECT_NE(md.find("## Disk margins, loops together"), std::string::npos);
+  EXPECT_NE(md.find("- Disk margin (skew 0): alpha "), std::string::npos);
 }
 
 // The written folder: four exports per model, report.json/.md.
@@ -443,6 +513,29 @@ TEST(RunCommand, FrequencyResponseMethodErrorsNameTheCaseKey) {
   EXPECT_FALSE(fs::exists(bad / "out"));
 }
 
+TEST(RunCommand, DiskMarginSkewIsCheckedAtTheCaseKey) {
+  for (const auto& [value, problem] : std::vector<std::pair<std::string, std::string>>{
+           {"1.5", "must be in [-1, 1], got 1.5"}, {"-2", "must be in [-1, 1], got -2"}}) {
+    const fs::path dir = FreshTempDir("run_cmd_skew");
+    const std::string c = CopyCase(dir, "[analysis]\n", "[analysis]\ndisk_margin_skew = " + value + "\n");
+    const std::string text = ReadText(c);
+    const size_t at = text.find("disk_margin_skew");
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    for (const std::string cmd : {"check case.toml", "run case.toml --out out"}) {
+      const auto r = RunLvlin(cmd, dir);
+      EXPECT_EQ(r.status, 2) << r.err;
+      EXPECT_EQ(r.err, "lvlin: error: case.toml:" + std::to_string(line) + ": analysis.disk_margin_skew: " +
+                           problem + "\n");
+      EXPECT_FALSE(fs::exists(dir / "out"));
+    }
+  }
+  const fs::path dir = FreshTempDir("run_cmd_skew_word");
+  CopyCase(dir, "[analysis]\n", "[analysis]\ndisk_margin_skew = \"balanced\"\n");
+  const auto r = RunLvlin("check case.toml", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(": analysis.disk_margin_skew: "), std::string::npos) << r.err;
+}
+
 TEST(RunCommand, MissingCaseFileExits2AndWritesNothing) {
   const fs::path dir = FreshTempDir("run_cmd_missing");
   const auto r = RunLvlin("run nowhere.toml --out out", dir);
@@ -496,6 +589,13 @@ const RunCaseResult& HeavyLiftRun() {
 // the roll acceleration (the boosters give roll authority): only the
 // translational rates stay untrimmed. At lift-off, symmetric, the trim is the
 // undeflected vehicle.
+// Three GNC channels (pitch, yaw, roll): the D-scaled bound is still mu.
+TEST(RunCase, HeavyLiftDiskMarginsOfTheThreeGncChannels) {
+  const RunCaseResult& r = HeavyLiftRun();
+  ExpectDiskMarginsConsistent(r, {"gnc", "actuators"});
+  EXPECT_EQ(r.loop_sets[0].set.loops.size(), 3u);
+}
+
 TEST(RunCase, HeavyLiftTrimsEveryNozzleAndRoll) {
   const RunCaseResult& r = HeavyLiftRun();
   const int n = r.main.model.num_states();
