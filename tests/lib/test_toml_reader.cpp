@@ -97,7 +97,7 @@ TEST(TomlReader, SyntaxErrorGivesLine) {
             "s.toml:2: TOML syntax error (column 5): ");
   EXPECT_EQ(MessageOf([] { TomlDocument::Load("/nonexistent/x.toml", "x.toml"); }),
             "x.toml: cannot open case file");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Load(LVLIN_SOURCE_DIR "/cases", "cases"); }),
+  EXPECT_EQ(MessageOf([] { TomlDocument::Load(std::string(LVLIN_SOURCE_DIR) + "/cases", "cases"); }),
             "cases: is a folder, not a case file");
 }
 

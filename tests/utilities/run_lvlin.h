@@ -35,7 +35,7 @@ struct RunResult {
 inline RunResult RunLvlin(const std::string& args, const std::filesystem::path& cwd,
                           const std::string& env_prefix = "") {
   const std::filesystem::path out = cwd / ".run_stdout", err = cwd / ".run_stderr";
-  const std::string cmd = "cd '" + cwd.string() + "' && " + env_prefix + " '" LVLIN_EXE "' " +
+  const std::string cmd = "cd '" + cwd.string() + "' && " + env_prefix + " '" + LVLIN_EXE + "' " +
                           args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int raw = std::system(cmd.c_str());
   RunResult r;
