@@ -5,10 +5,11 @@ include(GoogleTest)
 # compiled into the program test_<folder> (build/tests/test_<folder>), so a
 # new test file needs no edit here. CTest still lists every TEST under its
 # own name (gtest_discover_tests): `ctest -R '^Table'`, or
-# `build/tests/test_lib --gtest_filter='Table*'`, runs a subset. Five
-# programs instead of one per file link the static libraries five times, and
-# they share one precompiled header of GoogleTest, Eigen and the standard
-# library (below): together that halves the CPU time of a fresh build.
+# `build/tests/test_lib --gtest_filter='Table*'`, runs a subset. The
+# programs share one precompiled header of GoogleTest, Eigen and the standard
+# library (below), which saves a light test source 3-5 CPU-s of parsing; a
+# heavy one spends its time in its own template instantiation (README,
+# "Performance").
 #
 # Tests find shipped data through LVLIN_SOURCE_DIR and the built command
 # through LVLIN_EXE (tests/utilities/paths.h); the two values are compiled
