@@ -24,8 +24,6 @@ namespace fs = std::filesystem;
 /// A fresh, empty scratch folder for one test.
 inline fs::path Scratch(const std::string& name) { return ScratchDir(name); }
 
-inline void WriteText(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
-
 /// Expects `body` to throw InputError with exactly `message`.
 template <class F>
 void ExpectInputError(F&& body, const std::string& message) {

@@ -17,11 +17,6 @@ namespace lvlin::testing {
 /// A fresh directory for one test's files, under LVLIN_TEST_TMP (or /tmp).
 inline std::filesystem::path FreshTestDir(const std::string& name) { return ScratchDir(name); }
 
-inline std::filesystem::path WriteText(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream(file) << text;
-  return file;
-}
-
 /// Writes 80-column punch cards with sequence numbers in columns 73-80.
 class PunchWriter {
  public:

@@ -14,6 +14,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace lvlin::testing {
@@ -38,6 +39,14 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// Writes `text` to `file` (replacing it) and returns `file`. One definition
+/// for every test program: two inline functions of one name and different
+/// bodies in one program is an ODR violation the linker resolves silently.
+inline std::filesystem::path WriteText(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream(file) << text;
+  return file;
 }
 
 }  // namespace lvlin::testing
