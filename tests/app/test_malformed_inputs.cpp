@@ -53,7 +53,7 @@ fs::path MakeWorkingCopy(const Malformed& m) {
   for (const auto& e : fs::directory_iterator(std::string(LVLIN_SOURCE_DIR) + "/cases"))
     if (e.is_regular_file()) fs::copy_file(e.path(), dir / "case" / e.path().filename());
   if (m.needs_model) {
-    const auto r = RunLvlin("convert '" LVLIN_SOURCE_DIR "/cases/example/pitch_loop.mat' --out model", dir);
+    const auto r = RunLvlin("convert '" + std::string(LVLIN_SOURCE_DIR) + "/cases/example/pitch_loop.mat' --out model", dir);
     if (r.status != 0) ADD_FAILURE() << "convert failed: " << r.err;
     fs::remove(dir / "model" / ".lvlin-output");  // a user's model folder, not lvlin's output
   }
