@@ -255,7 +255,7 @@ TEST(Plots, MissingGnuplotIsOneWarningNotAFailure) {
   EXPECT_FALSE(FindGnuplot().has_value());
   AnalysisReport report;
   report.bode = {ExampleLoopCurve()};
-  report.loops.push_back({ExampleMargins(), 1.0, ExampleLoopCurve(), {}, {}, {}});
+  report.loops.push_back({ExampleMargins(), 1.0, ExampleLoopCurve(), {}, {}, {}, {}});
   const PlotResult r = PlotReport(report, dir);
   ::setenv("PATH", saved.c_str(), 1);
   EXPECT_TRUE(r.files.empty());
@@ -289,7 +289,7 @@ TEST_F(PlotsTest, ReportFiguresAreNamedAfterSignals) {
   BodeCurve other = ExampleLoopCurve();
   other.output = "body/pitch";  // not file-safe
   report.bode = {ExampleLoopCurve(), other};
-  report.loops.push_back({ExampleMargins(), 1.0, ExampleLoopCurve(), {}, {}, {}});
+  report.loops.push_back({ExampleMargins(), 1.0, ExampleLoopCurve(), {}, {}, {}, {}});
   report.eigen.resize(1);
   report.eigen[0].value = {-15.0, 0.0};
   report.eigen[0].stable = true;
