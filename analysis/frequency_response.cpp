@@ -15,6 +15,7 @@
 #include "analysis/bordered_shifted_solve.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/parallel_for.h"
 
 namespace lvlin {
@@ -23,11 +24,6 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-std::string FormatNumber(double x) {
-  std::ostringstream os;
-  os << std::setprecision(6) << x;
-  return os.str();
-}
 
 std::string SignalName(const std::vector<std::string>& names, int index, const char* prefix) {
   if (index >= 0 && index < static_cast<int>(names.size()) && !names[index].empty()) {
@@ -138,11 +134,11 @@ HessenbergLu& ThreadWorkspace() {
   if (s.real() == 0.0) {
     const double f_hz = std::abs(s.imag()) / (2.0 * std::numbers::pi);
     const char* kind = s.imag() == 0.0 ? "integrator" : "undamped mode";
-    throw InputError("the model has a pole on the imaginary axis at " + FormatNumber(f_hz) +
+    throw InputError("the model has a pole on the imaginary axis at " + FormatNumber(f_hz, 6) +
                      " Hz (" + kind + "); the frequency response is infinite there");
   }
-  throw InputError("the model has a pole at s = " + FormatNumber(s.real()) +
-                   (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag())) +
+  throw InputError("the model has a pole at s = " + FormatNumber(s.real(), 6) +
+                   (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
                    "j; the transfer function is infinite there");
 }
 
@@ -160,7 +156,7 @@ bool ParseDouble(std::string_view text, double& out) {
 std::vector<double> LogGridHz(double fmin_hz, double fmax_hz, int n) {
   if (!(fmin_hz > 0.0) || !(fmax_hz > fmin_hz) || n < 2 || !std::isfinite(fmax_hz)) {
     throw std::invalid_argument("LogGridHz: need 0 < fmin_hz < fmax_hz and n >= 2, got " +
-                                FormatNumber(fmin_hz) + ", " + FormatNumber(fmax_hz) + ", " +
+                                FormatNumber(fmin_hz, 6) + ", " + FormatNumber(fmax_hz, 6) + ", " +
                                 std::to_string(n));
   }
   std::vector<double> f(n);

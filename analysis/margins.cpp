@@ -16,6 +16,7 @@
 #include "analysis/frequency_response.h"
 #include "analysis/modal_grid.h"
 #include "lib/errors.h"
+#include "lib/format_number.h"
 #include "lib/parallel_for.h"
 
 namespace lvlin {
@@ -26,11 +27,7 @@ using cd = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-std::string Fmt(double x, int digits = 6) {
-  std::ostringstream os;
-  os << std::setprecision(digits) << x;
-  return os.str();
-}
+std::string Fmt(double x, int digits = 6) { return FormatNumber(x, digits); }
 
 std::string Name(const std::vector<std::string>& names, int k, const char* prefix) {
   if (k >= 0 && k < static_cast<int>(names.size()) && !names[k].empty()) return names[k];

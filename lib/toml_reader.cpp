@@ -1,6 +1,7 @@
 #include "lib/toml_reader.h"
 
 #include "lib/closest_names.h"
+#include "lib/format_number.h"
 
 #include <algorithm>
 #include <cctype>
@@ -26,12 +27,7 @@ struct TomlTable::State {
 
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 std::string Join(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);

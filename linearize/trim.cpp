@@ -7,16 +7,13 @@
 #include <optional>
 
 #include "lib/closest_names.h"
+#include "lib/format_number.h"
 #include "linearize/linearize.h"
 
 namespace lvlin {
 namespace {
 
-std::string Num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string Num(double v) { return FormatNumber(v, 6); }
 
 InputLocation KeyAt(const InputLocation& where, const std::string& key) {
   InputLocation at = where;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
@@ -60,12 +62,7 @@ AtmosphereSample Standard(double H) {
   return s;
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 std::vector<double> Logs(const std::vector<double>& v, const InputLocation& where,
                          const std::vector<int>& point_lines, const char* what) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "lib/closest_names.h"
+#include "lib/format_number.h"
 #include "lib/modal_toml.h"
 #include "lib/table.h"
 #include "lib/toml_reader.h"
@@ -21,12 +22,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return FormatNumber(v, 6); }
 
 InputLocation WithLine(InputLocation at, int line) {
   if (line > 0) at.line = line;

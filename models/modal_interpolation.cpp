@@ -6,15 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
-std::string Num(double v, int precision = 6) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
+std::string Num(double v, int precision = 6) { return FormatNumber(v, precision); }
 
 std::string Fixed3(double v) {
   std::ostringstream os;
