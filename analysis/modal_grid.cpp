@@ -26,6 +26,11 @@ void ModalGridOptions::Validate() const {
   if (points_per_mode < 1)
     throw std::invalid_argument("ModalGridOptions: points_per_mode must be at least 1, got " +
                                 std::to_string(points_per_mode));
+  if (!(core_halfwidths > 0.0))
+    throw std::invalid_argument("ModalGridOptions: core_halfwidths must be positive, got " +
+                                std::to_string(core_halfwidths));
+  if (!(tail_ratio > 1.0))
+    throw std::invalid_argument("ModalGridOptions: tail_ratio must exceed 1, got " + std::to_string(tail_ratio));
   if (!(mode_halfwidths > 0.0))
     throw std::invalid_argument("ModalGridOptions: mode_halfwidths must be positive, got " +
                                 std::to_string(mode_halfwidths));
@@ -48,8 +53,12 @@ std::vector<double> ModalResponseGridHz(const FrequencyGridSpec& spec,
     const double half = std::max(std::abs(l.real()), 1e-6 * std::abs(l));
     if (log_step * l.imag() <= options.max_log_step_halfwidths * half) continue;
     const bool undamped = std::abs(l.real()) <= 1e-9 * std::abs(l);
-    AppendModalFrequencies(l, to_rad * spec.fmin_hz, to_rad * spec.fmax_hz, options.points_per_mode,
-                           options.mode_halfwidths, undamped, modal_rad_s);
+    const double w_lo = to_rad * spec.fmin_hz, w_hi = to_rad * spec.fmax_hz;
+    AppendModalFrequencies(l, w_lo, w_hi, options.points_per_mode, options.core_halfwidths, undamped, modal_rad_s);
+    for (double t = options.core_halfwidths * options.tail_ratio; t <= options.mode_halfwidths * (1 + 1e-12);
+         t *= options.tail_ratio)
+      for (const double w : {l.imag() - t * half, l.imag() + t * half})
+        if (w > w_lo && w < w_hi) modal_rad_s.push_back(w);
   }
   for (double w : modal_rad_s) grid_hz.push_back(w / to_rad);
   std::sort(grid_hz.begin(), grid_hz.end());

@@ -18,7 +18,8 @@
 //                           h = max(sigma, 1e-6 |lambda|), the centre left out
 //                           for a pole on the imaginary axis;
 //   ModalResponseGridHz     a log grid in Hz merged with such points (0.2 h
-//                           apart over +-8 h) for every mode the log grid
+//                           apart over +-1 h, then offsets growing by sqrt(2)
+//                           out to +-8 h) for every mode the log grid
 //                           would undersample, so every lightly damped peak
 //                           is drawn within 0.1 dB of its true height
 //                           (tests/analysis/test_modal_grid.cpp measures it on
@@ -43,15 +44,24 @@ void AppendModalFrequencies(std::complex<double> lambda, double w_lo_rad_s, doub
                             std::vector<double>& grid_rad_s);
 
 struct ModalGridOptions {
-  /// Points per mode over +- `mode_halfwidths` half-widths: 81 over +-8
-  /// gives a step of 0.2 h, at most 0.1 h from any peak: <= 0.04 dB low.
-  int points_per_mode = 81;
+  /// Points per mode equally spaced over the core, w_d +- `core_halfwidths`
+  /// half-widths: 11 over +-1 gives a step of 0.2 h, at most 0.1 h from a
+  /// peak there: <= 0.04 dB low.
+  int points_per_mode = 11;
+  double core_halfwidths = 1.0;
+  /// Beyond the core, where |G| falls off and the curve's shape, not its
+  /// top, needs points, the offsets grow by `tail_ratio` out to
+  /// `mode_halfwidths` (1.41 from 1 to 8: 6 points a side). 23 points a mode
+  /// instead of 81 equally spaced over +-8 h, with the same peak accuracy:
+  /// a 500-mode model's response grid is 6.5 times the log grid, not 21.
+  double tail_ratio = 1.4142135623730951;
   double mode_halfwidths = 8.0;
   /// A mode gets points only when the log grid's step at w_d exceeds
   /// `max_log_step_halfwidths` * h (elsewhere the log grid resolves it).
   double max_log_step_halfwidths = 0.2;
   /// Throws std::invalid_argument unless points_per_mode >= 1,
-  /// mode_halfwidths > 0 and max_log_step_halfwidths > 0.
+  /// core_halfwidths > 0, tail_ratio > 1, mode_halfwidths > 0 and
+  /// max_log_step_halfwidths > 0.
   void Validate() const;
 };
 

@@ -156,10 +156,11 @@ TEST(ModalGrid, LeavesTheLogGridAloneWhereItResolvesTheModes) {
   const double w = kTwoPi * 10.3;
   const std::vector<cd> heavy = {{-0.5 * w, w * std::sqrt(0.75)}, {-0.5 * w, -w * std::sqrt(0.75)}};
   EXPECT_EQ(ModalResponseGridHz(spec, heavy), LogGridHz(spec));
-  // zeta = 0.001: 81 points added, sorted and inside the range.
+  // zeta = 0.001: 23 points added (11 over +-1 h, 6 a side out to 8 h),
+  // sorted and inside the range.
   const std::vector<cd> light = {{-0.001 * w, w}, {-0.001 * w, -w}};
   const std::vector<double> g = ModalResponseGridHz(spec, light);
-  EXPECT_EQ(g.size(), 401u + 81u);
+  EXPECT_EQ(g.size(), 401u + 23u);
   EXPECT_TRUE(std::is_sorted(g.begin(), g.end()));
   EXPECT_EQ(g.front(), 0.01);
   EXPECT_EQ(g.back(), 1000.0);
