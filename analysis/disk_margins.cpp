@@ -9,8 +9,7 @@
 #include <set>
 #include <stdexcept>
 
-#include <Eigen/Eigenvalues>
-
+#include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
@@ -27,15 +26,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 std::string Name(const std::vector<std::string>& names, int k, const char* prefix) {
   if (k >= 0 && k < static_cast<int>(names.size()) && !names[k].empty()) return names[k];
   return prefix + std::to_string(k + 1);
-}
-
-Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& a) {
-  if (a.rows() == 0) return {};
-  Eigen::EigenSolver<Eigen::MatrixXd> es(a, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success) {
-    throw std::runtime_error("disk margins: the QR algorithm did not converge");
-  }
-  return es.eigenvalues();
 }
 
 // Unstable closed-loop poles as the margins count them: Re > 1e-9 |l| +
@@ -391,7 +381,7 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   siso.output_names = {res.output};
   // Step 1: the nominal closed loop (CloseLoops throws if not well posed).
   const LinearModel closed = CloseLoops(siso, {0}, {0}, sign);
-  const Eigen::VectorXcd ol = Eigenvalues(siso.A), cl = Eigenvalues(closed.A);
+  const Eigen::VectorXcd ol = ComputeEigenvalues(siso.A), cl = ComputeEigenvalues(closed.A);
   const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
   res.closed_loop_unstable_poles = UnstablePoles(closed.A, cl, slow_limit);
   if (res.closed_loop_unstable_poles > 0) {
@@ -467,7 +457,7 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   std::vector<int> all(k);
   for (int i = 0; i < k; ++i) all[i] = i;
   const LinearModel closed = CloseLoops(sub, all, all, sign);
-  const Eigen::VectorXcd ol = Eigenvalues(sub.A), cl = Eigenvalues(closed.A);
+  const Eigen::VectorXcd ol = ComputeEigenvalues(sub.A), cl = ComputeEigenvalues(closed.A);
   const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
   res.closed_loop_unstable_poles = UnstablePoles(closed.A, cl, slow_limit);
   if (res.closed_loop_unstable_poles > 0) {

@@ -23,15 +23,12 @@ namespace fs = std::filesystem;
 using lvlin::testing::FreshTempDir;
 using lvlin::testing::ReadText;
 using lvlin::testing::RunLvlin;
+using lvlin::testing::WriteText;
 
 const std::string kCases = std::string(LVLIN_SOURCE_DIR) + "/cases";
 const std::string kLiftoff = kCases + "/liftoff.toml";
 const std::string kExampleModel = kCases + "/example/pitch_loop.mat";
 
-void WriteText(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
 
 // Expects exit status 2, exactly `message` on stderr and no output folder.
 void ExpectRefused(const std::string& args, const fs::path& dir, const std::string& message) {

@@ -71,7 +71,7 @@ fs::path MakeWorkingCopy(const Malformed& m) {
       text.replace(at, e.find.size(), e.replace);
     }
     fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
+    lvlin::testing::WriteText(p, text);
   }
   return dir;
 }

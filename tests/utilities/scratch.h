@@ -45,7 +45,7 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
 /// for every test program: two inline functions of one name and different
 /// bodies in one program is an ODR violation the linker resolves silently.
 inline std::filesystem::path WriteText(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream(file) << text;
+  std::ofstream(file, std::ios::binary) << text;  // the bytes given, on every platform
   return file;
 }
 
