@@ -188,9 +188,25 @@ TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant) {
   const bool several = !plant.vehicle().nozzles.empty();
   const bool trim_roll = several && plant.has_roll_authority();
   const int roll_acceleration = plant.body_rate().dx;
+  //
+  // Clamped nozzles have neither a free angle nor a free rate: their states
+  // are held (the plant reads no rate), so they are neither free nor
+  // trimmed. Nothing then steers the thrust, so no free variable balances
+  // the moments on the LV: the body's angular acceleration is left, like the
+  // translational one, as the affine offset of the linear model (the body
+  // rates stay free and the attitude rates trimmed, which holds them at 0).
+  const bool clamped = plant.nozzles_clamped();
+  std::vector<bool> held(static_cast<std::size_t>(plant.num_tangent()), false);
+  if (clamped)
+    for (int k = 0; k < plant.num_nozzles(); ++k)
+      for (const StateBlock& b : {plant.nozzle_angle(k), plant.nozzle_rate(k)})
+        for (int j = 0; j < b.dx_size; ++j) held[static_cast<std::size_t>(b.dx + j)] = true;
+  const StateBlock rate = plant.body_rate();
   for (int i = plant.attitude().dx; i < plant.num_tangent(); ++i) {
-    if (i >= plant.body_rate().dx) tp.free_states.push_back(specs[i].name);
-    if (i != roll_acceleration || trim_roll) tp.residuals.push_back(specs[i].name);
+    if (held[static_cast<std::size_t>(i)]) continue;
+    if (i >= rate.dx) tp.free_states.push_back(specs[i].name);
+    const bool angular_acceleration = i >= rate.dx && i < rate.dx + rate.dx_size;
+    if (clamped ? !angular_acceleration : (i != roll_acceleration || trim_roll)) tp.residuals.push_back(specs[i].name);
   }
   for (int k = 0; k < plant.num_nozzles(); ++k)
     for (const char* p : {"piston1.cmd", "piston2.cmd"}) tp.free_signals.push_back(plant.nozzle_prefix(k) + p);

@@ -130,6 +130,9 @@ struct RunCaseResult {
 /// commands are free (2K offsets, more than the moments: the least-squares
 /// step) and every nozzle's angles, rates and motor states are free and
 /// trimmed; with off-axis nozzles (roll authority) the roll acceleration too.
+/// With clamped nozzles (LaunchVehiclePlant::nozzles_clamped) no nozzle angle
+/// or rate is free or trimmed, and nothing steers the thrust, so the angular
+/// accelerations are left untrimmed (the affine offset).
 TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant);
 
 /// The main request and loops of `vehicle.analysis`, with the defaults of

@@ -140,6 +140,12 @@ Eigen::Vector3d LaunchVehiclePlant::pivot(int k) const {
 
 bool LaunchVehiclePlant::has_roll_authority() const { return mixing_.col(2).cwiseAbs().maxCoeff() > 0; }
 
+bool LaunchVehiclePlant::nozzles_clamped() const {
+  for (const NozzleAssemblyParams& a : assemblies_)
+    if (a.nozzle.clamped) return true;
+  return false;
+}
+
 LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move(vehicle)) {
   if (vehicle_.nozzles.empty()) {
     NozzleAssemblyParams a;
@@ -604,10 +610,14 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const Eigen::Vector3d w = x.segment<3>(kXRate);
   const int K = num_nozzles();
   // Nozzle angles and rates of all nozzles, stacked (pitch_1, yaw_1, ...).
-  Eigen::VectorXd deltas(2 * K), delta_rates(2 * K);
+  // A clamped nozzle (structural checks) is locked to the LV at the angles of
+  // its state and has no rate: whatever the rate states hold, the nozzles do
+  // not move relative to the LV (clamping one clamps all of them).
+  const bool clamped = nozzles_clamped();
+  Eigen::VectorXd deltas(2 * K), delta_rates = Eigen::VectorXd::Zero(2 * K);
   for (int k = 0; k < K; ++k) {
     deltas.segment<2>(2 * k) = x.segment<2>(kXNoz + kXPerNozzle * k);
-    delta_rates.segment<2>(2 * k) = x.segment<2>(kXNozRate + kXPerNozzle * k);
+    if (!clamped) delta_rates.segment<2>(2 * k) = x.segment<2>(kXNozRate + kXPerNozzle * k);
   }
 
   // --- 1. Body kinematics ---
@@ -886,10 +896,8 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const MassMatrixFormulation formulation = vc.model.formulation == ModelParams::Formulation::kDense
                                                  ? MassMatrixFormulation::kDense
                                                  : MassMatrixFormulation::kSchur;
-  // Clamped nozzles (structural checks) are locked to the LV: all of them
-  // when one is (the prescribed-motion solve), their angles held.
-  bool clamped = false;
-  for (int k = 0; k < K; ++k) clamped = clamped || nozzle_assembly(k).nozzle.clamped;
+  // Clamped nozzles are locked to the LV: all of them when one is (the
+  // prescribed-motion solve with zero nozzle acceleration), angles held.
   const LvNozzleAcceleration acc =
       clamped ? kane.SolvePrescribedNozzle(Eigen::VectorXd::Zero(2 * K)) : kane.Solve(formulation);
   for (int k = 0; k < K; ++k) {

@@ -201,6 +201,10 @@ class LaunchVehiclePlant : public System {
   Eigen::Vector3d pivot(int k) const;
   /// True if the roll channel reaches the pistons (some nozzle off the axis).
   bool has_roll_authority() const;
+  /// True if any nozzle is clamped ([nozzle] clamped = true): then every
+  /// nozzle is locked to the LV at the angles of its state, its angle and
+  /// rate states do not change and the rate states are not read.
+  bool nozzles_clamped() const;
 
   /// Number of bending modes n (both planes), 0 for the rigid vehicle.
   int num_modes() const { return num_modes_; }

@@ -19,6 +19,7 @@
 #include "lib/errors.h"
 #include "lib/model_io.h"
 #include "models/case_loader.h"
+#include "models/launch_vehicle_plant.h"
 
 namespace lvlin {
 namespace {
@@ -87,6 +88,55 @@ TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
   const VehicleCase b = LoadCaseText(closed, "closed.toml", dir, "closed").vehicle;
   EXPECT_EQ(MainRequest(a).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
   EXPECT_TRUE(MainRequest(b).openings.empty());
+}
+
+// A clamped nozzle ([nozzle] clamped = true) has no free angle or rate:
+// the trim holds the nozzle at its initial (centred) angles with zero rates,
+// leaves the angular accelerations as the affine offset (nothing steers the
+// thrust) and the linear model does not read the rate states. The thrust's
+// moment about the CG per nozzle angle is then the rigid control
+// effectiveness -mu_c = -T l_c / J: at max q 1.92e6 N * 11.92 m /
+// 5.57e6 kg m^2 = 4.109 1/s^2 (cases/maxq.toml's header, numbers to 3-4
+// digits, hence 1 %). Before the fix the trim used the rate states as knobs
+// and set nozzle.pitch_rate to whatever cancelled the moment.
+TEST(RunCase, ClampedNozzleHasNoFreeAngleOrRate) {
+  for (const char* name : {"liftoff.toml", "maxq.toml"}) {
+    const std::string file = std::string(LVLIN_SOURCE_DIR) + "/cases/" + name;
+    const std::string damping = "damping_Nms_rad = 9.97e3\n";
+    std::string text = ReadText(file);
+    ASSERT_NE(text.find(damping), std::string::npos) << name;
+    text.replace(text.find(damping), damping.size(), damping + "clamped = true\n");
+    const VehicleCase vehicle = LoadCaseText(text, name, fs::path(file).parent_path(), "clamped").vehicle;
+    ASSERT_TRUE(vehicle.nozzle.clamped);
+    const RunCaseResult r = RunCase(vehicle);
+    const LinearModel& m = r.main.model;
+    const auto state = [&](const std::string& s) {
+      const auto it = std::find(m.state_names.begin(), m.state_names.end(), s);
+      EXPECT_NE(it, m.state_names.end()) << s;
+      return static_cast<int>(it - m.state_names.begin());
+    };
+    const LaunchVehiclePlant plant(vehicle);
+    const Eigen::VectorXd& x = r.trim.point.x;
+    EXPECT_EQ(x.segment(plant.nozzle_angle().x, 2).norm(), 0.0) << name;
+    EXPECT_EQ(x.segment(plant.nozzle_rate().x, 2).norm(), 0.0) << name;
+    for (const char* s : {"nozzle.pitch", "nozzle.yaw", "nozzle.pitch_rate", "nozzle.yaw_rate"})
+      EXPECT_EQ(m.A.row(state(s)).norm(), 0.0) << name << " " << s;  // held
+    for (const char* s : {"nozzle.pitch_rate", "nozzle.yaw_rate"})
+      EXPECT_EQ(m.A.col(state(s)).norm(), 0.0) << name << " " << s;  // not read
+    for (const TrimResidual& res : r.trim.residuals) {
+      const bool angular = res.name.rfind("body.rate.", 0) == 0, nozzle = res.name.rfind("nozzle.", 0) == 0;
+      EXPECT_EQ(res.trimmed, !angular && !nozzle && res.name.rfind("body.pos.", 0) != 0 &&
+                                 res.name.rfind("body.vel.", 0) != 0)
+          << name << " " << res.name;
+      if (res.trimmed) {
+        EXPECT_LT(std::abs(res.scaled), 1e-9) << name << " " << res.name;
+      }
+    }
+    if (std::string(name) == "maxq.toml") {
+      EXPECT_NEAR(m.A(state("body.rate.q"), state("nozzle.pitch")), -4.109, 0.01 * 4.109);
+      EXPECT_NEAR(m.A(state("body.rate.r"), state("nozzle.yaw")), -4.109, 0.01 * 4.109);
+    }
+  }
 }
 
 // A tolerance far below round-off (1e-30 1/s) cannot be met by any iterate:
