@@ -304,6 +304,7 @@ void ReadPiston(const TomlTable& t, PistonParams& p) {
   const TomlTable loop = t.Table("loop");
   p.loop.position_gain = loop.Number("position_gain_1_s", NumberRule::kPositive);
   p.loop.rate_gain = loop.Number("rate_gain_Ns_m", NumberRule::kPositive);
+  p.loop.integral_gain = loop.Number("integral_gain_1_s2", 0.0, NumberRule::kNonNegative);
   p.loop.rate_limit = loop.Number("rate_limit_m_s", kInfinity, NumberRule::kPositive);
   p.loop.stroke_limit = loop.Number("stroke_limit_m", kInfinity, NumberRule::kPositive);
 }

@@ -171,8 +171,11 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
   }
   SetUpModes();
   const int K = num_nozzles();
-  num_states_ = CtrlX() + num_controller_ + 2 * num_modes_;
-  num_tangent_ = CtrlDx() + num_controller_ + 2 * num_modes_;
+  for (int k = 0; k < K; ++k)
+    for (const PistonParams& p : nozzle_assembly(k).pistons)
+      integral_index_.push_back(p.loop.integral_gain > 0 ? num_integrals_++ : -1);
+  num_states_ = CtrlX() + num_controller_ + 2 * num_modes_ + num_integrals_;
+  num_tangent_ = CtrlDx() + num_controller_ + 2 * num_modes_ + num_integrals_;
 
   mixing_ = Eigen::MatrixXd::Zero(2 * K, 3);
   if (gnc.mixing.size() == 0) {
@@ -226,6 +229,11 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
             " plane, mass-normalised");
   for (int i = 0; i < num_modes_; ++i)
     add("mode." + mode_names_[i] + ".eta_rate", "sqrt(kg)*m/s", "modal coordinate rate");
+  for (int k = 0; k < K; ++k)
+    for (int i = 0; i < 2; ++i)
+      if (tvc_integral_index(i, k) >= 0)
+        add(nozzle_prefix(k) + "piston" + std::to_string(i + 1) + ".integral", "m*s",
+            "integrated stroke error of the TVC position loop");
   RegisterSignals();
 }
 
@@ -565,6 +573,7 @@ Eigen::VectorXd LaunchVehiclePlant::tangent_scale(const Eigen::VectorXd& x) cons
     s.segment(kModalDx(), num_modes_) = eta_scale_;
     s.segment(kModalDx() + num_modes_, num_modes_) = eta_rate_scale_;
   }
+  s.segment(kTvcDx(), num_integrals_).setConstant(1e-4);  // m s
   // Positions and velocities far from zero: relative size.
   for (int i = 0; i < 6; ++i) s(i) = std::max(s(i), 1e-6 * std::abs(x(i)));
   return s;
@@ -742,7 +751,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   }
   LvNozzleKane kane(mass, motion, nm > 0 ? &modal_state : nullptr);
 
-  Eigen::VectorXd motor_accel(2 * K);
+  Eigen::VectorXd motor_accel(2 * K), integral_rate(num_integrals_);
   for (int k = 0; k < K; ++k) {
     const NozzleAssemblyParams& as = nozzle_assembly(k);
     const Eigen::Vector2d delta = deltas.segment<2>(2 * k);
@@ -760,10 +769,19 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
                  : ComputePistonKinematics(p, nmp.pivot, delta, delta_rate);
       const double pos = route(pb + kPos, pk.stroke);
       const double cmd = Saturate(piston_cmd(2 * k + i), p.loop.stroke_limit);
-      const double rate_cmd =
-          route(pb + kRateCmd, Saturate(p.loop.position_gain * (cmd - pos), p.loop.rate_limit));
-      const double motor_force =
-          route(pb + kMotorCmd, Saturate(p.loop.rate_gain * (rate_cmd - s_m_rate(i)), p.motor.force_limit));
+      const double error = cmd - pos;
+      const int ii = integral_index_[static_cast<std::size_t>(2 * k + i)];
+      const double demand = p.loop.position_gain * error + (ii >= 0 ? p.loop.integral_gain * x(kTvcX() + ii) : 0.0);
+      const double rate_cmd = route(pb + kRateCmd, Saturate(demand, p.loop.rate_limit));
+      const double force_demand = p.loop.rate_gain * (rate_cmd - s_m_rate(i));
+      const double motor_force = route(pb + kMotorCmd, Saturate(force_demand, p.motor.force_limit));
+      if (ii >= 0) {
+        // Conditional integration: hold the integral while a limit is active
+        // and the error would wind it further.
+        const bool limited =
+            std::abs(demand) > p.loop.rate_limit || std::abs(force_demand) > p.motor.force_limit;
+        integral_rate(ii) = limited && error * demand > 0 ? 0.0 : error;
+      }
       const double force = route(pb + kForce, p.rod_stiffness * (s_m(i) - pk.stroke) +
                                                   p.rod_damping * (s_m_rate(i) - pk.stroke_rate));
       route(pb + kMotorPos, s_m(i));
@@ -934,6 +952,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     xdot->segment(kModalX(), nm) = eta_rate;
     xdot->segment(kModalX() + nm, nm) = acc.eta_ddot;
   }
+  xdot->segment(kTvcX(), num_integrals_) = integral_rate;
 
   // --- 10. Bending moments by the mode-displacement method ---
   if (nm > 0 && !load_stations_.empty()) {

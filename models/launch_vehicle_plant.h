@@ -32,12 +32,15 @@
 // | controller     | 21   | n_c    | 20   | n_c     | GNC realisations: pitch, yaw, roll |
 // | modal coord.   | 21+n_c | n    | 20+n_c | n     | sqrt(kg) m (mode.<name>.eta) |
 // | modal rates    | 21+n_c+n | n  | 20+n_c+n | n   | sqrt(kg) m/s (mode.<name>.eta_rate) |
+// | TVC integrals  | 21+n_c+2n | n_i | 20+n_c+2n | n_i | m s (pistonN.integral: integrated stroke error) |
 // The table is the single-nozzle vehicle's. With K nozzles the four nozzle
 // blocks (angle, rate, motor position, motor rate: 8 entries) repeat per
 // nozzle in the case's order, nozzle k's at x = 13 + 8k, dx = 12 + 8k, and
 // the controller starts at x = 13 + 8K, dx = 12 + 8K (K = 1: the table).
 // Tangent names of nozzle k carry its name: `core.nozzle.pitch`,
 // `core.piston1.motor_pos`, `booster3.piston2.motor_rate`, ...
+// n_i is the number of pistons whose TVC loop has integral action
+// (TvcLoopParams::integral_gain > 0), in nozzle and piston order.
 // n = 0 for the rigid vehicle (no [modes], or modal data without modes): one
 // code path, the rigid results bit for bit. Modes are the tracks of
 // models/modal_interpolation.h (named after the first flight condition, in
@@ -188,6 +191,14 @@ class LaunchVehiclePlant : public System {
   StateBlock modal_rates() const {
     return {kModalX() + num_modes_, num_modes_, kModalDx() + num_modes_, num_modes_};
   }
+  /// Integrated stroke errors of the TVC loops with integral action (empty
+  /// when every loop is proportional).
+  StateBlock tvc_integrals() const {
+    return {kTvcX(), num_integrals_, kTvcDx(), num_integrals_};
+  }
+  /// Offset in tvc_integrals() of piston i of nozzle k, -1 when its loop is
+  /// proportional.
+  int tvc_integral_index(int i, int k = 0) const { return integral_index_.at(static_cast<std::size_t>(2 * k + i)); }
 
   /// Number of nozzles K (1 for the single-nozzle vehicle).
   int num_nozzles() const { return static_cast<int>(assemblies_.size()); }
@@ -249,6 +260,8 @@ class LaunchVehiclePlant : public System {
   int CtrlDx() const { return 12 + 8 * num_nozzles(); }
   int kModalX() const { return CtrlX() + num_controller_; }
   int kModalDx() const { return CtrlDx() + num_controller_; }
+  int kTvcX() const { return kModalX() + 2 * num_modes_; }
+  int kTvcDx() const { return kModalDx() + 2 * num_modes_; }
   // Signal ids of the per-nozzle blocks (registration order; K = 1 gives
   // the single-nozzle vehicle's ids).
   int CmdSignal(int k, int piston) const;
@@ -266,6 +279,8 @@ class LaunchVehiclePlant : public System {
   Eigen::MatrixXd mixing_;
   Eigen::Matrix3d R_IL_;
   std::vector<double> motor_mass_;
+  std::vector<int> integral_index_;  // per piston (2k + i): offset in tvc_integrals(), -1 if none
+  int num_integrals_ = 0;
   SliceAerodynamics slice_aero_;
   int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;

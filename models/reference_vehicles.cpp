@@ -14,10 +14,12 @@ Table1D Tab(std::vector<double> x, std::vector<double> y) { return Table1D(std::
 }  // namespace
 
 TvcLoopParams DesignTvcLoop(double omega, double zeta, double mass, double load_stiffness,
-                            double load_damping) {
+                            double load_damping, bool integral) {
   TvcLoopParams loop;
-  loop.rate_gain = 2.0 * zeta * omega * mass - load_damping;
-  loop.position_gain = (mass * omega * omega - load_stiffness) / loop.rate_gain;
+  const double p = integral ? load_stiffness / (2.0 * zeta * omega * mass) : 0.0;
+  loop.rate_gain = mass * (2.0 * zeta * omega + p) - load_damping;
+  loop.position_gain = (mass * (omega * omega + 2.0 * zeta * omega * p) - load_stiffness) / loop.rate_gain;
+  loop.integral_gain = mass * omega * omega * p / loop.rate_gain;
   return loop;
 }
 

@@ -116,17 +116,31 @@ struct MotorParams {
   double force_limit = kInfinity; ///< |F_motor| limit (N)
 };
 
-/// TVC small loop of one actuator (cascaded position and rate loops):
-///   rate demand  v_d = sat_rate( position_gain * (sat_stroke(cmd) - pos) )
+/// TVC small loop of one actuator (cascaded position and rate loops, the
+/// position loop proportional-integral):
+///   stroke error e   = sat_stroke(cmd) - pos
+///   rate demand  v_d = sat_rate( position_gain * e + integral_gain * xi ),  xi' = e
 ///   motor force  F_motor = sat_force( rate_gain * (v_d - s_m') )
-/// where pos is the measured actuator stroke (`pistonN.pos`) and s_m' the
-/// motor-screw rate. With a rigid rod and the nozzle load reflected to the
-/// actuator (mass m_L = J_pivot / arm^2, stiffness k_L = K_pivot / arm^2) the
-/// closed loop is the second order
-///   (m_eq + m_L) s^2 + rate_gain s + (rate_gain position_gain + k_L).
+/// where pos is the measured actuator stroke (`pistonN.pos`), s_m' the
+/// motor-screw rate and xi the integrated stroke error (state
+/// `pistonN.integral`, present when integral_gain > 0; it is held while the
+/// rate demand or the motor force is at its limit and e would drive it
+/// further: conditional-integration anti-windup). With a rigid rod and the
+/// nozzle load reflected to the actuator (mass M = m_eq + m_L, m_L =
+/// J_pivot / arm^2, stiffness k_L = K_pivot / arm^2, damping c_L) the
+/// closed loop is
+///   M s^3 + (rate_gain + c_L) s^2 + (rate_gain position_gain + k_L) s
+///     + rate_gain integral_gain,
+/// and without the integral (integral_gain = 0) the second order
+///   M s^2 + (rate_gain + c_L) s + (rate_gain position_gain + k_L),
+/// whose static stroke error against the flexseal spring is
+/// k_L / (rate_gain position_gain + k_L) of the command (19 % for the
+/// shipped lift-off loop): the integral holds the commanded stroke.
+/// DesignTvcLoop (models/reference_vehicles.h) places the poles.
 struct TvcLoopParams {
   double position_gain = 0;  ///< rate demand per stroke error (1/s)
   double rate_gain = 0;      ///< motor force per rate error (N s/m)
+  double integral_gain = 0;  ///< rate demand per integrated stroke error (1/s^2); 0: proportional
   double rate_limit = kInfinity;    ///< |v_d| limit (m/s)
   double stroke_limit = kInfinity;  ///< |cmd| limit (m), stroke from neutral
 };

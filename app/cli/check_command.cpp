@@ -62,7 +62,9 @@ int RunCheck(const CheckOptions& opts) {
       const auto& p = n.pistons[static_cast<size_t>(i)];
       std::cout << "  " << pre << "piston" << i + 1 << "     length " << Fixed((p.attach - p.anchor).norm(), 3)
                 << " m, rod stiffness " << Sci(p.rod_stiffness) << " N/m, loop gains "
-                << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m\n";
+                << Fixed(p.loop.position_gain, 2) << " 1/s, " << Sci(p.loop.rate_gain) << " N s/m";
+      if (p.loop.integral_gain > 0) std::cout << ", integral " << Fixed(p.loop.integral_gain, 2) << " 1/s^2";
+      std::cout << "\n";
     }
   }
   if (!c.aero.slices.empty()) {

@@ -199,14 +199,15 @@ TEST(ModalGrid, LiftoffReportResolvesEveryPeak) {
     peaks += s.peaks;
     EXPECT_LT(s.worst_db, 0.1) << c.input << " -> " << c.output << " at " << s.at_hz << " Hz";
     if (c.output != "piston2.force") continue;
-    // The third bending mode's peak, 4.15 dB at 24.41 Hz (0.80 dB on the
-    // 400-point log grid alone).
+    // The third bending mode's peak, 6.07 dB at 24.41 Hz with the case's
+    // proportional-integral TVC loops (4.15 dB with the proportional loops of
+    // earlier releases, drawn at 0.80 dB by the 400-point log grid alone).
     double near = -INFINITY;
     for (std::size_t i = 0; i < c.freq_hz.size(); ++i)
       if (c.freq_hz[i] > 24.0 && c.freq_hz[i] < 24.8) near = std::max(near, c.mag_db[i]);
     const auto [f_peak, peak_db] = TruePeakDb(gain_db, 24.0, 24.8);
     EXPECT_NEAR(f_peak, 24.41, 0.01);
-    EXPECT_NEAR(peak_db, 4.15, 0.01);
+    EXPECT_NEAR(peak_db, 6.07, 0.01);
     EXPECT_LT(peak_db - near, 0.1);
   }
   EXPECT_GE(peaks, 6);

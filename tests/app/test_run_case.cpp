@@ -183,26 +183,25 @@ TEST(RunCase, LiftoffMainModelAndReportSections) {
   EXPECT_GT(r.model_evaluations, r.trim.evaluations + r.main.evaluations);
 }
 
-// Piston 1 steers yaw. Below the TVC bandwidth the screw holds the command
-// against the load: the motor force Kr Kp (cmd - x_m) balances the flexseal
-// reflected to the piston, k_L x_s with k_L = K_flex / arm^2, and the rod
-// compresses by k_L x_s / k_rod, so
-//     nozzle.yaw / piston1.cmd = 1 / (arm (1 + k_L / (Kr Kp) + k_L / k_rod))
-// = 0.598 rad/m for the case's numbers. The coupled vehicle adds small
-// static loads on the nozzle (the pendulum of its mass under the thrust
-// acceleration, the inertial reaction of the body's angular acceleration),
-// under 1 %: the test allows 1.5 %.
+// Piston 1 steers yaw. Below the TVC bandwidth the integral of the position
+// loop holds the commanded stroke (TvcLoopParams): the geometric stroke is
+// the command whatever the flexseal load and the rod's compression, so
+//     nozzle.yaw / piston1.cmd = 1 / arm = 0.7407 rad/m
+// and the static error is what is left at the lowest frequency of the case's
+// grid (0.01 Hz, far below the integral's 0.87 Hz pole): the test asks for
+// less than 0.1 % (1 % is the requirement). A proportional loop leaves
+// k_L / (Kr Kp + k_L) = 19 % of the stroke behind against the spring.
 TEST(RunCase, LiftoffBodeOfPiston1ToNozzleYawHasTheTvcLoopDcGain) {
   const VehicleCase& c = Liftoff();
   const PistonParams& p = c.pistons[0];
+  ASSERT_GT(p.loop.integral_gain, 0.0);
   const double arm = 1.35;  // attach point 1.35 m out along +y_B (case comment)
   const double k_l = c.nozzle.stiffness_yaw / (arm * arm);
-  const double dc =
-      1.0 / (arm * (1.0 + k_l / (p.loop.rate_gain * p.loop.position_gain) + k_l / p.rod_stiffness));
+  const double dc = 1.0 / arm;
   const BodeCurve& b = LiftoffRun().report.bode[0];
   ASSERT_EQ(b.input, "piston1.cmd");
   const double g0 = std::abs(b.response.front());
-  EXPECT_NEAR(g0, dc, 0.015 * dc);
+  EXPECT_NEAR(g0, dc, 1e-3 * dc);
   EXPECT_NEAR(b.phase_deg.front(), 0.0, 1.0);
   // Piston 2 (pitch) barely feels piston 1: the cross-coupling force is far
   // below piston 1's own load.
@@ -211,8 +210,11 @@ TEST(RunCase, LiftoffBodeOfPiston1ToNozzleYawHasTheTvcLoopDcGain) {
 }
 
 // GNC loops (pitch, yaw; symmetric vehicle: the same numbers) have their
-// rigid-body gain crossover (the first) near 0.45 Hz (the case's design
-// note: about 0.5 Hz) with a finite, positive phase margin, and a rigid-body
+// rigid-body gain crossover (the first) near 0.52 Hz, the case's design
+// note: |(kp + kd s) mu_c / s^2| = 1 at w^2 = (6.59 + sqrt(6.59^2 + 4 * 41.2)) / 2
+// with kp = 2, kd = 0.8 s, mu_c = 3.21 1/s^2 (w = 3.24 rad/s, 0.516 Hz;
+// the actuator holds the commanded angle, so it adds only its lag), with a
+// finite, positive phase margin, and a rigid-body
 // gain margin against a gain increase between 1 and 5 Hz; bending modes may
 // add crossings above. The actuator loops cross near 10 Hz.
 TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
@@ -221,7 +223,7 @@ TEST(RunCase, LiftoffMarginsAreFiniteAndPhysicallySensible) {
     const LoopMargins& m = Loop(r, ch).margins;
     EXPECT_EQ(Loop(r, ch).sign, -1.0);
     ASSERT_GE(m.gain_crossovers.size(), 1u) << m.note;
-    EXPECT_NEAR(m.gain_crossovers[0].freq_hz, 0.45, 0.05);
+    EXPECT_NEAR(m.gain_crossovers[0].freq_hz, 0.516, 0.03);
     for (const GainCrossover& g : m.gain_crossovers) {
       EXPECT_TRUE(std::isfinite(g.phase_margin_deg));
       EXPECT_GT(g.freq_hz, 0.01);
@@ -649,7 +651,8 @@ TEST(RunCase, HeavyLiftDiskMarginsOfTheThreeGncChannels) {
 TEST(RunCase, HeavyLiftTrimsEveryNozzleAndRoll) {
   const RunCaseResult& r = HeavyLiftRun();
   const int n = r.main.model.num_states();
-  EXPECT_EQ(n, 13 - 1 + 8 * 5 + 9 + 12);  // rigid body (tangent), 5 nozzles, 3 PD + low-pass controllers, 6 modes
+  // rigid body (tangent), 5 nozzles, 3 PD + low-pass controllers, 6 modes, 10 TVC integrals
+  EXPECT_EQ(n, 13 - 1 + 8 * 5 + 9 + 12 + 10);
   int trimmed = 0;
   for (const TrimResidual& res : r.trim.residuals) {
     if (!res.trimmed) {
@@ -665,8 +668,8 @@ TEST(RunCase, HeavyLiftTrimsEveryNozzleAndRoll) {
   EXPECT_EQ(r.main.model.input_names.front(), "core.piston1.cmd");
 }
 
-// The core's yaw actuator: the single nozzle's DC gain formula (its
-// flexseal, loop and rod) to 1.5 %; booster1's nozzle feels it only through
+// The core's yaw actuator holds the commanded stroke (integral action):
+// DC gain 1 / arm to 0.1 %; booster1's nozzle feels it only through
 // the vehicle's motion (far below); all five loops of the case have margins.
 TEST(RunCase, HeavyLiftBodesAndLoops) {
   const RunCaseResult& r = HeavyLiftRun();
@@ -674,13 +677,13 @@ TEST(RunCase, HeavyLiftBodesAndLoops) {
   const NozzleAssemblyParams& core = c.nozzles[0];
   const PistonParams& p = core.pistons[0];
   const double arm = 1.35;
-  const double k_l = core.nozzle.stiffness_yaw / (arm * arm);
-  const double dc = 1.0 / (arm * (1.0 + k_l / (p.loop.rate_gain * p.loop.position_gain) + k_l / p.rod_stiffness));
+  ASSERT_GT(p.loop.integral_gain, 0.0);
+  const double dc = 1.0 / arm;
   ASSERT_EQ(r.report.bode.size(), 3u);
   const BodeCurve& b = r.report.bode[0];
   EXPECT_EQ(b.input, "core.piston1.cmd");
   EXPECT_EQ(b.output, "core.nozzle.yaw");
-  EXPECT_NEAR(std::abs(b.response.front()), dc, 0.015 * dc);
+  EXPECT_NEAR(std::abs(b.response.front()), dc, 1e-3 * dc);
   const BodeCurve& x = r.report.bode[1];
   EXPECT_EQ(x.output, "booster1.nozzle.yaw");
   EXPECT_LT(std::abs(x.response.front()), 1e-2 * dc);
@@ -701,14 +704,14 @@ TEST(RunCase, HeavyLiftBodesAndLoops) {
   for (const std::string a : {"core.piston1.motor_cmd", "booster1.piston2.motor_cmd"})
     EXPECT_GE(Loop(r, a).margins.gain_crossovers.size(), 1u) << a;
   // The case's attitude controller meets the default CSI criteria: rigid
-  // phase margin about 40 deg (>= 30), bending modes stabilised, every GNC
+  // phase margin about 42 deg (>= 30), bending modes stabilised, every GNC
   // loop closed-loop stable.
   ASSERT_EQ(r.csi.size(), 3u);
   for (const CsiReport& csi : r.csi) {
     EXPECT_TRUE(csi.pass) << csi.input;
     EXPECT_TRUE(csi.closed_loop_stable) << csi.input;
   }
-  EXPECT_NEAR(Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].phase_margin_deg, 39.8, 1.0);
+  EXPECT_NEAR(Loop(r, "gnc.pitch_cmd").margins.gain_crossovers[0].phase_margin_deg, 42.4, 1.0);
 }
 
 TEST(RunCommand, HeavyLiftWritesTheOutputFolder) {

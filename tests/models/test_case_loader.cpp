@@ -189,17 +189,28 @@ TEST(CaseLoader, ShippedLiftoffCase) {
     const Eigen::Vector3d e = (p.attach - p.anchor).normalized();
     EXPECT_NEAR(((p.anchor - pivot) - (p.anchor - pivot).dot(e) * e).norm(), 1.35, 1e-12);
   }
-  // The TVC loop gains give the 6.4 Hz, damping 0.7 small loop of docs/references.md §3 with a
-  // rigid rod: (m_eq + m_L) s^2 + (rate_gain + c_L) s + rate_gain position_gain + k_L.
+  // The TVC loop gains give the 6.4 Hz, damping 0.7 small loop of
+  // docs/references.md §3 with a rigid rod and integral action:
+  //   M s^3 + (rate_gain + c_L) s^2 + (rate_gain position_gain + k_L) s + rate_gain integral_gain
+  // = M (s^2 + 2 zeta w s + w^2)(s + p), p on the command path's zero
+  // integral_gain / position_gain (stroke / cmd the pure second order).
   const auto& p = c.pistons[0];
   const double lead_gain = 2 * std::numbers::pi * p.motor.gear_ratio / p.motor.screw_lead;
   const double m_eq = p.motor.rotor_inertia * lead_gain * lead_gain;
   const double arm2 = 1.35 * 1.35;
   const double M = m_eq + 1400.0 / arm2;
   const double k_L = c.nozzle.stiffness_pitch / arm2, c_L = c.nozzle.damping_pitch / arm2;
-  const double omega = std::sqrt((p.loop.rate_gain * p.loop.position_gain + k_L) / M);
+  const double a2 = (p.loop.rate_gain + c_L) / M, a1 = (p.loop.rate_gain * p.loop.position_gain + k_L) / M,
+               a0 = p.loop.rate_gain * p.loop.integral_gain / M;
+  const double pole = p.loop.integral_gain / p.loop.position_gain;
+  // Deflate the real root -pole: s^2 + (a2 - pole) s + a0 / pole.
+  const double omega = std::sqrt(a0 / pole);
   EXPECT_NEAR(omega / (2 * std::numbers::pi), 6.4, 0.001);
-  EXPECT_NEAR((p.loop.rate_gain + c_L) / (2 * M * omega), 0.7, 0.0005);
+  EXPECT_NEAR((a2 - pole) / (2 * omega), 0.7, 0.0005);
+  // -pole is a root: the cubic's remainder is zero (relative to its terms).
+  EXPECT_NEAR((-pole * pole * pole + a2 * pole * pole - a1 * pole + a0) / a0, 0.0, 1e-4);
+  // and it is the spring's pole k_L / (2 zeta w M) = 5.449 1/s.
+  EXPECT_NEAR(pole, k_L / (2 * 0.7 * 2 * std::numbers::pi * 6.4 * M), 1e-3 * pole);
   // The off-nominal gust of the flexible-vehicle study: 9 m/s at 3500 m.
   ASSERT_TRUE(c.environment.wind.gust().has_value());
   EXPECT_NEAR(c.environment.wind.Speed(3500.0) - c.environment.wind.ProfileVelocityInertial(3500.0).norm(),

@@ -443,7 +443,10 @@ TEST(PistonGeometry, StrokeAgainstNozzleAngleAndCrossCoupling) {
 // The single-nozzle plant's state derivative and every signal, recorded (as
 // exact hex floats) from the plant before it was generalised to K nozzles, at
 // one perturbed state per case and formulation: the K-nozzle code must give
-// the single-nozzle vehicle's numbers bit for bit.
+// the single-nozzle vehicle's numbers bit for bit. The recordings predate
+// the integral action of the TVC loops: the test gives the cases back their
+// proportional loops of then (position gain 24.82 1/s, rate gain
+// 8.2226e4 N s/m, no integral), which must still reproduce them exactly.
 struct RecordedEvaluation {
   const char* case_name;
   bool dense;
@@ -628,6 +631,10 @@ TEST(LaunchVehiclePlant, SingleNozzleBitForBitAsBeforeTheKNozzleGeneralisation) 
   for (const RecordedEvaluation& rec : Recorded()) {
     VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + rec.case_name + ".toml");
     if (rec.dense) c.model.formulation = ModelParams::Formulation::kDense;
+    for (PistonParams& p : c.pistons) {
+      ASSERT_GT(p.loop.integral_gain, 0.0) << rec.case_name;  // the shipped cases now integrate
+      p.loop = {24.82, 8.2226e4, 0.0, p.loop.rate_limit, p.loop.stroke_limit};
+    }
     const LaunchVehiclePlant plant(c);
     Eigen::VectorXd dx(plant.num_tangent());
     const Eigen::VectorXd scale = plant.tangent_scale(plant.InitialState());

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <sys/wait.h>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include "linearize/linearize.h"
 #include "models/launch_vehicle_plant.h"
+#include "models/piston.h"
 #include "models/reference_vehicles.h"
 #include "models/simulation.h"
 #include "tests/utilities/scratch.h"
@@ -158,6 +160,59 @@ TEST(Simulation, LinearModelMatchesTheNonlinearPlantForASmallPistonStep) {
     const double err = (y_nl - y_lin.col(j)).cwiseAbs().maxCoeff();
     RecordProperty(outputs[j] + "_relative_error", std::to_string(err / peak));
     EXPECT_LT(err, 0.01 * peak) << outputs[j] << ": peak " << peak << ", max error " << err;
+  }
+}
+
+// The TVC small loop holds the commanded stroke against the flexseal spring
+// (integral action, TvcLoopParams): the nonlinear plant at lift-off, GNC
+// opened at gnc.piston_cmd, piston 1 commanded 10 mm (about 0.42 deg of
+// nozzle yaw) from t = 0. The stroke follows the step response of the
+// 6.4 Hz, damping 0.7 second order (85 % at 60 ms, 95 % at 72 ms: the
+// reference loop's 72 ms step) to 2 % of the command over the first 0.3 s,
+// and after 2 s (11 time constants of the integral's 5.45 1/s pole) it is
+// within 1 % of the command. The same poles without the integral
+// (DesignTvcLoop(..., false)) follow the same response scaled by its static
+// gain and settle 19 % short, k_L / (M w^2).
+TEST(Simulation, TvcLoopHoldsTheCommandedStroke) {
+  for (const bool integral : {true, false}) {
+    VehicleCase c = VegaLikeLiftoffCase();
+    const double arm = 1.35, m_l = 1400.0 / (arm * arm);
+    const double k_l = c.nozzle.stiffness_yaw / (arm * arm), c_l = c.nozzle.damping_yaw / (arm * arm);
+    const double mass = MotorEquivalentMass(c.pistons[0].motor) + m_l;
+    const double w = 2 * std::numbers::pi * 6.4;
+    for (PistonParams& p : c.pistons) {
+      const TvcLoopParams design = DesignTvcLoop(w, 0.7, mass, k_l, c_l, integral);
+      p.loop.position_gain = design.position_gain;
+      p.loop.rate_gain = design.rate_gain;
+      p.loop.integral_gain = design.integral_gain;
+    }
+    ASSERT_EQ(c.pistons[0].loop.integral_gain > 0, integral);
+    const LaunchVehiclePlant plant(c);
+    SignalInjection inj = SignalInjection::None(plant.signals());
+    for (int id : plant.signals().Resolve("gnc.piston_cmd")) inj.opened[id] = 1;
+    const double cmd = 0.010;
+    inj.opened_value(plant.signal("piston1.cmd")) = cmd;
+    SimulationOptions o;
+    o.t1 = 2.0;
+    o.step = 2e-4;
+    o.log_interval = 0.01;
+    o.log_signals = {"piston1.pos"};
+    o.injection = &inj;
+    const Eigen::VectorXd pos = Simulate(plant, plant.InitialState(), o).series("piston1.pos");
+    const double error = (cmd - pos(pos.size() - 1)) / cmd;
+    RecordProperty(integral ? "static_error_pi" : "static_error_p", std::to_string(error));
+    const double gain = integral ? 1.0 : 1.0 - k_l / (mass * w * w);
+    const double zeta = 0.7, wd = w * std::sqrt(1 - zeta * zeta);
+    for (int k = 0; k <= 30; ++k) {
+      const double t = 0.01 * k;
+      const double y = 1 - std::exp(-zeta * w * t) * (std::cos(wd * t) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * t));
+      EXPECT_NEAR(pos(k), gain * y * cmd, 0.02 * cmd) << (integral ? "PI" : "P") << " at t = " << t << " s";
+    }
+    if (integral) {
+      EXPECT_LT(std::abs(error), 0.01);
+    } else {
+      EXPECT_NEAR(error, k_l / (mass * w * w), 0.01);
+    }
   }
 }
 
