@@ -1,5 +1,7 @@
 #include "app/plots.h"
 
+#include "analysis/sensitivity.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -952,9 +954,51 @@ PlotResult PlotReport(const AnalysisReport& report, const std::filesystem::path&
                                           FileSafe(loop.margins.output)),
                               opt, loop.nichols_zones, loop.nichols_marks));
   }
+  for (const auto& loop : report.loops) {
+    if (loop.loop_response.response.empty()) continue;
+    const std::string title =
+        "Sensitivity: " + DescribeLoop(loop) + (loop.model_name.empty() ? suffix : " (" + loop.model_name + ")");
+    result.Append(PlotSensitivity(loop.loop_response, title,
+                                  unique_stem("sensitivity_" + FileSafe(loop.margins.input) + "_" +
+                                              FileSafe(loop.margins.output)),
+                                  opt));
+  }
   if (!report.eigen.empty())
     result.Append(PlotPoleMap(report.eigen, "Poles" + suffix, unique_stem("poles"), opt));
   return result;
+}
+
+PlotResult PlotSensitivity(const BodeCurve& loop, const std::string& title, const std::filesystem::path& stem,
+                           const PlotOptions& options) {
+  const LoopSensitivity st = ComputeLoopSensitivity(loop);
+  std::ostringstream data;
+  data.precision(10);
+  data << "$st << EOD\n";
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t i = 0; i < st.freq_hz.size(); ++i) {
+    if (!(Finite(st.freq_hz[i]) && st.freq_hz[i] > 0 && Finite(st.s_db[i]) && Finite(st.t_db[i]))) continue;
+    data << st.freq_hz[i] << " " << st.s_db[i] << " " << st.t_db[i] << "\n";
+    lo = std::min({lo, st.s_db[i], st.t_db[i]});
+    hi = std::max({hi, st.s_db[i], st.t_db[i]});
+  }
+  data << "EOD\n";
+  if (!(hi >= lo)) {
+    PlotResult r;
+    r.warnings.push_back(title + ": no finite point, not drawn");
+    return r;
+  }
+  // The lower end at most 80 dB below the peak (T rolls off without bound).
+  const double ymax = 10.0 * std::ceil((hi + 3.0) / 10.0), ymin = std::max(10.0 * std::floor(lo / 10.0), ymax - 100.0);
+  std::ostringstream gp;
+  gp << "set title " << GnuplotQuote(title) << " noenhanced\nset logscale x\nset grid\n"
+     << "set xlabel 'frequency (Hz)'\nset ylabel 'magnitude (dB)'\nset key bottom right noenhanced\n"
+     << "set yrange [" << ymin << ":" << ymax << "]\n"
+     << "set label 1 " << GnuplotQuote("Ms " + Fixed(st.s_peak.peak_db, 2) + " dB @ " + FormatHz(st.s_peak.freq_hz))
+     << " at " << st.s_peak.freq_hz << "," << st.s_peak.peak_db << " offset 1,1 front\n"
+     << "plot $st using 1:2 with lines lw 2 lc rgb '#1f77b4' title '|S| = |1/(1 + L)|', "
+        "$st using 1:3 with lines lw 2 dt 2 lc rgb '#d62728' title '|T| = |L/(1 + L)|', "
+        "'+' using (" << st.s_peak.freq_hz << "):(" << st.s_peak.peak_db << ") every ::0::0 with points pt 7 ps 1.2 lc rgb '#1f77b4' notitle\n";
+  return RunGnuplotScript(data.str(), gp.str(), stem, options);
 }
 
 }  // namespace lvlin

@@ -124,12 +124,18 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
 PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options = {});
 
+/// |S| and |T| of the loop whose L(j 2 pi f) is `loop` (analysis/sensitivity.h)
+/// in dB against frequency in Hz, the peak Ms marked and labelled.
+PlotResult PlotSensitivity(const BodeCurve& loop, const std::string& title, const std::filesystem::path& stem,
+                           const PlotOptions& options = {});
+
 /// The standard figures of a report, written into `dir` (which must exist):
 ///   bode_<input>_<output>      one Bode figure per pair of report.bode, gain in
 ///                              the pair's unit (from report.model's units);
 ///                              none for a pair below the round-off level
 ///                              (BelowRoundOff; report.md lists it as zero)
 ///   nichols_<input>_<output>   one Nichols chart per loop (report.loops)
+///   sensitivity_<input>_<output>  |S| and |T| of each loop
 ///   poles                      the pole map of report.eigen
 /// Signal names are kept in file names except characters outside
 /// [A-Za-z0-9._-], which become '_'. When gnuplot is absent the result holds

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "analysis/sensitivity.h"
 #include "lib/format_number.h"
 #include "lib/version.h"
 
@@ -138,6 +139,11 @@ json MarginsJson(const LoopAnalysis& loop) {
     d["note"] = loop.disk->note;
     j["disk_margin"] = d;
   }
+  if (!loop.loop_response.response.empty()) {
+    const LoopSensitivity st = ComputeLoopSensitivity(loop.loop_response);
+    j["sensitivity"] = {{"s_peak_db", st.s_peak.peak_db}, {"s_peak_hz", st.s_peak.freq_hz},
+                        {"t_peak_db", st.t_peak.peak_db}, {"t_peak_hz", st.t_peak.freq_hz}};
+  }
   return j;
 }
 
@@ -235,6 +241,14 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
     md << "- Disk margin (skew " << G(d.skew) << "): "
        << (d.status == DiskMarginStatus::kComputed ? DiskMarginText(d.margin) : ToString(d.status)) << "."
        << (d.note.empty() ? "" : " " + d.note) << "\n";
+  }
+  if (!loop.loop_response.response.empty()) {
+    const LoopSensitivity st = ComputeLoopSensitivity(loop.loop_response);
+    const SensitivityMarginBounds b = MarginBoundsFromPeak(std::pow(10.0, st.s_peak.peak_db / 20.0));
+    md << "- Sensitivity S = 1/(1 + L): peak " << F(st.s_peak.peak_db, 2) << " dB at " << G(st.s_peak.freq_hz)
+       << " Hz (so gain margins at least " << F(b.gain_reduction_db, 2) << " / +" << F(b.gain_increase_db, 2)
+       << " dB and phase margin at least " << F(b.phase_deg, 1) << " deg); complementary T = L/(1 + L): peak "
+       << F(st.t_peak.peak_db, 2) << " dB at " << G(st.t_peak.freq_hz) << " Hz.\n";
   }
   if (!m.note.empty()) md << "- Note: " << m.note << "\n";
   const std::string band = G(grid.fmin_hz) + " to " + G(grid.fmax_hz) + " Hz";

@@ -12,6 +12,7 @@
 #include "analysis/csi.h"
 #include "analysis/disk_margins.h"
 #include "app/case_criteria.h"
+#include "app/closed_loop_plots.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -569,7 +570,24 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
 
 }
 
-// Step 6: the report sections of the trim point, residuals and models.
+// Step 6: the closed-loop time responses (GNC and TVC closed), linear
+// against the nonlinear small step.
+void ClosedLoopStep(const LaunchVehiclePlant& plant, const RunCaseOptions& options, RunCaseResult& out) {
+  if (!options.closed_loop_responses) return;
+  const LinearizationRequest request = ClosedLoopRequest(plant, out.trim.point);
+  if (request.inputs.empty()) return;
+  out.closed_loop = ComputeClosedLoopResponses(plant, out.trim.point, request, options.closed_loop,
+                                               CaseLinearizeOptions(plant.vehicle(), options));
+  out.model_evaluations += out.closed_loop.evaluations;
+  ReportSection s;
+  s.name = "closed_loop";
+  s.title = "Closed-loop responses";
+  s.json = ClosedLoopJson(out.closed_loop);
+  s.markdown = ClosedLoopMarkdown(out.closed_loop);
+  out.report.sections.push_back(std::move(s));
+}
+
+// Step 7: the report sections of the trim point, residuals and models.
 void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoint& ref,
                                   const RunCaseOptions& options, RunCaseResult& out) {
   const AnalysisRequest& a = vehicle.analysis;
@@ -699,6 +717,7 @@ RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint&
   margin_options.threads = options.threads;
   AnalyzeStep(vehicle, response_options, margin_options, options.disk_margins, out);
   CsiStep(vehicle, response_options, margin_options, options, out);
+  ClosedLoopStep(plant, options, out);
   TrimAndLinearizationSections(vehicle, ref, options, out);
   return out;
 }
@@ -716,7 +735,8 @@ std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesy
     ExportLinearModel(l.taylor.model, out.staging() / ("model_" + SafeName(l.spec.name)));
   AnalysisReport& rep = result.report;
   if (options.plots) {
-    const PlotResult plots = PlotReport(rep, out.staging());
+    PlotResult plots = PlotReport(rep, out.staging());
+    if (plots.files.size() || plots.warnings.empty()) plots.Append(PlotClosedLoopResponses(result.closed_loop, out.staging()));
     for (const auto& f : plots.files) rep.plots.push_back(f.filename().string());
     rep.warnings.insert(rep.warnings.end(), plots.warnings.begin(), plots.warnings.end());
   }

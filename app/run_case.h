@@ -37,6 +37,12 @@
 //      mode.<plane>N), the rigid-body and aerodynamic margins, against the
 //      optional [criteria] section (lvlin defaults otherwise); report
 //      section "csi".
+//   7. Closed-loop responses (RunCaseOptions::closed_loop_responses, on in
+//      `lvlin run`): the model with every loop closed from the attitude
+//      commands and the wind inputs, its step and impulse responses, and the
+//      nonlinear model's small-step response from the trim point beside the
+//      linear step (app/closed_loop_response.h); report section
+//      "closed_loop", figures step_<input> and impulse_<input>.
 //
 // Errors: InputError for a bad case or request (unknown signal names with
 // their location), a trim that does not converge (remaining residuals
@@ -50,6 +56,7 @@
 #include "analysis/csi.h"
 #include "analysis/eigen_decomposition.h"
 #include "analysis/disk_margins.h"
+#include "app/closed_loop_response.h"
 #include "app/report.h"
 #include "lib/linear_model.h"
 #include "linearize/linearize.h"
@@ -76,6 +83,12 @@ struct RunCaseOptions {
   /// linearisations; about 70 % more CPU time on the lift-off case). The
   /// campaigns, whose tables hold only the loop verdicts, turn them off.
   bool disk_margins = true;
+  /// Step 6's closed-loop step and impulse responses, linear against the
+  /// nonlinear small step (app/closed_loop_response.h; a few seconds of
+  /// simulation per input). Off by default; `lvlin run` turns it on, the
+  /// campaigns leave it off.
+  bool closed_loop_responses = false;
+  ClosedLoopResponseOptions closed_loop;
 };
 
 class LaunchVehiclePlant;
@@ -119,6 +132,9 @@ struct RunCaseResult {
   std::vector<LinearizedLoop> loops;
   std::vector<LinearizedLoopSet> loop_sets;  ///< simultaneous disk margins (report section "disk_margins")
   std::vector<CsiReport> csi;  ///< CSI check of each GNC loop (gnc.*), criteria from [criteria]
+  /// Closed-loop time responses (RunCaseOptions::closed_loop_responses;
+  /// empty otherwise or with the GNC disabled).
+  ClosedLoopResponses closed_loop;
   AnalysisReport report;     ///< everything but plots
   long model_evaluations = 0;  ///< trim + every linearisation
 };

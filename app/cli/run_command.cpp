@@ -42,6 +42,7 @@ int Run(const RunOptions& opt) {
   RunCaseOptions ro;
   ro.criteria = case_file.criteria;
   ro.plots = !opt.no_plots;
+  ro.closed_loop_responses = true;
   RunCaseResult result = RunCase(vehicle, ro);
   const std::vector<std::string> warnings = WriteRunOutput(result, opt.out, ro);
   const double seconds =

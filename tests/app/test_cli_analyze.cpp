@@ -117,7 +117,7 @@ TEST(CliAnalyze, ExampleLoopMarginsMatchTheClosedForm) {
       drawn += finite;
     }
     EXPECT_GE(drawn, 8u);
-    EXPECT_EQ(j["plots"].size(), 2 * drawn + 4);
+    EXPECT_EQ(j["plots"].size(), 2 * drawn + 6);  // + nichols, sensitivity, poles (png and svg)
   }
   // Only the output folder is left in the working folder.
   std::vector<std::string> left;

@@ -300,8 +300,9 @@ TEST_F(PlotsTest, ReportFiguresAreNamedAfterSignals) {
   EXPECT_EQ(names, (std::vector<std::string>{
                        "bode_actuator.cmd_gnc.feedback.png", "bode_actuator.cmd_gnc.feedback.svg",
                        "bode_actuator.cmd_body_pitch.png", "bode_actuator.cmd_body_pitch.svg",
-                       "nichols_actuator.cmd_gnc.feedback.png",
-                       "nichols_actuator.cmd_gnc.feedback.svg", "poles.png", "poles.svg"}));
+                       "nichols_actuator.cmd_gnc.feedback.png", "nichols_actuator.cmd_gnc.feedback.svg",
+                       "sensitivity_actuator.cmd_gnc.feedback.png", "sensitivity_actuator.cmd_gnc.feedback.svg",
+                       "poles.png", "poles.svg"}));
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 
 #include "app/case_file.h"
 #include "app/run_case.h"
+#include "analysis/sensitivity.h"
 #include "tests/utilities/run_lvlin.h"
 #include "lib/errors.h"
 #include "lib/model_io.h"
@@ -136,6 +137,71 @@ TEST(RunCase, ClampedNozzleHasNoFreeAngleOrRate) {
       EXPECT_NEAR(m.A(state("body.rate.q"), state("nozzle.pitch")), -4.109, 0.01 * 4.109);
       EXPECT_NEAR(m.A(state("body.rate.r"), state("nozzle.yaw")), -4.109, 0.01 * 4.109);
     }
+  }
+}
+
+// Closed-loop responses (app/closed_loop_response.h) at max q: the linear
+// model's unit step of each attitude command against the nonlinear model's
+// 1e-4 rad step from the trim point, over 3 s; on-axis outputs within 2 %
+// (the measured differences are 0.2 to 0.7 %: the frozen-time model against
+// a flight whose mass and thrust change), the wind within 20 % (the
+// vehicle's speed and dynamic pressure drift over the window). At lift-off
+// (q = 0) the wind inputs and aerodynamic angles are left out.
+TEST(RunCase, ClosedLoopStepMatchesTheNonlinearSmallStep) {
+  RunCaseOptions o;
+  o.closed_loop_responses = true;
+  o.disk_margins = false;
+  const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/maxq.toml"), o);
+  const ClosedLoopResponses& cl = r.closed_loop;
+  ASSERT_EQ(cl.inputs.size(), 4u);
+  EXPECT_TRUE(cl.request.openings.empty());
+  const auto output = [&](const std::string& name) {
+    const auto& n = cl.taylor.model.output_names;
+    return static_cast<std::size_t>(std::find(n.begin(), n.end(), name) - n.begin());
+  };
+  for (const ClosedLoopInputResponse& in : cl.inputs) {
+    ASSERT_EQ(in.relative_difference.size(), 6u) << in.input;
+    EXPECT_EQ(in.step.time.size(), 301u);
+    if (in.input == "gnc.pitch_ref" || in.input == "gnc.yaw_ref") {
+      const std::string axis = in.input == "gnc.pitch_ref" ? "pitch" : "yaw";
+      for (const std::string& out : {"body." + axis, "nozzle." + axis})
+        EXPECT_LT(in.relative_difference[output(out)], 0.02) << in.input << " -> " << out;
+      // The attitude follows its command with the PD loop's overshoot.
+      const Eigen::Index body = static_cast<Eigen::Index>(output("body." + axis));
+      EXPECT_GT(in.step.outputs.col(body).maxCoeff(), 1.2);
+      EXPECT_LT(in.step.outputs.col(body).maxCoeff(), 1.7);
+    } else {
+      for (std::size_t j = 0; j < in.relative_difference.size(); ++j)
+        EXPECT_LT(in.relative_difference[j], 0.2) << in.input << " -> " << cl.taylor.model.output_names[j];
+    }
+  }
+  const ReportSection* section = nullptr;
+  for (const ReportSection& sec : r.report.sections)
+    if (sec.name == "closed_loop") section = &sec;
+  ASSERT_NE(section, nullptr);
+  EXPECT_EQ(section->json["inputs"].size(), 4u);
+
+  const LaunchVehiclePlant liftoff(Liftoff());
+  const LinearizationRequest lo = ClosedLoopRequest(liftoff, LiftoffRun().trim.point);
+  EXPECT_EQ(lo.inputs, (std::vector<std::string>{"gnc.pitch_ref", "gnc.yaw_ref"}));
+  EXPECT_EQ(lo.outputs.size(), 4u);
+}
+
+// The sensitivity peak of every loop bounds its classical margins
+// (analysis/sensitivity.h): gain margins at least Ms/(Ms-1) up and
+// Ms/(Ms+1) down, phase margin at least 2 asin(1/(2 Ms)); the grid's peak
+// is at most the true one, hence the small allowance.
+TEST(RunCase, SensitivityPeakBoundsTheClassicalMargins) {
+  for (const LoopAnalysis& l : LiftoffRun().report.loops) {
+    const LoopSensitivity st = ComputeLoopSensitivity(l.loop_response);
+    const SensitivityMarginBounds b = MarginBoundsFromPeak(std::pow(10.0, st.s_peak.peak_db / 20.0));
+    for (const PhaseCrossover& p : l.margins.phase_crossovers) {
+      if (p.gain_margin_db > 0) EXPECT_GE(p.gain_margin_db, b.gain_increase_db - 0.05) << l.margins.input;
+      else EXPECT_LE(p.gain_margin_db, b.gain_reduction_db + 0.05) << l.margins.input;
+    }
+    for (const GainCrossover& g : l.margins.gain_crossovers)
+      EXPECT_GE(std::abs(g.phase_margin_deg), b.phase_deg - 0.2) << l.margins.input;
+    EXPECT_GT(st.s_peak.peak_db, 0.0) << l.margins.input;  // every loop crosses over
   }
 }
 
