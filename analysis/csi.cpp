@@ -267,7 +267,7 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
   if (!rep.closed_loop_stable)
     rep.violations.push_back("closed loop not stable: " + std::to_string(rep.margins.closed_loop_unstable_poles) +
                              " poles in the right half plane, " +
-                             std::to_string(rep.margins.closed_loop_imaginary_axis_poles) + " on the imaginary axis");
+                             std::to_string(rep.margins.closed_loop_imaginary_axis_poles) + " within round-off of the imaginary axis");
   rep.pass = rep.violations.empty();
   return rep;
 }

@@ -11,6 +11,7 @@
 
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
+#include "analysis/pole_classification.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
 
@@ -28,17 +29,11 @@ std::string Name(const std::vector<std::string>& names, int k, const char* prefi
   return prefix + std::to_string(k + 1);
 }
 
-// Unstable closed-loop poles as the margins count them: Re > 1e-9 |l| +
-// 4 sqrt(eps ||A||_1), poles with |l| < slow_limit set apart.
-int UnstablePoles(const Eigen::MatrixXd& a, const Eigen::VectorXcd& poles, double slow_limit) {
-  const double norm = a.rows() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
-  const double absolute = 4.0 * std::sqrt(kEps * std::max(norm, 1e-300));
-  int count = 0;
-  for (const cd& l : poles) {
-    if (std::abs(l) < slow_limit) continue;
-    if (l.real() > 1e-9 * std::abs(l) + absolute) ++count;
-  }
-  return count;
+// Unstable closed-loop poles as the margins count them (clearly right of
+// the axis, analysis/pole_classification.h), poles with |l| < slow_limit set
+// apart.
+int UnstablePoles(const PoleClassification& poles, double slow_limit) {
+  return poles.Count(PoleSide::kUnstable, slow_limit);
 }
 
 int SlowPoles(const Eigen::VectorXcd& poles, double slow_limit) {
@@ -301,10 +296,10 @@ void RequireValid(const DiskMarginOptions& options, const char* where) {
 
 // The grid of step 2: the margins' grid densified around the open- and the
 // closed-loop eigenvalues.
-MarginSearchGrid DiskGrid(const Eigen::MatrixXd& a, const Eigen::VectorXcd& open_loop,
-                          const Eigen::VectorXcd& closed_loop, double bc, const MarginOptions& search) {
-  Eigen::VectorXcd both(open_loop.size() + closed_loop.size());
-  both << open_loop, closed_loop;
+MarginSearchGrid DiskGrid(const Eigen::MatrixXd& a, const PoleClassification& open_loop,
+                          const PoleClassification& closed_loop, double bc, const MarginOptions& search) {
+  std::vector<ClassifiedPole> both = open_loop.poles;
+  both.insert(both.end(), closed_loop.poles.begin(), closed_loop.poles.end());
   return MakeMarginSearchGrid(a, both, bc, search);
 }
 
@@ -381,9 +376,10 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   siso.output_names = {res.output};
   // Step 1: the nominal closed loop (CloseLoops throws if not well posed).
   const LinearModel closed = CloseLoops(siso, {0}, {0}, sign);
-  const Eigen::VectorXcd ol = ComputeEigenvalues(siso.A), cl = ComputeEigenvalues(closed.A);
+  const PoleClassification olc = ClassifyPoles(siso.A), clc = ClassifyPoles(closed.A);
+  const Eigen::VectorXcd ol = olc.Values(), cl = clc.Values();
   const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
-  res.closed_loop_unstable_poles = UnstablePoles(closed.A, cl, slow_limit);
+  res.closed_loop_unstable_poles = UnstablePoles(clc, slow_limit);
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;
     res.margin = Unstable();
@@ -403,7 +399,7 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
       return std::numeric_limits<double>::quiet_NaN();  // a pole of L on the axis
     }
   };
-  const MarginSearchGrid grid = DiskGrid(siso.A, ol, cl, siso.B.norm() * siso.C.norm(), opt.search);
+  const MarginSearchGrid grid = DiskGrid(siso.A, olc, clc, siso.B.norm() * siso.C.norm(), opt.search);
   const bool slow = SlowPoles(ol, slow_limit) + SlowPoles(cl, slow_limit) > 0;
   const Peak peak = FindPeak(f, grid.freq_rad_s, !slow, opt);
   res.margin = DiskMarginFromAlpha(peak.value > 0 ? 1.0 / peak.value : kInf, opt.skew);
@@ -457,9 +453,10 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   std::vector<int> all(k);
   for (int i = 0; i < k; ++i) all[i] = i;
   const LinearModel closed = CloseLoops(sub, all, all, sign);
-  const Eigen::VectorXcd ol = ComputeEigenvalues(sub.A), cl = ComputeEigenvalues(closed.A);
+  const PoleClassification olc = ClassifyPoles(sub.A), clc = ClassifyPoles(closed.A);
+  const Eigen::VectorXcd ol = olc.Values(), cl = clc.Values();
   const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
-  res.closed_loop_unstable_poles = UnstablePoles(closed.A, cl, slow_limit);
+  res.closed_loop_unstable_poles = UnstablePoles(clc, slow_limit);
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;
     res.simultaneous = Unstable();
@@ -490,7 +487,7 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
     cache.emplace(w, m);
     return m.size() > 0;
   };
-  const MarginSearchGrid grid = DiskGrid(sub.A, ol, cl, sub.B.norm() * sub.C.norm(), opt.search);
+  const MarginSearchGrid grid = DiskGrid(sub.A, olc, clc, sub.B.norm() * sub.C.norm(), opt.search);
   const bool slow = SlowPoles(ol, slow_limit) + SlowPoles(cl, slow_limit) > 0;
   const auto mu = [&](double w) {
     Eigen::MatrixXcd m;

@@ -137,7 +137,7 @@ struct LoopDiskMargin {
   /// The peak sits at an end of the searched band (the margin may be smaller
   /// outside it); `note` says which.
   bool peak_at_band_end = false;
-  int closed_loop_unstable_poles = 0;  ///< Re > 0, slow poles set apart
+  int closed_loop_unstable_poles = 0;  ///< clearly right of the axis (analysis/pole_classification.h), slow poles set apart
   std::string note;
   long evaluations = 0;  ///< evaluations of L(jw)
 };

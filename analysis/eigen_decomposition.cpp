@@ -15,6 +15,13 @@ extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, doubl
                        const int* ldvr, double* work, const int* lwork, int* info, std::size_t,
                        std::size_t);
 
+extern "C" void dgeevx_(const char* balanc, const char* jobvl, const char* jobvr, const char* sense,
+                        const int* n, double* a, const int* lda, double* wr, double* wi, double* vl,
+                        const int* ldvl, double* vr, const int* ldvr, int* ilo, int* ihi,
+                        double* scale, double* abnrm, double* rconde, double* rcondv, double* work,
+                        const int* lwork, int* iwork, int* info, std::size_t, std::size_t,
+                        std::size_t, std::size_t);
+
 namespace lvlin {
 
 namespace {
@@ -29,43 +36,76 @@ void CheckInput(const Eigen::MatrixXd& a, const char* who) {
   if (!a.allFinite()) throw std::invalid_argument(std::string(who) + ": A holds NaN or Inf");
 }
 
-// Step 1: dgeev on a copy of a. vl, vr are filled only when `vectors`.
+// Step 1: LAPACK on a copy of a.
 struct RawEigen {
   std::vector<double> wr, wi;
   Eigen::MatrixXd vl, vr;
+  std::vector<double> rconde;  // filled by RunDgeevx
+  double abnrm = 0.0;          // filled by RunDgeevx
 };
 
-RawEigen RunDgeev(const Eigen::MatrixXd& a_in, bool vectors, const char* who) {
+void CheckInfo(int info, const char* routine, const char* who) {
+  if (info > 0) {
+    throw std::runtime_error(std::string(who) + ": the QR algorithm did not converge (LAPACK " +
+                             routine + " info " + std::to_string(info) + ")");
+  }
+  if (info < 0) {
+    throw std::logic_error(std::string(who) + ": LAPACK " + routine + " argument " +
+                           std::to_string(-info) + " is invalid");
+  }
+}
+
+// Eigenvalues only: dgeev without vectors (about half the time of dgeevx).
+RawEigen RunDgeev(const Eigen::MatrixXd& a_in, const char* who) {
   const int n = static_cast<int>(a_in.rows());
   RawEigen out;
   out.wr.resize(n);
   out.wi.resize(n);
   Eigen::MatrixXd a = a_in;
-  const char job = vectors ? 'V' : 'N';
-  if (vectors) {
-    out.vl.resize(n, n);
-    out.vr.resize(n, n);
-  }
-  const int ldv = vectors ? n : 1;
+  const char job = 'N';
+  const int ldv = 1;
   double dummy = 0.0;
-  double* vl = vectors ? out.vl.data() : &dummy;
-  double* vr = vectors ? out.vr.data() : &dummy;
   int info = 0, lwork = -1;
   double query = 0.0;
-  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), vl, &ldv, vr, &ldv, &query,
-         &lwork, &info, 1, 1);
+  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), &dummy, &ldv, &dummy, &ldv,
+         &query, &lwork, &info, 1, 1);
   lwork = std::max(static_cast<int>(query), std::max(1, 4 * n));
   std::vector<double> work(static_cast<std::size_t>(lwork));
-  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), vl, &ldv, vr, &ldv,
+  dgeev_(&job, &job, &n, a.data(), &n, out.wr.data(), out.wi.data(), &dummy, &ldv, &dummy, &ldv,
          work.data(), &lwork, &info, 1, 1);
-  if (info > 0) {
-    throw std::runtime_error(std::string(who) + ": the QR algorithm did not converge (LAPACK dgeev info " +
-                             std::to_string(info) + ")");
-  }
-  if (info < 0) {
-    throw std::logic_error(std::string(who) + ": LAPACK dgeev argument " + std::to_string(-info) +
-                           " is invalid");
-  }
+  CheckInfo(info, "dgeev", who);
+  return out;
+}
+
+// Step 1 with the eigenvalue conditions: dgeevx with balancing (permutation
+// and scaling, balanc = 'B', as dgeev does) and sense = 'E' (the reciprocal
+// condition number of every eigenvalue of the balanced matrix, which needs
+// both sets of eigenvectors). The vectors are of `a_in` (back-transformed).
+RawEigen RunDgeevx(const Eigen::MatrixXd& a_in, const char* who) {
+  const int n = static_cast<int>(a_in.rows());
+  RawEigen out;
+  out.wr.resize(n);
+  out.wi.resize(n);
+  out.rconde.resize(n);
+  out.vl.resize(n, n);
+  out.vr.resize(n, n);
+  Eigen::MatrixXd a = a_in;
+  std::vector<double> scale(n), rcondv(n);
+  std::vector<int> iwork(static_cast<std::size_t>(std::max(1, 2 * n - 2)));
+  int ilo = 0, ihi = 0, info = 0, lwork = -1;
+  double query = 0.0;
+  const char balanc = 'B', job = 'V', sense = 'E';
+  auto call = [&](double* work) {
+    dgeevx_(&balanc, &job, &job, &sense, &n, a.data(), &n, out.wr.data(), out.wi.data(),
+            out.vl.data(), &n, out.vr.data(), &n, &ilo, &ihi, scale.data(), &out.abnrm,
+            out.rconde.data(), rcondv.data(), work, &lwork, iwork.data(), &info, 1, 1, 1, 1);
+  };
+  call(&query);
+  CheckInfo(info, "dgeevx", who);
+  lwork = std::max(static_cast<int>(query), std::max(1, 3 * n));
+  std::vector<double> work(static_cast<std::size_t>(lwork));
+  call(work.data());
+  CheckInfo(info, "dgeevx", who);
   return out;
 }
 
@@ -115,9 +155,11 @@ EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a) {
   if (n == 0) return eig;
 
   // Step 1: eigenvalues, right and left eigenvectors (LAPACK).
-  const RawEigen raw = RunDgeev(a, /*vectors=*/true, kWho);
+  const RawEigen raw = RunDgeevx(a, kWho);
   eig.values.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) eig.values(i) = cd(raw.wr[i], raw.wi[i]);
+  eig.value_rcond = Eigen::Map<const Eigen::VectorXd>(raw.rconde.data(), n);
+  eig.balanced_norm_1 = raw.abnrm;
   eig.right = ComplexVectors(raw.vr, raw.wi);
   const Eigen::MatrixXcd u = ComplexVectors(raw.vl, raw.wi);
 
@@ -157,9 +199,24 @@ Eigen::VectorXcd ComputeEigenvalues(const Eigen::MatrixXd& a) {
   const Eigen::Index n = a.rows();
   Eigen::VectorXcd values(n);
   if (n == 0) return values;
-  const RawEigen raw = RunDgeev(a, /*vectors=*/false, kWho);
+  const RawEigen raw = RunDgeev(a, kWho);
   for (Eigen::Index i = 0; i < n; ++i) values(i) = cd(raw.wr[i], raw.wi[i]);
   return values;
+}
+
+EigenvalueConditions ComputeEigenvalueConditions(const Eigen::MatrixXd& a) {
+  constexpr const char* kWho = "ComputeEigenvalueConditions";
+  CheckInput(a, kWho);
+  const Eigen::Index n = a.rows();
+  EigenvalueConditions out;
+  out.values.resize(n);
+  out.rcond.resize(n);
+  if (n == 0) return out;
+  const RawEigen raw = RunDgeevx(a, kWho);
+  for (Eigen::Index i = 0; i < n; ++i) out.values(i) = cd(raw.wr[i], raw.wi[i]);
+  out.rcond = Eigen::Map<const Eigen::VectorXd>(raw.rconde.data(), n);
+  out.balanced_norm_1 = raw.abnrm;
+  return out;
 }
 
 void CheckEigenDecompositionOf(const Eigen::MatrixXd& a, const EigenDecomposition& eig,

@@ -25,6 +25,12 @@
 // estimate can exceed the exact rcond; deciding by it keeps the defective
 // verdict, and so the participation fallback, of the former Eigen path.)
 //
+// The eigenvalues and vectors come from LAPACK dgeevx with balanc = 'B' and
+// sense = 'E' (the same balancing and QR iteration as dgeev), which also
+// returns the reciprocal condition number s_i of every eigenvalue of the
+// balanced matrix and that matrix's 1-norm: the inputs of the pole
+// classification (analysis/pole_classification.h).
+//
 // Eigenvalues come in LAPACK's order: a complex-conjugate pair is adjacent,
 // positive imaginary part first, with exactly equal real parts and opposite
 // imaginary parts.
@@ -49,6 +55,10 @@ struct EigenDecomposition {
   Eigen::MatrixXcd left;    ///< W: row i is w_i^T, W V = I; empty when defective()
   double rcond = 0.0;       ///< 1 / (||V||_1 ||W||_1), exact; 0 when defective
   bool left_from_inverse = false;  ///< W is the explicit inverse (see above)
+  /// s_i of lambda_i in the balanced matrix (LAPACK RCONDE, in (0, 1]); empty
+  /// when the decomposition was not made by ComputeEigenDecomposition.
+  Eigen::VectorXd value_rcond;
+  double balanced_norm_1 = 0.0;  ///< 1-norm of LAPACK's balanced A (ABNRM)
 
   int size() const { return static_cast<int>(values.size()); }
   /// True when V is numerically singular (no left eigenvectors).
@@ -63,6 +73,17 @@ EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a);
 /// Eigenvalues only (dgeev without vectors: about half the time). Same order
 /// and exceptions as ComputeEigenDecomposition.
 Eigen::VectorXcd ComputeEigenvalues(const Eigen::MatrixXd& a);
+
+/// Eigenvalues with the reciprocal condition number s_i of each (LAPACK
+/// dgeevx, balanc = 'B', sense = 'E'; the eigenvectors it needs are dropped):
+/// the same values and order as ComputeEigenDecomposition.
+struct EigenvalueConditions {
+  Eigen::VectorXcd values;       ///< lambda_i, 1/s
+  Eigen::VectorXd rcond;         ///< s_i in the balanced matrix
+  double balanced_norm_1 = 0.0;  ///< 1-norm of the balanced matrix
+};
+/// Same exceptions as ComputeEigenDecomposition.
+EigenvalueConditions ComputeEigenvalueConditions(const Eigen::MatrixXd& a);
 
 /// Cheap (O(n^2)) check that `eig` belongs to `a`: the sizes match and the
 /// residual of all eigenpairs at once, ||A V x - V Lambda x||_inf for a fixed

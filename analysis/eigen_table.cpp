@@ -42,6 +42,7 @@ std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, const EigenD
   const bool defective = eig.defective();
   const Eigen::MatrixXcd& w = eig.left;  // w.row(i) is the left eigenvector of lambda(i), w V = I
 
+  const PoleClassification poles = ClassifyPoles(eig);
   std::vector<EigenEntry> table(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     EigenEntry& e = table[i];
@@ -52,7 +53,9 @@ std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, const EigenD
     e.damping = mag > 0.0 ? -l.real() / mag : 0.0;
     e.time_constant_s = l.real() != 0.0 ? 1.0 / std::abs(l.real())
                                         : std::numeric_limits<double>::infinity();
-    e.stable = l.real() < -1e-9 * std::max(1.0, mag);
+    e.side = poles.poles[i].side;
+    e.stable = e.side == PoleSide::kStable;
+    e.roundoff_radius = poles.poles[i].roundoff_radius;
     if (e.damping == -0.0) e.damping = 0.0;
 
     Eigen::VectorXd p(n);

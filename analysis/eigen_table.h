@@ -16,9 +16,13 @@
 //   time_constant_s  = 1 / |Re(lambda)|        for a real pole its time constant
 //                                              (e-folding time if unstable); for a
 //                                              complex pair the envelope's; +inf on the axis
-//   stable           = Re(lambda) < -tol       tol = 1e-9 * max(1, |lambda|): a pole
-//                                              that rounding put on either side of the
-//                                              axis is reported not stable
+//   side             stable / unstable / within round-off of the imaginary axis, by
+//                    the one pole classification (analysis/pole_classification.h):
+//                    |Re(lambda)| against the eigenvalue's round-off radius
+//                    100 eps ||B||_1 / s_i in the balanced matrix B; a pole that
+//                    rounding may put on either side of the axis is neither stable
+//                    nor counted unstable
+//   stable           = side is stable
 //   participation_k  = |v_k w_k| / sum_j |v_j w_j|   (Perez-Arriaga, Verghese and
 //                                              Schweppe 1982): the share of state k in the
 //                                              mode, independent of the states' units.
@@ -39,6 +43,7 @@
 #include <vector>
 
 #include "analysis/eigen_decomposition.h"
+#include "analysis/pole_classification.h"
 #include "lib/linear_model.h"
 
 namespace lvlin {
@@ -48,7 +53,9 @@ struct EigenEntry {
   double freq_hz = 0.0;           ///< |lambda| / 2 pi
   double damping = 0.0;           ///< -Re(lambda) / |lambda|
   double time_constant_s = 0.0;   ///< 1 / |Re(lambda)|, +inf on the imaginary axis
-  bool stable = false;            ///< Re(lambda) < -1e-9 max(1, |lambda|)
+  PoleSide side = PoleSide::kNearAxis;  ///< analysis/pole_classification.h
+  bool stable = false;            ///< side == PoleSide::kStable
+  double roundoff_radius = 0.0;   ///< the classification's r_i, 1/s
   std::vector<std::string> dominant;        ///< state names, largest participation first
   std::vector<double> dominant_participation;  ///< their participation factors (sum over all states = 1)
   int conjugate_index = -1;       ///< index of the conjugate partner in the table, -1 if real
@@ -64,7 +71,8 @@ std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, int num_domi
 
 /// The same from an eigendecomposition of model.A computed once and shared
 /// (with the margins and the CSI check). Throws std::invalid_argument if
-/// `eig` is not of model.A (CheckEigenDecompositionOf).
+/// `eig` is not of model.A (CheckEigenDecompositionOf) or was not made by
+/// ComputeEigenDecomposition (no eigenvalue conditions).
 std::vector<EigenEntry> ComputeEigenTable(const LinearModel& model, const EigenDecomposition& eig,
                                           int num_dominant = 3);
 

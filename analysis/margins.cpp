@@ -15,6 +15,7 @@
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
 #include "analysis/modal_grid.h"
+#include "analysis/pole_classification.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
 #include "lib/parallel_for.h"
@@ -45,23 +46,6 @@ struct EvaluationCounter {
   }
   void Add() { count.fetch_add(1, std::memory_order_relaxed); }
 };
-
-// Where rounding can put an eigenvalue that is exactly on the imaginary
-// axis: 1e-9 relative, plus sqrt(eps ||A||) for a defective (Jordan) pole
-// such as a double integrator, whose eigenvalues rounding splits to
-// +-sqrt(eps ||A||).
-struct AxisTolerance {
-  double absolute;
-  double Of(cd l) const { return 1e-9 * std::abs(l) + absolute; }
-  bool OnAxis(cd l) const { return std::abs(l.real()) <= Of(l); }
-  bool Unstable(cd l) const { return l.real() > Of(l); }
-  bool AtOrigin(cd l) const { return std::abs(l) <= 2.0 * absolute; }
-};
-
-AxisTolerance MakeAxisTolerance(const Eigen::MatrixXd& a) {
-  const double norm = a.rows() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
-  return {std::sqrt(kEps * std::max(norm, 1e-300)) * 4.0};
-}
 
 // Brent's zero finder (Brent 1973, ch. 4, "zeroin"): f(a), f(b) of opposite
 // sign; returns a root to within xtol (absolute).
@@ -350,15 +334,15 @@ LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
   return r;
 }
 
-MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const Eigen::VectorXcd& ol, double bc,
-                                      const MarginOptions& opt) {
-  const AxisTolerance tol = MakeAxisTolerance(a);
+MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const std::vector<ClassifiedPole>& ol,
+                                      double bc, const MarginOptions& opt) {
   const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);
   auto slow = [slow_limit](cd l) { return std::abs(l) < slow_limit; };
   const double norm_a = a.rows() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
   double lo_scale = std::numeric_limits<double>::infinity(), hi_scale = 0.0;
-  for (const cd& l : ol) {
-    if (tol.AtOrigin(l) || slow(l)) continue;
+  for (const ClassifiedPole& p : ol) {
+    const cd l = p.value;
+    if (p.near_origin || slow(l)) continue;
     lo_scale = std::min(lo_scale, std::abs(l));
     hi_scale = std::max(hi_scale, std::abs(l));
   }
@@ -379,8 +363,9 @@ MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const Eigen::Vec
   for (int i = 0; i < n_base; ++i) {
     grid.push_back(w_lo * std::pow(w_hi / w_lo, static_cast<double>(i) / (n_base - 1)));
   }
-  for (const cd& l : ol)
-    AppendModalFrequencies(l, w_lo, w_hi, opt.points_per_mode, opt.mode_halfwidths, tol.OnAxis(l), grid);
+  for (const ClassifiedPole& p : ol)
+    AppendModalFrequencies(p.value, w_lo, w_hi, opt.points_per_mode, opt.mode_halfwidths,
+                           p.side == PoleSide::kNearAxis, grid);
   std::sort(grid.begin(), grid.end());
   grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
   return {w_lo, w_hi, std::move(grid)};
@@ -419,7 +404,6 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   // The open loop's eigendecomposition is shared when the caller has it
   // (MarginOptions::open_loop_eigen); its vectors are needed only for the
   // modal scan of a large model.
-  const AxisTolerance tol = MakeAxisTolerance(model.A);
   const bool modal_scan = n >= opt.modal_scan_min_states && opt.modal_scan_min_states > 0;
   std::shared_ptr<const EigenDecomposition> eig = opt.open_loop_eigen;
   if (eig) {
@@ -427,7 +411,13 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   } else if (modal_scan) {
     eig = std::make_shared<const EigenDecomposition>(ComputeEigenDecomposition(model.A));
   }
-  const Eigen::VectorXcd ol = eig ? eig->values : ComputeEigenvalues(model.A);
+  // Classified by analysis/pole_classification.h (balanced, per-eigenvalue
+  // round-off radius); a shared decomposition without eigenvalue conditions
+  // is classified from A.
+  const PoleClassification olc = eig && eig->value_rcond.size() == eig->values.size()
+                                     ? ClassifyPoles(*eig)
+                                     : ClassifyPoles(model.A);
+  const Eigen::VectorXcd ol = eig ? eig->values : olc.Values();
   if (modal_scan) {
     const Eigen::MatrixXcd& v = eig->right;
     const Eigen::VectorXcd b = siso.B.col(0).cast<cd>();
@@ -469,35 +459,35 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
     if (worst < 1e-6) loop = trial;
   }
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
-  const Eigen::VectorXcd cl = ComputeEigenvalues(a_cl);  // eigenvalues only
+  const PoleClassification clc = ClassifyPoles(a_cl);
+  const Eigen::VectorXcd cl = clc.Values();
   res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
   const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);
   auto slow = [slow_limit](cd l) { return std::abs(l) < slow_limit; };
-  for (const cd& l : ol) {
-    if (slow(l)) {
+  for (const ClassifiedPole& p : olc.poles) {
+    if (slow(p.value)) {
       ++res.open_loop_slow_poles;
       continue;
     }
-    if (tol.Unstable(l)) ++res.open_loop_unstable_poles;
-    if (tol.OnAxis(l)) ++res.open_loop_imaginary_axis_poles;
+    if (p.side == PoleSide::kUnstable) ++res.open_loop_unstable_poles;
+    if (p.side == PoleSide::kNearAxis) ++res.open_loop_imaginary_axis_poles;
   }
-  const AxisTolerance tol_cl = MakeAxisTolerance(a_cl);
   double slow_cl_max_re = -std::numeric_limits<double>::infinity();
-  for (const cd& l : cl) {
-    if (slow(l)) {
+  for (const ClassifiedPole& p : clc.poles) {
+    if (slow(p.value)) {
       ++res.closed_loop_slow_poles;
-      slow_cl_max_re = std::max(slow_cl_max_re, l.real());
+      slow_cl_max_re = std::max(slow_cl_max_re, p.value.real());
       continue;
     }
-    if (tol_cl.Unstable(l)) ++res.closed_loop_unstable_poles;
-    if (tol_cl.OnAxis(l)) ++res.closed_loop_imaginary_axis_poles;
+    if (p.side == PoleSide::kUnstable) ++res.closed_loop_unstable_poles;
+    if (p.side == PoleSide::kNearAxis) ++res.closed_loop_imaginary_axis_poles;
   }
   res.closed_loop_stable =
       res.closed_loop_unstable_poles == 0 && res.closed_loop_imaginary_axis_poles == 0;
 
   // --- Frequency grid ------------------------------------------------------
   const double bc = siso.B.norm() * siso.C.norm();
-  const MarginSearchGrid search = MakeMarginSearchGrid(model.A, ol, bc, opt);
+  const MarginSearchGrid search = MakeMarginSearchGrid(model.A, olc.poles, bc, opt);
   const double w_lo = search.min_freq_rad_s, w_hi = search.max_freq_rad_s;
   const std::vector<double>& grid = search.freq_rad_s;
 
@@ -674,18 +664,19 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   if (res.closed_loop_imaginary_axis_poles > 0) {
     res.nyquist_consistent = false;
     note += "The closed loop has " + std::to_string(res.closed_loop_imaginary_axis_poles) +
-            " pole(s) on the imaginary axis (marginally stable); the Nyquist count is not "
-            "defined. ";
+            " pole(s) within round-off of the imaginary axis (marginal: their side of the axis "
+            "is not decided in double precision); the Nyquist count is not defined. ";
   } else {
-    // Axis poles of the open loop: at the origin, and at +j w_k.
+    // Open-loop poles within round-off of the axis (not in P): at the
+    // origin, and at +j w_k; the contour passes to their right.
     bool origin_pole = res.open_loop_slow_poles > 0 || res.closed_loop_slow_poles > 0;
     std::vector<double> axis_w;
-    for (const cd& l : ol) {
-      if (slow(l) || !tol.OnAxis(l)) continue;
-      if (tol.AtOrigin(l)) {
+    for (const ClassifiedPole& p : olc.poles) {
+      if (slow(p.value) || p.side != PoleSide::kNearAxis) continue;
+      if (p.near_origin) {
         origin_pole = true;
-      } else if (l.imag() > 0) {
-        axis_w.push_back(l.imag());
+      } else if (p.value.imag() > 0) {
+        axis_w.push_back(p.value.imag());
       }
     }
     std::sort(axis_w.begin(), axis_w.end());
@@ -694,17 +685,27 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
       if (merged.empty() || w > merged.back() * (1 + 1e-8)) merged.push_back(w);
     }
     // Indentation radii: well inside the distance to every other pole of L
-    // and zero of 1 + L.
+    // and zero of 1 + L, and beyond the round-off disc of the poles at the
+    // centre (those within 4 round-off radii of it), so that the contour
+    // passes to the right of wherever rounding may have moved them.
     auto radius = [&](cd centre) {
-      double r = std::numeric_limits<double>::infinity();
-      for (const Eigen::VectorXcd* set : {static_cast<const Eigen::VectorXcd*>(&ol), &cl}) {
-        for (const cd& l : *set) {
-          const double dist = std::abs(l - centre);
-          if (dist > 4.0 * tol.Of(l) + 1e-300) r = std::min(r, dist);
+      double r = std::numeric_limits<double>::infinity(), spread = 0.0;
+      std::vector<const ClassifiedPole*> at_centre;
+      for (const PoleClassification* set : {&olc, &clc}) {
+        for (const ClassifiedPole& p : set->poles) {
+          const double dist = std::abs(p.value - centre);
+          if (dist > 4.0 * p.roundoff_radius + 1e-300) {
+            r = std::min(r, dist);
+          } else {
+            at_centre.push_back(&p);
+          }
         }
       }
       if (!std::isfinite(r)) r = std::max(1.0, std::abs(centre));
-      return std::max(1e-2 * r, 1e3 * tol.absolute);
+      for (const ClassifiedPole* p : at_centre) {
+        spread = std::max(spread, std::abs(p->value - centre) + std::min(p->roundoff_radius, 0.25 * r));
+      }
+      return std::max(1e-2 * r, 2.0 * spread);
     };
     ArgTracker tracker(loop, opt.max_nyquist_evaluations);
     bool ok = true;
@@ -776,6 +777,11 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
       res.nyquist_consistent = false;
       note += "Nyquist count failed: the contour met a pole of L or a zero of 1 + L. ";
     }
+  }
+  if (res.open_loop_imaginary_axis_poles > 0) {
+    note += std::to_string(res.open_loop_imaginary_axis_poles) +
+            " open-loop pole(s) within round-off of the imaginary axis are left out of P; the "
+            "Nyquist contour passes to their right. ";
   }
   if (res.open_loop_unstable_poles > 0) {
     note += "The open loop has " + std::to_string(res.open_loop_unstable_poles) +

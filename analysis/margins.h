@@ -52,9 +52,14 @@
 //      relative frequency tolerance of `rel_tol_freq`. Brackets around a pole
 //      of L on the imaginary axis (a sign change through infinity, not zero)
 //      are rejected by checking the residual at the converged point.
-//   4. Closed-loop verdict from the eigenvalues (LAPACK dgeev, no vectors) of
+//   4. Closed-loop verdict from the eigenvalues of
 //          A_cl = A - sign * b (1 + sign d)^{-1} c
-//      (b = B(:, input), c = C(output, :), d = D(output, input)).
+//      classified with the open loop's by analysis/pole_classification.h
+//      (LAPACK dgeevx on the balanced matrix; a pole is unstable only when
+//      its real part exceeds its round-off radius eps ||B||_1 / s_i times
+//      100). Poles within round-off of the axis are counted apart: they are
+//      in neither P nor Z, make the closed loop marginal (not stable), and
+//      the Nyquist contour is indented round the open-loop ones.
 //   5. Nyquist check: the number N of clockwise encirclements of -1 by L
 //      along the Nyquist contour (the imaginary axis, indented to the right
 //      around open-loop poles on it) is counted from the phase of 1 + L and
@@ -74,6 +79,7 @@
 
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
+#include "analysis/pole_classification.h"
 #include "lib/linear_model.h"
 
 namespace lvlin {
@@ -153,10 +159,14 @@ struct LoopMargins {
   std::vector<GainCrossover> gain_crossovers;    ///< ascending frequency
   std::vector<PhaseCrossover> phase_crossovers;  ///< ascending frequency
   bool closed_loop_stable = false;
-  int open_loop_unstable_poles = 0;    ///< P: Re > 0 (loop-at-a-time: other loops closed)
-  int closed_loop_unstable_poles = 0;  ///< Z: Re > 0 of A_cl (all loops closed)
-  int open_loop_imaginary_axis_poles = 0;  ///< indented around in the Nyquist count
-  int closed_loop_imaginary_axis_poles = 0;  ///< marginal closed-loop poles
+  int open_loop_unstable_poles = 0;    ///< P: clearly right of the axis (loop-at-a-time: other loops closed)
+  int closed_loop_unstable_poles = 0;  ///< Z: clearly right of the axis, of A_cl (all loops closed)
+  /// Within round-off of the imaginary axis (PoleSide::kNearAxis), not in
+  /// P: indented around in the Nyquist count.
+  int open_loop_imaginary_axis_poles = 0;
+  /// Within round-off of the imaginary axis, not in Z: the closed loop is
+  /// then marginal (closed_loop_stable is false).
+  int closed_loop_imaginary_axis_poles = 0;
   int open_loop_slow_poles = 0;    ///< |s| < MarginOptions::slow_pole_limit_rad_s, not in P
   int closed_loop_slow_poles = 0;  ///< |s| < MarginOptions::slow_pole_limit_rad_s, not in Z
   int nyquist_encirclements = 0;       ///< N: clockwise encirclements of -1 by L
@@ -170,16 +180,16 @@ struct LoopMargins {
 /// bisection: the base log grid over [min_freq_rad_s, max_freq_rad_s]
 /// (automatic from the eigenvalues `poles` of `a`, ||A||_1 and the loop's
 /// input/output scale `bc` = ||b|| ||c|| when the options give 0), densified
-/// around every eigenvalue with a positive imaginary part. Poles at the
-/// origin and slower than options.slow_pole_limit_rad_s do not set the range.
+/// around every eigenvalue with a positive imaginary part. Poles within
+/// round-off of the origin (ClassifiedPole::near_origin) and slower than options.slow_pole_limit_rad_s do not set the range.
 /// Shared by every search over a loop's frequency axis (analysis/disk_margins.h).
 struct MarginSearchGrid {
   double min_freq_rad_s = 0.0, max_freq_rad_s = 0.0;
   std::vector<double> freq_rad_s;  ///< ascending, both ends included
 };
 /// Throws std::invalid_argument if the range is empty.
-MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const Eigen::VectorXcd& poles, double bc,
-                                      const MarginOptions& options);
+MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const std::vector<ClassifiedPole>& poles,
+                                      double bc, const MarginOptions& options);
 
 /// Margins of L = sign * G(output, input) (0-based indices). Throws
 /// std::out_of_range for a bad index and InputError if 1 + sign * d = 0 (the

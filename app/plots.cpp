@@ -562,10 +562,16 @@ PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const 
   for (const auto* set : {&gc_rows, &pc_rows, &mode_rows, &crit_rows})
     for (const auto& p : *set) placer.AddPointObstacle(p[0], p[1], 9.0);
 
-  std::string verdict = margins.closed_loop_stable ? "closed loop stable" : "closed loop UNSTABLE";
+  std::string verdict = margins.closed_loop_stable               ? "closed loop stable"
+                        : margins.closed_loop_unstable_poles > 0 ? "closed loop UNSTABLE"
+                                                                 : "closed loop marginal";
   verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) +
              " closed-loop and " + std::to_string(margins.open_loop_unstable_poles) +
-             " open-loop unstable poles)";
+             " open-loop unstable poles";
+  if (margins.closed_loop_imaginary_axis_poles > 0)
+    verdict += "; " + std::to_string(margins.closed_loop_imaginary_axis_poles) +
+               " closed-loop within round-off of the axis";
+  verdict += ")";
   if (!margins.nyquist_consistent) verdict += "; Nyquist count INCONSISTENT";
   std::ostringstream labels;
   int label_id = 1;
@@ -704,18 +710,23 @@ std::string FormatDecadeRadS(int exponent) {
 PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
                        const std::filesystem::path& stem, const PlotOptions& options) {
   PlotResult result;
-  std::vector<std::complex<double>> stable, unstable;
+  // Sides from the pole classification (analysis/pole_classification.h):
+  // poles within round-off of the imaginary axis get their own mark.
+  std::vector<std::complex<double>> stable, unstable, near_axis;
   double re_min = 0.0, re_max = 0.0, im_max = 0.0, r_max = 0.0;
   for (const auto& e : eigen) {
     const double re = e.value.real(), im = e.value.imag();
     if (!(Finite(re) && Finite(im))) continue;
-    (e.stable ? stable : unstable).push_back(e.value);
+    (e.side == PoleSide::kStable     ? stable
+     : e.side == PoleSide::kUnstable ? unstable
+                                     : near_axis)
+        .push_back(e.value);
     re_min = std::min(re_min, re);
     re_max = std::max(re_max, re);
     im_max = std::max(im_max, std::abs(im));
     r_max = std::max(r_max, std::abs(e.value));
   }
-  if (stable.empty() && unstable.empty()) {
+  if (stable.empty() && unstable.empty() && near_axis.empty()) {
     result.warnings.push_back("pole map " + stem.filename().string() + ": no finite eigenvalue");
     return result;
   }
@@ -761,7 +772,7 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
   // rays, each decade of |s| is a ring, the slow poles spread out.
   int top_decade = static_cast<int>(std::ceil(std::log10(std::max(r_max, 1e-300))));
   double r_min = std::numeric_limits<double>::infinity();
-  for (const auto* v : {&stable, &unstable})
+  for (const auto* v : {&stable, &unstable, &near_axis})
     for (const auto& z : *v)
       if (std::abs(z) > 1e-12 * r_max) r_min = std::min(r_min, std::abs(z));
   if (!Finite(r_min)) r_min = r_max;
@@ -786,7 +797,8 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
     }
     return rows;
   };
-  const auto log_stable = log_rows(stable), log_unstable = log_rows(unstable);
+  const auto log_stable = log_rows(stable), log_unstable = log_rows(unstable),
+             log_near_axis = log_rows(near_axis);
   std::vector<std::vector<double>> rings, log_rays;
   std::ostringstream log_labels;
   for (int k = 1; k <= top_decade - centre_decade; ++k) {
@@ -823,13 +835,16 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
   DataBlock(data, "rays", rays);
   if (!stable.empty()) DataBlock(data, "stable", rows_of(stable));
   if (!unstable.empty()) DataBlock(data, "unstable", rows_of(unstable));
+  if (!near_axis.empty()) DataBlock(data, "nearaxis", rows_of(near_axis));
   DataBlock(data, "rings", rings);
   DataBlock(data, "lrays", log_rays);
   if (!log_stable.empty()) DataBlock(data, "lstable", log_stable);
   if (!log_unstable.empty()) DataBlock(data, "lunstable", log_unstable);
+  if (!log_near_axis.empty()) DataBlock(data, "lnearaxis", log_near_axis);
 
   const std::string stable_style = "with points pt 2 ps 2 lw 2 lc rgb '#2c7bb6'";
   const std::string unstable_style = "with points pt 2 ps 2.5 lw 3 lc rgb '#d7191c'";
+  const std::string near_axis_style = "with points pt 6 ps 2 lw 2 lc rgb '#e08214'";
   std::ostringstream body;
   body << "set multiplot title " << GpQuote(title) << " font ',13'\n"
        << "set tmargin at screen " << top << "\nset bmargin at screen " << bottom << "\n"
@@ -850,6 +865,9 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
   if (!unstable.empty())
     body << ", \\\n  $unstable using 1:2 " << unstable_style << " title "
          << GpQuote("unstable poles (" + std::to_string(unstable.size()) + ")");
+  if (!near_axis.empty())
+    body << ", \\\n  $nearaxis using 1:2 " << near_axis_style << " title "
+         << GpQuote("within round-off of the axis (" + std::to_string(near_axis.size()) + ")");
   body << "\n";
   // Right panel: no tics (the rings carry |s|), no key (the same marks).
   const double lim = 1.1 * rho_max;
@@ -866,6 +884,7 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
        << "  $lrays using 1:2 with lines dt 2 lc rgb '#a0a0a0' notitle";
   if (!log_stable.empty()) body << ", \\\n  $lstable using 1:2 " << stable_style << " notitle";
   if (!log_unstable.empty()) body << ", \\\n  $lunstable using 1:2 " << unstable_style << " notitle";
+  if (!log_near_axis.empty()) body << ", \\\n  $lnearaxis using 1:2 " << near_axis_style << " notitle";
   body << "\nunset multiplot\n";
   result.Append(RunGnuplot(data.str(), body.str(), stem, options));
   return result;

@@ -93,6 +93,8 @@ json EigenJson(const EigenEntry& e) {
               {"damping", Num(e.damping)},
               {"time_constant_s", Num(e.time_constant_s)},
               {"stable", e.stable},
+              {"side", ToString(e.side)},
+              {"roundoff_radius", Num(e.roundoff_radius)},
               {"dominant", e.dominant},
               {"dominant_participation", NumArray(e.dominant_participation)},
               {"conjugate_index", e.conjugate_index}};
@@ -123,6 +125,8 @@ json MarginsJson(const LoopAnalysis& loop) {
               {"closed_loop_stable", m.closed_loop_stable},
               {"open_loop_unstable_poles", m.open_loop_unstable_poles},
               {"closed_loop_unstable_poles", m.closed_loop_unstable_poles},
+              {"open_loop_near_axis_poles", m.open_loop_imaginary_axis_poles},
+              {"closed_loop_near_axis_poles", m.closed_loop_imaginary_axis_poles},
               {"open_loop_slow_poles", m.open_loop_slow_poles},
               {"closed_loop_slow_poles", m.closed_loop_slow_poles},
               {"nyquist_consistent", m.nyquist_consistent},
@@ -181,10 +185,18 @@ void EigenSection(std::ostringstream& md, const std::vector<EigenEntry>& eigen) 
     md << "No states.\n\n";
     return;
   }
-  int unstable = 0;
-  for (const auto& e : eigen) unstable += e.stable ? 0 : 1;
+  int unstable = 0, near_axis = 0;
+  for (const auto& e : eigen) {
+    unstable += e.side == PoleSide::kUnstable ? 1 : 0;
+    near_axis += e.side == PoleSide::kNearAxis ? 1 : 0;
+  }
   md << Counted(static_cast<long long>(eigen.size()), "eigenvalue") << ", " << unstable
-     << " unstable; sorted by frequency. Complex pairs are shown once as re ± im j. "
+     << " unstable"
+     << (near_axis > 0 ? ", " + std::to_string(near_axis) +
+                             " pole(s) within round-off of the imaginary axis (their side of the "
+                             "axis is not decided in double precision; marked ~ axis)"
+                       : std::string())
+     << "; sorted by frequency. Complex pairs are shown once as re ± im j. "
         "Frequency is |lambda| / (2 pi), damping ratio -re/|lambda|, time constant "
         "1/|re| (of the envelope, for a pair).\n\n"
      << "| # | eigenvalue (rad/s) | frequency (Hz) | damping ratio | time constant (s) | "
@@ -198,7 +210,8 @@ void EigenSection(std::ostringstream& md, const std::vector<EigenEntry>& eigen) 
     md << "| " << ++row << " | " << Eigenvalue(e.value, pair) << " | " << G(e.freq_hz) << " | "
        << F(e.damping, 4) << " | "
        << G(e.time_constant_s) << " | "
-       << (e.stable ? "yes" : "**no**") << " | " << dominant << " |\n";
+       << (e.side == PoleSide::kStable ? "yes" : e.side == PoleSide::kUnstable ? "**no**" : "~ axis")
+       << " | " << dominant << " |\n";
     if (pair) ++i;
   }
   md << "\n";
@@ -208,9 +221,20 @@ void LoopSection(std::ostringstream& md, const LoopAnalysis& loop, const Frequen
   const LoopMargins& m = loop.margins;
   md << "### Loop " << Code(m.input) << " -> " << Code(m.output) << "\n\n"
      << "- Loop transfer: " << DescribeLoop(loop) << ".\n"
-     << "- Closed loop: " << (m.closed_loop_stable ? "**stable**" : "**UNSTABLE**") << " ("
-     << Counted(m.closed_loop_unstable_poles, "unstable closed-loop pole") << "; "
-     << Counted(m.open_loop_unstable_poles, "unstable open-loop pole")
+     << "- Closed loop: "
+     << (m.closed_loop_stable                  ? "**stable**"
+         : m.closed_loop_unstable_poles > 0    ? "**UNSTABLE**"
+                                               : "**marginal**")
+     << " (" << Counted(m.closed_loop_unstable_poles, "unstable closed-loop pole")
+     << (m.closed_loop_imaginary_axis_poles > 0
+             ? "; " + std::to_string(m.closed_loop_imaginary_axis_poles) +
+                   " closed-loop pole(s) within round-off of the imaginary axis"
+             : std::string())
+     << "; " << Counted(m.open_loop_unstable_poles, "unstable open-loop pole")
+     << (m.open_loop_imaginary_axis_poles > 0
+             ? "; " + std::to_string(m.open_loop_imaginary_axis_poles) +
+                   " open-loop pole(s) within round-off of the imaginary axis"
+             : std::string())
      << (m.closed_loop_slow_poles + m.open_loop_slow_poles > 0
              ? "; " + std::to_string(m.closed_loop_slow_poles) + " closed-loop and " +
                    Counted(m.open_loop_slow_poles, "open-loop slow pole") + " set apart"

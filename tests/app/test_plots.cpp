@@ -145,10 +145,13 @@ TEST_F(PlotsTest, PoleMapLabelsAxesInRadPerSecond) {
   std::vector<EigenEntry> eigen(3);
   eigen[0].value = {-2.0, 2.0};
   eigen[0].stable = true;
+  eigen[0].side = PoleSide::kStable;
   eigen[1].value = {-2.0, -2.0};
   eigen[1].stable = true;
+  eigen[1].side = PoleSide::kStable;
   eigen[2].value = {1.936, 0.0};
   eigen[2].stable = false;
+  eigen[2].side = PoleSide::kUnstable;
   const PlotResult r = PlotPoleMap(eigen, "Poles test", dir / "poles");
   ASSERT_EQ(r.files.size(), 2u);
   const std::string svg = ReadText(dir / "poles.svg");
@@ -165,13 +168,14 @@ TEST_F(PlotsTest, PoleMapLabelsAxesInRadPerSecond) {
 TEST_F(PlotsTest, PoleMapHasALogRadiusPanelForTheSlowPoles) {
   const fs::path dir = FreshTempDir("plots_poles_log");
   std::vector<EigenEntry> eigen;
-  auto add = [&](std::complex<double> v, bool stable) {
+  auto add = [&](std::complex<double> v, bool stable, PoleSide side = PoleSide::kUnstable) {
     EigenEntry e;
     e.value = v;
     e.stable = stable;
+    e.side = stable ? PoleSide::kStable : side;
     eigen.push_back(e);
   };
-  add({0.0, 0.0}, false);
+  add({0.0, 0.0}, false, PoleSide::kNearAxis);  // a rigid-body integrator: its own mark
   add({1.75e-3, 0.0}, false);
   add({2e-3, 3e-2}, false);
   add({2e-3, -3e-2}, false);
@@ -187,7 +191,8 @@ TEST_F(PlotsTest, PoleMapHasALogRadiusPanelForTheSlowPoles) {
   for (const char* ring : {"0.01 rad/s", "0.1 rad/s", "1 rad/s", "10 rad/s", "100 rad/s", "1000 rad/s"})
     EXPECT_EQ(Count(svg, std::string(">") + ring + "<"), 1u) << ring;
   EXPECT_NE(svg.find("1 pole with |s| &lt; 0.001 rad/s at the centre"), std::string::npos);
-  EXPECT_NE(svg.find("unstable poles (4)"), std::string::npos);
+  EXPECT_NE(svg.find("unstable poles (3)"), std::string::npos);
+  EXPECT_NE(svg.find("within round-off of the axis (1)"), std::string::npos);
 }
 
 // One figure per pair: the gain axis names the pair's unit, so no dB axis
@@ -293,6 +298,7 @@ TEST_F(PlotsTest, ReportFiguresAreNamedAfterSignals) {
   report.eigen.resize(1);
   report.eigen[0].value = {-15.0, 0.0};
   report.eigen[0].stable = true;
+  report.eigen[0].side = PoleSide::kStable;
   const PlotResult r = PlotReport(report, dir);
   EXPECT_TRUE(r.warnings.empty());
   std::vector<std::string> names;

@@ -37,6 +37,7 @@ AnalysisReport SmallReport() {
     e.damping = z;
     e.time_constant_s = tau;
     e.stable = v.real() < 0;
+    e.side = e.stable ? PoleSide::kStable : PoleSide::kUnstable;
     e.dominant = std::move(dominant);
     return e;
   };
@@ -175,6 +176,7 @@ TEST(Report, NumbersAtTheirMeaningfulPrecision) {
     e.value = v;
     e.freq_hz = std::abs(v) / (2 * M_PI);
     e.stable = true;
+    e.side = PoleSide::kStable;
     return e;
   };
   r.eigen = {entry({-1.29691707e-17, 12.5}), entry({-1.29691707e-17, -12.5}), entry({-2.0, 3e-16})};
