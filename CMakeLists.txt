@@ -24,10 +24,25 @@ option(LVLIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 # with -DLVLIN_BUILD_BENCH=ON to build tests/bench/bench_*.
 option(LVLIN_BUILD_BENCH "Build the benchmark programs" OFF)
 
+# Sanitizers and fuzzing (README, "Fuzzing and sanitizers"; .ci/sanitize).
+# LVLIN_SANITIZE builds every target with AddressSanitizer and
+# UndefinedBehaviorSanitizer, any report being fatal; LVLIN_BUILD_FUZZ adds
+# the libFuzzer targets of tests/fuzz/ (clang only; implies LVLIN_SANITIZE).
+option(LVLIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LVLIN_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(LVLIN_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "LVLIN_BUILD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+if(LVLIN_SANITIZE OR LVLIN_BUILD_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_library(lvlin_warnings INTERFACE)
 # -Wno-restrict: g++ 12 raises false -Wrestrict positives inside libstdc++'s
-# std::string operator+ at -O2 (GCC bug 105329).
-target_compile_options(lvlin_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-restrict
+# std::string operator+ at -O2 (GCC bug 105329); clang has no such warning.
+target_compile_options(lvlin_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${LVLIN_WERROR}>:-Werror>)
 
 # --- Dependencies: Debian 12 packages only (see README, "Setup") -----------
@@ -98,4 +113,7 @@ add_subdirectory(app)
 if(LVLIN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(LVLIN_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
