@@ -142,9 +142,9 @@ Eigen::Index DimOr(const json& j, const char* key, Eigen::Index fallback, const 
   const json& d = j.at("dims").at(key);
   if (!d.is_number_integer() || d.get<long long>() < 0)
     Fail(source, std::string("dims.") + key + ": must be a non-negative integer");
-  if (d.get<long long>() > kMaxReaderSize)
+  if (d.get<long long>() > kMaxReaderSignals)
     Fail(source, std::string("dims.") + key + ": " + std::to_string(d.get<long long>()) + " is more than lvlin's limit of " +
-                     std::to_string(kMaxReaderSize));
+                     std::to_string(kMaxReaderSignals));
   return static_cast<Eigen::Index>(d.get<long long>());
 }
 

@@ -31,7 +31,7 @@
 //   "model.json: operating_point.u0: has 1 entry, expected 2"
 //   "model.json: no key 'operating_point.residual'"
 //   "model.json: A(2,1): number overflow parsing '1e400' (beyond the range of a double)"
-//   "model.json: dims.inputs: 1000000000000 is more than lvlin's limit of 100000000"
+//   "model.json: dims.inputs: 1000000000000 is more than lvlin's limit of 1000000"
 // and every ValidateLinearModel() message.
 
 #include <filesystem>

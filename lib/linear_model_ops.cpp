@@ -197,12 +197,13 @@ void ValidateLinearModel(const LinearModel& model, const std::string& source) {
 void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,
                      const InputLocation& where) {
   const std::string shape = name + " is " + std::to_string(rows) + "x" + std::to_string(cols);
-  const std::string limit = ", more than lvlin's limit of " + std::to_string(kMaxReaderSize) + " ";
-  if (rows > kMaxReaderSize) throw InputError(where, shape + limit + "rows per matrix");
-  if (cols > kMaxReaderSize) throw InputError(where, shape + limit + "columns per matrix");
+  const std::string signals = ", more than lvlin's limit of " + std::to_string(kMaxReaderSignals) + " ";
+  if (rows > kMaxReaderSignals) throw InputError(where, shape + signals + "rows per matrix");
+  if (cols > kMaxReaderSignals) throw InputError(where, shape + signals + "columns per matrix");
   if (entries_stored || rows * cols <= kMaxReaderSize) return;
-  throw InputError(where, shape + " (" + std::to_string(rows * cols) + " entries, sparse)" + limit +
-                              "entries per matrix not stored entry by entry");
+  throw InputError(where, shape + " (" + std::to_string(rows * cols) + " entries, sparse)" +
+                              ", more than lvlin's limit of " + std::to_string(kMaxReaderSize) +
+                              " entries per matrix not stored entry by entry");
 }
 
 void FillDefaultNames(LinearModel& model) {

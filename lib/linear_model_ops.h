@@ -52,17 +52,20 @@ namespace lvlin {
 /// Throws InputError at the first problem found, in the order above.
 void ValidateLinearModel(const LinearModel& model, const std::string& source);
 
-/// Size limit of the model readers (.mat, Matrix Market, JSON): a header may
-/// claim at most this many rows or columns for one matrix (each becomes a
-/// named signal or state), nor this many entries for a matrix whose entries
-/// the file does not all store (sparse forms, converted to dense), so a
-/// malformed header cannot make lvlin allocate terabytes.
+/// Size limits of the model readers (.mat, Matrix Market, JSON), so that a
+/// malformed header cannot make lvlin allocate terabytes: a header may claim
+/// at most kMaxReaderSignals rows or columns for one matrix (each becomes a
+/// named signal or state: a 0 x 10^8 matrix holds no entry but would be 10^8
+/// names, 6 GB with their units), nor kMaxReaderSize entries for a matrix
+/// whose entries the file does not all store (sparse forms, converted to
+/// dense; D = [], zeros of C's rows by B's columns).
 inline constexpr long long kMaxReaderSize = 100'000'000;
+inline constexpr long long kMaxReaderSignals = 1'000'000;
 
 /// Throws InputError at `where` if a `rows` x `cols` matrix called `name`
-/// breaks kMaxReaderSize; `entries_stored`: the file holds every entry (so
-/// only rows and columns are limited). Messages:
-///   "A is 200000000x0, more than lvlin's limit of 100000000 rows per matrix"
+/// breaks kMaxReaderSignals or kMaxReaderSize; `entries_stored`: the file
+/// holds every entry (so only rows and columns are limited). Messages:
+///   "A is 200000000x0, more than lvlin's limit of 1000000 rows per matrix"
 ///   "A is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit
 ///    of 100000000 entries per matrix not stored entry by entry"
 void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,

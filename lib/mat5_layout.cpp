@@ -227,7 +227,9 @@ class Walker {
 
   std::vector<uint64_t> ReadDims(Source& src, uint64_t& budget) {
     const Tag t = ReadTag(src, budget, "its dimensions");
-    if (t.bytes % 4 != 0 || t.bytes > 4 * 32) Damaged("has malformed dimensions");
+    // libmatio takes dimensions only from a miINT32 element (and leaves a
+    // variable without any, which its readers then index, otherwise).
+    if (t.type != kMiInt32 || t.bytes % 4 != 0 || t.bytes > 4 * 32) Damaged("has malformed dimensions");
     std::vector<unsigned char> data;
     TagData(src, t, data, budget, "its dimensions");
     std::vector<uint64_t> dims;
@@ -263,7 +265,12 @@ class Walker {
 
   // The real (or imaginary) part of a numeric or char array.
   void Values(Source& src, uint64_t& budget, uint64_t count, const std::vector<uint64_t>& dims, uint32_t cls) {
-    if (count == 0) return;
+    if (count == 0) {
+      // An empty array may still carry a data element, and libmatio
+      // allocates what its tag says: it must lie within the variable.
+      if (budget >= 8) SkipTagData(src, ReadTag(src, budget, "its data"), budget, "its data");
+      return;
+    }
     const Tag t = ReadTag(src, budget, "its data");
     const uint64_t size = t.type == kMiUtf8 ? 1 : SizeOfType(t.type);
     if (size == 0) Damaged("has data of unknown type " + std::to_string(t.type));

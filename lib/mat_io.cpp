@@ -2,7 +2,9 @@
 
 #include <matio.h>
 
+#include <array>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -445,13 +447,13 @@ void ReadNames(mat_t* mat, const char* name, Eigen::Index expected, const char* 
 
 std::string FieldText(matvar_t* s, const char* field) {
   const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
-  if (!f || f->class_type != MAT_C_CHAR || NumElements(f) == 0 || f->dims[0] != 1) return {};
+  if (!f || f->class_type != MAT_C_CHAR || f->rank != 2 || NumElements(f) == 0 || f->dims[0] != 1) return {};
   return CharRow(f, 0);
 }
 
 double FieldNumber(matvar_t* s, const char* field) {
   const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
-  if (!f || f->class_type != MAT_C_DOUBLE || f->isComplex || NumElements(f) != 1 || !f->data)
+  if (!f || f->class_type != MAT_C_DOUBLE || f->isComplex || f->rank != 2 || NumElements(f) != 1 || !f->data)
     return std::numeric_limits<double>::quiet_NaN();
   return *static_cast<const double*>(f->data);
 }
@@ -502,6 +504,17 @@ std::optional<ModelOperatingPoint> ReadOperatingPoint(mat_t* mat, const LinearMo
   return op;
 }
 
+// Whether the file starts with the 128-byte header of levels 5 and 7.3 (the
+// endian indicator "IM" or "MI" in bytes 127-128). libmatio takes any other
+// file for level 4 and trusts its headers: a name length of 2 GB is
+// allocated as such. lvlin reads levels 5 and 7.3 only.
+bool HasMat5Header(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<char, 128> header{};
+  if (!in.read(header.data(), header.size())) return false;
+  return (header[126] == 'I' && header[127] == 'M') || (header[126] == 'M' && header[127] == 'I');
+}
+
 }  // namespace
 
 void WriteMat(const LinearModel& model, const fs::path& path) {
@@ -531,6 +544,9 @@ LinearModel ReadMat(const fs::path& path) {
   if (fs::is_directory(path, ec)) Fail(path, "is a folder, not a .mat file");
   InstallMatioLog();
   if (fs::file_size(path, ec) == 0) Fail(path, "is empty, not a .mat file");
+  if (!HasMat5Header(path))
+    Fail(path, "not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files are "
+               "not read)");
   matio_last_message.clear();
   matio_damage.clear();
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
@@ -553,8 +569,11 @@ LinearModel ReadMat(const fs::path& path) {
   model.C = ReadDouble(mat.get(), "C", path, layout_checked);
   model.D = ReadDouble(mat.get(), "D", path, layout_checked);
   // Other tools write D = [] for "no feed-through".
-  if (model.D.size() == 0)
+  if (model.D.size() == 0) {
+    CheckReaderSize(model.C.rows(), model.B.cols(), false, "D = [] (zeros of C's rows by B's columns)",
+                    InputLocation{path.string(), std::nullopt, {}});
     model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
+  }
   {
     // Dimensions and entries first, so a name-count message refers to sane sizes.
     LinearModel matrices_only = model;

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "lib/errors.h"
@@ -30,6 +31,67 @@ thread_local std::string cholmod_message;
 void CaptureCholmodError(int status, const char* /*file*/, int /*line*/, const char* message) {
   if (status < 0 || cholmod_message.empty()) cholmod_message = message ? message : "";
 }
+
+// What CHOLMOD allocates while a thread reads one file. cholmod_read_matrix
+// leaks the matrix it has allocated when it refuses a file part-way (a bad
+// entry, an unknown symmetry word, ...); the scan below catches the common
+// cases with a line number, and this catches every other one. SuiteSparse
+// allocates through the function pointers of SuiteSparse_config; they are
+// set once, before main and so before any thread (KLU's included) uses
+// them, to the C library's functions that, on a thread inside a
+// CholmodAllocations scope, also record each pointer until it is freed. What
+// is still recorded when the scope ends (after cholmod_finish) was leaked,
+// and is freed then.
+class CholmodAllocations {
+ public:
+  CholmodAllocations() { active_ = &live_; }
+  ~CholmodAllocations() {
+    active_ = nullptr;
+    for (void* p : live_) std::free(p);
+  }
+  CholmodAllocations(const CholmodAllocations&) = delete;
+  CholmodAllocations& operator=(const CholmodAllocations&) = delete;
+
+  /// Points SuiteSparse_config at the recording functions (at static
+  /// initialisation, below).
+  static bool Install() {
+    SuiteSparse_config.malloc_func = &Malloc;
+    SuiteSparse_config.calloc_func = &Calloc;
+    SuiteSparse_config.realloc_func = &Realloc;
+    SuiteSparse_config.free_func = &Free;
+    return true;
+  }
+
+ private:
+  static void Record(void* p) {
+    if (p && active_) active_->insert(p);
+  }
+  static void* Malloc(size_t n) {
+    void* p = std::malloc(n);
+    Record(p);
+    return p;
+  }
+  static void* Calloc(size_t n, size_t size) {
+    void* p = std::calloc(n, size);
+    Record(p);
+    return p;
+  }
+  static void* Realloc(void* p, size_t n) {
+    void* q = std::realloc(p, n);
+    if (active_ && (q || n == 0)) active_->erase(p);  // realloc(p, 0) may free p
+    Record(q);
+    return q;
+  }
+  static void Free(void* p) {
+    if (active_) active_->erase(p);
+    std::free(p);
+  }
+
+  static thread_local std::unordered_set<void*>* active_;
+  std::unordered_set<void*> live_;
+};
+thread_local std::unordered_set<void*>* CholmodAllocations::active_ = nullptr;
+[[maybe_unused]] const bool cholmod_allocations_installed = CholmodAllocations::Install();
 
 // One CHOLMOD workspace per call: cholmod_start ... cholmod_finish.
 class Cholmod {
@@ -108,7 +170,8 @@ void WriteDense(const Eigen::MatrixXd& m, const fs::path& file) {
 }
 
 struct MtxHeader {
-  bool coordinate = true;  // a file without banner is CHOLMOD's triplet form
+  bool banner = false;     // "%%MatrixMarket ..." on line 1
+  bool coordinate = true;  // without a banner, as the size line says (ReadSizeLine)
   int values_per_entry = 1;  // 0 for pattern, 2 for complex
   std::string symmetry = "general";
   long long rows = 0, cols = 0, declared = 0;  // declared entries
@@ -125,6 +188,23 @@ std::vector<std::string> Words(const std::string& line) {
   return words;
 }
 
+// A line as quoted in a message: control bytes (a NUL would end the
+// message) written as \xNN.
+std::string Printable(const std::string& line) {
+  std::string out;
+  for (const char c : line) {
+    const auto u = static_cast<unsigned char>(c);
+    if ((u >= 0x20 && u != 0x7f) || c == '\t') {
+      out += c;
+      continue;
+    }
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "\\x%02x", u);
+    out += buf;
+  }
+  return out;
+}
+
 bool ParseCount(const std::string& text, long long& value) {
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   return ec == std::errc() && ptr == text.data() + text.size() && value >= 0;
@@ -136,12 +216,26 @@ bool IsDataLine(const std::string& line) {
   return first != std::string::npos && line[first] != '%';
 }
 
-void ReadBanner(const std::string& line, MtxHeader& h) {
+// The banner "%%MatrixMarket matrix <format> <field> <symmetry>"; each word
+// is checked, as CHOLMOD refuses other words only after allocating.
+void ReadBanner(const std::string& line, const fs::path& file, MtxHeader& h) {
   const std::vector<std::string> w = Words(line);
   if (w.empty() || w[0] != "%%matrixmarket") return;
-  if (w.size() > 2) h.coordinate = w[2] == "coordinate";
-  if (w.size() > 3) h.values_per_entry = w[3] == "pattern" ? 0 : w[3] == "complex" ? 2 : 1;
-  if (w.size() > 4) h.symmetry = w[4];
+  h.banner = true;
+  const auto check = [&](size_t k, const char* what, std::initializer_list<const char*> known, const char* list) {
+    if (w.size() <= k) FailAt(file, 1, std::string("the banner has no ") + what + " (" + list + ")");
+    for (const char* word : known)
+      if (w[k] == word) return;
+    FailAt(file, 1, std::string("unknown ") + what + " '" + w[k] + "' in the banner (" + list + ")");
+  };
+  check(1, "object", {"matrix"}, "matrix");
+  check(2, "format", {"coordinate", "array"}, "coordinate or array");
+  check(3, "field", {"real", "integer", "pattern", "complex"}, "real, integer, pattern or complex");
+  check(4, "symmetry", {"general", "symmetric", "skew-symmetric", "hermitian"},
+        "general, symmetric, skew-symmetric or hermitian");
+  h.coordinate = w[2] == "coordinate";
+  h.values_per_entry = w[3] == "pattern" ? 0 : w[3] == "complex" ? 2 : 1;
+  h.symmetry = w[4];
 }
 
 // Entries an array file holds for its size and symmetry.
@@ -151,16 +245,27 @@ long long ArrayEntries(const MtxHeader& h) {
   return h.rows * h.cols;
 }
 
-// The size line "rows cols [entries]"; false if it is not one (CHOLMOD says why).
-bool ReadSizeLine(const std::string& line, int line_no, const fs::path& file, MtxHeader& h) {
+// The size line "rows cols [entries]", the first data line. CHOLMOD reads
+// it with sscanf("%lg %lg %lg %lg") and skips lines it takes for blank (a
+// NUL byte first, say), allocates what its size line says and parses the
+// entries after it: the first data line must be exactly a size line here, so
+// the entries CHOLMOD reads are the ones checked. Without a banner, CHOLMOD
+// takes "rows cols" for a dense column-major array, one value a line, and
+// "rows cols entries [stype]" for coordinates.
+void ReadSizeLine(const std::string& line, int line_no, const fs::path& file, MtxHeader& h) {
   const std::vector<std::string> w = Words(line);
+  if (!h.banner) {
+    h.coordinate = w.size() >= 3;
+    h.values_per_entry = 1;
+  }
   const size_t needed = h.coordinate ? 3 : 2;
-  if (w.size() < needed || !ParseCount(w[0], h.rows) || !ParseCount(w[1], h.cols)) return false;
-  if (h.coordinate && !ParseCount(w[2], h.declared)) return false;
+  const std::string form = h.coordinate ? "'rows columns entries'" : "'rows columns'";
+  if (w.size() < needed || !ParseCount(w[0], h.rows) || !ParseCount(w[1], h.cols) ||
+      (h.coordinate && !ParseCount(w[2], h.declared)))
+    FailAt(file, line_no, "expected the size line " + form + ", got '" + Printable(line) + "'");
   h.size_line = line_no;
   CheckReaderSize(h.rows, h.cols, !h.coordinate, "the matrix", InputLocation{file.string(), line_no, {}});
   if (!h.coordinate) h.declared = ArrayEntries(h);
-  return true;
 }
 
 std::string EntriesText(long long n) { return std::to_string(n) + (n == 1 ? " entry" : " entries"); }
@@ -188,7 +293,7 @@ void CheckArrayEntry(const std::string& line, int line_no, const fs::path& file,
   const std::vector<std::string> w = Words(line);
   if (w.size() != static_cast<size_t>(h.values_per_entry))
     FailAt(file, line_no, "expected " + std::string(h.values_per_entry == 2 ? "'value imaginary'" : "one value") +
-                              " per line, got '" + line + "'");
+                              " per line, got '" + Printable(line) + "'");
   CheckValues(w, 0, line_no, file);
 }
 
@@ -198,7 +303,7 @@ void CheckCoordinateEntry(const std::string& line, int line_no, const fs::path& 
   long long i = 0, j = 0;
   if (w.size() != 2 + static_cast<size_t>(h.values_per_entry) || !ParseCount(w[0], i) || !ParseCount(w[1], j))
     FailAt(file, line_no, "expected 'row column" + std::string(h.values_per_entry ? " value" : "") +
-                              (h.values_per_entry == 2 ? " imaginary" : "") + "', got '" + line + "'");
+                              (h.values_per_entry == 2 ? " imaginary" : "") + "', got '" + Printable(line) + "'");
   if (i < 1 || i > h.rows)
     FailAt(file, line_no, "row index " + std::to_string(i) + " out of range 1.." + std::to_string(h.rows) +
                               " (size on line " + std::to_string(h.size_line) + ")");
@@ -215,10 +320,10 @@ void ScanMatrixMarket(const fs::path& file) {
   int line_no = 0;
   for (std::string line; std::getline(in, line);) {
     ++line_no;
-    if (line_no == 1) ReadBanner(line, h);
+    if (line_no == 1) ReadBanner(line, file, h);
     if (!IsDataLine(line)) continue;
     if (h.size_line == 0) {
-      if (!ReadSizeLine(line, line_no, file, h)) return;
+      ReadSizeLine(line, line_no, file, h);
       continue;
     }
     if (++entries > h.declared)
@@ -275,6 +380,7 @@ Eigen::MatrixXd ReadMatrix(const fs::path& file) {
   std::unique_ptr<FILE, FileCloser> f(std::fopen(file.c_str(), "r"));
   if (!f) Fail(file, "cannot open file");
   ScanMatrixMarket(file);
+  const CholmodAllocations allocations;  // destroyed last: after cholmod_finish
   Cholmod cm;
   int mtype = 0;
   // prefer = 1: a symmetric sparse file comes back with both triangles.
@@ -320,8 +426,11 @@ LinearModel ReadMatrixMarket(const fs::path& dir) {
   model.C = ReadMatrix(dir / "C.mtx");
   model.D = ReadMatrix(dir / "D.mtx");
   // As for .mat files: an empty D means no feed-through.
-  if (model.D.size() == 0)
+  if (model.D.size() == 0) {
+    CheckReaderSize(model.C.rows(), model.B.cols(), false, "D (empty: zeros of C's rows by B's columns)",
+                    InputLocation{(dir / "D.mtx").string(), std::nullopt, {}});
     model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
+  }
   {
     LinearModel matrices_only = model;
     FillDefaultNames(matrices_only);

@@ -369,8 +369,16 @@ const std::vector<Malformed> kModels = {
     {"MatNotAMatFile",
      "analyze model/model.mat --out out",
      {{"model/model.mat", "", "not a MAT file\n"}},
-     "model/model.mat: not a MATLAB .mat file (or unreadable): \"model/model.mat\" does not seem to be a valid MAT "
-     "file",
+     "model/model.mat: not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files "
+     "are not read)",
+     true},
+    // Found by fuzzing (tests/fuzz/fuzz_mat): 33 bytes that libmatio took for a
+    // level 4 file with a 1.9 GB variable name, which it allocated.
+    {"MatLevel4HeaderWithHugeName",
+     "analyze model/model.mat --out out",
+     {{"model/model.mat", "", std::string("\0\0\0\0\0\0Stat\x06\0\0\0\0\0Stat\x06\0\0\0e\0\0\0\0\0e\0\0", 33)}},
+     "model/model.mat: not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files "
+     "are not read)",
      true},
     {"JsonSyntax",
      "analyze model/model.json --out out",

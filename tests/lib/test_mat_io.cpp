@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lib/mat_io.h"
+#include "lib/version.h"
 #include "tests/lib/io_test_util.h"
 
 namespace lvlin {
@@ -322,6 +323,44 @@ TEST(MatIo, TruncatedFileIsReportedAsDamaged) {
   }
 }
 
+TEST(MatIo, DimensionsOfAnotherTypeAreRefused) {
+  // Found by fuzzing (tests/fuzz/fuzz_mat): libmatio takes dimensions only
+  // from a miINT32 element and left the struct field Provenance.lvlin_version
+  // without any, which the reader then indexed (a null-pointer load).
+  const fs::path dir = Scratch("mat_dims_type");
+  WriteMat(TrickyModel(), dir / "full.mat");
+  std::ifstream in(dir / "full.mat", std::ios::binary);
+  std::string bytes(std::istreambuf_iterator<char>(in), {});
+  // The field's char data (UTF-16) follows its dimensions tag (8 bytes), the
+  // 2 dimensions (8), its empty name (8) and its data tag (8).
+  std::string version_utf16;
+  for (const char* c = kVersion; *c; ++c) version_utf16 += std::string{*c, '\0'};
+  const size_t data = bytes.find(version_utf16);
+  ASSERT_NE(data, std::string::npos);
+  ASSERT_EQ(bytes[data - 32], '\x05');  // miINT32
+  bytes[data - 31] = '\x09';             // type 0x905
+  std::ofstream(dir / "bad.mat", std::ios::binary) << bytes;
+  ExpectInputError([&] { ReadMat(dir / "bad.mat"); },
+                   (dir / "bad.mat").string() +
+                       ": damaged or truncated .mat file: variable 'Provenance' has malformed dimensions");
+}
+
+TEST(MatIo, EmptyArrayWithHugeDataTagIsRefused) {
+  // Found by fuzzing (tests/fuzz/fuzz_mat): an empty (1x0) char array whose
+  // data tag claims 3.7 GB; the layout check skipped data of empty arrays and
+  // libmatio asked calloc for what the tag says.
+  const fs::path file = Scratch("mat_empty_huge") / "m.mat";
+  const std::string empty_name =
+      HandMat::Matrix(4, {1, 0}, "", HandMat::U32(4) + HandMat::U32(0xe05fffffu));  // miUINT16
+  HandMat::Write(file, HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, -4, 1, -0.4})) +
+                           HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})) +
+                           HandMat::Matrix(6, {1, 2}, "C", HandMat::Doubles({1, 0})) +
+                           HandMat::Matrix(6, {1, 1}, "D", HandMat::Doubles({0})) +
+                           HandMat::Matrix(1, {1, 1}, "InputName", empty_name));
+  ExpectInputError([&] { ReadMat(file); },
+                   file.string() + ": damaged or truncated .mat file: variable 'InputName' ends inside its data");
+}
+
 TEST(MatIo, MissingMatrixNamed) {
   const fs::path file = Scratch("mat_no_b") / "file.mat";
   {
@@ -490,7 +529,23 @@ TEST(MatIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
                                        HandMat::Matrix(6, {0, 1000000000}, "B", HandMat::Data(9, "")));
   ExpectInputError([&] { ReadMat(dir / "wide.mat"); },
                    (dir / "wide.mat").string() +
-                       ": B is 0x1000000000, more than lvlin's limit of 100000000 columns per matrix");
+                       ": B is 0x1000000000, more than lvlin's limit of 1000000 columns per matrix");
+  // Found by fuzzing (tests/fuzz/fuzz_mat): 67 million outputs in no bytes
+  // took 2 GB of default names (and as much for their units) and 14 s.
+  HandMat::Write(dir / "tall.mat", HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1, -4, -0.4})) +
+                                       HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})) +
+                                       HandMat::Matrix(6, {67108869, 0}, "C", HandMat::Data(9, "")));
+  ExpectInputError([&] { ReadMat(dir / "tall.mat"); },
+                   (dir / "tall.mat").string() + ": C is 67108869x0, more than lvlin's limit of 1000000 rows per matrix");
+  // D = [] stands for zeros(p, m): 10^12 entries no byte of the file holds.
+  HandMat::Write(dir / "empty_d.mat", HandMat::Matrix(6, {0, 0}, "A", HandMat::Data(9, "")) +
+                                          HandMat::Matrix(6, {0, 1000000}, "B", HandMat::Data(9, "")) +
+                                          HandMat::Matrix(6, {1000000, 0}, "C", HandMat::Data(9, "")) +
+                                          HandMat::Matrix(6, {0, 0}, "D", HandMat::Data(9, "")));
+  ExpectInputError([&] { ReadMat(dir / "empty_d.mat"); },
+                   (dir / "empty_d.mat").string() +
+                       ": D = [] (zeros of C's rows by B's columns) is 1000000x1000000 (1000000000000 entries, sparse), "
+                       "more than lvlin's limit of 100000000 entries per matrix not stored entry by entry");
   // A cell array of 10^9 names in 0 bytes.
   HandMat::Write(dir / "cell.mat", HandMat::Matrix(1, {1000000000, 1}, "StateName", ""));
   ExpectInputError([&] { ReadMat(dir / "cell.mat"); },

@@ -94,12 +94,12 @@ TEST(JsonIo, HugeDimensionsRefusedBeforeAllocating) {
   WriteText(dir / "m.json",
             R"({"dims": {"states": 0, "inputs": 1000000000000, "outputs": 0}, "A": [], "B": [], "C": [], "D": []})");
   ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": dims.inputs: 1000000000000 is more than lvlin's limit of 100000000");
+                   f + ": dims.inputs: 1000000000000 is more than lvlin's limit of 1000000");
   // Within the limit, but D's rows do not hold what dims say: refused before D is allocated.
   WriteText(dir / "m.json",
-            R"({"dims": {"states": 0, "inputs": 100000000, "outputs": 2}, "A": [], "B": [], "C": [[], []],
+            R"({"dims": {"states": 0, "inputs": 1000000, "outputs": 2}, "A": [], "B": [], "C": [[], []],
                 "D": [[1], [2]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": D: row 1 has 1 entry, expected 100000000");
+  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": D: row 1 has 1 entry, expected 1000000");
 }
 
 TEST(JsonIo, NumberBeyondDoubleRangeNamesTheEntry) {
@@ -184,6 +184,9 @@ TEST(MatrixMarketIo, BadInputMessages) {
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array complex general\n1 1\n1 2\n");
   ExpectInputError([&] { ReadMatrixMarket(dir); }, (dir / "B.mtx").string() + ": complex matrix, must be real");
   WriteText(dir / "B.mtx", "this is not a matrix\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   (dir / "B.mtx").string() + ":1: expected the size line 'rows columns entries', got 'this is not a matrix'");
+  WriteText(dir / "B.mtx", "");
   try {
     ReadMatrixMarket(dir);
     ADD_FAILURE() << "no throw";
@@ -224,6 +227,32 @@ TEST(MatrixMarketIo, EntryCountsMustMatchTheSizeLine) {
                    b + ":4: entry 2 is one more than the 1 entry the size line (line 2) declares");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\nabc\n3\n4\n");
   ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: 'abc' is not a number");
+  // Found by fuzzing (tests/fuzz/fuzz_matrix_market): without a banner (here a
+  // misspelt one, a comment to CHOLMOD) "rows cols" is CHOLMOD's dense array;
+  // the scan took it for a bad coordinate size line and left the file to
+  // CHOLMOD, which leaked the matrix it refused at the bad entry.
+  WriteText(dir / "B.mtx", "%%MatrrMixaket matrix array real general\n4 2\n0\n0\n15\n0\n0abc\n0\n0\n0\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":7: '0abc' is not a number");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 x\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":2: expected the size line 'rows columns entries', got '4 2 x'");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4.0 2\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":2: expected the size line 'rows columns', got '4.0 2'");
+  // Found by fuzzing too: words of the banner CHOLMOD refuses only after
+  // allocating the matrix (which it then leaked), and a line of NUL bytes,
+  // blank to CHOLMOD, before the size line.
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real symmetinfric\n4 2 1\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":1: unknown symmetry 'symmetinfric' in the banner (general, symmetric, skew-symmetric or "
+                       "hermitian)");
+  WriteText(dir / "B.mtx", "%%MatrixMarket matrix\n4 2 1\n1 1 1\n");
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":1: the banner has no format (coordinate or array)");
+  WriteText(dir / "B.mtx", std::string("%%MatrixM#rket matrix coordinate real general\n\0\0\n4 2 1\n1 1 1\n", 61));
+  ExpectInputError([&] { ReadMatrixMarket(dir); },
+                   b + ":2: expected the size line 'rows columns', got '\\x00\\x00'");
+  WriteText(dir / "B.mtx", "% no banner: a dense column-major array\n4 2\n1\n2\n3\n4\n5\n6\n7\n8\n");
+  EXPECT_EQ(ReadMatrixMarket(dir).B, (Eigen::MatrixXd{{1, 5}, {2, 6}, {3, 7}, {4, 8}}));
 }
 
 TEST(MatrixMarketIo, IndexOutOfRangeNamesTheLine) {
@@ -275,7 +304,7 @@ TEST(MatrixMarketIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
                        "100000000 entries per matrix not stored entry by entry");
   WriteText(dir / "A.mtx", "%%MatrixMarket matrix array real general\n0 200000000\n");
   ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   a + ":2: the matrix is 0x200000000, more than lvlin's limit of 100000000 columns per matrix");
+                   a + ":2: the matrix is 0x200000000, more than lvlin's limit of 1000000 columns per matrix");
 }
 
 // ---- CSV -------------------------------------------------------------------
