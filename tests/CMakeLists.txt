@@ -41,7 +41,7 @@ foreach(folder ${test_folders})
   # the build type's -O3) cuts their compile time by about a third.
   # At -O1 g++ 12 loses track of Eigen's dynamic storage and raises false
   # -Wmaybe-uninitialized positives inside DenseStorage's copy constructor.
-  target_compile_options(${target} PRIVATE -O1 -Wno-maybe-uninitialized)
+  target_compile_options(${target} PRIVATE -O1 $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   # One precompiled header, built with the first program and reused by the
   # others (same flags). utilities/paths.h is in it, so every test source
   # sees LVLIN_SOURCE_DIR and LVLIN_EXE.
