@@ -17,8 +17,9 @@
 //  - a cell or struct array cannot hold its elements (8 bytes at least each):
 //      "model.mat: variable 'StateName': 1000000000x1 cell needs at least 8000000000 bytes of data, the file holds 40"
 // so that what libmatio then allocates is bounded by the file's own size
-// (inflated size for compressed variables). Level 4 and 7.3 files are not
-// checked here (the caller limits their sizes).
+// (inflated size for compressed variables). Level 7.3 (HDF5) files are not
+// checked here (the caller limits their sizes); level 4 files, whose headers
+// libmatio trusts as blindly, are refused by ReadMat (lib/mat_io.h).
 
 #include <filesystem>
 

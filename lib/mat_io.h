@@ -40,6 +40,7 @@
 // and throws InputError naming the file for anything else, e.g.
 //     "model.mat: no such file"
 //     "model.mat: not a MATLAB .mat file (or unreadable): <libmatio's reason>"
+//     "model.mat: not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files are not read)"
 //     "model.mat: no variable 'B'"
 //     "model.mat: variable 'A' is single, must be real double, integer or logical"
 //     "model.mat: variable 'A' is complex, must be real double"

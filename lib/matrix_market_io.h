@@ -27,6 +27,11 @@
 //   "mtx/B.mtx:3: the file ends after 1 entry, the size line (line 2) declares 3"
 //   "mtx/B.mtx:8: entry 5 is one more than the 4 entries the size line (line 3) declares"
 //   "mtx/B.mtx:4: 'abc' is not a number"
+//   "mtx/B.mtx:1: unknown symmetry 'symetric' in the banner (general, symmetric, skew-symmetric or hermitian)"
+//   "mtx/B.mtx:2: expected the size line 'rows columns entries', got '4 2 x'"
+// (without a banner, "rows cols" is a dense column-major array, as CHOLMOD
+// reads it). Whatever CHOLMOD allocates while reading and leaks when it
+// refuses a file is freed.
 // and sizes are limited as CheckReaderSize() says (lib/linear_model_ops.h).
 
 #include <filesystem>
