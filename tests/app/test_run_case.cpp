@@ -31,7 +31,6 @@ using testing::ReadText;
 using testing::RunLvlin;
 
 const std::string kLiftoff = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
-constexpr double kPi = std::numbers::pi;
 
 const VehicleCase& Liftoff() {
   static const VehicleCase c = LoadCase(kLiftoff);
