@@ -52,7 +52,8 @@ TimeResponse ComputeTimeResponse(const LinearModel& model, TimeResponseKind kind
   const Eigen::VectorXd d = step ? Eigen::VectorXd(model.D.col(input)) : Eigen::VectorXd::Zero(p);
   for (int k = 0; k < samples; ++k) {
     r.outputs.row(k) = (model.C * x + d).transpose();
-    x = phi * x + (step ? gamma : Eigen::VectorXd::Zero(n));
+    x = phi * x;
+    if (step) x += gamma;
   }
   return r;
 }

@@ -15,12 +15,6 @@ namespace {
 
 std::string Value(double v) { return std::isfinite(v) ? ExactNumber(v) : std::string("NaN"); }
 
-std::string FileSafe(const std::string& s) {
-  std::string out;
-  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-') ? c : '_';
-  return out;
-}
-
 // One panel of a margins figure: value against time, points below the
 // criterion starred, the criterion dashed. A margin with no crossing at any
 // time (infinite) gets an empty panel that says so.

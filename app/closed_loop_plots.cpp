@@ -1,23 +1,17 @@
 #include "app/closed_loop_plots.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include "lib/format_number.h"
+
 namespace lvlin {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-std::string SafeStem(const std::string& s) {
-  std::string o = s;
-  for (char& c : o)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
-  return o;
-}
 
 // The per-unit ratio's label and the factor drawing it.
 std::pair<std::string, double> RatioUnit(const std::string& out, const std::string& in) {
@@ -27,10 +21,7 @@ std::pair<std::string, double> RatioUnit(const std::string& out, const std::stri
 }
 
 std::string FormatStep(const ClosedLoopInputResponse& r) {
-  std::ostringstream o;
-  o.precision(3);
-  o << r.amplitude << " " << r.input_unit << " step";
-  return o.str();
+  return FormatNumber(r.amplitude, 3) + " " + r.input_unit + " step";
 }
 
 std::string Figure(const ClosedLoopInputResponse& r, bool step) {
@@ -80,7 +71,7 @@ PlotResult PlotClosedLoopResponses(const ClosedLoopResponses& responses, const s
     const int rows = (static_cast<int>(r.step.outputs_names.size()) + 1) / 2;
     o.height_px = std::max(options.height_px, 300 * rows);
     for (const bool step : {true, false}) {
-      const std::filesystem::path stem = dir / ((step ? "step_" : "impulse_") + SafeStem(r.input));
+      const std::filesystem::path stem = dir / ((step ? "step_" : "impulse_") + FileSafe(r.input));
       result.Append(RunGnuplotScript("", Figure(r, step), stem, o));
       if (!result.warnings.empty() && result.files.empty()) return result;  // no gnuplot: one warning
     }

@@ -13,11 +13,7 @@ namespace lvlin {
 namespace {
 
 bool HasSignal(const LaunchVehiclePlant& plant, const std::string& name) {
-  try {
-    return !plant.signals().Resolve(name).empty();
-  } catch (const std::exception&) {
-    return false;
-  }
+  return plant.signals().Find(name).has_value();
 }
 
 bool IsWind(const std::string& input) { return input.rfind("wind.", 0) == 0; }

@@ -892,7 +892,6 @@ PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& 
 
 // ---- The figures of a report -----------------------------------------------
 
-namespace {
 std::string FileSafe(const std::string& name) {
   std::string out;
   for (char c : name)
@@ -900,7 +899,6 @@ std::string FileSafe(const std::string& name) {
                                                                                             : '_';
   return out.empty() ? std::string("_") : out;
 }
-}  // namespace
 
 PlotResult PlotReport(const AnalysisReport& report, const std::filesystem::path& dir,
                       const PlotOptions& options) {

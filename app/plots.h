@@ -68,6 +68,11 @@ PlotResult RunGnuplotScript(const std::string& data, const std::string& body, co
 std::string GnuplotScriptText(const std::string& data, const std::string& body, const std::filesystem::path& stem,
                               const PlotOptions& options = {});
 
+/// `name` as a file name: every character outside [A-Za-z0-9._-] becomes '_'
+/// ("_" for an empty name). The one rule for every figure and model folder
+/// named after a signal or loop.
+std::string FileSafe(const std::string& name);
+
 /// A gnuplot single-quoted string ('' stands for ').
 std::string GnuplotQuote(const std::string& s);
 

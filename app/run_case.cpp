@@ -48,12 +48,6 @@ std::string Sig4(double v) {
   return s.str();
 }
 
-std::string SafeName(const std::string& s) {
-  std::string out;
-  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-') ? c : '_';
-  return out;
-}
-
 /// L = sign * G from G's curve.
 BodeCurve Signed(BodeCurve g, double sign) {
   if (sign < 0) {
@@ -477,7 +471,7 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     loop_options.open_loop_eigen = loop.eigen;
     LoopAnalysis la;
     la.sign = loop.spec.sign;
-    la.model_name = "model_" + SafeName(loop.spec.name);
+    la.model_name = "model_" + FileSafe(loop.spec.name);
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, loop_options);
     if (disk_margins) la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, disk_options);
     la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
@@ -674,11 +668,11 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoi
                      std::to_string(out.model_evaluations) + ".\n\n"
                      "| model | request | n | m | p | evaluations |\n|---|---|---|---|---|---|\n";
     auto add = [&](const std::string& name, const LinearizationRequest& r, const TaylorApproximation& ta) {
-      models.push_back({{"name", name}, {"folder", "model_" + SafeName(name)},
+      models.push_back({{"name", name}, {"folder", "model_" + FileSafe(name)},
                         {"request", r.ToString()}, {"n", ta.model.num_states()},
                         {"m", ta.model.num_inputs()}, {"p", ta.model.num_outputs()},
                         {"model_evaluations", ta.evaluations}});
-      md += "| model_" + SafeName(name) + " | " + r.ToString() + " | " +
+      md += "| model_" + FileSafe(name) + " | " + r.ToString() + " | " +
             std::to_string(ta.model.num_states()) + " | " + std::to_string(ta.model.num_inputs()) +
             " | " + std::to_string(ta.model.num_outputs()) + " | " + std::to_string(ta.evaluations) + " |\n";
     };
@@ -732,7 +726,7 @@ std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesy
   AtomicOutputDir out(dir, {result.case_file});
   ExportLinearModel(result.main.model, out.staging() / "model_main");
   for (const LinearizedLoop& l : result.loops)
-    ExportLinearModel(l.taylor.model, out.staging() / ("model_" + SafeName(l.spec.name)));
+    ExportLinearModel(l.taylor.model, out.staging() / ("model_" + FileSafe(l.spec.name)));
   AnalysisReport& rep = result.report;
   if (options.plots) {
     PlotResult plots = PlotReport(rep, out.staging());
