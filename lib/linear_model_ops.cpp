@@ -108,8 +108,10 @@ void AppendNames(std::vector<std::string>& out, const std::vector<std::string>& 
 
 Eigen::MatrixXd BlockDiagonal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(a.rows() + b.rows(), a.cols() + b.cols());
-  out.topLeftCorner(a.rows(), a.cols()) = a;
-  out.bottomRightCorner(b.rows(), b.cols()) = b;
+  // An empty block is skipped: Eigen's Block of an empty matrix offsets its
+  // null data pointer (undefined behaviour UBSan reports).
+  if (a.size() > 0) out.topLeftCorner(a.rows(), a.cols()) = a;
+  if (b.size() > 0) out.bottomRightCorner(b.rows(), b.cols()) = b;
   return out;
 }
 

@@ -492,13 +492,22 @@ TransferFunction ReadChannel(const TomlTable& t) {
   TransferFunction tf;
   const std::string type = t.Choice("type", {"gain", "pd", "pid", "tf"}, "pd");
   try {
+    // The keys are read one statement each, in the order the schema lists
+    // them: the first missing one is the one reported, whatever the
+    // compiler's order of evaluating function arguments.
     if (type == "gain") {
       tf = Gain(t.Number("kp"));
     } else if (type == "pd") {
-      tf = Pd(t.Number("kp"), t.Number("kd_s"), t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative));
+      const double kp = t.Number("kp");
+      const double kd = t.Number("kd_s");
+      const double tau = t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative);
+      tf = Pd(kp, kd, tau);
     } else if (type == "pid") {
-      tf = Pid(t.Number("kp"), t.Number("ki_1_s"), t.Number("kd_s"),
-               t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative));
+      const double kp = t.Number("kp");
+      const double ki = t.Number("ki_1_s");
+      const double kd = t.Number("kd_s");
+      const double tau = t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative);
+      tf = Pid(kp, ki, kd, tau);
     } else {
       tf = ReadTf(t);
     }

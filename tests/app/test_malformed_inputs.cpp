@@ -124,7 +124,7 @@ const std::vector<Malformed> kCaseFile = {
     {"MisspeltHeaderLeavesFilterBehind",
      Check(),
      {{kLiftoff, "[gnc.yaw]", "[gnc.yaww]"}},
-     "case/liftoff.toml:168: gnc.yaw.kd_s: missing required key; is '[gnc.yaww]' on line 162 meant to be '[gnc.yaw]'?"},
+     "case/liftoff.toml:168: gnc.yaw.kp: missing required key; is '[gnc.yaww]' on line 162 meant to be '[gnc.yaw]'?"},
     {"MissingRequiredKey",
      Check(),
      {{kLiftoff, "pivot_station_m = 2.0\n", ""}},
