@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "analysis/bordered_shifted_solve.h"
+#include "analysis/mixed_precision_refinement.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
@@ -372,7 +373,7 @@ void FrequencyResponseEvaluator::InitHessenberg(const Eigen::MatrixXd& a, const 
     Q_ = hess.matrixQ();
   }
   Bh_ = Q_.transpose() * B_;
-  Ch_ = (c * Q_).cast<std::complex<double>>();
+  Cb_ = c;
   scale_ = n_ > 0 ? H_.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
 }
 
@@ -393,21 +394,11 @@ size_t FrequencyResponseEvaluator::memory_bytes() const {
     return static_cast<size_t>(m.nonZeros()) * (sizeof(double) + sizeof(int)) +
            static_cast<size_t>(m.outerSize() + 1) * sizeof(int);
   };
-  size_t bytes = dense(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Ch_) + dense(D_) +
+  size_t bytes = dense(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Cb_) + dense(D_) +
                  sparse(Bs_) + sparse(Cs_);
   if (sparse_lu_) bytes += sparse_lu_->memory_bytes();
   if (bordered_) bytes += bordered_->memory_bytes();
   return bytes;
-}
-
-Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(int first_col, int num_cols) const {
-  Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(n_, num_cols);
-  for (int k = 0; k < num_cols; ++k) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(Bs_, first_col + k); it; ++it) {
-      rhs(it.row(), k) = it.value();
-    }
-  }
-  return rhs;
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(const std::vector<int>& cols) const {
@@ -420,151 +411,110 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::SparseRhs(const std::vector<int>& c
   return rhs;
 }
 
-Eigen::MatrixXcd FrequencyResponseEvaluator::SparseOutput(const Eigen::MatrixXcd& x) const {
-  Eigen::MatrixXcd y = Eigen::MatrixXcd::Zero(p_, x.cols());
-  for (Eigen::Index r = 0; r < x.cols(); ++r) {
-    for (int j = 0; j < n_; ++j) {
-      const std::complex<double> xj = x(j, r);
-      for (Eigen::SparseMatrix<double>::InnerIterator it(Cs_, j); it; ++it) {
-        y(it.row(), r) += it.value() * xj;
-      }
-    }
-  }
-  return y;
-}
-
 namespace {
 
-// The common part of the factored sparse and bordered solves: X = F^{-1} R,
-// a pole when the solution grows beyond what round-off allows (|R| <= tol
-// |X|), one step of refinement with the sparse residual R - (s I - A) X.
-template <class Factor>
-Eigen::MatrixXcd SolveFactored(const Factor& f, const ShiftedSparseLu& a, std::complex<double> s,
-                               const Eigen::MatrixXcd& rhs, int n, double scale, bool refine) {
-  Eigen::MatrixXcd x = rhs;
-  f.Solve(x);
-  const double tol = 8.0 * n * kEps * (scale + std::abs(s));
+// sigma_min(s I - A) <= ||b|| / ||x||: a (defective) pole, e.g. a double
+// integrator whose eigenvalues rounding moved to +-1e-8, can leave every
+// pivot above the singularity test while the solution still blows up.
+template <class Rhs, class Solution>
+void CheckSolutionBounded(const Rhs& rhs, const Solution& x, double tol, std::complex<double> s) {
   const double x_norm = x.cwiseAbs().maxCoeff();
   const double b_norm = rhs.cwiseAbs().maxCoeff();
   if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
-  if (refine) {
-    Eigen::MatrixXcd r = rhs - a.Apply(s, x);
-    f.Solve(r);
-    x += r;
+}
+
+void CheckInput(int input, int m) {
+  if (input < 0 || input >= m) {
+    throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
+                            " outside 0.." + std::to_string(m - 1));
   }
-  if (!x.allFinite()) ThrowPole(s);
-  return x;
 }
 
 }  // namespace
 
-Eigen::MatrixXcd FrequencyResponseEvaluator::SolveSparse(std::complex<double> s,
-                                                         const Eigen::MatrixXcd& rhs) const {
-  const ShiftedSparseLu::Factor f = sparse_lu_->FactorAt(s);
-  // KLU's rcond is min |U_kk| / max |U_kk| of the row-scaled matrix: near eps
-  // only when a pivot cancelled to rounding, i.e. s is an eigenvalue.
-  if (!f.ok() || !(f.rcond() > n_ * kEps)) ThrowPole(s);
-  return SolveFactored(f, *sparse_lu_, s, rhs, n_, scale_, options_.iterative_refinement);
-}
-
-Eigen::MatrixXcd FrequencyResponseEvaluator::SolveBordered(std::complex<double> s,
-                                                           const Eigen::MatrixXcd& rhs) const {
-  const ShiftedBorderedSchur::Factor f = bordered_->FactorAt(s);
-  // A block singular at s (an undamped mode at its own frequency): the
-  // elimination order fails although s I - A may be regular; KLU decides.
-  if (f.status() == ShiftedBorderedSchur::Factor::Status::kSingularBlock) {
-    return SolveSparse(s, rhs);
+Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
+                                                     const std::vector<int>& inputs) const {
+  const Eigen::Index k = static_cast<Eigen::Index>(inputs.size());
+  Eigen::MatrixXd d(p_, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    CheckInput(inputs[static_cast<size_t>(j)], m_);
+    d.col(j) = D_.col(inputs[static_cast<size_t>(j)]);
   }
-  // det(s I - A) = det(s I - A_dd) det(S): with regular blocks, a singular
-  // (row-equilibrated) S means s is an eigenvalue.
-  if (!f.ok() || !(f.border_rcond() > n_ * kEps)) ThrowPole(s);
-  return SolveFactored(f, *sparse_lu_, s, rhs, n_, scale_, options_.iterative_refinement);
-}
-
-Eigen::MatrixXcd FrequencyResponseEvaluator::SolveShifted(std::complex<double> s,
-                                                          const Eigen::MatrixXcd& rhs) const {
-  return method_ == FrequencyResponseMethod::kBordered ? SolveBordered(s, rhs)
-                                                       : SolveSparse(s, rhs);
-}
-
-Eigen::MatrixXcd FrequencyResponseEvaluator::SolveHessenberg(
-    std::complex<double> s, const Eigen::MatrixXd& rhs_h, const Eigen::MatrixXd& rhs_original) const {
-  HessenbergLu& lu = ThreadWorkspace();
-  const double min_pivot = lu.Factor(H_, s);
+  if (n_ == 0 || k == 0) return d.cast<std::complex<double>>();
   const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
-  if (!(min_pivot > tol)) ThrowPole(s);
-  Eigen::MatrixXcd z = rhs_h.cast<std::complex<double>>();
-  lu.Solve(z);
-  // sigma_min(s I - H) <= ||b|| / ||z||: a (defective) pole, e.g. a double
-  // integrator whose eigenvalues rounding moved to +-1e-8, can leave every
-  // pivot above tol while the solution still blows up.
-  const double z_norm = z.cwiseAbs().maxCoeff();
-  const double b_norm = rhs_h.cwiseAbs().maxCoeff();
-  if (!(b_norm > tol * z_norm) && b_norm > 0.0) ThrowPole(s);
-  if (options_.iterative_refinement) {
-    // r = B_b - (s I - A_b) x with x = Q z, then z += (s I - H)^{-1} Q^T r.
-    const Eigen::MatrixXcd x = Q_ * z;
-    Eigen::MatrixXcd r = rhs_original.cast<std::complex<double>>() - s * x;
-    r.noalias() += A_ * x;
-    Eigen::MatrixXcd dz = Q_.transpose() * r;
-    lu.Solve(dz);
-    z += dz;
+  const bool refine = options_.iterative_refinement;
+  Eigen::MatrixXcd y;
+
+  if (method_ == FrequencyResponseMethod::kHessenberg) {
+    // Step 3 of the header in Hessenberg coordinates, x = Q z; step 4 on
+    // the balanced original system.
+    HessenbergLu& lu = ThreadWorkspace();
+    if (!(lu.Factor(H_, s) > tol)) ThrowPole(s);
+    Eigen::MatrixXd rhs_h(n_, k), rhs(n_, k);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      rhs_h.col(j) = Bh_.col(inputs[static_cast<size_t>(j)]);
+      rhs.col(j) = B_.col(inputs[static_cast<size_t>(j)]);
+    }
+    Eigen::MatrixXcd z = rhs_h.cast<std::complex<double>>();
+    lu.Solve(z);
+    CheckSolutionBounded(rhs_h, z, tol, s);
+    const auto solve = [&](Eigen::MatrixXcd& r) {
+      Eigen::MatrixXcd w = Q_.transpose() * r;
+      lu.Solve(w);
+      r.noalias() = Q_ * w;
+    };
+    y = RefinedOutput(A_, Cb_, d, s, rhs.cast<std::complex<double>>(), Q_ * z, solve, refine);
+  } else {
+    Eigen::MatrixXcd rhs = SparseRhs(inputs);
+    const auto finish = [&](const auto& factor) {
+      Eigen::MatrixXcd x = rhs;
+      factor.Solve(x);
+      CheckSolutionBounded(rhs, x, tol, s);
+      const auto solve = [&](Eigen::MatrixXcd& r) { factor.Solve(r); };
+      return RefinedOutput(sparse_lu_->matrix(), Cs_, d, s, rhs, x, solve, refine);
+    };
+    const auto sparse = [&] {
+      const ShiftedSparseLu::Factor f = sparse_lu_->FactorAt(s);
+      // KLU's rcond is min |U_kk| / max |U_kk| of the row-scaled matrix:
+      // near eps only when a pivot cancelled to rounding, i.e. s is an
+      // eigenvalue.
+      if (!f.ok() || !(f.rcond() > n_ * kEps)) ThrowPole(s);
+      return finish(f);
+    };
+    if (method_ == FrequencyResponseMethod::kSparse) {
+      y = sparse();
+    } else {
+      const ShiftedBorderedSchur::Factor f = bordered_->FactorAt(s);
+      if (f.status() == ShiftedBorderedSchur::Factor::Status::kSingularBlock) {
+        // A block singular at s (an undamped mode at its own frequency): the
+        // elimination order fails although s I - A may be regular; KLU decides.
+        y = sparse();
+      } else {
+        // det(s I - A) = det(s I - A_dd) det(S): with regular blocks, a
+        // singular (row-equilibrated) S means s is an eigenvalue.
+        if (!f.ok() || !(f.border_rcond() > n_ * kEps)) ThrowPole(s);
+        y = finish(f);
+      }
+    }
   }
-  if (!z.allFinite()) ThrowPole(s);
-  return z;
+  if (!y.allFinite()) ThrowPole(s);
+  return y;
 }
 
 Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
                                                              std::complex<double> s) const {
-  if (input < 0 || input >= m_) {
-    throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
-                            " outside 0.." + std::to_string(m_ - 1));
-  }
-  Eigen::VectorXcd g = D_.col(input).cast<std::complex<double>>();
-  if (n_ == 0) return g;
-  if (method_ != FrequencyResponseMethod::kHessenberg) {
-    return g + SparseOutput(SolveShifted(s, SparseRhs(input, 1))).col(0);
-  }
-  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
-  g.noalias() += Ch_ * z;
-  return g;
+  return Respond(s, {input}).col(0);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateInputsAt(const std::vector<int>& inputs,
                                                               std::complex<double> s) const {
-  const Eigen::Index k = static_cast<Eigen::Index>(inputs.size());
-  Eigen::MatrixXcd g(p_, k);
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const int input = inputs[static_cast<size_t>(j)];
-    if (input < 0 || input >= m_) {
-      throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
-                              " outside 0.." + std::to_string(m_ - 1));
-    }
-    g.col(j) = D_.col(input).cast<std::complex<double>>();
-  }
-  if (n_ == 0 || k == 0) return g;
-  if (method_ != FrequencyResponseMethod::kHessenberg) {
-    return g + SparseOutput(SolveShifted(s, SparseRhs(inputs)));
-  }
-  Eigen::MatrixXd rhs_h(n_, k), rhs(n_, k);
-  for (Eigen::Index j = 0; j < k; ++j) {
-    rhs_h.col(j) = Bh_.col(inputs[static_cast<size_t>(j)]);
-    rhs.col(j) = B_.col(inputs[static_cast<size_t>(j)]);
-  }
-  const Eigen::MatrixXcd z = SolveHessenberg(s, rhs_h, rhs);
-  g.noalias() += Ch_ * z;
-  return g;
+  return Respond(s, inputs);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
-  Eigen::MatrixXcd g = D_.cast<std::complex<double>>();
-  if (n_ == 0 || m_ == 0) return g;
-  if (method_ != FrequencyResponseMethod::kHessenberg) {
-    return g + SparseOutput(SolveShifted(s, SparseRhs(0, m_)));
-  }
-  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_, B_);
-  g.noalias() += Ch_ * z;
-  return g;
+  std::vector<int> all(static_cast<size_t>(m_));
+  for (int j = 0; j < m_; ++j) all[static_cast<size_t>(j)] = j;
+  return Respond(s, all);
 }
 
 Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInput(int input, double omega_rad_s) const {
@@ -581,20 +531,8 @@ std::complex<double> FrequencyResponseEvaluator::Evaluate(int output, int input,
     throw std::out_of_range("FrequencyResponseEvaluator: output index " +
                             std::to_string(output) + " outside 0.." + std::to_string(p_ - 1));
   }
-  if (input < 0 || input >= m_) {
-    throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
-                            " outside 0.." + std::to_string(m_ - 1));
-  }
-  const std::complex<double> s(0.0, omega_rad_s);
-  std::complex<double> g = D_(output, input);
-  if (n_ == 0) return g;
-  if (method_ != FrequencyResponseMethod::kHessenberg) {
-    const Eigen::MatrixXcd x = SolveShifted(s, SparseRhs(input, 1));
-    return g + SparseOutput(x)(output, 0);
-  }
-  const Eigen::MatrixXcd z = SolveHessenberg(s, Bh_.col(input), B_.col(input));
-  g += (Ch_.row(output) * z)(0, 0);
-  return g;
+  CheckInput(input, m_);
+  return Respond({0.0, omega_rad_s}, {input})(output, 0);
 }
 
 std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response) {

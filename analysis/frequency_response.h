@@ -23,15 +23,25 @@
 //   3. Per frequency solve (s I - H) z = Q^T B_b by Gaussian elimination with
 //      partial pivoting specialised to Hessenberg matrices, O(n^2) per
 //      frequency instead of O(n^3) for a dense LU, then G = (C_b Q) z + D.
-//   4. Optionally one step of fixed-precision iterative refinement on the
-//      balanced original system: r = B_b - (s I - A_b) Q z, z += (sI-H)^{-1} Q^T r.
-//      It removes the Hessenberg reduction's backward error from the result
-//      (tests/analysis/test_frequency_response.cpp shows when it matters) at
-//      about twice the cost per frequency.
+//   4. Iterative refinement with the residual in extended precision
+//      (analysis/mixed_precision_refinement.h): r = B_b - (s I - A_b) x on the
+//      balanced original system in long double, x += (s I - A_b)^{-1} r by
+//      the factors of step 3, x held in long double, and G = C_b x + D in
+//      long double, until no output moves by more than 1e-13 of its value
+//      (usually one step, at most four).
 //
-// Accuracy: near a lightly damped mode (damping ratio zeta) the relative error
-// is about eps * ||A|| / (zeta * omega_n), i.e. 1e-12 for zeta = 0.001; the
-// tests check 1e-9 against closed forms right at resonance.
+// Accuracy: every entry of G to about 1e-9 of max(|G|, 1e-9 T) or better,
+// where T = |C M^{-1}| (|M| |X| + |B|) + |D| (M = s I - A, X = M^{-1} B,
+// elementwise absolute values) is the size of the terms that cancel in the
+// entry (T / |G| is its componentwise condition number). Refinement in
+// working precision alone leaves an output that is a small difference of
+// large state contributions (a piston's force from the other piston's
+// command) with the cancellation's loss: 2e-2 on the heavy-lift case's
+// plotted cross-coupling pair before, 1.2e-11 now, against a 50-digit
+// reference (tests/app/test_frequency_response_accuracy.cpp, every path on
+// every shipped case). Near a lightly damped mode (damping ratio zeta) the
+// error stays at this level; the tests check 1e-9 against closed forms right
+// at resonance.
 //
 // Large sparse models, two paths, both with A held sparse (no n x n array):
 //  - kSparse (analysis/sparse_shifted_lu.h): (s I - A) factorised at each
@@ -47,9 +57,9 @@
 //    speed), a pivoted LU of S. Memory O(nnz(A) + n m). A block singular to
 //    working precision at s (an undamped mode exactly at its frequency) makes
 //    that one frequency use the KLU path instead.
-// Both apply B and C sparsely and take one step of iterative refinement
-// with the sparse residual r = B - (s I - A) x, as on the dense path, so
-// all three paths agree to ~1e-13 on a well-posed model (1e-9 checked in
+// Both apply B and C sparsely and refine in extended precision with the
+// sparse residual r = B - (s I - A) x, as on the dense path, so all three
+// paths agree to ~1e-13 on a well-posed model (1e-9 checked in
 // tests/analysis/test_sparse_frequency_response.cpp right at the resonances
 // of the lightest-damped modes, zeta = 0.001).
 //
@@ -121,10 +131,12 @@ struct FrequencyResponseOptions {
   /// the sparse paths need no similarity: KLU row-scales its LU, the
   /// bordered path pivots within each block and row-equilibrates S.)
   bool balance = true;
-  /// One step of iterative refinement on the (balanced) original system.
-  /// On by default on every path: without it the Hessenberg path's error at
-  /// the resonance of a lightly damped mode of a badly scaled model is ~1e-6
-  /// (tests/analysis/test_frequency_response.cpp), with it ~1e-10.
+  /// Iterative refinement with extended-precision residuals on the
+  /// (balanced) original system (step 4). On by default on every path:
+  /// without it the Hessenberg path's error at the resonance of a lightly
+  /// damped mode of a badly scaled model is ~1e-6
+  /// (tests/analysis/test_frequency_response.cpp), and a cancelling output
+  /// loses what the cancellation takes (2e-2 on the heavy-lift case).
   bool iterative_refinement = true;
   FrequencyResponseMethod method = FrequencyResponseMethod::kAuto;
   /// kAuto picks kBordered or kSparse only when n >= sparse_min_states;
@@ -226,21 +238,12 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd EvaluateInputsAt(const std::vector<int>& inputs, std::complex<double> s) const;
 
  private:
-  // Solves (s I - A_b) X = B_b(:, cols) through H; returns X in Hessenberg
-  // coordinates (Z with X = Q Z).
-  Eigen::MatrixXcd SolveHessenberg(std::complex<double> s, const Eigen::MatrixXd& rhs_h,
-                                   const Eigen::MatrixXd& rhs_original) const;
-
-  // Sparse path: solves (s I - A) X = B(:, cols) by KLU with refinement.
-  Eigen::MatrixXcd SolveSparse(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
-  // Bordered path: solves (s I - A) X = B(:, cols) by the Schur complement
-  // with refinement (KLU where a block is singular at s).
-  Eigen::MatrixXcd SolveBordered(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
-  // The sparse or the bordered solve, whichever method_ is.
-  Eigen::MatrixXcd SolveShifted(std::complex<double> s, const Eigen::MatrixXcd& rhs) const;
-  Eigen::MatrixXcd SparseRhs(int first_col, int num_cols) const;
+  // Columns `inputs` of G(s), p x inputs.size(): the method's solve of
+  // (s I - A) X = B(:, inputs), refined in extended precision
+  // (analysis/mixed_precision_refinement.h), then D + C X. Throws InputError
+  // at a pole, std::out_of_range for a bad index.
+  Eigen::MatrixXcd Respond(std::complex<double> s, const std::vector<int>& inputs) const;
   Eigen::MatrixXcd SparseRhs(const std::vector<int>& cols) const;
-  Eigen::MatrixXcd SparseOutput(const Eigen::MatrixXcd& x) const;
   // Both constructors: size check, method choice (structure detection), set-up.
   // Exactly one of `sparse`, `dense` is non-null.
   void Init(const SparseStateSpace* sparse, const LinearModel* dense);
@@ -259,7 +262,7 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXd Q_;   // orthogonal, A_b = Q H Q^T, n x n
   Eigen::MatrixXd B_;   // balanced B_b, n x m
   Eigen::MatrixXd Bh_;  // Q^T B_b, n x m
-  Eigen::MatrixXcd Ch_; // C_b Q, p x n (complex copy for the products)
+  Eigen::MatrixXd Cb_;  // balanced C_b = C T, p x n
   Eigen::MatrixXd D_;   // p x m
   double scale_ = 1.0;  // ||H||_1, for the singularity test
 };

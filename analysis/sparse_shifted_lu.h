@@ -76,6 +76,9 @@ class ShiftedSparseLu {
   /// (s I - A) X, for residuals.
   Eigen::MatrixXcd Apply(std::complex<double> s, const Eigen::MatrixXcd& x) const;
 
+  /// A itself (for extended-precision residuals).
+  const Eigen::SparseMatrix<double>& matrix() const { return a_; }
+
   int size() const { return n_; }
   /// Entries of the analysed pattern (nnz of A plus missing diagonal entries).
   long pattern_nonzeros() const { return static_cast<long>(row_index_.size()); }

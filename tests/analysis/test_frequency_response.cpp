@@ -192,6 +192,43 @@ TEST(FrequencyResponse, BalancingAndRefinementRecoverBadlyScaledModel) {
   EXPECT_LT(both, 1e-9);
 }
 
+// An output that is a small difference of large state contributions:
+// x1' = -x1 + u, x2' = -a x2 + u, y = x1 - x2 with a = 1 + 2^-24, so
+// G(s) = 1/(s + 1) - 1/(s + a) = (a - 1) / ((s + 1)(s + a)) exactly, a
+// cancellation factor (|x1| + |x2|) / |y| of 2 |s + a| / (a - 1): 3e7 at
+// DC, 2e9 at 10 Hz. Solved in double, each x_i is right to eps and y loses
+// what the cancellation takes (1e-7 at 10 Hz); the extended-precision
+// refinement (analysis/mixed_precision_refinement.h) keeps y to 1e-9 on
+// every path.
+TEST(FrequencyResponse, CancellingOutputToOneInABillionOnEveryPath) {
+  const double a = 1.0 + std::ldexp(1.0, -24);
+  LinearModel m;
+  m.A = Eigen::Vector2d(-1.0, -a).asDiagonal();
+  m.B = Eigen::Vector2d(1.0, 1.0);
+  m.C = Eigen::RowVector2d(1.0, -1.0);
+  m.D = Eigen::MatrixXd::Zero(1, 1);
+  m = testing::Named(m);
+  const auto exact = [&](double w) {
+    const cd s(0, w);
+    return (a - 1.0) / ((s + 1.0) * (s + a));
+  };
+  const auto worst_error = [&](FrequencyResponseOptions options) {
+    const FrequencyResponseEvaluator eval(m, options);
+    EXPECT_EQ(eval.method(), options.method);
+    double worst = 0;
+    for (double f : LogGridHz(0.01, 10.0, 50)) {
+      const double w = 2 * kPi * f;
+      worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+    }
+    return worst;
+  };
+  for (FrequencyResponseMethod method : {FrequencyResponseMethod::kHessenberg, FrequencyResponseMethod::kSparse,
+                                         FrequencyResponseMethod::kBordered}) {
+    EXPECT_LT(worst_error({.method = method}), 1e-9) << ToString(method);
+    EXPECT_GT(worst_error({.iterative_refinement = false, .method = method}), 1e-9) << ToString(method);
+  }
+}
+
 // A two-input, three-output model: every entry of the matrix evaluation
 // agrees with the single-pair evaluation and with the dense formula.
 TEST(FrequencyResponse, AllPairsAgreeWithDenseSolve) {
