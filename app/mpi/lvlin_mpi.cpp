@@ -23,9 +23,49 @@
 #include "lib/errors.h"
 #include "lib/format_number.h"
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LVLIN_LEAK_SANITIZER 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) && !defined(LVLIN_LEAK_SANITIZER)
+#define LVLIN_LEAK_SANITIZER 1
+#endif
+#ifdef LVLIN_LEAK_SANITIZER
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace {
 
 constexpr int kTagReady = 1, kTagWork = 2;
+
+// Leak checks in a sanitized build (.ci/sanitize). OpenMPI 4.1 (Debian 12)
+// loses a few small blocks while it runs (PMIx key lookups, the argv copies
+// and strings of its components) and leaves more at MPI_Finalize in
+// components it unloads, where LeakSanitizer's exit-time check could only
+// name "<unknown module>". So lvlin-mpi checks before MPI_Finalize, while
+// the components are loaded, and suppresses blocks allocated inside
+// OpenMPI's libraries, or by strdup and vasprintf from a component unloaded
+// during MPI_Init (lvlin calls neither). Every other lost block is reported;
+// the exit-time check is then off. The suppressions are this program's
+// alone: the rest of the suite runs with .ci/lsan.supp.
+#ifdef LVLIN_LEAK_SANITIZER
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libpmix.so\n"
+         "leak:libopen-pal.so\n"
+         "leak:libopen-rte.so\n"
+         "leak:libmpi.so\n"
+         "leak:/openmpi/\n"
+         "leak:__vasprintf_internal\n"
+         "leak:strdup\n";
+}
+#endif
+
+void CheckLeaksBeforeFinalize() {
+#ifdef LVLIN_LEAK_SANITIZER
+  __lsan_do_leak_check();
+#endif
+}
 
 struct Options {
   std::string case_file, out;
@@ -145,6 +185,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     rc = rank == 0 ? (app.exit(e) == 0 ? 0 : lvlin::kExitBadInput) : lvlin::kExitBadInput;
   }
+  CheckLeaksBeforeFinalize();
   MPI_Finalize();
   return rc;
 }
