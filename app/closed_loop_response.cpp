@@ -37,6 +37,17 @@ void ClosedLoopResponseOptions::Validate() const {
 }
 
 LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point) {
+  LinearizationRequest r = DefaultClosedLoopRequest(plant, point);
+  const AnalysisRequest& a = plant.vehicle().analysis;
+  if (!a.closed_loop_inputs.empty()) r.inputs = a.closed_loop_inputs;
+  if (!a.closed_loop_outputs.empty()) r.outputs = a.closed_loop_outputs;
+  if (!a.closed_loop_inputs.empty() || !a.closed_loop_outputs.empty())
+    r.where = {plant.vehicle().source_file, std::nullopt, "analysis.closed_loop"};
+  if (r.inputs.empty() || r.outputs.empty()) r.inputs.clear();
+  return r;
+}
+
+LinearizationRequest DefaultClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point) {
   LinearizationRequest r;
   r.where = {plant.vehicle().source_file, std::nullopt, "analysis"};
   if (!plant.vehicle().gnc.enabled) return r;

@@ -71,11 +71,20 @@ struct ClosedLoopResponses {
 /// radians) and the wind has no aerodynamic authority.
 inline constexpr double kClosedLoopMinDynamicPressure = 1000.0;
 
-/// The default request at `point`: inputs gnc.pitch_ref, gnc.yaw_ref (roll
-/// too when the plant has roll authority) and, from kClosedLoopMinDynamicPressure
-/// on, wind.disturbance.y and .z; outputs body.pitch, body.yaw, the first
-/// nozzle's angles and (same condition) aero.alpha, aero.beta; no openings.
-/// Empty when the GNC is disabled (no loop to close).
+/// lvlin's default request at `point`: inputs gnc.pitch_ref, gnc.yaw_ref
+/// (roll too when the plant has roll authority) and, from
+/// kClosedLoopMinDynamicPressure on, wind.disturbance.y and .z; outputs
+/// body.pitch, body.yaw, the first nozzle's angles and (same condition)
+/// aero.alpha, aero.beta; no openings. Empty when the GNC is disabled (no
+/// loop to close).
+LinearizationRequest DefaultClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point);
+
+/// The request of the case: the default above with the case's
+/// [analysis.closed_loop] `inputs` and `outputs` (AnalysisRequest), each
+/// where given, in its place (so a case with the GNC disabled gets the TVC
+/// loops' responses it asks for). No inputs when either list ends up empty.
+/// The nonlinear small step of an input is wind_step_m_s for a wind input
+/// and attitude_step_rad (in the input's own unit) for any other.
 LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point);
 
 /// The responses above for `request` at `point`.

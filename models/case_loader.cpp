@@ -682,6 +682,10 @@ void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
   a.disk_margin_skew = t.Number("disk_margin_skew", 0.0);
   if (!(a.disk_margin_skew >= -1.0 && a.disk_margin_skew <= 1.0))
     throw t.Error("disk_margin_skew", "must be in [-1, 1], got " + Num(a.disk_margin_skew));
+  if (const std::optional<TomlTable> cl = t.OptionalTable("closed_loop")) {
+    a.closed_loop_inputs = ReadSignals(*cl, "inputs", kAsInput, uses);
+    a.closed_loop_outputs = ReadSignals(*cl, "outputs", kAsOutput, uses);
+  }
   for (const TomlTable& b : t.TableArray("bode"))
     a.bode.push_back({ReadSignal(b, "input", kAsInput, uses), ReadSignal(b, "output", kAsOutput, uses)});
   for (const TomlTable& l : t.TableArray("loop")) {

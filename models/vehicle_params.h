@@ -314,6 +314,10 @@ struct AnalysisRequest {
   /// Skew sigma of the disk margins' disk (analysis/disk_margins.h): 0
   /// balanced, +1 S-based, -1 T-based; in [-1, 1].
   double disk_margin_skew = 0.0;
+  /// [analysis.closed_loop]: the inputs and outputs of the closed-loop step
+  /// and impulse responses (app/closed_loop_response.h); an empty list keeps
+  /// lvlin's default for it.
+  std::vector<std::string> closed_loop_inputs, closed_loop_outputs;
 };
 
 /// Everything one case file describes.

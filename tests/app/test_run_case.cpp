@@ -186,6 +186,37 @@ TEST(RunCase, ClosedLoopStepMatchesTheNonlinearSmallStep) {
   EXPECT_EQ(lo.outputs.size(), 4u);
 }
 
+// [analysis.closed_loop] chooses the responses: here a piston command (the
+// GNC's output, injected with every loop closed) to the piston's stroke, the
+// nozzle and the attitude; the linear step matches the nonlinear 0.1 mm step
+// to 2.0 % (the frozen-time model against a lift-off whose mass and thrust
+// change over the 3 s window).
+TEST(RunCase, CaseChoosesTheClosedLoopInputsAndOutputs) {
+  VehicleCase c = Liftoff();
+  c.analysis.closed_loop_inputs = {"piston1.cmd"};
+  c.analysis.closed_loop_outputs = {"piston1.pos", "nozzle.yaw", "body.yaw"};
+  const LaunchVehiclePlant plant(c);
+  const LinearizationRequest req = ClosedLoopRequest(plant, LiftoffRun().trim.point);
+  EXPECT_EQ(req.inputs, c.analysis.closed_loop_inputs);
+  EXPECT_EQ(req.outputs, c.analysis.closed_loop_outputs);
+  RunCaseOptions o;
+  o.closed_loop_responses = true;
+  o.disk_margins = false;
+  const RunCaseResult r = RunCase(c, o);
+  ASSERT_EQ(r.closed_loop.inputs.size(), 1u);
+  const ClosedLoopInputResponse& in = r.closed_loop.inputs.front();
+  EXPECT_EQ(in.input, "piston1.cmd");
+  EXPECT_EQ(in.amplitude, ClosedLoopResponseOptions{}.attitude_step_rad);
+  ASSERT_EQ(in.relative_difference.size(), 3u);
+  for (std::size_t j = 0; j < 3; ++j) EXPECT_LT(in.relative_difference[j], 0.03) << j;
+  // Only the outputs' default is replaced when only they are given.
+  VehicleCase outputs_only = Liftoff();
+  outputs_only.analysis.closed_loop_outputs = {"body.pitch"};
+  const LinearizationRequest o2 = ClosedLoopRequest(LaunchVehiclePlant(outputs_only), LiftoffRun().trim.point);
+  EXPECT_EQ(o2.inputs, (std::vector<std::string>{"gnc.pitch_ref", "gnc.yaw_ref"}));
+  EXPECT_EQ(o2.outputs, outputs_only.analysis.closed_loop_outputs);
+}
+
 // The sensitivity peak of every loop bounds its classical margins
 // (analysis/sensitivity.h): gain margins at least Ms/(Ms-1) up and
 // Ms/(Ms+1) down, phase margin at least 2 asin(1/(2 Ms)); the grid's peak
@@ -555,6 +586,21 @@ TEST(RunCommand, LiftoffWritesTheOutputFolder) {
   const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "out" / "report.json"));
   EXPECT_EQ(j["margins"].size(), 4u);
   EXPECT_EQ(j["trim"]["reference"], "case");
+}
+
+TEST(RunCommand, UnknownClosedLoopSignalNamesFileLineAndKey) {
+  const fs::path dir = FreshTempDir("run_cmd_closed_loop_signal");
+  const std::string c = CopyCase(dir, "[[analysis.bode]]\n",
+                                 "[analysis.closed_loop]\ninputs = [\"gnc.pitch_ref\"]\noutputs = [\"body.pich\"]\n\n"
+                                 "[[analysis.bode]]\n");
+  const std::string text = ReadText(c);
+  const size_t at = text.find("outputs = [\"body.pich\"]");
+  const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+  const auto r = RunLvlin("check case.toml", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err, "lvlin: error: case.toml:" + std::to_string(line) +
+                       ": analysis.closed_loop.outputs: unknown signal 'body.pich'; closest known: body.pitch "
+                       "body.roll body.speed\n");
 }
 
 TEST(RunCommand, UnknownSignalInAnalysisNamesFileLineAndKey) {
