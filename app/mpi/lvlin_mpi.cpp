@@ -47,8 +47,10 @@ constexpr int kTagReady = 1, kTagWork = 2;
 // the components are loaded, and suppresses blocks allocated inside
 // OpenMPI's libraries, or by strdup and vasprintf from a component unloaded
 // during MPI_Init (lvlin calls neither). Every other lost block is reported;
-// the exit-time check is then off. The suppressions are this program's
-// alone: the rest of the suite runs with .ci/lsan.supp.
+// the exit-time check is then off. Blocks MPI_Init allocates on the main
+// thread are not checked (a component unloaded during MPI_Init leaves no
+// name for a suppression). The suppressions are this program's alone: the
+// rest of the suite runs with .ci/lsan.supp.
 #ifdef LVLIN_LEAK_SANITIZER
 extern "C" const char* __lsan_default_suppressions() {
   return "leak:libpmix.so\n"
@@ -164,7 +166,15 @@ int Run(const Options& opt, int rank, int size) {
 
 int main(int argc, char** argv) {
   int provided = 0;
+#ifdef LVLIN_LEAK_SANITIZER
+  // What MPI_Init allocates on this thread is OpenMPI's, some of it in
+  // components it unloads again before the check below can name them.
+  __lsan_disable();
+#endif
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+#ifdef LVLIN_LEAK_SANITIZER
+  __lsan_enable();
+#endif
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
