@@ -49,17 +49,34 @@ struct Accumulator {
   }
 };
 
-// Column k of (s I - A) X is s x_k - A x_k; R = B - that. `add_ax(acc, k)`
-// adds A x_k into acc.
-template <class AddAx>
-Eigen::MatrixXcd Residual(Eigen::Index n, std::complex<double> s, const Eigen::MatrixXcd& b,
-                          const ExtendedBlock& x, AddAx&& add_ax) {
+// acc += M x_k, M dense (its exact zeros skipped) or sparse.
+void AddProduct(const Eigen::MatrixXd& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    const ExtendedComplex& xj = x(j, k);
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (m(i, j) != 0.0) acc.Add(i, m(i, j), xj);
+    }
+  }
+}
+
+void AddProduct(const Eigen::SparseMatrix<double>& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
+  for (Eigen::Index j = 0; j < m.outerSize(); ++j) {
+    const ExtendedComplex& xj = x(j, k);
+    for (Eigen::SparseMatrix<double>::InnerIterator it(m, j); it; ++it) acc.Add(it.row(), it.value(), xj);
+  }
+}
+
+// Column k of (s I - A) X is s x_k - A x_k; R = B - that.
+template <class Matrix>
+Eigen::MatrixXcd Residual(const Matrix& a, std::complex<double> s, const Eigen::MatrixXcd& b,
+                          const ExtendedBlock& x) {
+  const Eigen::Index n = a.rows();
   Eigen::MatrixXcd r(n, x.cols());
   Accumulator acc(n);
   const ExtendedComplex se(s.real(), s.imag());
   for (Eigen::Index k = 0; k < x.cols(); ++k) {
     acc.Clear();
-    add_ax(acc, k);
+    AddProduct(a, x, k, acc);
     for (Eigen::Index i = 0; i < n; ++i) {
       const ExtendedComplex ri = ExtendedComplex(b(i, k).real(), b(i, k).imag()) - se * x(i, k) +
                                  ExtendedComplex(acc.re[static_cast<size_t>(i)],
@@ -70,15 +87,15 @@ Eigen::MatrixXcd Residual(Eigen::Index n, std::complex<double> s, const Eigen::M
   return r;
 }
 
-template <class AddCx>
-ExtendedBlock Output(Eigen::Index p, const Eigen::MatrixXd& d, const ExtendedBlock& x,
-                     AddCx&& add_cx) {
+template <class Matrix>
+ExtendedBlock Output(const Matrix& c, const Eigen::MatrixXd& d, const ExtendedBlock& x) {
+  const Eigen::Index p = c.rows();
   ExtendedBlock y(p, x.cols());
   Accumulator acc(p);
   for (Eigen::Index k = 0; k < x.cols(); ++k) {
     acc.Clear();
     for (Eigen::Index i = 0; i < p; ++i) acc.re[static_cast<size_t>(i)] = d(i, k);
-    add_cx(acc, k);
+    AddProduct(c, x, k, acc);
     for (Eigen::Index i = 0; i < p; ++i) {
       y(i, k) = ExtendedComplex(acc.re[static_cast<size_t>(i)], acc.im[static_cast<size_t>(i)]);
     }
@@ -90,50 +107,22 @@ ExtendedBlock Output(Eigen::Index p, const Eigen::MatrixXd& d, const ExtendedBlo
 
 Eigen::MatrixXcd ExtendedResidual(const Eigen::MatrixXd& a, std::complex<double> s,
                                   const Eigen::MatrixXcd& b, const ExtendedBlock& x) {
-  return Residual(a.rows(), s, b, x, [&](Accumulator& acc, Eigen::Index k) {
-    for (Eigen::Index j = 0; j < a.cols(); ++j) {
-      const ExtendedComplex& xj = x(j, k);
-      for (Eigen::Index i = 0; i < a.rows(); ++i) {
-        if (a(i, j) != 0.0) acc.Add(i, a(i, j), xj);
-      }
-    }
-  });
+  return Residual(a, s, b, x);
 }
 
 Eigen::MatrixXcd ExtendedResidual(const Eigen::SparseMatrix<double>& a, std::complex<double> s,
                                   const Eigen::MatrixXcd& b, const ExtendedBlock& x) {
-  return Residual(a.rows(), s, b, x, [&](Accumulator& acc, Eigen::Index k) {
-    for (Eigen::Index j = 0; j < a.outerSize(); ++j) {
-      const ExtendedComplex& xj = x(j, k);
-      for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it) {
-        acc.Add(it.row(), it.value(), xj);
-      }
-    }
-  });
+  return Residual(a, s, b, x);
 }
 
 ExtendedBlock ExtendedOutput(const Eigen::MatrixXd& c, const Eigen::MatrixXd& d,
                              const ExtendedBlock& x) {
-  return Output(c.rows(), d, x, [&](Accumulator& acc, Eigen::Index k) {
-    for (Eigen::Index j = 0; j < c.cols(); ++j) {
-      const ExtendedComplex& xj = x(j, k);
-      for (Eigen::Index i = 0; i < c.rows(); ++i) {
-        if (c(i, j) != 0.0) acc.Add(i, c(i, j), xj);
-      }
-    }
-  });
+  return Output(c, d, x);
 }
 
 ExtendedBlock ExtendedOutput(const Eigen::SparseMatrix<double>& c, const Eigen::MatrixXd& d,
                              const ExtendedBlock& x) {
-  return Output(c.rows(), d, x, [&](Accumulator& acc, Eigen::Index k) {
-    for (Eigen::Index j = 0; j < c.outerSize(); ++j) {
-      const ExtendedComplex& xj = x(j, k);
-      for (Eigen::SparseMatrix<double>::InnerIterator it(c, j); it; ++it) {
-        acc.Add(it.row(), it.value(), xj);
-      }
-    }
-  });
+  return Output(c, d, x);
 }
 
 std::vector<double> RelativeChanges(const ExtendedBlock& y_old, const ExtendedBlock& y_new) {
