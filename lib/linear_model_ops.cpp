@@ -208,6 +208,12 @@ void CheckReaderSize(long long rows, long long cols, bool entries_stored, const 
                               " entries per matrix not stored entry by entry");
 }
 
+void ZeroFeedthroughIfEmpty(LinearModel& model, const std::string& name, const InputLocation& where) {
+  if (model.D.size() != 0) return;
+  CheckReaderSize(model.C.rows(), model.B.cols(), false, name, where);
+  model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
+}
+
 void FillDefaultNames(LinearModel& model) {
   auto fill = [](std::vector<std::string>& names, std::vector<std::string>& units, Eigen::Index count,
                  const char* letter) {

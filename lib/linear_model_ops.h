@@ -71,6 +71,11 @@ inline constexpr long long kMaxReaderSignals = 1'000'000;
 void CheckReaderSize(long long rows, long long cols, bool entries_stored, const std::string& name,
                      const InputLocation& where);
 
+/// Other tools write D = [] for "no feed-through": an empty model.D becomes
+/// the zeros of C's rows by B's columns, after CheckReaderSize of that size
+/// as `name` at `where` (those zeros are not stored in the file).
+void ZeroFeedthroughIfEmpty(LinearModel& model, const std::string& name, const InputLocation& where);
+
 /// Fills every *empty* name list with the defaults x1..xn, u1..um, y1..yp and
 /// every empty unit list with n/m/p empty strings (unit unknown), as other
 /// tools' A,B,C,D-only files need. Lists that are present are left alone.

@@ -568,12 +568,8 @@ LinearModel ReadMat(const fs::path& path) {
   model.B = ReadDouble(mat.get(), "B", path, layout_checked);
   model.C = ReadDouble(mat.get(), "C", path, layout_checked);
   model.D = ReadDouble(mat.get(), "D", path, layout_checked);
-  // Other tools write D = [] for "no feed-through".
-  if (model.D.size() == 0) {
-    CheckReaderSize(model.C.rows(), model.B.cols(), false, "D = [] (zeros of C's rows by B's columns)",
-                    InputLocation{path.string(), std::nullopt, {}});
-    model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
-  }
+  ZeroFeedthroughIfEmpty(model, "D = [] (zeros of C's rows by B's columns)",
+                         InputLocation{path.string(), std::nullopt, {}});
   {
     // Dimensions and entries first, so a name-count message refers to sane sizes.
     LinearModel matrices_only = model;

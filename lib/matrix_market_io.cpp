@@ -425,12 +425,8 @@ LinearModel ReadMatrixMarket(const fs::path& dir) {
   model.B = ReadMatrix(dir / "B.mtx");
   model.C = ReadMatrix(dir / "C.mtx");
   model.D = ReadMatrix(dir / "D.mtx");
-  // As for .mat files: an empty D means no feed-through.
-  if (model.D.size() == 0) {
-    CheckReaderSize(model.C.rows(), model.B.cols(), false, "D (empty: zeros of C's rows by B's columns)",
-                    InputLocation{(dir / "D.mtx").string(), std::nullopt, {}});
-    model.D = Eigen::MatrixXd::Zero(model.C.rows(), model.B.cols());
-  }
+  ZeroFeedthroughIfEmpty(model, "D (empty: zeros of C's rows by B's columns)",
+                         InputLocation{(dir / "D.mtx").string(), std::nullopt, {}});
   {
     LinearModel matrices_only = model;
     FillDefaultNames(matrices_only);
