@@ -213,44 +213,41 @@ TEST(MatrixMarketIo, EntryCountsMustMatchTheSizeLine) {
   const fs::path dir = Scratch("mtx_counts");
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);
   const std::string b = (dir / "B.mtx").string();
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 3\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":3: the file ends after 1 entry, the size line (line 2) declares 3");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 2\n1\n2\n3\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":5: the file ends after 3 entries, the size line (line 2) declares 8");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n% note\n4 1\n1\n2\n3\n4\n5\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":8: entry 5 is one more than the 4 entries the size line (line 3) declares");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n1 1 1\n2 2 2\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":4: entry 2 is one more than the 1 entry the size line (line 2) declares");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\nabc\n3\n4\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: 'abc' is not a number");
-  // Found by fuzzing (tests/fuzz/fuzz_matrix_market): without a banner (here a
-  // misspelt one, a comment to CHOLMOD) "rows cols" is CHOLMOD's dense array;
-  // the scan took it for a bad coordinate size line and left the file to
-  // CHOLMOD, which leaked the matrix it refused at the bad entry.
-  WriteText(dir / "B.mtx", "%%MatrrMixaket matrix array real general\n4 2\n0\n0\n15\n0\n0abc\n0\n0\n0\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":7: '0abc' is not a number");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 x\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":2: expected the size line 'rows columns entries', got '4 2 x'");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4.0 2\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":2: expected the size line 'rows columns', got '4.0 2'");
-  // Found by fuzzing too: words of the banner CHOLMOD refuses only after
-  // allocating the matrix (which it then leaked), and a line of NUL bytes,
-  // blank to CHOLMOD, before the size line.
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real symmetinfric\n4 2 1\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":1: unknown symmetry 'symmetinfric' in the banner (general, symmetric, skew-symmetric or "
-                       "hermitian)");
-  WriteText(dir / "B.mtx", "%%MatrixMarket matrix\n4 2 1\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":1: the banner has no format (coordinate or array)");
-  WriteText(dir / "B.mtx", std::string("%%MatrixM#rket matrix coordinate real general\n\0\0\n4 2 1\n1 1 1\n", 61));
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   b + ":2: expected the size line 'rows columns', got '\\x00\\x00'");
+  struct Refused {
+    std::string text;     // B.mtx
+    std::string message;  // after "B.mtx"
+  };
+  const std::vector<Refused> refused = {
+      {"%%MatrixMarket matrix coordinate real general\n4 2 3\n1 1 1\n",
+       ":3: the file ends after 1 entry, the size line (line 2) declares 3"},
+      {"%%MatrixMarket matrix array real general\n4 2\n1\n2\n3\n",
+       ":5: the file ends after 3 entries, the size line (line 2) declares 8"},
+      {"%%MatrixMarket matrix array real general\n% note\n4 1\n1\n2\n3\n4\n5\n",
+       ":8: entry 5 is one more than the 4 entries the size line (line 3) declares"},
+      {"%%MatrixMarket matrix coordinate real general\n4 2 1\n1 1 1\n2 2 2\n",
+       ":4: entry 2 is one more than the 1 entry the size line (line 2) declares"},
+      {"%%MatrixMarket matrix array real general\n4 1\n1\nabc\n3\n4\n", ":4: 'abc' is not a number"},
+      // Found by fuzzing (tests/fuzz/fuzz_matrix_market): without a banner
+      // (here a misspelt one, a comment to CHOLMOD) "rows cols" is CHOLMOD's
+      // dense array; the scan took it for a bad coordinate size line and left
+      // the file to CHOLMOD, which leaked the matrix it refused at the bad entry.
+      {"%%MatrrMixaket matrix array real general\n4 2\n0\n0\n15\n0\n0abc\n0\n0\n0\n", ":7: '0abc' is not a number"},
+      {"%%MatrixMarket matrix coordinate real general\n4 2 x\n1 1 1\n",
+       ":2: expected the size line 'rows columns entries', got '4 2 x'"},
+      {"%%MatrixMarket matrix array real general\n4.0 2\n", ":2: expected the size line 'rows columns', got '4.0 2'"},
+      // Found by fuzzing too: words of the banner CHOLMOD refuses only after
+      // allocating the matrix (which it then leaked), and a line of NUL bytes,
+      // blank to CHOLMOD, before the size line.
+      {"%%MatrixMarket matrix coordinate real symmetinfric\n4 2 1\n1 1 1\n",
+       ":1: unknown symmetry 'symmetinfric' in the banner (general, symmetric, skew-symmetric or hermitian)"},
+      {"%%MatrixMarket matrix\n4 2 1\n1 1 1\n", ":1: the banner has no format (coordinate or array)"},
+      {std::string("%%MatrixM#rket matrix coordinate real general\n\0\0\n4 2 1\n1 1 1\n", 61),
+       ":2: expected the size line 'rows columns', got '\\x00\\x00'"},
+  };
+  for (const Refused& r : refused) {
+    WriteText(dir / "B.mtx", r.text);
+    ExpectInputError([&] { ReadMatrixMarket(dir); }, b + r.message);
+  }
   WriteText(dir / "B.mtx", "% no banner: a dense column-major array\n4 2\n1\n2\n3\n4\n5\n6\n7\n8\n");
   EXPECT_EQ(ReadMatrixMarket(dir).B, (Eigen::MatrixXd{{1, 5}, {2, 6}, {3, 7}, {4, 8}}));
 }
