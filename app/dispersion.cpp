@@ -161,8 +161,43 @@ std::string MisspeltKeyHint(const toml::table& parent, const std::string& leaf, 
   return "; did you mean '" + dotted.substr(0, dotted.size() - leaf.size()) + near.front() + "'?";
 }
 
+// A mode's frequency or damping ratio, `modes.<mode>.freq_hz` or
+// `modes.<mode>.damping_ratio`: given per flight condition (CSV, punch or
+// inline), so it is dispersed through [modes.adjust.<mode>]
+// (lib/modal_toml.h): scales multiply, offsets (Hz, or damping ratio) add.
+struct ModeKey {
+  std::string mode;
+  bool frequency = true;
+};
+
+std::optional<ModeKey> AsModeKey(const std::vector<KeySegment>& segs) {
+  if (segs.size() != 3 || segs[0].name != "modes" || segs[0].index || segs[1].index || segs[2].index)
+    return std::nullopt;
+  if (segs[2].name != "freq_hz" && segs[2].name != "damping_ratio") return std::nullopt;
+  return ModeKey{segs[1].name, segs[2].name == "freq_hz"};
+}
+
+toml::table& SubTable(toml::table& parent, const std::string& name) {
+  if (toml::table* t = parent.get_as<toml::table>(name)) return *t;
+  return *parent.insert_or_assign(name, toml::table{}).first->second.as_table();
+}
+
+void ApplyToMode(toml::table& root, const DispersionSpec& d, const ModeKey& m, double value) {
+  if (d.apply == DispersionApply::kSet)
+    throw InputError(d.where, "'" + d.key + "': a mode's " + (m.frequency ? "frequency" : "damping ratio") +
+                                  " is given per flight condition; it takes apply = \"scale\" or \"offset\"");
+  toml::table* modes = root.get_as<toml::table>("modes");
+  if (!modes) throw InputError(d.where, "'" + d.key + "': the case has no [modes] (a rigid vehicle)");
+  toml::table& entry = SubTable(SubTable(*modes, "adjust"), m.mode);
+  const bool scale = d.apply == DispersionApply::kScale;
+  const std::string key = m.frequency ? (scale ? "freq_scale" : "freq_offset_hz") : (scale ? "damping_scale" : "damping_offset");
+  const double now = entry.get(key) ? entry.get(key)->value_or(scale ? 1.0 : 0.0) : (scale ? 1.0 : 0.0);
+  entry.insert_or_assign(key, Applied(now, d.apply, value));
+}
+
 void ApplyOne(toml::table& root, const DispersionSpec& d, double value, const std::filesystem::path& case_dir) {
   const std::vector<KeySegment> segs = SplitKey(d.key, d.where);
+  if (const std::optional<ModeKey> mode = AsModeKey(segs)) return ApplyToMode(root, d, *mode, value);
   if (segs.back().index) throw InputError(d.where, "'" + d.key + "': the last name takes no [index]");
   toml::table* parent = ParentTable(root, segs, d.apply == DispersionApply::kSet, d.key, d.where);
   const std::string& leaf = segs.back().name;
@@ -262,6 +297,14 @@ std::string DispersedCaseText(const std::string& case_text, const std::string& c
   std::ostringstream os;
   os << root << "\n";
   return os.str();
+}
+
+std::string CaseKeyOf(const DispersionSpec& d) {
+  try {
+    if (const std::optional<ModeKey> m = AsModeKey(SplitKey(d.key, d.where))) return "modes.adjust." + m->mode;
+  } catch (const InputError&) {
+  }
+  return d.key;
 }
 
 std::vector<double> DrawSample(const std::vector<DispersionSpec>& dispersions, std::uint64_t seed,

@@ -21,7 +21,10 @@
 // `nozzles[2].thrust.misalignment_yaw_deg`) takes set, offset or scale; a
 // table column (`mass.cg_station_m`, `aero.cn_alpha_1_rad`), inline or in
 // the table's CSV file, takes offset or scale of every row. A key the case
-// leaves at its default takes `set` only. Values are in the key's unit
+// leaves at its default takes `set` only. A bending mode's frequency or
+// damping ratio (`modes.pitch1.freq_hz`, `modes.yaw2.damping_ratio`) takes
+// scale or offset (Hz for the frequency), applied in every flight condition
+// through the case's [modes.adjust.<mode>] table (lib/modal_toml.h). Values are in the key's unit
 // (degrees for a `_deg` key): the case's own numbers are changed, and the
 // case loader converts them as it always does.
 
@@ -66,6 +69,10 @@ std::string DispersedCaseText(const std::string& case_text, const std::string& c
 /// The values of sample `sample` (one per dispersion, dimension = its index).
 std::vector<double> DrawSample(const std::vector<DispersionSpec>& dispersions, std::uint64_t seed,
                                std::uint64_t sample, std::uint64_t sample_count);
+
+/// The case key dispersion `d` writes: `modes.adjust.<mode>` for a mode's
+/// frequency or damping ratio, the dispersion's own key otherwise.
+std::string CaseKeyOf(const DispersionSpec& d);
 
 /// "set", "offset", "scale".
 std::string DispersionApplyName(DispersionApply apply);

@@ -376,7 +376,8 @@ void ValidateDispersions(const CaseFile& c, const MonteCarloRequest& r) {
     try {
       LoadCaseText(text, c.path.string(), c.path.parent_path(), c.vehicle.name);
     } catch (const InputError& e) {
-      if (e.problem().find("unknown key") != std::string::npos || e.where().key == d.key)
+      if (e.problem().find("unknown key") != std::string::npos || e.where().key == d.key ||
+          e.where().key.rfind(CaseKeyOf(d), 0) == 0)
         throw InputError(d.where, "'" + d.key + "' is not a key the case accepts: " + e.problem());
     }
   }

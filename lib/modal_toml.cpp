@@ -1,7 +1,9 @@
 #include "lib/modal_toml.h"
 
+#include <algorithm>
 #include <numbers>
 
+#include "lib/closest_names.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
 
@@ -93,6 +95,42 @@ ModalCondition ReadInlineCondition(const TomlTable& c, double t, const ModalData
   return cond;
 }
 
+// [modes.adjust.<mode>]: the mode's frequency and damping ratio changed in
+// every condition, f -> f freq_scale + freq_offset_hz and
+// zeta -> zeta damping_scale + damping_offset.
+void ApplyModeAdjustments(const TomlTable& adjust, ModalData& data) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  for (const std::string& name : adjust.Keys()) {
+    const TomlTable t = adjust.Table(name);
+    const double freq_scale = t.Number("freq_scale", 1.0, NumberRule::kPositive);
+    const double freq_offset_hz = t.Number("freq_offset_hz", 0.0);
+    const double damping_scale = t.Number("damping_scale", 1.0, NumberRule::kNonNegative);
+    const double damping_offset = t.Number("damping_offset", 0.0);
+    for (ModalCondition& c : data.conditions) {
+      const std::string at = "t = " + FormatNumber(c.flight_time_s, 6) + " s";
+      const auto mode = std::find_if(c.modes.begin(), c.modes.end(), [&](const BendingMode& m) { return m.name == name; });
+      if (mode == c.modes.end()) {
+        std::vector<std::string> names;
+        for (const BendingMode& m : c.modes) names.push_back(m.name);
+        std::string hint;
+        for (const std::string& n : ClosestNames(name, names)) hint += (hint.empty() ? "" : ", ") + n;
+        throw adjust.Error(name, "no mode of the condition at " + at + " is named '" + name + "'" +
+                                     (hint.empty() ? std::string(" (it has no modes)") : "; closest: " + hint));
+      }
+      const double f_hz = mode->omega_rad_s / kTwoPi * freq_scale + freq_offset_hz;
+      if (!(f_hz > 0))
+        throw t.Error(t.Has("freq_offset_hz") ? "freq_offset_hz" : "freq_scale",
+                      "makes the frequency at " + at + " " + FormatNumber(f_hz, 6) + " Hz; it must stay positive");
+      const double zeta = mode->damping_ratio * damping_scale + damping_offset;
+      if (!(zeta >= 0))
+        throw t.Error(t.Has("damping_offset") ? "damping_offset" : "damping_scale",
+                      "makes the damping ratio at " + at + " " + FormatNumber(zeta, 6) + "; it must stay >= 0");
+      mode->omega_rad_s = kTwoPi * f_hz;
+      mode->damping_ratio = zeta;
+    }
+  }
+}
+
 }  // namespace
 
 ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc) {
@@ -130,6 +168,7 @@ ModalData ReadModalSection(const TomlTable& modes, const TomlDocument& doc) {
     if (c.Has("punch_modes")) mapping.modes = ParseSelection(c, "punch_modes");
     data.conditions.push_back(ReadModalPunch(doc.Resolve(c.String("punch")), t, data.stations, mapping));
   }
+  if (auto adjust = modes.OptionalTable("adjust")) ApplyModeAdjustments(*adjust, data);
   ValidateModalData(data, doc.file());
   return data;
 }

@@ -40,6 +40,15 @@
 //     slope = [-0.18, 0.02, ...]       # dw/dx_B, one per station
 //     bending_moment = [...]           # one per load station (if any)
 //
+//     [modes.adjust.pitch1]            # optional, per mode, in every condition:
+//     freq_scale = 1.05                # f -> f freq_scale + freq_offset_hz (> 0)
+//     freq_offset_hz = 0.0
+//     damping_scale = 2.0              # zeta -> zeta damping_scale + damping_offset (>= 0)
+//     damping_offset = 0.0
+//   (a what-if on one mode, and what a Monte Carlo dispersion of
+//   `modes.pitch1.freq_hz` or `modes.pitch1.damping_ratio` writes,
+//   app/dispersion.h; the mode must exist in every condition)
+//
 // A condition has exactly one of `csv`, `punch` and `mode` tables. Everything is checked by
 // ValidateModalData afterwards. Errors: InputError naming the TOML file, the
 // line and the dotted key.

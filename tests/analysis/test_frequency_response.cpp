@@ -6,6 +6,7 @@
 #include "analysis/frequency_response.h"
 #include "tests/analysis/lti_builders.h"
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -14,14 +15,7 @@ using testing::cd;
 using testing::RelErr;
 constexpr double kPi = std::numbers::pi;
 
-std::string InputErrorText(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using testing::InputErrorOf;
 
 TEST(LogGridHz, EndpointsExactAndEquallySpacedInLog) {
   const std::vector<double> f = LogGridHz(0.01, 100.0, 5);
@@ -42,32 +36,32 @@ TEST(ParseHzSpec, ReadsMinMaxN) {
 }
 
 TEST(ParseHzSpec, MalformedTextNamesTheOption) {
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:100"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("0.01:100"); }),
             "--hz: expected MIN:MAX:N in Hz (e.g. 0.01:100:500), got '0.01:100'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("a:100:50"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("a:100:50"); }),
             "--hz: MIN is not a finite number in 'a:100:50'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("1:1e5x:50"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("1:1e5x:50"); }),
             "--hz: MAX is not a finite number in '1:1e5x:50'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("1:10:5.5"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("1:10:5.5"); }),
             "--hz: N is not an integer in '1:10:5.5'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0:10:50"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("0:10:50"); }),
             "--hz: MIN must be positive (a logarithmic grid), got '0:10:50'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("-1:10:50"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("-1:10:50"); }),
             "--hz: MIN must be positive (a logarithmic grid), got '-1:10:50'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("10:10:50"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("10:10:50"); }),
             "--hz: MAX must be greater than MIN, got '10:10:50'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("1:10:1"); }), "--hz: N must be at least 2, got '1:10:1'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("nan:10:5"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("1:10:1"); }), "--hz: N must be at least 2, got '1:10:1'");
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("nan:10:5"); }),
             "--hz: MIN is not a finite number in 'nan:10:5'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec(""); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec(""); }),
             "--hz: expected MIN:MAX:N in Hz (e.g. 0.01:100:500), got ''");
   // At most kMaxFrequencyPoints points (a huge N took gigabytes).
   EXPECT_EQ(ParseHzSpec("0.01:1000:100000").n, 100000);
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:100001"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("0.01:1000:100001"); }),
             "--hz: N must be at most 100000 (frequency points per response), got '0.01:1000:100001'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:1e300"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("0.01:1000:1e300"); }),
             "--hz: N must be at most 100000 (frequency points per response), got '0.01:1000:1e300'");
-  EXPECT_EQ(InputErrorText([] { ParseHzSpec("0.01:1000:-1e300"); }),
+  EXPECT_EQ(InputErrorOf([] { ParseHzSpec("0.01:1000:-1e300"); }),
             "--hz: N must be at least 2, got '0.01:1000:-1e300'");
 }
 
@@ -262,14 +256,14 @@ TEST(FrequencyResponse, IntegratorIsFiniteAwayFromZeroAndAClearErrorAtZero) {
   const LinearModel integrator = testing::FromPolynomials({2.0}, {1.0, 0.0});
   const FrequencyResponseEvaluator eval(integrator);
   EXPECT_LT(RelErr(eval.Evaluate(0, 0, 0.5), cd(0, -4.0)), 1e-15);
-  EXPECT_EQ(InputErrorText([&] { eval.Evaluate(0, 0, 0.0); }),
+  EXPECT_EQ(InputErrorOf([&] { eval.Evaluate(0, 0, 0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   // A double integrator inside a larger, transformed model.
   LinearModel m = testing::SeriesSiso(testing::FromPolynomials({1.0}, {1.0, 0.0, 0.0}),
                                       testing::SecondOrder(3.0, 0.05));
   m = testing::Transformed(m, testing::RandomSimilarity(4, 11));
-  EXPECT_EQ(InputErrorText([&] { ComputeBode(m, 0, 0, {0.0, 1.0}); }),
+  EXPECT_EQ(InputErrorOf([&] { ComputeBode(m, 0, 0, {0.0, 1.0}); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
 }
@@ -278,7 +272,7 @@ TEST(FrequencyResponse, UndampedModeAtAGridFrequencyIsAClearError) {
   const double w0 = 2 * kPi * 2.0;
   LinearModel m = testing::SecondOrder(w0, 0.0);
   m = testing::Transformed(m, testing::RandomSimilarity(2, 5));
-  EXPECT_EQ(InputErrorText([&] { ComputeBode(m, 0, 0, {1.0, 2.0, 3.0}); }),
+  EXPECT_EQ(InputErrorOf([&] { ComputeBode(m, 0, 0, {1.0, 2.0, 3.0}); }),
             "the model has a pole on the imaginary axis at 2 Hz (undamped mode); the frequency "
             "response is infinite there");
   const BodeCurve off = ComputeBode(m, 0, 0, {1.0, 1.999, 3.0});

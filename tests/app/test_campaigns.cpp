@@ -17,6 +17,8 @@
 #include "app/run_case.h"
 #include "app/sweep.h"
 #include "lib/errors.h"
+#include "lib/modal_data.h"
+#include "tests/utilities/input_error.h"
 #include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
@@ -205,6 +207,47 @@ TEST(Dispersion, CaseTextSetsOffsetsAndScalesKeysAndColumns) {
   }
 }
 
+// A bending mode's frequency and damping ratio, dispersed by mode name:
+// written into [modes.adjust.<mode>] (scales multiply, offsets add) and so
+// changed in every flight condition of the modal data.
+TEST(Dispersion, ModeFrequencyAndDampingByScaleAndOffset) {
+  const fs::path c = LiftoffCase("");
+  const CaseFile cf = LoadCaseFile(c);
+  const InputLocation where{"liftoff.toml", 40, "montecarlo.dispersion[0].key"};
+  auto spec = [&](const std::string& key, DispersionApply apply) {
+    DispersionSpec d;
+    d.key = key;
+    d.apply = apply;
+    d.where = where;
+    return d;
+  };
+  const std::vector<DispersionSpec> d = {spec("modes.pitch1.freq_hz", DispersionApply::kScale),
+                                         spec("modes.pitch1.freq_hz", DispersionApply::kScale),
+                                         spec("modes.pitch1.freq_hz", DispersionApply::kOffset),
+                                         spec("modes.yaw2.damping_ratio", DispersionApply::kScale),
+                                         spec("modes.yaw2.damping_ratio", DispersionApply::kOffset)};
+  const std::string text = DispersedCaseText(cf.text, "liftoff.toml", c.parent_path(), d, {1.2, 0.9, 0.1, 2.0, 0.003});
+  EXPECT_NE(text.find("[modes.adjust.pitch1]"), std::string::npos) << text;
+  const CaseFile sample = LoadCaseText(text, "sample", c.parent_path(), "sample");
+  ASSERT_TRUE(sample.vehicle.modes && cf.vehicle.modes);
+  for (std::size_t k = 0; k < cf.vehicle.modes->conditions.size(); ++k)
+    for (std::size_t m = 0; m < cf.vehicle.modes->conditions[k].modes.size(); ++m) {
+      const BendingMode& before = cf.vehicle.modes->conditions[k].modes[m];
+      const BendingMode& after = sample.vehicle.modes->conditions[k].modes[m];
+      const double f = before.omega_rad_s / (2 * std::numbers::pi), z = before.damping_ratio;
+      EXPECT_NEAR(after.omega_rad_s / (2 * std::numbers::pi), before.name == "pitch1" ? 1.2 * 0.9 * f + 0.1 : f,
+                  1e-12 * f)
+          << before.name;
+      EXPECT_NEAR(after.damping_ratio, before.name == "yaw2" ? 2.0 * z + 0.003 : z, 1e-15) << before.name;
+    }
+  EXPECT_EQ(testing::InputErrorOf([&] {
+              DispersedCaseText(cf.text, "x", c.parent_path(), {spec("modes.pitch1.freq_hz", DispersionApply::kSet)},
+                                {5.0});
+            }),
+            "liftoff.toml:40: montecarlo.dispersion[0].key: 'modes.pitch1.freq_hz': a mode's frequency is given per "
+            "flight condition; it takes apply = \"scale\" or \"offset\"");
+}
+
 // ---- Monte Carlo -------------------------------------------------------------
 
 TEST(MonteCarlo, ThreadsShardsAndResumeGiveTheSameBytes) {
@@ -332,6 +375,9 @@ TEST(MonteCarlo, BadInputExitsTwoAndWritesNothing) {
        "did you mean 'misalignment_pitch_deg'?"},
       {"key = \"thrust.misalignment_yaw_deg\"", "key = \"case.name\"",
        ": montecarlo.dispersion[1].key: 'case.name' is a string; only numbers and table columns can be dispersed"},
+      {"key = \"mass.cg_station_m\"", "key = \"modes.pitch9.freq_hz\"",
+       ": montecarlo.dispersion[2].key: 'modes.pitch9.freq_hz' is not a key the case accepts: no mode of the "
+       "condition at t = 0 s is named 'pitch9'; closest: pitch1, pitch2, pitch3"},
       {"sigma = 0.05", "sigma = 0.05\ntruncate = [0.1, 0.2]",
        ": montecarlo.dispersion[2].truncate: truncation interval [0.1, 0.2] excludes the mean 0"},
   };

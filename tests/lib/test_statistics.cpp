@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 #include "lib/statistics.h"
 
 namespace lvlin {
@@ -18,14 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // values 3 1 4 1 5 9 2 6 (samples 0..7), sorted x = 1 1 2 3 4 5 6 9, n = 8.
 const std::vector<double> kDigits = {3, 1, 4, 1, 5, 9, 2, 6};
 
-std::string MessageOf(void (*f)()) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no throw";
-}
+using testing::InputErrorOf;
 
 // Type 7 (numpy.percentile's default): h = (p/100)(n - 1) = 7 p / 100,
 // j = floor(h), g = h - j, P = x_j + g (x_{j+1} - x_j):
@@ -96,20 +90,20 @@ TEST(Statistics, SingleValueAndInfinity) {
 }
 
 TEST(Statistics, Messages) {
-  EXPECT_EQ(MessageOf([] { Summarize(std::vector<double>{}); }), "no values to summarize: the column is empty");
-  EXPECT_EQ(MessageOf([] { Summarize(std::vector<double>{kNaN, kNaN, kNaN}); }),
+  EXPECT_EQ(InputErrorOf([] { Summarize(std::vector<double>{}); }), "no values to summarize: the column is empty");
+  EXPECT_EQ(InputErrorOf([] { Summarize(std::vector<double>{kNaN, kNaN, kNaN}); }),
             "no values to summarize: 3 of 3 are NaN");
-  EXPECT_EQ(MessageOf([] { Percentiles(kDigits, std::vector<double>{101}); }),
+  EXPECT_EQ(InputErrorOf([] { Percentiles(kDigits, std::vector<double>{101}); }),
             "percentile must be in [0, 100], got 101");
-  EXPECT_EQ(MessageOf([] { Percentiles(kDigits, std::vector<double>{-0.5}); }),
+  EXPECT_EQ(InputErrorOf([] { Percentiles(kDigits, std::vector<double>{-0.5}); }),
             "percentile must be in [0, 100], got -0.5");
-  EXPECT_EQ(MessageOf([] { Summarize(kDigits, std::vector<double>{kNaN}); }),
+  EXPECT_EQ(InputErrorOf([] { Summarize(kDigits, std::vector<double>{kNaN}); }),
             "percentile must be in [0, 100], got nan");
-  EXPECT_EQ(MessageOf([] { EstimateFailureProbability(0, 0); }),
+  EXPECT_EQ(InputErrorOf([] { EstimateFailureProbability(0, 0); }),
             "failure probability needs at least one sample, got n = 0");
-  EXPECT_EQ(MessageOf([] { EstimateFailureProbability(1, 10, 1.0); }), "confidence must be in (0, 1), got 1");
-  EXPECT_EQ(MessageOf([] { EstimateFailureProbability(1, 10, 0.0); }), "confidence must be in (0, 1), got 0");
-  EXPECT_EQ(MessageOf([] { EstimateFailureProbability(1, 10, kNaN); }), "confidence must be in (0, 1), got nan");
+  EXPECT_EQ(InputErrorOf([] { EstimateFailureProbability(1, 10, 1.0); }), "confidence must be in (0, 1), got 1");
+  EXPECT_EQ(InputErrorOf([] { EstimateFailureProbability(1, 10, 0.0); }), "confidence must be in (0, 1), got 0");
+  EXPECT_EQ(InputErrorOf([] { EstimateFailureProbability(1, 10, kNaN); }), "confidence must be in (0, 1), got nan");
   EXPECT_THROW(EstimateFailureProbability(11, 10), std::invalid_argument);
 }
 

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 #include "lib/table.h"
 #include "tests/utilities/scratch.h"
 
@@ -18,15 +19,7 @@ std::filesystem::path WriteFile(const std::string& name, const std::string& text
   return p;
 }
 
-template <class F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using testing::InputErrorOf;
 
 TEST(Table1D, PiecewiseLinearClampedAndSlopes) {
   const Table1D t({0.0, 1.0, 3.0}, {10.0, 12.0, 8.0});
@@ -43,16 +36,16 @@ TEST(Table1D, PiecewiseLinearClampedAndSlopes) {
 }
 
 TEST(Table1D, UnsortedAbscissaeNameTheLine) {
-  EXPECT_EQ(MessageOf([] {
+  EXPECT_EQ(InputErrorOf([] {
               Table1D({0.0, 2.0, 2.0}, {1.0, 2.0, 3.0}, {"case.toml", 7, "thrust.time_s"},
                       {7, 8, 9});
             }),
             "case.toml:9: thrust.time_s: must be strictly increasing, got 2 after 2");
-  EXPECT_EQ(MessageOf([] { Table1D({0.0, 1.0}, {1.0}, {"case.toml", 7, "k"}); }),
+  EXPECT_EQ(InputErrorOf([] { Table1D({0.0, 1.0}, {1.0}, {"case.toml", 7, "k"}); }),
             "case.toml:7: k: table abscissae and values differ in length (2 and 1)");
-  EXPECT_EQ(MessageOf([] { Table1D({}, {}, {"case.toml", 7, "k"}); }),
+  EXPECT_EQ(InputErrorOf([] { Table1D({}, {}, {"case.toml", 7, "k"}); }),
             "case.toml:7: k: table is empty");
-  EXPECT_EQ(MessageOf([] { Table1D({0.0, 1.0}, {1.0, NAN}, {"c.toml", std::nullopt, "k"}, {3, 4}); }),
+  EXPECT_EQ(InputErrorOf([] { Table1D({0.0, 1.0}, {1.0, NAN}, {"c.toml", std::nullopt, "k"}, {3, 4}); }),
             "c.toml:4: k: values must be finite, got nan");
 }
 
@@ -66,7 +59,7 @@ TEST(TableVec, InterpolatesEveryComponent) {
   EXPECT_EQ(t.Derivative(5.0).norm(), 0.0);
   Eigen::MatrixXd bad(2, 1);
   bad << 1, NAN;
-  EXPECT_EQ(MessageOf([&] { TableVec({0.0, 1.0}, bad, {"m.csv", std::nullopt, "x"}, {2, 3}); }),
+  EXPECT_EQ(InputErrorOf([&] { TableVec({0.0, 1.0}, bad, {"m.csv", std::nullopt, "x"}, {2, 3}); }),
             "m.csv:3: x: values must be finite, got nan");
 }
 
@@ -84,9 +77,9 @@ TEST(Table2D, BilinearReproducesABilinearFunction) {
   EXPECT_NEAR(t.DerivativeY(1.7, -0.2), 3 + 4 * 1.7, 1e-12);
   EXPECT_NEAR(t(5.0, 2.5), f(2.0, 2.5), 1e-12);  // x clamped
   EXPECT_EQ(t.DerivativeX(5.0, 2.5), 0.0);
-  EXPECT_EQ(MessageOf([&] { Table2D(xs, {1.0, 0.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
+  EXPECT_EQ(InputErrorOf([&] { Table2D(xs, {1.0, 0.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
             "a.toml:3: aero.cn: must be strictly increasing, got 0 after 1");
-  EXPECT_EQ(MessageOf([&] { Table2D(xs, {1.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
+  EXPECT_EQ(InputErrorOf([&] { Table2D(xs, {1.0, 2.0}, z, {"a.toml", 3, "aero.cn"}); }),
             "a.toml:3: aero.cn: table grid is 3 x 2 but values are 3 x 3");
 }
 
@@ -102,24 +95,24 @@ TEST(Csv, ReadsColumnsAndRowLines) {
   EXPECT_EQ(csv.row_lines, (std::vector<int>{3, 5}));
   const Table1D m = Table1DFromCsv(csv, "time_s", "mass_kg");
   EXPECT_DOUBLE_EQ(m(5.0), 128500.0);
-  EXPECT_EQ(MessageOf([&] { Table1DFromCsv(csv, "time_s", "mass"); }),
+  EXPECT_EQ(InputErrorOf([&] { Table1DFromCsv(csv, "time_s", "mass"); }),
             "mass.csv:2: mass: no such column; columns are time_s, mass_kg");
 }
 
 TEST(Csv, ErrorsNameFileLineAndColumn) {
   const auto bad_num = WriteFile("bad_num.csv", "t, y\n0, 1\n1, x2\n");
-  EXPECT_EQ(MessageOf([&] { ReadCsv(bad_num, "bad_num.csv"); }),
+  EXPECT_EQ(InputErrorOf([&] { ReadCsv(bad_num, "bad_num.csv"); }),
             "bad_num.csv:3: y: not a number: 'x2'");
   const auto short_row = WriteFile("short.csv", "t, y\n0, 1\n1\n");
-  EXPECT_EQ(MessageOf([&] { ReadCsv(short_row, "short.csv"); }),
+  EXPECT_EQ(InputErrorOf([&] { ReadCsv(short_row, "short.csv"); }),
             "short.csv:3: expected 2 fields, got 1");
   const auto unsorted = WriteFile("unsorted.csv", "t, y\n0, 1\n2, 1\n# note\n1, 1\n");
-  EXPECT_EQ(MessageOf([&] { Table1DFromCsv(ReadCsv(unsorted, "unsorted.csv"), "t", "y"); }),
+  EXPECT_EQ(InputErrorOf([&] { Table1DFromCsv(ReadCsv(unsorted, "unsorted.csv"), "t", "y"); }),
             "unsorted.csv:5: t: must be strictly increasing, got 1 after 2");
-  EXPECT_EQ(MessageOf([&] { ReadCsv(TmpDir() / "absent.csv", "absent.csv"); }),
+  EXPECT_EQ(InputErrorOf([&] { ReadCsv(TmpDir() / "absent.csv", "absent.csv"); }),
             "absent.csv: cannot open CSV file");
   const auto empty = WriteFile("empty.csv", "t, y\n");
-  EXPECT_EQ(MessageOf([&] { ReadCsv(empty, "empty.csv"); }), "empty.csv:1: CSV file has no data rows");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsv(empty, "empty.csv"); }), "empty.csv:1: CSV file has no data rows");
 }
 
 TEST(Csv, Utf8ByteOrderMarkIsSkipped) {
@@ -129,7 +122,7 @@ TEST(Csv, Utf8ByteOrderMarkIsSkipped) {
   EXPECT_EQ(csv.row_lines, (std::vector<int>{2, 3}));
   // Only a leading mark: one inside the file is still text.
   const auto inner = WriteFile("bom_inner.csv", "t, y\n\xEF\xBB\xBF" "0, 1\n");
-  EXPECT_EQ(MessageOf([&] { ReadCsv(inner, "bom_inner.csv"); }), "bom_inner.csv:2: t: not a number: '\xEF\xBB\xBF" "0'");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsv(inner, "bom_inner.csv"); }), "bom_inner.csv:2: t: not a number: '\xEF\xBB\xBF" "0'");
 }
 
 TEST(Csv, GridTable) {
@@ -140,7 +133,7 @@ TEST(Csv, GridTable) {
   const Table2D t = Table2DFromGridCsv(p, "cn.csv");
   EXPECT_NEAR(t(0.5, 0.05), 0.15, 1e-12);
   const auto bad = WriteFile("cn_bad.csv", "mach, 0, 0.1, 0.05\n0, 1, 2, 3\n");
-  EXPECT_EQ(MessageOf([&] { Table2DFromGridCsv(bad, "cn_bad.csv"); }),
+  EXPECT_EQ(InputErrorOf([&] { Table2DFromGridCsv(bad, "cn_bad.csv"); }),
             "cn_bad.csv:1: mach (header): must be strictly increasing, got 0.05 after 0.1");
 }
 

@@ -2,20 +2,13 @@
 #include <gtest/gtest.h>
 
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 #include "lib/toml_reader.h"
 
 namespace lvlin {
 namespace {
 
-template <class F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using testing::InputErrorOf;
 
 constexpr const char* kText = R"(name = "demo"
 [mass]
@@ -51,7 +44,7 @@ TEST(TomlReader, ReadsValuesWithDefaults) {
   const auto loops = root.TableArray("loop");
   ASSERT_EQ(loops.size(), 2u);
   EXPECT_EQ(loops[0].String("input"), "a");
-  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }), "c.toml:14: loop[1].input: unknown key");
+  EXPECT_EQ(InputErrorOf([&] { doc.RejectUnknownKeys(); }), "c.toml:14: loop[1].input: unknown key");
   EXPECT_EQ(loops[1].String("input"), "b");
   EXPECT_EQ(loops[1].path(), "loop[1]");
   EXPECT_NO_THROW(doc.RejectUnknownKeys());
@@ -60,44 +53,44 @@ TEST(TomlReader, ReadsValuesWithDefaults) {
 TEST(TomlReader, ErrorsNameFileLineAndKey) {
   const TomlDocument doc = TomlDocument::Parse(kText, "c.toml");
   const TomlTable mass = doc.root().Table("mass");
-  EXPECT_EQ(MessageOf([&] { mass.Number("mass"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.Number("mass"); }),
             "c.toml:2: mass.mass: missing required key");
-  EXPECT_EQ(MessageOf([&] { mass.Number("masskg"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.Number("masskg"); }),
             "c.toml:2: mass.masskg: missing required key; is 'mass_kg' on line 3 meant to be 'masskg'?");
-  EXPECT_EQ(MessageOf([&] { mass.Number("kind"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.Number("kind"); }),
             "c.toml:9: mass.kind: expected a number, got a string");
-  EXPECT_EQ(MessageOf([&] { mass.Number("station_m", NumberRule::kNonNegative); }), "no InputError");
-  EXPECT_EQ(MessageOf([&] { mass.String("mass_kg"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.Number("station_m", NumberRule::kNonNegative); }), "no InputError");
+  EXPECT_EQ(InputErrorOf([&] { mass.String("mass_kg"); }),
             "c.toml:3: mass.mass_kg: expected a string, got an integer");
-  EXPECT_EQ(MessageOf([&] { mass.NumberMatrix("inertia_kg_m2", 2, 3); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.NumberMatrix("inertia_kg_m2", 2, 3); }),
             "c.toml:5: mass.inertia_kg_m2: expected a 2 x 3 matrix (array of rows), got 3 rows");
-  EXPECT_EQ(MessageOf([&] { mass.Choice("kind", {"csv", "inline"}, "csv"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.Choice("kind", {"csv", "inline"}, "csv"); }),
             "c.toml:9: mass.kind: must be one of csv, inline, got 'table'");
-  EXPECT_EQ(MessageOf([&] { doc.root().Table("name"); }),
+  EXPECT_EQ(InputErrorOf([&] { doc.root().Table("name"); }),
             "c.toml:1: name: expected a table, got a string");
 }
 
 TEST(TomlReader, NumberRules) {
   const TomlDocument doc = TomlDocument::Parse("a = -3\nb = nan\nc = 1.5\nd = [1, -2]\n", "r.toml");
   const TomlTable t = doc.root();
-  EXPECT_EQ(MessageOf([&] { t.Number("a", NumberRule::kPositive); }),
+  EXPECT_EQ(InputErrorOf([&] { t.Number("a", NumberRule::kPositive); }),
             "r.toml:1: a: must be positive, got -3");
-  EXPECT_EQ(MessageOf([&] { t.Number("a", NumberRule::kNonNegative); }),
+  EXPECT_EQ(InputErrorOf([&] { t.Number("a", NumberRule::kNonNegative); }),
             "r.toml:1: a: must be non-negative, got -3");
-  EXPECT_EQ(MessageOf([&] { t.Number("b"); }), "r.toml:2: b: must be finite, got nan");
-  EXPECT_EQ(MessageOf([&] { t.Number("c", NumberRule::kUnitInterval); }),
+  EXPECT_EQ(InputErrorOf([&] { t.Number("b"); }), "r.toml:2: b: must be finite, got nan");
+  EXPECT_EQ(InputErrorOf([&] { t.Number("c", NumberRule::kUnitInterval); }),
             "r.toml:3: c: must be in [0, 1], got 1.5");
-  EXPECT_EQ(MessageOf([&] { t.NumberArray("d", NumberRule::kPositive); }),
+  EXPECT_EQ(InputErrorOf([&] { t.NumberArray("d", NumberRule::kPositive); }),
             "r.toml:4: d: must be positive, got -2");
-  EXPECT_EQ(MessageOf([&] { t.Integer("c"); }), "r.toml:3: c: expected an integer, got a number");
+  EXPECT_EQ(InputErrorOf([&] { t.Integer("c"); }), "r.toml:3: c: expected an integer, got a number");
 }
 
 TEST(TomlReader, SyntaxErrorGivesLine) {
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("a = 1\nb = = 2\n", "s.toml"); }).substr(0, 40),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse("a = 1\nb = = 2\n", "s.toml"); }).substr(0, 40),
             "s.toml:2: TOML syntax error (column 5): ");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Load("/nonexistent/x.toml", "x.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Load("/nonexistent/x.toml", "x.toml"); }),
             "x.toml: cannot open case file");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Load(std::string(LVLIN_SOURCE_DIR) + "/cases", "cases"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Load(std::string(LVLIN_SOURCE_DIR) + "/cases", "cases"); }),
             "cases: is a folder, not a case file");
 }
 
@@ -107,10 +100,10 @@ TEST(TomlReader, UnknownKeysSuggestClosestKnownKey) {
   const TomlTable n = doc.root().Table("nozzle");
   n.Number("mass_kg");
   n.Number("stiffness_Nm_rad", 0.0);  // looked up (absent): becomes known
-  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
+  EXPECT_EQ(InputErrorOf([&] { doc.RejectUnknownKeys(); }),
             "u.toml:3: nozzle.stifness_Nm_rad: unknown key; did you mean 'stiffness_Nm_rad'?");
   n.MarkKnown("stifness_Nm_rad");
-  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
+  EXPECT_EQ(InputErrorOf([&] { doc.RejectUnknownKeys(); }),
             "u.toml:4: extra: unknown key; known keys here: nozzle");
 }
 
@@ -124,35 +117,35 @@ std::string Nested(const std::string& open, const std::string& value, const std:
 }
 
 TEST(TomlReader, NestingDeeperThan100LevelsIsRefusedBeforeParsing) {
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("[", "1", "]", 100), "n.toml"); }), "no InputError");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("a = 1\n" + Nested("[", "1", "]", 101), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse(Nested("[", "1", "]", 100), "n.toml"); }), "no InputError");
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse("a = 1\n" + Nested("[", "1", "]", 101), "n.toml"); }),
             "n.toml:2: nesting deeper than 100 levels");
   // 100000 '[' (toml++ recurses into each), inline tables, dotted keys and
   // table headers (each component a table).
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("x = " + std::string(100000, '['), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse("x = " + std::string(100000, '['), "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse("# c\n" + std::string(100000, '['), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse("# c\n" + std::string(100000, '['), "n.toml"); }),
             "n.toml:2: nesting deeper than 100 levels");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 100), "n.toml"); }), "no InputError");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 101), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 100), "n.toml"); }), "no InputError");
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse(Nested("{a=", "1", "}", 101), "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
-  EXPECT_EQ(MessageOf([] { TomlDocument::Parse(Nested("{ a = [", "1", "]}", 51), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([] { TomlDocument::Parse(Nested("{ a = [", "1", "]}", 51), "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
   std::string dotted;
   for (int i = 0; i < 100000; ++i) dotted += "a.";
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(dotted + "b = 1\n", "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse(dotted + "b = 1\n", "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + dotted + "b]\n", "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse("[" + dotted + "b]\n", "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("x = {" + dotted + "b = 1}\n", "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse("x = {" + dotted + "b = 1}\n", "n.toml"); }),
             "n.toml:1: nesting deeper than 100 levels");
   // A header's components and a dotted key under it add up: a header of 50
   // dots is 51 levels, a key of 48 dots under it 99, one of 50 dots 101.
   std::string fifty;
   for (int i = 0; i < 50; ++i) fifty += "a.";
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty.substr(4) + "c = 1\n", "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty.substr(4) + "c = 1\n", "n.toml"); }),
             "no InputError");
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty + "c = 1\n", "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse("[" + fifty + "b]\n" + fifty + "c = 1\n", "n.toml"); }),
             "n.toml:2: nesting deeper than 100 levels");
   // Brackets, braces and dots in strings and comments do not count, nor do
   // the dots of numbers; the lines of multi-line strings do.
@@ -165,8 +158,8 @@ TEST(TomlReader, NestingDeeperThan100LevelsIsRefusedBeforeParsing) {
                            "d = '''\n" + many + "'''\n" +              // 6-7
                            "e = [" + floats + "{f.g = 3.5}]\n" +       // 8
                            "\"h.i.j\" = {k = 1979-05-27T07:32:00.999}\n";  // 9
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(text, "n.toml"); }), "no InputError");
-  EXPECT_EQ(MessageOf([&] { TomlDocument::Parse(text + Nested("[", "1", "]", 101), "n.toml"); }),
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse(text, "n.toml"); }), "no InputError");
+  EXPECT_EQ(InputErrorOf([&] { TomlDocument::Parse(text + Nested("[", "1", "]", 101), "n.toml"); }),
             "n.toml:10: nesting deeper than 100 levels");
 }
 
@@ -180,7 +173,7 @@ TEST(TomlReader, OnlyTheFirstUnknownKeyIsDiagnosed) {
   const TomlTable t = doc.root().Table("t");
   t.Number("mass_kg", 0.0);
   t.Number("zz_last");
-  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
+  EXPECT_EQ(InputErrorOf([&] { doc.RejectUnknownKeys(); }),
             "u.toml:2: t.mass_kq: unknown key; did you mean 'mass_kg'?");
 }
 
@@ -193,15 +186,15 @@ TEST(TomlReader, MissingRequiredKeyNamesTheUnknownKeyMostLikeIt) {
   mass.NumberArray("Jxx_kg_m2");
   // Not 'Jxx_kg_m2' (read already: a valid key) nor 'Jzz_kg_m2' (2 edits):
   // 'Jyy' is 'Jyy_kg_m2' without its unit.
-  EXPECT_EQ(MessageOf([&] { mass.NumberArray("Jyy_kg_m2"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.NumberArray("Jyy_kg_m2"); }),
             "m.toml:1: mass.Jyy_kg_m2: missing required key; is 'Jyy' on line 4 meant to be 'Jyy_kg_m2'?");
-  EXPECT_EQ(MessageOf([&] { mass.NumberArray("thrust_N"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.NumberArray("thrust_N"); }),
             "m.toml:1: mass.thrust_N: missing required key; is 'thrust_n' on line 6 meant to be 'thrust_N'?");
-  EXPECT_EQ(MessageOf([&] { mass.NumberArray("station_m"); }),
+  EXPECT_EQ(InputErrorOf([&] { mass.NumberArray("station_m"); }),
             "m.toml:1: mass.station_m: missing required key; is 'station' on line 7 meant to be 'station_m'?");
   // Only keys of the same table, and none read already.
-  EXPECT_EQ(MessageOf([&] { mass.NumberArray("time_t"); }), "m.toml:1: mass.time_t: missing required key");
-  EXPECT_EQ(MessageOf([&] { doc.root().Table("mas"); }), "m.toml: mas: missing required key");
+  EXPECT_EQ(InputErrorOf([&] { mass.NumberArray("time_t"); }), "m.toml:1: mass.time_t: missing required key");
+  EXPECT_EQ(InputErrorOf([&] { doc.root().Table("mas"); }), "m.toml: mas: missing required key");
 }
 
 TEST(TomlReader, MissingKeysOfATableLeftByAMisspeltHeaderNameTheHeader) {
@@ -212,12 +205,12 @@ TEST(TomlReader, MissingKeysOfATableLeftByAMisspeltHeaderNameTheHeader) {
   const TomlTable gnc = doc.root().Table("gnc");
   gnc.Table("pitch").Number("kp");
   const TomlTable yaw = gnc.Table("yaw");
-  EXPECT_EQ(MessageOf([&] { yaw.Number("kp"); }),
+  EXPECT_EQ(InputErrorOf([&] { yaw.Number("kp"); }),
             "g.toml:5: gnc.yaw.kp: missing required key; is '[gnc.yaww]' on line 3 meant to be '[gnc.yaw]'?");
   // A known sibling (read already) is no misspelling.
   const TomlDocument ok = TomlDocument::Parse("[gnc.pitch]\nkp = 1\n[gnc.yaw]\n", "h.toml");
   ok.root().Table("gnc").Table("pitch").Number("kp");
-  EXPECT_EQ(MessageOf([&] { ok.root().Table("gnc").Table("yaw").Number("kp"); }),
+  EXPECT_EQ(InputErrorOf([&] { ok.root().Table("gnc").Table("yaw").Number("kp"); }),
             "h.toml:3: gnc.yaw.kp: missing required key");
 }
 
@@ -229,7 +222,7 @@ TEST(TomlReader, UnknownKeyInsideArrayOfTables) {
     b.String("input");
     b.String("output", "");
   }
-  EXPECT_EQ(MessageOf([&] { doc.RejectUnknownKeys(); }),
+  EXPECT_EQ(InputErrorOf([&] { doc.RejectUnknownKeys(); }),
             "b.toml:6: bode[1].outptu: unknown key; did you mean 'output'?");
 }
 

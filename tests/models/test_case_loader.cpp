@@ -12,8 +12,11 @@
 #include <sstream>
 
 #include "lib/errors.h"
+#include "lib/modal_data.h"
+#include "lib/toml_reader.h"
 #include "lib/signals.h"
 #include "models/case_loader.h"
+#include "tests/utilities/input_error.h"
 #include "tests/utilities/scratch.h"
 
 namespace lvlin {
@@ -220,6 +223,63 @@ TEST(CaseLoader, ShippedLiftoffCase) {
   EXPECT_EQ(c.analysis.bode[0].output, "nozzle.yaw");
   EXPECT_EQ(c.analysis.bode[1].output, "piston2.force");
   EXPECT_DOUBLE_EQ(c.analysis.freq_max_hz, 1000.0);
+}
+
+// [modes.adjust.<mode>] changes one mode's frequency and damping ratio in
+// every flight condition, f -> f freq_scale + freq_offset_hz and
+// zeta -> zeta damping_scale + damping_offset, and leaves the shapes and the
+// other modes as they are.
+TEST(CaseLoader, ModeAdjustmentsChangeOneModeInEveryCondition) {
+  const fs::path cases = fs::path(LVLIN_SOURCE_DIR) / "cases";
+  // The vehicle and analysis sections (the campaign sections belong to app/).
+  std::string text = testing::ReadText(cases / "liftoff.toml");
+  text = text.substr(0, text.find("# ---- Campaigns"));
+  auto load = [&](const std::string& extra) {
+    const TomlDocument doc = TomlDocument::Parse(text + extra, "liftoff.toml", cases);
+    return LoadCaseDocument(doc, "liftoff");
+  };
+  const VehicleCase nominal = load("");
+  const int extra_line = static_cast<int>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const VehicleCase adjusted = load(R"(
+[modes.adjust.pitch2]
+freq_scale = 1.1
+freq_offset_hz = 0.25
+damping_scale = 3.0
+damping_offset = 0.001
+)");
+  ASSERT_TRUE(nominal.modes && adjusted.modes);
+  ASSERT_EQ(nominal.modes->conditions.size(), 3u);
+  constexpr double kTwoPi = 2 * std::numbers::pi;
+  for (std::size_t c = 0; c < 3; ++c) {
+    const auto& before = nominal.modes->conditions[c].modes;
+    const auto& after = adjusted.modes->conditions[c].modes;
+    ASSERT_EQ(before.size(), after.size());
+    for (std::size_t m = 0; m < before.size(); ++m) {
+      const bool hit = before[m].name == "pitch2";
+      const double f = before[m].omega_rad_s / kTwoPi, z = before[m].damping_ratio;
+      EXPECT_NEAR(after[m].omega_rad_s / kTwoPi, hit ? 1.1 * f + 0.25 : f, 1e-12 * f) << before[m].name;
+      EXPECT_NEAR(after[m].damping_ratio, hit ? 3.0 * z + 0.001 : z, 1e-15) << before[m].name;
+      EXPECT_EQ(after[m].displacement, before[m].displacement);
+      EXPECT_EQ(after[m].slope, before[m].slope);
+    }
+  }
+  // Bad adjustments name the line and key.
+  const std::string at = "liftoff.toml:" + std::to_string(extra_line + 1);
+  EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.pitch4]\nfreq_scale = 1.1\n"); }),
+            at + ": modes.adjust.pitch4: no mode of the condition at t = 0 s is named 'pitch4'; closest: pitch1, "
+                 "pitch2, pitch3");
+  EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.yaw1]\nfreq_offset_hz = -5.0\n"); }),
+            "liftoff.toml:" + std::to_string(extra_line + 2) +
+                ": modes.adjust.yaw1.freq_offset_hz: makes the frequency at t = 0 s -0.365 Hz; it must stay positive");
+  EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.yaw1]\ndamping_offset = -0.01\n"); }),
+            "liftoff.toml:" + std::to_string(extra_line + 2) +
+                ": modes.adjust.yaw1.damping_offset: makes the damping ratio at t = 0 s -0.005; it must stay >= 0");
+  EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.yaw1]\nfreq_scale = 0.0\n"); }),
+            "liftoff.toml:" + std::to_string(extra_line + 2) +
+                ": modes.adjust.yaw1.freq_scale: must be positive, got 0");
+  EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.yaw1]\nfreq_scael = 1.0\n"); }),
+            "liftoff.toml:" + std::to_string(extra_line + 2) +
+                ": modes.adjust.yaw1.freq_scael: unknown key; did you mean 'freq_scale'?");
 }
 
 TEST(CaseLoader, LiftoffThroughCheckCommand) {

@@ -18,6 +18,7 @@
 #include "models/piston.h"
 #include "models/reference_vehicles.h"
 #include "models/simulation.h"
+#include "tests/utilities/input_error.h"
 #include "tests/utilities/scratch.h"
 
 namespace lvlin {
@@ -234,15 +235,7 @@ TEST(Simulation, CsvHasAHeaderAndOneRowPerSample) {
   EXPECT_EQ(rows, 3);
 }
 
-template <class F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using testing::InputErrorOf;
 
 TEST(Simulation, OptionsAreCheckedByNameAndTheWorkIsBoundedUpFront) {
   const Oscillator osc(1.0);

@@ -18,13 +18,6 @@ namespace lvlin::testing {
 /// (tests/utilities/scratch.h), so names cannot collide between tests.
 inline std::filesystem::path FreshTempDir(const std::string& name) { return ScratchDir(name); }
 
-inline std::string ReadText(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct RunResult {
   int status = -1;  ///< exit status of lvlin
   std::string out, err;

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace lvlin::testing {
@@ -47,6 +48,14 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
 inline std::filesystem::path WriteText(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file, std::ios::binary) << text;  // the bytes given, on every platform
   return file;
+}
+
+/// The bytes of `file` ("" when it cannot be read).
+inline std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace lvlin::testing

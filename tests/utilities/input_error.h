@@ -1,0 +1,26 @@
+#pragma once
+// The message of the InputError a call throws, for tests that pin the exact
+// text a user reads ("file:line: key: problem"):
+//
+//   EXPECT_EQ(InputErrorOf([&] { LoadCase(file); }), "case.toml:12: mass.mass_kg: ...");
+//
+// A call that returns normally gives "no InputError", and any other
+// exception propagates, so either way the comparison fails and shows why.
+
+#include <string>
+
+#include "lib/errors.h"
+
+namespace lvlin::testing {
+
+template <class F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+}  // namespace lvlin::testing
