@@ -62,6 +62,13 @@ std::vector<LoopVerdict> LoopVerdicts(const RunCaseResult& result) {
       v.pass = m.closed_loop_stable;
     }
     v.delay_margin_s = DelayAt(m, v.phase_margin_freq_hz);
+    if (const std::optional<LoopDiskMargin>& disk = result.report.loops.at(i).disk) {
+      v.disk_alpha = disk->margin.alpha;
+      v.disk_gain_margin_low_db = disk->margin.gain_margin_lower_db;
+      v.disk_gain_margin_high_db = disk->margin.gain_margin_upper_db;
+      v.disk_phase_margin_deg = disk->margin.phase_margin_deg;
+      v.disk_freq_hz = disk->margin.freq_hz;
+    }
     out.push_back(std::move(v));
   }
   return out;

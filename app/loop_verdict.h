@@ -12,6 +12,13 @@
 // the same three over every crossing of the loop. A kind with no crossing
 // is +inf ("inf" in tables: no crossing, nothing binds).
 //
+// Disk margin (analysis/disk_margins.h) of the loop alone, at the case's
+// skew: the disk size alpha, the gain margins it guarantees in each
+// direction (dB; low <= 0 <= high) and the phase margin (deg), with the
+// frequency where it binds. A closed loop that is unstable has none
+// (alpha = 0, margins 0). It is reported beside the verdict, not part of it:
+// [criteria] has no disk-margin requirement.
+//
 // Verdict: a GNC loop passes when its CSI check passes (closed loop stable,
 // every bending mode gain- or phase-stabilised, every rigid margin met); any
 // other loop passes when its closed loop is stable.
@@ -42,6 +49,8 @@ struct LoopVerdict {
   double phase_margin_deg = kNone, phase_margin_freq_hz = 0.0, delay_margin_s = kNone;
   double gain_margin_hf_db = kNone, gain_margin_hf_freq_hz = 0.0;
   double gain_margin_lf_db = kNone, gain_margin_lf_freq_hz = 0.0;
+  double disk_alpha = 0.0, disk_gain_margin_low_db = 0.0, disk_gain_margin_high_db = 0.0;
+  double disk_phase_margin_deg = 0.0, disk_freq_hz = 0.0;
   std::vector<ModeVerdict> modes;  ///< GNC loops only
   int violations = 0;              ///< failed checks (CSI) or 1 for an unstable closed loop
   bool pass = false;

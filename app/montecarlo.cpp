@@ -78,6 +78,11 @@ Json RecordJson(const SampleRecord& r) {
                      {"gain_margin_hf_freq_hz", ExactNumber(v.gain_margin_hf_freq_hz)},
                      {"gain_margin_lf_db", ExactNumber(v.gain_margin_lf_db)},
                      {"gain_margin_lf_freq_hz", ExactNumber(v.gain_margin_lf_freq_hz)},
+                     {"disk_alpha", ExactNumber(v.disk_alpha)},
+                     {"disk_gain_margin_low_db", ExactNumber(v.disk_gain_margin_low_db)},
+                     {"disk_gain_margin_high_db", ExactNumber(v.disk_gain_margin_high_db)},
+                     {"disk_phase_margin_deg", ExactNumber(v.disk_phase_margin_deg)},
+                     {"disk_freq_hz", ExactNumber(v.disk_freq_hz)},
                      {"violations", v.violations},
                      {"pass", v.pass}});
   j["loops"] = loops;
@@ -102,6 +107,11 @@ SampleRecord RecordFromJson(const Json& j) {
     v.gain_margin_hf_freq_hz = ParseExact(l.at("gain_margin_hf_freq_hz"));
     v.gain_margin_lf_db = ParseExact(l.at("gain_margin_lf_db"));
     v.gain_margin_lf_freq_hz = ParseExact(l.at("gain_margin_lf_freq_hz"));
+    v.disk_alpha = ParseExact(l.at("disk_alpha"));
+    v.disk_gain_margin_low_db = ParseExact(l.at("disk_gain_margin_low_db"));
+    v.disk_gain_margin_high_db = ParseExact(l.at("disk_gain_margin_high_db"));
+    v.disk_phase_margin_deg = ParseExact(l.at("disk_phase_margin_deg"));
+    v.disk_freq_hz = ParseExact(l.at("disk_freq_hz"));
     v.violations = l.at("violations").get<int>();
     v.pass = l.at("pass").get<bool>();
     r.verdicts.push_back(std::move(v));
@@ -159,7 +169,8 @@ void PrepareCampaignFolder(const fs::path& dir, const CampaignIdentity& id, cons
 
 const std::vector<std::string>& LoopColumns() {
   static const std::vector<std::string> c = {"closed_loop_stable", "phase_margin_deg", "delay_margin_s",
-                                             "gain_margin_hf_db", "gain_margin_lf_db", "violations", "verdict"};
+                                             "gain_margin_hf_db", "gain_margin_lf_db", "disk_gain_margin_high_db",
+                                             "disk_phase_margin_deg", "violations", "verdict"};
   return c;
 }
 
@@ -184,7 +195,8 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
   md += "| outcome | n | none | mean | std | min (sample) | p5 | p50 | p95 | max (sample) |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& loop : id.loops) {
-    for (const char* q : {"phase_margin_deg", "delay_margin_s", "gain_margin_hf_db", "gain_margin_lf_db"}) {
+    for (const char* q : {"phase_margin_deg", "delay_margin_s", "gain_margin_hf_db", "gain_margin_lf_db",
+                          "disk_gain_margin_high_db", "disk_phase_margin_deg"}) {
       const std::string col = loop + "." + q;
       std::vector<double> v = t.Numbers(col);
       std::size_t none = 0;
@@ -394,7 +406,8 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
     const CaseFile sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
     RunCaseOptions o = run;
     o.criteria = c.criteria;
-    o.disk_margins = false;  // not in the sample records
+    o.simultaneous_disk_margins = false;  // the records hold the loops' own verdicts
+    o.report_curves = false;
     rec.verdicts = LoopVerdicts(RunCase(sc.vehicle, o));
     rec.pass = AllPass(rec.verdicts);
   } catch (const std::exception& e) {
@@ -434,6 +447,8 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
       num(it->delay_margin_s);
       num(it->gain_margin_hf_db);
       num(it->gain_margin_lf_db);
+      num(it->disk_gain_margin_high_db);
+      num(it->disk_phase_margin_deg);
       num(static_cast<double>(it->violations));
       text(it->pass ? "pass" : "fail");
     }

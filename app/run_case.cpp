@@ -325,7 +325,7 @@ void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& option
     out.model_evaluations += loop.taylor.evaluations;
     out.loops.push_back(std::move(loop));
   }
-  for (const LoopSet& set : options.disk_margins ? LoopSets(LoopSpecs(vehicle)) : std::vector<LoopSet>{}) {
+  for (const LoopSet& set : options.simultaneous_disk_margins ? LoopSets(LoopSpecs(vehicle)) : std::vector<LoopSet>{}) {
     LinearizedLoopSet ls;
     ls.set = set;
     for (const LoopSpec& l : set.loops) {
@@ -436,7 +436,7 @@ ReportSection DiskMarginSection(const std::vector<LinearizedLoopSet>& sets, doub
 
 // Step 4: eigen table and Bode pairs of the main model, margins of every loop.
 void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
-                 const MarginOptions& margin_options, bool disk_margins, RunCaseResult& out) {
+                 const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
   const AnalysisRequest& a = vehicle.analysis;
   const DiskMarginOptions disk_options = CaseDiskMarginOptions(a, margin_options);
   AnalysisReport& rep = out.report;
@@ -458,7 +458,7 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
   for (const BodePair& p : pairs)
     io.push_back({ResolveSignalIndex(rep.model.input_names, p.input, "input", vehicle.source_file),
                   ResolveSignalIndex(rep.model.output_names, p.output, "output", vehicle.source_file)});
-  if (!io.empty()) rep.bode = ComputeBodes(rep.model, io, f_hz, response_options);
+  if (!io.empty() && options.report_curves) rep.bode = ComputeBodes(rep.model, io, f_hz, response_options);
   for (LinearizedLoop& loop : out.loops) {
     // One eigendecomposition per loop model where its vectors are used: the
     // CSI check's eigen table (GNC loops) and the modal scan (large models).
@@ -473,10 +473,12 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     la.sign = loop.spec.sign;
     la.model_name = "model_" + FileSafe(loop.spec.name);
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, loop_options);
-    if (disk_margins) la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, disk_options);
-    la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
-                                           ResponseGridHz(a, loop.taylor.model, loop.eigen.get()),
-                                           CrossingFrequenciesHz(la.margins), response_options);
+    if (options.disk_margins) la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, disk_options);
+    // A GNC loop's curve is drawn by the CSI step, through its modes' peaks.
+    if (options.report_curves && !gnc)
+      la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
+                                             ResponseGridHz(a, loop.taylor.model, loop.eigen.get()),
+                                             CrossingFrequenciesHz(la.margins), response_options);
     rep.loops.push_back(std::move(la));
   }
   for (LinearizedLoopSet& ls : out.loop_sets) {
@@ -546,8 +548,8 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
         // Draw the curve through the peaks as well as the crossings.
         std::vector<double> through = CrossingFrequenciesHz(la.margins);
         for (const NicholsMark& m : la.nichols_marks) through.push_back(m.freq_hz);
-        la.loop_response =
-            NicholsLoopResponse(loop.taylor.model, loop.spec.sign,
+        if (options.report_curves)
+          la.loop_response = NicholsLoopResponse(loop.taylor.model, loop.spec.sign,
                                 ResponseGridHz(a, loop.taylor.model, loop.eigen.get()), through, response_options);
       }
       out.csi.push_back(csi);
@@ -709,7 +711,7 @@ RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint&
   response_options.threads = options.threads;
   MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
   margin_options.threads = options.threads;
-  AnalyzeStep(vehicle, response_options, margin_options, options.disk_margins, out);
+  AnalyzeStep(vehicle, response_options, margin_options, options, out);
   CsiStep(vehicle, response_options, margin_options, options, out);
   ClosedLoopStep(plant, options, out);
   TrimAndLinearizationSections(vehicle, ref, options, out);

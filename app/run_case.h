@@ -79,10 +79,16 @@ struct RunCaseOptions {
   /// (lib/parallel_for.h): 0 every core, 1 serial; the results do not depend
   /// on it. Campaigns that run cases in parallel set 1.
   int threads = 0;
-  /// Step 4's disk margins (every loop's, and the loop sets' with their extra
-  /// linearisations; about 70 % more CPU time on the lift-off case). The
-  /// campaigns, whose tables hold only the loop verdicts, turn them off.
+  /// Step 4's disk margin of every loop alone (in the campaigns' tables too).
   bool disk_margins = true;
+  /// The loop sets' simultaneous disk margins, with their extra
+  /// linearisations (report section "disk_margins"; most of the disk-margin
+  /// cost). The campaigns, whose tables hold the loop verdicts, turn them off.
+  bool simultaneous_disk_margins = true;
+  /// The curves of the report and its plots: the main model's Bode pairs and
+  /// every loop's Nichols curve. The campaigns turn them off (their tables
+  /// hold verdicts, which do not depend on the curves).
+  bool report_curves = true;
   /// Step 6's closed-loop step and impulse responses, linear against the
   /// nonlinear small step (app/closed_loop_response.h; a few seconds of
   /// simulation per input). Off by default; `lvlin run` turns it on, the

@@ -28,7 +28,8 @@ SweepPoint AnalysePoint(const LaunchVehiclePlant& plant, const ReferencePoint& r
   p.flight_time_s = ref.flight_time_s;
   try {
     RunCaseOptions run = options.run;
-    run.disk_margins = false;  // not in the sweep's tables
+    run.simultaneous_disk_margins = false;  // the tables hold the loops' own verdicts
+    run.report_curves = false;  // nor any curve
     RunCaseResult r = RunCaseFrom(plant, ref, run);
     p.verdicts = LoopVerdicts(r);
     if (options.save_models) p.result = std::move(r);
@@ -109,8 +110,9 @@ CampaignTable SweepTable(const SweepResult& sweep) {
   CampaignTable t;
   t.columns = {"flight_time_s",      "loop",          "status",           "closed_loop_stable",
                "phase_margin_deg",   "phase_margin_freq_hz", "delay_margin_s", "gain_margin_hf_db",
-               "gain_margin_hf_freq_hz", "gain_margin_lf_db", "gain_margin_lf_freq_hz", "violations",
-               "bending_modes",      "verdict"};
+               "gain_margin_hf_freq_hz", "gain_margin_lf_db", "gain_margin_lf_freq_hz", "disk_alpha",
+               "disk_gain_margin_low_db", "disk_gain_margin_high_db", "disk_phase_margin_deg", "disk_freq_hz",
+               "violations", "bending_modes", "verdict"};
   for (const SweepPoint& p : sweep.points) {
     if (p.status != "ok") {
       std::vector<TableCell> row(t.columns.size());
@@ -123,7 +125,8 @@ CampaignTable SweepTable(const SweepResult& sweep) {
     for (const LoopVerdict& v : p.verdicts)
       t.AddRow({p.flight_time_s, v.loop, std::string("ok"), std::string(v.closed_loop_stable ? "yes" : "no"),
                 v.phase_margin_deg, v.phase_margin_freq_hz, v.delay_margin_s, v.gain_margin_hf_db,
-                v.gain_margin_hf_freq_hz, v.gain_margin_lf_db, v.gain_margin_lf_freq_hz,
+                v.gain_margin_hf_freq_hz, v.gain_margin_lf_db, v.gain_margin_lf_freq_hz, v.disk_alpha,
+                v.disk_gain_margin_low_db, v.disk_gain_margin_high_db, v.disk_phase_margin_deg, v.disk_freq_hz,
                 static_cast<double>(v.violations), ModesSummary(v), std::string(v.pass ? "pass" : "fail")});
   }
   return t;
@@ -150,20 +153,24 @@ std::string SweepSummaryMarkdown(const SweepResult& sweep, const CaseFile& c) {
      << ", reference states from one nominal flight from " << FormatNumber(c.vehicle.initial.time) << " s ("
      << sweep.nominal_flight_evaluations << " plant evaluations). Verdict: "
      << (sweep.all_pass ? "every loop passes at every time" : "FAIL") << ".\n\n";
-  md << "| t (s) | loop | stable | PM (deg) | GM high (dB) | GM low (dB) | verdict |\n|---|---|---|---|---|---|---|\n";
+  md << "| t (s) | loop | stable | PM (deg) | GM high (dB) | GM low (dB) | disk GM (dB) | disk PM (deg) | verdict "
+        "|\n|---|---|---|---|---|---|---|---|---|\n";
   auto num = [](double v) { return std::isinf(v) ? std::string("none") : FormatNumber(std::round(v * 100) / 100); };
   for (const SweepPoint& p : sweep.points) {
     if (p.status != "ok") {
-      md << "| " << FormatNumber(p.flight_time_s) << " | (all) | | | | | FAILED: " << p.status << " |\n";
+      md << "| " << FormatNumber(p.flight_time_s) << " | (all) | | | | | | | FAILED: " << p.status << " |\n";
       continue;
     }
     for (const LoopVerdict& v : p.verdicts)
       md << "| " << FormatNumber(p.flight_time_s) << " | " << v.loop << " | " << (v.closed_loop_stable ? "yes" : "no")
          << " | " << num(v.phase_margin_deg) << " | " << num(v.gain_margin_hf_db) << " | " << num(v.gain_margin_lf_db)
-         << " | " << (v.pass ? "pass" : "**fail**") << " |\n";
+         << " | " << num(v.disk_gain_margin_low_db) << " / +" << num(v.disk_gain_margin_high_db) << " | "
+         << num(v.disk_phase_margin_deg) << " | " << (v.pass ? "pass" : "**fail**") << " |\n";
   }
   md << "\nMargins are the binding ones (app/loop_verdict.h): for GNC loops the rigid-body checks of the CSI step, "
-        "for the other loops every crossing; \"none\" means no crossing.\n";
+        "for the other loops every crossing; \"none\" means no crossing. Disk margins (skew as the case sets it) are "
+        "of each loop alone, beside the verdict: gain reduction / increase it guarantees together with the phase "
+        "margin; 0 when the closed loop is unstable.\n";
   return md.str();
 }
 

@@ -115,13 +115,31 @@ TEST(Sweep, PointsAreTheRunsOfTheirTimesAndDoNotDependOnJobs) {
     EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].phase_margin_deg, at1[l].phase_margin_deg, 1e-9)) << at1[l].loop;
     EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].gain_margin_hf_db, at1[l].gain_margin_hf_db, 1e-9)) << at1[l].loop;
     EXPECT_TRUE(SameMargin(sweep.points[1].verdicts[l].gain_margin_lf_db, at1[l].gain_margin_lf_db, 1e-9)) << at1[l].loop;
+    // Each loop's disk margin, as `lvlin run` reports it.
+    EXPECT_EQ(sweep.points[0].verdicts[l].disk_alpha, at0[l].disk_alpha) << at0[l].loop;
+    EXPECT_EQ(sweep.points[0].verdicts[l].disk_phase_margin_deg, at0[l].disk_phase_margin_deg) << at0[l].loop;
+    EXPECT_NEAR(sweep.points[1].verdicts[l].disk_phase_margin_deg, at1[l].disk_phase_margin_deg, 1e-9) << at1[l].loop;
+    EXPECT_NEAR(sweep.points[1].verdicts[l].disk_gain_margin_high_db, at1[l].disk_gain_margin_high_db, 1e-9);
   }
+  // A disk margin guarantees gain and phase changes together, so it never
+  // exceeds a classical margin of any crossing: disk PM <= PM, disk GM up <=
+  // GM high, and the disk's gain reduction <= GM low (all loops stable here).
+  for (const SweepPoint& p : sweep.points)
+    for (const LoopVerdict& v : p.verdicts) {
+      ASSERT_TRUE(v.closed_loop_stable) << v.loop;
+      EXPECT_GT(v.disk_alpha, 0.05) << v.loop;
+      EXPECT_GT(v.disk_phase_margin_deg, 1.0) << v.loop;
+      EXPECT_LE(v.disk_phase_margin_deg, v.phase_margin_deg) << v.loop;
+      EXPECT_LE(v.disk_gain_margin_high_db, v.gain_margin_hf_db) << v.loop;
+      EXPECT_LE(-v.disk_gain_margin_low_db, v.gain_margin_lf_db) << v.loop;
+    }
   // The margins move with flight time (mass, thrust and modes change).
   EXPECT_GT(std::abs(sweep.points[2].verdicts[0].gain_margin_lf_db - sweep.points[0].verdicts[0].gain_margin_lf_db), 1.0);
   const std::string csv = ReadText(root / "one" / "sweep.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "flight_time_s,loop,status,closed_loop_stable,phase_margin_deg,phase_margin_freq_hz,delay_margin_s,"
-            "gain_margin_hf_db,gain_margin_hf_freq_hz,gain_margin_lf_db,gain_margin_lf_freq_hz,violations,"
+            "gain_margin_hf_db,gain_margin_hf_freq_hz,gain_margin_lf_db,gain_margin_lf_freq_hz,disk_alpha,"
+            "disk_gain_margin_low_db,disk_gain_margin_high_db,disk_phase_margin_deg,disk_freq_hz,violations,"
             "bending_modes,verdict");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
 }
