@@ -358,17 +358,21 @@ void FrequencyResponseEvaluator::InitHessenberg(const Eigen::MatrixXd& a, const 
                                                 const Eigen::MatrixXd& c_in,
                                                 const Eigen::MatrixXd& d) {
   method_ = FrequencyResponseMethod::kHessenberg;
-  A_ = a;
+  Eigen::MatrixXd a_b = a;
   B_ = b;
   Eigen::MatrixXd c = c_in;
   D_ = d;
   if (options_.balance && n_ > 0) {
-    const Eigen::VectorXd t = BalanceInPlace(A_);
+    const Eigen::VectorXd t = BalanceInPlace(a_b);
     B_ = t.cwiseInverse().asDiagonal() * B_;
     c = c * t.asDiagonal();
   }
+  // The refinement's residual visits A_b's nonzeros only (a launcher's A is
+  // mostly zeros); in the dense order, so the sums are the same bits.
+  A_ = a_b.sparseView(0.0, 0.0);
+  A_.makeCompressed();
   if (n_ > 0) {
-    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(A_);
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(a_b);
     H_ = hess.matrixH();
     Q_ = hess.matrixQ();
   }
@@ -394,7 +398,7 @@ size_t FrequencyResponseEvaluator::memory_bytes() const {
     return static_cast<size_t>(m.nonZeros()) * (sizeof(double) + sizeof(int)) +
            static_cast<size_t>(m.outerSize() + 1) * sizeof(int);
   };
-  size_t bytes = dense(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Cb_) + dense(D_) +
+  size_t bytes = sparse(A_) + dense(H_) + dense(Q_) + dense(B_) + dense(Bh_) + dense(Cb_) + dense(D_) +
                  sparse(Bs_) + sparse(Cs_);
   if (sparse_lu_) bytes += sparse_lu_->memory_bytes();
   if (bordered_) bytes += bordered_->memory_bytes();

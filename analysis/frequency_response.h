@@ -257,7 +257,7 @@ class FrequencyResponseEvaluator {
   std::shared_ptr<const ShiftedSparseLu> sparse_lu_;
   std::shared_ptr<const ShiftedBorderedSchur> bordered_;
   Eigen::SparseMatrix<double> Bs_, Cs_;  // sparse path: B (n x m), C (p x n)
-  Eigen::MatrixXd A_;   // balanced A_b, n x n (for refinement)
+  Eigen::SparseMatrix<double> A_;  // balanced A_b, n x n, its nonzeros (for refinement)
   Eigen::MatrixXd H_;   // upper Hessenberg, n x n
   Eigen::MatrixXd Q_;   // orthogonal, A_b = Q H Q^T, n x n
   Eigen::MatrixXd B_;   // balanced B_b, n x m
