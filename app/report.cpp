@@ -356,6 +356,62 @@ std::string DescribeLoop(const LoopAnalysis& loop) {
          loop.margins.input + ")(s), unity negative feedback u = -y";
 }
 
+ReportSection DiskMarginSetsSection(const std::vector<DiskMarginSet>& sets, double skew,
+                                    const std::string& skew_source, const std::string& model_note) {
+  ReportSection s;
+  s.name = "disk_margins";
+  s.title = "Disk margins, loops together";
+  json js = json::array();
+  std::string md =
+      "Disk margins (skew " + G(skew, 10) + ", " + skew_source + ") of the loops broken together: "
+      "the simultaneous margin holds for independent gain and phase changes in every loop of the set at "
+      "once (alpha = 1 / peak of the structured singular value of S + (skew - 1)/2, D-scaled upper bound: "
+      "exact for up to 3 loops, guaranteed otherwise); loop at a time, each loop alone with the others "
+      "closed. Model: " + model_note + ".\n\n"
+      "| set | loops | alpha | gain lower (dB) | gain upper (dB) | phase (deg) | at (Hz) |\n"
+      "|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& set, const std::string& loops, const DiskMargin& d) {
+    md += "| " + set + " | " + loops + " | " + G(d.alpha) + " | " + F(d.gain_margin_lower_db, 2) + " | " +
+          (std::isfinite(d.gain_margin_upper_db) ? "+" : "") + F(d.gain_margin_upper_db, 2) + " | " +
+          F(d.phase_margin_deg, 2) + " | " + G(d.freq_hz) + " |\n";
+  };
+  std::string notes;
+  for (const DiskMarginSet& set : sets) {
+    const MultiLoopDiskMargin& d = set.margin;
+    json j;
+    j["set"] = set.name;
+    json names = json::array(), lat = json::array();
+    std::string all;
+    for (std::size_t i = 0; i < set.loops.size(); ++i) {
+      names.push_back(set.loops[i]);
+      all += (i ? ", " : "") + set.loops[i];
+      json one = i < d.loop_at_a_time.size() ? DiskMarginJson(d.loop_at_a_time[i]) : json();
+      one["loop"] = set.loops[i];
+      lat.push_back(one);
+    }
+    j["loops"] = names;
+    j["request"] = set.request;
+    j["status"] = ToString(d.status);
+    j["skew"] = d.skew;
+    j["simultaneous"] = DiskMarginJson(d.simultaneous);
+    j["bound_is_exact"] = d.bound_is_exact;
+    j["peak_at_band_end"] = d.peak_at_band_end;
+    j["loop_at_a_time"] = lat;
+    j["closed_loop_unstable_poles"] = d.closed_loop_unstable_poles;
+    j["note"] = d.note;
+    j["evaluations"] = d.evaluations;
+    js.push_back(j);
+    row(set.name, "all together: " + all, d.simultaneous);
+    for (std::size_t i = 0; i < set.loops.size() && i < d.loop_at_a_time.size(); ++i)
+      row(set.name, set.loops[i] + " alone", d.loop_at_a_time[i]);
+    if (!d.note.empty()) notes += "- " + set.name + ": " + d.note + "\n";
+  }
+  if (!notes.empty()) md += "\n" + notes;
+  s.json = js;
+  s.markdown = md;
+  return s;
+}
+
 nlohmann::json DiskMarginJson(const DiskMargin& d) {
   return json{{"alpha", Num(d.alpha)},
               {"peak", Num(d.peak)},

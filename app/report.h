@@ -131,6 +131,21 @@ nlohmann::json DiskMarginJson(const DiskMargin& margin);
 /// "alpha 0.4606: gain -4.05 dB / +4.05 dB, phase 25.8 deg, at 0.3088 Hz".
 std::string DiskMarginText(const DiskMargin& margin);
 
+/// Loops broken together for their simultaneous disk margin.
+struct DiskMarginSet {
+  std::string name;                ///< "gnc", "actuators" (run); "loops" (analyze)
+  std::vector<std::string> loops;  ///< the loops' names, in the margin's order
+  std::string request;             ///< how the set's model was made (run: its linearisation request)
+  MultiLoopDiskMargin margin;
+};
+
+/// The report section "disk_margins": each set's simultaneous margin beside
+/// its loops' loop-at-a-time ones. `skew_source` names where the skew was
+/// set ("analysis.disk_margin_skew", "--disk-skew"); `model_note` says which
+/// model the loops were broken on.
+ReportSection DiskMarginSetsSection(const std::vector<DiskMarginSet>& sets, double skew,
+                                    const std::string& skew_source, const std::string& model_note);
+
 /// report.json as a JSON value. Throws std::invalid_argument if a section
 /// name is empty or clashes with a standard key.
 nlohmann::json ReportJson(const AnalysisReport& report);

@@ -31,22 +31,6 @@ namespace {
 
 std::string Num(double v) { return FormatNumber(v); }
 
-/// Two decimals (dB, deg) for report tables; "inf" / "-inf" spelt out.
-std::string Fixed2(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << (std::abs(v) < 0.005 ? 0.0 : v);
-  return s.str();
-}
-
-/// 4 significant digits for report tables; "inf" / "-inf" spelt out.
-std::string Sig4(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
 
 /// L = sign * G from G's curve.
 BodeCurve Signed(BodeCurve g, double sign) {
@@ -377,63 +361,6 @@ DiskMarginOptions CaseDiskMarginOptions(const AnalysisRequest& a, const MarginOp
   return o;
 }
 
-// The report section "disk_margins": every loop set's simultaneous margin
-// beside its loops' loop-at-a-time ones.
-ReportSection DiskMarginSection(const std::vector<LinearizedLoopSet>& sets, double skew) {
-  ReportSection s;
-  s.name = "disk_margins";
-  s.title = "Disk margins, loops together";
-  nlohmann::json js = nlohmann::json::array();
-  std::string md =
-      "Disk margins (skew " + Num(skew) + ", analysis.disk_margin_skew) of the loops broken together: "
-      "the simultaneous margin holds for independent gain and phase changes in every loop of the set at "
-      "once (alpha = 1 / peak of the structured singular value of S + (skew - 1)/2, D-scaled upper bound: "
-      "exact for up to 3 loops, guaranteed otherwise); loop at a time, each loop alone with the others "
-      "closed. Model: all the set's loops opened at once.\n\n"
-      "| set | loops | alpha | gain lower (dB) | gain upper (dB) | phase (deg) | at (Hz) |\n"
-      "|---|---|---|---|---|---|---|\n";
-  auto row = [&](const std::string& set, const std::string& loops, const DiskMargin& d) {
-    md += "| " + set + " | " + loops + " | " + Sig4(d.alpha) + " | " + Fixed2(d.gain_margin_lower_db) + " | " +
-          (std::isfinite(d.gain_margin_upper_db) ? "+" : "") + Fixed2(d.gain_margin_upper_db) + " | " +
-          Fixed2(d.phase_margin_deg) + " | " + Sig4(d.freq_hz) + " |\n";
-  };
-  std::string notes;
-  for (const LinearizedLoopSet& ls : sets) {
-    const MultiLoopDiskMargin& d = ls.disk;
-    nlohmann::json j;
-    j["set"] = ls.set.name;
-    nlohmann::json names = nlohmann::json::array(), lat = nlohmann::json::array();
-    std::string all;
-    for (std::size_t i = 0; i < ls.set.loops.size(); ++i) {
-      names.push_back(ls.set.loops[i].name);
-      all += (i ? ", " : "") + ls.set.loops[i].name;
-      nlohmann::json one = i < d.loop_at_a_time.size() ? DiskMarginJson(d.loop_at_a_time[i]) : nlohmann::json();
-      one["loop"] = ls.set.loops[i].name;
-      lat.push_back(one);
-    }
-    j["loops"] = names;
-    j["request"] = ls.request.ToString();
-    j["status"] = ToString(d.status);
-    j["skew"] = d.skew;
-    j["simultaneous"] = DiskMarginJson(d.simultaneous);
-    j["bound_is_exact"] = d.bound_is_exact;
-    j["peak_at_band_end"] = d.peak_at_band_end;
-    j["loop_at_a_time"] = lat;
-    j["closed_loop_unstable_poles"] = d.closed_loop_unstable_poles;
-    j["note"] = d.note;
-    j["evaluations"] = d.evaluations;
-    js.push_back(j);
-    row(ls.set.name, "all together: " + all, d.simultaneous);
-    for (std::size_t i = 0; i < ls.set.loops.size() && i < d.loop_at_a_time.size(); ++i)
-      row(ls.set.name, ls.set.loops[i].name + " alone", d.loop_at_a_time[i]);
-    if (!d.note.empty()) notes += "- " + ls.set.name + ": " + d.note + "\n";
-  }
-  if (!notes.empty()) md += "\n" + notes;
-  s.json = js;
-  s.markdown = md;
-  return s;
-}
-
 // Step 4: eigen table and Bode pairs of the main model, margins of every loop.
 void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
                  const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
@@ -486,7 +413,16 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
     ls.disk = ComputeMultiLoopDiskMargin(ls.taylor.model, idx, idx, ls.set.loops.front().sign, disk_options);
   }
-  if (!out.loop_sets.empty()) rep.sections.push_back(DiskMarginSection(out.loop_sets, a.disk_margin_skew));
+  if (!out.loop_sets.empty()) {
+    std::vector<DiskMarginSet> sets;
+    for (const LinearizedLoopSet& ls : out.loop_sets) {
+      DiskMarginSet set{ls.set.name, {}, ls.request.ToString(), ls.disk};
+      for (const LoopSpec& l : ls.set.loops) set.loops.push_back(l.name);
+      sets.push_back(std::move(set));
+    }
+    rep.sections.push_back(DiskMarginSetsSection(sets, a.disk_margin_skew, "analysis.disk_margin_skew",
+                                                 "all the set's loops opened at once"));
+  }
 }
 
 // Step 5: CSI check of the GNC loops.

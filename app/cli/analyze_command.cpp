@@ -193,6 +193,31 @@ int RunAnalyze(const AnalyzeOptions& opt) {
     loop.loop_response = SignedLoopResponse(report.bode[static_cast<std::size_t>(it - bode.begin())], sign);
     report.loops.push_back(std::move(loop));
   }
+  // Two loops or more: their simultaneous disk margin, every loop broken at
+  // once (L = S G(outputs <- inputs), k x k), beside the loop-at-a-time ones.
+  if (loops.size() >= 2) {
+    std::vector<int> ins, outs;
+    for (const auto& l : loops) {
+      ins.push_back(l.input);
+      outs.push_back(l.output);
+    }
+    const auto repeats = [](std::vector<int> v) {
+      std::sort(v.begin(), v.end());
+      return std::adjacent_find(v.begin(), v.end()) != v.end();
+    };
+    if (repeats(ins) || repeats(outs)) {
+      report.notes.push_back("no simultaneous disk margin: the --loop pairs share an input or an output, so they "
+                             "are not separate loops of one feedback system");
+    } else {
+      DiskMarginSet set{"loops", {}, "the model's inputs and outputs as given", {}};
+      for (const auto& l : loops)
+        set.loops.push_back(model.input_names[static_cast<std::size_t>(l.input)] + " -> " +
+                            model.output_names[static_cast<std::size_t>(l.output)]);
+      set.margin = ComputeMultiLoopDiskMargin(model, ins, outs, sign, disk_options);
+      report.sections.push_back(DiskMarginSetsSection({set}, disk_options.skew, "--disk-skew",
+                                                      "the model as given, every --loop broken at once"));
+    }
+  }
 
   // 3. The output folder, atomically.
   AtomicOutputDir out(opt.out, {opt.model});

@@ -15,6 +15,7 @@
 
 #include "app/plots.h"
 #include "lib/model_io.h"
+#include "tests/analysis/lti_builders.h"
 #include "tests/analysis/pitch_loop_example.h"
 #include "tests/analysis/test_math.h"
 #include "tests/utilities/run_lvlin.h"
@@ -219,6 +220,48 @@ TEST(CliAnalyze, ReadsLvlinsJsonAndMatrixMarketExportsToo) {
     EXPECT_EQ(o["bode"], m["bode"]) << other;
     EXPECT_EQ(o["model"]["outputs"], m["model"]["outputs"]) << other;
   }
+}
+
+// Two --loop pairs: their simultaneous disk margin, every loop broken at
+// once, on the spinning satellite of the disk-margin tutorial (Seiler,
+// Packard and Gahinet, IEEE Control Systems Magazine 40(4), 2020) and of
+// python-control's MIMO disk-margin test (0.3754; mu itself gives 0.3762 at
+// w = 0, where the margin binds), beside each loop alone with the other
+// closed (alpha = 2: any gain). Pairs sharing a signal get a note instead.
+TEST(CliAnalyze, TwoLoopsGetTheirSimultaneousDiskMargin) {
+  const fs::path dir = FreshTempDir("cli_two_loops");
+  LinearModel sat;
+  sat.A = (Eigen::Matrix2d() << 0, 10, -10, 0).finished();
+  sat.B = (Eigen::Matrix2d() << 1, -2, 0, 1).finished();  // B K with B = I
+  sat.C = (Eigen::Matrix2d() << 1, 10, -10, 1).finished();
+  sat.D = Eigen::Matrix2d::Zero();
+  ExportLinearModel(testing::Named(sat), dir / "sat");
+  auto r = RunLvlin("analyze sat/model.json --out two --no-plots --loop u1:y1 --loop u2:y2", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json report = ReadJson(dir / "two/report.json");
+  ASSERT_TRUE(report.contains("disk_margins")) << report.dump(1).substr(0, 400);
+  const json set = report["disk_margins"][0];
+  EXPECT_EQ(set["loops"], json({"u1 -> y1", "u2 -> y2"}));
+  EXPECT_EQ(set["status"], "computed");
+  EXPECT_TRUE(set["bound_is_exact"].get<bool>());
+  const double alpha = set["simultaneous"]["alpha"].get<double>();
+  EXPECT_NEAR(alpha, 0.3762, 5e-4);
+  EXPECT_NEAR(set["simultaneous"]["phase_margin_deg"].get<double>(), 21.26, 0.1);
+  for (const json& one : set["loop_at_a_time"]) {
+    EXPECT_NEAR(one["alpha"].get<double>(), 2.0, 1e-6) << one.dump();
+    EXPECT_GE(one["alpha"].get<double>(), alpha);
+  }
+  const std::string md = ReadText(dir / "two/report.md");
+  EXPECT_NE(md.find("## Disk margins, loops together"), std::string::npos);
+  EXPECT_NE(md.find("| loops | all together: u1 -> y1, u2 -> y2 | 0.376"), std::string::npos) << md;
+
+  r = RunLvlin("analyze sat/model.json --out shared --no-plots --loop u1:y1 --loop u1:y2", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json shared = ReadJson(dir / "shared/report.json");
+  EXPECT_FALSE(shared.contains("disk_margins"));
+  EXPECT_NE(shared["notes"].dump().find("no simultaneous disk margin: the --loop pairs share an input or an output"),
+            std::string::npos)
+      << shared["notes"].dump();
 }
 
 TEST(CliAnalyze, EveryFrequencyResponseMethodGivesTheSameMargins) {
