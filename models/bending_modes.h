@@ -58,6 +58,8 @@ class BendingModes {
   /// Shapes at a named station. Throws InputError naming the station and the
   /// known ones when the modal data do not give it.
   const StationModalShape& At(std::string_view station) const;
+  /// Shapes at stations()[index] (no name lookup; index < stations().size()).
+  const StationModalShape& AtIndex(std::size_t index) const { return shapes_[index]; }
 
   /// Q = Phi_u^T force_B + Phi_theta^T moment_B (n).
   static Eigen::VectorXd GeneralizedForce(const StationModalShape& shape, const Eigen::Vector3d& force_B,

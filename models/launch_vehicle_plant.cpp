@@ -1,6 +1,7 @@
 #include "models/launch_vehicle_plant.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -264,6 +265,9 @@ void LaunchVehiclePlant::SetUpModes() {
                        "the plant needs the station '" + st + "' (given: " + known + ")");
     }
   modal_ = std::make_shared<const ModalInterpolator>(data, MacOptions{}, source);
+  static std::atomic<std::uint64_t> next_modes_id{1};
+  modes_id_ = next_modes_id++;
+  slice_aero_.BindStations(data.stations);
   const std::vector<ModeTrack>& tracks = modal_->tracks();
   num_modes_ = static_cast<int>(tracks.size());
   load_stations_ = data.load_stations;
@@ -289,6 +293,21 @@ void LaunchVehiclePlant::SetUpModes() {
 BendingModes LaunchVehiclePlant::ModesAt(double t) const {
   if (!modal_) return {};
   return BendingModes(modal_->At(t), modal_->data().stations);
+}
+
+const BendingModes& LaunchVehiclePlant::CachedModesAt(double t) const {
+  struct Cache {
+    std::uint64_t id = 0;  // 0: empty (plants number their modal data from 1)
+    double t = 0.0;
+    BendingModes modes;
+  };
+  thread_local Cache cache;
+  if (cache.id != modes_id_ || cache.t != t || modes_id_ == 0) {
+    cache.modes = ModesAt(t);
+    cache.id = modes_id_;
+    cache.t = t;
+  }
+  return cache.modes;
 }
 
 void LaunchVehiclePlant::Validate() const {
@@ -649,7 +668,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const int nm = num_modes_;
   const Eigen::VectorXd eta = x.segment(kModalX(), nm);
   const Eigen::VectorXd eta_rate = x.segment(kModalX() + nm, nm);
-  const BendingModes modes = ModesAt(t);
+  const BendingModes& modes = CachedModesAt(t);
   // Per nozzle: the elastic motion of its pivot section (the pivot's axis
   // offset included) and of its two anchors.
   std::vector<PointMotion> pivot_motion(static_cast<std::size_t>(K));

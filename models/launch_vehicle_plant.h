@@ -127,6 +127,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -256,6 +257,10 @@ class LaunchVehiclePlant : public System {
   void RegisterSignals();
   void Validate() const;
   void SetUpModes();
+  /// ModesAt(t), kept per thread for the last t asked of this plant's modal
+  /// data: a linearisation evaluates hundreds of times at one t, a Runge-Kutta
+  /// step twice at its midpoint.
+  const BendingModes& CachedModesAt(double t) const;
   int CtrlX() const { return 13 + 8 * num_nozzles(); }
   int CtrlDx() const { return 12 + 8 * num_nozzles(); }
   int kModalX() const { return CtrlX() + num_controller_; }
@@ -282,6 +287,7 @@ class LaunchVehiclePlant : public System {
   std::vector<int> integral_index_;  // per piston (2k + i): offset in tvc_integrals(), -1 if none
   int num_integrals_ = 0;
   SliceAerodynamics slice_aero_;
+  std::uint64_t modes_id_ = 0;  ///< identifies the modal data for CachedModesAt (copies share it)
   int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;
   SignalRegistry registry_;

@@ -136,7 +136,7 @@ std::vector<SliceElasticState> SliceAerodynamics::ElasticStates(const BendingMod
   std::vector<SliceElasticState> out(slices_.size());
   if (modes.num_modes() == 0) return out;
   for (size_t i = 0; i < slices_.size(); ++i) {
-    const StationModalShape& shape = modes.At(slices_[i].name);
+    const StationModalShape& shape = ShapeOf(modes, i);
     out[i].displacement = shape.displacement * eta;
     out[i].rotation = shape.rotation * eta;
     out[i].velocity = shape.displacement * eta_dot;
@@ -149,8 +149,22 @@ Eigen::VectorXd SliceAerodynamics::GeneralizedForce(const BendingModes& modes,
   std::vector<const StationModalShape*> shapes;
   if (modes.num_modes() == 0) return Eigen::VectorXd::Zero(0);
   shapes.reserve(slices_.size());
-  for (const AeroSliceParams& s : slices_) shapes.push_back(&modes.At(s.name));
+  for (std::size_t i = 0; i < slices_.size(); ++i) shapes.push_back(&ShapeOf(modes, i));
   return SliceGeneralizedForce(loads, shapes);
+}
+
+void SliceAerodynamics::BindStations(const std::vector<std::string>& modal_stations) {
+  station_of_slice_.assign(slices_.size(), -1);
+  for (std::size_t i = 0; i < slices_.size(); ++i)
+    for (std::size_t s = 0; s < modal_stations.size(); ++s)
+      if (modal_stations[s] == slices_[i].name) station_of_slice_[i] = static_cast<int>(s);
+  bound_stations_ = modal_stations.size();
+}
+
+const StationModalShape& SliceAerodynamics::ShapeOf(const BendingModes& modes, std::size_t slice) const {
+  if (slice < station_of_slice_.size() && station_of_slice_[slice] >= 0 && modes.stations().size() == bound_stations_)
+    return modes.AtIndex(static_cast<std::size_t>(station_of_slice_[slice]));
+  return modes.At(slices_[slice].name);
 }
 
 Eigen::VectorXd SliceGeneralizedForce(const SliceAeroLoads& loads,

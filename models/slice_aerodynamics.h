@@ -144,8 +144,17 @@ class SliceAerodynamics {
   /// Generalised forces Q (modes.num_modes()) of the slice loads.
   Eigen::VectorXd GeneralizedForce(const BendingModes& modes, const SliceAeroLoads& loads) const;
 
+  /// The position of each slice's station in `modal_stations` (the modal
+  /// data's station list, which every BendingModes of the plant shares), so
+  /// the two calls above look shapes up by index instead of by name.
+  void BindStations(const std::vector<std::string>& modal_stations);
+
  private:
+  const StationModalShape& ShapeOf(const BendingModes& modes, std::size_t slice) const;
+
   std::vector<AeroSliceParams> slices_;
+  std::vector<int> station_of_slice_;   ///< -1: not in the list (At reports it)
+  std::size_t bound_stations_ = 0;      ///< size of the bound list
 };
 
 /// Generalised forces of slice loads with explicit shapes, one per slice:
