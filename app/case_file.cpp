@@ -8,6 +8,7 @@
 #include "lib/format_number.h"
 #include "lib/toml_reader.h"
 #include "models/case_loader.h"
+#include "models/launch_vehicle_plant.h"
 
 namespace lvlin {
 namespace {
@@ -24,6 +25,9 @@ CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::
   c.sweep = ReadSweepRequest(root);
   c.montecarlo = ReadMonteCarloRequest(root, c.text);
   c.vehicle = LoadCaseDocument(doc, default_name);
+  if (c.montecarlo && c.montecarlo->flight)
+    c.montecarlo->flight_peaks =
+        ResolvePeaks(*c.montecarlo->flight, LaunchVehiclePlant(c.vehicle), c.vehicle.initial.time);
   if (c.sweep && c.sweep->flight_times_s.front() < c.vehicle.initial.time)
     throw InputError(c.sweep->where, "the first flight time (" + FormatNumber(c.sweep->flight_times_s.front()) +
                                          " s) precedes initial.time_s (" + FormatNumber(c.vehicle.initial.time) +
@@ -86,6 +90,7 @@ std::optional<MonteCarloRequest> ReadMonteCarloRequest(const TomlTable& root, co
   const std::string sampling = m->Choice("sampling", {"random", "latin_hypercube"}, "random");
   r.sampling = sampling == "random" ? Sampling::kIndependent : Sampling::kLatinHypercube;
   r.dispersions = ReadDispersions(*m, r.sampling, case_text);
+  r.flight = ReadFlightRequest(*m);
   if (r.dispersions.empty()) throw m->Error("dispersion", "no [[montecarlo.dispersion]] entry: nothing to disperse");
   return r;
 }

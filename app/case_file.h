@@ -33,6 +33,7 @@
 
 #include "analysis/csi.h"
 #include "app/dispersion.h"
+#include "app/sample_flight.h"
 #include "lib/errors.h"
 #include "models/vehicle_params.h"
 
@@ -54,6 +55,9 @@ struct MonteCarloRequest {
   std::uint64_t seed = 1;
   Sampling sampling = Sampling::kIndependent;
   std::vector<DispersionSpec> dispersions;
+  /// [montecarlo.simulation]: each sample's nonlinear flight (app/sample_flight.h).
+  std::optional<FlightRequest> flight;
+  std::vector<std::string> flight_peaks;  ///< its peak columns, resolved on the case's plant
   InputLocation where;
 };
 

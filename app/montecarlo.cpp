@@ -16,11 +16,13 @@
 #include "app/campaign_plots.h"
 #include "app/parallel_for.h"
 #include "app/progress.h"
+#include "app/sample_flight.h"
 #include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/output_dir.h"
 #include "lib/statistics.h"
 #include "lib/version.h"
+#include "models/launch_vehicle_plant.h"
 
 namespace lvlin {
 namespace fs = std::filesystem;
@@ -86,6 +88,11 @@ Json RecordJson(const SampleRecord& r) {
                      {"violations", v.violations},
                      {"pass", v.pass}});
   j["loops"] = loops;
+  if (!r.flight_status.empty()) {
+    Json peaks = Json::array();
+    for (double v : r.flight_peaks) peaks.push_back(ExactNumber(v));
+    j["flight"] = {{"status", r.flight_status}, {"message", r.flight_message}, {"peaks", peaks}, {"pass", r.flight_pass}};
+  }
   j["pass"] = r.pass;
   return j;
 }
@@ -115,6 +122,13 @@ SampleRecord RecordFromJson(const Json& j) {
     v.violations = l.at("violations").get<int>();
     v.pass = l.at("pass").get<bool>();
     r.verdicts.push_back(std::move(v));
+  }
+  if (j.contains("flight")) {
+    const Json& f = j.at("flight");
+    r.flight_status = f.at("status").get<std::string>();
+    r.flight_message = f.at("message").get<std::string>();
+    for (const Json& v : f.at("peaks")) r.flight_peaks.push_back(ParseExact(v));
+    r.flight_pass = f.at("pass").get<bool>();
   }
   r.pass = j.at("pass").get<bool>();
   return r;
@@ -226,7 +240,34 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
             std::to_string(s.max_sample) + ") |\n";
     }
   }
-  std::uint64_t failures = 0, errors = 0;
+  for (const std::string& p : id.peaks) {
+    const std::string col = "flight.peak." + p;
+    std::vector<double> v = t.Numbers(col);
+    std::size_t finite = 0;
+    for (double x : v) finite += std::isfinite(x) ? 1 : 0;
+    if (finite == 0) {
+      outcomes[col] = {{"count", 0}};
+      md += "| " + col + " | 0 | | no flight finished | | | | | | |\n";
+      continue;
+    }
+    const SummaryStatistics s = Summarize(v, percents, index);
+    auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
+    Json pj = Json::object();
+    for (std::size_t k = 0; k < percents.size(); ++k) pj["p" + FormatNumber(percents[k])] = num(s.percentiles[k]);
+    outcomes[col] = {{"count", s.count}, {"mean", num(s.mean)}, {"std", num(s.std_dev)}, {"min", num(s.min)},
+                     {"min_sample", s.min_sample}, {"max", num(s.max)}, {"max_sample", s.max_sample},
+                     {"percentiles", pj}};
+    auto f = [](double x) { return std::isfinite(x) ? FormatNumber(x, 4) : std::string("-"); };
+    md += "| " + col + " | " + std::to_string(s.count) + " | | " + f(s.mean) + " | " + f(s.std_dev) + " | " +
+          f(s.min) + " (" + std::to_string(s.min_sample) + ") | " + f(s.percentiles[1]) + " | " +
+          f(s.percentiles[2]) + " | " + f(s.percentiles[3]) + " | " + f(s.max) + " (" +
+          std::to_string(s.max_sample) + ") |\n";
+  }
+  std::uint64_t failures = 0, errors = 0, flight_failures = 0, diverged = 0;
+  for (const SampleRecord& r : records) {
+    flight_failures += !r.flight_status.empty() && !r.flight_pass ? 1 : 0;
+    diverged += r.flight_status == "diverged" ? 1 : 0;
+  }
   std::map<std::string, std::uint64_t> loop_failures;
   for (const SampleRecord& r : records) {
     failures += r.pass ? 0 : 1;
@@ -237,10 +278,20 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
   Json fp = {{"failures", p.failures}, {"samples", p.samples}, {"estimate", p.estimate},
              {"lower", p.lower}, {"upper", p.upper}, {"confidence", p.confidence},
              {"method", "Clopper-Pearson (exact binomial)"}};
-  md += "\nFailure probability (a sample fails when its run fails or any loop verdict is a fail): " +
+  md += "\nFailure probability (a sample fails when its run fails, any loop verdict is a fail or its flight "
+        "fails): " +
         std::to_string(failures) + " of " + std::to_string(records.size()) + " = " + FormatNumber(p.estimate) +
         ", 95 % Clopper-Pearson interval [" + FormatNumber(p.lower) + ", " + FormatNumber(p.upper) + "]; " +
         std::to_string(errors) + " sample(s) did not complete.\n";
+  if (!id.flight.empty()) {
+    const FailureProbability fl = EstimateFailureProbability(flight_failures, records.size(), 0.95);
+    fp["flight"] = {{"failures", fl.failures}, {"diverged", diverged}, {"estimate", fl.estimate},
+                    {"lower", fl.lower}, {"upper", fl.upper}};
+    md += "\nFlight (" + id.flight + "): " + std::to_string(flight_failures) + " of " +
+          std::to_string(records.size()) + " samples fail (" + std::to_string(diverged) +
+          " diverged, the others exceed a limit), " + FormatNumber(fl.estimate) + ", 95 % interval [" +
+          FormatNumber(fl.lower) + ", " + FormatNumber(fl.upper) + "].\n";
+  }
   Json per_loop = Json::object();
   md += "\n| loop | failing samples | estimate | 95 % interval |\n|---|---|---|---|\n";
   for (const std::string& loop : id.loops) {
@@ -310,6 +361,10 @@ std::string CampaignIdentity::Json() const {
   j["sampling"] = sampling;
   j["dispersions"] = dispersions;
   j["loops"] = loops;
+  if (!flight.empty()) {
+    j["flight"] = flight;
+    j["peaks"] = peaks;
+  }
   return j.dump(1) + "\n";
 }
 
@@ -324,6 +379,8 @@ CampaignIdentity CampaignIdentity::FromJson(const std::string& text, const std::
     id.sampling = j.at("sampling").get<std::string>();
     id.dispersions = j.at("dispersions").get<std::vector<std::string>>();
     id.loops = j.at("loops").get<std::vector<std::string>>();
+    id.flight = j.value("flight", std::string());
+    id.peaks = j.value("peaks", std::vector<std::string>());
     return id;
   } catch (const std::exception& e) {
     throw InputError({file, std::nullopt, {}}, std::string("is not a campaign description: ") + e.what());
@@ -342,6 +399,10 @@ CampaignIdentity IdentityOf(const CaseFile& c, const MonteCarloRequest& r) {
     id.dispersions.push_back(d.key + " " + DispersionApplyName(d.apply) + " " + kinds[d.distribution.index()]);
   }
   for (const LoopSpec& l : LoopSpecs(c.vehicle)) id.loops.push_back(l.name);
+  if (r.flight) {
+    id.flight = DescribeFlight(*r.flight);
+    id.peaks = r.flight_peaks;
+  }
   return id;
 }
 
@@ -401,20 +462,38 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
   SampleRecord rec;
   rec.sample = sample;
   rec.values = DrawSample(r.dispersions, r.seed, static_cast<std::uint64_t>(sample), static_cast<std::uint64_t>(r.samples));
+  std::optional<CaseFile> sc;
   try {
     const std::string name = c.path.string() + " (sample " + std::to_string(sample) + ")";
-    const CaseFile sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
+    sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
     RunCaseOptions o = run;
     o.criteria = c.criteria;
     o.simultaneous_disk_margins = false;  // the records hold the loops' own verdicts
     o.report_curves = false;
-    rec.verdicts = LoopVerdicts(RunCase(sc.vehicle, o));
+    rec.verdicts = LoopVerdicts(RunCase(sc->vehicle, o));
     rec.pass = AllPass(rec.verdicts);
   } catch (const std::exception& e) {
     rec.status = "failed";
     rec.message = e.what();
     rec.verdicts.clear();
     rec.pass = false;
+  }
+  // The flight, for every sample whose case loads (a failed trim does not
+  // stop the vehicle from flying).
+  if (r.flight && sc) {
+    try {
+      const FlightOutcome f = FlySample(LaunchVehiclePlant(sc->vehicle), *r.flight, r.flight_peaks);
+      rec.flight_status = f.status;
+      rec.flight_message = f.message;
+      rec.flight_peaks = f.peaks;
+      rec.flight_pass = f.pass;
+    } catch (const std::exception& e) {
+      rec.flight_status = "failed";
+      rec.flight_message = e.what();
+      rec.flight_peaks.assign(r.flight_peaks.size(), std::numeric_limits<double>::quiet_NaN());
+      rec.flight_pass = false;
+    }
+    rec.pass = rec.pass && rec.flight_pass;
   }
   return rec;
 }
@@ -426,6 +505,12 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
   t.columns.insert(t.columns.end(), vc.begin(), vc.end());
   for (const std::string& loop : id.loops)
     for (const std::string& q : LoopColumns()) t.columns.push_back(loop + "." + q);
+  if (!id.flight.empty()) {
+    t.columns.push_back("flight.status");
+    for (const std::string& p : id.peaks) t.columns.push_back("flight.peak." + p);
+    t.columns.push_back("flight.verdict");
+    t.columns.push_back("flight.message");
+  }
   t.columns.push_back("verdict");
   // Cells built in place (g++ 12 sees a variant temporary as maybe uninitialised).
   for (const SampleRecord& r : records) {
@@ -451,6 +536,15 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
       num(it->disk_phase_margin_deg);
       num(static_cast<double>(it->violations));
       text(it->pass ? "pass" : "fail");
+    }
+    if (!id.flight.empty()) {
+      text(r.flight_status);
+      for (std::size_t k = 0; k < id.peaks.size(); ++k) {
+        if (k < r.flight_peaks.size() && !std::isnan(r.flight_peaks[k])) num(r.flight_peaks[k]);
+        else row.emplace_back(std::in_place_type<std::monostate>);
+      }
+      text(r.flight_status.empty() ? "" : r.flight_pass ? "pass" : "fail");
+      text(r.flight_message);
     }
     text(r.pass ? "pass" : "fail");
     t.AddRow(std::move(row));

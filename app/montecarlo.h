@@ -11,7 +11,8 @@
 //   2. Samples, in parallel (--jobs): sample i draws its values from its own
 //      streams (seed, i, dimension) (lib/random_stream.h), so the values and
 //      results do not depend on threads, shards or processes; the dispersed
-//      case text is loaded and run (RunCase); a failure (trim, analysis, a
+//      case text is loaded and run (RunCase), and flown when the case asks
+//      for it ([montecarlo.simulation], app/sample_flight.h); a failure (trim, analysis, a
 //      dispersed value the case loader refuses) is the sample's status, never
 //      the end of the campaign. Each sample is written as it finishes
 //      (samples/<i>.json, atomically).
@@ -66,7 +67,13 @@ struct SampleRecord {
   std::string status = "ok";        ///< "ok" or "failed"
   std::string message;              ///< the failure's message
   std::vector<LoopVerdict> verdicts;
-  bool pass = false;                ///< ok and every verdict a pass
+  /// The nonlinear flight ([montecarlo.simulation]; flight_status empty
+  /// without one): "ok" or "diverged", its message (the divergence, or the
+  /// limits exceeded), one peak per campaign peak column, limits met.
+  std::string flight_status, flight_message;
+  std::vector<double> flight_peaks;
+  bool flight_pass = false;
+  bool pass = false;                ///< ok, every verdict a pass, and the flight (if any) a pass
 };
 
 /// What fixes a campaign's results (campaign.json).
@@ -78,6 +85,8 @@ struct CampaignIdentity {
   std::string sampling;
   std::vector<std::string> dispersions;  ///< "key apply distribution"
   std::vector<std::string> loops;        ///< the loops every sample reports
+  std::string flight;                    ///< the flight request (DescribeFlight), empty without one
+  std::vector<std::string> peaks;        ///< the flight's peak columns
   std::string Json() const;
   static CampaignIdentity FromJson(const std::string& text, const std::string& file);
   bool operator==(const CampaignIdentity&) const = default;

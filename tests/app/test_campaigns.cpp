@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 #include "app/case_file.h"
@@ -326,6 +327,111 @@ TEST(MonteCarlo, MpiOnTwoRanksWritesTheThreadedRunsBytes) {
       << ReadText(root / "bad.err");
 }
 #endif
+
+// [montecarlo.simulation]: each sample flown (RK4, 1 ms) and its peaks taken
+// every 5 ms over the window. Checked against `lvlin simulate` of the
+// sample's standalone case with the same integrator: its 10 ms log is a
+// subset of the campaign's 5 ms one, so each campaign peak is at least the
+// simulate peak (to the CSV's digits) and, for these slow signals, within
+// 2 % of it.
+const char* kFlight = R"(
+[montecarlo.simulation]
+t1_s = 3.0
+window_start_s = 1.0
+method = "rk4"
+peaks = ["nozzle.pitch", "gnc.channel_cmd", "piston1.pos", "piston1.rate", "q_alpha"]
+[montecarlo.simulation.limits]
+"piston1.pos" = 0.141
+"nozzle.pitch" = 1e-4
+)";
+
+double PeakOfColumn(const std::string& csv, const std::string& column, double from_s) {
+  std::istringstream in(csv);
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream header(line);
+  int col = -1, k = 0;
+  while (std::getline(header, cell, ',')) {
+    if (cell.rfind(column + "[", 0) == 0) col = k;
+    ++k;
+  }
+  EXPECT_GE(col, 0) << column;
+  double peak = 0.0;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream row(line);
+    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+    if (col >= 0 && v[0] >= from_s - 1e-9) peak = std::max(peak, std::abs(v[static_cast<std::size_t>(col)]));
+  }
+  return peak;
+}
+
+TEST(MonteCarlo, EachSampleFliesAndItsPeaksAreTheFlightsOwn) {
+  const fs::path c = LiftoffCase(Replace(kMonteCarlo, "samples = 6", "samples = 2") + kFlight);
+  const fs::path root = c.parent_path();
+  testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const CaseFile cf = LoadCaseFile(c);
+  ASSERT_TRUE(cf.montecarlo && cf.montecarlo->flight);
+  EXPECT_EQ(cf.montecarlo->flight_peaks,
+            std::vector<std::string>({"nozzle.pitch", "gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.roll_cmd", "piston1.pos",
+                                      "piston1.rate", "q_alpha"}));
+  const SampleRecord rec = RunSample(cf, *cf.montecarlo, 1, {});
+  ASSERT_EQ(rec.flight_status, "ok") << rec.flight_message;
+  ASSERT_EQ(rec.flight_peaks.size(), 7u);
+  // The 0.3 deg misalignment needs more than 1e-4 rad of nozzle: that limit fails the flight.
+  EXPECT_FALSE(rec.flight_pass);
+  EXPECT_NE(rec.flight_message.find("nozzle.pitch peak"), std::string::npos) << rec.flight_message;
+  EXPECT_FALSE(rec.pass);
+
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out one --sample 1 --no-plots", root).status, 0);
+  r = RunLvlin("simulate one/sample_1.toml --t1 3 --method rk4 --out sim --no-plots", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string log = ReadText(root / "sim" / "signals.csv");
+  const std::vector<std::string> direct = {"nozzle.pitch", "gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.roll_cmd",
+                                           "piston1.pos"};
+  for (std::size_t k = 0; k < direct.size(); ++k) {
+    const double sim = PeakOfColumn(log, direct[k], 1.0);
+    EXPECT_GE(rec.flight_peaks[k], sim * (1 - 1e-8)) << direct[k];  // the CSV's digits
+    EXPECT_LE(rec.flight_peaks[k], sim * 1.02 + 1e-15) << direct[k];
+  }
+  EXPECT_GT(rec.flight_peaks[0], 1e-4);
+  EXPECT_GT(rec.flight_peaks[5], 0.0);  // the stroke rate
+  EXPECT_GT(rec.flight_peaks[6], 0.0);  // q alpha (the vehicle is rising: q > 0)
+  // The tables: the peak columns, the flight's verdict, and the record's values.
+  const std::string samples = ReadText(root / "mc" / "samples.csv");
+  const std::string header = samples.substr(0, samples.find('\n'));
+  EXPECT_NE(header.find(",flight.status,flight.peak.nozzle.pitch,flight.peak.gnc.pitch_cmd,"), std::string::npos)
+      << header;
+  EXPECT_NE(header.find(",flight.peak.q_alpha,flight.verdict,flight.message,verdict"), std::string::npos) << header;
+  EXPECT_NE(ReadText(root / "mc" / "summary.md").find("Flight (t1 3 s, window from 1 s, rk4 step 0.001 s"),
+            std::string::npos);
+}
+
+TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
+  struct Bad {
+    std::string from, to, message;
+  };
+  const std::vector<Bad> cases = {
+      {"\"q_alpha\"]", "\"q_alpha\", \"nozle.pitch\"]",
+       ": montecarlo.simulation.peaks: unknown signal 'nozle.pitch'; closest known: nozzle.pitch"},
+      {"t1_s = 3.0", "t1_s = -1.0", ": montecarlo.simulation.t1_s: must be after initial.time_s (0 s), got -1 s"},
+      {"window_start_s = 1.0", "window_start_s = 3.0",
+       ": montecarlo.simulation.window_start_s: must be in [initial.time_s, t1_s) = [0, 3) s, got 3 s"},
+      {"\"piston1.pos\" = 0.141", "\"piston2.pos\" = 0.141",
+       ": montecarlo.simulation.limits.piston2.pos: 'piston2.pos' is not one of the flight's peaks; closest: "
+       "piston1.pos"},
+      {"method = \"rk4\"", "method = \"euler\"", ": montecarlo.simulation.method: "},
+  };
+  for (const Bad& b : cases) {
+    const fs::path c = LiftoffCase(kMonteCarlo + Replace(kFlight, b.from, b.to), "bad");
+    const testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc", c.parent_path());
+    EXPECT_EQ(r.status, 2) << b.to;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.rfind("lvlin: error: liftoff.toml:", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(c.parent_path() / "mc")) << b.to;
+  }
+}
 
 TEST(MonteCarlo, OneSampleRerunsAsAStandaloneCase) {
   const fs::path c = LiftoffCase(kMonteCarlo);
