@@ -14,6 +14,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "linearize/linearize.h"
+#include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/piston.h"
 #include "models/reference_vehicles.h"
@@ -68,6 +69,32 @@ TEST(Simulation, Rk4AndDormandPrinceOnAnOscillator) {
   for (size_t k = 0; k < dp.time.size(); ++k) EXPECT_NEAR(dp.signals(k, 0), std::cos(w * dp.time[k]), 1e-8);
   EXPECT_LT(dp.evaluations, rk.evaluations / 4);  // adaptive steps are longer
   EXPECT_NEAR(dp.time.back(), 5.0, 1e-12);
+}
+
+// The adaptive integrator on the flexible lift-off case, with its default
+// tolerances, against the 1 ms RK4 reference over the first 20 s (the TVC
+// loop, the rod modes and six bending modes all active): attitude within
+// 1e-6 rad and stroke within 1e-7 m (the campaign issue's bounds are 1e-4 rad
+// and 1e-5 m), with fewer than half of RK4's evaluations.
+TEST(Simulation, DormandPrinceFliesTheFlexibleLiftOffAsTheRk4Reference) {
+  const LaunchVehiclePlant plant(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  SimulationOptions o;
+  o.t1 = 20.0;
+  o.log_interval = 0.1;
+  o.log_signals = {"body.pitch", "body.yaw", "imu.att.pitch", "piston1.pos", "piston2.pos"};
+  const SimulationResult rk = Simulate(plant, plant.InitialState(), o);
+  o.method = SimulationOptions::Method::kDormandPrince;
+  const SimulationResult dp = Simulate(plant, plant.InitialState(), o);
+  ASSERT_EQ(dp.time.size(), rk.time.size());
+  double attitude = 0.0, stroke = 0.0;
+  for (Eigen::Index k = 0; k < rk.signals.rows(); ++k) {
+    for (int c : {0, 1, 2}) attitude = std::max(attitude, std::abs(dp.signals(k, c) - rk.signals(k, c)));
+    for (int c : {3, 4}) stroke = std::max(stroke, std::abs(dp.signals(k, c) - rk.signals(k, c)));
+  }
+  EXPECT_LT(attitude, 1e-6);
+  EXPECT_LT(stroke, 1e-7);
+  EXPECT_GT(rk.signals.col(3).cwiseAbs().maxCoeff(), 1e-4);  // the pistons do move
+  EXPECT_LT(dp.evaluations, rk.evaluations / 2);
 }
 
 TEST(Simulation, VerticalLiftOffWithTheGncClosed) {
