@@ -6,8 +6,19 @@
 
 namespace lvlin {
 
-BendingModes::BendingModes(ModalCondition condition, std::vector<std::string> stations)
-    : condition_(std::move(condition)), stations_(std::move(stations)) {
+BendingModes::BendingModes(ModalCondition condition, std::vector<std::string> stations) {
+  condition_ = std::move(condition);
+  stations_ = std::move(stations);
+  Fill();
+}
+
+void BendingModes::Assign(const ModalCondition& condition, const std::vector<std::string>& stations) {
+  condition_ = condition;  // element-wise: the vectors keep their storage
+  if (stations_ != stations) stations_ = stations;
+  Fill();
+}
+
+void BendingModes::Fill() {
   const int n = num_modes();
   omega_.resize(n);
   zeta_.resize(n);
@@ -23,8 +34,8 @@ BendingModes::BendingModes(ModalCondition condition, std::vector<std::string> st
   shapes_.resize(stations_.size());
   for (Eigen::Index s = 0; s < ns; ++s) {
     StationModalShape& sh = shapes_[static_cast<std::size_t>(s)];
-    sh.displacement = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n);
-    sh.rotation = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n);
+    sh.displacement.setZero(3, n);  // storage reused when n is unchanged
+    sh.rotation.setZero(3, n);
     for (int i = 0; i < n; ++i) {
       const BendingMode& m = condition_.modes[static_cast<std::size_t>(i)];
       if (m.plane == BendingPlane::kPitch) {

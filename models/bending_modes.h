@@ -50,6 +50,9 @@ class BendingModes {
   /// The modes of `condition` (e.g. ModalInterpolator::At(t)) given at
   /// `stations` (the ModalData station list, same order as the shapes).
   BendingModes(ModalCondition condition, std::vector<std::string> stations);
+  /// As the constructor, reusing this object's storage (no allocation for
+  /// the shapes when the mode and station counts are unchanged).
+  void Assign(const ModalCondition& condition, const std::vector<std::string>& stations);
 
   int num_modes() const { return static_cast<int>(condition_.modes.size()); }
   const ModalCondition& condition() const { return condition_; }
@@ -75,6 +78,8 @@ class BendingModes {
 
  private:
   ModalCondition condition_;
+  void Fill();  // omega_, zeta_ and shapes_ from condition_ and stations_
+
   std::vector<std::string> stations_;
   std::vector<StationModalShape> shapes_;  // per station
   Eigen::VectorXd omega_, zeta_;

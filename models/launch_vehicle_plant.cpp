@@ -299,11 +299,15 @@ const BendingModes& LaunchVehiclePlant::CachedModesAt(double t) const {
   struct Cache {
     std::uint64_t id = 0;  // 0: empty (plants number their modal data from 1)
     double t = 0.0;
+    ModalCondition condition;
     BendingModes modes;
   };
+  static const BendingModes rigid;
+  if (!modal_) return rigid;
   thread_local Cache cache;
-  if (cache.id != modes_id_ || cache.t != t || modes_id_ == 0) {
-    cache.modes = ModesAt(t);
+  if (cache.id != modes_id_ || cache.t != t) {
+    modal_->At(t, cache.condition);
+    cache.modes.Assign(cache.condition, modal_->data().stations);
     cache.id = modes_id_;
     cache.t = t;
   }

@@ -161,6 +161,12 @@ ModalInterpolator::ModalInterpolator(ModalData data, MacOptions options, const s
 }
 
 ModalCondition ModalInterpolator::At(double t) const {
+  ModalCondition out;
+  At(t, out);
+  return out;
+}
+
+void ModalInterpolator::At(double t, ModalCondition& out) const {
   const auto& conds = data_.conditions;
   std::size_t k = 0;
   double w = 0.0;  // weight of condition k + 1
@@ -172,12 +178,17 @@ ModalCondition ModalInterpolator::At(double t) const {
     while (conds[k + 1].flight_time_s < t) ++k;
     w = (t - conds[k].flight_time_s) / (conds[k + 1].flight_time_s - conds[k].flight_time_s);
   }
-  ModalCondition out;
   out.flight_time_s = t;
-  out.source = w == 0.0 ? conds[k].source : conds[k].source + " + " + conds[k + 1].source;
-  for (const ModeTrack& track : tracks_) {
+  if (w == 0.0) {
+    out.source = conds[k].source;
+  } else {
+    out.source.assign(conds[k].source).append(" + ").append(conds[k + 1].source);
+  }
+  out.modes.resize(tracks_.size());
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    const ModeTrack& track = tracks_[i];
     const BendingMode& a = conds[k].modes[static_cast<std::size_t>(track.mode_index[k])];
-    BendingMode m;
+    BendingMode& m = out.modes[i];
     m.name = track.name;
     m.plane = track.plane;
     m.input_generalized_mass_kg = 1.0;
@@ -197,9 +208,7 @@ ModalCondition ModalInterpolator::At(double t) const {
       m.slope = (1 - w) * sa * a.slope + w * sb * b.slope;
       m.bending_moment = (1 - w) * sa * a.bending_moment + w * sb * b.bending_moment;
     }
-    out.modes.push_back(std::move(m));
   }
-  return out;
 }
 
 }  // namespace lvlin

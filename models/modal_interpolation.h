@@ -87,6 +87,9 @@ class ModalInterpolator {
   /// shapes sign-aligned with the first condition, linear in time between
   /// conditions and held outside them. `source` says which conditions.
   ModalCondition At(double flight_time_s) const;
+  /// The same into `out`, reusing its storage (no allocation when `out`
+  /// already holds this interpolator's modes).
+  void At(double flight_time_s, ModalCondition& out) const;
 
  private:
   ModalData data_;
