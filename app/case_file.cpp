@@ -91,6 +91,9 @@ std::optional<MonteCarloRequest> ReadMonteCarloRequest(const TomlTable& root, co
   r.sampling = sampling == "random" ? Sampling::kIndependent : Sampling::kLatinHypercube;
   r.dispersions = ReadDispersions(*m, r.sampling, case_text);
   r.flight = ReadFlightRequest(*m);
+  r.linear = m->Bool("linear", true);
+  if (!r.linear && !r.flight)
+    throw m->Error("linear", "false leaves nothing to compute per sample without a [montecarlo.simulation] flight");
   if (r.dispersions.empty()) throw m->Error("dispersion", "no [[montecarlo.dispersion]] entry: nothing to disperse");
   return r;
 }

@@ -55,6 +55,8 @@ struct MonteCarloRequest {
   std::uint64_t seed = 1;
   Sampling sampling = Sampling::kIndependent;
   std::vector<DispersionSpec> dispersions;
+  /// `linear = false`: no linear analysis per sample, the flight alone.
+  bool linear = true;
   /// [montecarlo.simulation]: each sample's nonlinear flight (app/sample_flight.h).
   std::optional<FlightRequest> flight;
   std::vector<std::string> flight_peaks;  ///< its peak columns, resolved on the case's plant

@@ -398,7 +398,8 @@ CampaignIdentity IdentityOf(const CaseFile& c, const MonteCarloRequest& r) {
     const char* kinds[] = {"uniform", "gaussian", "grid", "circle"};
     id.dispersions.push_back(d.key + " " + DispersionApplyName(d.apply) + " " + kinds[d.distribution.index()]);
   }
-  for (const LoopSpec& l : LoopSpecs(c.vehicle)) id.loops.push_back(l.name);
+  if (r.linear)
+    for (const LoopSpec& l : LoopSpecs(c.vehicle)) id.loops.push_back(l.name);
   if (r.flight) {
     id.flight = DescribeFlight(*r.flight);
     id.peaks = r.flight_peaks;
@@ -466,12 +467,15 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
   try {
     const std::string name = c.path.string() + " (sample " + std::to_string(sample) + ")";
     sc = LoadCaseText(DispersedText(c, r, rec.values), name, c.path.parent_path(), c.vehicle.name);
-    RunCaseOptions o = run;
-    o.criteria = c.criteria;
-    o.simultaneous_disk_margins = false;  // the records hold the loops' own verdicts
-    o.report_curves = false;
-    rec.verdicts = LoopVerdicts(RunCase(sc->vehicle, o));
-    rec.pass = AllPass(rec.verdicts);
+    rec.pass = true;
+    if (r.linear) {
+      RunCaseOptions o = run;
+      o.criteria = c.criteria;
+      o.simultaneous_disk_margins = false;  // the records hold the loops' own verdicts
+      o.report_curves = false;
+      rec.verdicts = LoopVerdicts(RunCase(sc->vehicle, o));
+      rec.pass = AllPass(rec.verdicts);
+    }
   } catch (const std::exception& e) {
     rec.status = "failed";
     rec.message = e.what();

@@ -406,6 +406,20 @@ TEST(MonteCarlo, EachSampleFliesAndItsPeaksAreTheFlightsOwn) {
   EXPECT_NE(header.find(",flight.peak.q_alpha,flight.verdict,flight.message,verdict"), std::string::npos) << header;
   EXPECT_NE(ReadText(root / "mc" / "summary.md").find("Flight (t1 3 s, window from 1 s, rk4 step 0.001 s"),
             std::string::npos);
+
+  // linear = false: the flights alone, the same peaks, no loop columns.
+  const fs::path fc = LiftoffCase(Replace(Replace(kMonteCarlo, "samples = 6", "samples = 2"), "seed = 7",
+                                          "seed = 7\nlinear = false") +
+                                      kFlight,
+                                  "flights");
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out mc --no-plots", fc.parent_path()).status, 0);
+  const std::string flights = ReadText(fc.parent_path() / "mc" / "samples.csv");
+  EXPECT_EQ(flights.find("gnc.pitch."), std::string::npos);
+  const CaseFile ff = LoadCaseFile(fc);
+  const SampleRecord alone = RunSample(ff, *ff.montecarlo, 1, {});
+  EXPECT_TRUE(alone.verdicts.empty());
+  EXPECT_EQ(alone.flight_peaks, rec.flight_peaks);
+  EXPECT_EQ(alone.pass, alone.flight_pass);
 }
 
 TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
@@ -423,6 +437,16 @@ TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
        "piston1.pos"},
       {"method = \"rk4\"", "method = \"euler\"", ": montecarlo.simulation.method: "},
   };
+  {
+    // linear = false without a flight: nothing to compute.
+    const fs::path c = LiftoffCase(Replace(kMonteCarlo, "seed = 7", "seed = 7\nlinear = false"), "nothing");
+    const testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc", c.parent_path());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find(": montecarlo.linear: false leaves nothing to compute per sample without a "
+                         "[montecarlo.simulation] flight"),
+              std::string::npos)
+        << r.err;
+  }
   for (const Bad& b : cases) {
     const fs::path c = LiftoffCase(kMonteCarlo + Replace(kFlight, b.from, b.to), "bad");
     const testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc", c.parent_path());

@@ -2,10 +2,15 @@
 # Campaign benchmarks for the README's performance section, every ratio
 # measured in this one run on this machine:
 #   tests/bench/bench_campaigns.sh [BUILD_DIR] [SAMPLES]
-# 1. Monte Carlo of cases/liftoff.toml (SAMPLES, default 100, no plots):
-#    --jobs 1 against --jobs 2, and lvlin-mpi on 2 ranks against --jobs 2;
-# 2. the full 1000-sample campaign with --jobs 2 (target: under 3 minutes);
-# 3. the 12-point sweep: one nominal flight plus the points, against that
+# The linear campaign is cases/liftoff.toml without its per-sample flight
+# ([montecarlo.simulation] and what follows it cut off, in a copy); the
+# nonlinear one is the shipped case as it is.
+# 1. Linear Monte Carlo (SAMPLES, default 100, no plots): --jobs 1 against
+#    --jobs 2, and lvlin-mpi on 2 ranks against --jobs 2;
+# 2. the full 1000-sample linear campaign with --jobs 2 (target: under 3 minutes);
+# 3. the full 1000-sample nonlinear campaign (each sample also flies 0-35 s
+#    through the gust, peaks over 15-35 s) with --jobs 2 (target: under 10 minutes);
+# 4. the 12-point sweep: one nominal flight plus the points, against that
 #    flight plus 12 single-point runs on one thread.
 set -euo pipefail
 build=$(realpath "${1:-build}"); samples=${2:-100}
@@ -14,19 +19,26 @@ work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 now() { date +%s.%N; }
 timed() { local t0; t0=$(now); "$@" >/dev/null; echo "$(now) - $t0" | bc -l; }
 lv="$build/lvlin"
-t1=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/j1" --samples "$samples" --jobs 1 --no-plots)
-t2=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/j2" --samples "$samples" --jobs 2 --no-plots)
+mkdir "$work/linear"
+cp cases/liftoff_* cases/vega_slices.csv "$work/linear/"
+sed '/^\[montecarlo.simulation\]/,$d' cases/liftoff.toml >"$work/linear/liftoff.toml"
+linear="$work/linear/liftoff.toml"
+t1=$(timed "$lv" montecarlo "$linear" --out "$work/j1" --samples "$samples" --jobs 1 --no-plots)
+t2=$(timed "$lv" montecarlo "$linear" --out "$work/j2" --samples "$samples" --jobs 2 --no-plots)
 cmp -s "$work/j1/samples.csv" "$work/j2/samples.csv" && same=yes || same=NO
 printf 'montecarlo %s samples: --jobs 1 %.1f s, --jobs 2 %.1f s: speed-up %.2f (tables identical: %s)\n' \
   "$samples" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)" "$same"
 if [ -x "$build/lvlin-mpi" ]; then
-  tm=$(timed mpirun --allow-run-as-root --oversubscribe -n 2 "$build/lvlin-mpi" montecarlo cases/liftoff.toml \
+  tm=$(timed mpirun --allow-run-as-root --oversubscribe -n 2 "$build/lvlin-mpi" montecarlo "$linear" \
        --out "$work/mpi" --samples "$samples" --no-plots)
   cmp -s "$work/j2/samples.csv" "$work/mpi/samples.csv" && same=yes || same=NO
   printf 'lvlin-mpi on 2 ranks: %.1f s, %.3f of --jobs 2 (tables identical: %s)\n' "$tm" "$(echo "$tm / $t2" | bc -l)" "$same"
 fi
-tf=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/full" --jobs 2 --no-plots)
-printf 'montecarlo 1000 samples, --jobs 2: %.1f s (%.3f s per sample)\n' "$tf" "$(echo "$tf / 1000" | bc -l)"
+tf=$(timed "$lv" montecarlo "$linear" --out "$work/full" --jobs 2 --no-plots)
+printf 'linear montecarlo 1000 samples, --jobs 2: %.1f s (%.3f s per sample)\n' "$tf" "$(echo "$tf / 1000" | bc -l)"
+tn=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/flights" --jobs 2 --no-plots)
+printf 'nonlinear montecarlo 1000 samples (flights 0-35 s), --jobs 2: %.1f s (%.3f s per sample)\n' "$tn" \
+  "$(echo "$tn / 1000" | bc -l)"
 out=$("$lv" sweep cases/liftoff.toml --out "$work/sweep" --jobs 1 --no-plots)
 flight=$(sed -E 's/.*nominal flight ([0-9.]+) s.*/\1/' <<<"$out"); points=$(sed -E 's/.*points ([0-9.]+) s.*/\1/' <<<"$out")
 run=$(timed "$lv" run cases/liftoff.toml --out "$work/run" --no-plots)
