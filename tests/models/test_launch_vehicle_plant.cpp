@@ -631,6 +631,7 @@ TEST(LaunchVehiclePlant, SingleNozzleBitForBitAsBeforeTheKNozzleGeneralisation) 
   for (const RecordedEvaluation& rec : Recorded()) {
     VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + rec.case_name + ".toml");
     if (rec.dense) c.model.formulation = ModelParams::Formulation::kDense;
+    if (std::string(rec.case_name) == "maxq") c.modes = nullptr;  // recorded when the max q case was rigid
     for (PistonParams& p : c.pistons) {
       ASSERT_GT(p.loop.integral_gain, 0.0) << rec.case_name;  // the shipped cases now integrate
       p.loop = {24.82, 8.2226e4, 0.0, p.loop.rate_limit, p.loop.stroke_limit};
