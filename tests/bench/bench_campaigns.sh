@@ -8,8 +8,10 @@
 # 1. Linear Monte Carlo (SAMPLES, default 100, no plots): --jobs 1 against
 #    --jobs 2, and lvlin-mpi on 2 ranks against --jobs 2;
 # 2. the full 1000-sample linear campaign with --jobs 2 (target: under 3 minutes);
-# 3. the full 1000-sample nonlinear campaign (each sample also flies 0-35 s
-#    through the gust, peaks over 15-35 s) with --jobs 2 (target: under 10 minutes);
+# 3. the 1000-sample nonlinear campaign with --jobs 2 (target: under 10
+#    minutes): each sample flies 0-35 s through the gust, peaks over 15-35 s
+#    (the shipped case with linear = false: the flights alone); and the
+#    shipped campaign as it is (flight and linear verdicts), on SAMPLES;
 # 4. the 12-point sweep: one nominal flight plus the points, against that
 #    flight plus 12 single-point runs on one thread.
 set -euo pipefail
@@ -36,9 +38,19 @@ if [ -x "$build/lvlin-mpi" ]; then
 fi
 tf=$(timed "$lv" montecarlo "$linear" --out "$work/full" --jobs 2 --no-plots)
 printf 'linear montecarlo 1000 samples, --jobs 2: %.1f s (%.3f s per sample)\n' "$tf" "$(echo "$tf / 1000" | bc -l)"
-tn=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/flights" --jobs 2 --no-plots)
-printf 'nonlinear montecarlo 1000 samples (flights 0-35 s), --jobs 2: %.1f s (%.3f s per sample)\n' "$tn" \
+mkdir "$work/nonlinear"
+cp cases/liftoff_* cases/vega_slices.csv "$work/nonlinear/"
+sed 's/^\[montecarlo\]$/[montecarlo]\nlinear = false/' cases/liftoff.toml >"$work/nonlinear/liftoff.toml"
+tn=$(timed "$lv" montecarlo "$work/nonlinear/liftoff.toml" --out "$work/flights" --jobs 2 --no-plots)
+printf 'nonlinear montecarlo 1000 samples (flights 0-35 s alone), --jobs 2: %.1f s (%.3f s per sample)\n' "$tn" \
   "$(echo "$tn / 1000" | bc -l)"
+tb=$(timed "$lv" montecarlo cases/liftoff.toml --out "$work/both" --samples "$samples" --jobs 2 --no-plots)
+printf 'shipped montecarlo (flight and linear verdicts), %s samples, --jobs 2: %.1f s (%.3f s per sample)\n' \
+  "$samples" "$tb" "$(echo "$tb / $samples" | bc -l)"
+dp=$(timed "$lv" simulate cases/liftoff.toml --t1 110 --method dopri --out "$work/sim_dp" --no-plots)
+rk=$(timed "$lv" simulate cases/liftoff.toml --t1 110 --out "$work/sim_rk" --no-plots)
+printf 'simulate 0-110 s: dopri %.2f s (%.1fx real time), rk4 1 ms %.2f s (%.1fx)\n' "$dp" "$(echo "110 / $dp" | bc -l)" \
+  "$rk" "$(echo "110 / $rk" | bc -l)"
 out=$("$lv" sweep cases/liftoff.toml --out "$work/sweep" --jobs 1 --no-plots)
 flight=$(sed -E 's/.*nominal flight ([0-9.]+) s.*/\1/' <<<"$out"); points=$(sed -E 's/.*points ([0-9.]+) s.*/\1/' <<<"$out")
 run=$(timed "$lv" run cases/liftoff.toml --out "$work/run" --no-plots)
