@@ -82,7 +82,12 @@ Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a) {
 struct HessenbergLu {
   Eigen::MatrixXcd m;  // becomes U in its upper triangle
   std::vector<std::complex<double>> l;
+  std::vector<std::complex<double>> inverse_pivot;  // 1 / U_jj, for every solve with these factors
   std::vector<char> swapped;
+
+  // |re| + |im|: the pivot size LAPACK's complex LU compares (zgetf2's
+  // izamax), with no square root.
+  static double Size(std::complex<double> z) { return std::abs(z.real()) + std::abs(z.imag()); }
 
   // Returns the smallest |pivot|.
   double Factor(const Eigen::MatrixXd& h, std::complex<double> s) {
@@ -96,7 +101,7 @@ struct HessenbergLu {
       m(j, j) += s;
     }
     for (Eigen::Index k = n - 1; k >= 1; --k) {
-      if (std::abs(m(k, k - 1)) > std::abs(m(k, k))) {
+      if (Size(m(k, k - 1)) > Size(m(k, k))) {
         m.col(k).head(k + 1).swap(m.col(k - 1).head(k + 1));
         swapped[k] = 1;
       }
@@ -108,7 +113,11 @@ struct HessenbergLu {
       m(k, k - 1) = 0.0;
     }
     double min_pivot = std::numeric_limits<double>::infinity();
-    for (Eigen::Index k = 0; k < n; ++k) min_pivot = std::min(min_pivot, std::abs(m(k, k)));
+    inverse_pivot.resize(static_cast<size_t>(n));
+    for (Eigen::Index k = 0; k < n; ++k) {
+      min_pivot = std::min(min_pivot, std::abs(m(k, k)));
+      inverse_pivot[static_cast<size_t>(k)] = 1.0 / m(k, k);
+    }
     return min_pivot;
   }
 
@@ -116,7 +125,7 @@ struct HessenbergLu {
   void Solve(Eigen::MatrixXcd& y) const {
     const Eigen::Index n = m.rows();
     for (Eigen::Index j = n - 1; j >= 0; --j) {
-      y.row(j) /= m(j, j);
+      y.row(j) *= inverse_pivot[static_cast<size_t>(j)];
       if (j > 0) y.topRows(j).noalias() -= m.col(j).head(j) * y.row(j);
     }
     for (Eigen::Index k = 1; k < n; ++k) {

@@ -34,35 +34,87 @@ Eigen::MatrixXcd ExtendedBlock::Rounded() const {
 
 namespace {
 
-// The real and imaginary parts are accumulated separately: A, C and D are
-// real, so each product is two real multiplications.
+// The sums of products are accumulated in double-double arithmetic (a value
+// is hi + lo, |lo| <= ulp(hi) / 2), whose error-free products and sums run
+// at double speed where long double runs on the x87 unit: Dekker's exact
+// product ("A floating-point technique for extending the available
+// precision", Numer. Math. 18, 1971) and Knuth's two-sum (TAOCP vol. 2,
+// 4.2.2). A product a x of a double a and an extended x = x_hi + x_lo is
+// two_product(a, x_hi) + a x_lo; the sum is read back in extended precision.
+// Real and imaginary parts are accumulated separately: A, C and D are real.
+
+// Veltkamp's split: v = big + small, each with at most 26 significant bits.
+inline void Split(double v, double& big, double& small) {
+  const double c = 134217729.0 * v;  // 2^27 + 1
+  big = c - (c - v);
+  small = v - big;
+}
+
+// An extended-precision factor split once for many products.
+struct SplitFactor {
+  double hi = 0.0, lo = 0.0, hi_big = 0.0, hi_small = 0.0;
+  explicit SplitFactor(long double x) {
+    hi = static_cast<double>(x);
+    lo = static_cast<double>(x - hi);
+    Split(hi, hi_big, hi_small);
+  }
+};
+
+struct DoubleDouble {
+  std::vector<double> hi, lo;
+  explicit DoubleDouble(Eigen::Index n) : hi(static_cast<size_t>(n)), lo(static_cast<size_t>(n)) {}
+  // this[i] += a x.
+  void Add(size_t i, double a, const SplitFactor& x) {
+    double a_big = 0.0, a_small = 0.0;
+    Split(a, a_big, a_small);
+    Add(i, a, a_big, a_small, x);
+  }
+  // this[i] += a x, a split as a_big + a_small.
+  void Add(size_t i, double a, double a_big, double a_small, const SplitFactor& x) {
+    const double p = a * x.hi;
+    const double e = ((a_big * x.hi_big - p) + a_big * x.hi_small + a_small * x.hi_big) + a_small * x.hi_small +
+                     a * x.lo;
+    const double s = hi[i] + p;
+    const double v = s - hi[i];
+    lo[i] += ((hi[i] - (s - v)) + (p - v)) + e;
+    hi[i] = s;
+  }
+  long double Value(size_t i) const { return static_cast<long double>(hi[i]) + static_cast<long double>(lo[i]); }
+  void Clear() {
+    std::fill(hi.begin(), hi.end(), 0.0);
+    std::fill(lo.begin(), lo.end(), 0.0);
+  }
+};
+
 struct Accumulator {
-  std::vector<long double> re, im;
-  explicit Accumulator(Eigen::Index n) : re(static_cast<size_t>(n)), im(static_cast<size_t>(n)) {}
-  void Add(Eigen::Index i, double a, const ExtendedComplex& x) {
-    re[static_cast<size_t>(i)] += a * x.real();
-    im[static_cast<size_t>(i)] += a * x.imag();
+  DoubleDouble re, im;
+  explicit Accumulator(Eigen::Index n) : re(n), im(n) {}
+  void Add(Eigen::Index i, double a, const SplitFactor& xr, const SplitFactor& xi) {
+    double a_big = 0.0, a_small = 0.0;
+    Split(a, a_big, a_small);
+    re.Add(static_cast<size_t>(i), a, a_big, a_small, xr);
+    im.Add(static_cast<size_t>(i), a, a_big, a_small, xi);
   }
   void Clear() {
-    std::fill(re.begin(), re.end(), 0.0L);
-    std::fill(im.begin(), im.end(), 0.0L);
+    re.Clear();
+    im.Clear();
   }
 };
 
 // acc += M x_k, M dense (its exact zeros skipped) or sparse.
 void AddProduct(const Eigen::MatrixXd& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
-    const ExtendedComplex& xj = x(j, k);
+    const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
-      if (m(i, j) != 0.0) acc.Add(i, m(i, j), xj);
+      if (m(i, j) != 0.0) acc.Add(i, m(i, j), xr, xi);
     }
   }
 }
 
 void AddProduct(const Eigen::SparseMatrix<double>& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
   for (Eigen::Index j = 0; j < m.outerSize(); ++j) {
-    const ExtendedComplex& xj = x(j, k);
-    for (Eigen::SparseMatrix<double>::InnerIterator it(m, j); it; ++it) acc.Add(it.row(), it.value(), xj);
+    const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
+    for (Eigen::SparseMatrix<double>::InnerIterator it(m, j); it; ++it) acc.Add(it.row(), it.value(), xr, xi);
   }
 }
 
@@ -73,15 +125,19 @@ Eigen::MatrixXcd Residual(const Matrix& a, std::complex<double> s, const Eigen::
   const Eigen::Index n = a.rows();
   Eigen::MatrixXcd r(n, x.cols());
   Accumulator acc(n);
-  const ExtendedComplex se(s.real(), s.imag());
   for (Eigen::Index k = 0; k < x.cols(); ++k) {
     acc.Clear();
     AddProduct(a, x, k, acc);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const ExtendedComplex ri = ExtendedComplex(b(i, k).real(), b(i, k).imag()) - se * x(i, k) +
-                                 ExtendedComplex(acc.re[static_cast<size_t>(i)],
-                                                 acc.im[static_cast<size_t>(i)]);
-      r(i, k) = {static_cast<double>(ri.real()), static_cast<double>(ri.imag())};
+      // - s x_i = -(s_re x_re - s_im x_im) - j (s_re x_im + s_im x_re), in the same sums.
+      const size_t u = static_cast<size_t>(i);
+      const SplitFactor xr(x(i, k).real()), xi(x(i, k).imag());
+      acc.re.Add(u, -s.real(), xr);
+      acc.re.Add(u, s.imag(), xi);
+      acc.im.Add(u, -s.real(), xi);
+      acc.im.Add(u, -s.imag(), xr);
+      r(i, k) = {static_cast<double>(acc.re.Value(u) + b(i, k).real()),
+                 static_cast<double>(acc.im.Value(u) + b(i, k).imag())};
     }
   }
   return r;
@@ -94,10 +150,10 @@ ExtendedBlock Output(const Matrix& c, const Eigen::MatrixXd& d, const ExtendedBl
   Accumulator acc(p);
   for (Eigen::Index k = 0; k < x.cols(); ++k) {
     acc.Clear();
-    for (Eigen::Index i = 0; i < p; ++i) acc.re[static_cast<size_t>(i)] = d(i, k);
+    for (Eigen::Index i = 0; i < p; ++i) acc.re.hi[static_cast<size_t>(i)] = d(i, k);
     AddProduct(c, x, k, acc);
     for (Eigen::Index i = 0; i < p; ++i) {
-      y(i, k) = ExtendedComplex(acc.re[static_cast<size_t>(i)], acc.im[static_cast<size_t>(i)]);
+      y(i, k) = ExtendedComplex(acc.re.Value(static_cast<size_t>(i)), acc.im.Value(static_cast<size_t>(i)));
     }
   }
   return y;

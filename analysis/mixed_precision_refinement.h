@@ -13,10 +13,12 @@
 // Method (Wilkinson's refinement with the residual in higher precision;
 // Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., ch. 12):
 //   1. X0 from the method's own factorisation, in double.
-//   2. Repeat: R = B - (s I - A) X in extended precision (long double, a
-//      64-bit significand on x86-64), rounded to double; dX = (s I - A)^{-1} R
-//      by the same factorisation; X += dX, X held in extended precision.
-//   3. Y = D + C X in extended precision, after every step. Stop when the
+//   2. Repeat: R = B - (s I - A) X with every product exact and the sums in
+//      double-double arithmetic (about 106 bits, at double speed: Dekker's
+//      product and Knuth's two-sum), rounded to double; dX = (s I - A)^{-1} R
+//      by the same factorisation; X += dX, X held in extended precision
+//      (long double, a 64-bit significand on x86-64).
+//   3. Y = D + C X the same way, after every step. Stop when the
 //      step changed no output by more than `tolerance` of its value, when the
 //      relative change stops halving (the outputs whose exact value is below
 //      the extended precision's reach: physically zero couplings at 1e-27), or
