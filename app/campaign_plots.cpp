@@ -167,10 +167,13 @@ PlotResult PlotHistogram(const CampaignTable& samples, const std::string& column
   data << "$h << EOD\n";
   for (int b = 0; b < bins; ++b) data << ExactNumber(lo + (b + 0.5) * width) << " " << count[static_cast<std::size_t>(b)] << "\n";
   data << "EOD\n";
+  // The tallest bar a tenth below the top of the axis, never on it.
+  const auto tallest = *std::max_element(count.begin(), count.end());
   std::ostringstream body;
   body << "set title " << GnuplotQuote(title) << "\nset grid\nset style fill solid 0.6 border -1\nset boxwidth "
-       << ExactNumber(width * 0.95) << "\nset xlabel " << GnuplotQuote(column) << "\nset ylabel 'samples'\nset yrange [0:*]\n"
-       << (*std::max_element(count.begin(), count.end()) <= 10 ? "set ytics 1\n" : "set format y '%.0f'\n")
+       << ExactNumber(width * 0.95) << "\nset xlabel " << GnuplotQuote(column) << "\nset ylabel 'samples'\nset yrange [0:"
+       << std::ceil(1.1 * static_cast<double>(tallest) + 0.5) << "]\n"
+       << (tallest <= 10 ? "set ytics 1\n" : "set format y '%.0f'\n")
        << "plot $h using 1:2 with boxes lc rgb '#1f77b4' notitle\n";
   return RunGnuplotScript(data.str(), body.str(), stem, options);
 }

@@ -332,6 +332,15 @@ std::vector<std::string> WriteCampaignTables(const fs::path& dir, const Campaign
     if (loop.rfind("gnc.", 0) == 0)
       pr.Append(PlotHistogram(t, loop + ".phase_margin_deg", id.case_name + ": " + loop + " binding phase margin (deg)",
                               dir / ("histogram_" + loop + "_phase_margin"), {}));
+  // The flight's structural load indicator and every stroke.
+  for (const std::string& p : id.peaks) {
+    const bool stroke = p.size() > 4 && p.compare(p.size() - 4, 4, ".pos") == 0 && p.find("piston") != std::string::npos;
+    if (p != "q_alpha" && !stroke) continue;
+    const std::string what = p == "q_alpha" ? "peak q-alpha (Pa rad)" : "peak |" + p + "| (m)";
+    std::string file = "histogram_flight_" + p;
+    std::replace(file.begin(), file.end(), '.', '_');
+    pr.Append(PlotHistogram(t, "flight.peak." + p, id.case_name + ": flight " + what, dir / file, {}));
+  }
   return pr.warnings;
 }
 
