@@ -200,69 +200,61 @@ std::vector<std::string> ValueColumns(const CampaignIdentity& id) {
   return cols;
 }
 
+// One outcome column's statistics into `outcomes` and a row of `md`. Margins
+// (`margin`) count an infinite value as "no crossing" and print to 3
+// decimals; flight peaks print to 4 significant digits.
+void AddOutcome(const std::string& col, std::vector<double> v, bool margin, const std::vector<std::uint64_t>& index,
+                Json& outcomes, std::string& md) {
+  static const std::vector<double> percents = {1, 5, 50, 95, 99};
+  std::size_t none = 0;
+  if (margin)
+    for (double& x : v)
+      if (std::isinf(x)) {
+        x = std::numeric_limits<double>::quiet_NaN();
+        ++none;
+      }
+  std::size_t finite = 0;
+  for (double x : v) finite += std::isfinite(x) ? 1 : 0;
+  const std::string none_text = margin ? std::to_string(none) : std::string();
+  if (finite == 0) {
+    outcomes[col] = margin ? Json{{"count", 0}, {"no_crossing", none}} : Json{{"count", 0}};
+    md += "| " + col + " | 0 | " + none_text + (none_text.empty() ? "| " : " | ") +
+          (margin ? "no crossing in any sample" : "no flight finished") + " | | | | | | |\n";
+    return;
+  }
+  const SummaryStatistics s = Summarize(v, percents, index);
+  auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
+  Json pj = Json::object();
+  for (std::size_t k = 0; k < percents.size(); ++k) pj["p" + FormatNumber(percents[k])] = num(s.percentiles[k]);
+  Json o = {{"count", s.count}};
+  if (margin) o["no_crossing"] = none;
+  o.update({{"mean", num(s.mean)}, {"std", num(s.std_dev)}, {"min", num(s.min)}, {"min_sample", s.min_sample},
+            {"max", num(s.max)}, {"max_sample", s.max_sample}, {"percentiles", pj}});
+  outcomes[col] = o;
+  auto f = [margin](double x) {
+    if (!std::isfinite(x)) return std::string("-");
+    return margin ? FormatNumber(std::round(x * 1000) / 1000) : FormatNumber(x, 4);
+  };
+  md += "| " + col + " | " + std::to_string(s.count) + " | " + none_text + (none_text.empty() ? "| " : " | ") +
+        f(s.mean) + " | " + f(s.std_dev) +
+        " | " + f(s.min) + " (" + std::to_string(s.min_sample) + ") | " + f(s.percentiles[1]) + " | " +
+        f(s.percentiles[2]) + " | " + f(s.percentiles[3]) + " | " + f(s.max) + " (" + std::to_string(s.max_sample) +
+        ") |\n";
+}
+
 Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::vector<SampleRecord>& records,
                  std::string& md) {
-  static const std::vector<double> percents = {1, 5, 50, 95, 99};
   std::vector<std::uint64_t> index;
   for (const SampleRecord& r : records) index.push_back(static_cast<std::uint64_t>(r.sample));
   Json outcomes = Json::object();
   md += "| outcome | n | none | mean | std | min (sample) | p5 | p50 | p95 | max (sample) |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const std::string& loop : id.loops) {
+  for (const std::string& loop : id.loops)
     for (const char* q : {"phase_margin_deg", "delay_margin_s", "gain_margin_hf_db", "gain_margin_lf_db",
-                          "disk_gain_margin_high_db", "disk_phase_margin_deg"}) {
-      const std::string col = loop + "." + q;
-      std::vector<double> v = t.Numbers(col);
-      std::size_t none = 0;
-      for (double& x : v)
-        if (std::isinf(x)) {
-          x = std::numeric_limits<double>::quiet_NaN();
-          ++none;
-        }
-      std::size_t finite = 0;
-      for (double x : v) finite += std::isfinite(x) ? 1 : 0;
-      if (finite == 0) {
-        outcomes[col] = {{"count", 0}, {"no_crossing", none}};
-        md += "| " + col + " | 0 | " + std::to_string(none) + " | no crossing in any sample | | | | | | |\n";
-        continue;
-      }
-      const SummaryStatistics s = Summarize(v, percents, index);
-      auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
-      Json pj = Json::object();
-      for (std::size_t k = 0; k < percents.size(); ++k) pj["p" + FormatNumber(percents[k])] = num(s.percentiles[k]);
-      outcomes[col] = {{"count", s.count}, {"no_crossing", none}, {"mean", num(s.mean)}, {"std", num(s.std_dev)},
-                       {"min", num(s.min)}, {"min_sample", s.min_sample}, {"max", num(s.max)},
-                       {"max_sample", s.max_sample}, {"percentiles", pj}};
-      auto f = [](double x) { return std::isfinite(x) ? FormatNumber(std::round(x * 1000) / 1000) : std::string("-"); };
-      md += "| " + col + " | " + std::to_string(s.count) + " | " + std::to_string(none) + " | " + f(s.mean) + " | " +
-            f(s.std_dev) + " | " + f(s.min) + " (" + std::to_string(s.min_sample) + ") | " + f(s.percentiles[1]) +
-            " | " + f(s.percentiles[2]) + " | " + f(s.percentiles[3]) + " | " + f(s.max) + " (" +
-            std::to_string(s.max_sample) + ") |\n";
-    }
-  }
-  for (const std::string& p : id.peaks) {
-    const std::string col = "flight.peak." + p;
-    std::vector<double> v = t.Numbers(col);
-    std::size_t finite = 0;
-    for (double x : v) finite += std::isfinite(x) ? 1 : 0;
-    if (finite == 0) {
-      outcomes[col] = {{"count", 0}};
-      md += "| " + col + " | 0 | | no flight finished | | | | | | |\n";
-      continue;
-    }
-    const SummaryStatistics s = Summarize(v, percents, index);
-    auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
-    Json pj = Json::object();
-    for (std::size_t k = 0; k < percents.size(); ++k) pj["p" + FormatNumber(percents[k])] = num(s.percentiles[k]);
-    outcomes[col] = {{"count", s.count}, {"mean", num(s.mean)}, {"std", num(s.std_dev)}, {"min", num(s.min)},
-                     {"min_sample", s.min_sample}, {"max", num(s.max)}, {"max_sample", s.max_sample},
-                     {"percentiles", pj}};
-    auto f = [](double x) { return std::isfinite(x) ? FormatNumber(x, 4) : std::string("-"); };
-    md += "| " + col + " | " + std::to_string(s.count) + " | | " + f(s.mean) + " | " + f(s.std_dev) + " | " +
-          f(s.min) + " (" + std::to_string(s.min_sample) + ") | " + f(s.percentiles[1]) + " | " +
-          f(s.percentiles[2]) + " | " + f(s.percentiles[3]) + " | " + f(s.max) + " (" +
-          std::to_string(s.max_sample) + ") |\n";
-  }
+                          "disk_gain_margin_high_db", "disk_phase_margin_deg"})
+      AddOutcome(loop + "." + q, t.Numbers(loop + "." + q), true, index, outcomes, md);
+  for (const std::string& p : id.peaks)
+    AddOutcome("flight.peak." + p, t.Numbers("flight.peak." + p), false, index, outcomes, md);
   std::uint64_t failures = 0, errors = 0, flight_failures = 0, diverged = 0;
   for (const SampleRecord& r : records) {
     flight_failures += !r.flight_status.empty() && !r.flight_pass ? 1 : 0;
