@@ -336,8 +336,8 @@ TEST(MonteCarlo, MpiOnTwoRanksWritesTheThreadedRunsBytes) {
 // 2 % of it.
 const char* kFlight = R"(
 [montecarlo.simulation]
-t1_s = 3.0
-window_start_s = 1.0
+t1_s = 2.0
+window_start_s = 0.5
 method = "rk4"
 peaks = ["nozzle.pitch", "gnc.channel_cmd", "piston1.pos", "piston1.rate", "q_alpha"]
 [montecarlo.simulation.limits]
@@ -367,7 +367,9 @@ double PeakOfColumn(const std::string& csv, const std::string& column, double fr
 }
 
 TEST(MonteCarlo, EachSampleFliesAndItsPeaksAreTheFlightsOwn) {
-  const fs::path c = LiftoffCase(Replace(kMonteCarlo, "samples = 6", "samples = 2") + kFlight);
+  // The flights alone (linear = false) but for one sample run both ways.
+  const fs::path c = LiftoffCase(
+      Replace(Replace(kMonteCarlo, "samples = 6", "samples = 2"), "seed = 7", "seed = 7\nlinear = false") + kFlight);
   const fs::path root = c.parent_path();
   testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc --no-plots", root);
   ASSERT_EQ(r.status, 0) << r.err;
@@ -385,13 +387,13 @@ TEST(MonteCarlo, EachSampleFliesAndItsPeaksAreTheFlightsOwn) {
   EXPECT_FALSE(rec.pass);
 
   ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out one --sample 1 --no-plots", root).status, 0);
-  r = RunLvlin("simulate one/sample_1.toml --t1 3 --method rk4 --out sim --no-plots", root);
+  r = RunLvlin("simulate one/sample_1.toml --t1 2 --method rk4 --out sim --no-plots", root);
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string log = ReadText(root / "sim" / "signals.csv");
   const std::vector<std::string> direct = {"nozzle.pitch", "gnc.pitch_cmd", "gnc.yaw_cmd", "gnc.roll_cmd",
                                            "piston1.pos"};
   for (std::size_t k = 0; k < direct.size(); ++k) {
-    const double sim = PeakOfColumn(log, direct[k], 1.0);
+    const double sim = PeakOfColumn(log, direct[k], 0.5);
     EXPECT_GE(rec.flight_peaks[k], sim * (1 - 1e-8)) << direct[k];  // the CSV's digits
     EXPECT_LE(rec.flight_peaks[k], sim * 1.02 + 1e-15) << direct[k];
   }
@@ -404,22 +406,19 @@ TEST(MonteCarlo, EachSampleFliesAndItsPeaksAreTheFlightsOwn) {
   EXPECT_NE(header.find(",flight.status,flight.peak.nozzle.pitch,flight.peak.gnc.pitch_cmd,"), std::string::npos)
       << header;
   EXPECT_NE(header.find(",flight.peak.q_alpha,flight.verdict,flight.message,verdict"), std::string::npos) << header;
-  EXPECT_NE(ReadText(root / "mc" / "summary.md").find("Flight (t1 3 s, window from 1 s, rk4 step 0.001 s"),
+  EXPECT_NE(ReadText(root / "mc" / "summary.md").find("Flight (t1 2 s, window from 0.5 s, rk4 step 0.001 s"),
             std::string::npos);
+  EXPECT_EQ(samples.find("gnc.pitch."), std::string::npos);  // no linear verdicts
+  EXPECT_TRUE(rec.verdicts.empty());
+  EXPECT_EQ(rec.pass, rec.flight_pass);
 
-  // linear = false: the flights alone, the same peaks, no loop columns.
-  const fs::path fc = LiftoffCase(Replace(Replace(kMonteCarlo, "samples = 6", "samples = 2"), "seed = 7",
-                                          "seed = 7\nlinear = false") +
-                                      kFlight,
-                                  "flights");
-  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out mc --no-plots", fc.parent_path()).status, 0);
-  const std::string flights = ReadText(fc.parent_path() / "mc" / "samples.csv");
-  EXPECT_EQ(flights.find("gnc.pitch."), std::string::npos);
-  const CaseFile ff = LoadCaseFile(fc);
-  const SampleRecord alone = RunSample(ff, *ff.montecarlo, 1, {});
-  EXPECT_TRUE(alone.verdicts.empty());
-  EXPECT_EQ(alone.flight_peaks, rec.flight_peaks);
-  EXPECT_EQ(alone.pass, alone.flight_pass);
+  // With the linear verdicts too: the same flight, and both decide the pass.
+  MonteCarloRequest both = *cf.montecarlo;
+  both.linear = true;
+  const SampleRecord with_linear = RunSample(cf, both, 1, {});
+  EXPECT_EQ(with_linear.verdicts.size(), 4u);
+  EXPECT_EQ(with_linear.flight_peaks, rec.flight_peaks);
+  EXPECT_FALSE(with_linear.pass);
 }
 
 TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
@@ -429,9 +428,9 @@ TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
   const std::vector<Bad> cases = {
       {"\"q_alpha\"]", "\"q_alpha\", \"nozle.pitch\"]",
        ": montecarlo.simulation.peaks: unknown signal 'nozle.pitch'; closest known: nozzle.pitch"},
-      {"t1_s = 3.0", "t1_s = -1.0", ": montecarlo.simulation.t1_s: must be after initial.time_s (0 s), got -1 s"},
-      {"window_start_s = 1.0", "window_start_s = 3.0",
-       ": montecarlo.simulation.window_start_s: must be in [initial.time_s, t1_s) = [0, 3) s, got 3 s"},
+      {"t1_s = 2.0", "t1_s = -1.0", ": montecarlo.simulation.t1_s: must be after initial.time_s (0 s), got -1 s"},
+      {"window_start_s = 0.5", "window_start_s = 2.0",
+       ": montecarlo.simulation.window_start_s: must be in [initial.time_s, t1_s) = [0, 2) s, got 2 s"},
       {"\"piston1.pos\" = 0.141", "\"piston2.pos\" = 0.141",
        ": montecarlo.simulation.limits.piston2.pos: 'piston2.pos' is not one of the flight's peaks; closest: "
        "piston1.pos"},

@@ -109,6 +109,11 @@ RunCaseResult Linearised(const VehicleCase& c) {
   RunCaseOptions options;
   options.plots = false;
   options.disk_margins = false;
+  options.simultaneous_disk_margins = false;
+  // Max q's reference flight (20 s to 47.5 s) at a 2 ms RK4 step: any
+  // operating point serves a test of the solves, and the flight was most of
+  // this test's time under the sanitizers.
+  options.simulation_step = 2e-3;
   return RunCase(c, options);
 }
 

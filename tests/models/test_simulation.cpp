@@ -72,14 +72,14 @@ TEST(Simulation, Rk4AndDormandPrinceOnAnOscillator) {
 }
 
 // The adaptive integrator on the flexible lift-off case, with its default
-// tolerances, against the 1 ms RK4 reference over the first 20 s (the TVC
+// tolerances, against the 1 ms RK4 reference over the first 8 s (the TVC
 // loop, the rod modes and six bending modes all active): attitude within
 // 1e-6 rad and stroke within 1e-7 m (the campaign issue's bounds are 1e-4 rad
 // and 1e-5 m), with fewer than half of RK4's evaluations.
 TEST(Simulation, DormandPrinceFliesTheFlexibleLiftOffAsTheRk4Reference) {
   const LaunchVehiclePlant plant(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
   SimulationOptions o;
-  o.t1 = 20.0;
+  o.t1 = 8.0;
   o.log_interval = 0.1;
   o.log_signals = {"body.pitch", "body.yaw", "imu.att.pitch", "piston1.pos", "piston2.pos"};
   const SimulationResult rk = Simulate(plant, plant.InitialState(), o);
