@@ -74,7 +74,7 @@ TEST(Simulation, Rk4AndDormandPrinceOnAnOscillator) {
 // The adaptive integrator on the flexible lift-off case, with its default
 // tolerances, against the 1 ms RK4 reference over the first 8 s (the TVC
 // loop, the rod modes and six bending modes all active): attitude within
-// 1e-6 rad and stroke within 1e-7 m (the campaign issue's bounds are 1e-4 rad
+// 1e-6 rad and stroke within 1e-7 m (a campaign asks for 1e-4 rad
 // and 1e-5 m), with fewer than half of RK4's evaluations.
 TEST(Simulation, DormandPrinceFliesTheFlexibleLiftOffAsTheRk4Reference) {
   const LaunchVehiclePlant plant(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
