@@ -256,12 +256,10 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
   for (const std::string& p : id.peaks)
     AddOutcome("flight.peak." + p, t.Numbers("flight.peak." + p), false, index, outcomes, md);
   std::uint64_t failures = 0, errors = 0, flight_failures = 0, diverged = 0;
+  std::map<std::string, std::uint64_t> loop_failures;
   for (const SampleRecord& r : records) {
     flight_failures += !r.flight_status.empty() && !r.flight_pass ? 1 : 0;
     diverged += r.flight_status == "diverged" ? 1 : 0;
-  }
-  std::map<std::string, std::uint64_t> loop_failures;
-  for (const SampleRecord& r : records) {
     failures += r.pass ? 0 : 1;
     errors += r.status == "ok" ? 0 : 1;
     for (const LoopVerdict& v : r.verdicts) loop_failures[v.loop] += v.pass ? 0 : 1;
@@ -451,8 +449,9 @@ void ValidateDispersions(const CaseFile& c, const MonteCarloRequest& r) {
     try {
       LoadCaseText(text, c.path.string(), c.path.parent_path(), c.vehicle.name);
     } catch (const InputError& e) {
-      if (e.problem().find("unknown key") != std::string::npos || e.where().key == d.key ||
-          e.where().key.rfind(CaseKeyOf(d), 0) == 0)
+      const std::string key = CaseKeyOf(d);  // d.key, or the [modes.adjust.<mode>] table it writes
+      if (e.problem().find("unknown key") != std::string::npos || e.where().key == key ||
+          e.where().key.rfind(key + ".", 0) == 0)
         throw InputError(d.where, "'" + d.key + "' is not a key the case accepts: " + e.problem());
     }
   }

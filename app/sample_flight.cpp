@@ -86,6 +86,9 @@ std::optional<FlightRequest> ReadFlightRequest(const TomlTable& montecarlo) {
   if (!t) return std::nullopt;
   FlightRequest r;
   r.where = t->Where();
+  r.t1_where = t->Where("t1_s");
+  r.window_where = t->Where("window_start_s");
+  r.step_where = t->Where("step_s");
   r.t1_s = t->Number("t1_s");
   if (t->Has("window_start_s")) r.window_start_s = t->Number("window_start_s");
   r.method = t->Choice("method", {"dopri", "rk4"}, "dopri") == "rk4" ? SimulationOptions::Method::kRk4
@@ -107,21 +110,26 @@ std::optional<FlightRequest> ReadFlightRequest(const TomlTable& montecarlo) {
 
 std::vector<std::string> ResolvePeaks(const FlightRequest& request, const LaunchVehiclePlant& plant,
                                       double initial_time_s) {
-  const InputLocation at_t1{request.where.file, request.where.line, request.where.key + ".t1_s"};
   if (!(request.t1_s > initial_time_s))
-    throw InputError(at_t1, "must be after initial.time_s (" + FormatNumber(initial_time_s) + " s), got " +
-                                FormatNumber(request.t1_s) + " s");
+    throw InputError(request.t1_where, "must be after initial.time_s (" + FormatNumber(initial_time_s) +
+                                           " s), got " + FormatNumber(request.t1_s) + " s");
   const double window = request.window_start_s.value_or(initial_time_s);
   if (request.window_start_s && !(window >= initial_time_s && window < request.t1_s))
-    throw InputError({request.where.file, request.where.line, request.where.key + ".window_start_s"},
-                     "must be in [initial.time_s, t1_s) = [" + FormatNumber(initial_time_s) + ", " +
-                         FormatNumber(request.t1_s) + ") s, got " + FormatNumber(window) + " s");
+    throw InputError(request.window_where, "must be in [initial.time_s, t1_s) = [" + FormatNumber(initial_time_s) +
+                                               ", " + FormatNumber(request.t1_s) + ") s, got " +
+                                               FormatNumber(window) + " s");
+  // The simulation's own bounds (rows, steps, a step the time resolves), at
+  // the key they are about.
   SimulationOptions o;
   o.t0 = initial_time_s;
   o.t1 = request.t1_s;
   o.step = request.step_s;
   o.log_interval = kLogInterval;
-  CheckSimulationOptions(o, "initial.time_s", request.where.key + ".t1_s", request.where.key + ".step_s");
+  try {
+    CheckSimulationOptions(o, "initial.time_s", "t1_s", "step_s");
+  } catch (const InputError& e) {
+    throw InputError(e.where().key == "step_s" ? request.step_where : request.t1_where, e.problem());
+  }
 
   const SignalRegistry& r = plant.signals();
   std::vector<std::string> out;
@@ -150,9 +158,7 @@ std::vector<std::string> ResolvePeaks(const FlightRequest& request, const Launch
   for (std::size_t i = 0; i < request.limits.size(); ++i) {
     const std::string& name = request.limits[i].first;
     if (std::find(out.begin(), out.end(), name) != out.end()) continue;
-    std::string hint;
-    for (const std::string& n : ClosestNames(name, out)) hint += (hint.empty() ? "" : ", ") + n;
-    throw InputError(request.limits_where[i], "'" + name + "' is not one of the flight's peaks; closest: " + hint);
+    throw InputError(request.limits_where[i], "'" + name + "' is not one of the flight's peaks" + ClosestKnownHint(name, out));
   }
   return out;
 }

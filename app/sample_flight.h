@@ -53,6 +53,7 @@ struct FlightRequest {
   std::vector<std::pair<std::string, double>> limits;   ///< peak name, limit
   std::vector<InputLocation> limits_where;
   InputLocation where;                                  ///< [montecarlo.simulation]
+  InputLocation t1_where, window_where, step_where;     ///< its keys (the table's line when absent)
 };
 
 /// Reads [montecarlo.simulation] of the [montecarlo] table, if present.

@@ -32,4 +32,10 @@ std::vector<std::string> ClosestNames(std::string_view name, const std::vector<s
   return out;
 }
 
+std::string ClosestKnownHint(std::string_view name, const std::vector<std::string>& candidates) {
+  std::string hint;
+  for (const std::string& n : ClosestNames(name, candidates)) hint += " " + n;
+  return hint.empty() ? hint : "; closest known:" + hint;
+}
+
 }  // namespace lvlin

@@ -19,4 +19,8 @@ int EditDistance(std::string_view a, std::string_view b);
 std::vector<std::string> ClosestNames(std::string_view name, const std::vector<std::string>& candidates,
                                       int count = 3);
 
+/// The suggestion every "unknown name" message ends with: "; closest known:"
+/// and the three ClosestNames, space-separated; "" when there are no candidates.
+std::string ClosestKnownHint(std::string_view name, const std::vector<std::string>& candidates);
+
 }  // namespace lvlin

@@ -90,13 +90,8 @@ int ResolveName(const std::vector<std::string>& names, std::string_view name, st
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return static_cast<int>(i);
   std::string msg = "unknown " + std::string(kind) + " '" + std::string(name) + "'" + std::string(owner);
-  const auto near = ClosestNames(name, names);
-  if (near.empty()) {
-    msg += " (the model has no " + Plural(kind) + ")";
-  } else {
-    msg += "; closest known:";
-    for (const auto& n : near) msg += " " + n;
-  }
+  const std::string hint = ClosestKnownHint(name, names);
+  msg += hint.empty() ? " (the model has no " + Plural(kind) + ")" : hint;
   Fail(source, msg);
 }
 

@@ -112,10 +112,9 @@ void ApplyModeAdjustments(const TomlTable& adjust, ModalData& data) {
       if (mode == c.modes.end()) {
         std::vector<std::string> names;
         for (const BendingMode& m : c.modes) names.push_back(m.name);
-        std::string hint;
-        for (const std::string& n : ClosestNames(name, names)) hint += (hint.empty() ? "" : ", ") + n;
+        const std::string hint = ClosestKnownHint(name, names);
         throw adjust.Error(name, "no mode of the condition at " + at + " is named '" + name + "'" +
-                                     (hint.empty() ? std::string(" (it has no modes)") : "; closest: " + hint));
+                                     (hint.empty() ? std::string(" (it has no modes)") : hint));
       }
       const double f_hz = mode->omega_rad_s / kTwoPi * freq_scale + freq_offset_hz;
       if (!(f_hz > 0))

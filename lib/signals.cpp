@@ -37,16 +37,10 @@ std::optional<int> SignalRegistry::Find(std::string_view name) const {
 std::vector<int> SignalRegistry::Resolve(std::string_view name) const {
   if (auto id = Find(name)) return {*id};
   if (auto it = groups_.find(std::string(name)); it != groups_.end()) return it->second;
-  std::vector<std::pair<int, std::string>> near;
-  for (const auto& s : specs_) near.emplace_back(EditDistance(name, s.name), s.name);
-  for (const auto& [g, _] : groups_) near.emplace_back(EditDistance(name, g), g);
-  std::sort(near.begin(), near.end());
-  std::string msg = "unknown signal '" + std::string(name) + "'";
-  if (!near.empty()) {
-    msg += "; closest known:";
-    for (size_t i = 0; i < std::min<size_t>(3, near.size()); ++i) msg += " " + near[i].second;
-  }
-  throw InputError(msg);
+  std::vector<std::string> known;
+  for (const auto& s : specs_) known.push_back(s.name);
+  for (const auto& [g, _] : groups_) known.push_back(g);
+  throw InputError("unknown signal '" + std::string(name) + "'" + ClosestKnownHint(name, known));
 }
 
 std::vector<int> SignalRegistry::ResolveInjectable(std::string_view name, std::string_view role) const {

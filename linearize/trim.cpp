@@ -67,13 +67,7 @@ int ResolveTangent(const System& system, const std::string& name, const InputLoc
     if (specs[i].name == name) return static_cast<int>(i);
     names.push_back(specs[i].name);
   }
-  std::string msg = "unknown state '" + name + "'";
-  const auto near = ClosestNames(name, names);
-  if (!near.empty()) {
-    msg += "; closest known:";
-    for (const auto& n : near) msg += " " + n;
-  }
-  throw InputError(where, msg);
+  throw InputError(where, "unknown state '" + name + "'" + ClosestKnownHint(name, names));
 }
 
 std::string FormatResiduals(const std::vector<TrimResidual>& residuals) {

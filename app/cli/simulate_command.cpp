@@ -62,12 +62,7 @@ std::vector<lvlin::PlottedSlice> ChosenSlices(const lvlin::VehicleCase& vehicle,
     const auto it = std::find_if(all.begin(), all.end(), [&](const lvlin::PlottedSlice& s) { return s.name == n; });
     if (it == all.end()) {
       std::string msg = "unknown slice '" + n + "'";
-      if (known.empty()) {
-        msg += " (the case has no [aero.slices])";
-      } else {
-        msg += "; closest known:";
-        for (const auto& c : lvlin::ClosestNames(n, known)) msg += " " + c;
-      }
+      msg += known.empty() ? std::string(" (the case has no [aero.slices])") : lvlin::ClosestKnownHint(n, known);
       throw lvlin::InputError({"", std::nullopt, "--slices"}, msg);
     }
     chosen.push_back(*it);

@@ -432,9 +432,12 @@ TEST(MonteCarlo, BadFlightRequestsNameFileLineAndKey) {
       {"window_start_s = 0.5", "window_start_s = 2.0",
        ": montecarlo.simulation.window_start_s: must be in [initial.time_s, t1_s) = [0, 2) s, got 2 s"},
       {"\"piston1.pos\" = 0.141", "\"piston2.pos\" = 0.141",
-       ": montecarlo.simulation.limits.piston2.pos: 'piston2.pos' is not one of the flight's peaks; closest: "
-       "piston1.pos"},
+       ": montecarlo.simulation.limits.piston2.pos: 'piston2.pos' is not one of the flight's peaks; closest "
+       "known: piston1.pos"},
       {"method = \"rk4\"", "method = \"euler\"", ": montecarlo.simulation.method: "},
+      {"method = \"rk4\"", "method = \"rk4\"\nstep_s = 1e-12",
+       ": montecarlo.simulation.step_s: a run from 0 s to 2 s in steps of 1e-12 s takes 2e+12 integration steps, "
+       "more than the limit of 100000000"},
   };
   {
     // linear = false without a flight: nothing to compute.
@@ -524,7 +527,7 @@ TEST(MonteCarlo, BadInputExitsTwoAndWritesNothing) {
        ": montecarlo.dispersion[1].key: 'case.name' is a string; only numbers and table columns can be dispersed"},
       {"key = \"mass.cg_station_m\"", "key = \"modes.pitch9.freq_hz\"",
        ": montecarlo.dispersion[2].key: 'modes.pitch9.freq_hz' is not a key the case accepts: no mode of the "
-       "condition at t = 0 s is named 'pitch9'; closest: pitch1, pitch2, pitch3"},
+       "condition at t = 0 s is named 'pitch9'; closest known: pitch1 pitch2 pitch3"},
       {"sigma = 0.05", "sigma = 0.05\ntruncate = [0.1, 0.2]",
        ": montecarlo.dispersion[2].truncate: truncation interval [0.1, 0.2] excludes the mean 0"},
   };

@@ -266,8 +266,8 @@ damping_offset = 0.001
   // Bad adjustments name the line and key.
   const std::string at = "liftoff.toml:" + std::to_string(extra_line + 1);
   EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.pitch4]\nfreq_scale = 1.1\n"); }),
-            at + ": modes.adjust.pitch4: no mode of the condition at t = 0 s is named 'pitch4'; closest: pitch1, "
-                 "pitch2, pitch3");
+            at + ": modes.adjust.pitch4: no mode of the condition at t = 0 s is named 'pitch4'; closest known: "
+                 "pitch1 pitch2 pitch3");
   EXPECT_EQ(testing::InputErrorOf([&] { load("\n[modes.adjust.yaw1]\nfreq_offset_hz = -5.0\n"); }),
             "liftoff.toml:" + std::to_string(extra_line + 2) +
                 ": modes.adjust.yaw1.freq_offset_hz: makes the frequency at t = 0 s -0.365 Hz; it must stay positive");
