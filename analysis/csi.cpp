@@ -104,6 +104,16 @@ std::string_view CsiClassName(CsiClass c) {
 
 CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
                      const std::vector<CsiMode>& modes, const CsiCriteria& criteria, const CsiOptions& options) {
+  return AnalyzeCsi(model, input, output, sign, modes, criteria, options,
+                    ComputeLoopMargins(model, input, output, sign, options.margins));
+}
+
+CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
+                     const std::vector<CsiMode>& modes, const CsiCriteria& criteria, const CsiOptions& options,
+                     LoopMargins margins) {
+  if (margins.input != model.InputName(input) || margins.output != model.OutputName(output))
+    throw std::invalid_argument("AnalyzeCsi: the margins given are of loop " + margins.input + ":" + margins.output +
+                                ", not of " + model.InputName(input) + ":" + model.OutputName(output));
   for (const auto& m : modes) {
     if (!(m.freq_hz > 0)) throw std::invalid_argument("CSI mode '" + m.name + "': frequency must be positive");
     if (!(m.damping_ratio >= 0)) throw std::invalid_argument("CSI mode '" + m.name + "': damping must be >= 0");
@@ -113,7 +123,7 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
   CsiReport rep;
   rep.sign = sign;
   rep.criteria = criteria;
-  rep.margins = ComputeLoopMargins(model, input, output, sign, options.margins);
+  rep.margins = std::move(margins);
   rep.input = rep.margins.input;
   rep.output = rep.margins.output;
   rep.closed_loop_stable = rep.margins.closed_loop_stable;

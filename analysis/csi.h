@@ -164,6 +164,14 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
                      const std::vector<CsiMode>& modes, const CsiCriteria& criteria = {},
                      const CsiOptions& options = {});
 
+/// The same check with the loop's margins already computed (by
+/// ComputeLoopMargins with options.margins, as a caller that reports them
+/// has), so the loop is not scanned twice. Throws std::invalid_argument when
+/// `margins` name another loop than (input, output) of the model.
+CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
+                     const std::vector<CsiMode>& modes, const CsiCriteria& criteria, const CsiOptions& options,
+                     LoopMargins margins);
+
 /// A rectangle of the Nichols chart (phase deg, gain dB) the loop must keep
 /// out of; it repeats every 360 deg of phase around -180 + k 360.
 struct NicholsExclusionZone {

@@ -24,10 +24,6 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Name(const std::vector<std::string>& names, int k, const char* prefix) {
-  if (k >= 0 && k < static_cast<int>(names.size()) && !names[k].empty()) return names[k];
-  return prefix + std::to_string(k + 1);
-}
 
 // Unstable closed-loop poles as the margins count them (clearly right of
 // the axis, analysis/pole_classification.h), poles with |l| < slow_limit set
@@ -363,8 +359,8 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
                             std::to_string(output) + ") out of range");
   }
   LoopDiskMargin res;
-  res.input = Name(model.input_names, input, "u");
-  res.output = Name(model.output_names, output, "y");
+  res.input = model.InputName(input);
+  res.output = model.OutputName(output);
   res.skew = opt.skew;
 
   LinearModel siso;
@@ -442,8 +438,8 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   sub.C.resize(k, model.num_states());
   sub.D.resize(k, k);
   for (int i = 0; i < k; ++i) {
-    res.inputs.push_back(Name(model.input_names, inputs[i], "u"));
-    res.outputs.push_back(Name(model.output_names, outputs[i], "y"));
+    res.inputs.push_back(model.InputName(inputs[i]));
+    res.outputs.push_back(model.OutputName(outputs[i]));
     sub.B.col(i) = model.B.col(inputs[i]);
     sub.C.row(i) = model.C.row(outputs[i]);
     for (int j = 0; j < k; ++j) sub.D(i, j) = model.D(outputs[i], inputs[j]);

@@ -26,12 +26,6 @@ namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 
-std::string SignalName(const std::vector<std::string>& names, int index, const char* prefix) {
-  if (index >= 0 && index < static_cast<int>(names.size()) && !names[index].empty()) {
-    return names[index];
-  }
-  return prefix + std::to_string(index + 1);
-}
 
 // Exact diagonal balancing (Parlett & Reinsch 1969; LAPACK dgebal, job 'S'):
 // returns the scaling d (powers of two) and overwrites a with T^{-1} a T,
@@ -584,8 +578,8 @@ std::vector<BodeCurve> ComputeBodes(const LinearModel& model, const std::vector<
                               ", output " + std::to_string(pr.output) + ") out of range");
     }
     by_input[pr.input].push_back(k);
-    curves[k].input = SignalName(model.input_names, pr.input, "u");
-    curves[k].output = SignalName(model.output_names, pr.output, "y");
+    curves[k].input = model.InputName(pr.input);
+    curves[k].output = model.OutputName(pr.output);
     curves[k].freq_hz = freq_hz;
     curves[k].response.resize(freq_hz.size());
   }

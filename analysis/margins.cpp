@@ -30,10 +30,6 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 std::string Fmt(double x, int digits = 6) { return FormatNumber(x, digits); }
 
-std::string Name(const std::vector<std::string>& names, int k, const char* prefix) {
-  if (k >= 0 && k < static_cast<int>(names.size()) && !names[k].empty()) return names[k];
-  return prefix + std::to_string(k + 1);
-}
 
 // A counter that several threads may bump; copied by value with its loop.
 struct EvaluationCounter {
@@ -317,8 +313,8 @@ LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
   if (lu.rank() < p || lu.rcond() < 1e-12) {
     std::string pairs;
     for (size_t i = 0; i < inputs.size(); ++i) {
-      pairs += (i ? ", " : "") + Name(model.input_names, inputs[i], "u") + ":" +
-               Name(model.output_names, outputs[i], "y");
+      pairs += (i ? ", " : "") + model.InputName(inputs[i]) + ":" +
+               model.OutputName(outputs[i]);
     }
     throw InputError("closing the loops " + pairs +
                      " is not well posed: I + D K is singular (the feedthrough D cancels the "
@@ -381,8 +377,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
                             ", output " + std::to_string(output) + ") out of range");
   }
   LoopMargins res;
-  res.input = Name(model.input_names, input, "u");
-  res.output = Name(model.output_names, output, "y");
+  res.input = model.InputName(input);
+  res.output = model.OutputName(output);
   const std::string loop_name = res.input + ":" + res.output;
 
   LinearModel siso;

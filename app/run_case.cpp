@@ -464,7 +464,11 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
       }
       std::sort(modes.begin(), modes.end(),
                 [](const CsiMode& x, const CsiMode& y) { return x.freq_hz < y.freq_hz; });
-      const CsiReport csi = AnalyzeCsi(loop.taylor.model, 0, 0, loop.spec.sign, modes, criteria, co);
+      // The loop step has the loop's margins with the same options: reused.
+      const CsiReport csi =
+          loop_index < rep.loops.size()
+              ? AnalyzeCsi(loop.taylor.model, 0, 0, loop.spec.sign, modes, criteria, co, rep.loops[loop_index].margins)
+              : AnalyzeCsi(loop.taylor.model, 0, 0, loop.spec.sign, modes, criteria, co);
       nlohmann::json j = CsiJson(csi);
       j["loop"] = loop.spec.name;
       csi_json.push_back(j);

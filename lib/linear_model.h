@@ -69,6 +69,18 @@ struct LinearModel {
   int num_states() const { return static_cast<int>(A.rows()); }
   int num_inputs() const { return static_cast<int>(B.cols()); }
   int num_outputs() const { return static_cast<int>(C.rows()); }
+
+  /// Input j's name (0-based), "u<j+1>" where it has none.
+  std::string InputName(int j) const { return NameOr(input_names, j, "u"); }
+  /// Output i's name (0-based), "y<i+1>" where it has none.
+  std::string OutputName(int i) const { return NameOr(output_names, i, "y"); }
+
+ private:
+  static std::string NameOr(const std::vector<std::string>& names, int k, const char* prefix) {
+    if (k >= 0 && k < static_cast<int>(names.size()) && !names[static_cast<size_t>(k)].empty())
+      return names[static_cast<size_t>(k)];
+    return prefix + std::to_string(k + 1);
+  }
 };
 
 }  // namespace lvlin
