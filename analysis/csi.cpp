@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/frequency_response.h"
+#include "analysis/loop_response.h"
 
 namespace lvlin {
 namespace {
@@ -128,8 +129,13 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
   rep.output = rep.margins.output;
   rep.closed_loop_stable = rep.margins.closed_loop_stable;
 
-  const FrequencyResponseEvaluator ev(model, {.method = options.margins.frequency_response_method});
-  auto loop = [&](double f_hz) { return sign * ev.Evaluate(output, input, kTwoPi * f_hz); };
+  // The windows are scanned on the loop's scan form (analysis/loop_response.h);
+  // the reported peak and phase distance are read from the exact response.
+  LoopResponse response(model, input, output, sign, {.method = options.margins.frequency_response_method});
+  response.ChooseScanForm(options.margins.open_loop_eigen.get(), ScanOptionsOf(options.margins));
+  auto loop = [&](double f_hz) { return response.Scan(kTwoPi * f_hz); };
+  auto exact = [&](double f_hz) { return response.L(kTwoPi * f_hz); };
+  const bool scanned = response.scan_form() != LoopScanForm::kExact;
   const double att_db = criteria.flex_gain_attenuation_db;
   const std::string att_text = Db(-att_db);
 
@@ -200,6 +206,11 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
     if (std::abs(lpeak) < gain[static_cast<std::size_t>(imax)]) {  // flat top: keep the sample
       upeak = u[static_cast<std::size_t>(imax)];
       lpeak = loop(std::exp(upeak));
+    }
+    if (scanned) {
+      lpeak = exact(std::exp(upeak));
+      if (r.phase_distance_freq_hz > 0)
+        r.phase_distance_deg = DistanceFromMinus180Deg(exact(r.phase_distance_freq_hz));
     }
     r.peak_freq_hz = std::exp(upeak);
     r.peak_gain_db = 20 * std::log10(std::abs(lpeak));

@@ -11,6 +11,7 @@
 
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
+#include "analysis/loop_response.h"
 #include "analysis/pole_classification.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
@@ -383,21 +384,52 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
                " unstable pole(s): no disk margin.";
     return res;
   }
-  // Steps 2 and 3.
-  const FrequencyResponseEvaluator eval(siso, {.method = opt.search.frequency_response_method});
+  // Steps 2 and 3 on the loop's scan form (analysis/loop_response.h); the
+  // peak's value from the exact response at the frequency found.
+  LoopResponse loop(siso, 0, 0, sign, {.method = opt.search.frequency_response_method});
+  if (opt.search.open_loop_eigen) CheckEigenDecompositionOf(model.A, *opt.search.open_loop_eigen, "ComputeLoopDiskMargin");
+  loop.ChooseScanForm(opt.search.open_loop_eigen.get(), ScanOptionsOf(opt.search));
   const double shift = 0.5 * (opt.skew - 1.0);
+  auto disk = [&](cd l) { return std::abs(1.0 / (1.0 + l) + shift); };
   auto f = [&](double w) {
-    ++res.evaluations;
     try {
-      const cd l = sign * eval.Evaluate(0, 0, w);
-      return std::abs(1.0 / (1.0 + l) + shift);
+      return disk(loop.Scan(w));
     } catch (const InputError&) {
       return std::numeric_limits<double>::quiet_NaN();  // a pole of L on the axis
     }
   };
   const MarginSearchGrid grid = DiskGrid(siso.A, olc, clc, siso.B.norm() * siso.C.norm(), opt.search);
   const bool slow = SlowPoles(ol, slow_limit) + SlowPoles(cl, slow_limit) > 0;
-  const Peak peak = FindPeak(f, grid.freq_rad_s, !slow, opt);
+  Peak peak = FindPeak(f, grid.freq_rad_s, !slow, opt);
+  if (loop.scan_form() != LoopScanForm::kExact && peak.value > 0) {
+    // The exact peak: Brent on the exact response within the scan's
+    // possible offset of the maximum, 10 sqrt(scan error) in ln w.
+    auto exact = [&](double w) {
+      try {
+        return disk(loop.L(w));
+      } catch (const InputError&) {
+        return std::numeric_limits<double>::quiet_NaN();  // a pole of L exactly there
+      }
+    };
+    const double v0 = exact(peak.w);
+    if (std::isfinite(v0) && v0 > 0) {
+      peak.value = v0;
+      if (peak.w > 0) {
+        auto neg_log = [&](double u) {
+          const double v = exact(std::exp(u));
+          return std::isfinite(v) && v > 0 ? -std::log(v) : kInf;
+        };
+        const double h = std::max(1e-6, 10.0 * std::sqrt(loop.scan_error())), u0 = std::log(peak.w);
+        double fx = 0.0;
+        const double u = BrentMinimize(neg_log, u0 - h, u0 + h, u0, -std::log(v0), opt.rel_tol_freq, fx);
+        if (std::exp(-fx) > peak.value) {
+          peak.value = std::exp(-fx);
+          peak.w = std::exp(u);
+        }
+      }
+    }
+  }
+  res.evaluations = loop.evaluations();
   res.margin = DiskMarginFromAlpha(peak.value > 0 ? 1.0 / peak.value : kInf, opt.skew);
   res.margin.peak = peak.value;
   res.margin.freq_hz = peak.w / (2 * kPi);

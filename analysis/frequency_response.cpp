@@ -27,10 +27,9 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 
 
-// Exact diagonal balancing (Parlett & Reinsch 1969; LAPACK dgebal, job 'S'):
-// returns the scaling d (powers of two) and overwrites a with T^{-1} a T,
-// T = diag(d), so that each state's off-diagonal row and column 1-norms are
-// within a factor of two of each other.
+}  // namespace
+
+// Parlett & Reinsch 1969; LAPACK dgebal, job 'S'.
 Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a) {
   const Eigen::Index n = a.rows();
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
@@ -67,6 +66,8 @@ Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a) {
   }
   return d;
 }
+
+namespace {
 
 // Gaussian elimination with partial pivoting for the upper Hessenberg matrix
 // M = s I - H, by column operations from the last column to the first so that

@@ -14,6 +14,7 @@
 
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
+#include "analysis/loop_response.h"
 #include "analysis/modal_grid.h"
 #include "analysis/pole_classification.h"
 #include "lib/errors.h"
@@ -30,18 +31,6 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 std::string Fmt(double x, int digits = 6) { return FormatNumber(x, digits); }
 
-
-// A counter that several threads may bump; copied by value with its loop.
-struct EvaluationCounter {
-  std::atomic<long> count{0};
-  EvaluationCounter() = default;
-  EvaluationCounter(const EvaluationCounter& o) : count(o.count.load()) {}
-  EvaluationCounter& operator=(const EvaluationCounter& o) {
-    count = o.count.load();
-    return *this;
-  }
-  void Add() { count.fetch_add(1, std::memory_order_relaxed); }
-};
 
 // Brent's zero finder (Brent 1973, ch. 4, "zeroin"): f(a), f(b) of opposite
 // sign; returns a root to within xtol (absolute).
@@ -103,58 +92,6 @@ struct Sample {
   cd l;
 };
 
-// The loop, exact (FrequencyResponseEvaluator: Hessenberg or sparse) and,
-// for large models, a modal (partial-fraction) form for scanning:
-//   L(s) = sign * (d + sum_k r_k / (s - lambda_k)),  r_k = (c V)_k (V^-1 b)_k
-// with A = V diag(lambda) V^-1, O(n) per frequency instead of O(n^2). The
-// scan places the brackets; every crossing is then refined on the exact
-// response (a bracket of the scan is re-bracketed on the exact L).
-class SisoLoop {
- public:
-  SisoLoop(const LinearModel& siso, double sign, FrequencyResponseOptions fr)
-      : eval_(siso, fr), sign_(sign) {}
-  cd L(double w) const {
-    evaluations_.Add();
-    return sign_ * eval_.Evaluate(0, 0, w);
-  }
-  cd LAt(cd s) const {
-    evaluations_.Add();
-    return sign_ * eval_.EvaluateInputAt(0, s)(0);
-  }
-  long evaluations() const { return evaluations_.count.load(); }
-
-  bool modal() const { return modal_; }
-  void SetModal(Eigen::VectorXcd lambda, Eigen::VectorXcd residues, double d) {
-    lambda_ = std::move(lambda);
-    residues_ = std::move(residues);
-    d_ = d;
-    modal_ = true;
-  }
-  cd ModalAt(cd s) const {
-    evaluations_.Add();
-    cd g = d_;
-    for (Eigen::Index k = 0; k < lambda_.size(); ++k) {
-      const cd den = s - lambda_[k];
-      if (den == 0.0) throw InputError("pole of the modal form");
-      g += residues_[k] / den;
-    }
-    if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) {
-      throw InputError("pole of the modal form");
-    }
-    return sign_ * g;
-  }
-  cd Scan(double w) const { return modal_ ? ModalAt(cd(0, w)) : L(w); }
-  cd ScanAt(cd s) const { return modal_ ? ModalAt(s) : LAt(s); }
-
- private:
-  FrequencyResponseEvaluator eval_;
-  double sign_;
-  mutable EvaluationCounter evaluations_;
-  bool modal_ = false;
-  Eigen::VectorXcd lambda_, residues_;
-  double d_ = 0.0;
-};
-
 double WrapDeg180(double deg) {  // into (-180, 180]
   double r = std::remainder(deg, 360.0);
   if (r <= -180.0) r += 360.0;
@@ -172,7 +109,7 @@ double WrapDeg180(double deg) {  // into (-180, 180]
 //   - at most max_refinement_evaluations midpoints in all; the levels are
 //     breadth-first, so an exhausted budget leaves the grid uniformly refined.
 // Returns true if the budget ran out.
-bool Refine(const SisoLoop& loop, std::vector<Sample>& samples, const MarginOptions& opt) {
+bool Refine(const LoopResponse& loop, std::vector<Sample>& samples, const MarginOptions& opt) {
   long budget = opt.max_refinement_evaluations;
   for (int depth = 0; depth < opt.max_bisection_depth; ++depth) {
     // The pairs of this level to bisect (after sample i - 1, before sample i).
@@ -231,7 +168,7 @@ bool Refine(const SisoLoop& loop, std::vector<Sample>& samples, const MarginOpti
 // factor e. Returns false if the path hits a pole or a zero of 1 + L.
 class ArgTracker {
  public:
-  ArgTracker(const SisoLoop& loop, long max_evaluations)
+  ArgTracker(const LoopResponse& loop, long max_evaluations)
       : loop_(loop), budget_(max_evaluations) {}
 
   bool Track(const std::function<cd(double)>& path, double t0, double t1, int initial_steps) {
@@ -284,7 +221,7 @@ class ArgTracker {
     return Step(path, ta, fa, tm, fm, depth + 1) && Step(path, tm, fm, tb, fb, depth + 1);
   }
 
-  const SisoLoop& loop_;
+  const LoopResponse& loop_;
   long budget_;
   double total_ = 0.0;
   cd last_ = 1.0;
@@ -328,6 +265,14 @@ LinearModel CloseLoops(const LinearModel& model, const std::vector<int>& inputs,
   r.C = e_c;
   r.D = e_d;
   return r;
+}
+
+LoopScanOptions ScanOptionsOf(const MarginOptions& options) {
+  LoopScanOptions o;
+  o.modal_min_states = options.modal_scan_min_states;
+  o.triangular = options.triangular_scan;
+  o.threads = options.threads;
+  return o;
 }
 
 MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const std::vector<ClassifiedPole>& ol,
@@ -381,11 +326,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   res.output = model.OutputName(output);
   const std::string loop_name = res.input + ":" + res.output;
 
-  LinearModel siso;
-  siso.A = model.A;
-  siso.B = model.B.col(input);
-  siso.C = model.C.row(output);
-  siso.D = model.D.block(output, input, 1, 1);
+  LoopResponse loop(model, input, output, sign, {.method = opt.frequency_response_method});
+  const LinearModel& siso = loop.siso();
   const double d = siso.D(0, 0);
   const double den = 1.0 + sign * d;
   if (!(std::abs(den) > 1e-12 * std::max(1.0, std::abs(d)))) {
@@ -393,7 +335,6 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
                      ": the closed loop is not well posed, 1 + L(infinity) = 0 (D = " + Fmt(d) +
                      ")");
   }
-  SisoLoop loop(siso, sign, {.method = opt.frequency_response_method});
   const int n = model.num_states();
 
   // --- Open and closed loop eigenvalues -----------------------------------
@@ -414,46 +355,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
                                      ? ClassifyPoles(*eig)
                                      : ClassifyPoles(model.A);
   const Eigen::VectorXcd ol = eig ? eig->values : olc.Values();
-  if (modal_scan) {
-    const Eigen::MatrixXcd& v = eig->right;
-    const Eigen::VectorXcd b = siso.B.col(0).cast<cd>();
-    // V^{-1} b from the left eigenvectors (rows of V^{-1}); by a pivoted LU
-    // of V for a defective A (the check below then rejects the modal form).
-    const Eigen::VectorXcd vb =
-        eig->defective() ? Eigen::VectorXcd(Eigen::PartialPivLU<Eigen::MatrixXcd>(v).solve(b))
-                         : Eigen::VectorXcd(eig->left * b);
-    const Eigen::VectorXcd cv = (siso.C.row(0).cast<cd>() * v).transpose();
-    SisoLoop trial = loop;
-    trial.SetModal(ol, cv.cwiseProduct(vb), siso.D(0, 0));
-    // Use the modal scan only where it reproduces the exact response: at 24
-    // log-spaced frequencies over the eigenvalue range and at the damped
-    // frequency of the lightly damped modes (zeta < 0.05, up to 40 of them).
-    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-    std::vector<double> check_w;
-    for (const cd& l : ol) {
-      if (std::abs(l) > 0) {
-        lo = std::min(lo, std::abs(l));
-        hi = std::max(hi, std::abs(l));
-      }
-      if (l.imag() > 0 && -l.real() < 0.05 * std::abs(l) && check_w.size() < 40) {
-        check_w.push_back(l.imag() * (1 + 1e-7));
-      }
-    }
-    if (std::isfinite(lo) && hi > 0) {
-      for (int i = 0; i < 24; ++i) check_w.push_back(0.1 * lo * std::pow(100 * hi / lo, i / 23.0));
-    }
-    std::vector<double> error(check_w.size(), 0.0);
-    ParallelFor(check_w.size(), opt.threads, [&](size_t k) {
-      try {
-        const cd e = loop.L(check_w[k]), m = trial.Scan(check_w[k]);
-        error[k] = std::abs(e - m) / std::max(std::abs(e), 1e-300);
-      } catch (const InputError&) {
-        // an axis pole at a check frequency: not a test point
-      }
-    });
-    const double worst = error.empty() ? 0.0 : *std::max_element(error.begin(), error.end());
-    if (worst < 1e-6) loop = trial;
-  }
+  // The scan form of steps 1, 2 and 5 (analysis/loop_response.h).
+  loop.ChooseScanForm(eig.get(), ScanOptionsOf(opt));
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
   const PoleClassification clc = ClassifyPoles(a_cl);
   const Eigen::VectorXcd cl = clc.Values();
@@ -536,7 +439,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   auto root = [&](const std::function<double(double)>& scan_f, const std::function<double(double)>& f,
                   double ua, double ub, double fa, double fb) {
     const double u = Brent(scan_f, ua, ub, fa, fb, xtol);
-    if (!loop.modal()) return u;
+    if (loop.scan_form() == LoopScanForm::kExact) return u;
     for (double delta = 1e-9; delta <= 1e-2; delta *= 10) {
       const double a = std::max(ua, u - delta), b = std::min(ub, u + delta);
       const double ea = f(a), eb = f(b);
@@ -789,6 +692,7 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   note += res.closed_loop_stable ? "Closed loop stable." : "Closed loop NOT stable.";
   res.note = note;
   res.evaluations = loop.evaluations();
+  res.exact_evaluations = loop.exact_evaluations();
   return res;
 }
 

@@ -38,12 +38,13 @@
 //      loop of high relative degree reaches the round-off level of the solve
 //      inside the range, where its phase is noise and depth-first bisection
 //      would cost 2^depth evaluations per grid interval.
-//      For large models (MarginOptions::modal_scan_min_states) steps 1, 2
-//      and 5 run on the modal form of L from one eigen-decomposition, O(n)
-//      per frequency, once it is checked against the exact response; every
-//      bracket is then re-bracketed on the exact response before step 3
-//      (tests/analysis/test_margins_at_size.cpp counts every crossing of a
-//      241-state flexible loop against a brute-force scan, with and without).
+//      Steps 1, 2 and 5 run on the loop's scan form (analysis/loop_response.h:
+//      modal for large models, MarginOptions::modal_scan_min_states, the
+//      real Schur form below), once it is checked against the exact
+//      response; every bracket is then re-bracketed on the exact response
+//      before step 3 (tests/analysis/test_margins_at_size.cpp counts every
+//      crossing of a 241-state flexible loop against a brute-force scan,
+//      with and without).
 //   2. Sign changes of the smooth functions log|L(jw)| (gain crossings) and
 //      Im L / |L| = sin(arg L) (phase crossings; the wrapped phase is never
 //      used for root finding) bracket the crossings.
@@ -79,6 +80,7 @@
 
 #include "analysis/eigen_decomposition.h"
 #include "analysis/frequency_response.h"
+#include "analysis/loop_response.h"
 #include "analysis/pole_classification.h"
 #include "lib/linear_model.h"
 
@@ -118,6 +120,11 @@ struct MarginOptions {
   /// 1e-6 at check frequencies (lightly damped modes among them); each
   /// crossing is then re-bracketed and refined by Brent on the exact response.
   int modal_scan_min_states = 200;
+  /// Below modal_scan_min_states, the same steps on the real Schur form of
+  /// the balanced A (analysis/loop_response.h), n^2/2 products per
+  /// frequency instead of a factorisation and a refined solve; checked and
+  /// re-bracketed the same way. Off: the exact response throughout.
+  bool triangular_scan = true;
   /// How the exact response is evaluated (analysis/frequency_response.h).
   FrequencyResponseMethod frequency_response_method = FrequencyResponseMethod::kAuto;
   /// Poles (open or closed loop) with |s| below this (rad/s) are slow
@@ -142,6 +149,10 @@ struct MarginOptions {
   /// where other loops are closed (a different A).
   std::shared_ptr<const EigenDecomposition> open_loop_eigen;
 };
+
+/// The scan-form choice of these options (analysis/loop_response.h), for
+/// every search that scans a loop with them (margins, disk margins, CSI).
+LoopScanOptions ScanOptionsOf(const MarginOptions& options);
 
 struct GainCrossover {
   double freq_hz = 0.0;
@@ -174,6 +185,7 @@ struct LoopMargins {
   std::vector<std::complex<double>> closed_loop_poles;  ///< eigenvalues of A_cl
   std::string note;                    ///< plain-language remarks (infinite margins, ...)
   long evaluations = 0;                ///< evaluations of L(s) used (grid, refinement, Brent, Nyquist)
+  long exact_evaluations = 0;          ///< of them, of the exact response (analysis/loop_response.h)
 };
 
 /// The frequencies step 1 of the method starts from, before the adaptive

@@ -400,7 +400,11 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
     la.sign = loop.spec.sign;
     la.model_name = "model_" + FileSafe(loop.spec.name);
     la.margins = ComputeLoopMargins(loop.taylor.model, 0, 0, la.sign, loop_options);
-    if (options.disk_margins) la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, disk_options);
+    if (options.disk_margins) {
+      DiskMarginOptions loop_disk = disk_options;
+      loop_disk.search.open_loop_eigen = loop.eigen;
+      la.disk = ComputeLoopDiskMargin(loop.taylor.model, 0, 0, la.sign, loop_disk);
+    }
     // A GNC loop's curve is drawn by the CSI step, through its modes' peaks.
     if (options.report_curves && !gnc)
       la.loop_response = NicholsLoopResponse(loop.taylor.model, la.sign,
