@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -116,6 +117,84 @@ PlotResult PlotSweep(const SweepResult& sweep, const CaseFile& case_file, const 
        << -cr.flex_gain_attenuation_db << " with lines dt 2 lw 2 lc rgb '#444444' title 'gain-stabilised below'\n"
        << "unset multiplot\n";
   result.Append(RunGnuplotScript(data.str(), body.str(), dir / "modes", options));
+  return result;
+}
+
+PlotResult PlotEnvelope(const CampaignTable& envelope, const std::vector<std::string>& loops,
+                        const EnvelopeCriteria& criteria, const std::string& name, const std::filesystem::path& dir,
+                        const PlotOptions& options) {
+  PlotResult result;
+  const std::vector<double> t = envelope.Numbers("flight_time_s"), samples = envelope.Numbers("samples"),
+                            failures = envelope.Numbers("failures");
+  std::size_t loop_column = 0;
+  while (loop_column < envelope.columns.size() && envelope.columns[loop_column] != "loop") ++loop_column;
+  struct Panel {
+    const char* metric;
+    const char* ylabel;
+    double criterion;
+  };
+  const Panel panels[] = {{"phase_margin_deg", "phase margin (deg)", criteria.phase_margin_deg},
+                          {"gain_margin_hf_db", "gain margin, increase (dB)", criteria.gain_margin_hf_db},
+                          {"gain_margin_lf_db", "gain margin, reduction (dB)", criteria.gain_margin_lf_db}};
+  for (const std::string& loop : loops) {
+    // Columns: t, then min, median, max of each panel's margin.
+    std::ostringstream data;
+    data << "$e << EOD\n";
+    bool finite[3] = {false, false, false};
+    double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo, analysed = 0.0, failing = 0.0;
+    std::vector<std::vector<double>> columns;
+    for (const Panel& p : panels)
+      for (const char* q : {".min", ".median", ".max"}) columns.push_back(envelope.Numbers(std::string(p.metric) + q));
+    for (std::size_t r = 0; r < envelope.rows.size(); ++r) {
+      const std::string* l = std::get_if<std::string>(&envelope.rows[r][loop_column]);
+      if (!l || *l != loop) continue;
+      data << ExactNumber(t[r]);
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        data << " " << Value(columns[c][r]);
+        finite[c / 3] |= std::isfinite(columns[c][r]);
+      }
+      data << "\n";
+      t_lo = std::min(t_lo, t[r]);
+      t_hi = std::max(t_hi, t[r]);
+      analysed = std::max(analysed, samples[r]);
+      failing += failures[r];
+    }
+    data << "EOD\n";
+    if (!std::isfinite(t_lo)) continue;
+    std::ostringstream body;
+    body << "set xrange [" << ExactNumber(t_lo) << ":" << ExactNumber(std::max(t_hi, t_lo + 1e-9)) << "]\n"
+         << "set multiplot layout 3,1 title "
+         << GnuplotQuote(name + ": margin envelope of " + loop + " over " + FormatNumber(analysed) +
+                         " samples against flight time (" +
+                         (failing > 0 ? FormatNumber(failing) + " sample-times fail their verdict, CSI included"
+                                      : "every sample passes at every time") +
+                         ")")
+         << "\nset grid\nset key outside right top font ',9' samplen 2\nset lmargin 12\nset rmargin 30\n";
+    for (int k = 0; k < 3; ++k) {
+      const Panel& p = panels[k];
+      const int lo = 2 + 3 * k, med = lo + 1, hi = lo + 2;
+      body << "set ylabel " << GnuplotQuote(p.ylabel) << "\n";
+      if (k == 2) body << "set xlabel 'flight time (s)'\nset format x '%g'\n";
+      else body << "unset xlabel\nset format x ''\n";
+      if (!finite[k]) {
+        body << "set yrange [0:" << 2 * p.criterion
+             << "]\nset label 1 'no crossing at any time: infinite margin' at graph 0.5,0.6 center\nplot "
+             << ExactNumber(p.criterion) << " with lines dt 2 lw 2 lc rgb '#444444' title 'criterion "
+             << FormatNumber(p.criterion) << "'\nunset label 1\nset yrange [*:*]\n";
+        continue;
+      }
+      const std::string c = ExactNumber(p.criterion);
+      body << "plot $e using 1:" << lo << ":" << hi
+           << " with filledcurves fc rgb '#aec7e8' fs solid 0.6 noborder title 'smallest to largest', "
+           << "$e using 1:" << med << " with linespoints lw 2 pt 7 ps 0.6 lc rgb '#1f77b4' title 'median', "
+           << "$e using 1:" << lo << " with lines lw 1 lc rgb '#1f77b4' notitle, "
+           << "$e using 1:($" << lo << " < " << c << " ? $" << lo
+           << " : NaN) with points pt 3 ps 2.2 lw 2 lc rgb '#d62728' title 'smallest below criterion', " << c
+           << " with lines dt 2 lw 2 lc rgb '#444444' title 'criterion " << FormatNumber(p.criterion) << "'\n";
+    }
+    body << "unset multiplot\n";
+    result.Append(RunGnuplotScript(data.str(), body.str(), dir / ("envelope_" + FileSafe(loop)), options));
+  }
   return result;
 }
 

@@ -28,6 +28,7 @@ CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::
   if (c.montecarlo && c.montecarlo->flight)
     c.montecarlo->flight_peaks =
         ResolvePeaks(*c.montecarlo->flight, LaunchVehiclePlant(c.vehicle), c.vehicle.initial.time);
+  if (c.montecarlo && c.montecarlo->sweep) c.montecarlo->sweep_times_s = c.sweep->flight_times_s;
   if (c.sweep && c.sweep->flight_times_s.front() < c.vehicle.initial.time)
     throw InputError(c.sweep->where, "the first flight time (" + FormatNumber(c.sweep->flight_times_s.front()) +
                                          " s) precedes initial.time_s (" + FormatNumber(c.vehicle.initial.time) +
@@ -94,6 +95,11 @@ std::optional<MonteCarloRequest> ReadMonteCarloRequest(const TomlTable& root, co
   r.linear = m->Bool("linear", true);
   if (!r.linear && !r.flight)
     throw m->Error("linear", "false leaves nothing to compute per sample without a [montecarlo.simulation] flight");
+  r.sweep = m->Bool("sweep", false);
+  if (r.sweep && !root.OptionalTable("sweep"))
+    throw m->Error("sweep", "true sweeps every sample over the [sweep] flight times, and the case has no [sweep] section");
+  if (r.sweep && !r.linear)
+    throw m->Error("sweep", "true needs the linear analysis, which linear = false turns off");
   if (r.dispersions.empty()) throw m->Error("dispersion", "no [[montecarlo.dispersion]] entry: nothing to disperse");
   return r;
 }

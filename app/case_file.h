@@ -57,6 +57,11 @@ struct MonteCarloRequest {
   std::vector<DispersionSpec> dispersions;
   /// `linear = false`: no linear analysis per sample, the flight alone.
   bool linear = true;
+  /// `sweep = true`: each sample is also swept over the case's [sweep]
+  /// flight times (its own flight through them, app/sweep.h), for the
+  /// margin envelope across samples; the times, from [sweep].
+  bool sweep = false;
+  std::vector<double> sweep_times_s;
   /// [montecarlo.simulation]: each sample's nonlinear flight (app/sample_flight.h).
   std::optional<FlightRequest> flight;
   std::vector<std::string> flight_peaks;  ///< its peak columns, resolved on the case's plant

@@ -292,8 +292,9 @@ std::string DispersedCaseText(const std::string& case_text, const std::string& c
   const std::filesystem::path dir = case_dir.empty() ? std::filesystem::current_path() : std::filesystem::absolute(case_dir);
   for (std::size_t k = 0; k < dispersions.size(); ++k) ApplyOne(root, dispersions[k], values.at(k), dir);
   AbsolutePaths(root, dir);
-  root.erase("montecarlo");  // a sample is one vehicle, not a campaign
-  root.erase("sweep");
+  // A sample is one vehicle, not a campaign; its [sweep] stays, so that
+  // `lvlin sweep` of the sample's case gives the sample's own sweep.
+  root.erase("montecarlo");
   std::ostringstream os;
   os << root << "\n";
   return os.str();

@@ -59,7 +59,7 @@ std::vector<DispersionSpec> ReadDispersions(const TomlTable& montecarlo, Samplin
 /// The case text with dispersion k applied with value values[k]; CSV tables
 /// a dispersion changes are written inline, and every remaining relative
 /// CSV path is made absolute against `case_dir`, so the text is a
-/// standalone case file. Throws InputError at the dispersion's entry for a
+/// standalone case file (without [montecarlo]; its [sweep] kept). Throws InputError at the dispersion's entry for a
 /// key that is absent (offset, scale), not a number or a column, or a column
 /// given `set`.
 std::string DispersedCaseText(const std::string& case_text, const std::string& case_name,

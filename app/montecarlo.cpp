@@ -17,6 +17,7 @@
 #include "app/parallel_for.h"
 #include "app/progress.h"
 #include "app/sample_flight.h"
+#include "app/sweep.h"
 #include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/output_dir.h"
@@ -61,6 +62,46 @@ std::string SampleFileName(std::int64_t i) {
 
 // ---- Sample records as JSON (every double as its exact text) ----------------
 
+Json VerdictJson(const LoopVerdict& v) {
+  return {{"loop", v.loop},
+          {"closed_loop_stable", v.closed_loop_stable},
+          {"phase_margin_deg", ExactNumber(v.phase_margin_deg)},
+          {"phase_margin_freq_hz", ExactNumber(v.phase_margin_freq_hz)},
+          {"delay_margin_s", ExactNumber(v.delay_margin_s)},
+          {"gain_margin_hf_db", ExactNumber(v.gain_margin_hf_db)},
+          {"gain_margin_hf_freq_hz", ExactNumber(v.gain_margin_hf_freq_hz)},
+          {"gain_margin_lf_db", ExactNumber(v.gain_margin_lf_db)},
+          {"gain_margin_lf_freq_hz", ExactNumber(v.gain_margin_lf_freq_hz)},
+          {"disk_alpha", ExactNumber(v.disk_alpha)},
+          {"disk_gain_margin_low_db", ExactNumber(v.disk_gain_margin_low_db)},
+          {"disk_gain_margin_high_db", ExactNumber(v.disk_gain_margin_high_db)},
+          {"disk_phase_margin_deg", ExactNumber(v.disk_phase_margin_deg)},
+          {"disk_freq_hz", ExactNumber(v.disk_freq_hz)},
+          {"violations", v.violations},
+          {"pass", v.pass}};
+}
+
+LoopVerdict VerdictFromJson(const Json& l) {
+  LoopVerdict v;
+  v.loop = l.at("loop").get<std::string>();
+  v.closed_loop_stable = l.at("closed_loop_stable").get<bool>();
+  v.phase_margin_deg = ParseExact(l.at("phase_margin_deg"));
+  v.phase_margin_freq_hz = ParseExact(l.at("phase_margin_freq_hz"));
+  v.delay_margin_s = ParseExact(l.at("delay_margin_s"));
+  v.gain_margin_hf_db = ParseExact(l.at("gain_margin_hf_db"));
+  v.gain_margin_hf_freq_hz = ParseExact(l.at("gain_margin_hf_freq_hz"));
+  v.gain_margin_lf_db = ParseExact(l.at("gain_margin_lf_db"));
+  v.gain_margin_lf_freq_hz = ParseExact(l.at("gain_margin_lf_freq_hz"));
+  v.disk_alpha = ParseExact(l.at("disk_alpha"));
+  v.disk_gain_margin_low_db = ParseExact(l.at("disk_gain_margin_low_db"));
+  v.disk_gain_margin_high_db = ParseExact(l.at("disk_gain_margin_high_db"));
+  v.disk_phase_margin_deg = ParseExact(l.at("disk_phase_margin_deg"));
+  v.disk_freq_hz = ParseExact(l.at("disk_freq_hz"));
+  v.violations = l.at("violations").get<int>();
+  v.pass = l.at("pass").get<bool>();
+  return v;
+}
+
 Json RecordJson(const SampleRecord& r) {
   Json j;
   j["sample"] = r.sample;
@@ -70,28 +111,21 @@ Json RecordJson(const SampleRecord& r) {
   for (double v : r.values) values.push_back(ExactNumber(v));
   j["values"] = values;
   Json loops = Json::array();
-  for (const LoopVerdict& v : r.verdicts)
-    loops.push_back({{"loop", v.loop},
-                     {"closed_loop_stable", v.closed_loop_stable},
-                     {"phase_margin_deg", ExactNumber(v.phase_margin_deg)},
-                     {"phase_margin_freq_hz", ExactNumber(v.phase_margin_freq_hz)},
-                     {"delay_margin_s", ExactNumber(v.delay_margin_s)},
-                     {"gain_margin_hf_db", ExactNumber(v.gain_margin_hf_db)},
-                     {"gain_margin_hf_freq_hz", ExactNumber(v.gain_margin_hf_freq_hz)},
-                     {"gain_margin_lf_db", ExactNumber(v.gain_margin_lf_db)},
-                     {"gain_margin_lf_freq_hz", ExactNumber(v.gain_margin_lf_freq_hz)},
-                     {"disk_alpha", ExactNumber(v.disk_alpha)},
-                     {"disk_gain_margin_low_db", ExactNumber(v.disk_gain_margin_low_db)},
-                     {"disk_gain_margin_high_db", ExactNumber(v.disk_gain_margin_high_db)},
-                     {"disk_phase_margin_deg", ExactNumber(v.disk_phase_margin_deg)},
-                     {"disk_freq_hz", ExactNumber(v.disk_freq_hz)},
-                     {"violations", v.violations},
-                     {"pass", v.pass}});
+  for (const LoopVerdict& v : r.verdicts) loops.push_back(VerdictJson(v));
   j["loops"] = loops;
   if (!r.flight_status.empty()) {
     Json peaks = Json::array();
     for (double v : r.flight_peaks) peaks.push_back(ExactNumber(v));
     j["flight"] = {{"status", r.flight_status}, {"message", r.flight_message}, {"peaks", peaks}, {"pass", r.flight_pass}};
+  }
+  if (!r.sweep_status.empty()) {
+    Json points = Json::array();
+    for (const SampleSweepPoint& p : r.sweep) {
+      Json pl = Json::array();
+      for (const LoopVerdict& v : p.verdicts) pl.push_back(VerdictJson(v));
+      points.push_back({{"flight_time_s", ExactNumber(p.flight_time_s)}, {"status", p.status}, {"loops", pl}});
+    }
+    j["sweep"] = {{"status", r.sweep_status}, {"message", r.sweep_message}, {"points", points}, {"pass", r.sweep_pass}};
   }
   j["pass"] = r.pass;
   return j;
@@ -103,32 +137,26 @@ SampleRecord RecordFromJson(const Json& j) {
   r.status = j.at("status").get<std::string>();
   r.message = j.at("message").get<std::string>();
   for (const Json& v : j.at("values")) r.values.push_back(ParseExact(v));
-  for (const Json& l : j.at("loops")) {
-    LoopVerdict v;
-    v.loop = l.at("loop").get<std::string>();
-    v.closed_loop_stable = l.at("closed_loop_stable").get<bool>();
-    v.phase_margin_deg = ParseExact(l.at("phase_margin_deg"));
-    v.phase_margin_freq_hz = ParseExact(l.at("phase_margin_freq_hz"));
-    v.delay_margin_s = ParseExact(l.at("delay_margin_s"));
-    v.gain_margin_hf_db = ParseExact(l.at("gain_margin_hf_db"));
-    v.gain_margin_hf_freq_hz = ParseExact(l.at("gain_margin_hf_freq_hz"));
-    v.gain_margin_lf_db = ParseExact(l.at("gain_margin_lf_db"));
-    v.gain_margin_lf_freq_hz = ParseExact(l.at("gain_margin_lf_freq_hz"));
-    v.disk_alpha = ParseExact(l.at("disk_alpha"));
-    v.disk_gain_margin_low_db = ParseExact(l.at("disk_gain_margin_low_db"));
-    v.disk_gain_margin_high_db = ParseExact(l.at("disk_gain_margin_high_db"));
-    v.disk_phase_margin_deg = ParseExact(l.at("disk_phase_margin_deg"));
-    v.disk_freq_hz = ParseExact(l.at("disk_freq_hz"));
-    v.violations = l.at("violations").get<int>();
-    v.pass = l.at("pass").get<bool>();
-    r.verdicts.push_back(std::move(v));
-  }
+  for (const Json& l : j.at("loops")) r.verdicts.push_back(VerdictFromJson(l));
   if (j.contains("flight")) {
     const Json& f = j.at("flight");
     r.flight_status = f.at("status").get<std::string>();
     r.flight_message = f.at("message").get<std::string>();
     for (const Json& v : f.at("peaks")) r.flight_peaks.push_back(ParseExact(v));
     r.flight_pass = f.at("pass").get<bool>();
+  }
+  if (j.contains("sweep")) {
+    const Json& w = j.at("sweep");
+    r.sweep_status = w.at("status").get<std::string>();
+    r.sweep_message = w.at("message").get<std::string>();
+    for (const Json& p : w.at("points")) {
+      SampleSweepPoint sp;
+      sp.flight_time_s = ParseExact(p.at("flight_time_s"));
+      sp.status = p.at("status").get<std::string>();
+      for (const Json& l : p.at("loops")) sp.verdicts.push_back(VerdictFromJson(l));
+      r.sweep.push_back(std::move(sp));
+    }
+    r.sweep_pass = w.at("pass").get<bool>();
   }
   r.pass = j.at("pass").get<bool>();
   return r;
@@ -300,6 +328,56 @@ Json SummaryJson(const CampaignIdentity& id, const CampaignTable& t, const std::
                          "order statistics (numpy's default), over the samples with a crossing"}};
 }
 
+// Per loop, the smallest of each binding margin over every flight time and
+// sample, with where it is (summary.json "envelope", a table in summary.md).
+Json EnvelopeSummary(const CampaignIdentity& id, const CampaignTable& envelope, std::string& md) {
+  Json out = Json::object();
+  const std::size_t sample_times = id.sweep_times_s.size() * static_cast<std::size_t>(id.samples);
+  md += "## Margin envelope over flight time\n\nEach sample swept over " + std::to_string(id.sweep_times_s.size()) +
+        " flight times on its own flight (envelope.csv: minimum, median and maximum at each time). The smallest "
+        "margin over every time and sample, where it is, and the sample-times whose verdict fails (of " +
+        std::to_string(sample_times) + "):\n\n"
+        "| loop | phase margin (deg) | gain margin, increase (dB) | gain margin, reduction (dB) | disk phase margin "
+        "(deg) | failing |\n|---|---|---|---|---|---|\n";
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(envelope.columns.begin(), envelope.columns.end(), name) -
+                                    envelope.columns.begin());
+  };
+  const std::size_t c_time = column("flight_time_s"), c_loop = column("loop"), c_fail = column("failures");
+  for (const std::string& loop : id.loops) {
+    Json l = Json::object();
+    double failing = 0.0;
+    for (const auto& row : envelope.rows)
+      if (std::get<std::string>(row[c_loop]) == loop) failing += std::get<double>(row[c_fail]);
+    l["failing_sample_times"] = failing;
+    md += "| " + loop + " |";
+    for (const char* metric : {"phase_margin_deg", "gain_margin_hf_db", "gain_margin_lf_db", "disk_phase_margin_deg"}) {
+      const std::size_t c_min = column(std::string(metric) + ".min"), c_sample = column(std::string(metric) + ".min_sample");
+      double best = std::numeric_limits<double>::infinity(), t = 0.0, sample = -1.0;
+      for (const auto& row : envelope.rows) {
+        if (std::get<std::string>(row[c_loop]) != loop) continue;
+        const double* v = std::get_if<double>(&row[c_min]);
+        if (v && *v < best) {
+          best = *v;
+          t = std::get<double>(row[c_time]);
+          sample = std::get<double>(row[c_sample]);
+        }
+      }
+      if (!std::isfinite(best)) {
+        l[metric] = nullptr;
+        md += " no crossing |";
+        continue;
+      }
+      l[metric] = {{"min", ExactNumber(best)}, {"flight_time_s", ExactNumber(t)}, {"sample", sample}};
+      md += " " + FormatNumber(best, 4) + " at " + FormatNumber(t) + " s (sample " + FormatNumber(sample) + ") |";
+    }
+    md += " " + FormatNumber(failing) + " |\n";
+    out[loop] = l;
+  }
+  md += "\n";
+  return out;
+}
+
 std::vector<std::string> WriteCampaignTables(const fs::path& dir, const CampaignIdentity& id,
                                              const std::vector<SampleRecord>& records, bool plots) {
   const CampaignTable t = SamplesTable(id, records);
@@ -308,12 +386,22 @@ std::vector<std::string> WriteCampaignTables(const fs::path& dir, const Campaign
                    std::to_string(id.seed) + ", " + id.sampling + " sampling; dispersions:\n\n";
   for (const std::string& d : id.dispersions) md += "- " + d + "\n";
   md += "\n";
-  const Json summary = SummaryJson(id, t, records, md);
+  Json summary = SummaryJson(id, t, records, md);
+  std::optional<CampaignTable> envelope;
+  if (!id.sweep_times_s.empty()) {
+    envelope = EnvelopeTable(id, records);
+    envelope->Write(dir, "envelope");
+    summary["envelope"] = EnvelopeSummary(id, *envelope, md);
+  }
   WriteFileAtomically(dir / "summary.json", summary.dump(1) + "\n");
   WriteFileAtomically(dir / "summary.md", md);
   std::vector<std::string> warnings;
   if (!plots) return warnings;
   PlotResult pr;
+  if (envelope)
+    pr.Append(PlotEnvelope(*envelope, id.loops,
+                           {id.criterion_phase_margin_deg, id.criterion_gain_margin_hf_db, id.criterion_gain_margin_lf_db},
+                           id.case_name, dir));
   const std::vector<std::string> vc = ValueColumns(id);
   if (vc.size() >= 2)
     pr.Append(PlotSampleScatter(t, vc[0], vc[1], id.case_name + ": dispersed samples, failures starred",
@@ -364,6 +452,14 @@ std::string CampaignIdentity::Json() const {
     j["flight"] = flight;
     j["peaks"] = peaks;
   }
+  if (!sweep_times_s.empty()) {
+    lvlin::Json times = lvlin::Json::array();
+    for (double t : sweep_times_s) times.push_back(ExactNumber(t));
+    j["sweep_times_s"] = times;
+    j["envelope_criteria"] = {{"phase_margin_deg", ExactNumber(criterion_phase_margin_deg)},
+                              {"gain_margin_hf_db", ExactNumber(criterion_gain_margin_hf_db)},
+                              {"gain_margin_lf_db", ExactNumber(criterion_gain_margin_lf_db)}};
+  }
   return j.dump(1) + "\n";
 }
 
@@ -380,6 +476,14 @@ CampaignIdentity CampaignIdentity::FromJson(const std::string& text, const std::
     id.loops = j.at("loops").get<std::vector<std::string>>();
     id.flight = j.value("flight", std::string());
     id.peaks = j.value("peaks", std::vector<std::string>());
+    if (j.contains("sweep_times_s"))
+      for (const lvlin::Json& t : j.at("sweep_times_s")) id.sweep_times_s.push_back(ParseExact(t));
+    if (j.contains("envelope_criteria")) {
+      const lvlin::Json& c = j.at("envelope_criteria");
+      id.criterion_phase_margin_deg = ParseExact(c.at("phase_margin_deg"));
+      id.criterion_gain_margin_hf_db = ParseExact(c.at("gain_margin_hf_db"));
+      id.criterion_gain_margin_lf_db = ParseExact(c.at("gain_margin_lf_db"));
+    }
     return id;
   } catch (const std::exception& e) {
     throw InputError({file, std::nullopt, {}}, std::string("is not a campaign description: ") + e.what());
@@ -402,6 +506,12 @@ CampaignIdentity IdentityOf(const CaseFile& c, const MonteCarloRequest& r) {
   if (r.flight) {
     id.flight = DescribeFlight(*r.flight);
     id.peaks = r.flight_peaks;
+  }
+  if (r.sweep) {
+    id.sweep_times_s = r.sweep_times_s;
+    id.criterion_phase_margin_deg = c.criteria.rigid_phase_margin_deg;
+    id.criterion_gain_margin_hf_db = c.criteria.rigid_gain_margin_db;
+    id.criterion_gain_margin_lf_db = c.criteria.aero_gain_margin_db;
   }
   return id;
 }
@@ -499,6 +609,26 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
     }
     rec.pass = rec.pass && rec.flight_pass;
   }
+  // The sweep, on the sample's own flight through the sweep times.
+  if (r.sweep && sc) {
+    try {
+      SweepOptions so;
+      so.run = run;
+      so.run.criteria = c.criteria;
+      so.jobs = 1;
+      so.plots = false;
+      const SweepResult sweep = RunSweep(*sc, so);
+      rec.sweep_status = "ok";
+      for (const SweepPoint& p : sweep.points) rec.sweep.push_back({p.flight_time_s, p.status, p.verdicts});
+      rec.sweep_pass = sweep.all_pass;
+    } catch (const std::exception& e) {
+      rec.sweep_status = "failed";
+      rec.sweep_message = e.what();
+      rec.sweep.clear();
+      rec.sweep_pass = false;
+    }
+    rec.pass = rec.pass && rec.sweep_pass;
+  }
   return rec;
 }
 
@@ -514,6 +644,12 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
     for (const std::string& p : id.peaks) t.columns.push_back("flight.peak." + p);
     t.columns.push_back("flight.verdict");
     t.columns.push_back("flight.message");
+  }
+  if (!id.sweep_times_s.empty()) {
+    t.columns.push_back("sweep.status");
+    t.columns.push_back("sweep.failed_times");
+    t.columns.push_back("sweep.verdict");
+    t.columns.push_back("sweep.message");
   }
   t.columns.push_back("verdict");
   // Cells built in place (g++ 12 sees a variant temporary as maybe uninitialised).
@@ -550,8 +686,92 @@ CampaignTable SamplesTable(const CampaignIdentity& id, const std::vector<SampleR
       text(r.flight_status.empty() ? "" : r.flight_pass ? "pass" : "fail");
       text(r.flight_message);
     }
+    if (!id.sweep_times_s.empty()) {
+      text(r.sweep_status);
+      if (r.sweep_status == "ok") {
+        std::size_t failed = 0;
+        for (const SampleSweepPoint& p : r.sweep) failed += p.status == "ok" && AllPass(p.verdicts) ? 0 : 1;
+        num(static_cast<double>(failed));
+      } else {
+        row.emplace_back(std::in_place_type<std::monostate>);
+      }
+      text(r.sweep_status.empty() ? "" : r.sweep_pass ? "pass" : "fail");
+      text(r.sweep_message);
+    }
     text(r.pass ? "pass" : "fail");
     t.AddRow(std::move(row));
+  }
+  return t;
+}
+
+namespace {
+
+// The margins of the envelope, as LoopVerdict holds them.
+struct EnvelopeMetric {
+  const char* name;
+  double LoopVerdict::*value;
+};
+const EnvelopeMetric kEnvelopeMetrics[] = {
+    {"phase_margin_deg", &LoopVerdict::phase_margin_deg},
+    {"delay_margin_s", &LoopVerdict::delay_margin_s},
+    {"gain_margin_hf_db", &LoopVerdict::gain_margin_hf_db},
+    {"gain_margin_lf_db", &LoopVerdict::gain_margin_lf_db},
+    {"disk_gain_margin_high_db", &LoopVerdict::disk_gain_margin_high_db},
+    {"disk_phase_margin_deg", &LoopVerdict::disk_phase_margin_deg},
+};
+
+}  // namespace
+
+CampaignTable EnvelopeTable(const CampaignIdentity& id, const std::vector<SampleRecord>& records) {
+  CampaignTable t;
+  t.columns = {"flight_time_s", "loop", "samples", "failures"};
+  for (const EnvelopeMetric& m : kEnvelopeMetrics)
+    for (const char* q : {".min", ".min_sample", ".median", ".max"}) t.columns.push_back(std::string(m.name) + q);
+  const std::size_t n_times = id.sweep_times_s.size();
+  for (std::size_t k = 0; k < n_times; ++k) {
+    for (const std::string& loop : id.loops) {
+      std::vector<std::pair<const LoopVerdict*, std::int64_t>> found;
+      std::int64_t failures = 0;
+      for (const SampleRecord& r : records) {
+        const LoopVerdict* v = nullptr;
+        if (r.sweep_status == "ok" && r.sweep.size() == n_times && r.sweep[k].status == "ok")
+          for (const LoopVerdict& x : r.sweep[k].verdicts)
+            if (x.loop == loop) v = &x;
+        if (v) found.emplace_back(v, r.sample);
+        if (!v || !v->pass) ++failures;
+      }
+      std::vector<TableCell> row;
+      auto num = [&row](double x) { row.emplace_back(std::in_place_type<double>, x); };
+      num(id.sweep_times_s[k]);
+      row.emplace_back(std::in_place_type<std::string>, loop);
+      num(static_cast<double>(found.size()));
+      num(static_cast<double>(failures));
+      for (const EnvelopeMetric& m : kEnvelopeMetrics) {
+        std::vector<double> values;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        std::int64_t lo_sample = -1;
+        for (const auto& [v, sample] : found) {
+          const double x = v->*m.value;
+          if (!std::isfinite(x)) continue;  // no crossing
+          values.push_back(x);
+          if (x < lo) {
+            lo = x;
+            lo_sample = sample;
+          }
+          hi = std::max(hi, x);
+        }
+        if (values.empty()) {
+          for (int q = 0; q < 4; ++q) row.emplace_back(std::in_place_type<std::monostate>);
+          continue;
+        }
+        const double half[] = {50.0};
+        num(lo);
+        num(static_cast<double>(lo_sample));
+        num(Percentiles(values, half).front());
+        num(hi);
+      }
+      t.AddRow(std::move(row));
+    }
   }
   return t;
 }

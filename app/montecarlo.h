@@ -18,10 +18,13 @@
 //      (samples/<i>.json, atomically).
 //   3. Tables (when every sample of the campaign is present): samples.csv/json
 //      (one row per sample: dispersed values, every loop's verdict numbers,
-//      status), summary.json/md (mean, standard deviation, percentiles, min
-//      and max with their sample, failure probability with its 95 %
-//      Clopper-Pearson interval), plots. The tables are a function of the
-//      sample records alone: a merge of shards gives the same bytes.
+//      status); with `sweep = true`, envelope.csv/json (every margin's
+//      minimum, median and maximum across the samples at each flight time
+//      of the sweep, each sample swept on its own flight); summary.json/md
+//      (mean, standard deviation, percentiles, min and max with their
+//      sample, failure probability with its 95 % Clopper-Pearson interval),
+//      plots. The tables are a function of the sample records alone: a
+//      merge of shards gives the same bytes.
 //
 // Shards (--shard K/N) compute samples i with i mod N = K - 1 into their own
 // folders; MergeCampaigns joins them.
@@ -61,6 +64,13 @@ struct MonteCarloOptions {
   std::optional<std::int64_t> only_sample;    ///< --sample I: this sample only, plus its case file
 };
 
+/// One flight time of a sample's sweep ([montecarlo] sweep = true).
+struct SampleSweepPoint {
+  double flight_time_s = 0.0;
+  std::string status = "ok";  ///< "ok" or the point's failure (its trim, ...)
+  std::vector<LoopVerdict> verdicts;
+};
+
 struct SampleRecord {
   std::int64_t sample = 0;
   std::vector<double> values;       ///< one per dispersion, in the key's unit
@@ -73,7 +83,13 @@ struct SampleRecord {
   std::string flight_status, flight_message;
   std::vector<double> flight_peaks;
   bool flight_pass = false;
-  bool pass = false;                ///< ok, every verdict a pass, and the flight (if any) a pass
+  /// The sample's sweep (sweep_status empty without one): "ok" or "failed"
+  /// (its flight through the times failed: sweep_message), a point per
+  /// flight time, every point ok and passing.
+  std::string sweep_status, sweep_message;
+  std::vector<SampleSweepPoint> sweep;
+  bool sweep_pass = false;
+  bool pass = false;                ///< ok, every verdict a pass, the flight and the sweep (if any) a pass
 };
 
 /// What fixes a campaign's results (campaign.json).
@@ -87,6 +103,9 @@ struct CampaignIdentity {
   std::vector<std::string> loops;        ///< the loops every sample reports
   std::string flight;                    ///< the flight request (DescribeFlight), empty without one
   std::vector<std::string> peaks;        ///< the flight's peak columns
+  std::vector<double> sweep_times_s;     ///< each sample's sweep, empty without one
+  /// With a sweep: the criteria the envelope plots draw (deg, dB, dB).
+  double criterion_phase_margin_deg = 0.0, criterion_gain_margin_hf_db = 0.0, criterion_gain_margin_lf_db = 0.0;
   std::string Json() const;
   static CampaignIdentity FromJson(const std::string& text, const std::string& file);
   bool operator==(const CampaignIdentity&) const = default;
@@ -97,6 +116,12 @@ CampaignIdentity IdentityOf(const CaseFile& case_file, const MonteCarloRequest& 
 /// The campaign request of the case with the options' overrides; InputError
 /// when the case has no [montecarlo] section.
 MonteCarloRequest EffectiveRequest(const CaseFile& case_file, const MonteCarloOptions& options);
+
+/// The margin envelope of a campaign with sweeps: a row per flight time and
+/// loop with the samples analysed there, the failures, and the minimum (with
+/// its sample), median and maximum of every margin over the samples with a
+/// crossing (envelope.csv/json).
+CampaignTable EnvelopeTable(const CampaignIdentity& id, const std::vector<SampleRecord>& records);
 
 /// Sample i alone (no files): its values, its dispersed case and its verdicts.
 SampleRecord RunSample(const CaseFile& case_file, const MonteCarloRequest& request, std::int64_t sample,

@@ -510,6 +510,95 @@ count = 4
   EXPECT_NE(summary.find("\"incomplete_samples\": 2"), std::string::npos) << summary;
 }
 
+// Each sample swept over the sweep's times on its own flight: the points are
+// the sweeps of the samples' own cases, and the envelope holds their
+// smallest, median and largest margins at each time.
+TEST(MonteCarlo, SweptSamplesGiveTheMarginEnvelope) {
+  const fs::path c = LiftoffCase(kSweep + Replace(kMonteCarlo, "seed = 7", "seed = 7\nsweep = true"));
+  const fs::path root = c.parent_path();
+  testing::RunResult r = RunLvlin("montecarlo liftoff.toml --out mc --jobs 2", root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const CaseFile cf = LoadCaseFile(c);
+  ASSERT_TRUE(cf.montecarlo && cf.montecarlo->sweep);
+  std::vector<SampleRecord> records;
+  for (std::int64_t i = 0; i < 6; ++i) records.push_back(RunSample(cf, *cf.montecarlo, i, {}));
+  // Sample 4's points are `lvlin sweep` of its standalone case.
+  ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out one --sample 4 --no-plots", root).status, 0);
+  const CaseFile s4 = LoadCaseFile(root / "one" / "sample_4.toml");
+  SweepOptions so;
+  so.run.criteria = s4.criteria;
+  so.plots = false;
+  const SweepResult sweep = RunSweep(s4, so);
+  ASSERT_EQ(records[4].sweep_status, "ok") << records[4].sweep_message;
+  ASSERT_EQ(records[4].sweep.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    ASSERT_EQ(records[4].sweep[k].verdicts.size(), 4u);
+    EXPECT_EQ(records[4].sweep[k].flight_time_s, sweep.points[k].flight_time_s);
+    for (std::size_t l = 0; l < 4; ++l) {
+      EXPECT_EQ(records[4].sweep[k].verdicts[l].phase_margin_deg, sweep.points[k].verdicts[l].phase_margin_deg);
+      EXPECT_EQ(records[4].sweep[k].verdicts[l].gain_margin_lf_db, sweep.points[k].verdicts[l].gain_margin_lf_db);
+    }
+  }
+  // The t = 0 point is the sample's own single-point run.
+  for (std::size_t l = 0; l < 4; ++l)
+    EXPECT_EQ(records[4].sweep[0].verdicts[l].phase_margin_deg, records[4].verdicts[l].phase_margin_deg);
+  // The envelope: a row per time and loop; its minimum, median and maximum
+  // phase margin are those of the six samples' points.
+  const std::string csv = ReadText(root / "mc" / "envelope.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
+  EXPECT_EQ(csv.substr(0, csv.find(',', csv.find(',', csv.find(',', csv.find(',') + 1) + 1) + 1)),
+            "flight_time_s,loop,samples,failures");
+  CampaignTable envelope = EnvelopeTable(IdentityOf(cf, *cf.montecarlo), records);
+  EXPECT_EQ(envelope.Csv(), csv);
+  const std::vector<double> pm_min = envelope.Numbers("phase_margin_deg.min"),
+                            pm_med = envelope.Numbers("phase_margin_deg.median"),
+                            pm_max = envelope.Numbers("phase_margin_deg.max"),
+                            pm_at = envelope.Numbers("phase_margin_deg.min_sample"),
+                            n = envelope.Numbers("samples");
+  for (std::size_t k = 0; k < 3; ++k)
+    for (std::size_t l = 0; l < 4; ++l) {
+      std::vector<double> pm;
+      for (const SampleRecord& rec : records) pm.push_back(rec.sweep[k].verdicts[l].phase_margin_deg);
+      const std::size_t row = 4 * k + l;
+      const auto lo = std::min_element(pm.begin(), pm.end());
+      EXPECT_EQ(n[row], 6.0);
+      EXPECT_EQ(pm_min[row], *lo);
+      EXPECT_EQ(pm_at[row], static_cast<double>(lo - pm.begin()));
+      EXPECT_EQ(pm_max[row], *std::max_element(pm.begin(), pm.end()));
+      std::sort(pm.begin(), pm.end());
+      EXPECT_DOUBLE_EQ(pm_med[row], 0.5 * (pm[2] + pm[3]));
+      EXPECT_LT(pm_min[row], pm_max[row]);  // the dispersions move the margins
+    }
+  // The samples table says how many times each sample fails; the plots exist.
+  const std::string samples = ReadText(root / "mc" / "samples.csv");
+  EXPECT_NE(samples.find(",sweep.status,sweep.failed_times,sweep.verdict,sweep.message,verdict\n"), std::string::npos);
+  for (const char* loop : {"gnc.pitch", "gnc.yaw", "actuator.piston1", "actuator.piston2"})
+    EXPECT_TRUE(fs::exists(root / "mc" / (std::string("envelope_") + loop + ".png"))) << loop;
+  const std::string summary = ReadText(root / "mc" / "summary.md");
+  EXPECT_NE(summary.find("## Margin envelope over flight time"), std::string::npos);
+  // Without a [sweep] section, or with linear = false: bad input at the key.
+  {
+    const fs::path bad = LiftoffCase(Replace(kMonteCarlo, "seed = 7", "seed = 7\nsweep = true"), "nosweep");
+    r = RunLvlin("montecarlo liftoff.toml --out mc", bad.parent_path());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find(": montecarlo.sweep: true sweeps every sample over the [sweep] flight times, and the case "
+                         "has no [sweep] section"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(bad.parent_path() / "mc"));
+  }
+  {
+    const fs::path bad = LiftoffCase(kSweep + Replace(kMonteCarlo, "seed = 7", "seed = 7\nsweep = true\nlinear = false") +
+                                         kFlight,
+                                     "nolinear");
+    r = RunLvlin("montecarlo liftoff.toml --out mc", bad.parent_path());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find(": montecarlo.sweep: true needs the linear analysis, which linear = false turns off"),
+              std::string::npos)
+        << r.err;
+  }
+}
+
 TEST(MonteCarlo, BadInputExitsTwoAndWritesNothing) {
   struct Bad {
     std::string from, to, message;

@@ -7,7 +7,8 @@
 # nonlinear one is the shipped case as it is.
 # 1. Linear Monte Carlo (SAMPLES, default 100, no plots): --jobs 1 against
 #    --jobs 2, and lvlin-mpi on 2 ranks against --jobs 2;
-# 2. the full 1000-sample linear campaign with --jobs 2 (target: under 3 minutes);
+# 2. the full 1000-sample linear campaign with --jobs 2 (target: under 3
+#    minutes), and lvlin-mpi on 2 ranks against it;
 # 3. the 1000-sample nonlinear campaign with --jobs 2 (target: under 10
 #    minutes): each sample flies 0-35 s through the gust, peaks over 15-35 s
 #    (the shipped case with linear = false: the flights alone); and the
@@ -38,6 +39,13 @@ if [ -x "$build/lvlin-mpi" ]; then
 fi
 tf=$(timed "$lv" montecarlo "$linear" --out "$work/full" --jobs 2 --no-plots)
 printf 'linear montecarlo 1000 samples, --jobs 2: %.1f s (%.3f s per sample)\n' "$tf" "$(echo "$tf / 1000" | bc -l)"
+if [ -x "$build/lvlin-mpi" ]; then
+  tm=$(timed mpirun --allow-run-as-root --oversubscribe -n 2 "$build/lvlin-mpi" montecarlo "$linear" \
+       --out "$work/mpi_full" --no-plots)
+  cmp -s "$work/full/samples.csv" "$work/mpi_full/samples.csv" && same=yes || same=NO
+  printf 'lvlin-mpi on 2 ranks, 1000 samples: %.1f s, %.3f of --jobs 2 (tables identical: %s)\n' "$tm" \
+    "$(echo "$tm / $tf" | bc -l)" "$same"
+fi
 mkdir "$work/nonlinear"
 cp cases/liftoff_* cases/vega_slices.csv "$work/nonlinear/"
 sed 's/^\[montecarlo\]$/[montecarlo]\nlinear = false/' cases/liftoff.toml >"$work/nonlinear/liftoff.toml"
