@@ -38,7 +38,7 @@ void BindCsi(const CsiReport& csi, LoopVerdict& v) {
     else Bind(r.value, r.freq_hz, v.gain_margin_lf_db, v.gain_margin_lf_freq_hz);
   }
   for (const CsiModeResult& m : csi.modes)
-    v.modes.push_back({m.name, m.mode_freq_hz, m.peak_freq_hz, m.peak_gain_db, m.phase_distance_deg,
+    v.modes.push_back({m.name, m.mode_freq_hz, m.peak_freq_hz, m.peak_gain_db, m.peak_phase_deg, m.phase_distance_deg,
                        std::string(CsiClassName(m.classification)), m.pass});
   v.violations = static_cast<int>(csi.violations.size());
   v.pass = csi.pass;

@@ -37,6 +37,7 @@ struct ModeVerdict {
   double freq_hz = 0.0;         ///< the loop model's eigenvalue
   double peak_freq_hz = 0.0;
   double peak_gain_db = 0.0;    ///< max |L| in the mode's window
+  double peak_phase_deg = 0.0;  ///< arg L there, in (-180, 180]: the peak's place on the Nichols chart
   double phase_distance_deg = std::numeric_limits<double>::infinity();
   std::string classification;   ///< gain-stabilised | phase-stabilised | violation
   bool pass = false;

@@ -134,12 +134,12 @@ CampaignTable SweepTable(const SweepResult& sweep) {
 
 CampaignTable SweepModesTable(const SweepResult& sweep) {
   CampaignTable t;
-  t.columns = {"flight_time_s", "loop", "mode", "freq_hz", "peak_freq_hz", "peak_gain_db", "phase_distance_deg",
-               "classification", "verdict"};
+  t.columns = {"flight_time_s", "loop", "mode", "freq_hz", "peak_freq_hz", "peak_gain_db", "peak_phase_deg",
+               "phase_distance_deg", "classification", "verdict"};
   for (const SweepPoint& p : sweep.points)
     for (const LoopVerdict& v : p.verdicts)
       for (const ModeVerdict& m : v.modes)
-        t.AddRow({p.flight_time_s, v.loop, m.mode, m.freq_hz, m.peak_freq_hz, m.peak_gain_db, m.phase_distance_deg,
+        t.AddRow({p.flight_time_s, v.loop, m.mode, m.freq_hz, m.peak_freq_hz, m.peak_gain_db, m.peak_phase_deg, m.phase_distance_deg,
                   m.classification, std::string(m.pass ? "pass" : "fail")});
   return t;
 }
