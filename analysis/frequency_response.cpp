@@ -17,6 +17,7 @@
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/balance.h"
 #include "lib/parallel_for.h"
 
 namespace lvlin {
@@ -24,50 +25,6 @@ namespace lvlin {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-
-
-}  // namespace
-
-// Parlett & Reinsch 1969; LAPACK dgebal, job 'S'.
-Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  constexpr double kRadix = 2.0;
-  constexpr double kRadix2 = kRadix * kRadix;
-  // Keep the scaling far from overflow: |log2 d| <= 400.
-  const double d_max = std::ldexp(1.0, 400), d_min = std::ldexp(1.0, -400);
-  bool converged = false;
-  for (int sweep = 0; !converged && sweep < 100; ++sweep) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double c = a.col(i).cwiseAbs().sum() - std::abs(a(i, i));
-      double r = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
-      if (c == 0.0 || r == 0.0) continue;
-      const double s = c + r;
-      double f = 1.0;
-      double g = r / kRadix;
-      while (c < g && d(i) * f < d_max) {
-        f *= kRadix;
-        c *= kRadix2;
-      }
-      g = r * kRadix;
-      while (c >= g && d(i) * f > d_min) {
-        f /= kRadix;
-        c /= kRadix2;
-      }
-      if ((c + r) / f < 0.95 * s) {
-        converged = false;
-        d(i) *= f;
-        a.row(i) /= f;
-        a.col(i) *= f;
-      }
-    }
-  }
-  return d;
-}
-
-namespace {
 
 // Gaussian elimination with partial pivoting for the upper Hessenberg matrix
 // M = s I - H, by column operations from the last column to the first so that

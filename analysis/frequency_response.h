@@ -117,12 +117,6 @@ std::vector<double> LogGridHz(const FrequencyGridSpec& spec);
 /// frequency for bordered block-diagonal A), the Schur complement of a
 /// bordered block-diagonal A (O(n m^2) per frequency for a border of m
 /// states, memory O(nnz + n m)), or chosen automatically.
-/// Exact diagonal balancing: returns the scaling d (powers of two) and
-/// overwrites a with S^{-1} a S, S = diag(d), so that each state's
-/// off-diagonal row and column 1-norms are within a factor of two of each
-/// other (Parlett and Reinsch 1969; LAPACK dgebal, job 'S').
-Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a);
-
 enum class FrequencyResponseMethod { kAuto, kHessenberg, kSparse, kBordered };
 
 /// "auto", "dense" (Hessenberg), "sparse" or "bordered".

@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "analysis/eigen_decomposition.h"
+#include "lib/balance.h"
 #include "lib/errors.h"
 #include "lib/parallel_for.h"
 

@@ -48,6 +48,12 @@ class System {
   /// 1e-2 rad for an angle, 1 m/s for a speed), used to scale finite-
   /// difference steps and trim residuals. Size num_tangent().
   virtual Eigen::VectorXd tangent_scale(const Eigen::VectorXd& x) const = 0;
+  /// The size over which the dynamics vary along each tangent coordinate,
+  /// for the finite-difference steps alone (the trim keeps tangent_scale
+  /// for its residuals and variables). Default: tangent_scale. A system
+  /// whose coordinates enter its outputs with very different gains (a
+  /// companion-form controller) gives each its own.
+  virtual Eigen::VectorXd step_scale(const Eigen::VectorXd& x) const { return tangent_scale(x); }
 
   /// x (+) dx. Default: x + dx (requires num_states() == num_tangent()).
   virtual Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {

@@ -171,10 +171,15 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
     }
   }
 
+  const Eigen::VectorXd step_scale = system_.step_scale(x0_);
+  if (step_scale.size() != nt) throw std::logic_error("System::step_scale has the wrong size");
   tangent_steps_.resize(nt);
   for (int i = 0; i < nt; ++i) {
-    const double size = vector_state_[i] >= 0 ? std::max(scale_[i], std::abs(x0_[vector_state_[i]]))
-                                              : scale_[i];
+    if (!(step_scale[i] > 0.0) || !std::isfinite(step_scale[i]))
+      throw std::logic_error("System::step_scale must be positive and finite (coordinate " +
+                             system_.tangent_specs().at(i).name + ")");
+    const double size = vector_state_[i] >= 0 ? std::max(step_scale[i], std::abs(x0_[vector_state_[i]]))
+                                              : step_scale[i];
     tangent_steps_[i] = options_.relative_step * size;
   }
   input_scale_.resize(num_inputs());

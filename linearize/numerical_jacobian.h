@@ -39,7 +39,9 @@
 // Central differences: the error of (f(x+h)-f(x-h))/(2h) is h^2 |f'''|/6
 // (truncation) + eps |f| / h (round-off), smallest at h ~ (3 eps)^(1/3) times
 // the scale over which f varies (Numerical Recipes 5.7). lvlin takes
-//     h_i = relative_step * max(tangent_scale_i, |x0_j|)      (tangent coordinate)
+//     h_i = relative_step * max(step_scale_i, |x0_j|)         (tangent coordinate;
+//                                                               System::step_scale,
+//                                                               tangent_scale by default)
 //     h_k = relative_step * max(signal_scale(k), |u0_k|)       (input signal)
 // with |x0_j| only for vector coordinates, and divides by the step actually
 // taken (the difference of the perturbed states as stored), so the rounding

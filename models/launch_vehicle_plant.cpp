@@ -168,6 +168,7 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
   for (int c = 0; c < 3; ++c) {
     controllers_[c] = Realize(*tfs[c], {vehicle_.source_file, std::nullopt, keys[c]});
     controller_offset_[c] = num_controller_;
+    controller_scale_[c] = BalancingScale(controllers_[c]);
     num_controller_ += controllers_[c].order();
   }
   SetUpModes();
@@ -599,6 +600,16 @@ Eigen::VectorXd LaunchVehiclePlant::tangent_scale(const Eigen::VectorXd& x) cons
   s.segment(kTvcDx(), num_integrals_).setConstant(1e-4);  // m s
   // Positions and velocities far from zero: relative size.
   for (int i = 0; i < 6; ++i) s(i) = std::max(s(i), 1e-6 * std::abs(x(i)));
+  return s;
+}
+
+Eigen::VectorXd LaunchVehiclePlant::step_scale(const Eigen::VectorXd& x) const {
+  // A controller state's step in the balanced coordinates of its channel
+  // (models/transfer_function.h BalancingScale): the same 1e-3 there, so
+  // that no step moves the command by more than a well-scaled state's does.
+  Eigen::VectorXd s = tangent_scale(x);
+  for (int c = 0; c < 3; ++c)
+    s.segment(CtrlDx() + controller_offset_[c], controllers_[c].order()) *= controller_scale_[c];
   return s;
 }
 

@@ -166,6 +166,8 @@ class LaunchVehiclePlant : public System {
   /// q_IB: body.q.w, body.q.x, body.q.y, body.q.z (unit "1").
   std::vector<SignalSpec> state_specs() const override;
   Eigen::VectorXd tangent_scale(const Eigen::VectorXd& x) const override;
+  /// tangent_scale, with each controller state's step in its channel's balanced coordinates.
+  Eigen::VectorXd step_scale(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
   Eigen::VectorXd Local(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1) const override;
   const SignalRegistry& signals() const override { return registry_; }
@@ -281,6 +283,8 @@ class LaunchVehiclePlant : public System {
   int num_controller_ = 0, num_states_ = 0, num_tangent_ = 0;
   std::array<SisoStateSpace, 3> controllers_;
   std::array<int, 3> controller_offset_{};
+  /// Each controller's balancing scale (its states' Jacobian step sizes).
+  std::array<Eigen::VectorXd, 3> controller_scale_;
   Eigen::MatrixXd mixing_;
   Eigen::Matrix3d R_IL_;
   std::vector<double> motor_mass_;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "lib/balance.h"
 #include "lib/format_number.h"
 
 namespace lvlin {
@@ -66,6 +67,30 @@ SisoStateSpace Realize(const TransferFunction& tf, const InputLocation& where) {
   }
   ss.B(N - 1) = 1.0;
   return ss;
+}
+
+Eigen::VectorXd BalancingScale(const SisoStateSpace& ss) {
+  const Eigen::Index n = ss.order();
+  if (n == 0) return Eigen::VectorXd();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  m.topLeftCorner(n, n) = ss.A;
+  m.topRightCorner(n, 1) = ss.B;
+  m.bottomLeftCorner(1, n) = ss.C;
+  const Eigen::VectorXd d = BalanceInPlace(m);
+  // Relative to the input and output's scale (a power of two over a power
+  // of two: exact).
+  return d.head(n) / d(n);
+}
+
+SisoStateSpace Balanced(const SisoStateSpace& ss) {
+  if (ss.order() == 0) return ss;
+  const Eigen::VectorXd s = BalancingScale(ss);
+  SisoStateSpace out;
+  out.A = s.cwiseInverse().asDiagonal() * ss.A * s.asDiagonal();
+  out.B = s.cwiseInverse().asDiagonal() * ss.B;
+  out.C = ss.C * s.asDiagonal();
+  out.D = ss.D;
+  return out;
 }
 
 std::complex<double> Evaluate(const TransferFunction& tf, std::complex<double> s) {

@@ -38,6 +38,21 @@ struct SisoStateSpace {
   int order() const { return static_cast<int>(A.rows()); }
 };
 
+/// The diagonal similarity x = S z (powers of two) that balances the
+/// realisation: lib/balance.h on [A B; C 0], the input and output unscaled.
+/// In z the entries are of the size of the poles, where a high-order
+/// companion form's span ten decades (a PD with two second-order filters:
+/// a_n ~ 1e9, C ~ 1e8). The plant scales its controller states' Jacobian
+/// steps by S, so that a step moves the command by as little as any other
+/// state's step does; with one step for every controller state, a
+/// companion form's step moved the command by radians, into the actuator's
+/// limits, and the linear model of a channel closed inside the plant came
+/// out wrong.
+Eigen::VectorXd BalancingScale(const SisoStateSpace& ss);
+
+/// The balanced realisation itself: S^{-1} A S, S^{-1} B, C S, D.
+SisoStateSpace Balanced(const SisoStateSpace& ss);
+
 /// Controllable canonical realisation (see above). Leading zeros of the
 /// numerator are dropped. Throws InputError at `where` when the denominator
 /// is empty or its leading coefficient is 0, when the numerator's degree

@@ -15,6 +15,8 @@
 
 #include "app/case_file.h"
 #include "app/run_case.h"
+#include "analysis/eigen_decomposition.h"
+#include "analysis/margins.h"
 #include "analysis/sensitivity.h"
 #include "tests/utilities/run_lvlin.h"
 #include "lib/errors.h"
@@ -88,6 +90,46 @@ TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
   const VehicleCase b = LoadCaseText(closed, "closed.toml", dir, "closed").vehicle;
   EXPECT_EQ(MainRequest(a).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
   EXPECT_TRUE(MainRequest(b).openings.empty());
+}
+
+// A GNC channel of high order closed inside the plant is the channel closed
+// by the analysis at its opening. The pitch channel here is the PD, the
+// case's second-order low-pass and a notch at 15 Hz: a fifth-order
+// controller whose companion form reaches a_n = 1.1e9. The pitch loop's
+// model closed at gnc.pitch_cmd and the actuator loop's model (both GNC
+// channels closed inside the plant) closed at its piston are the same
+// vehicle with every loop closed, so they have the same poles. Before the
+// plant balanced its controller realisation (models/transfer_function.h),
+// the Jacobian's step of a controller state moved the command by radians
+// into the actuator's limits: the plant-closed channel's first bending mode
+// came out unstable (+0.048 1/s at 4.53 Hz) and the analysis-closed one
+// stable.
+TEST(RunCase, AHighOrderGncChannelClosedInThePlantIsTheChannelClosedAtItsOpening) {
+  std::string text = ReadText(kLiftoff);
+  const std::string yaw = "[gnc.yaw]\n";
+  ASSERT_NE(text.find(yaw), std::string::npos);
+  text.insert(text.find(yaw),
+              "[[gnc.pitch.filter]]\ntype = \"notch\"\nfreq_hz = 15.0\nzeta_num = 0.05\nzeta_den = 0.35\n\n");
+  const VehicleCase vehicle = LoadCaseText(text, "notch.toml", fs::path(kLiftoff).parent_path(), "notch").vehicle;
+  const RunCaseResult r = RunCase(vehicle);
+  auto closed_poles = [&](const std::string& name) {
+    for (const LinearizedLoop& l : r.loops)
+      if (l.spec.name == name)
+        return ComputeEigenvalues(CloseLoops(l.taylor.model, {0}, {0}, l.spec.sign).A);
+    throw std::runtime_error("no loop " + name);
+  };
+  const Eigen::VectorXcd by_analysis = closed_poles("gnc.pitch"), by_plant = closed_poles("actuator.piston1");
+  ASSERT_EQ(by_analysis.size(), by_plant.size());
+  int matched = 0;
+  for (const std::complex<double>& p : by_analysis) {
+    if (std::abs(p) < 0.05) continue;  // the slow trajectory cluster (1e-3 rad/s), set apart by the margins
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const std::complex<double>& q : by_plant) nearest = std::min(nearest, std::abs(p - q));
+    EXPECT_LT(nearest, 1e-6 * std::abs(p)) << "pole " << p;
+    EXPECT_LT(p.real(), 0.0) << "pole " << p;
+    ++matched;
+  }
+  EXPECT_GT(matched, 30);
 }
 
 // A clamped nozzle ([nozzle] clamped = true) has no free angle or rate:

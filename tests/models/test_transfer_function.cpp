@@ -43,6 +43,34 @@ TEST(TransferFunction, ControllableCanonicalForm) {
   ExpectRealisationMatches({{0, 0, 1, 2}, {1, 3, 5}});  // leading zeros dropped
 }
 
+// The lift-off case's pitch channel with a notch: the PD with its
+// derivative filter, a 8 Hz second-order low-pass and a 15 Hz notch. Its
+// companion form spans ten decades; balanced, its entries are of the size of
+// its poles, and the transfer function is the same (powers of two: the
+// entries are the companion form's scaled exactly).
+TEST(TransferFunction, BalancedRealisationHasEntriesOfThePolesSize) {
+  const double w8 = 2 * std::numbers::pi * 8.0, w15 = 2 * std::numbers::pi * 15.0;
+  const TransferFunction tf = Cascade(Cascade(Pd(2.0, 0.8, 0.02), LowPass2(w8, 0.7)), Notch(w15, 0.05, 0.35));
+  const SisoStateSpace raw = Realize(tf), bal = Balanced(raw);
+  ASSERT_EQ(bal.order(), 5);
+  EXPECT_GT(raw.A.cwiseAbs().maxCoeff(), 1e9);
+  EXPECT_GT(raw.C.cwiseAbs().maxCoeff(), 1e8);
+  // A within 4 times the largest pole's modulus (the notch's 94 rad/s; 256
+  // here), B and C below 64 (14 and 32 here; the companion's C is 1e8): the
+  // plant's Jacobian step of a controller state, 6e-9, now moves the command
+  // by 1e-7 rad, where it moved it by radians.
+  EXPECT_LT(bal.A.cwiseAbs().maxCoeff(), 4 * w15);
+  EXPECT_LT(bal.B.cwiseAbs().maxCoeff(), 64.0);
+  EXPECT_LT(bal.C.cwiseAbs().maxCoeff(), 64.0);
+  EXPECT_EQ(bal.D, raw.D);
+  for (double w : {0.01, 0.3, 1.0, 7.0, 28.0, 60.0, 94.0, 900.0}) {
+    const cd g = Evaluate(tf, j * w), h = Evaluate(bal, j * w);
+    EXPECT_LT(std::abs(g - h), 1e-12 * std::max(1.0, std::abs(g))) << "omega " << w;
+  }
+  // A static gain has nothing to balance.
+  EXPECT_EQ(Balanced(Realize(Gain(2.5))).D, 2.5);
+}
+
 TEST(TransferFunction, RealisationOfEveryElement) {
   ExpectRealisationMatches(Pd(2.0, 0.4, 0.02));
   ExpectRealisationMatches(Pid(2.0, 0.5, 0.4, 0.02));
