@@ -162,24 +162,6 @@ SampleRecord RecordFromJson(const Json& j) {
   return r;
 }
 
-// The finished samples of a campaign folder (files that do not parse are
-// left for recomputation: an interrupted write leaves only a hidden temporary).
-std::map<std::int64_t, SampleRecord> LoadRecords(const fs::path& dir) {
-  std::map<std::int64_t, SampleRecord> out;
-  const fs::path samples = dir / "samples";
-  std::error_code ec;
-  if (!fs::is_directory(samples, ec)) return out;
-  for (const auto& e : fs::directory_iterator(samples)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
-    try {
-      SampleRecord r = RecordFromJson(Json::parse(ReadFileBytes(e.path())));
-      if (e.path().filename() == SampleFileName(r.sample)) out[r.sample] = std::move(r);
-    } catch (const std::exception&) {
-    }
-  }
-  return out;
-}
 
 // ---- The campaign folder --------------------------------------------------------
 
@@ -423,6 +405,23 @@ std::vector<std::string> WriteCampaignTables(const fs::path& dir, const Campaign
 }
 
 }  // namespace
+
+std::map<std::int64_t, SampleRecord> LoadSampleRecords(const fs::path& dir) {
+  std::map<std::int64_t, SampleRecord> out;
+  const fs::path samples = dir / "samples";
+  std::error_code ec;
+  if (!fs::is_directory(samples, ec)) return out;
+  for (const auto& e : fs::directory_iterator(samples)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
+    try {
+      SampleRecord r = RecordFromJson(Json::parse(ReadFileBytes(e.path())));
+      if (e.path().filename() == SampleFileName(r.sample)) out[r.sample] = std::move(r);
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
 
 ShardSpec ParseShard(const std::string& text) {
   const InputLocation where{"", std::nullopt, "--shard"};
@@ -781,7 +780,7 @@ CampaignPlan PlanCampaign(const CaseFile& c, const MonteCarloOptions& o, const f
   plan.identity = IdentityOf(c, plan.request);
   ValidateDispersions(c, plan.request);
   PrepareCampaignFolder(dir, plan.identity, {c.path});
-  plan.done = LoadRecords(dir);
+  plan.done = LoadSampleRecords(dir);
   if (o.only_sample) {
     const std::int64_t i = *o.only_sample;
     plan.todo.push_back(i);
@@ -808,7 +807,7 @@ SampleRecord ComputeAndStoreSample(const CampaignPlan& plan, std::int64_t sample
 
 MonteCarloSummary FinishCampaign(const CampaignPlan& plan) {
   MonteCarloSummary summary;
-  const std::map<std::int64_t, SampleRecord> done = LoadRecords(plan.dir);
+  const std::map<std::int64_t, SampleRecord> done = LoadSampleRecords(plan.dir);
   summary.computed = static_cast<std::int64_t>(plan.todo.size());
   summary.resumed = static_cast<std::int64_t>(done.size()) - summary.computed;
   summary.complete = static_cast<std::int64_t>(done.size()) == plan.request.samples;
@@ -851,7 +850,7 @@ MonteCarloSummary MergeCampaigns(const std::vector<fs::path>& parts, const fs::p
                        "belongs to another campaign than " + parts.front().string() +
                            " (case, seed, sample count or dispersions differ)");
     id = pid;
-    for (auto& [i, rec] : LoadRecords(part)) {
+    for (auto& [i, rec] : LoadSampleRecords(part)) {
       if (all.count(i))
         throw InputError({part.string(), std::nullopt, {}}, "repeats sample " + std::to_string(i) + " (also in another part)");
       all[i] = std::move(rec);

@@ -149,6 +149,11 @@ struct CampaignPlan {
   std::chrono::steady_clock::time_point start;
 };
 
+/// The finished samples of a campaign folder, by index (files that do not
+/// parse are left for recomputation: an interrupted write leaves only a
+/// hidden temporary).
+std::map<std::int64_t, SampleRecord> LoadSampleRecords(const std::filesystem::path& dir);
+
 /// Step 1: checks the request (bad dispersions, another campaign in `dir`:
 /// InputError), prepares the folder and lists the work.
 CampaignPlan PlanCampaign(const CaseFile& case_file, const MonteCarloOptions& options,

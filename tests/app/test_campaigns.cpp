@@ -521,7 +521,11 @@ TEST(MonteCarlo, SweptSamplesGiveTheMarginEnvelope) {
   const CaseFile cf = LoadCaseFile(c);
   ASSERT_TRUE(cf.montecarlo && cf.montecarlo->sweep);
   std::vector<SampleRecord> records;
-  for (std::int64_t i = 0; i < 6; ++i) records.push_back(RunSample(cf, *cf.montecarlo, i, {}));
+  for (auto& [i, rec] : LoadSampleRecords(root / "mc")) records.push_back(rec);
+  ASSERT_EQ(records.size(), 6u);
+  // The records are the samples' own (RunSample), as written.
+  EXPECT_EQ(RunSample(cf, *cf.montecarlo, 4, {}).sweep[2].verdicts[0].phase_margin_deg,
+            records[4].sweep[2].verdicts[0].phase_margin_deg);
   // Sample 4's points are `lvlin sweep` of its standalone case.
   ASSERT_EQ(RunLvlin("montecarlo liftoff.toml --out one --sample 4 --no-plots", root).status, 0);
   const CaseFile s4 = LoadCaseFile(root / "one" / "sample_4.toml");
