@@ -364,13 +364,7 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   res.output = model.OutputName(output);
   res.skew = opt.skew;
 
-  LinearModel siso;
-  siso.A = model.A;
-  siso.B = model.B.col(input);
-  siso.C = model.C.row(output);
-  siso.D = model.D.block(output, input, 1, 1);
-  siso.input_names = {res.input};
-  siso.output_names = {res.output};
+  const LinearModel siso = LoopModel(model, input, output);
   // Step 1: the nominal closed loop (CloseLoops throws if not well posed).
   const LinearModel closed = CloseLoops(siso, {0}, {0}, sign);
   const PoleClassification olc = ClassifyPoles(siso.A), clc = ClassifyPoles(closed.A);

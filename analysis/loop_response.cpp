@@ -39,17 +39,7 @@ Eigen::VectorXcd QuasiTriangularEigenvalues(const Eigen::MatrixXd& t) {
   return v;
 }
 
-}  // namespace
-
-std::string_view ToString(LoopScanForm form) {
-  switch (form) {
-    case LoopScanForm::kTriangular: return "triangular";
-    case LoopScanForm::kModal: return "modal";
-    case LoopScanForm::kExact: break;
-  }
-  return "exact";
-}
-
+// The check frequencies of eigenvalues `values` (rad/s, ascending; header).
 std::vector<double> LoopScanCheckFrequencies(const Eigen::VectorXcd& values) {
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   std::vector<double> check_w;
@@ -70,11 +60,11 @@ std::vector<double> LoopScanCheckFrequencies(const Eigen::VectorXcd& values) {
   return check_w;
 }
 
-namespace {
+}  // namespace
 
-LinearModel SisoOf(const LinearModel& model, int input, int output) {
+LinearModel LoopModel(const LinearModel& model, int input, int output) {
   if (input < 0 || input >= model.num_inputs() || output < 0 || output >= model.num_outputs()) {
-    throw std::out_of_range("LoopResponse: pair (input " + std::to_string(input) + ", output " +
+    throw std::out_of_range("LoopModel: pair (input " + std::to_string(input) + ", output " +
                             std::to_string(output) + ") out of range");
   }
   LinearModel siso;
@@ -87,27 +77,9 @@ LinearModel SisoOf(const LinearModel& model, int input, int output) {
   return siso;
 }
 
-}  // namespace
-
 LoopResponse::LoopResponse(const LinearModel& model, int input, int output, double sign,
                            FrequencyResponseOptions response)
-    : siso_(SisoOf(model, input, output)), sign_(sign), exact_(siso_, response) {}
-
-LoopResponse::LoopResponse(const LoopResponse& o)
-    : siso_(o.siso_),
-      sign_(o.sign_),
-      exact_(o.exact_),
-      form_(o.form_),
-      scan_error_(o.scan_error_),
-      band_lo_(o.band_lo_),
-      band_hi_(o.band_hi_),
-      lambda_(o.lambda_),
-      residues_(o.residues_),
-      t_(o.t_),
-      bt_(o.bt_),
-      ct_(o.ct_),
-      exact_count_(o.exact_count_.load()),
-      scan_count_(o.scan_count_.load()) {}
+    : siso_(LoopModel(model, input, output)), sign_(sign), exact_(siso_, response) {}
 
 cd LoopResponse::L(double w) const {
   exact_count_.fetch_add(1, std::memory_order_relaxed);
@@ -202,7 +174,7 @@ bool LoopResponse::Trust(const std::vector<double>& check_w, const LoopScanOptio
   });
   // The longest run of consecutive passing check frequencies is the band;
   // all of them passing: every frequency.
-  size_t best_first = 0, best_count = 0, first = 0, count = 0, passed = 0, total = 0;
+  size_t best_first = 0, best_last = 0, best_count = 0, first = 0, count = 0, passed = 0, total = 0;
   double worst = 0.0, run_worst = 0.0, best_worst = 0.0;
   for (size_t k = 0; k < check_w.size(); ++k) {
     if (!tested[k]) continue;
@@ -218,6 +190,7 @@ bool LoopResponse::Trust(const std::vector<double>& check_w, const LoopScanOptio
       run_worst = std::max(run_worst, error[k]);
       if (count > best_count) {
         best_first = first;
+        best_last = k;
         best_count = count;
         best_worst = run_worst;
       }
@@ -230,15 +203,8 @@ bool LoopResponse::Trust(const std::vector<double>& check_w, const LoopScanOptio
     return true;
   }
   if (best_count < 2) return false;
-  size_t last = best_first;
-  for (size_t seen = 0, k = best_first; k < check_w.size() && seen < best_count; ++k) {
-    if (tested[k]) {
-      last = k;
-      ++seen;
-    }
-  }
   band_lo_ = check_w[best_first];
-  band_hi_ = check_w[last];
+  band_hi_ = check_w[best_last];
   scan_error_ = best_worst;
   return true;
 }

@@ -40,7 +40,6 @@
 #include <complex>
 #include <limits>
 #include <vector>
-#include <string_view>
 
 #include <Eigen/Dense>
 
@@ -51,10 +50,13 @@ namespace lvlin {
 
 struct EigenDecomposition;
 
-enum class LoopScanForm { kExact, kTriangular, kModal };
+/// The single-input single-output model of the loop (input, output) of
+/// `model`, 0-based: A, that input's column of B, that output's row of C,
+/// their entry of D, the two names. Throws std::out_of_range for an index
+/// outside the model.
+LinearModel LoopModel(const LinearModel& model, int input, int output);
 
-/// "exact", "triangular" or "modal".
-std::string_view ToString(LoopScanForm form);
+enum class LoopScanForm { kExact, kTriangular, kModal };
 
 struct LoopScanOptions {
   /// The modal form from this many states on, when an eigendecomposition is
@@ -101,10 +103,6 @@ class LoopResponse {
 
   /// The single-input single-output model of the loop (A, b, c, d).
   const LinearModel& siso() const { return siso_; }
-  double sign() const { return sign_; }
-
-  LoopResponse(const LoopResponse& other);
-  LoopResponse& operator=(const LoopResponse&) = delete;
 
  private:
   std::complex<double> ModalAt(std::complex<double> s) const;
@@ -126,8 +124,5 @@ class LoopResponse {
   Eigen::VectorXd bt_, ct_;
   mutable std::atomic<long> exact_count_{0}, scan_count_{0};
 };
-
-/// Check frequencies (rad/s) for eigenvalues `values` (header).
-std::vector<double> LoopScanCheckFrequencies(const Eigen::VectorXcd& values);
 
 }  // namespace lvlin

@@ -126,8 +126,7 @@ PlotResult PlotEnvelope(const CampaignTable& envelope, const std::vector<std::st
   PlotResult result;
   const std::vector<double> t = envelope.Numbers("flight_time_s"), samples = envelope.Numbers("samples"),
                             failures = envelope.Numbers("failures");
-  std::size_t loop_column = 0;
-  while (loop_column < envelope.columns.size() && envelope.columns[loop_column] != "loop") ++loop_column;
+  const std::size_t loop_column = envelope.Column("loop");
   struct Panel {
     const char* metric;
     const char* ylabel;

@@ -1,5 +1,6 @@
 #include "app/campaign_table.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -73,10 +74,14 @@ void CampaignTable::Write(const std::filesystem::path& dir, const std::string& s
   WriteFileAtomically(dir / (stem + ".json"), Json());
 }
 
+std::size_t CampaignTable::Column(const std::string& name) const {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  if (it == columns.end()) throw std::out_of_range("campaign table has no column '" + name + "'");
+  return static_cast<std::size_t>(it - columns.begin());
+}
+
 std::vector<double> CampaignTable::Numbers(const std::string& column) const {
-  std::size_t c = 0;
-  while (c < columns.size() && columns[c] != column) ++c;
-  if (c == columns.size()) throw std::out_of_range("campaign table has no column '" + column + "'");
+  const std::size_t c = Column(column);
   std::vector<double> v;
   for (const auto& row : rows) {
     const double* d = std::get_if<double>(&row[c]);

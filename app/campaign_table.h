@@ -32,6 +32,8 @@ struct CampaignTable {
   std::string Json() const;
   /// Writes `<stem>.csv` and `<stem>.json` into `dir`, each atomically.
   void Write(const std::filesystem::path& dir, const std::string& stem) const;
+  /// The index of a column; out_of_range for an unknown one.
+  std::size_t Column(const std::string& name) const;
   /// The numbers of one column (NaN where a row has none); out_of_range for
   /// an unknown column.
   std::vector<double> Numbers(const std::string& column) const;

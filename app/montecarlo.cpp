@@ -62,41 +62,40 @@ std::string SampleFileName(std::int64_t i) {
 
 // ---- Sample records as JSON (every double as its exact text) ----------------
 
+// The numbers of a loop verdict in its sample record, in the record's order
+// (between "closed_loop_stable" and "violations").
+struct VerdictNumber {
+  const char* key;
+  double LoopVerdict::*field;
+};
+const VerdictNumber kVerdictNumbers[] = {
+    {"phase_margin_deg", &LoopVerdict::phase_margin_deg},
+    {"phase_margin_freq_hz", &LoopVerdict::phase_margin_freq_hz},
+    {"delay_margin_s", &LoopVerdict::delay_margin_s},
+    {"gain_margin_hf_db", &LoopVerdict::gain_margin_hf_db},
+    {"gain_margin_hf_freq_hz", &LoopVerdict::gain_margin_hf_freq_hz},
+    {"gain_margin_lf_db", &LoopVerdict::gain_margin_lf_db},
+    {"gain_margin_lf_freq_hz", &LoopVerdict::gain_margin_lf_freq_hz},
+    {"disk_alpha", &LoopVerdict::disk_alpha},
+    {"disk_gain_margin_low_db", &LoopVerdict::disk_gain_margin_low_db},
+    {"disk_gain_margin_high_db", &LoopVerdict::disk_gain_margin_high_db},
+    {"disk_phase_margin_deg", &LoopVerdict::disk_phase_margin_deg},
+    {"disk_freq_hz", &LoopVerdict::disk_freq_hz},
+};
+
 Json VerdictJson(const LoopVerdict& v) {
-  return {{"loop", v.loop},
-          {"closed_loop_stable", v.closed_loop_stable},
-          {"phase_margin_deg", ExactNumber(v.phase_margin_deg)},
-          {"phase_margin_freq_hz", ExactNumber(v.phase_margin_freq_hz)},
-          {"delay_margin_s", ExactNumber(v.delay_margin_s)},
-          {"gain_margin_hf_db", ExactNumber(v.gain_margin_hf_db)},
-          {"gain_margin_hf_freq_hz", ExactNumber(v.gain_margin_hf_freq_hz)},
-          {"gain_margin_lf_db", ExactNumber(v.gain_margin_lf_db)},
-          {"gain_margin_lf_freq_hz", ExactNumber(v.gain_margin_lf_freq_hz)},
-          {"disk_alpha", ExactNumber(v.disk_alpha)},
-          {"disk_gain_margin_low_db", ExactNumber(v.disk_gain_margin_low_db)},
-          {"disk_gain_margin_high_db", ExactNumber(v.disk_gain_margin_high_db)},
-          {"disk_phase_margin_deg", ExactNumber(v.disk_phase_margin_deg)},
-          {"disk_freq_hz", ExactNumber(v.disk_freq_hz)},
-          {"violations", v.violations},
-          {"pass", v.pass}};
+  Json j = {{"loop", v.loop}, {"closed_loop_stable", v.closed_loop_stable}};
+  for (const VerdictNumber& n : kVerdictNumbers) j[n.key] = ExactNumber(v.*n.field);
+  j["violations"] = v.violations;
+  j["pass"] = v.pass;
+  return j;
 }
 
 LoopVerdict VerdictFromJson(const Json& l) {
   LoopVerdict v;
   v.loop = l.at("loop").get<std::string>();
   v.closed_loop_stable = l.at("closed_loop_stable").get<bool>();
-  v.phase_margin_deg = ParseExact(l.at("phase_margin_deg"));
-  v.phase_margin_freq_hz = ParseExact(l.at("phase_margin_freq_hz"));
-  v.delay_margin_s = ParseExact(l.at("delay_margin_s"));
-  v.gain_margin_hf_db = ParseExact(l.at("gain_margin_hf_db"));
-  v.gain_margin_hf_freq_hz = ParseExact(l.at("gain_margin_hf_freq_hz"));
-  v.gain_margin_lf_db = ParseExact(l.at("gain_margin_lf_db"));
-  v.gain_margin_lf_freq_hz = ParseExact(l.at("gain_margin_lf_freq_hz"));
-  v.disk_alpha = ParseExact(l.at("disk_alpha"));
-  v.disk_gain_margin_low_db = ParseExact(l.at("disk_gain_margin_low_db"));
-  v.disk_gain_margin_high_db = ParseExact(l.at("disk_gain_margin_high_db"));
-  v.disk_phase_margin_deg = ParseExact(l.at("disk_phase_margin_deg"));
-  v.disk_freq_hz = ParseExact(l.at("disk_freq_hz"));
+  for (const VerdictNumber& n : kVerdictNumbers) v.*n.field = ParseExact(l.at(n.key));
   v.violations = l.at("violations").get<int>();
   v.pass = l.at("pass").get<bool>();
   return v;
@@ -321,11 +320,8 @@ Json EnvelopeSummary(const CampaignIdentity& id, const CampaignTable& envelope, 
         std::to_string(sample_times) + "):\n\n"
         "| loop | phase margin (deg) | gain margin, increase (dB) | gain margin, reduction (dB) | disk phase margin "
         "(deg) | failing |\n|---|---|---|---|---|---|\n";
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(envelope.columns.begin(), envelope.columns.end(), name) -
-                                    envelope.columns.begin());
-  };
-  const std::size_t c_time = column("flight_time_s"), c_loop = column("loop"), c_fail = column("failures");
+  const std::size_t c_time = envelope.Column("flight_time_s"), c_loop = envelope.Column("loop"),
+                    c_fail = envelope.Column("failures");
   for (const std::string& loop : id.loops) {
     Json l = Json::object();
     double failing = 0.0;
@@ -334,7 +330,8 @@ Json EnvelopeSummary(const CampaignIdentity& id, const CampaignTable& envelope, 
     l["failing_sample_times"] = failing;
     md += "| " + loop + " |";
     for (const char* metric : {"phase_margin_deg", "gain_margin_hf_db", "gain_margin_lf_db", "disk_phase_margin_deg"}) {
-      const std::size_t c_min = column(std::string(metric) + ".min"), c_sample = column(std::string(metric) + ".min_sample");
+      const std::size_t c_min = envelope.Column(std::string(metric) + ".min"),
+                        c_sample = envelope.Column(std::string(metric) + ".min_sample");
       double best = std::numeric_limits<double>::infinity(), t = 0.0, sample = -1.0;
       for (const auto& row : envelope.rows) {
         if (std::get<std::string>(row[c_loop]) != loop) continue;

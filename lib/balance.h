@@ -5,8 +5,9 @@
 // eigenvalue and rounds nothing, that brings each index's off-diagonal row
 // and column 1-norms within a factor of two of each other. The frequency
 // response and the loop scan forms balance A before their reductions
-// (analysis/); the plant balances each GNC controller's realisation, whose
-// companion form spans ten decades (models/transfer_function.h).
+// (analysis/); the plant sizes the Jacobian steps of each GNC controller
+// by the balancing of its companion form, which spans ten decades
+// (models/transfer_function.h BalancingScale).
 
 #include <Eigen/Dense>
 

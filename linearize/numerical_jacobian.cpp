@@ -18,6 +18,17 @@ void RepresentableSteps(double v, double h, double* hp, double* hm) {
   if (!(*hm > 0.0)) *hm = h;
 }
 
+// A System scale (tangent_scale, step_scale): one positive, finite entry per
+// tangent coordinate, else std::logic_error naming the method.
+void RequireScale(const System& system, const Eigen::VectorXd& scale, const char* method) {
+  if (scale.size() != system.num_tangent())
+    throw std::logic_error(std::string("System::") + method + " has the wrong size");
+  for (Eigen::Index i = 0; i < scale.size(); ++i)
+    if (!(scale[i] > 0.0) || !std::isfinite(scale[i]))
+      throw std::logic_error(std::string("System::") + method + " must be positive and finite (coordinate " +
+                             system.tangent_specs().at(static_cast<std::size_t>(i)).name + ")");
+}
+
 }  // namespace
 
 std::vector<int> AllColumns(int n) {
@@ -82,11 +93,7 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
   for (int k = 0; k < num_outputs(); ++k) y0_[k] = values_.computed(output_ids_[k]);
 
   scale_ = system_.tangent_scale(x0_);
-  if (scale_.size() != nt) throw std::logic_error("System::tangent_scale has the wrong size");
-  for (int i = 0; i < nt; ++i)
-    if (!(scale_[i] > 0.0) || !std::isfinite(scale_[i]))
-      throw std::logic_error("System::tangent_scale must be positive and finite (coordinate " +
-                             system_.tangent_specs().at(i).name + ")");
+  RequireScale(system_, scale_, "tangent_scale");
 
   // Chart derivative by central differences of Local at x0: finds the
   // vector-space coordinates (unit rows) and checks the block structure.
@@ -172,12 +179,9 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
   }
 
   const Eigen::VectorXd step_scale = system_.step_scale(x0_);
-  if (step_scale.size() != nt) throw std::logic_error("System::step_scale has the wrong size");
+  RequireScale(system_, step_scale, "step_scale");
   tangent_steps_.resize(nt);
   for (int i = 0; i < nt; ++i) {
-    if (!(step_scale[i] > 0.0) || !std::isfinite(step_scale[i]))
-      throw std::logic_error("System::step_scale must be positive and finite (coordinate " +
-                             system_.tangent_specs().at(i).name + ")");
     const double size = vector_state_[i] >= 0 ? std::max(step_scale[i], std::abs(x0_[vector_state_[i]]))
                                               : step_scale[i];
     tangent_steps_[i] = options_.relative_step * size;

@@ -82,17 +82,6 @@ Eigen::VectorXd BalancingScale(const SisoStateSpace& ss) {
   return d.head(n) / d(n);
 }
 
-SisoStateSpace Balanced(const SisoStateSpace& ss) {
-  if (ss.order() == 0) return ss;
-  const Eigen::VectorXd s = BalancingScale(ss);
-  SisoStateSpace out;
-  out.A = s.cwiseInverse().asDiagonal() * ss.A * s.asDiagonal();
-  out.B = s.cwiseInverse().asDiagonal() * ss.B;
-  out.C = ss.C * s.asDiagonal();
-  out.D = ss.D;
-  return out;
-}
-
 std::complex<double> Evaluate(const TransferFunction& tf, std::complex<double> s) {
   auto horner = [&](const std::vector<double>& p) {
     std::complex<double> v = 0.0;

@@ -50,9 +50,6 @@ struct SisoStateSpace {
 /// out wrong.
 Eigen::VectorXd BalancingScale(const SisoStateSpace& ss);
 
-/// The balanced realisation itself: S^{-1} A S, S^{-1} B, C S, D.
-SisoStateSpace Balanced(const SisoStateSpace& ss);
-
 /// Controllable canonical realisation (see above). Leading zeros of the
 /// numerator are dropped. Throws InputError at `where` when the denominator
 /// is empty or its leading coefficient is 0, when the numerator's degree

@@ -43,6 +43,18 @@ TEST(TransferFunction, ControllableCanonicalForm) {
   ExpectRealisationMatches({{0, 0, 1, 2}, {1, 3, 5}});  // leading zeros dropped
 }
 
+// The realisation in the coordinates of BalancingScale: S^-1 A S, S^-1 B, C S, D.
+SisoStateSpace Balanced(const SisoStateSpace& ss) {
+  if (ss.order() == 0) return ss;
+  const Eigen::VectorXd s = BalancingScale(ss);
+  SisoStateSpace out;
+  out.A = s.cwiseInverse().asDiagonal() * ss.A * s.asDiagonal();
+  out.B = s.cwiseInverse().asDiagonal() * ss.B;
+  out.C = ss.C * s.asDiagonal();
+  out.D = ss.D;
+  return out;
+}
+
 // The lift-off case's pitch channel with a notch: the PD with its
 // derivative filter, a 8 Hz second-order low-pass and a 15 Hz notch. Its
 // companion form spans ten decades; balanced, its entries are of the size of
