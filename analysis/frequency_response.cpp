@@ -305,12 +305,12 @@ void FrequencyResponseEvaluator::Init(const SparseStateSpace* sparse, const Line
       }
       break;
     case FrequencyResponseMethod::kBordered:
-      InitSparse(sparse_form());
+      InitSparse(sparse_form(), false);
       bordered_ = std::make_shared<const ShiftedBorderedSchur>(sparse_form().A, std::move(*structure));
       method_ = FrequencyResponseMethod::kBordered;
       break;
     default:
-      InitSparse(sparse_form());
+      InitSparse(sparse_form(), options_.balance);
       break;
   }
 }
@@ -342,11 +342,19 @@ void FrequencyResponseEvaluator::InitHessenberg(const Eigen::MatrixXd& a, const 
   scale_ = n_ > 0 ? H_.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
 }
 
-void FrequencyResponseEvaluator::InitSparse(const SparseStateSpace& model) {
+void FrequencyResponseEvaluator::InitSparse(const SparseStateSpace& model, bool balance) {
   method_ = FrequencyResponseMethod::kSparse;
-  sparse_lu_ = std::make_shared<const ShiftedSparseLu>(model.A);
   Bs_ = model.B;
   Cs_ = model.C;
+  if (balance && n_ > 0) {
+    Eigen::SparseMatrix<double> a_b = model.A;
+    const Eigen::VectorXd t = BalanceInPlace(a_b);
+    Bs_ = t.cwiseInverse().asDiagonal() * Bs_;
+    Cs_ = Cs_ * t.asDiagonal();
+    sparse_lu_ = std::make_shared<const ShiftedSparseLu>(a_b);
+  } else {
+    sparse_lu_ = std::make_shared<const ShiftedSparseLu>(model.A);
+  }
   Bs_.makeCompressed();
   Cs_.makeCompressed();
   D_ = model.D;

@@ -127,9 +127,10 @@ FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text);
 
 struct FrequencyResponseOptions {
   /// Exact power-of-two diagonal balancing of A before the Hessenberg
-  /// reduction. Off only to demonstrate why it is on. (Hessenberg path only:
-  /// the sparse paths need no similarity: KLU row-scales its LU, the
-  /// bordered path pivots within each block and row-equilibrates S.)
+  /// reduction and of the sparse LU's A (KLU row-scales its LU, but its
+  /// pivot test reads a row of 1e9 beside rows of 1 as a singular
+  /// matrix). Off only to demonstrate why it is on. The bordered path takes
+  /// A as it is: it pivots within each block and row-equilibrates S.
   bool balance = true;
   /// Iterative refinement with extended-precision residuals on the
   /// (balanced) original system (step 4). On by default on every path:
@@ -247,7 +248,9 @@ class FrequencyResponseEvaluator {
   // Both constructors: size check, method choice (structure detection), set-up.
   // Exactly one of `sparse`, `dense` is non-null.
   void Init(const SparseStateSpace* sparse, const LinearModel* dense);
-  void InitSparse(const SparseStateSpace& model);
+  /// `balance`: take A balanced (lib/balance.h), B and C scaled to match;
+  /// not for the bordered path, whose block structure is A's own.
+  void InitSparse(const SparseStateSpace& model, bool balance);
   void InitHessenberg(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& c,
                       const Eigen::MatrixXd& d);
 

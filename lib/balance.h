@@ -10,11 +10,18 @@
 // (models/transfer_function.h BalancingScale).
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 
 namespace lvlin {
 
 /// Returns the scaling d (powers of two, |log2 d_i| <= 400) and overwrites
 /// a with S^{-1} a S, S = diag(d).
 Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& a);
+
+/// The same on a sparse matrix, visiting its nonzeros only (O(nnz) a sweep):
+/// the sparse frequency response takes A balanced, so that its LU's pivot
+/// test does not mistake a badly scaled A (a companion-form controller's
+/// row of 1e9) for a singular one.
+Eigen::VectorXd BalanceInPlace(Eigen::SparseMatrix<double>& a);
 
 }  // namespace lvlin

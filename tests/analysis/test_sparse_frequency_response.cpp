@@ -428,3 +428,43 @@ TEST(BorderedFrequencyResponse, AutomaticChoiceFindsTheStructureOrNot) {
 
 }  // namespace
 }  // namespace lvlin
+
+namespace lvlin {
+namespace {
+
+// A fifth-order companion form, the lift-off attitude channel's
+// denominator (a PD's filter, an 8 Hz low-pass and a 15 Hz notch): its last
+// row spans nine decades (a_5 = 1.1e9). G(s) = 1 / den(s) from x_1. KLU's pivot test
+// (min |U_kk| / max |U_kk| of the row-scaled LU) read it as singular at
+// 0.01 Hz; the sparse path now balances A first and gives the closed form.
+TEST(SparseFrequencyResponse, ABadlyScaledCompanionFormIsBalancedFirst) {
+  const double tau = 0.02, w1 = 2 * kPi * 8.0, z1 = 0.7, w2 = 2 * kPi * 15.0, z2 = 0.35;
+  // den(s) = (tau s + 1)(s^2 + 2 z1 w1 s + w1^2)(s^2 + 2 z2 w2 s + w2^2) / tau, monic.
+  auto conv = [](const std::vector<double>& p, const std::vector<double>& q) {
+    std::vector<double> r(p.size() + q.size() - 1, 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = 0; j < q.size(); ++j) r[i + j] += p[i] * q[j];
+    return r;
+  };
+  std::vector<double> den = conv(conv({1.0, 1.0 / tau}, {1.0, 2 * z1 * w1, w1 * w1}), {1.0, 2 * z2 * w2, w2 * w2});
+  LinearModel m;
+  m.A = Eigen::MatrixXd::Zero(5, 5);
+  for (int i = 0; i < 4; ++i) m.A(i, i + 1) = 1.0;
+  for (int j = 0; j < 5; ++j) m.A(4, j) = -den[static_cast<std::size_t>(5 - j)];
+  m.B = Eigen::MatrixXd::Zero(5, 1);
+  m.B(4, 0) = 1.0;
+  m.C = Eigen::MatrixXd::Zero(1, 5);
+  m.C(0, 0) = 1.0;
+  m.D = Eigen::MatrixXd::Zero(1, 1);
+  ASSERT_GT(m.A.cwiseAbs().maxCoeff(), 1e9);
+  const FrequencyResponseEvaluator sparse(ToSparseStateSpace(m), kSparse);
+  for (double w : {2 * kPi * 0.01, 1.0, 50.0, w2, 900.0}) {
+    cd d = 0.0;
+    for (double c : den) d = d * cd(0, w) + c;
+    const cd g = 1.0 / d;
+    EXPECT_LT(std::abs(sparse.Evaluate(w)(0, 0) - g), 1e-12 * std::abs(g)) << "omega " << w;
+  }
+}
+
+}  // namespace
+}  // namespace lvlin
