@@ -16,6 +16,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "analysis/eigen_decomposition.h"
+#include "lib/balance.h"
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
@@ -61,14 +62,26 @@ double Norm1(const Eigen::MatrixXd& a) { return a.cwiseAbs().colwise().sum().max
 // factors sum to 1). Returns false if either path found A defective: the
 // eigenvectors of a (near-)Jordan block are arbitrary to O(sqrt(eps)), so
 // two QR implementations need not agree on V's condition, nor on the
-// right-only fallback factors of such a model.
-bool ExpectMatchesReference(const Eigen::MatrixXd& a, double value_tol, double participation_tol) {
+// right-only fallback factors of such a model. Eigenvalues of a cluster at
+// the origin (reference |lambda| < `origin_cluster`, rad/s) are only
+// checked to be in the cluster on both paths: a near-defective cluster of
+// multiplicity m splits by O(eps^(1/m)), differently on each path.
+bool ExpectMatchesReference(const Eigen::MatrixXd& a, double value_tol, double participation_tol,
+                            double origin_cluster = 0.0) {
   const EigenDecomposition eig = ComputeEigenDecomposition(a);
-  const Reference ref = EigenSolverReference(a);
+  // Eigen's QR does not balance and LAPACK's dgeevx (balanc 'B') does: the
+  // reference takes the balanced A, a similarity by powers of two with the
+  // same eigenvalues and participation factors, and the eigenvalues are
+  // compared to its norm (a companion-form controller, whose output row
+  // reaches 1e8 and, through the actuators' gains, puts entries of 1e12
+  // in A, would otherwise set both the reference's errors and the scale).
+  Eigen::MatrixXd balanced = a;
+  BalanceInPlace(balanced);
+  const Reference ref = EigenSolverReference(balanced);
   EXPECT_EQ(eig.size(), ref.values.size());
   if (eig.size() != ref.values.size()) return false;
   const bool vectors = !eig.defective() && !ref.defective;
-  const double norm = Norm1(a);
+  const double norm = Norm1(balanced);
   std::vector<char> used(ref.values.size(), 0);
   double worst_value = 0.0, worst_participation = 0.0;
   for (Eigen::Index i = 0; i < eig.values.size(); ++i) {
@@ -79,7 +92,11 @@ bool ExpectMatchesReference(const Eigen::MatrixXd& a, double value_tol, double p
         best = j;
     }
     used[best] = 1;
-    worst_value = std::max(worst_value, std::abs(ref.values(best) - eig.values(i)) / norm);
+    if (std::abs(ref.values(best)) < origin_cluster) {
+      EXPECT_LT(std::abs(eig.values(i)), origin_cluster) << "reference " << ref.values(best);
+    } else {
+      worst_value = std::max(worst_value, std::abs(ref.values(best) - eig.values(i)) / norm);
+    }
     if (!vectors) continue;
     const Eigen::VectorXd p = Participation(eig.right, eig.left, i);
     const Eigen::VectorXd q = Participation(ref.right, ref.left, best);
@@ -131,17 +148,18 @@ TEST(EigenDecomposition, TheEigenTableKeepsItsParticipationFactors) {
 TEST(EigenDecomposition, LiftoffModelsMatchEigenSolver) {
   const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
   // The main model and every loop model of the lift-off case; their states
-  // span radians to newtons, so the eigenvalues are compared to ||A||_1.
-  // The frozen-time models keep the drift and position integrators: near-
-  // defective clusters, whose eigenvalues move by more than eps ||A|| from
-  // one QR to another (1e-11 ||A||_1 here), and whose eigenvectors make V
-  // near singular (rcond about 1e-10 on both paths), so the participation
-  // factors are compared only where neither path falls back. The main
-  // model's cluster at the origin splits by O(sqrt(eps ||A||)): 1e-9 ||A||_1.
-  ExpectMatchesReference(r.main.model.A, 1e-9, 1e-8);
+  // span radians to newtons, so the eigenvalues are compared to ||A||_1 of
+  // the balanced A. The frozen-time models keep the drift and position
+  // integrators: near-defective clusters at the origin (up to four
+  // eigenvalues within 1e-5 rad/s, split differently by each QR), checked
+  // to stay within 1e-4 rad/s of it, and whose eigenvectors make V near
+  // singular (rcond about 1e-10 on both paths), so the participation
+  // factors are compared only where neither path falls back. Every other
+  // eigenvalue agrees to 1e-11 ||A||_1.
+  ExpectMatchesReference(r.main.model.A, 1e-11, 1e-8, 1e-4);
   for (const LinearizedLoop& loop : r.loops) {
     SCOPED_TRACE(loop.spec.name);
-    ExpectMatchesReference(loop.taylor.model.A, 1e-11, 1e-8);
+    ExpectMatchesReference(loop.taylor.model.A, 1e-11, 1e-8, 1e-4);
   }
 }
 
