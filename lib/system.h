@@ -52,8 +52,9 @@ class System {
   /// for the finite-difference steps alone (the trim keeps tangent_scale
   /// for its residuals and variables). Default: tangent_scale. A system
   /// whose coordinates enter its outputs with very different gains (a
-  /// companion-form controller) gives each its own.
-  virtual Eigen::VectorXd step_scale(const Eigen::VectorXd& x) const { return tangent_scale(x); }
+  /// companion-form controller) gives each its own; `t` (s) is the time of
+  /// the point, for a system whose coordinates' gains vary in time.
+  virtual Eigen::VectorXd step_scale(double /*t*/, const Eigen::VectorXd& x) const { return tangent_scale(x); }
 
   /// x (+) dx. Default: x + dx (requires num_states() == num_tangent()).
   virtual Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {

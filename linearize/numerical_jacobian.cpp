@@ -178,7 +178,7 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
     }
   }
 
-  const Eigen::VectorXd step_scale = system_.step_scale(x0_);
+  const Eigen::VectorXd step_scale = system_.step_scale(t_, x0_);
   RequireScale(system_, step_scale, "step_scale");
   tangent_steps_.resize(nt);
   for (int i = 0; i < nt; ++i) {

@@ -488,61 +488,143 @@ TransferFunction ReadTf(const TomlTable& t) {
   return {t.NumberArray("num"), t.NumberArray("den")};
 }
 
-TransferFunction ReadChannel(const TomlTable& t) {
-  TransferFunction tf;
-  const std::string type = t.Choice("type", {"gain", "pd", "pid", "tf"}, "pd");
-  try {
-    // The keys are read one statement each, in the order the schema lists
-    // them: the first missing one is the one reported, whatever the
-    // compiler's order of evaluating function arguments.
-    if (type == "gain") {
-      tf = Gain(t.Number("kp"));
-    } else if (type == "pd") {
-      const double kp = t.Number("kp");
-      const double kd = t.Number("kd_s");
-      const double tau = t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative);
-      tf = Pd(kp, kd, tau);
-    } else if (type == "pid") {
-      const double kp = t.Number("kp");
-      const double ki = t.Number("ki_1_s");
-      const double kd = t.Number("kd_s");
-      const double tau = t.Number("tau_filter_s", 0.0, NumberRule::kNonNegative);
-      tf = Pid(kp, ki, kd, tau);
-    } else {
-      tf = ReadTf(t);
-    }
-  } catch (const InputError& e) {
-    if (!e.where().file.empty()) throw;
-    throw InputError(t.Where(), e.problem());
+// A stage's numbers: each key's value in the stage's table, or its column
+// in the stage's optional `schedule` table (`time_s` and one array per
+// scheduled key, in the same units as the key), interpolated in flight time.
+class StageNumbers {
+ public:
+  explicit StageNumbers(const TomlTable& stage) : stage_(stage), schedule_(stage.OptionalTable("schedule")) {
+    if (schedule_) time_ = schedule_->NumberArray("time_s", NumberRule::kFinite, &time_lines_);
   }
-  Realize(tf, t.Where());  // the controller alone must be proper
-  for (const TomlTable& f : t.TableArray("filter")) {
-    const std::string ftype = f.Choice("type", {"notch", "lowpass2", "lag", "second_order", "tf"}, "");
+
+  const std::optional<TomlTable>& schedule() const { return schedule_; }
+
+  Table1D Get(const std::string& key, NumberRule rule, double scale = 1.0,
+              std::optional<double> fallback = std::nullopt) {
+    if (schedule_ && schedule_->Has(key)) {
+      if (stage_.Has(key))
+        throw stage_.Error(key, "is also scheduled, on line " +
+                                    std::to_string(schedule_->Where(key).line.value_or(0)) +
+                                    "; give it either as a number or in the schedule");
+      std::vector<int> lines;
+      std::vector<double> v = schedule_->NumberArray(key, rule, &lines);
+      if (v.size() != time_.size())
+        throw schedule_->Error(key, "has " + std::to_string(v.size()) + " values but time_s has " +
+                                        std::to_string(time_.size()));
+      for (double& e : v) e *= scale;
+      ++scheduled_;
+      return Table1D(time_, std::move(v), schedule_->Where("time_s"), time_lines_);
+    }
+    const double v = fallback ? stage_.Number(key, *fallback, rule) : stage_.Number(key, rule);
+    return Table1D::Constant(scale * v);
+  }
+
+  // A schedule that schedules nothing is a mistake (a misspelt key is
+  // reported by the document's unknown-key check).
+  void Finish() const {
+    if (schedule_ && scheduled_ == 0)
+      throw schedule_->Error("time_s", "the schedule gives no number of this stage in flight time");
+  }
+
+ private:
+  const TomlTable& stage_;
+  std::optional<TomlTable> schedule_;
+  std::vector<double> time_;
+  std::vector<int> time_lines_;
+  int scheduled_ = 0;
+};
+
+GncStage ReadFixedStage(const TomlTable& t) {
+  if (t.Has("schedule"))
+    throw t.Error("schedule", "a stage given by num and den cannot be scheduled; give its numbers "
+                              "(type \"pd\", \"pid\", \"gain\" or a filter type) and schedule those");
+  GncStage stage;
+  stage.fixed = ReadTf(t);
+  return stage;
+}
+
+GncStage ReadControllerStage(const TomlTable& t, const std::string& type) {
+  StageNumbers n(t);
+  GncStage stage;
+  // The keys are read one statement each, in the order the schema lists
+  // them: the first missing one is the one reported, whatever the
+  // compiler's order of evaluating function arguments.
+  if (type == "gain") {
+    stage.kind = GncStage::Kind::kGain;
+    stage.numbers.push_back(n.Get("kp", NumberRule::kFinite));
+  } else {
+    stage.kind = type == "pd" ? GncStage::Kind::kPd : GncStage::Kind::kPid;
+    stage.numbers.push_back(n.Get("kp", NumberRule::kFinite));
+    if (type == "pid") stage.numbers.push_back(n.Get("ki_1_s", NumberRule::kFinite));
+    const Table1D& kd = stage.numbers.emplace_back(n.Get("kd_s", NumberRule::kFinite));
+    // The derivative's filter may be left out only without a derivative (a
+    // derivative alone is improper): with kd given, a missing tau is the
+    // missing key it is (and a misspelt header is pointed at).
+    const bool no_derivative = kd.size() == 1 && kd.y().front() == 0.0;
+    stage.numbers.push_back(no_derivative ? n.Get("tau_filter_s", NumberRule::kNonNegative, 1.0, 0.0)
+                                          : n.Get("tau_filter_s", NumberRule::kNonNegative));
+  }
+  n.Finish();
+  return stage;
+}
+
+GncStage ReadFilterStage(const TomlTable& f, const std::string& type) {
+  StageNumbers n(f);
+  GncStage stage;
+  if (type == "notch") {
+    stage.kind = GncStage::Kind::kNotch;
+    stage.numbers.push_back(n.Get("freq_hz", NumberRule::kPositive, kTwoPi));
+    stage.numbers.push_back(n.Get("zeta_num", NumberRule::kNonNegative));
+    stage.numbers.push_back(n.Get("zeta_den", NumberRule::kPositive));
+  } else if (type == "lowpass2") {
+    stage.kind = GncStage::Kind::kLowPass2;
+    stage.numbers.push_back(n.Get("freq_hz", NumberRule::kPositive, kTwoPi));
+    stage.numbers.push_back(n.Get("zeta", NumberRule::kPositive));
+  } else if (type == "lag") {
+    stage.kind = GncStage::Kind::kLag;
+    stage.numbers.push_back(n.Get("tau_s", NumberRule::kPositive));
+  } else {
+    stage.kind = GncStage::Kind::kSecondOrder;
+    stage.numbers.push_back(n.Get("num_freq_hz", NumberRule::kPositive, kTwoPi));
+    stage.numbers.push_back(n.Get("num_zeta", NumberRule::kNonNegative));
+    stage.numbers.push_back(n.Get("den_freq_hz", NumberRule::kPositive, kTwoPi));
+    stage.numbers.push_back(n.Get("den_zeta", NumberRule::kPositive));
+  }
+  n.Finish();
+  return stage;
+}
+
+// A stage's transfer function at every knot of its own schedule (or once),
+// so that numbers no builder accepts (a PD's derivative without its filter)
+// are reported at the stage.
+void CheckStage(const GncStage& stage, const TomlTable& t) {
+  const GncChannel alone({stage});
+  const std::vector<double> times = alone.scheduled() ? alone.knots() : std::vector<double>{0.0};
+  for (double time : times) {
     try {
-      if (ftype == "notch") {
-        tf = Cascade(tf, Notch(kTwoPi * f.Number("freq_hz", NumberRule::kPositive),
-                               f.Number("zeta_num", NumberRule::kNonNegative),
-                               f.Number("zeta_den", NumberRule::kPositive)));
-      } else if (ftype == "lowpass2") {
-        tf = Cascade(tf, LowPass2(kTwoPi * f.Number("freq_hz", NumberRule::kPositive),
-                                  f.Number("zeta", NumberRule::kPositive)));
-      } else if (ftype == "lag") {
-        tf = Cascade(tf, FirstOrderLag(f.Number("tau_s", NumberRule::kPositive)));
-      } else if (ftype == "second_order") {
-        tf = Cascade(tf, SecondOrderFilter(kTwoPi * f.Number("num_freq_hz", NumberRule::kPositive),
-                                           f.Number("num_zeta", NumberRule::kNonNegative),
-                                           kTwoPi * f.Number("den_freq_hz", NumberRule::kPositive),
-                                           f.Number("den_zeta", NumberRule::kPositive)));
-      } else {
-        tf = Cascade(tf, ReadTf(f));
-      }
+      stage.At(time);
     } catch (const InputError& e) {
       if (!e.where().file.empty()) throw;
-      throw InputError(f.Where(), e.problem());
+      throw InputError(t.Where(), (alone.scheduled() ? "at the scheduled knot t = " + FormatNumber(time) + " s: " : "") +
+                                      e.problem());
     }
   }
-  Realize(tf, t.Where());  // improper or degenerate: reported here, at the channel
-  return tf;
+}
+
+GncChannel ReadChannel(const TomlTable& t) {
+  const std::string type = t.Choice("type", {"gain", "pd", "pid", "tf"}, "pd");
+  std::vector<GncStage> stages;
+  stages.push_back(type == "tf" ? ReadFixedStage(t) : ReadControllerStage(t, type));
+  CheckStage(stages.back(), t);
+  GncChannel(stages).CheckedOrder(t.Where());  // the controller alone must be proper
+  for (const TomlTable& f : t.TableArray("filter")) {
+    const std::string ftype = f.Choice("type", {"notch", "lowpass2", "lag", "second_order", "tf"}, "");
+    stages.push_back(ftype == "tf" ? ReadFixedStage(f) : ReadFilterStage(f, ftype));
+    CheckStage(stages.back(), f);
+  }
+  GncChannel channel(std::move(stages));
+  channel.CheckedOrder(t.Where());  // improper, degenerate or a changing order: reported at the channel
+  return channel;
 }
 
 void ReadGnc(const TomlTable& t, const TomlDocument& doc, GncParams& g, int num_nozzles) {

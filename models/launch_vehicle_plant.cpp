@@ -162,13 +162,19 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
   Validate();
   slice_aero_ = SliceAerodynamics(vehicle_.aero.slices);
   const GncParams& gnc = vehicle_.gnc;
-  const std::array<const TransferFunction*, 3> tfs = {&gnc.pitch, &gnc.yaw, &gnc.roll};
+  const std::array<const GncChannel*, 3> channels = {&gnc.pitch, &gnc.yaw, &gnc.roll};
   const std::array<const char*, 3> keys = {"gnc.pitch", "gnc.yaw", "gnc.roll"};
+  static std::atomic<std::uint64_t> next_controllers_id{1};
+  controllers_id_ = next_controllers_id++;
   num_controller_ = 0;
   for (int c = 0; c < 3; ++c) {
-    controllers_[c] = Realize(*tfs[c], {vehicle_.source_file, std::nullopt, keys[c]});
-    controller_offset_[c] = num_controller_;
+    const GncChannel& ch = *channels[c];
+    const InputLocation where{vehicle_.source_file, std::nullopt, keys[c]};
+    ch.CheckedOrder(where);
+    controller_scheduled_[c] = ch.scheduled();
+    controllers_[c] = Realize(ch.At(ch.scheduled() ? ch.knots().front() : 0.0), where);
     controller_scale_[c] = BalancingScale(controllers_[c]);
+    controller_offset_[c] = num_controller_;
     num_controller_ += controllers_[c].order();
   }
   SetUpModes();
@@ -603,14 +609,35 @@ Eigen::VectorXd LaunchVehiclePlant::tangent_scale(const Eigen::VectorXd& x) cons
   return s;
 }
 
-Eigen::VectorXd LaunchVehiclePlant::step_scale(const Eigen::VectorXd& x) const {
+Eigen::VectorXd LaunchVehiclePlant::step_scale(double t, const Eigen::VectorXd& x) const {
   // A controller state's step in the balanced coordinates of its channel
   // (models/transfer_function.h BalancingScale): the same 1e-3 there, so
   // that no step moves the command by more than a well-scaled state's does.
   Eigen::VectorXd s = tangent_scale(x);
   for (int c = 0; c < 3; ++c)
-    s.segment(CtrlDx() + controller_offset_[c], controllers_[c].order()) *= controller_scale_[c];
+    s.segment(CtrlDx() + controller_offset_[c], controllers_[c].order()) *=
+        controller_scheduled_[c] ? BalancingScale(ControllerAt(c, t)) : controller_scale_[c];
   return s;
+}
+
+const SisoStateSpace& LaunchVehiclePlant::ControllerAt(int channel, double t) const {
+  if (!controller_scheduled_[channel]) return controllers_[channel];
+  struct Cache {
+    std::uint64_t id = 0;  // 0: empty (plants number their channels from 1)
+    double t = 0.0;
+    std::array<SisoStateSpace, 3> realisations;
+  };
+  thread_local Cache cache;
+  if (cache.id != controllers_id_ || cache.t != t) {
+    const GncParams& gnc = vehicle_.gnc;
+    const std::array<const GncChannel*, 3> channels = {&gnc.pitch, &gnc.yaw, &gnc.roll};
+    for (int c = 0; c < 3; ++c)
+      if (controller_scheduled_[c])
+        cache.realisations[c] = Realize(channels[c]->At(t));
+    cache.id = controllers_id_;
+    cache.t = t;
+  }
+  return cache.realisations[channel];
 }
 
 Eigen::VectorXd LaunchVehiclePlant::Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {
@@ -730,7 +757,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const std::array<int, 3> cmd_id = {kPitchCmd, kYawCmd, kRollCmd};
   for (int c = 0; c < 3; ++c) {
     const double e = route(err_id[c], imu_att(c) - ref(c));
-    const SisoStateSpace& ss = controllers_[c];
+    const SisoStateSpace& ss = ControllerAt(c, t);
     const int n = ss.order();
     const int off = CtrlX() + controller_offset_[c];
     double y = 0;

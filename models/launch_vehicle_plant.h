@@ -166,9 +166,10 @@ class LaunchVehiclePlant : public System {
   /// q_IB: body.q.w, body.q.x, body.q.y, body.q.z (unit "1").
   std::vector<SignalSpec> state_specs() const override;
   Eigen::VectorXd tangent_scale(const Eigen::VectorXd& x) const override;
-  /// tangent_scale, with each controller state's step in its channel's balanced coordinates.
-  Eigen::VectorXd step_scale(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const override;
+  /// tangent_scale, with each controller state's step in its channel's
+  /// balanced coordinates (of the channel's realisation at t when scheduled).
+  Eigen::VectorXd step_scale(double t, const Eigen::VectorXd& x) const override;
   Eigen::VectorXd Local(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1) const override;
   const SignalRegistry& signals() const override { return registry_; }
   void Evaluate(double t, const Eigen::VectorXd& x, const SignalInjection* injection,
@@ -281,9 +282,16 @@ class LaunchVehiclePlant : public System {
   std::vector<NozzleAssemblyParams> assemblies_;
   std::vector<std::string> prefixes_;
   int num_controller_ = 0, num_states_ = 0, num_tangent_ = 0;
+  /// The channels' realisations (of C(s; t) at the first knot when scheduled:
+  /// the order and layout hold at every t).
   std::array<SisoStateSpace, 3> controllers_;
+  std::array<bool, 3> controller_scheduled_{};
+  /// Channel c's realisation at flight time t: controllers_[c], or for a
+  /// scheduled channel the realisation of C(s; t), kept per thread for the
+  /// last t (as CachedModesAt).
+  const SisoStateSpace& ControllerAt(int channel, double t) const;
   std::array<int, 3> controller_offset_{};
-  /// Each controller's balancing scale (its states' Jacobian step sizes).
+  /// Each unscheduled channel's balancing scale (its states' Jacobian step sizes).
   std::array<Eigen::VectorXd, 3> controller_scale_;
   Eigen::MatrixXd mixing_;
   Eigen::Matrix3d R_IL_;
@@ -291,6 +299,7 @@ class LaunchVehiclePlant : public System {
   std::vector<int> integral_index_;  // per piston (2k + i): offset in tvc_integrals(), -1 if none
   int num_integrals_ = 0;
   SliceAerodynamics slice_aero_;
+  std::uint64_t controllers_id_ = 0;  ///< identifies the GNC channels for ControllerAt (copies share it)
   std::uint64_t modes_id_ = 0;  ///< identifies the modal data for CachedModesAt (copies share it)
   int slice_signal_base_ = 0;  // sliceNN.alpha_local, sliceNN.beta_local pairs
   std::vector<SignalSpec> tangent_specs_;

@@ -36,6 +36,7 @@
 
 #include "lib/table.h"
 #include "models/atmosphere.h"
+#include "models/gnc_channel.h"
 #include "models/transfer_function.h"
 #include "models/wind.h"
 
@@ -230,10 +231,12 @@ struct ModelParams {
 /// the nozzle sign convention above.
 struct GncParams {
   bool enabled = true;         ///< false: piston commands held at 0 (open loop)
-  TransferFunction pitch = Gain(0);
-  TransferFunction yaw = Gain(0);
+  /// C_ch(s; t): each channel's controller and filters, their numbers
+  /// optionally scheduled in flight time (models/gnc_channel.h).
+  GncChannel pitch = Gain(0);
+  GncChannel yaw = Gain(0);
   /// Roll: one central nozzle cannot steer roll; nozzles off the axis can.
-  TransferFunction roll = Gain(0);
+  GncChannel roll = Gain(0);
   /// 2K x 3 (m/rad), K nozzles: piston commands (nozzle order, piston1 then
   /// piston2) per channel command. Empty: derived from each nozzle's piston
   /// geometry at zero deflection, its stroke Jacobian J_k = d(stroke_i)/

@@ -76,7 +76,8 @@ int RunCheck(const CheckOptions& opts) {
               << c.aero.cn_alpha.size() << " Mach points\n";
   }
   std::cout << "  gnc         " << (c.gnc.enabled ? "on" : "off") << ", pitch controller order "
-            << c.gnc.pitch.den.size() - 1 << ", yaw order " << c.gnc.yaw.den.size() - 1 << "\n";
+            << c.gnc.pitch.CheckedOrder({}) << (c.gnc.pitch.scheduled() ? " (scheduled)" : "")
+            << ", yaw order " << c.gnc.yaw.CheckedOrder({}) << (c.gnc.yaw.scheduled() ? " (scheduled)" : "") << "\n";
   std::cout << "  environment atmosphere "
             << (c.environment.atmosphere.is_standard() ? "US 1976" : "site table") << ", wind "
             << (c.environment.wind.calm() ? "calm" : "profile") << ", gust ";

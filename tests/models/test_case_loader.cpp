@@ -3,6 +3,8 @@
 // by the loader and through `lvlin check` (exit 2, nothing written).
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <complex>
 #include <cstdlib>
@@ -441,7 +443,7 @@ direction_deg = 270.0
   // Controller: PID times notch, 8 Hz notch depth zeta_num/zeta_den.
   const std::complex<double> s(0.0, 2 * std::numbers::pi * 8.0);
   const std::complex<double> pid = 2.0 + 0.5 / s + 1.0 * s / (0.02 * s + 1.0);
-  EXPECT_NEAR(std::abs(Evaluate(c.gnc.pitch, s) / pid), 0.02, 1e-9);
+  EXPECT_NEAR(std::abs(Evaluate(c.gnc.pitch.At(0.0), s) / pid), 0.02, 1e-9);
   EXPECT_NEAR(c.gnc.pitch_programme(5.0), 4.5 * std::numbers::pi / 180, 1e-15);
   EXPECT_FALSE(c.environment.atmosphere.is_standard());
   EXPECT_NEAR(c.environment.atmosphere.At(500.0).pressure_Pa, std::sqrt(100000.0 * 88000.0), 1e-6);
@@ -461,6 +463,112 @@ direction_deg = 270.0
   ExpectBadCase("wind_unsorted",
                 Edit(Slurp(file), "altitude_m = [0.0, 1000.0]\nspeed_m_s", "altitude_m = [0.0,\n 0.0]\nspeed_m_s"),
                 "case.toml:77: environment.wind.altitude_m: must be strictly increasing, got 0 after 0");
+}
+
+// The line of the first `needle` in `text` (1-based), for messages.
+int LineOf(const std::string& text, const std::string& needle) {
+  const size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// A channel's numbers scheduled in flight time: each scheduled number is
+// interpolated linearly between its knots and held outside them, and the
+// channel at t is the one written out with the numbers of t.
+TEST(CaseLoader, ScheduledChannelIsTheChannelOfTheNumbersAtEachTime) {
+  const std::string extra = R"(
+[gnc.pitch]
+type = "pd"
+tau_filter_s = 0.02
+
+[gnc.pitch.schedule]
+time_s = [86.0, 94.0]
+kp = [2.0, 0.5]
+kd_s = [0.8, 0.5]
+
+[[gnc.pitch.filter]]
+type = "lowpass2"
+zeta = 0.7
+
+[gnc.pitch.filter.schedule]
+time_s = [80.0, 96.0]
+freq_hz = [8.0, 3.0]
+
+[[gnc.pitch.filter]]
+type = "notch"
+freq_hz = 15.0
+zeta_num = 0.05
+zeta_den = 0.35
+)";
+  const std::string text = Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]");
+  const fs::path file = WriteCase("scheduled", text);
+  const VehicleCase c = ReadCaseFile(file, "case.toml").vehicle;
+  ASSERT_TRUE(c.gnc.pitch.scheduled());
+  EXPECT_FALSE(c.gnc.yaw.scheduled());
+  EXPECT_EQ(c.gnc.pitch.knots(), (std::vector<double>{80.0, 86.0, 94.0, 96.0}));
+  EXPECT_EQ(c.gnc.pitch.CheckedOrder({}), 5);
+  const double two_pi = 2 * std::numbers::pi;
+  auto written_out = [&](double kp, double kd, double lowpass_hz) {
+    return Cascade(Cascade(Pd(kp, kd, 0.02), LowPass2(two_pi * lowpass_hz, 0.7)), Notch(two_pi * 15.0, 0.05, 0.35));
+  };
+  // (t, kp, kd, low-pass): held before the first knot and after the last,
+  // linear between (at 90 s: half way for the PD, 5/8 of the way for the
+  // low-pass).
+  const std::vector<std::array<double, 4>> points = {
+      {0.0, 2.0, 0.8, 8.0}, {86.0, 2.0, 0.8, 8.0 - 5.0 * 6.0 / 16.0}, {90.0, 1.25, 0.65, 8.0 - 5.0 * 10.0 / 16.0},
+      {94.0, 0.5, 0.5, 8.0 - 5.0 * 14.0 / 16.0}, {108.0, 0.5, 0.5, 3.0}};
+  for (const auto& [t, kp, kd, hz] : points) {
+    const TransferFunction got = c.gnc.pitch.At(t), want = written_out(kp, kd, hz);
+    ASSERT_EQ(got.den.size(), want.den.size()) << t;
+    for (double w : {0.1, 3.0, 20.0, 60.0, 94.2, 300.0}) {
+      const std::complex<double> s(0.0, w);
+      EXPECT_LT(std::abs(Evaluate(got, s) - Evaluate(want, s)), 1e-12 * std::abs(Evaluate(want, s))) << t << " s, " << w;
+    }
+  }
+
+  // Bad schedules: exit 2, file, line and key.
+  const int schedule = LineOf(text, "[gnc.pitch.schedule]");
+  ExpectBadCase("sched_both", Edit(text, "tau_filter_s = 0.02\n", "tau_filter_s = 0.02\nkp = 2.0\n"),
+                "case.toml:" + std::to_string(schedule - 1) + ": gnc.pitch.kp: is also scheduled, on line " +
+                    std::to_string(schedule + 3) + "; give it either as a number or in the schedule");
+  ExpectBadCase("sched_length", Edit(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5, 0.4]"),
+                "case.toml:" + std::to_string(schedule + 3) +
+                    ": gnc.pitch.schedule.kd_s: has 3 values but time_s has 2");
+  ExpectBadCase("sched_order", Edit(text, "time_s = [86.0, 94.0]", "time_s = [94.0, 86.0]"),
+                "case.toml:" + std::to_string(schedule + 1) +
+                    ": gnc.pitch.schedule.time_s: must be strictly increasing, got 86 after 94");
+  ExpectBadCase("sched_rule", Edit(text, "freq_hz = [8.0, 3.0]", "freq_hz = [8.0, -3.0]"),
+                "case.toml:" + std::to_string(LineOf(text, "freq_hz = [8.0, 3.0]")) +
+                    ": gnc.pitch.filter[0].schedule.freq_hz: must be positive, got -3");
+  ExpectBadCase("sched_nothing",
+                Edit(Edit(text, "zeta = 0.7\n", "zeta = 0.7\nfreq_hz = 8.0\n"), "freq_hz = [8.0, 3.0]\n", ""),
+                "case.toml:" + std::to_string(LineOf(text, "time_s = [80.0, 96.0]") + 1) +
+                    ": gnc.pitch.filter[0].schedule.time_s: the schedule gives no number of this stage in flight "
+                    "time");
+  ExpectBadCase("sched_unknown", Edit(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5]\nki_1_s = [0.1, 0.2]"),
+                "case.toml:" + std::to_string(schedule + 4) + ": gnc.pitch.schedule.ki_1_s: unknown key; known keys here: kd_s kp tau_filter_s time_s");
+  // A derivative without its filter at one knot: improper there.
+  ExpectBadCase("sched_improper",
+                Edit(Edit(text, "tau_filter_s = 0.02\n", ""), "kd_s = [0.8, 0.5]",
+                     "kd_s = [0.8, 0.5]\ntau_filter_s = [0.02, 0.0]"),
+                "case.toml:" + std::to_string(schedule - 4) +
+                    ": gnc.pitch: at the scheduled knot t = 94 s: an unfiltered derivative (tau = 0) is improper; "
+                    "give a filter time constant");
+  // The structure may not change: a derivative filter that vanishes at a
+  // knot takes the PD's pole with it.
+  ExpectBadCase("sched_structure",
+                Edit(Edit(text, "tau_filter_s = 0.02\n", "kd_s = 0.0\n"), "kd_s = [0.8, 0.5]",
+                     "tau_filter_s = [0.02, 0.0]"),
+                "case.toml:" + std::to_string(schedule - 4) +
+                    ": gnc.pitch: the schedule changes the controller's order from 1 at t = 86 s to 0 at t = 94 s; "
+                    "a schedule may change the numbers of a channel, not its structure");
+  const std::string tf = Edit(text, "type = \"notch\"\nfreq_hz = 15.0\nzeta_num = 0.05\nzeta_den = 0.35\n",
+                              "type = \"tf\"\nnum = [1.0]\nden = [0.01, 1.0]\n\n[gnc.pitch.filter.schedule]\n"
+                              "time_s = [0.0, 1.0]\n");
+  ExpectBadCase("sched_tf", tf,
+                "case.toml:" + std::to_string(LineOf(tf, "time_s = [0.0, 1.0]") - 1) +
+                    ": gnc.pitch.filter[1].schedule: a stage given by num and den cannot be scheduled; give its "
+                    "numbers (type \"pd\", \"pid\", \"gain\" or a filter type) and schedule those");
 }
 
 TEST(CaseLoader, UnknownSignalThroughCheckCommand) {
