@@ -145,10 +145,53 @@ TEST(Sweep, PointsAreTheRunsOfTheirTimesAndDoNotDependOnJobs) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 4);
 }
 
+// The shipped lift-off design (cases/liftoff.toml, README "Attitude control
+// design") meets the default criteria at every time of the shipped sweep,
+// 0 to 108 s every 6 s: every loop closed-loop stable, every margin and
+// every bending mode's verdict passing, so --strict exits 0. Its gain
+// schedule is what carries the tail-off: with the lift-off numbers held,
+// the tail-off fails (the first bending modes, once their slope at the IMU
+// has turned over).
+TEST(Sweep, TheShippedLiftoffDesignPassesAtEverySweepTime) {
+  const std::string shipped = ReadText(fs::path(LVLIN_SOURCE_DIR) / "cases" / "liftoff.toml");
+  const std::size_t from = shipped.find("[sweep]\n"), to = shipped.find("\n# `lvlin montecarlo", from);
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  const std::string sweep = shipped.substr(from, to - from);
+  EXPECT_NE(sweep.find("stop_s = 108.0\ncount = 19"), std::string::npos) << sweep;
+  const fs::path c = LiftoffCase("\n" + sweep + "\n");
+  const testing::RunResult r = RunLvlin("sweep liftoff.toml --out s --strict --no-plots", c.parent_path());
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  const std::string csv = ReadText(c.parent_path() / "s" / "sweep.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 19 * 4);
+  EXPECT_EQ(csv.find(",fail\n"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find(",no,"), std::string::npos) << csv;
+  const std::string modes = ReadText(c.parent_path() / "s" / "modes.csv");
+  EXPECT_EQ(modes.find(",fail\n"), std::string::npos) << modes;
+  EXPECT_NE(modes.find("\n108,gnc.pitch,mode.pitch1,"), std::string::npos) << modes;
+
+  // Unscheduled (the lift-off numbers held to the end), the tail-off fails.
+  std::string held = ReadText(c);
+  for (const char* ch : {"pitch", "yaw"})
+    for (const std::string& table : {std::string("[gnc.") + ch + ".schedule]\ntime_s = [86.0, 94.0]\nkp     = [2.0,  0.5]\nkd_s   = [0.8,  0.5]\n",
+                                    std::string("[gnc.") + ch + ".filter.schedule]\ntime_s  = [86.0, 94.0]\nfreq_hz = [8.0,  3.0]\n"}) {
+      const std::size_t at = held.find(table);
+      ASSERT_NE(at, std::string::npos) << table;
+      held.replace(at, table.size(), std::string(table).replace(table.find("[86.0, 94.0]"), 12, "[200.0, 201.0]"));
+    }
+  held = Replace(held, "start_s = 0.0\nstop_s = 108.0\ncount = 19", "flight_times_s = [90.0, 102.0, 108.0]");
+  std::ofstream(c, std::ios::trunc) << held;
+  const testing::RunResult h = RunLvlin("sweep liftoff.toml --out h --strict --no-plots", c.parent_path());
+  EXPECT_EQ(h.status, 3) << h.err << h.out;
+  const std::string held_csv = ReadText(c.parent_path() / "h" / "sweep.csv");
+  EXPECT_NE(held_csv.find("\n102,gnc.pitch,"), std::string::npos);
+  EXPECT_NE(held_csv.find(",fail\n"), std::string::npos) << held_csv;
+}
+
 TEST(Sweep, StrictExitsThreeOnAFailedVerdict) {
-  // The lift-off GNC loops fail the default CSI criteria at their second
-  // bending mode (12.4 Hz pitch, 12.8 Hz yaw): a failed verdict, not an error.
-  const fs::path c = LiftoffCase("\n[sweep]\nflight_times_s = [0.0]\n");
+  // The lift-off GNC loops have a phase margin of 37.7 deg: a demanding
+  // 45 deg criterion fails them, a failed verdict, not an error.
+  const fs::path c = LiftoffCase("\n[criteria]\nrigid_phase_margin_deg = 45.0\n\n[sweep]\nflight_times_s = [0.0]\n");
   testing::RunResult r = RunLvlin("sweep liftoff.toml --out s --strict --no-plots", c.parent_path());
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_TRUE(fs::exists(c.parent_path() / "s" / "sweep.csv"));
@@ -501,7 +544,7 @@ count = 4
   EXPECT_EQ(r.status, 3) << r.err;
   const std::string csv = ReadText(c.parent_path() / "mc" / "samples.csv");
   EXPECT_NE(csv.find("\n0,failed,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n0,failed,\"liftoff.toml (sample 0):216: nozzle.stiffness_Nm_rad: must be non-negative, got "
+  EXPECT_NE(csv.find("\n0,failed,\"liftoff.toml (sample 0):240: nozzle.stiffness_Nm_rad: must be non-negative, got "
                      "-870900\",-1,"),
             std::string::npos)
       << csv;

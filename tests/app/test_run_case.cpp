@@ -93,24 +93,19 @@ TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
 }
 
 // A GNC channel of high order closed inside the plant is the channel closed
-// by the analysis at its opening. The pitch channel here is the PD, the
-// case's second-order low-pass and a notch at 15 Hz: a fifth-order
-// controller whose companion form reaches a_n = 1.1e9. The pitch loop's
-// model closed at gnc.pitch_cmd and the actuator loop's model (both GNC
-// channels closed inside the plant) closed at its piston are the same
-// vehicle with every loop closed, so they have the same poles. Before the
-// plant balanced its controller realisation (models/transfer_function.h),
-// the Jacobian's step of a controller state moved the command by radians
-// into the actuator's limits: the plant-closed channel's first bending mode
-// came out unstable (+0.048 1/s at 4.53 Hz) and the analysis-closed one
-// stable.
+// by the analysis at its opening. The shipped channels are the PD, a
+// second-order low-pass and a 15 Hz notch: fifth-order controllers whose
+// companion form reaches a_n = 1.1e9. The pitch loop's model closed at
+// gnc.pitch_cmd and the actuator loop's model (both GNC channels closed
+// inside the plant) closed at its piston are the same vehicle with every
+// loop closed, so they have the same poles. Before the plant balanced its
+// controller realisation (models/transfer_function.h), the Jacobian's step
+// of a controller state moved the command by radians into the actuator's
+// limits: the plant-closed channel's first bending mode came out unstable
+// (+0.048 1/s at 4.53 Hz) and the analysis-closed one stable.
 TEST(RunCase, AHighOrderGncChannelClosedInThePlantIsTheChannelClosedAtItsOpening) {
-  std::string text = ReadText(kLiftoff);
-  const std::string yaw = "[gnc.yaw]\n";
-  ASSERT_NE(text.find(yaw), std::string::npos);
-  text.insert(text.find(yaw),
-              "[[gnc.pitch.filter]]\ntype = \"notch\"\nfreq_hz = 15.0\nzeta_num = 0.05\nzeta_den = 0.35\n\n");
-  const VehicleCase vehicle = LoadCaseText(text, "notch.toml", fs::path(kLiftoff).parent_path(), "notch").vehicle;
+  const VehicleCase vehicle = LoadCase(kLiftoff);
+  ASSERT_EQ(Realize(vehicle.gnc.pitch.At(0.0)).order(), 5);
   const RunCaseResult r = RunCase(vehicle);
   auto closed_poles = [&](const std::string& name) {
     for (const LinearizedLoop& l : r.loops)
@@ -130,6 +125,60 @@ TEST(RunCase, AHighOrderGncChannelClosedInThePlantIsTheChannelClosedAtItsOpening
     ++matched;
   }
   EXPECT_GT(matched, 30);
+}
+
+// A scheduled channel is linearised as the channel of its numbers at the
+// flight time (frozen time): the shipped lift-off case at 90 s, half way
+// through its gain schedule and 5/8 of the way through its low-pass's,
+// against the same case with those numbers written out unscheduled
+// (kp 1.25, kd 0.65 s, low-pass 5.5 Hz). Same trim, same models, same
+// margins; and the schedule does move them (the 0 s numbers differ).
+TEST(RunCase, AScheduledChannelIsTheChannelOfItsNumbersAtTheFlightTime) {
+  std::string scheduled = ReadText(kLiftoff);
+  const std::string at_zero = "flight_time_s = 0.0\nreference = \"case\"";
+  ASSERT_NE(scheduled.find(at_zero), std::string::npos);
+  scheduled.replace(scheduled.find(at_zero), at_zero.size(), "flight_time_s = 90.0\nreference = \"case\"");
+  std::string written = scheduled;
+  for (const char* ch : {"pitch", "yaw"}) {
+    const std::string c = ch;
+    const std::string from = "[gnc." + c + ".schedule]\ntime_s = [86.0, 94.0]\nkp     = [2.0,  0.5]\nkd_s   = [0.8,  0.5]\n";
+    const std::string lp = "[gnc." + c + ".filter.schedule]\ntime_s  = [86.0, 94.0]\nfreq_hz = [8.0,  3.0]\n";
+    ASSERT_NE(written.find(from), std::string::npos) << c;
+    written.replace(written.find(from), from.size(), "");
+    const std::string header = "[gnc." + c + "]\ntype = \"pd\"\n";
+    ASSERT_NE(written.find(header), std::string::npos) << c;
+    written.insert(written.find(header) + header.size(), "kp = 1.25\nkd_s = 0.65\n");
+    ASSERT_NE(written.find(lp), std::string::npos) << c;
+    written.replace(written.find(lp), lp.size(), "");
+    const std::string zeta = "[[gnc." + c + ".filter]]\ntype = \"lowpass2\"\nzeta = 0.7\n";
+    ASSERT_NE(written.find(zeta), std::string::npos) << c;
+    written.insert(written.find(zeta) + zeta.size(), "freq_hz = 5.5\n");
+  }
+  const fs::path dir = fs::path(kLiftoff).parent_path();
+  const VehicleCase a = LoadCaseText(scheduled, "scheduled.toml", dir, "scheduled").vehicle;
+  const VehicleCase b = LoadCaseText(written, "written.toml", dir, "written").vehicle;
+  ASSERT_TRUE(a.gnc.pitch.scheduled());
+  ASSERT_FALSE(b.gnc.pitch.scheduled());
+  const RunCaseResult ra = RunCase(a), rb = RunCase(b);
+  ASSERT_EQ(ra.main.model.A.rows(), rb.main.model.A.rows());
+  const double scale = rb.main.model.A.cwiseAbs().maxCoeff();
+  EXPECT_LT((ra.main.model.A - rb.main.model.A).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  for (const char* in : {"gnc.pitch_cmd", "gnc.yaw_cmd"}) {
+    const LoopMargins& ma = Loop(ra, in).margins;
+    const LoopMargins& mb = Loop(rb, in).margins;
+    ASSERT_EQ(ma.gain_crossovers.size(), mb.gain_crossovers.size()) << in;
+    for (std::size_t i = 0; i < ma.gain_crossovers.size(); ++i) {
+      EXPECT_NEAR(ma.gain_crossovers[i].freq_hz, mb.gain_crossovers[i].freq_hz, 1e-8) << in;
+      EXPECT_NEAR(ma.gain_crossovers[i].phase_margin_deg, mb.gain_crossovers[i].phase_margin_deg, 1e-6) << in;
+    }
+  }
+  // At 0 s the schedule holds its first numbers: a different loop.
+  std::string early = scheduled;
+  early.replace(early.find("flight_time_s = 90.0"), 20, "flight_time_s = 0.0");
+  const RunCaseResult r0 = RunCase(LoadCaseText(early, "early.toml", dir, "early").vehicle);
+  EXPECT_GT(std::abs(Loop(r0, "gnc.pitch_cmd").margins.gain_crossovers.front().freq_hz -
+                     Loop(ra, "gnc.pitch_cmd").margins.gain_crossovers.front().freq_hz),
+            0.01);
 }
 
 // A clamped nozzle ([nozzle] clamped = true) has no free angle or rate:
@@ -439,14 +488,17 @@ TEST(RunCase, LiftoffDiskMarginsOfEachLoopAndOfTheLoopSets) {
   const MultiLoopDiskMargin& gnc = r.loop_sets[0].disk;
   const double smaller = std::min(gnc.loop_at_a_time[0].alpha, gnc.loop_at_a_time[1].alpha);
   EXPECT_GT(gnc.simultaneous.alpha, 0.99 * smaller);
-  // Each GNC loop's disk margin binds at one of its bending modes (the
-  // second, whose phase the CSI check finds at the critical point).
+  // With the second bending modes gain-stabilised by the notch, each GNC
+  // loop's disk margin binds at the rigid-body crossover, between the gain
+  // crossover (0.49 Hz) and the phase crossover (1.5 Hz), far below the
+  // first bending mode (4.5 Hz).
   for (const CsiReport& csi : r.csi) {
     const LoopAnalysis& l = Loop(r, csi.input);
-    bool at_mode = false;
-    for (const CsiModeResult& m : csi.modes)
-      at_mode = at_mode || std::abs(l.disk->margin.freq_hz - m.mode_freq_hz) < 0.01 * m.mode_freq_hz;
-    EXPECT_TRUE(at_mode) << csi.input << " binds at " << l.disk->margin.freq_hz << " Hz";
+    ASSERT_FALSE(l.margins.gain_crossovers.empty()) << csi.input;
+    ASSERT_FALSE(csi.modes.empty()) << csi.input;
+    const double f = l.disk->margin.freq_hz;
+    EXPECT_GT(f, 0.8 * l.margins.gain_crossovers.front().freq_hz) << csi.input << " binds at " << f << " Hz";
+    EXPECT_LT(f, 0.5 * csi.modes.front().mode_freq_hz) << csi.input << " binds at " << f << " Hz";
   }
   const nlohmann::json j = ReportJson(r.report);
   ASSERT_TRUE(j.contains("disk_margins"));

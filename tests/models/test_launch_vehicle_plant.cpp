@@ -632,6 +632,11 @@ TEST(LaunchVehiclePlant, SingleNozzleBitForBitAsBeforeTheKNozzleGeneralisation) 
     VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + rec.case_name + ".toml");
     if (rec.dense) c.model.formulation = ModelParams::Formulation::kDense;
     if (std::string(rec.case_name) == "maxq") c.modes = nullptr;  // recorded when the max q case was rigid
+    // Recorded with the attitude channels of the time: a PD and an 8 Hz
+    // low-pass, unscheduled.
+    const GncChannel recorded = Cascade(Pd(2.0, 0.8, 0.02), LowPass2(2 * std::numbers::pi * 8.0, 0.7));
+    c.gnc.pitch = recorded;
+    c.gnc.yaw = recorded;
     for (PistonParams& p : c.pistons) {
       ASSERT_GT(p.loop.integral_gain, 0.0) << rec.case_name;  // the shipped cases now integrate
       p.loop = {24.82, 8.2226e4, 0.0, p.loop.rate_limit, p.loop.stroke_limit};
