@@ -155,7 +155,7 @@ int Run(const Options& opt, int rank, int size) {
   MPI_Barrier(MPI_COMM_WORLD);
   const lvlin::MonteCarloSummary s = lvlin::FinishCampaign(*plan);
   for (const std::string& w : s.warnings) std::cerr << "lvlin-mpi: warning: " << w << "\n";
-  std::cout << "lvlin-mpi montecarlo: wrote " << opt.out << " on " << size << " ranks: "
+  std::cout << "lvlin-mpi montecarlo: wrote " << opt.out << " on " << lvlin::Counted(size, "rank") << ": "
             << lvlin::Counted(s.computed, "sample") << " computed, " << s.resumed << " already done, "
             << lvlin::FormatNumber(s.seconds, 3) << " s; " << lvlin::Counted(s.failures, "failing sample")
             << " (summary.md)\n";
