@@ -13,8 +13,8 @@
 #    minutes): each sample flies 0-35 s through the gust, peaks over 15-35 s
 #    (the shipped case with linear = false: the flights alone); and the
 #    shipped campaign as it is (flight and linear verdicts), on SAMPLES;
-# 4. the 12-point sweep: one nominal flight plus the points, against that
-#    flight plus 12 single-point runs on one thread.
+# 4. the shipped sweep (19 times): one nominal flight plus the points,
+#    against that flight plus one single-point run per time, on one thread.
 set -euo pipefail
 build=$(realpath "${1:-build}"); samples=${2:-100}
 cd "$(dirname "$0")/../.."
@@ -61,6 +61,7 @@ printf 'simulate 0-110 s: dopri %.2f s (%.1fx real time), rk4 1 ms %.2f s (%.1fx
   "$rk" "$(echo "110 / $rk" | bc -l)"
 out=$("$lv" sweep cases/liftoff.toml --out "$work/sweep" --jobs 1 --no-plots)
 flight=$(sed -E 's/.*nominal flight ([0-9.]+) s.*/\1/' <<<"$out"); points=$(sed -E 's/.*points ([0-9.]+) s.*/\1/' <<<"$out")
+count=$(sed -E 's/.*: ([0-9]+) flight times.*/\1/' <<<"$out")
 run=$(timed "$lv" run cases/liftoff.toml --out "$work/run" --no-plots)
-printf 'sweep of 12 times, --jobs 1: nominal flight %.1f s + points %.1f s; one lvlin run %.2f s: sweep / (flight + 12 runs) = %.2f\n' \
-  "$flight" "$points" "$run" "$(echo "($flight + $points) / ($flight + 12 * $run)" | bc -l)"
+printf 'sweep of %s times, --jobs 1: nominal flight %.1f s + points %.1f s; one lvlin run %.2f s: sweep / (flight + %s runs) = %.2f\n' \
+  "$count" "$flight" "$points" "$run" "$count" "$(echo "($flight + $points) / ($flight + $count * $run)" | bc -l)"
