@@ -623,21 +623,24 @@ Eigen::VectorXd LaunchVehiclePlant::step_scale(double t, const Eigen::VectorXd& 
 const SisoStateSpace& LaunchVehiclePlant::ControllerAt(int channel, double t) const {
   if (!controller_scheduled_[channel]) return controllers_[channel];
   struct Cache {
-    std::uint64_t id = 0;  // 0: empty (plants number their channels from 1)
-    double t = 0.0;
+    std::array<std::uint64_t, 3> id{};  // 0: empty (plants number their channels from 1)
+    std::array<double, 3> t{};
     std::array<SisoStateSpace, 3> realisations;
   };
   thread_local Cache cache;
-  if (cache.id != controllers_id_ || cache.t != t) {
-    const GncParams& gnc = vehicle_.gnc;
-    const std::array<const GncChannel*, 3> channels = {&gnc.pitch, &gnc.yaw, &gnc.roll};
-    for (int c = 0; c < 3; ++c)
-      if (controller_scheduled_[c])
-        cache.realisations[c] = Realize(channels[c]->At(t));
-    cache.id = controllers_id_;
-    cache.t = t;
+  const GncParams& gnc = vehicle_.gnc;
+  const GncChannel& ch = channel == 0 ? gnc.pitch : channel == 1 ? gnc.yaw : gnc.roll;
+  // Outside its knots every number is held (lib/table.h clamps, with the
+  // end knot's very bits), so one realisation serves the whole flight
+  // there: only the scheduled segment realises the channel at each t.
+  const double key = std::clamp(t, ch.knots().front(), ch.knots().back());
+  const auto c = static_cast<std::size_t>(channel);
+  if (cache.id[c] != controllers_id_ || cache.t[c] != key) {
+    cache.realisations[c] = Realize(ch.At(key));
+    cache.id[c] = controllers_id_;
+    cache.t[c] = key;
   }
-  return cache.realisations[channel];
+  return cache.realisations[c];
 }
 
 Eigen::VectorXd LaunchVehiclePlant::Retract(const Eigen::VectorXd& x, const Eigen::VectorXd& dx) const {
