@@ -594,33 +594,18 @@ GncStage ReadFilterStage(const TomlTable& f, const std::string& type) {
   return stage;
 }
 
-// A stage's transfer function at every knot of its own schedule (or once),
-// so that numbers no builder accepts (a PD's derivative without its filter)
-// are reported at the stage.
-void CheckStage(const GncStage& stage, const TomlTable& t) {
-  const GncChannel alone({stage});
-  const std::vector<double> times = alone.scheduled() ? alone.knots() : std::vector<double>{0.0};
-  for (double time : times) {
-    try {
-      stage.At(time);
-    } catch (const InputError& e) {
-      if (!e.where().file.empty()) throw;
-      throw InputError(t.Where(), (alone.scheduled() ? "at the scheduled knot t = " + FormatNumber(time) + " s: " : "") +
-                                      e.problem());
-    }
-  }
-}
-
 GncChannel ReadChannel(const TomlTable& t) {
   const std::string type = t.Choice("type", {"gain", "pd", "pid", "tf"}, "pd");
   std::vector<GncStage> stages;
   stages.push_back(type == "tf" ? ReadFixedStage(t) : ReadControllerStage(t, type));
-  CheckStage(stages.back(), t);
+  // Numbers no builder accepts (a PD's derivative without its filter) are
+  // reported at the stage, each filter's at its own table.
+  stages.back().CheckAtKnots(t.Where());
   GncChannel(stages).CheckedOrder(t.Where());  // the controller alone must be proper
   for (const TomlTable& f : t.TableArray("filter")) {
     const std::string ftype = f.Choice("type", {"notch", "lowpass2", "lag", "second_order", "tf"}, "");
     stages.push_back(ftype == "tf" ? ReadFixedStage(f) : ReadFilterStage(f, ftype));
-    CheckStage(stages.back(), f);
+    stages.back().CheckAtKnots(f.Where());
   }
   GncChannel channel(std::move(stages));
   channel.CheckedOrder(t.Where());  // improper, degenerate or a changing order: reported at the channel

@@ -1,12 +1,40 @@
 #include "models/gnc_channel.h"
 
 #include <algorithm>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
 #include "lib/format_number.h"
 
 namespace lvlin {
+
+namespace {
+
+std::vector<double> SortedUnique(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+// Calls f(t) at every knot (once, at t = 0, without knots). An InputError
+// from a knot is reported at `where` and names the knot; without knots one
+// with a location of its own is passed on as it is.
+template <class F>
+void AtEveryKnot(const std::vector<double>& knots, const InputLocation& where, F&& f) {
+  const bool scheduled = !knots.empty();
+  for (double t : scheduled ? knots : std::vector<double>{0.0}) {
+    try {
+      f(t);
+    } catch (const InputError& e) {
+      if (!scheduled && !e.where().file.empty()) throw;
+      throw InputError(where, (scheduled ? "at the scheduled knot t = " + FormatNumber(t) + " s: " : std::string()) +
+                                  e.problem());
+    }
+  }
+}
+
+}  // namespace
 
 int GncStage::NumberCount(Kind kind) {
   switch (kind) {
@@ -38,6 +66,17 @@ TransferFunction GncStage::At(double t) const {
   return fixed;
 }
 
+std::vector<double> GncStage::knots() const {
+  std::vector<double> k;
+  for (const Table1D& n : numbers)
+    if (n.size() > 1) k.insert(k.end(), n.x().begin(), n.x().end());
+  return SortedUnique(std::move(k));
+}
+
+void GncStage::CheckAtKnots(const InputLocation& where) const {
+  AtEveryKnot(knots(), where, [&](double t) { At(t); });
+}
+
 GncChannel::GncChannel(TransferFunction tf) {
   GncStage stage;
   stage.fixed = std::move(tf);
@@ -50,11 +89,10 @@ GncChannel::GncChannel(std::vector<GncStage> stages) : stages_(std::move(stages)
     if (static_cast<int>(s.numbers.size()) != GncStage::NumberCount(s.kind))
       throw std::invalid_argument("GncChannel: a stage has " + std::to_string(s.numbers.size()) +
                                   " numbers, its kind takes " + std::to_string(GncStage::NumberCount(s.kind)));
-    for (const Table1D& n : s.numbers)
-      if (n.size() > 1) knots_.insert(knots_.end(), n.x().begin(), n.x().end());
+    const std::vector<double> k = s.knots();
+    knots_.insert(knots_.end(), k.begin(), k.end());
   }
-  std::sort(knots_.begin(), knots_.end());
-  knots_.erase(std::unique(knots_.begin(), knots_.end()), knots_.end());
+  knots_ = SortedUnique(std::move(knots_));
 }
 
 TransferFunction GncChannel::At(double t) const {
@@ -66,23 +104,16 @@ TransferFunction GncChannel::At(double t) const {
 }
 
 int GncChannel::CheckedOrder(const InputLocation& where) const {
-  auto order_at = [&](double t) {
-    try {
-      return Realize(At(t), where).order();
-    } catch (const InputError& e) {
-      if (!scheduled()) throw;
-      throw InputError(where, "at the scheduled knot t = " + FormatNumber(t) + " s: " + e.problem());
-    }
-  };
-  if (!scheduled()) return order_at(0.0);
-  const int order = order_at(knots_.front());
-  for (double t : knots_)
-    if (const int n = order_at(t); n != order)
-      throw InputError(where, "the schedule changes the controller's order from " + std::to_string(order) +
-                                  " at t = " + FormatNumber(knots_.front()) + " s to " + std::to_string(n) +
-                                  " at t = " + FormatNumber(t) +
+  std::vector<std::pair<double, int>> orders;  // (knot, order)
+  AtEveryKnot(knots_, where, [&](double t) { orders.emplace_back(t, Realize(At(t), where).order()); });
+  for (const auto& [t, n] : orders)
+    if (n != orders.front().second)
+      throw InputError(where, "the schedule changes the controller's order from " +
+                                  std::to_string(orders.front().second) + " at t = " +
+                                  FormatNumber(orders.front().first) + " s to " + std::to_string(n) + " at t = " +
+                                  FormatNumber(t) +
                                   " s; a schedule may change the numbers of a channel, not its structure");
-  return order;
+  return orders.front().second;
 }
 
 }  // namespace lvlin

@@ -50,6 +50,11 @@ struct GncStage {
   /// The stage's transfer function at flight time t (s). Throws InputError
   /// (without a location) when the numbers at t are not a valid stage.
   TransferFunction At(double t) const;
+  /// The flight times (s) of its scheduled numbers' knots, sorted, unique.
+  std::vector<double> knots() const;
+  /// Builds the stage at each of its knots (or once) and throws InputError at
+  /// `where`, naming the knot, when the numbers there are no valid stage.
+  void CheckAtKnots(const InputLocation& where) const;
   /// The number of arguments `kind`'s builder takes.
   static int NumberCount(Kind kind);
 };
