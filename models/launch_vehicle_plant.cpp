@@ -162,16 +162,14 @@ LaunchVehiclePlant::LaunchVehiclePlant(VehicleCase vehicle) : vehicle_(std::move
   Validate();
   slice_aero_ = SliceAerodynamics(vehicle_.aero.slices);
   const GncParams& gnc = vehicle_.gnc;
-  const std::array<const GncChannel*, 3> channels = {&gnc.pitch, &gnc.yaw, &gnc.roll};
   const std::array<const char*, 3> keys = {"gnc.pitch", "gnc.yaw", "gnc.roll"};
   static std::atomic<std::uint64_t> next_controllers_id{1};
   controllers_id_ = next_controllers_id++;
   num_controller_ = 0;
   for (int c = 0; c < 3; ++c) {
-    const GncChannel& ch = *channels[c];
+    const GncChannel& ch = gnc.channel(c);
     const InputLocation where{vehicle_.source_file, std::nullopt, keys[c]};
     ch.CheckedOrder(where);
-    controller_scheduled_[c] = ch.scheduled();
     controllers_[c] = Realize(ch.At(ch.scheduled() ? ch.knots().front() : 0.0), where);
     controller_scale_[c] = BalancingScale(controllers_[c]);
     controller_offset_[c] = num_controller_;
@@ -616,20 +614,19 @@ Eigen::VectorXd LaunchVehiclePlant::step_scale(double t, const Eigen::VectorXd& 
   Eigen::VectorXd s = tangent_scale(x);
   for (int c = 0; c < 3; ++c)
     s.segment(CtrlDx() + controller_offset_[c], controllers_[c].order()) *=
-        controller_scheduled_[c] ? BalancingScale(ControllerAt(c, t)) : controller_scale_[c];
+        vehicle_.gnc.channel(c).scheduled() ? BalancingScale(ControllerAt(c, t)) : controller_scale_[c];
   return s;
 }
 
 const SisoStateSpace& LaunchVehiclePlant::ControllerAt(int channel, double t) const {
-  if (!controller_scheduled_[channel]) return controllers_[channel];
+  const GncChannel& ch = vehicle_.gnc.channel(channel);
+  if (!ch.scheduled()) return controllers_[channel];
   struct Cache {
     std::array<std::uint64_t, 3> id{};  // 0: empty (plants number their channels from 1)
     std::array<double, 3> t{};
     std::array<SisoStateSpace, 3> realisations;
   };
   thread_local Cache cache;
-  const GncParams& gnc = vehicle_.gnc;
-  const GncChannel& ch = channel == 0 ? gnc.pitch : channel == 1 ? gnc.yaw : gnc.roll;
   // Outside its knots every number is held (lib/table.h clamps, with the
   // end knot's very bits), so one realisation serves the whole flight
   // there: only the scheduled segment realises the channel at each t.

@@ -285,7 +285,6 @@ class LaunchVehiclePlant : public System {
   /// The channels' realisations (of C(s; t) at the first knot when scheduled:
   /// the order and layout hold at every t).
   std::array<SisoStateSpace, 3> controllers_;
-  std::array<bool, 3> controller_scheduled_{};
   /// Channel c's realisation at flight time t: controllers_[c], or for a
   /// scheduled channel the realisation of C(s; t), kept per thread for the
   /// last t (as CachedModesAt).

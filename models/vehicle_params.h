@@ -237,6 +237,8 @@ struct GncParams {
   GncChannel yaw = Gain(0);
   /// Roll: one central nozzle cannot steer roll; nozzles off the axis can.
   GncChannel roll = Gain(0);
+  /// Channel 0 pitch, 1 yaw, 2 roll.
+  const GncChannel& channel(int c) const { return c == 0 ? pitch : c == 1 ? yaw : roll; }
   /// 2K x 3 (m/rad), K nozzles: piston commands (nozzle order, piston1 then
   /// piston2) per channel command. Empty: derived from each nozzle's piston
   /// geometry at zero deflection, its stroke Jacobian J_k = d(stroke_i)/
