@@ -172,13 +172,11 @@ TEST(Sweep, TheShippedLiftoffDesignPassesAtEverySweepTime) {
 
   // Unscheduled (the lift-off numbers held to the end), the tail-off fails.
   std::string held = ReadText(c);
-  for (const char* ch : {"pitch", "yaw"})
-    for (const std::string& table : {std::string("[gnc.") + ch + ".schedule]\ntime_s = [86.0, 94.0]\nkp     = [2.0,  0.5]\nkd_s   = [0.8,  0.5]\n",
-                                    std::string("[gnc.") + ch + ".filter.schedule]\ntime_s  = [86.0, 94.0]\nfreq_hz = [8.0,  3.0]\n"}) {
-      const std::size_t at = held.find(table);
-      ASSERT_NE(at, std::string::npos) << table;
-      held.replace(at, table.size(), std::string(table).replace(table.find("[86.0, 94.0]"), 12, "[200.0, 201.0]"));
-    }
+  // The schedules' knots moved past the flight: each channel's gains and
+  // its low-pass (the extra space aligns the filter schedule's columns).
+  for (int channel = 0; channel < 2; ++channel)
+    for (const char* knots : {"time_s = [86.0, 94.0]", "time_s  = [86.0, 94.0]"})
+      held = Replace(held, knots, std::string(knots).replace(std::string(knots).find('['), 12, "[200.0, 201.0]"));
   held = Replace(held, "start_s = 0.0\nstop_s = 108.0\ncount = 19", "flight_times_s = [90.0, 102.0, 108.0]");
   std::ofstream(c, std::ios::trunc) << held;
   const testing::RunResult h = RunLvlin("sweep liftoff.toml --out h --strict --no-plots", c.parent_path());
