@@ -111,9 +111,18 @@ class SignalValues {
   const Eigen::VectorXd& all_computed() const { return computed_; }
   const Eigen::VectorXd& all_used() const { return used_; }
 
+  /// Whether the caller reads the readout signals (SignalUse::kReadout)
+  /// of the next evaluations (default true; Reset keeps it). An
+  /// integrator's intermediate stages need the state derivative alone, and
+  /// a plant may then skip a readout that costs (the slices' local
+  /// angles): its computed() value is 0 after such an evaluation.
+  void set_readouts_wanted(bool wanted) { readouts_wanted_ = wanted; }
+  bool readouts_wanted() const { return readouts_wanted_; }
+
  private:
   Eigen::VectorXd computed_, used_;
   const SignalInjection* injection_ = nullptr;
+  bool readouts_wanted_ = true;
 };
 
 }  // namespace lvlin

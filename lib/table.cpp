@@ -44,7 +44,7 @@ struct Where {
   bool inside;
 };
 
-Where Locate(const std::vector<double>& xs, double x) {
+Where LocateOnAxis(const std::vector<double>& xs, double x) {
   if (xs.size() == 1) return {0, 0.0, false};
   if (x <= xs.front()) return {0, 0.0, x == xs.front()};
   if (x >= xs.back()) return {xs.size() - 2, 1.0, false};
@@ -110,14 +110,14 @@ Table1D Table1D::Constant(double value) { return Table1D({0.0}, {value}); }
 
 double Table1D::operator()(double x) const {
   RequireNonEmpty(empty(), "Table1D");
-  const Where p = Locate(x_, x);
+  const Where p = LocateOnAxis(x_, x);
   if (x_.size() == 1) return y_[0];
   return y_[p.k] + p.w * (y_[p.k + 1] - y_[p.k]);
 }
 
 double Table1D::Derivative(double x) const {
   RequireNonEmpty(empty(), "Table1D");
-  const Where p = Locate(x_, x);
+  const Where p = LocateOnAxis(x_, x);
   if (!p.inside) return 0.0;
   return (y_[p.k + 1] - y_[p.k]) / (x_[p.k + 1] - x_[p.k]);
 }
@@ -138,13 +138,13 @@ TableVec::TableVec(std::vector<double> x, Eigen::MatrixXd values, const InputLoc
 Eigen::VectorXd TableVec::operator()(double x) const {
   RequireNonEmpty(empty(), "TableVec");
   if (x_.size() == 1) return values_.row(0).transpose();
-  const Where p = Locate(x_, x);
+  const Where p = LocateOnAxis(x_, x);
   return ((1.0 - p.w) * values_.row(p.k) + p.w * values_.row(p.k + 1)).transpose();
 }
 
 Eigen::VectorXd TableVec::Derivative(double x) const {
   RequireNonEmpty(empty(), "TableVec");
-  const Where p = Locate(x_, x);
+  const Where p = LocateOnAxis(x_, x);
   if (!p.inside) return Eigen::VectorXd::Zero(values_.cols());
   return ((values_.row(p.k + 1) - values_.row(p.k)) / (x_[p.k + 1] - x_[p.k])).transpose();
 }
@@ -168,55 +168,45 @@ Table2D Table2D::Constant(double value) {
   return Table2D({0.0}, {0.0}, Eigen::MatrixXd::Constant(1, 1, value));
 }
 
-namespace {
-// Corner values of the bilinear cell and weights, with degenerate (single
-// point) axes handled as constant.
-struct Cell {
-  size_t i0, i1, j0, j1;
-  double wx, wy;
-  bool inside_x, inside_y;
-};
-
-Cell LocateCell(const std::vector<double>& xs, const std::vector<double>& ys, double x, double y) {
-  Cell c{};
-  const Where px = Locate(xs, x), py = Locate(ys, y);
+Table2D::Cell Table2D::Locate(double x, double y) const {
+  RequireNonEmpty(empty(), "Table2D");
+  const Where px = LocateOnAxis(x_, x), py = LocateOnAxis(y_, y);
+  Cell c;
   c.i0 = px.k;
-  c.i1 = xs.size() == 1 ? 0 : px.k + 1;
+  c.i1 = x_.size() == 1 ? 0 : px.k + 1;
   c.j0 = py.k;
-  c.j1 = ys.size() == 1 ? 0 : py.k + 1;
+  c.j1 = y_.size() == 1 ? 0 : py.k + 1;
   c.wx = px.w;
   c.wy = py.w;
   c.inside_x = px.inside;
   c.inside_y = py.inside;
   return c;
 }
-}  // namespace
 
-double Table2D::operator()(double x, double y) const {
-  RequireNonEmpty(empty(), "Table2D");
-  const Cell c = LocateCell(x_, y_, x, y);
+double Table2D::At(const Cell& c) const {
   const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
   const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
   return (1 - c.wx) * z0 + c.wx * z1;
 }
 
+double Table2D::DerivativeYAt(const Cell& c) const {
+  if (!c.inside_y) return 0.0;
+  const double z0 = (1 - c.wx) * z_(c.i0, c.j0) + c.wx * z_(c.i1, c.j0);
+  const double z1 = (1 - c.wx) * z_(c.i0, c.j1) + c.wx * z_(c.i1, c.j1);
+  return (z1 - z0) / (y_[c.j1] - y_[c.j0]);
+}
+
+double Table2D::operator()(double x, double y) const { return At(Locate(x, y)); }
+
 double Table2D::DerivativeX(double x, double y) const {
-  RequireNonEmpty(empty(), "Table2D");
-  const Cell c = LocateCell(x_, y_, x, y);
+  const Cell c = Locate(x, y);
   if (!c.inside_x) return 0.0;
   const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
   const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
   return (z1 - z0) / (x_[c.i1] - x_[c.i0]);
 }
 
-double Table2D::DerivativeY(double x, double y) const {
-  RequireNonEmpty(empty(), "Table2D");
-  const Cell c = LocateCell(x_, y_, x, y);
-  if (!c.inside_y) return 0.0;
-  const double z0 = (1 - c.wx) * z_(c.i0, c.j0) + c.wx * z_(c.i1, c.j0);
-  const double z1 = (1 - c.wx) * z_(c.i0, c.j1) + c.wx * z_(c.i1, c.j1);
-  return (z1 - z0) / (y_[c.j1] - y_[c.j0]);
-}
+double Table2D::DerivativeY(double x, double y) const { return DerivativeYAt(Locate(x, y)); }
 
 // ----------------------------------------------------------------- CSV
 

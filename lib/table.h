@@ -101,6 +101,20 @@ class Table2D {
   double DerivativeX(double x, double y) const;
   double DerivativeY(double x, double y) const;
 
+  /// Where (x, y) falls on the grid: the corners of its cell (equal along a
+  /// single-point axis) and the weights. Tables on the same grid (SameGrid)
+  /// share one lookup: At(Locate(x, y)) is operator()(x, y), bit for bit.
+  struct Cell {
+    std::size_t i0 = 0, i1 = 0, j0 = 0, j1 = 0;
+    double wx = 0, wy = 0;
+    bool inside_x = false, inside_y = false;
+  };
+  Cell Locate(double x, double y) const;
+  double At(const Cell& c) const;
+  double DerivativeYAt(const Cell& c) const;
+  /// The same x and y grids (values may differ).
+  bool SameGrid(const Table2D& other) const { return x_ == other.x_ && y_ == other.y_; }
+
   bool empty() const { return x_.empty(); }
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }

@@ -879,13 +879,23 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   const double dist_z = route(wb + kWindDistZ, 0.0);
   const double gust_amp = route(wb + kGustAmplitude, gust_case);
   // Air velocity (I) at a geometric altitude: profile + disturbance inputs + scaled gust.
-  auto wind_at = [&](double h) {
-    Eigen::Vector3d w_I = wind.ProfileVelocityInertial(h) + Eigen::Vector3d(0, dist_y, dist_z);
-    if (wind.gust()) {
-      GustParams unit = *wind.gust();
-      unit.amplitude_m_s = 1.0;
-      w_I += gust_amp * OneCosineGustSpeed(unit, h) * WindVelocityFromDirection(1.0, unit.direction_deg);
-    }
+  // The slices call it through a std::function: it captures one pointer, so
+  // that it is stored without an allocation.
+  struct WindInputs {
+    const WindField* field;
+    Eigen::Vector3d disturbance_I;
+    double gust_amplitude;
+    GustParams unit_gust;           // the case's gust at amplitude 1
+    Eigen::Vector3d gust_direction_I;  // its unit velocity
+  } wind_in{&wind, Eigen::Vector3d(0, dist_y, dist_z), gust_amp, {}, Eigen::Vector3d::Zero()};
+  if (wind.gust()) {
+    wind_in.unit_gust = *wind.gust();
+    wind_in.unit_gust.amplitude_m_s = 1.0;
+    wind_in.gust_direction_I = WindVelocityFromDirection(1.0, wind_in.unit_gust.direction_deg);
+  }
+  auto wind_at = [in = &wind_in](double h) {
+    Eigen::Vector3d w_I = in->field->ProfileVelocityInertial(h) + in->disturbance_I;
+    if (in->field->gust()) w_I += in->gust_amplitude * OneCosineGustSpeed(in->unit_gust, h) * in->gust_direction_I;
     return w_I;
   };
   const Eigen::Vector3d wind_I = wind_at(altitude);
@@ -915,9 +925,16 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     flow.density_kg_m3 = air.density_kg_m3;
     flow.speed_of_sound_m_s = air.speed_of_sound_m_s;
     flow.wind_I = wind_at;
-    const std::vector<SliceElasticState> slice_elastic =
-        nm > 0 ? slice_aero_.ElasticStates(modes, eta, eta_rate) : std::vector<SliceElasticState>{};
-    const SliceAeroLoads slice_loads = slice_aero_.Evaluate(flow, cg_c, slice_elastic);
+    flow.local_angles = values->readouts_wanted();
+    // Per-thread buffers: an evaluation allocates nothing for its slices.
+    thread_local std::vector<SliceElasticState> slice_elastic;
+    thread_local SliceAeroLoads slice_loads;
+    if (nm > 0) {
+      slice_aero_.ElasticStates(modes, eta, eta_rate, &slice_elastic);
+    } else {
+      slice_elastic.clear();
+    }
+    slice_aero_.Evaluate(flow, cg_c, slice_elastic, &slice_loads);
     for (int i = 0; i < slice_aero_.size(); ++i) {
       const SliceLoad& sl = slice_loads.slices[i];
       route(slice_signal_base_ + 2 * i, sl.alpha_local);

@@ -1,6 +1,7 @@
 #include "models/simulation.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -29,8 +30,11 @@ class Integrator {
   Integrator(const System& system, const SimulationOptions& options)
       : system_(system), options_(options) {}
 
-  Eigen::VectorXd F(double t, const Eigen::VectorXd& x) {
+  /// The state derivative at (t, x); the readout signals only when
+  /// `readouts` (an evaluation at a log time, not a stage of a step).
+  Eigen::VectorXd F(double t, const Eigen::VectorXd& x, bool readouts = false) {
     Eigen::VectorXd xdot(system_.num_states());
+    values_.set_readouts_wanted(readouts);
     system_.Evaluate(t, x, options_.injection, &values_, &xdot);
     ++evaluations_;
     return xdot;
@@ -124,7 +128,7 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
   Integrator in(system, o);
   const Eigen::VectorXd no_step = Eigen::VectorXd::Zero(system.num_tangent());
   auto log = [&](long k, double t, const Eigen::VectorXd& x) {
-    in.F(t, x);  // fills the signal values at (t, x)
+    in.F(t, x, true);  // fills the signal values at (t, x)
     r.time.push_back(t);
     for (size_t j = 0; j < r.signal_ids.size(); ++j) r.signals(k, j) = in.values().computed(r.signal_ids[j]);
     r.states.row(k) = x.transpose();
@@ -204,14 +208,26 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
 void WriteSimulationCsv(const SimulationResult& r, const std::filesystem::path& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path.string());
-  out.precision(10);
   out << "time_s";
   for (size_t j = 0; j < r.signal_names.size(); ++j) out << ',' << r.signal_names[j] << '[' << r.signal_units[j] << ']';
   out << '\n';
+  // 10 significant digits, as printf's %.10g (std::to_chars' general form
+  // with a precision is specified to match it, and is much faster).
+  std::string row;
+  char buf[32];
+  auto append = [&](double v) {
+    const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10).ptr;
+    row.append(buf, end);
+  };
   for (size_t k = 0; k < r.time.size(); ++k) {
-    out << r.time[k];
-    for (Eigen::Index j = 0; j < r.signals.cols(); ++j) out << ',' << r.signals(k, j);
-    out << '\n';
+    row.clear();
+    append(r.time[k]);
+    for (Eigen::Index j = 0; j < r.signals.cols(); ++j) {
+      row += ',';
+      append(r.signals(k, j));
+    }
+    row += '\n';
+    out << row;
   }
   if (!out) throw std::runtime_error("error writing " + path.string());
 }

@@ -18,10 +18,11 @@ constexpr double kAirspeedFloor = 0.1;
 // limit (derivative over cos).
 constexpr double kSinFloor = 1e-6;
 
-// C(M, alpha_t) / sin(alpha_t), smooth through alpha_t = 0 when C(M, 0) = 0.
-double OverSin(const Table2D& table, double mach, double alpha_t, double sin_a, double cos_a) {
-  if (sin_a > kSinFloor) return table(mach, alpha_t) / sin_a;
-  return table.DerivativeY(mach, alpha_t) / cos_a;
+// C(M, alpha_t) / sin(alpha_t) at the table's cell for (M, alpha_t),
+// smooth through alpha_t = 0 when C(M, 0) = 0.
+double OverSin(const Table2D& table, const Table2D::Cell& cell, double sin_a, double cos_a) {
+  if (sin_a > kSinFloor) return table.At(cell) / sin_a;
+  return table.DerivativeYAt(cell) / cos_a;
 }
 
 Eigen::Matrix3d SmallRotation(const Eigen::Vector3d& theta) {
@@ -72,23 +73,32 @@ SliceAerodynamics::SliceAerodynamics(std::vector<AeroSliceParams> slices, const 
         if (t->z()(m, 0) != 0.0)
           fail(name, "must be 0 at 0 deg angle of attack (axisymmetric slice), got " +
                          FormatNumber(t->z()(m, 0)) + " at Mach " + FormatNumber(t->x()[m]));
+    one_grid_.push_back(s.cn.SameGrid(s.ca) && s.cn.SameGrid(s.cm));
   }
 }
 
 SliceAeroLoads SliceAerodynamics::Evaluate(const SliceFlowInput& flow, const Eigen::Vector3d& reference_point_B,
                                            const std::vector<SliceElasticState>& elastic) const {
+  SliceAeroLoads out;
+  Evaluate(flow, reference_point_B, elastic, &out);
+  return out;
+}
+
+void SliceAerodynamics::Evaluate(const SliceFlowInput& flow, const Eigen::Vector3d& reference_point_B,
+                                 const std::vector<SliceElasticState>& elastic, SliceAeroLoads* out) const {
   const int n = size();
   if (!elastic.empty() && static_cast<int>(elastic.size()) != n)
     throw std::invalid_argument("SliceAerodynamics::Evaluate: " + std::to_string(elastic.size()) +
                                 " elastic states for " + std::to_string(n) + " slices");
-  SliceAeroLoads out;
-  out.reference_point_B = reference_point_B;
-  out.slices.resize(n);
+  out->reference_point_B = reference_point_B;
+  out->force_B.setZero();
+  out->moment_B.setZero();
+  out->slices.resize(n);
   const Eigen::Matrix3d R_BI = flow.R_IB.transpose();
   const double rho = flow.density_kg_m3;
   for (int i = 0; i < n; ++i) {
     const AeroSliceParams& s = slices_[i];
-    SliceLoad& L = out.slices[i];
+    SliceLoad& L = out->slices[i];
     Eigen::Vector3d p(s.station, 0, 0);
     Eigen::Vector3d v_el = Eigen::Vector3d::Zero();
     Eigen::Matrix3d R_BS = Eigen::Matrix3d::Identity();
@@ -107,50 +117,77 @@ SliceAeroLoads SliceAerodynamics::Evaluate(const SliceFlowInput& flow, const Eig
     const double u = v_S.x(), v = v_S.y(), w = v_S.z();
     const double speed = v_S.norm();
     const double perp = std::hypot(v, w);
-    const double u_reg = std::hypot(u, kAirspeedFloor);
-    L.alpha_local = std::atan2(w, u_reg);
-    L.beta_local = std::atan2(v, u_reg);
+    if (flow.local_angles) {
+      const double u_reg = std::hypot(u, kAirspeedFloor);
+      L.alpha_local = std::atan2(w, u_reg);
+      L.beta_local = std::atan2(v, u_reg);
+    } else {
+      L.alpha_local = L.beta_local = 0.0;
+    }
     L.alpha_total = std::atan2(perp, u);
     L.mach = speed / flow.speed_of_sound_m_s;
     L.dynamic_pressure = 0.5 * rho * speed * speed;
 
     const double sin_a = speed > 0 ? perp / speed : 0.0;
     const double cos_a = speed > 0 ? u / speed : 1.0;
-    const double g_n = OverSin(s.cn, L.mach, L.alpha_total, sin_a, cos_a);
-    const double g_m = OverSin(s.cm, L.mach, L.alpha_total, sin_a, cos_a);
+    const Table2D::Cell cn_cell = s.cn.Locate(L.mach, L.alpha_total);
+    const bool one_grid = one_grid_[static_cast<std::size_t>(i)] != 0;
+    const Table2D::Cell ca_cell = one_grid ? cn_cell : s.ca.Locate(L.mach, L.alpha_total);
+    const Table2D::Cell cm_cell = one_grid ? cn_cell : s.cm.Locate(L.mach, L.alpha_total);
+    const double g_n = OverSin(s.cn, cn_cell, sin_a, cos_a);
+    const double g_m = OverSin(s.cm, cm_cell, sin_a, cos_a);
     const double k = 0.5 * rho * s.reference_area * speed;
-    const Eigen::Vector3d force_S(-L.dynamic_pressure * s.reference_area * s.ca(L.mach, L.alpha_total),
-                                  -k * g_n * v, -k * g_n * w);
+    const Eigen::Vector3d force_S(-L.dynamic_pressure * s.reference_area * s.ca.At(ca_cell), -k * g_n * v,
+                                  -k * g_n * w);
     const Eigen::Vector3d moment_S = k * s.length * g_m * Eigen::Vector3d(0, w, -v);
     L.force_B = R_BS * force_S;
     L.moment_B = R_BS * moment_S;
-    out.force_B += L.force_B;
-    out.moment_B += (p - reference_point_B).cross(L.force_B) + L.moment_B;
+    out->force_B += L.force_B;
+    out->moment_B += (p - reference_point_B).cross(L.force_B) + L.moment_B;
   }
-  return out;
 }
 
 std::vector<SliceElasticState> SliceAerodynamics::ElasticStates(const BendingModes& modes,
                                                                 const Eigen::VectorXd& eta,
                                                                 const Eigen::VectorXd& eta_dot) const {
-  std::vector<SliceElasticState> out(slices_.size());
-  if (modes.num_modes() == 0) return out;
-  for (size_t i = 0; i < slices_.size(); ++i) {
-    const StationModalShape& shape = ShapeOf(modes, i);
-    out[i].displacement = shape.displacement * eta;
-    out[i].rotation = shape.rotation * eta;
-    out[i].velocity = shape.displacement * eta_dot;
-  }
+  std::vector<SliceElasticState> out;
+  ElasticStates(modes, eta, eta_dot, &out);
   return out;
+}
+
+void SliceAerodynamics::ElasticStates(const BendingModes& modes, const Eigen::VectorXd& eta,
+                                      const Eigen::VectorXd& eta_dot, std::vector<SliceElasticState>* out) const {
+  out->resize(slices_.size());
+  for (size_t i = 0; i < slices_.size(); ++i) {
+    SliceElasticState& e = (*out)[i];
+    if (modes.num_modes() == 0) {
+      e = SliceElasticState{};
+      continue;
+    }
+    const StationModalShape& shape = ShapeOf(modes, i);
+    e.displacement.noalias() = shape.displacement * eta;
+    e.rotation.noalias() = shape.rotation * eta;
+    e.velocity.noalias() = shape.displacement * eta_dot;
+  }
 }
 
 Eigen::VectorXd SliceAerodynamics::GeneralizedForce(const BendingModes& modes,
                                                     const SliceAeroLoads& loads) const {
-  std::vector<const StationModalShape*> shapes;
   if (modes.num_modes() == 0) return Eigen::VectorXd::Zero(0);
-  shapes.reserve(slices_.size());
-  for (std::size_t i = 0; i < slices_.size(); ++i) shapes.push_back(&ShapeOf(modes, i));
-  return SliceGeneralizedForce(loads, shapes);
+  if (loads.slices.size() != slices_.size())
+    throw std::invalid_argument("SliceAerodynamics::GeneralizedForce: " + std::to_string(loads.slices.size()) +
+                                " slice loads for " + std::to_string(slices_.size()) + " slices");
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(modes.num_modes());
+  Eigen::VectorXd q_i(modes.num_modes());
+  for (std::size_t i = 0; i < slices_.size(); ++i) {
+    // BendingModes::GeneralizedForce of slice i, summed without a
+    // temporary per slice.
+    const StationModalShape& shape = ShapeOf(modes, i);
+    q_i.noalias() = shape.displacement.transpose() * loads.slices[i].force_B;
+    q_i.noalias() += shape.rotation.transpose() * loads.slices[i].moment_B;
+    q += q_i;
+  }
+  return q;
 }
 
 void SliceAerodynamics::BindStations(const std::vector<std::string>& modal_stations) {

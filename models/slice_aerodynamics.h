@@ -87,6 +87,9 @@ struct SliceFlowInput {
   double speed_of_sound_m_s = 340;  ///< free-stream speed of sound (> 0)
   /// Air velocity (I axes, m/s) at a geometric altitude (m); empty: calm.
   std::function<Eigen::Vector3d(double)> wind_I;
+  /// false: alpha_local and beta_local are left 0 (an evaluation for the
+  /// state derivative alone; the loads do not use them).
+  bool local_angles = true;
 };
 
 /// Elastic motion at one slice, B axes (all zero: rigid). The plant with
@@ -135,12 +138,19 @@ class SliceAerodynamics {
   /// `elastic`: empty (rigid) or one entry per slice.
   SliceAeroLoads Evaluate(const SliceFlowInput& flow, const Eigen::Vector3d& reference_point_B,
                           const std::vector<SliceElasticState>& elastic = {}) const;
+  /// The same into `out`, whose storage is reused (the plant's per-thread
+  /// buffer: no allocation per evaluation).
+  void Evaluate(const SliceFlowInput& flow, const Eigen::Vector3d& reference_point_B,
+                const std::vector<SliceElasticState>& elastic, SliceAeroLoads* out) const;
 
   /// Elastic state at every slice from modal coordinates: the shapes of the
   /// stations named like the slices (slice01...). Throws InputError (from
   /// BendingModes::At) when the modal data lack a slice station.
   std::vector<SliceElasticState> ElasticStates(const BendingModes& modes, const Eigen::VectorXd& eta,
                                                const Eigen::VectorXd& eta_dot) const;
+  /// The same into `out` (resized to one entry per slice, storage reused).
+  void ElasticStates(const BendingModes& modes, const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot,
+                     std::vector<SliceElasticState>* out) const;
   /// Generalised forces Q (modes.num_modes()) of the slice loads.
   Eigen::VectorXd GeneralizedForce(const BendingModes& modes, const SliceAeroLoads& loads) const;
 
@@ -153,6 +163,8 @@ class SliceAerodynamics {
   const StationModalShape& ShapeOf(const BendingModes& modes, std::size_t slice) const;
 
   std::vector<AeroSliceParams> slices_;
+  /// Per slice: CN, CA and CM on one grid, so one lookup serves all three.
+  std::vector<char> one_grid_;
   std::vector<int> station_of_slice_;   ///< -1: not in the list (At reports it)
   std::size_t bound_stations_ = 0;      ///< size of the bound list
 };

@@ -83,6 +83,28 @@ TEST(Table2D, BilinearReproducesABilinearFunction) {
             "a.toml:3: aero.cn: table grid is 3 x 2 but values are 3 x 3");
 }
 
+// One lookup for tables on one grid: At(Locate) is the table's value and
+// DerivativeYAt its slope in y, bit for bit, inside, on a node and clamped.
+TEST(Table2D, ACellLookedUpOnceServesEveryTableOnTheGrid) {
+  const std::vector<double> xs = {0.0, 0.5, 2.0}, ys = {0.0, 1.0, 4.0};
+  Eigen::MatrixXd z1(3, 3), z2(3, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      z1(i, j) = std::sin(1.3 * i + 0.7 * j);
+      z2(i, j) = std::cos(0.4 * i - 2.1 * j);
+    }
+  const Table2D a(xs, ys, z1), b(xs, ys, z2), other(xs, {0.0, 1.0, 5.0}, z2);
+  EXPECT_TRUE(a.SameGrid(b));
+  EXPECT_FALSE(a.SameGrid(other));
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0.3, 2.5}, {0.5, 1.0}, {-1.0, 7.0}, {2.0, 0.0}}) {
+    const Table2D::Cell c = a.Locate(x, y);
+    EXPECT_EQ(a.At(c), a(x, y)) << x << ", " << y;
+    EXPECT_EQ(b.At(c), b(x, y)) << x << ", " << y;
+    EXPECT_EQ(b.DerivativeYAt(c), b.DerivativeY(x, y)) << x << ", " << y;
+  }
+  EXPECT_EQ(a.DerivativeYAt(a.Locate(0.3, 9.0)), 0.0);  // y clamped
+}
+
 TEST(Csv, ReadsColumnsAndRowLines) {
   const auto p = WriteFile("mass.csv",
                            "# mass history\n"

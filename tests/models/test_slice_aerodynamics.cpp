@@ -490,6 +490,27 @@ TEST(SliceAerodynamicsInPlant, SliceAlphaSignalsCarryThePitchRateLeverArm) {
   EXPECT_NEAR(values.computed(plant.signal("aero.alpha")), 0.0, 1e-12);
 }
 
+// An integrator's stage asks for the state derivative alone: the slices'
+// local angles (readouts) are skipped, the derivative is the same bits.
+TEST(SliceAerodynamicsInPlant, ADerivativeOnlyEvaluationSkipsTheLocalAnglesAndKeepsTheDerivative) {
+  const LaunchVehiclePlant plant(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  ASSERT_GT(plant.slice_aerodynamics().size(), 0);
+  const double t = 40.0;
+  Eigen::VectorXd x = plant.InitialState();
+  x.segment<3>(3) = Eigen::Vector3d(300.0, 12.0, -9.0);  // air at an incidence
+  SignalValues all, derivative_only;
+  derivative_only.set_readouts_wanted(false);
+  Eigen::VectorXd xdot_all, xdot_only;
+  plant.Evaluate(t, x, nullptr, &all, &xdot_all);
+  plant.Evaluate(t, x, nullptr, &derivative_only, &xdot_only);
+  ASSERT_EQ(xdot_all.size(), xdot_only.size());
+  for (Eigen::Index i = 0; i < xdot_all.size(); ++i) EXPECT_EQ(xdot_all(i), xdot_only(i)) << i;
+  const int alpha = plant.signal(plant.slice_aerodynamics().slices()[0].name + ".alpha_local");
+  EXPECT_GT(std::abs(all.computed(alpha)), 1e-3);
+  EXPECT_EQ(derivative_only.computed(alpha), 0.0);
+  EXPECT_FALSE(derivative_only.readouts_wanted());  // Reset keeps it
+}
+
 TEST(SliceAerodynamicsInPlant, ShippedSlicesSumToTheShippedWholeVehicleTables) {
   // cases/vega_slices.csv is written with 10 significant digits: the sliced
   // lift-off case reproduces its own whole-vehicle model to about 1e-10.
