@@ -127,8 +127,12 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
 
   Integrator in(system, o);
   const Eigen::VectorXd no_step = Eigen::VectorXd::Zero(system.num_tangent());
-  auto log = [&](long k, double t, const Eigen::VectorXd& x) {
-    in.F(t, x, true);  // fills the signal values at (t, x)
+  // A log row: the signals of an evaluation at (t, x) with readouts, from a
+  // new one or, when `evaluated`, from the one just made at the step's end.
+  // The derivative of a new one is kept: the next step starts there.
+  Eigen::VectorXd log_xdot;
+  auto log = [&](long k, double t, const Eigen::VectorXd& x, bool evaluated) {
+    if (!evaluated) log_xdot = in.F(t, x, true);
     r.time.push_back(t);
     for (size_t j = 0; j < r.signal_ids.size(); ++j) r.signals(k, j) = in.values().computed(r.signal_ids[j]);
     r.states.row(k) = x.transpose();
@@ -136,7 +140,7 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
 
   Eigen::VectorXd x = system.Retract(x0, no_step);
   double t = o.t0;
-  log(0, t, x);
+  log(0, t, x, false);
   const Eigen::VectorXd x_scale_dx = system.tangent_scale(x);
   // Per nonlinear-state tolerance scale: tangent scale where the layouts
   // coincide, 1 for the extra (quaternion) components.
@@ -144,13 +148,21 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
   if (system.num_states() == system.num_tangent()) scale = x_scale_dx;
 
   double h = std::min(o.step, o.max_step);
-  Eigen::VectorXd k1 = in.F(t, x);
+  Eigen::VectorXd k1 = log_xdot;  // the derivative at (t0, x0)
+  // Whether the signals at the current (t, x) are in the integrator's
+  // values already (an accepted Dormand-Prince step that landed on the log
+  // time evaluated its end with readouts), and whether the derivative at
+  // (t, x) is log_xdot (RK4 after a new log row: its first stage).
+  bool signals_at_end = false;
+  bool log_xdot_at_start = true;
   for (long k = 1; k < num_samples; ++k) {
     const double t_log = o.t0 + k * o.log_interval;
-    while (t < t_log - 1e-12 * std::max(1.0, std::abs(t_log))) {
+    const double snap = 1e-12 * std::max(1.0, std::abs(t_log));  // (s) "at the log time"
+    while (t < t_log - snap) {
       if (o.method == SimulationOptions::Method::kRk4) {
         const double hs = std::min(o.step, t_log - t);
-        const Eigen::VectorXd s1 = in.F(t, x);
+        const Eigen::VectorXd s1 = log_xdot_at_start ? log_xdot : in.F(t, x);
+        log_xdot_at_start = false;
         const Eigen::VectorXd s2 = in.F(t + hs / 2, x + hs / 2 * s1);
         const Eigen::VectorXd s3 = in.F(t + hs / 2, x + hs / 2 * s2);
         const Eigen::VectorXd s4 = in.F(t + hs, x + hs * s3);
@@ -163,16 +175,20 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
         if (static_cast<double>(r.steps + r.rejected_steps) >= kMaxSimulationSteps)
           throw std::runtime_error("simulation: reached the limit of " + FormatNumber(kMaxSimulationSteps) +
                                    " integration steps at t = " + std::to_string(t) + " s");
-        const bool clipped = h >= t_log - t;
+        const bool clipped = h >= t_log - t - snap;  // this step ends on the log time
         const double hs = clipped ? t_log - t : h;
         const Eigen::VectorXd s2 = in.F(t + c2 * hs, x + hs * (a21 * k1));
         const Eigen::VectorXd s3 = in.F(t + c3 * hs, x + hs * (a31 * k1 + a32 * s2));
         const Eigen::VectorXd s4 = in.F(t + c4 * hs, x + hs * (a41 * k1 + a42 * s2 + a43 * s3));
         const Eigen::VectorXd s5 = in.F(t + c5 * hs, x + hs * (a51 * k1 + a52 * s2 + a53 * s3 + a54 * s4));
+        const double t_end = clipped ? t_log : t + hs;
         const Eigen::VectorXd s6 =
-            in.F(t + hs, x + hs * (a61 * k1 + a62 * s2 + a63 * s3 + a64 * s4 + a65 * s5));
+            in.F(t_end, x + hs * (a61 * k1 + a62 * s2 + a63 * s3 + a64 * s4 + a65 * s5));
         const Eigen::VectorXd x5 = x + hs * (b1 * k1 + b3 * s3 + b4 * s4 + b5 * s5 + b6 * s6);
-        const Eigen::VectorXd s7 = in.F(t + hs, x5);
+        // A step that lands on the log time evaluates its end with the
+        // readouts: the log row takes them (at x5, which the projection
+        // below changes by round-off only).
+        const Eigen::VectorXd s7 = in.F(t_end, x5, clipped);
         const Eigen::VectorXd err = hs * (e1 * k1 + e3 * s3 + e4 * s4 + e5 * s5 + e6 * s6 + e7 * s7);
         double e = 0;
         for (int i = 0; i < err.size(); ++i) {
@@ -182,10 +198,11 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
         if (!std::isfinite(e)) e = 1e10;
         const double factor = std::clamp(0.9 * std::pow(std::max(e, 1e-10), -0.2), 0.2, 5.0);
         if (e <= 1.0) {
-          t = clipped ? t_log : t + hs;
+          t = t_end;
           x = system.Retract(x5, no_step);
           CheckFinite(x, t);
           k1 = s7;  // FSAL (the projection changes x by round-off only)
+          signals_at_end = clipped;
           ++r.steps;
           if (!clipped) h = std::min(hs * factor, o.max_step);
         } else {
@@ -198,7 +215,9 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
       }
     }
     t = t_log;
-    log(k, t, x);
+    log(k, t, x, signals_at_end && o.method == SimulationOptions::Method::kDormandPrince);
+    signals_at_end = false;
+    log_xdot_at_start = o.method == SimulationOptions::Method::kRk4;
   }
   r.final_state = x;
   r.evaluations = in.evaluations();

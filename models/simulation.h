@@ -15,7 +15,13 @@
 //
 // Logging: at t0 and every `log_interval` seconds (steps are shortened to
 // land on each log time) the computed value of every logged signal and the
-// whole state are recorded, from a System::Evaluate at that (t, x).
+// whole state are recorded. The signals come from a System::Evaluate at
+// that (t, x) with readouts; a Dormand-Prince step that lands on the log
+// time makes that evaluation as its last stage (at the step's end before
+// the projection, which changes x by round-off only), and RK4 starts its
+// next step from the log's derivative, so logging costs no evaluation of
+// its own. Stages between log times skip the readouts
+// (SignalValues::set_readouts_wanted).
 //
 // The same SignalInjection applies through the whole run (e.g. a GNC opening
 // with a constant perturbation: a step input applied at t0).

@@ -97,6 +97,49 @@ TEST(Simulation, DormandPrinceFliesTheFlexibleLiftOffAsTheRk4Reference) {
   EXPECT_LT(dp.evaluations, rk.evaluations / 2);
 }
 
+// Logging costs no evaluation of its own: RK4 starts each step from the
+// log's derivative (4 evaluations a step, plus the first log), and a
+// Dormand-Prince step that lands on a log time lends its last stage's
+// signals to the log row (1 + 6 evaluations per attempted step). The
+// logged signals are those of the logged state: exactly for a system
+// without a projection, to round-off for the launcher (quaternion).
+TEST(Simulation, LoggedSignalsAreTheLoggedStatesAndCostNoEvaluation) {
+  const Oscillator osc(2.0);
+  SimulationOptions o;
+  o.t1 = 1.0;
+  o.step = 1e-3;
+  o.log_interval = 0.05;
+  const SimulationResult rk = Simulate(osc, Eigen::Vector2d(1, 0), o);
+  EXPECT_EQ(rk.evaluations, 4 * rk.steps + 1);
+  for (Eigen::Index k = 0; k < rk.signals.rows(); ++k) EXPECT_EQ(rk.signals(k, 0), rk.states(k, 0)) << k;
+  o.method = SimulationOptions::Method::kDormandPrince;
+  o.max_step = 0.01;  // every log time ends a step
+  const SimulationResult dp = Simulate(osc, Eigen::Vector2d(1, 0), o);
+  EXPECT_EQ(dp.evaluations, 1 + 6 * (dp.steps + dp.rejected_steps));
+  for (Eigen::Index k = 0; k < dp.signals.rows(); ++k) EXPECT_EQ(dp.signals(k, 0), dp.states(k, 0)) << k;
+
+  const LaunchVehiclePlant plant(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  o.t1 = 0.5;
+  o.log_interval = 0.05;
+  o.log_signals = {"body.pitch", "gnc.pitch_error", "piston1.pos", "nozzle.hinge_torque.x",
+                   plant.slice_aerodynamics().slices()[3].name + ".alpha_local"};
+  for (const auto method : {SimulationOptions::Method::kRk4, SimulationOptions::Method::kDormandPrince}) {
+    o.method = method;
+    const SimulationResult run = Simulate(plant, plant.InitialState(), o);
+    ASSERT_EQ(run.signals.rows(), 11);
+    for (Eigen::Index k = 0; k < run.signals.rows(); ++k) {
+      SignalValues values;
+      Eigen::VectorXd xdot;
+      plant.Evaluate(run.time[static_cast<std::size_t>(k)], run.states.row(k).transpose(), nullptr, &values, &xdot);
+      for (Eigen::Index j = 0; j < run.signals.cols(); ++j) {
+        const double want = values.computed(run.signal_ids[static_cast<std::size_t>(j)]);
+        EXPECT_NEAR(run.signals(k, j), want, 1e-12 * std::max(1.0, std::abs(want)))
+            << run.signal_names[static_cast<std::size_t>(j)] << " at " << run.time[static_cast<std::size_t>(k)];
+      }
+    }
+  }
+}
+
 TEST(Simulation, VerticalLiftOffWithTheGncClosed) {
   // Symmetric vehicle, calm air, vertical programme for 5 s: the vehicle
   // climbs straight up, the quaternion stays normalised and the altitude
