@@ -269,6 +269,13 @@ void LaunchVehiclePlant::SetUpModes() {
       throw InputError({v.source_file, std::nullopt, "modes.stations"},
                        "the plant needs the station '" + st + "' (given: " + known + ")");
     }
+  const auto index = [&](const std::string& station) { return static_cast<std::size_t>(data.StationIndex(station)); };
+  nozzle_stations_.clear();
+  for (int k = 0; k < num_nozzles(); ++k)
+    nozzle_stations_.push_back(
+        {index(StationName(k, "pivot")), {index(StationName(k, "piston1.anchor")), index(StationName(k, "piston2.anchor"))}});
+  imu_station_ = index("imu");
+  if (has_gyro2_) gyro2_station_ = index("gyro2");
   modal_ = std::make_shared<const ModalInterpolator>(data, MacOptions{}, source);
   static std::atomic<std::uint64_t> next_modes_id{1};
   modes_id_ = next_modes_id++;
@@ -719,11 +726,11 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     for (int k = 0; k < K; ++k) {
       const Eigen::Vector3d p = pivot(k);
       pivot_motion[static_cast<std::size_t>(k)] =
-          MotionAt(modes.At(StationName(k, "pivot")), Eigen::Vector3d(0, p.y(), p.z()), eta, eta_rate);
+          MotionAt(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].pivot), Eigen::Vector3d(0, p.y(), p.z()), eta, eta_rate);
       for (int i = 0; i < 2; ++i) {
         const Eigen::Vector3d& a = nozzle_assembly(k).pistons[static_cast<std::size_t>(i)].anchor;
         anchor_motion[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
-            MotionAt(modes.At(StationName(k, i == 0 ? "piston1.anchor" : "piston2.anchor")),
+            MotionAt(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].anchor[static_cast<std::size_t>(i)]),
                      Eigen::Vector3d(0, a.y(), a.z()), eta, eta_rate);
       }
     }
@@ -733,7 +740,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   // --- 2. IMU: the body turned by the elastic rotation of its station ---
   Eigen::Vector3d imu_euler = euler, imu_rate = w;
   if (nm > 0) {
-    const PointMotion im = MotionAt(modes.At("imu"), Eigen::Vector3d::Zero(), eta, eta_rate);
+    const PointMotion im = MotionAt(modes.AtIndex(imu_station_), Eigen::Vector3d::Zero(), eta, eta_rate);
     imu_euler = PitchYawRoll(R_IL_.transpose() * R_IB * QuaternionExp(im.rotation).toRotationMatrix());
     imu_rate = w + im.rotation_rate;
   }
@@ -744,7 +751,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
   route(kImuRateR, imu_rate(2));
   if (has_gyro2_) {
     Eigen::Vector3d g2 = w;
-    if (nm > 0) g2 += MotionAt(modes.At("gyro2"), Eigen::Vector3d::Zero(), eta, eta_rate).rotation_rate;
+    if (nm > 0) g2 += MotionAt(modes.AtIndex(gyro2_station_), Eigen::Vector3d::Zero(), eta, eta_rate).rotation_rate;
     for (int k = 0; k < 3; ++k) route(gyro2_signal0_ + k, g2(k));
   }
 
@@ -796,7 +803,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     for (int k = 0; k < K; ++k) {
       // The pivot's own cross-section motion: Phi_u - [o]x Phi_theta for an
       // off-axis pivot at offset o (models/bending_modes.h).
-      const StationModalShape& ps = modes.At(StationName(k, "pivot"));
+      const StationModalShape& ps = modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].pivot);
       const Eigen::Vector3d p = pivot(k);
       const Eigen::Vector3d o(0, p.y(), p.z());
       if (o.squaredNorm() == 0)
@@ -852,7 +859,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
       if (nm > 0) {
         // Reaction at the deformed anchor, and its modal force.
         kane.AddForceOnLv(p.anchor + am.displacement, -force * pk.unit);
-        kane.AddModalForce(PointModalForce(modes.At(StationName(k, i == 0 ? "piston1.anchor" : "piston2.anchor")),
+        kane.AddModalForce(PointModalForce(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].anchor[static_cast<std::size_t>(i)]),
                                            Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * pk.unit));
       } else {
         kane.AddForceOnLv(p.anchor, -force * pk.unit);

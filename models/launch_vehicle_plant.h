@@ -310,6 +310,15 @@ class LaunchVehiclePlant : public System {
   std::vector<BendingPlane> mode_planes_;
   Eigen::VectorXd eta_scale_, eta_rate_scale_;
   bool has_gyro2_ = false;
+  /// Positions in the modal data's station list (BendingModes::AtIndex) of
+  /// each nozzle's pivot and anchors, the IMU and the second gyro: the
+  /// evaluation looks no station up by name.
+  struct NozzleStations {
+    std::size_t pivot = 0;
+    std::array<std::size_t, 2> anchor{};
+  };
+  std::vector<NozzleStations> nozzle_stations_;
+  std::size_t imu_station_ = 0, gyro2_station_ = 0;
   int mode_signal0_ = -1, gyro2_signal0_ = -1, load_signal0_ = -1;
   std::vector<std::string> load_stations_;
 };

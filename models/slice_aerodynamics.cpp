@@ -164,10 +164,17 @@ void SliceAerodynamics::ElasticStates(const BendingModes& modes, const Eigen::Ve
       e = SliceElasticState{};
       continue;
     }
+    // Phi_u eta, Phi_theta eta, Phi_u eta_dot column by column: the sums in
+    // the order of a matrix-vector product, without its call per slice.
     const StationModalShape& shape = ShapeOf(modes, i);
-    e.displacement.noalias() = shape.displacement * eta;
-    e.rotation.noalias() = shape.rotation * eta;
-    e.velocity.noalias() = shape.displacement * eta_dot;
+    e.displacement.setZero();
+    e.rotation.setZero();
+    e.velocity.setZero();
+    for (Eigen::Index j = 0; j < shape.displacement.cols(); ++j) {
+      e.displacement += shape.displacement.col(j) * eta(j);
+      e.rotation += shape.rotation.col(j) * eta(j);
+      e.velocity += shape.displacement.col(j) * eta_dot(j);
+    }
   }
 }
 
@@ -178,14 +185,18 @@ Eigen::VectorXd SliceAerodynamics::GeneralizedForce(const BendingModes& modes,
     throw std::invalid_argument("SliceAerodynamics::GeneralizedForce: " + std::to_string(loads.slices.size()) +
                                 " slice loads for " + std::to_string(slices_.size()) + " slices");
   Eigen::VectorXd q = Eigen::VectorXd::Zero(modes.num_modes());
-  Eigen::VectorXd q_i(modes.num_modes());
   for (std::size_t i = 0; i < slices_.size(); ++i) {
-    // BendingModes::GeneralizedForce of slice i, summed without a
-    // temporary per slice.
+    // BendingModes::GeneralizedForce of slice i, Phi_u^T F + Phi_theta^T M,
+    // one mode at a time: the sums in the order of the matrix-vector
+    // products, without their calls and temporaries per slice.
     const StationModalShape& shape = ShapeOf(modes, i);
-    q_i.noalias() = shape.displacement.transpose() * loads.slices[i].force_B;
-    q_i.noalias() += shape.rotation.transpose() * loads.slices[i].moment_B;
-    q += q_i;
+    const Eigen::Vector3d& F = loads.slices[i].force_B;
+    const Eigen::Vector3d& M = loads.slices[i].moment_B;
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      const auto u = shape.displacement.col(j);
+      const auto r = shape.rotation.col(j);
+      q(j) += (u(0) * F(0) + u(1) * F(1) + u(2) * F(2)) + (r(0) * M(0) + r(1) * M(1) + r(2) * M(2));
+    }
   }
   return q;
 }
