@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "lib/csv_reader.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
 #include "lib/json_io.h"
 #include "lib/linear_model_ops.h"
-#include "lib/utf8_bom.h"
 
 namespace lvlin {
 namespace fs = std::filesystem;
@@ -55,65 +55,13 @@ void WriteMatrixCsv(const fs::path& file, const char* corner, const std::vector<
 
 // ---- reading ---------------------------------------------------------------
 
-struct Record {
-  int line;  // 1-based line where the record starts
-  std::vector<std::string> fields;
-};
-
-// RFC 4180 records; blank lines are skipped.
-std::vector<Record> ParseCsv(const fs::path& file) {
+// The file's RFC 4180 records (lib/csv_reader.h): names exact, no comments.
+std::vector<CsvRecord> ParseCsv(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) Fail(file, std::nullopt, "no such file");
   std::ifstream in(file, std::ios::binary);
   if (!in) Fail(file, std::nullopt, "cannot open file");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  StripUtf8Bom(text);
-  std::vector<Record> records;
-  Record rec{1, {}};
-  std::string field;
-  bool quoted = false, field_started = false;
-  int line = 1;
-  auto end_record = [&] {
-    if (field_started || !rec.fields.empty()) {
-      rec.fields.push_back(field);
-      records.push_back(rec);
-    }
-    rec = Record{line, {}};
-    field.clear();
-    field_started = false;
-  };
-  for (size_t k = 0; k < text.size(); ++k) {
-    const char c = text[k];
-    if (quoted) {
-      if (c == '"' && k + 1 < text.size() && text[k + 1] == '"') {
-        field += '"';
-        ++k;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        if (c == '\n') ++line;
-        field += c;
-      }
-      continue;
-    }
-    if (c == '"') {
-      quoted = true;
-      field_started = true;
-    } else if (c == ',') {
-      rec.fields.push_back(field);
-      field.clear();
-      field_started = true;
-    } else if (c == '\n') {
-      ++line;
-      end_record();
-    } else if (c != '\r') {
-      field += c;
-      field_started = true;
-    }
-  }
-  if (quoted) Fail(file, rec.line, "unterminated quoted field");
-  end_record();
-  return records;
+  return SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), file.string(), {});
 }
 
 double ParseNumber(const std::string& s, const fs::path& file, int line, size_t column) {
@@ -134,9 +82,9 @@ struct CsvMatrix {
 };
 
 CsvMatrix ReadMatrixCsv(const fs::path& file, const char* corner) {
-  const std::vector<Record> recs = ParseCsv(file);
+  const std::vector<CsvRecord> recs = ParseCsv(file);
   if (recs.empty()) Fail(file, std::nullopt, "is empty, expected a header row");
-  const Record& head = recs.front();
+  const CsvRecord& head = recs.front();
   if (head.fields.front() != corner)
     Fail(file, head.line, std::string("first header field must be '") + corner + "', got '" + head.fields.front() + "'");
   CsvMatrix m;
@@ -144,7 +92,7 @@ CsvMatrix ReadMatrixCsv(const fs::path& file, const char* corner) {
   const auto cols = static_cast<Eigen::Index>(m.col_names.size());
   m.values.resize(static_cast<Eigen::Index>(recs.size() - 1), cols);
   for (size_t r = 1; r < recs.size(); ++r) {
-    const Record& rec = recs[r];
+    const CsvRecord& rec = recs[r];
     if (rec.fields.size() != head.fields.size())
       Fail(file, rec.line, "has " + Counted(static_cast<long long>(rec.fields.size()), "field") + ", expected " +
                                std::to_string(head.fields.size()));

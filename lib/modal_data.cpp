@@ -11,7 +11,7 @@
 
 #include "lib/errors.h"
 #include "lib/format_number.h"
-#include "lib/utf8_bom.h"
+#include "lib/csv_reader.h"
 
 namespace lvlin {
 namespace {
@@ -21,19 +21,6 @@ std::string_view Trim(std::string_view s) {
   if (first == std::string_view::npos) return {};
   const auto last = s.find_last_not_of(" \t\r\n");
   return s.substr(first, last - first + 1);
-}
-
-std::vector<std::string> SplitCells(std::string_view line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.emplace_back(Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                               : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return cells;
 }
 
 std::string JoinNames(const std::vector<std::string>& names) {
@@ -91,18 +78,16 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
                             const std::vector<std::string>& stations,
                             const std::vector<std::string>& load_stations) {
   const std::string fname = file.string();
-  std::ifstream in(file);
+  std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError({fname, std::nullopt, ""}, "cannot open modal data file");
 
   std::vector<std::string> mode_names;
   int header_line = 0;
   std::map<std::string, CsvRow> rows;  // field name -> row
-  std::string text;
-  for (int line_no = 1; std::getline(in, text); ++line_no) {
-    if (line_no == 1) StripUtf8Bom(text);
-    const std::string_view line = Trim(text);
-    if (line.empty() || line.front() == '#') continue;
-    std::vector<std::string> cells = SplitCells(line);
+  for (CsvRecord& record : SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), fname,
+                                           {.comments = true, .trim = true})) {
+    const int line_no = record.line;
+    std::vector<std::string>& cells = record.fields;
     const std::string field = cells.front();
     cells.erase(cells.begin());
     if (header_line == 0) {

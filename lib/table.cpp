@@ -4,11 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 #include <stdexcept>
 
 #include "lib/format_number.h"
-#include "lib/utf8_bom.h"
+#include "lib/csv_reader.h"
 
 namespace lvlin {
 namespace {
@@ -54,22 +54,6 @@ Where LocateOnAxis(const std::vector<double>& xs, double x) {
 
 void RequireNonEmpty(bool empty, const char* what) {
   if (empty) throw std::logic_error(std::string(what) + " evaluated before it was filled");
-}
-
-std::string Trim(std::string_view s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
-
-std::vector<std::string> SplitComma(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(Trim(field));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
 }
 
 bool ParseDouble(const std::string& text, double& value) {
@@ -221,18 +205,13 @@ int CsvData::Column(std::string_view name) const {
 CsvData ReadCsv(const std::filesystem::path& path, const std::string& display_name) {
   CsvData csv;
   csv.file = display_name.empty() ? path.string() : display_name;
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError({csv.file, std::nullopt, ""}, "cannot open CSV file");
-  std::string raw;
-  int line_no = 0;
   bool have_header = false;
-  while (std::getline(in, raw)) {
-    ++line_no;
-    if (line_no == 1) StripUtf8Bom(raw);
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    const std::string line = Trim(raw);
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields = SplitComma(line);
+  for (CsvRecord& record : SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), csv.file,
+                                           {.comments = true, .trim = true})) {
+    const int line_no = record.line;
+    std::vector<std::string>& fields = record.fields;
     if (!have_header) {
       for (size_t c = 0; c < fields.size(); ++c)
         if (fields[c].empty())
