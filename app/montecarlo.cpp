@@ -819,9 +819,10 @@ MonteCarloSummary FinishCampaign(const CampaignPlan& plan) {
 }
 
 MonteCarloSummary RunMonteCarlo(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
-  // The samples run on every core: each sample's own sweeps and scans serially.
+  // --jobs N is N cores: N samples at a time, each sample's own sweeps and
+  // scans serial (as each rank of lvlin-mpi), so --jobs 1 is one core.
   MonteCarloOptions sample_options = o;
-  if (ResolveJobs(o.jobs) > 1) sample_options.run.threads = 1;
+  sample_options.run.threads = 1;
   const CampaignPlan plan = PlanCampaign(c, sample_options, dir);
   Progress progress("montecarlo samples", plan.todo.size());
   ParallelFor(plan.todo.size(), o.jobs, [&](std::size_t k) {

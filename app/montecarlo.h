@@ -56,7 +56,7 @@ ShardSpec ParseShard(const std::string& text);
 
 struct MonteCarloOptions {
   RunCaseOptions run;
-  int jobs = 0;                               ///< threads; 0: every core
+  int jobs = 0;                               ///< cores: samples at a time, one on each; 0: every core
   bool plots = true;
   std::optional<std::uint64_t> seed;          ///< overrides [montecarlo] seed
   std::optional<std::int64_t> samples;        ///< overrides [montecarlo] samples

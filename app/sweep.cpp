@@ -92,9 +92,10 @@ SweepResult RunSweep(const CaseFile& case_file, const SweepOptions& options) {
   start = std::chrono::steady_clock::now();
   out.points.resize(refs.size());
   Progress progress("sweep flight times", refs.size());
-  // The points run on every core: each point's own sweeps and scans serially.
+  // --jobs N is N cores: N points at a time, each point's own sweeps and
+  // scans serial, so --jobs 1 is one core.
   SweepOptions point_options = options;
-  if (ResolveJobs(options.jobs) > 1) point_options.run.threads = 1;
+  point_options.run.threads = 1;
   ParallelFor(refs.size(), options.jobs, [&](std::size_t i) {
     const LaunchVehiclePlant own(case_file.vehicle);  // each thread its own plant and workspace
     out.points[i] = AnalysePoint(own, refs[i], point_options);

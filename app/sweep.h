@@ -30,7 +30,7 @@ namespace lvlin {
 
 struct SweepOptions {
   RunCaseOptions run;
-  int jobs = 0;       ///< threads for the points; 0: every core
+  int jobs = 0;       ///< cores: points at a time, one on each; 0: every core
   bool plots = true;  ///< margins and modes against flight time (gnuplot)
   bool save_models = false;  ///< also each point's model_main and loop models
 };

@@ -72,7 +72,7 @@ const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
                                  "analysed as lvlin run does, tables and statistics into DIR (resumable)");
   sub->add_option("case", opts->case_file, "Case file (TOML) with a [montecarlo] section")->required();
   sub->add_option("--out", opts->out, "Campaign folder (written as samples finish; rerun to resume)")->required();
-  sub->add_option("--jobs", opts->jobs, "Threads (0: every core)");
+  sub->add_option("--jobs", opts->jobs, "Cores: samples computed at a time, one on each (0: every core)");
   sub->add_option("--seed", opts->seed, "Seed (overrides [montecarlo] seed)");
   sub->add_option("--samples", opts->samples, "Sample count (overrides [montecarlo] samples)");
   sub->add_option("--shard", opts->shard, "Compute share K of N (samples i with i mod N = K-1) for a job array");

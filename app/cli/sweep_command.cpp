@@ -54,7 +54,7 @@ const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
                                  "section, from one nominal flight; tables and plots into DIR");
   sub->add_option("case", opts->case_file, "Case file (TOML) with a [sweep] section")->required();
   sub->add_option("--out", opts->out, "Output folder (written atomically)")->required();
-  sub->add_option("--jobs", opts->jobs, "Threads for the flight times (0: every core)");
+  sub->add_option("--jobs", opts->jobs, "Cores: flight times analysed at a time, one on each (0: every core)");
   sub->add_flag("--no-plots", opts->no_plots, "Write no plots");
   sub->add_flag("--save-models", opts->save_models, "Also write every point's linear models (models/t<time>/)");
   sub->add_flag("--strict", opts->strict, "Exit 3 when a point fails or any loop verdict is a fail");
