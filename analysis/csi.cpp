@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/frequency_response.h"
+#include "lib/option_check.h"
 #include "analysis/loop_response.h"
 
 namespace lvlin {
@@ -103,6 +104,14 @@ std::string_view CsiClassName(CsiClass c) {
   return "violation";
 }
 
+std::string CsiOptions::Validate() const {
+  return OptionCheck()
+      .Exceeds("window_ratio", window_ratio, 1)
+      .InOpenClosed("max_log_step", max_log_step, 0, 0.1)
+      .Nested("margins", margins.Validate())
+      .message();
+}
+
 CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
                      const std::vector<CsiMode>& modes, const CsiCriteria& criteria, const CsiOptions& options) {
   return AnalyzeCsi(model, input, output, sign, modes, criteria, options,
@@ -119,7 +128,8 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
     if (!(m.freq_hz > 0)) throw std::invalid_argument("CSI mode '" + m.name + "': frequency must be positive");
     if (!(m.damping_ratio >= 0)) throw std::invalid_argument("CSI mode '" + m.name + "': damping must be >= 0");
   }
-  if (!(options.window_ratio > 1)) throw std::invalid_argument("CsiOptions::window_ratio must exceed 1");
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("AnalyzeCsi: " + problem);
 
   CsiReport rep;
   rep.sign = sign;

@@ -110,6 +110,11 @@ struct CsiOptions {
   double max_log_step = 2e-3;
   /// Options for the crossover search (margins.h).
   MarginOptions margins;
+
+  /// "" when usable, else the first bad field ("window_ratio must exceed
+  /// 1, got 1"; a margins field as "margins.points_per_decade ..."). AnalyzeCsi
+  /// throws std::invalid_argument with it.
+  std::string Validate() const;
 };
 
 enum class CsiClass { kGainStabilised, kPhaseStabilised, kViolation };

@@ -17,6 +17,7 @@
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/option_check.h"
 #include "lib/balance.h"
 #include "lib/parallel_for.h"
 
@@ -242,7 +243,19 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const SparseStateSpace& m
   Init(&model, nullptr);
 }
 
+std::string FrequencyResponseOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("sparse_min_states", sparse_min_states, 0)
+      .InClosed("sparse_max_density", sparse_max_density, 0, 1)
+      .AtLeast("bordered_max_block", bordered_max_block, 1)
+      .Positive("bordered_border_factor", bordered_border_factor)
+      .AtLeast("threads", threads, 0)
+      .message();
+}
+
 void FrequencyResponseEvaluator::Init(const SparseStateSpace* sparse, const LinearModel* dense) {
+  if (const std::string problem = options_.Validate(); !problem.empty())
+    throw std::invalid_argument("FrequencyResponseEvaluator: " + problem);
   if (sparse != nullptr) {
     CheckSizes(sparse->A.rows(), sparse->A.cols(), sparse->B.rows(), sparse->B.cols(),
                sparse->C.rows(), sparse->C.cols(), sparse->D.rows(), sparse->D.cols());
@@ -498,14 +511,13 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::Evaluate(double omega_rad_s) const 
   return EvaluateAt({0.0, omega_rad_s});
 }
 
-std::complex<double> FrequencyResponseEvaluator::Evaluate(int output, int input,
-                                                          double omega_rad_s) const {
-  if (output < 0 || output >= p_) {
-    throw std::out_of_range("FrequencyResponseEvaluator: output index " +
-                            std::to_string(output) + " outside 0.." + std::to_string(p_ - 1));
+std::complex<double> FrequencyResponseEvaluator::Evaluate(IoPair io, double omega_rad_s) const {
+  if (io.output < 0 || io.output >= p_) {
+    throw std::out_of_range("FrequencyResponseEvaluator: output index " + std::to_string(io.output) + " outside 0.." +
+                            std::to_string(p_ - 1));
   }
-  CheckInput(input, m_);
-  return Respond({0.0, omega_rad_s}, {input})(output, 0);
+  CheckInput(io.input, m_);
+  return Respond({0.0, omega_rad_s}, {io.input})(io.output, 0);
 }
 
 std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response) {

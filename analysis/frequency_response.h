@@ -125,6 +125,14 @@ std::string_view ToString(FrequencyResponseMethod method);
 /// `--method` otherwise.
 FrequencyResponseMethod ParseFrequencyResponseMethod(std::string_view text);
 
+/// An input/output pair, 0-based: lvlin passes a transfer path input first,
+/// as it reads ("from input to output"), and names the fields where the
+/// order could be misread: Evaluate({.input = 1, .output = 0}, w).
+struct IoPair {
+  int input = 0;
+  int output = 0;
+};
+
 struct FrequencyResponseOptions {
   /// Exact power-of-two diagonal balancing of A before the Hessenberg
   /// reduction and of the sparse LU's A (KLU row-scales its LU, but its
@@ -155,6 +163,11 @@ struct FrequencyResponseOptions {
   /// results are bit-identical whatever the count. A caller that already
   /// runs on every core (a campaign's samples) passes 1.
   int threads = 0;
+
+  /// "" when usable, else the first bad field ("sparse_max_density must be
+  /// in [0, 1], got 2"). The evaluators and ComputeBodes throw
+  /// std::invalid_argument with it.
+  std::string Validate() const;
 };
 
 /// The method kAuto resolves to for a model with n states, nnz nonzeros in
@@ -218,10 +231,10 @@ class FrequencyResponseEvaluator {
   int num_inputs() const { return m_; }
   int num_outputs() const { return p_; }
 
-  /// G(j omega)(output, input), 0-based indices, omega in rad/s (any sign).
-  /// Throws InputError if j omega is numerically a pole, std::out_of_range
-  /// for a bad index.
-  std::complex<double> Evaluate(int output, int input, double omega_rad_s) const;
+  /// G(j omega) from io.input to io.output (entry (output, input) of the
+  /// p x m matrix below), omega in rad/s (any sign). Throws InputError if
+  /// j omega is numerically a pole, std::out_of_range for a bad index.
+  std::complex<double> Evaluate(IoPair io, double omega_rad_s) const;
 
   /// Column `input` of G(j omega): all p outputs for one input.
   Eigen::VectorXcd EvaluateInput(int input, double omega_rad_s) const;
@@ -287,12 +300,6 @@ std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& r
 /// on the imaginary axis at a grid frequency, std::out_of_range for an index.
 BodeCurve ComputeBode(const LinearModel& model, int input, int output,
                       const std::vector<double>& freq_hz);
-
-/// An input/output pair, 0-based.
-struct IoPair {
-  int input = 0;
-  int output = 0;
-};
 
 /// Several pairs sharing one reduction: at each frequency s I - A is
 /// factorised once and solved for every input the pairs use. The

@@ -83,7 +83,7 @@ LoopResponse::LoopResponse(const LinearModel& model, int input, int output, doub
 
 cd LoopResponse::L(double w) const {
   exact_count_.fetch_add(1, std::memory_order_relaxed);
-  return sign_ * exact_.Evaluate(0, 0, w);
+  return sign_ * exact_.Evaluate({.input = 0, .output = 0}, w);
 }
 
 cd LoopResponse::LAt(cd s) const {

@@ -19,6 +19,7 @@
 #include "analysis/pole_classification.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/option_check.h"
 #include "lib/parallel_for.h"
 
 namespace lvlin {
@@ -312,8 +313,33 @@ MarginSearchGrid MakeMarginSearchGrid(const Eigen::MatrixXd& a, const std::vecto
   return {w_lo, w_hi, std::move(grid)};
 }
 
+std::string MarginOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("points_per_decade", points_per_decade, 1)
+      .AtLeast("min_freq_rad_s", min_freq_rad_s, 0)
+      .AtLeast("max_freq_rad_s", max_freq_rad_s, 0)
+      .Require(min_freq_rad_s == 0 || max_freq_rad_s == 0 || min_freq_rad_s < max_freq_rad_s,
+               "min_freq_rad_s (" + FormatNumber(min_freq_rad_s) + ") must be below max_freq_rad_s (" +
+                   FormatNumber(max_freq_rad_s) + ")")
+      .AtLeast("points_per_mode", points_per_mode, 0)
+      .Positive("mode_halfwidths", mode_halfwidths)
+      .Positive("max_phase_step_deg", max_phase_step_deg)
+      .Positive("max_gain_step_db", max_gain_step_db)
+      .InClosed("max_bisection_depth", max_bisection_depth, 0, 60)
+      .AtLeast("magnitude_floor", magnitude_floor, 0)
+      .AtLeast("max_refinement_evaluations", static_cast<double>(max_refinement_evaluations), 0)
+      .AtLeast("max_nyquist_evaluations", static_cast<double>(max_nyquist_evaluations), 1)
+      .InOpenClosed("rel_tol_freq", rel_tol_freq, 0, 1e-2)
+      .AtLeast("modal_scan_min_states", modal_scan_min_states, 0)
+      .AtLeast("slow_pole_limit_rad_s", slow_pole_limit_rad_s, 0)
+      .AtLeast("threads", threads, 0)
+      .message();
+}
+
 LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, double sign,
                                MarginOptions opt) {
+  if (const std::string problem = opt.Validate(); !problem.empty())
+    throw std::invalid_argument("ComputeLoopMargins: " + problem);
   if (sign != 1.0 && sign != -1.0) {
     throw InputError("the loop sign must be +1 or -1, got " + Fmt(sign));
   }

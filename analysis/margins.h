@@ -148,6 +148,11 @@ struct MarginOptions {
   /// (std::invalid_argument otherwise); ComputeLoopAtATimeMargins drops it
   /// where other loops are closed (a different A).
   std::shared_ptr<const EigenDecomposition> open_loop_eigen;
+
+  /// "" when the options can be used, else the first field that cannot,
+  /// e.g. "points_per_decade must be >= 1, got 0" (lib/option_check.h).
+  /// The searches below throw std::invalid_argument with it.
+  std::string Validate() const;
 };
 
 /// The scan-form choice of these options (analysis/loop_response.h), for

@@ -64,7 +64,7 @@ std::vector<double> GridThrough(const std::vector<double>& grid_hz, const std::v
 BodeCurve NicholsLoopResponse(const LinearModel& model, double sign, const std::vector<double>& grid_hz,
                               const std::vector<double>& through_hz, const FrequencyResponseOptions& options) {
   const FrequencyResponseEvaluator ev(model, options);
-  auto g = [&](double f_hz) { return ev.Evaluate(0, 0, 2.0 * std::numbers::pi * f_hz); };
+  auto g = [&](double f_hz) { return ev.Evaluate({.input = 0, .output = 0}, 2.0 * std::numbers::pi * f_hz); };
   std::vector<double> f = GridThrough(grid_hz, through_hz);
   std::vector<std::complex<double>> r(f.size());
   for (std::size_t i = 0; i < f.size(); ++i) r[i] = g(f[i]);

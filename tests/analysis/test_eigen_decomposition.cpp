@@ -284,7 +284,7 @@ TEST(EigenDecomposition, BodeSweepIsBitIdenticalOnAnyThreadCountAndFactorsOncePe
     for (size_t k = 0; k < base.size(); ++k) {
       const int input = static_cast<int>(k) / m.num_outputs(), output = static_cast<int>(k) % m.num_outputs();
       for (size_t i = 0; i < f.size(); i += 7) {
-        const cd g = eval.Evaluate(output, input, 2.0 * std::numbers::pi * f[i]);
+        const cd g = eval.Evaluate({.input = input, .output = output}, 2.0 * std::numbers::pi * f[i]);
         worst = std::max(worst, std::abs(base[k].response[i] - g) / std::abs(g));
       }
     }

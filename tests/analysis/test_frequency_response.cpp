@@ -73,11 +73,11 @@ TEST(FrequencyResponse, SecondOrderLightlyDampedToOneInABillionAtResonance) {
     for (bool refine : {false, true}) {
       const FrequencyResponseEvaluator eval(testing::SecondOrder(wn, zeta),
                                             {.balance = true, .iterative_refinement = refine});
-      const cd at_wn = eval.Evaluate(0, 0, wn);
+      const cd at_wn = eval.Evaluate({.input = 0, .output = 0}, wn);
       EXPECT_LT(RelErr(at_wn, cd(0.0, -1.0 / (2 * zeta))), 1e-9) << zeta;
       for (double f : LogGridHz(0.1, 100.0, 301)) {
         const double w = 2 * kPi * f;
-        const cd g = eval.Evaluate(0, 0, w);
+        const cd g = eval.Evaluate({.input = 0, .output = 0}, w);
         EXPECT_LT(RelErr(g, testing::SecondOrderResponse(wn, zeta, cd(0, w))), 1e-9)
             << "zeta " << zeta << " f " << f;
       }
@@ -104,7 +104,7 @@ TEST(FrequencyResponse, ProductOfModesMatchesClosedFormEverywhere) {
   for (double f : LogGridHz(0.01, 1000.0, 400)) omegas.push_back(2 * kPi * f);
   const FrequencyResponseEvaluator eval(m);
   double worst = 0;
-  for (double w : omegas) worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+  for (double w : omegas) worst = std::max(worst, RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact(w)));
   EXPECT_LT(worst, 1e-9);  // about 6e-14 today, down to |G| = 1e-26 at 1 kHz
 }
 
@@ -135,7 +135,7 @@ TEST(FrequencyResponse, ProductOfModesUnderSimilarityMatchesClosedForm) {
   int compared = 0;
   for (double w : omegas) {
     if (std::abs(exact(w)) < 1e-6) continue;
-    worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+    worst = std::max(worst, RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact(w)));
     ++compared;
   }
   EXPECT_GT(compared, 200);  // 0.01 Hz to about 8 Hz
@@ -169,10 +169,10 @@ TEST(FrequencyResponse, BalancingAndRefinementRecoverBadlyScaledModel) {
   auto worst_error = [&](FrequencyResponseOptions options) {
     const FrequencyResponseEvaluator eval(m, options);
     double worst = 0;
-    for (double w : wn) worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+    for (double w : wn) worst = std::max(worst, RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact(w)));
     for (double f : LogGridHz(0.01, 10.0, 200)) {
       const double w = 2 * kPi * f;
-      worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+      worst = std::max(worst, RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact(w)));
     }
     return worst;
   };
@@ -212,7 +212,7 @@ TEST(FrequencyResponse, CancellingOutputToOneInABillionOnEveryPath) {
     double worst = 0;
     for (double f : LogGridHz(0.01, 10.0, 50)) {
       const double w = 2 * kPi * f;
-      worst = std::max(worst, RelErr(eval.Evaluate(0, 0, w), exact(w)));
+      worst = std::max(worst, RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact(w)));
     }
     return worst;
   };
@@ -243,20 +243,20 @@ TEST(FrequencyResponse, AllPairsAgreeWithDenseSolve) {
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 2; ++j) {
         EXPECT_LT(RelErr(all(i, j), dense(i, j)), 1e-12);
-        EXPECT_LT(RelErr(eval.Evaluate(i, j, w), dense(i, j)), 1e-12);
+        EXPECT_LT(RelErr(eval.Evaluate({.input = j, .output = i}, w), dense(i, j)), 1e-12);
         EXPECT_LT(RelErr(eval.EvaluateInput(j, w)(i), dense(i, j)), 1e-12);
       }
     }
   }
-  EXPECT_THROW(eval.Evaluate(3, 0, 1.0), std::out_of_range);
-  EXPECT_THROW(eval.Evaluate(0, 2, 1.0), std::out_of_range);
+  EXPECT_THROW(eval.Evaluate({.input = 0, .output = 3}, 1.0), std::out_of_range);
+  EXPECT_THROW(eval.Evaluate({.input = 2, .output = 0}, 1.0), std::out_of_range);
 }
 
 TEST(FrequencyResponse, IntegratorIsFiniteAwayFromZeroAndAClearErrorAtZero) {
   const LinearModel integrator = testing::FromPolynomials({2.0}, {1.0, 0.0});
   const FrequencyResponseEvaluator eval(integrator);
-  EXPECT_LT(RelErr(eval.Evaluate(0, 0, 0.5), cd(0, -4.0)), 1e-15);
-  EXPECT_EQ(InputErrorOf([&] { eval.Evaluate(0, 0, 0.0); }),
+  EXPECT_LT(RelErr(eval.Evaluate({.input = 0, .output = 0}, 0.5), cd(0, -4.0)), 1e-15);
+  EXPECT_EQ(InputErrorOf([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   // A double integrator inside a larger, transformed model.

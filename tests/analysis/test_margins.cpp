@@ -452,7 +452,7 @@ TEST(CloseLoops, MatchesTheFeedbackFormulaWithFeedthrough) {
   const FrequencyResponseEvaluator e(cl);
   for (double w : {0.0, 0.7, 5.0}) {
     const cd s(0, w);
-    EXPECT_LT(testing::RelErr(e.Evaluate(0, 0, w), (s + 3.0) / (2.0 * s + 4.0)), 1e-14);
+    EXPECT_LT(testing::RelErr(e.Evaluate({.input = 0, .output = 0}, w), (s + 3.0) / (2.0 * s + 4.0)), 1e-14);
   }
 }
 

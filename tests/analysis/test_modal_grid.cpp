@@ -170,7 +170,7 @@ TEST(ModalGrid, SyntheticLightlyDampedPeaksWithinATenthOfADecibel) {
   const LinearModel m = LightlyDampedModes();
   const std::vector<cd> eig = EigenvaluesOf(m);
   const FrequencyResponseEvaluator ev(m);
-  auto gain_db = [&](double f) { return Db(ev.Evaluate(0, 0, kTwoPi * f)); };
+  auto gain_db = [&](double f) { return Db(ev.Evaluate({.input = 0, .output = 0}, kTwoPi * f)); };
   const FrequencyGridSpec spec{0.01, 1000.0, 400};
   const BodeCurve modal = ComputeBodes(m, {{0, 0}}, ModalResponseGridHz(spec, eig)).front();
   const Shortfall s = WorstPeakShortfall(modal, gain_db, eig);
@@ -193,7 +193,7 @@ TEST(ModalGrid, LiftoffReportResolvesEveryPeak) {
     const auto in = std::find(m.input_names.begin(), m.input_names.end(), c.input) - m.input_names.begin();
     const auto out = std::find(m.output_names.begin(), m.output_names.end(), c.output) - m.output_names.begin();
     auto gain_db = [&](double f) {
-      return Db(ev.Evaluate(static_cast<int>(out), static_cast<int>(in), kTwoPi * f));
+      return Db(ev.Evaluate({.input = static_cast<int>(in), .output = static_cast<int>(out)}, kTwoPi * f));
     };
     const Shortfall s = WorstPeakShortfall(c, gain_db, eig);
     peaks += s.peaks;

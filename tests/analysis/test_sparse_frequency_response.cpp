@@ -105,7 +105,7 @@ TEST(SparseFrequencyResponse, AgreesWithDenseLuToOneInABillionIncludingLightlyDa
   // The column and single-pair forms agree with the matrix form.
   const double w = omegas.front();
   const Eigen::MatrixXcd g = sparse.Evaluate(w);
-  EXPECT_LT(std::abs(sparse.Evaluate(2, 1, w) - g(2, 1)), 1e-14 * std::abs(g(2, 1)));
+  EXPECT_LT(std::abs(sparse.Evaluate({.input = 1, .output = 2}, w) - g(2, 1)), 1e-14 * std::abs(g(2, 1)));
   EXPECT_LT((sparse.EvaluateInput(1, w) - g.col(1)).norm(), 1e-14 * g.col(1).norm());
 }
 
@@ -165,15 +165,15 @@ TEST(SparseFrequencyResponse, SmallModelsMatchClosedFormsOnTheSparsePath) {
   ASSERT_EQ(eval.method(), FrequencyResponseMethod::kSparse);
   for (double w : {0.1 * wn, wn * std::sqrt(1 - 2 * zeta * zeta), wn, 10 * wn}) {
     const cd exact = testing::SecondOrderResponse(wn, zeta, cd(0, w));
-    EXPECT_LT(testing::RelErr(eval.Evaluate(0, 0, w), exact), 1e-12) << w;
+    EXPECT_LT(testing::RelErr(eval.Evaluate({.input = 0, .output = 0}, w), exact), 1e-12) << w;
   }
 }
 
 TEST(SparseFrequencyResponse, PolesOnTheAxisAreTheSameClearErrors) {
   const LinearModel integrator = testing::FromPolynomials({2.0}, {1.0, 0.0});
   const FrequencyResponseEvaluator eval(integrator, kSparse);
-  EXPECT_LT(testing::RelErr(eval.Evaluate(0, 0, 0.5), cd(0, -4.0)), 1e-15);
-  EXPECT_EQ(InputErrorText([&] { eval.Evaluate(0, 0, 0.0); }),
+  EXPECT_LT(testing::RelErr(eval.Evaluate({.input = 0, .output = 0}, 0.5), cd(0, -4.0)), 1e-15);
+  EXPECT_EQ(InputErrorText([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   const double w0 = 2 * kPi * 2.0;
@@ -310,7 +310,7 @@ TEST(BorderedFrequencyResponse, AgreesWithDenseLuToOneInABillionIncludingLightly
   // The column, single-pair and complex-s forms agree with the matrix form
   // (to rounding: one right-hand side or two change the products' order).
   const Eigen::MatrixXcd g = bordered.Evaluate(w0);
-  EXPECT_LT(std::abs(bordered.Evaluate(2, 1, w0) - g(2, 1)), 1e-11 * std::abs(g(2, 1)));
+  EXPECT_LT(std::abs(bordered.Evaluate({.input = 1, .output = 2}, w0) - g(2, 1)), 1e-11 * std::abs(g(2, 1)));
   EXPECT_LT((bordered.EvaluateInput(1, w0) - g.col(1)).norm(), 1e-11 * g.col(1).norm());
   const cd s(-0.3, 5.0);
   EXPECT_LT(MaxRelDiff(bordered.EvaluateAt(s), testing::DenseLuResponse(f.dense, s)), 1e-9);

@@ -184,7 +184,7 @@ TEST(FrequencyResponseAccuracy, WithoutRefinementTheCrossCouplingPairIsOff) {
   FrequencyResponseOptions plain;
   plain.iterative_refinement = false;
   const auto rel = [&](const FrequencyResponseOptions& o) {
-    const std::complex<double> g = FrequencyResponseEvaluator(model, o).Evaluate(i, j, 2 * std::numbers::pi * hz);
+    const std::complex<double> g = FrequencyResponseEvaluator(model, o).Evaluate({.input = j, .output = i}, 2 * std::numbers::pi * hz);
     return std::abs(g - ref.g(i, j)) / std::abs(ref.g(i, j));
   };
   EXPECT_GT(rel(plain), 1e-4);

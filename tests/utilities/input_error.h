@@ -3,10 +3,12 @@
 // text a user reads ("file:line: key: problem"):
 //
 //   EXPECT_EQ(InputErrorOf([&] { LoadCase(file); }), "case.toml:12: mass.mass_kg: ...");
+//   EXPECT_EQ(InvalidArgumentOf([&] { ComputeLoopMargins(m, 0, 0, 1, bad); }), "ComputeLoopMargins: ...");
 //
 // A call that returns normally gives "no InputError", and any other
 // exception propagates, so either way the comparison fails and shows why.
 
+#include <stdexcept>
 #include <string>
 
 #include "lib/errors.h"
@@ -21,6 +23,17 @@ std::string InputErrorOf(F&& f) {
     return e.what();
   }
   return "no InputError";
+}
+
+/// The same for a program's misuse (options, sizes): std::invalid_argument.
+template <class F>
+std::string InvalidArgumentOf(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no std::invalid_argument";
 }
 
 }  // namespace lvlin::testing
