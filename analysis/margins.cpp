@@ -29,7 +29,6 @@ namespace {
 
 using cd = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 std::string Fmt(double x, int digits = 6) { return FormatNumber(x, digits); }
 
