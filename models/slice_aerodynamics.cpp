@@ -25,6 +25,18 @@ double OverSin(const Table2D& table, const Table2D::Cell& cell, double sin_a, do
   return table.DerivativeYAt(cell) / cos_a;
 }
 
+// q += Phi_u^T F + Phi_theta^T M (BendingModes::GeneralizedForce of one
+// slice) one mode at a time: the sums in the order of the matrix-vector
+// products, without their calls and temporaries per slice.
+void AddGeneralizedForce(const StationModalShape& shape, const Eigen::Vector3d& F, const Eigen::Vector3d& M,
+                         Eigen::VectorXd& q) {
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const auto u = shape.displacement.col(j);
+    const auto r = shape.rotation.col(j);
+    q(j) += (u(0) * F(0) + u(1) * F(1) + u(2) * F(2)) + (r(0) * M(0) + r(1) * M(1) + r(2) * M(2));
+  }
+}
+
 Eigen::Matrix3d SmallRotation(const Eigen::Vector3d& theta) {
   const double angle = theta.norm();
   if (angle == 0.0) return Eigen::Matrix3d::Identity();
@@ -157,13 +169,13 @@ std::vector<SliceElasticState> SliceAerodynamics::ElasticStates(const BendingMod
 
 void SliceAerodynamics::ElasticStates(const BendingModes& modes, const Eigen::VectorXd& eta,
                                       const Eigen::VectorXd& eta_dot, std::vector<SliceElasticState>* out) const {
+  if (modes.num_modes() == 0) {
+    out->assign(slices_.size(), SliceElasticState{});
+    return;
+  }
   out->resize(slices_.size());
   for (size_t i = 0; i < slices_.size(); ++i) {
     SliceElasticState& e = (*out)[i];
-    if (modes.num_modes() == 0) {
-      e = SliceElasticState{};
-      continue;
-    }
     // Phi_u eta, Phi_theta eta, Phi_u eta_dot column by column: the sums in
     // the order of a matrix-vector product, without its call per slice.
     const StationModalShape& shape = ShapeOf(modes, i);
@@ -185,19 +197,8 @@ Eigen::VectorXd SliceAerodynamics::GeneralizedForce(const BendingModes& modes,
     throw std::invalid_argument("SliceAerodynamics::GeneralizedForce: " + std::to_string(loads.slices.size()) +
                                 " slice loads for " + std::to_string(slices_.size()) + " slices");
   Eigen::VectorXd q = Eigen::VectorXd::Zero(modes.num_modes());
-  for (std::size_t i = 0; i < slices_.size(); ++i) {
-    // BendingModes::GeneralizedForce of slice i, Phi_u^T F + Phi_theta^T M,
-    // one mode at a time: the sums in the order of the matrix-vector
-    // products, without their calls and temporaries per slice.
-    const StationModalShape& shape = ShapeOf(modes, i);
-    const Eigen::Vector3d& F = loads.slices[i].force_B;
-    const Eigen::Vector3d& M = loads.slices[i].moment_B;
-    for (Eigen::Index j = 0; j < q.size(); ++j) {
-      const auto u = shape.displacement.col(j);
-      const auto r = shape.rotation.col(j);
-      q(j) += (u(0) * F(0) + u(1) * F(1) + u(2) * F(2)) + (r(0) * M(0) + r(1) * M(1) + r(2) * M(2));
-    }
-  }
+  for (std::size_t i = 0; i < slices_.size(); ++i)
+    AddGeneralizedForce(ShapeOf(modes, i), loads.slices[i].force_B, loads.slices[i].moment_B, q);
   return q;
 }
 
@@ -223,7 +224,7 @@ Eigen::VectorXd SliceGeneralizedForce(const SliceAeroLoads& loads,
   if (shapes.empty()) return Eigen::VectorXd::Zero(0);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(shapes.front()->displacement.cols());
   for (size_t i = 0; i < shapes.size(); ++i)
-    q += BendingModes::GeneralizedForce(*shapes[i], loads.slices[i].force_B, loads.slices[i].moment_B);
+    AddGeneralizedForce(*shapes[i], loads.slices[i].force_B, loads.slices[i].moment_B, q);
   return q;
 }
 
