@@ -215,9 +215,9 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
       }
     }
     t = t_log;
-    log(k, t, x, signals_at_end && o.method == SimulationOptions::Method::kDormandPrince);
+    log(k, t, x, signals_at_end);
+    log_xdot_at_start = !signals_at_end;  // a new log evaluation: its derivative
     signals_at_end = false;
-    log_xdot_at_start = o.method == SimulationOptions::Method::kRk4;
   }
   r.final_state = x;
   r.evaluations = in.evaluations();
