@@ -61,7 +61,7 @@ std::vector<CsvRecord> ParseCsv(const fs::path& file) {
   if (!fs::exists(file, ec)) Fail(file, std::nullopt, "no such file");
   std::ifstream in(file, std::ios::binary);
   if (!in) Fail(file, std::nullopt, "cannot open file");
-  return SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), file.string(), {});
+  return SplitCsvRecords(in, file.string(), {});
 }
 
 double ParseNumber(const std::string& s, const fs::path& file, int line, size_t column) {

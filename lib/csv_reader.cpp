@@ -1,5 +1,6 @@
 #include "lib/csv_reader.h"
 
+#include <iterator>
 #include <utility>
 
 #include "lib/errors.h"
@@ -83,6 +84,10 @@ std::vector<CsvRecord> SplitCsvRecords(std::string text, const std::string& file
   if (quoted) throw InputError(InputLocation{file, record.line, {}}, "unterminated quoted field");
   end_record();
   return records;
+}
+
+std::vector<CsvRecord> SplitCsvRecords(std::istream& in, const std::string& file, const CsvSyntax& syntax) {
+  return SplitCsvRecords(std::string(std::istreambuf_iterator<char>(in), {}), file, syntax);
 }
 
 }  // namespace lvlin

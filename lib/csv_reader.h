@@ -21,6 +21,7 @@
 // Throws InputError "file:line: unterminated quoted field" at the line where
 // the open quote's record starts.
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,9 @@ struct CsvSyntax {
 
 /// The records of a CSV file's text; `file` names it in messages.
 std::vector<CsvRecord> SplitCsvRecords(std::string text, const std::string& file, const CsvSyntax& syntax);
+/// The same for the whole of an open stream (the readers' files, opened
+/// binary so that CR LF reaches the tokenizer; each reader words its own
+/// "cannot open").
+std::vector<CsvRecord> SplitCsvRecords(std::istream& in, const std::string& file, const CsvSyntax& syntax);
 
 }  // namespace lvlin

@@ -84,8 +84,7 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
   std::vector<std::string> mode_names;
   int header_line = 0;
   std::map<std::string, CsvRow> rows;  // field name -> row
-  for (CsvRecord& record : SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), fname,
-                                           {.comments = true, .trim = true})) {
+  for (CsvRecord& record : SplitCsvRecords(in, fname, {.comments = true, .trim = true})) {
     const int line_no = record.line;
     std::vector<std::string>& cells = record.fields;
     const std::string field = cells.front();

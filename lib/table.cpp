@@ -4,7 +4,6 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 #include "lib/format_number.h"
@@ -208,8 +207,7 @@ CsvData ReadCsv(const std::filesystem::path& path, const std::string& display_na
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError({csv.file, std::nullopt, ""}, "cannot open CSV file");
   bool have_header = false;
-  for (CsvRecord& record : SplitCsvRecords(std::string((std::istreambuf_iterator<char>(in)), {}), csv.file,
-                                           {.comments = true, .trim = true})) {
+  for (CsvRecord& record : SplitCsvRecords(in, csv.file, {.comments = true, .trim = true})) {
     const int line_no = record.line;
     std::vector<std::string>& fields = record.fields;
     if (!have_header) {
