@@ -250,8 +250,10 @@ std::string MarginOptions::Validate() const {
       .AtLeast("min_freq_rad_s", min_freq_rad_s, 0)
       .AtLeast("max_freq_rad_s", max_freq_rad_s, 0)
       .Require(min_freq_rad_s == 0 || max_freq_rad_s == 0 || min_freq_rad_s < max_freq_rad_s,
-               "min_freq_rad_s (" + FormatNumber(min_freq_rad_s) + ") must be below max_freq_rad_s (" +
-                   FormatNumber(max_freq_rad_s) + ")")
+               [&] {
+                 return "min_freq_rad_s (" + FormatNumber(min_freq_rad_s) + ") must be below max_freq_rad_s (" +
+                        FormatNumber(max_freq_rad_s) + ")";
+               })
       .AtLeast("points_per_mode", points_per_mode, 0)
       .Positive("mode_halfwidths", mode_halfwidths)
       .Positive("max_phase_step_deg", max_phase_step_deg)

@@ -19,7 +19,11 @@ TEST(OptionCheck, TheFirstFailureIsTheMessage) {
   EXPECT_EQ(OptionCheck().InOpenClosed("tol", 0.5, 0, 1e-2).message(), "tol must be in (0, 0.01], got 0.5");
   EXPECT_EQ(OptionCheck().InClosed("d", 2, 0, 1).message(), "d must be in [0, 1], got 2");
   EXPECT_EQ(OptionCheck().InClosed("d", 1, 0, 1).InOpenClosed("tol", 1e-2, 0, 1e-2).message(), "");
-  EXPECT_EQ(OptionCheck().Require(false, "a before b").AtLeast("n", 0, 1).message(), "a before b");
+  EXPECT_EQ(OptionCheck().Require(false, [] { return std::string("a before b"); }).AtLeast("n", 0, 1).message(),
+            "a before b");
+  bool built = false;
+  EXPECT_EQ(OptionCheck().Require(true, [&] { built = true; return std::string("never"); }).message(), "");
+  EXPECT_FALSE(built);  // a passing rule builds no message
   EXPECT_EQ(OptionCheck().Nested("margins", "threads must be >= 0, got -1").message(),
             "margins.threads must be >= 0, got -1");
   EXPECT_EQ(OptionCheck().Nested("margins", "").message(), "");
