@@ -12,6 +12,7 @@
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
 #include "lib/linear_model.h"
+#include "tests/analysis/lti_builders.h"
 #include "tests/utilities/input_error.h"
 
 namespace lvlin {
@@ -19,20 +20,8 @@ namespace {
 
 using testing::InvalidArgumentOf;
 
-// L = 2 / (s + 1): one state, named for the validators of LinearModel.
-LinearModel FirstOrderLoop() {
-  LinearModel m;
-  m.A = Eigen::MatrixXd::Constant(1, 1, -1.0);
-  m.B = Eigen::MatrixXd::Constant(1, 1, 1.0);
-  m.C = Eigen::MatrixXd::Constant(1, 1, 2.0);
-  m.D = Eigen::MatrixXd::Zero(1, 1);
-  m.state_names = {"x"};
-  m.state_units = {"1"};
-  m.input_names = {"u"};
-  m.output_names = {"y"};
-  m.input_units = m.output_units = {"1"};
-  return m;
-}
+// L = 2 / (s + 1).
+LinearModel FirstOrderLoop() { return testing::FromPolynomials({2.0}, {1.0, 1.0}); }
 
 TEST(OptionsValidate, MarginOptionsNameTheirFirstBadField) {
   EXPECT_EQ(MarginOptions{}.Validate(), "");
