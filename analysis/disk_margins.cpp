@@ -39,6 +39,24 @@ int SlowPoles(const Eigen::VectorXcd& poles, double slow_limit) {
   return count;
 }
 
+// Step 1 of both searches: the open and nominal closed loops' poles, the
+// closed loop's unstable count (slow poles apart) and whether either loop
+// has slow poles (the search grid then starts above them).
+struct NominalPoles {
+  PoleClassification open, closed;
+  int closed_unstable = 0;
+  bool slow = false;
+};
+
+NominalPoles ClassifyNominal(const Eigen::MatrixXd& open_a, const Eigen::MatrixXd& closed_a, double slow_limit) {
+  NominalPoles p;
+  p.open = ClassifyPoles(open_a);
+  p.closed = ClassifyPoles(closed_a);
+  p.closed_unstable = UnstablePoles(p.closed, slow_limit);
+  p.slow = SlowPoles(p.open.Values(), slow_limit) + SlowPoles(p.closed.Values(), slow_limit) > 0;
+  return p;
+}
+
 // Brent's minimiser (Brent 1973, ch. 5, "localmin"): a minimum of f on
 // [a, b] to within tol (absolute) around the interior starting point x.
 // Returns the abscissa; fx_out receives f there.
@@ -367,10 +385,8 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   const LinearModel siso = LoopModel(model, input, output);
   // Step 1: the nominal closed loop (CloseLoops throws if not well posed).
   const LinearModel closed = CloseLoops(siso, {0}, {0}, sign);
-  const PoleClassification olc = ClassifyPoles(siso.A), clc = ClassifyPoles(closed.A);
-  const Eigen::VectorXcd ol = olc.Values(), cl = clc.Values();
-  const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
-  res.closed_loop_unstable_poles = UnstablePoles(clc, slow_limit);
+  const NominalPoles poles = ClassifyNominal(siso.A, closed.A, std::max(0.0, opt.search.slow_pole_limit_rad_s));
+  res.closed_loop_unstable_poles = poles.closed_unstable;
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;
     res.margin = Unstable();
@@ -386,24 +402,18 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   const double shift = 0.5 * (opt.skew - 1.0);
   auto disk = [&](cd l) { return std::abs(1.0 / (1.0 + l) + shift); };
   auto f = [&](double w) {
-    try {
-      return disk(loop.Scan(w));
-    } catch (const InputError&) {
-      return std::numeric_limits<double>::quiet_NaN();  // a pole of L on the axis
-    }
+    const std::optional<cd> l = loop.TryScan(w);
+    return l ? disk(*l) : std::numeric_limits<double>::quiet_NaN();  // NaN: a pole of L on the axis
   };
-  const MarginSearchGrid grid = DiskGrid(siso.A, olc, clc, siso.B.norm() * siso.C.norm(), opt.search);
-  const bool slow = SlowPoles(ol, slow_limit) + SlowPoles(cl, slow_limit) > 0;
+  const MarginSearchGrid grid = DiskGrid(siso.A, poles.open, poles.closed, siso.B.norm() * siso.C.norm(), opt.search);
+  const bool slow = poles.slow;
   Peak peak = FindPeak(f, grid.freq_rad_s, !slow, opt);
   if (loop.scan_form() != LoopScanForm::kExact && peak.value > 0) {
     // The exact peak: Brent on the exact response within the scan's
     // possible offset of the maximum, 10 sqrt(scan error) in ln w.
     auto exact = [&](double w) {
-      try {
-        return disk(loop.L(w));
-      } catch (const InputError&) {
-        return std::numeric_limits<double>::quiet_NaN();  // a pole of L exactly there
-      }
+      const std::optional<cd> l = loop.TryL(w);
+      return l ? disk(*l) : std::numeric_limits<double>::quiet_NaN();  // NaN: a pole of L exactly there
     };
     const double v0 = exact(peak.w);
     if (std::isfinite(v0) && v0 > 0) {
@@ -475,10 +485,8 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   std::vector<int> all(k);
   for (int i = 0; i < k; ++i) all[i] = i;
   const LinearModel closed = CloseLoops(sub, all, all, sign);
-  const PoleClassification olc = ClassifyPoles(sub.A), clc = ClassifyPoles(closed.A);
-  const Eigen::VectorXcd ol = olc.Values(), cl = clc.Values();
-  const double slow_limit = std::max(0.0, opt.search.slow_pole_limit_rad_s);
-  res.closed_loop_unstable_poles = UnstablePoles(clc, slow_limit);
+  const NominalPoles poles = ClassifyNominal(sub.A, closed.A, std::max(0.0, opt.search.slow_pole_limit_rad_s));
+  res.closed_loop_unstable_poles = poles.closed_unstable;
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;
     res.simultaneous = Unstable();
@@ -499,18 +507,18 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
       return m.size() > 0;
     }
     ++res.evaluations;
-    try {
-      const Eigen::MatrixXcd l = sign * eval.Evaluate(w);
-      m = (eye + l).partialPivLu().solve(eye) + shift * eye;
+    const std::optional<Eigen::MatrixXcd> g = eval.TryEvaluateInputsAt(all, {0.0, w});
+    if (g) {
+      m = (eye + sign * *g).partialPivLu().solve(eye) + shift * eye;
       if (!m.allFinite()) m.resize(0, 0);
-    } catch (const InputError&) {
-      m.resize(0, 0);
+    } else {
+      m.resize(0, 0);  // a pole of L on the axis
     }
     cache.emplace(w, m);
     return m.size() > 0;
   };
-  const MarginSearchGrid grid = DiskGrid(sub.A, olc, clc, sub.B.norm() * sub.C.norm(), opt.search);
-  const bool slow = SlowPoles(ol, slow_limit) + SlowPoles(cl, slow_limit) > 0;
+  const MarginSearchGrid grid = DiskGrid(sub.A, poles.open, poles.closed, sub.B.norm() * sub.C.norm(), opt.search);
+  const bool slow = poles.slow;
   const auto mu = [&](double w) {
     Eigen::MatrixXcd m;
     if (!m_at(w, m)) return std::numeric_limits<double>::quiet_NaN();

@@ -97,12 +97,12 @@ HessenbergLu& ThreadWorkspace() {
   if (s.real() == 0.0) {
     const double f_hz = std::abs(s.imag()) / (2.0 * std::numbers::pi);
     const char* kind = s.imag() == 0.0 ? "integrator" : "undamped mode";
-    throw InputError("the model has a pole on the imaginary axis at " + FormatNumber(f_hz, 6) +
-                     " Hz (" + kind + "); the frequency response is infinite there");
+    throw PoleError(s, "the model has a pole on the imaginary axis at " + FormatNumber(f_hz, 6) +
+                           " Hz (" + kind + "); the frequency response is infinite there");
   }
-  throw InputError("the model has a pole at s = " + FormatNumber(s.real(), 6) +
-                   (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
-                   "j; the transfer function is infinite there");
+  throw PoleError(s, "the model has a pole at s = " + FormatNumber(s.real(), 6) +
+                         (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
+                         "j; the transfer function is infinite there");
 }
 
 bool ParseDouble(std::string_view text, double& out) {
@@ -403,10 +403,10 @@ namespace {
 // integrator whose eigenvalues rounding moved to +-1e-8, can leave every
 // pivot above the singularity test while the solution still blows up.
 template <class Rhs, class Solution>
-void CheckSolutionBounded(const Rhs& rhs, const Solution& x, double tol, std::complex<double> s) {
+bool SolutionBounded(const Rhs& rhs, const Solution& x, double tol) {
   const double x_norm = x.cwiseAbs().maxCoeff();
   const double b_norm = rhs.cwiseAbs().maxCoeff();
-  if (!(b_norm > tol * x_norm) && b_norm > 0.0) ThrowPole(s);
+  return b_norm > tol * x_norm || !(b_norm > 0.0);
 }
 
 void CheckInput(int input, int m) {
@@ -418,8 +418,8 @@ void CheckInput(int input, int m) {
 
 }  // namespace
 
-Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
-                                                     const std::vector<int>& inputs) const {
+std::optional<Eigen::MatrixXcd> FrequencyResponseEvaluator::Respond(std::complex<double> s,
+                                                                    const std::vector<int>& inputs) const {
   const Eigen::Index k = static_cast<Eigen::Index>(inputs.size());
   Eigen::MatrixXd d(p_, k);
   for (Eigen::Index j = 0; j < k; ++j) {
@@ -429,13 +429,13 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
   if (n_ == 0 || k == 0) return d.cast<std::complex<double>>();
   const double tol = 8.0 * n_ * kEps * (scale_ + std::abs(s));
   const bool refine = options_.iterative_refinement;
-  Eigen::MatrixXcd y;
+  std::optional<Eigen::MatrixXcd> y;
 
   if (method_ == FrequencyResponseMethod::kHessenberg) {
     // Step 3 of the header in Hessenberg coordinates, x = Q z; step 4 on
     // the balanced original system.
     HessenbergLu& lu = ThreadWorkspace();
-    if (!(lu.Factor(H_, s) > tol)) ThrowPole(s);
+    if (!(lu.Factor(H_, s) > tol)) return std::nullopt;
     Eigen::MatrixXd rhs_h(n_, k), rhs(n_, k);
     for (Eigen::Index j = 0; j < k; ++j) {
       rhs_h.col(j) = Bh_.col(inputs[static_cast<size_t>(j)]);
@@ -443,7 +443,7 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
     }
     Eigen::MatrixXcd z = rhs_h.cast<std::complex<double>>();
     lu.Solve(z);
-    CheckSolutionBounded(rhs_h, z, tol, s);
+    if (!SolutionBounded(rhs_h, z, tol)) return std::nullopt;
     const auto solve = [&](Eigen::MatrixXcd& r) {
       Eigen::MatrixXcd w = Q_.transpose() * r;
       lu.Solve(w);
@@ -452,19 +452,19 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
     y = RefinedOutput(A_, Cb_, d, s, rhs.cast<std::complex<double>>(), Q_ * z, solve, refine);
   } else {
     Eigen::MatrixXcd rhs = SparseRhs(inputs);
-    const auto finish = [&](const auto& factor) {
+    const auto finish = [&](const auto& factor) -> std::optional<Eigen::MatrixXcd> {
       Eigen::MatrixXcd x = rhs;
       factor.Solve(x);
-      CheckSolutionBounded(rhs, x, tol, s);
+      if (!SolutionBounded(rhs, x, tol)) return std::nullopt;
       const auto solve = [&](Eigen::MatrixXcd& r) { factor.Solve(r); };
       return RefinedOutput(sparse_lu_->matrix(), Cs_, d, s, rhs, x, solve, refine);
     };
-    const auto sparse = [&] {
+    const auto sparse = [&]() -> std::optional<Eigen::MatrixXcd> {
       const ShiftedSparseLu::Factor f = sparse_lu_->FactorAt(s);
       // KLU's rcond is min |U_kk| / max |U_kk| of the row-scaled matrix:
       // near eps only when a pivot cancelled to rounding, i.e. s is an
       // eigenvalue.
-      if (!f.ok() || !(f.rcond() > n_ * kEps)) ThrowPole(s);
+      if (!f.ok() || !(f.rcond() > n_ * kEps)) return std::nullopt;
       return finish(f);
     };
     if (method_ == FrequencyResponseMethod::kSparse) {
@@ -478,29 +478,41 @@ Eigen::MatrixXcd FrequencyResponseEvaluator::Respond(std::complex<double> s,
       } else {
         // det(s I - A) = det(s I - A_dd) det(S): with regular blocks, a
         // singular (row-equilibrated) S means s is an eigenvalue.
-        if (!f.ok() || !(f.border_rcond() > n_ * kEps)) ThrowPole(s);
+        if (!f.ok() || !(f.border_rcond() > n_ * kEps)) return std::nullopt;
         y = finish(f);
       }
     }
   }
-  if (!y.allFinite()) ThrowPole(s);
+  if (y && !y->allFinite()) return std::nullopt;
   return y;
+}
+
+Eigen::MatrixXcd FrequencyResponseEvaluator::RespondOrThrow(std::complex<double> s,
+                                                            const std::vector<int>& inputs) const {
+  std::optional<Eigen::MatrixXcd> y = Respond(s, inputs);
+  if (!y) ThrowPole(s);
+  return std::move(*y);
+}
+
+std::optional<Eigen::MatrixXcd> FrequencyResponseEvaluator::TryEvaluateInputsAt(
+    const std::vector<int>& inputs, std::complex<double> s) const {
+  return Respond(s, inputs);
 }
 
 Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInputAt(int input,
                                                              std::complex<double> s) const {
-  return Respond(s, {input}).col(0);
+  return RespondOrThrow(s, {input}).col(0);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateInputsAt(const std::vector<int>& inputs,
                                                               std::complex<double> s) const {
-  return Respond(s, inputs);
+  return RespondOrThrow(s, inputs);
 }
 
 Eigen::MatrixXcd FrequencyResponseEvaluator::EvaluateAt(std::complex<double> s) const {
   std::vector<int> all(static_cast<size_t>(m_));
   for (int j = 0; j < m_; ++j) all[static_cast<size_t>(j)] = j;
-  return Respond(s, all);
+  return RespondOrThrow(s, all);
 }
 
 Eigen::VectorXcd FrequencyResponseEvaluator::EvaluateInput(int input, double omega_rad_s) const {
@@ -517,7 +529,7 @@ std::complex<double> FrequencyResponseEvaluator::Evaluate(IoPair io, double omeg
                             std::to_string(p_ - 1));
   }
   CheckInput(io.input, m_);
-  return Respond({0.0, omega_rad_s}, {io.input})(io.output, 0);
+  return RespondOrThrow({0.0, omega_rad_s}, {io.input})(io.output, 0);
 }
 
 std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response) {

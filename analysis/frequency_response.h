@@ -73,8 +73,9 @@
 // (n < sparse_min_states) use kHessenberg. Every method can be forced.
 //
 // A pole (numerically) on the imaginary axis at an evaluated frequency makes
-// sI - A singular: evaluation throws InputError naming the frequency
-// ("integrator" at 0 Hz), it never returns Inf or NaN.
+// sI - A singular: evaluation throws PoleError (lib/errors.h) naming the
+// frequency ("integrator" at 0 Hz), it never returns Inf or NaN; the Try
+// form returns no value there.
 
 #include <complex>
 #include <string>
@@ -84,6 +85,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <optional>
 
 #include "lib/linear_model.h"
 
@@ -232,8 +234,9 @@ class FrequencyResponseEvaluator {
   int num_outputs() const { return p_; }
 
   /// G(j omega) from io.input to io.output (entry (output, input) of the
-  /// p x m matrix below), omega in rad/s (any sign). Throws InputError if
-  /// j omega is numerically a pole, std::out_of_range for a bad index.
+  /// p x m matrix below), omega in rad/s (any sign). Throws PoleError
+  /// (lib/errors.h) if j omega is numerically a pole, std::out_of_range for
+  /// a bad index.
   std::complex<double> Evaluate(IoPair io, double omega_rad_s) const;
 
   /// Column `input` of G(j omega): all p outputs for one input.
@@ -243,20 +246,26 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd Evaluate(double omega_rad_s) const;
 
   /// G(s) at any complex s (used for Nyquist contours that indent around
-  /// poles on the imaginary axis). Throws InputError if s is numerically a pole.
+  /// poles on the imaginary axis). Throws PoleError if s is numerically a pole.
   Eigen::MatrixXcd EvaluateAt(std::complex<double> s) const;
   /// Column `input` of G(s) at any complex s.
   Eigen::VectorXcd EvaluateInputAt(int input, std::complex<double> s) const;
   /// Columns `inputs` of G(s) (p x inputs.size()) from one factorisation of
   /// s I - A. Throws std::out_of_range for a bad index.
   Eigen::MatrixXcd EvaluateInputsAt(const std::vector<int>& inputs, std::complex<double> s) const;
+  /// The same, with no value where s is numerically a pole: the form for
+  /// searches that may meet one and go on (margins, contours).
+  std::optional<Eigen::MatrixXcd> TryEvaluateInputsAt(const std::vector<int>& inputs,
+                                                      std::complex<double> s) const;
 
  private:
   // Columns `inputs` of G(s), p x inputs.size(): the method's solve of
   // (s I - A) X = B(:, inputs), refined in extended precision
-  // (analysis/mixed_precision_refinement.h), then D + C X. Throws InputError
-  // at a pole, std::out_of_range for a bad index.
-  Eigen::MatrixXcd Respond(std::complex<double> s, const std::vector<int>& inputs) const;
+  // (analysis/mixed_precision_refinement.h), then D + C X. No value at a
+  // pole; std::out_of_range for a bad index.
+  std::optional<Eigen::MatrixXcd> Respond(std::complex<double> s, const std::vector<int>& inputs) const;
+  // Respond, throwing PoleError at a pole.
+  Eigen::MatrixXcd RespondOrThrow(std::complex<double> s, const std::vector<int>& inputs) const;
   Eigen::MatrixXcd SparseRhs(const std::vector<int>& cols) const;
   // Both constructors: size check, method choice (structure detection), set-up.
   // Exactly one of `sparse`, `dense` is non-null.
@@ -296,7 +305,7 @@ struct BodeCurve {
 /// differ by less than 180 deg; the first sample lies in (-180, 180].
 std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response);
 
-/// G(output, input) on freq_hz (0-based indices). Throws InputError for a pole
+/// G(output, input) on freq_hz (0-based indices). Throws PoleError for a pole
 /// on the imaginary axis at a grid frequency, std::out_of_range for an index.
 BodeCurve ComputeBode(const LinearModel& model, int input, int output,
                       const std::vector<double>& freq_hz);

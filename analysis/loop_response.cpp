@@ -11,6 +11,8 @@
 #include "analysis/eigen_decomposition.h"
 #include "lib/balance.h"
 #include "lib/errors.h"
+#include "lib/format_number.h"
+#include "lib/option_check.h"
 #include "lib/parallel_for.h"
 
 namespace lvlin {
@@ -60,6 +62,14 @@ std::vector<double> LoopScanCheckFrequencies(const Eigen::VectorXcd& values) {
   return check_w;
 }
 
+// A throwing form met a pole: s is numerically an eigenvalue of the loop's A
+// (or a root of the scan form's denominator).
+[[noreturn]] void ThrowLoopPole(cd s) {
+  throw PoleError(s, "the loop response is infinite at s = " + FormatNumber(s.real(), 6) +
+                         (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
+                         "j rad/s (a pole of the loop)");
+}
+
 }  // namespace
 
 LinearModel LoopModel(const LinearModel& model, int input, int output) {
@@ -81,50 +91,58 @@ LoopResponse::LoopResponse(const LinearModel& model, int input, int output, doub
                            FrequencyResponseOptions response)
     : siso_(LoopModel(model, input, output)), sign_(sign), exact_(siso_, response) {}
 
-cd LoopResponse::L(double w) const {
+std::optional<cd> LoopResponse::TryLAt(cd s) const {
   exact_count_.fetch_add(1, std::memory_order_relaxed);
-  return sign_ * exact_.Evaluate({.input = 0, .output = 0}, w);
+  const std::optional<Eigen::MatrixXcd> g = exact_.TryEvaluateInputsAt({0}, s);
+  if (!g) return std::nullopt;
+  return sign_ * (*g)(0, 0);
 }
 
-cd LoopResponse::LAt(cd s) const {
-  exact_count_.fetch_add(1, std::memory_order_relaxed);
-  return sign_ * exact_.EvaluateInputAt(0, s)(0);
-}
-
-cd LoopResponse::ScanAt(cd s) const {
+std::optional<cd> LoopResponse::TryScanAt(cd s) const {
   const double r = std::abs(s);
-  if (r < band_lo_ || r > band_hi_) return LAt(s);
+  if (r < band_lo_ || r > band_hi_) return TryLAt(s);
   switch (form_) {
     case LoopScanForm::kModal: return ModalAt(s);
     case LoopScanForm::kTriangular: return TriangularAt(s);
     case LoopScanForm::kExact: break;
   }
-  return LAt(s);
+  return TryLAt(s);
 }
 
-cd LoopResponse::ModalAt(cd s) const {
+cd LoopResponse::LAt(cd s) const {
+  const std::optional<cd> l = TryLAt(s);
+  if (!l) ThrowLoopPole(s);
+  return *l;
+}
+
+cd LoopResponse::ScanAt(cd s) const {
+  const std::optional<cd> l = TryScanAt(s);
+  if (!l) ThrowLoopPole(s);
+  return *l;
+}
+
+std::optional<cd> LoopResponse::ModalAt(cd s) const {
   scan_count_.fetch_add(1, std::memory_order_relaxed);
   cd g = siso_.D(0, 0);
   for (Eigen::Index k = 0; k < lambda_.size(); ++k) {
     const cd den = s - lambda_[k];
-    if (den == 0.0) throw InputError("pole of the modal form");
+    if (den == 0.0) return std::nullopt;
     g += residues_[k] / den;
   }
-  if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) throw InputError("pole of the modal form");
+  if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) return std::nullopt;
   return sign_ * g;
 }
 
 // z = (s I - T)^-1 b_t from the last row up, column by column: once z_j (or
 // the pair of a 2x2 block) is known, T's column above it is added into the
 // right-hand sides of the rows above, real and imaginary parts apart.
-cd LoopResponse::TriangularAt(cd s) const {
+std::optional<cd> LoopResponse::TriangularAt(cd s) const {
   scan_count_.fetch_add(1, std::memory_order_relaxed);
   const Eigen::Index n = t_.rows();
   thread_local Eigen::VectorXd re, im;
   re = bt_;
   im.setZero(n);
   cd y = siso_.D(0, 0);
-  const auto fail = [] { throw InputError("pole of the triangular form"); };
   for (Eigen::Index j = n - 1; j >= 0;) {
     if (j > 0 && t_(j, j - 1) != 0.0) {
       // Rows j-1, j: [s - a, -b; -c, s - d] [z0; z1] = [r0; r1].
@@ -132,7 +150,7 @@ cd LoopResponse::TriangularAt(cd s) const {
       const cd a = s - t_(i, i), b = -t_(i, j), c = -t_(j, i), d = s - t_(j, j);
       const cd r0(re(i), im(i)), r1(re(j), im(j));
       const cd det = a * d - b * c;
-      if (det == 0.0) fail();
+      if (det == 0.0) return std::nullopt;
       const cd z0 = (r0 * d - b * r1) / det, z1 = (a * r1 - c * r0) / det;
       y += ct_(i) * z0 + ct_(j) * z1;
       re.head(i) += t_.col(i).head(i) * z0.real() + t_.col(j).head(i) * z1.real();
@@ -140,7 +158,7 @@ cd LoopResponse::TriangularAt(cd s) const {
       j -= 2;
     } else {
       const cd pivot = s - t_(j, j);
-      if (pivot == 0.0) fail();
+      if (pivot == 0.0) return std::nullopt;
       const cd z = cd(re(j), im(j)) / pivot;
       y += ct_(j) * z;
       re.head(j) += t_.col(j).head(j) * z.real();
@@ -148,7 +166,7 @@ cd LoopResponse::TriangularAt(cd s) const {
       j -= 1;
     }
   }
-  if (!std::isfinite(y.real()) || !std::isfinite(y.imag())) fail();
+  if (!std::isfinite(y.real()) || !std::isfinite(y.imag())) return std::nullopt;
   return sign_ * y;
 }
 
@@ -160,17 +178,11 @@ bool LoopResponse::Trust(const std::vector<double>& check_w, const LoopScanOptio
   band_lo_ = 0.0;
   band_hi_ = std::numeric_limits<double>::infinity();
   ParallelFor(check_w.size(), options.threads, [&](size_t k) {
-    try {
-      const cd e = L(check_w[k]);
-      tested[k] = 1;
-      try {
-        const cd m = Scan(check_w[k]);
-        error[k] = std::abs(e - m) / std::max(std::abs(e), 1e-300);
-      } catch (const InputError&) {
-        error[k] = std::numeric_limits<double>::infinity();
-      }
-    } catch (const InputError&) {
-    }
+    const std::optional<cd> e = TryLAt({0.0, check_w[k]});
+    if (!e) return;
+    tested[k] = 1;
+    const std::optional<cd> m = TryScanAt({0.0, check_w[k]});
+    error[k] = m ? std::abs(*e - *m) / std::max(std::abs(*e), 1e-300) : std::numeric_limits<double>::infinity();
   });
   // The longest run of consecutive passing check frequencies is the band;
   // all of them passing: every frequency.
@@ -209,7 +221,17 @@ bool LoopResponse::Trust(const std::vector<double>& check_w, const LoopScanOptio
   return true;
 }
 
+std::string LoopScanOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("modal_min_states", modal_min_states, 0)
+      .InClosed("max_relative_error", max_relative_error, 0, 1)
+      .AtLeast("threads", threads, 0)
+      .message();
+}
+
 void LoopResponse::ChooseScanForm(const EigenDecomposition* eig, const LoopScanOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("LoopResponse::ChooseScanForm: " + problem);
   form_ = LoopScanForm::kExact;
   scan_error_ = 0.0;
   band_lo_ = 0.0;

@@ -39,6 +39,8 @@
 #include <atomic>
 #include <complex>
 #include <limits>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -70,6 +72,10 @@ struct LoopScanOptions {
   double max_relative_error = 1e-6;
   /// Threads for the check evaluations (lib/parallel_for.h).
   int threads = 1;
+
+  /// "" if valid, else the first problem, e.g.
+  /// "max_relative_error must be in [0, 1], got 2".
+  std::string Validate() const;
 };
 
 class LoopResponse {
@@ -79,15 +85,22 @@ class LoopResponse {
   LoopResponse(const LinearModel& model, int input, int output, double sign, FrequencyResponseOptions response = {});
 
   /// Picks the scan form (header). `eig` is the decomposition of the model's
-  /// A or null.
+  /// A or null. std::invalid_argument "LoopResponse::ChooseScanForm: ..."
+  /// for options out of range.
   void ChooseScanForm(const EigenDecomposition* eig, const LoopScanOptions& options);
 
-  /// Exact L(j w) and L(s); InputError at a pole (frequency_response.h).
-  std::complex<double> L(double w_rad_s) const;
+  /// Exact L(j w) and L(s); PoleError (lib/errors.h) at a pole.
+  std::complex<double> L(double w_rad_s) const { return LAt({0.0, w_rad_s}); }
   std::complex<double> LAt(std::complex<double> s) const;
-  /// The scan form's L(j w) and L(s); InputError at a pole of the form.
+  /// The scan form's L(j w) and L(s); PoleError at a pole of the form.
   std::complex<double> Scan(double w_rad_s) const { return ScanAt({0.0, w_rad_s}); }
   std::complex<double> ScanAt(std::complex<double> s) const;
+  /// The same four with no value at a pole: for the searches, which step
+  /// over a pole on the axis and go on.
+  std::optional<std::complex<double>> TryL(double w_rad_s) const { return TryLAt({0.0, w_rad_s}); }
+  std::optional<std::complex<double>> TryLAt(std::complex<double> s) const;
+  std::optional<std::complex<double>> TryScan(double w_rad_s) const { return TryScanAt({0.0, w_rad_s}); }
+  std::optional<std::complex<double>> TryScanAt(std::complex<double> s) const;
 
   LoopScanForm scan_form() const { return form_; }
   /// Largest relative difference scan/exact at the check frequencies inside
@@ -105,8 +118,8 @@ class LoopResponse {
   const LinearModel& siso() const { return siso_; }
 
  private:
-  std::complex<double> ModalAt(std::complex<double> s) const;
-  std::complex<double> TriangularAt(std::complex<double> s) const;
+  std::optional<std::complex<double>> ModalAt(std::complex<double> s) const;
+  std::optional<std::complex<double>> TriangularAt(std::complex<double> s) const;
   // Checks the current form at check_w (ascending) and sets the band; false
   // when no band of two or more passing checks exists.
   bool Trust(const std::vector<double>& check_w, const LoopScanOptions& options);

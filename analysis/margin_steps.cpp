@@ -107,11 +107,9 @@ class ArgTracker {
  private:
   bool F(cd s, cd& f) {
     if (--budget_ < 0) return false;
-    try {
-      f = 1.0 + loop_.ScanAt(s);
-    } catch (const InputError&) {
-      return false;
-    }
+    const std::optional<cd> l = loop_.TryScanAt(s);
+    if (!l) return false;
+    f = 1.0 + *l;
     return std::abs(f) > 0.0 && std::isfinite(std::abs(f));
   }
 
@@ -169,14 +167,11 @@ std::vector<LoopSample> ScanLoop(const LoopResponse& loop, const std::vector<dou
   std::vector<LoopSample> coarse(grid.size());
   std::vector<char> coarse_ok(grid.size(), 0);
   ParallelFor(grid.size(), threads, [&](size_t i) {
-    try {
-      const cd l = loop.Scan(grid[i]);
-      if (std::abs(l) > 0.0) {
-        coarse[i] = {grid[i], l};
-        coarse_ok[i] = 1;
-      }
-    } catch (const InputError&) {
-      // a pole on the axis at w: skipped; crossings next to it are still bracketed
+    // A pole on the axis at w: skipped; crossings next to it are still bracketed.
+    const std::optional<cd> l = loop.TryScan(grid[i]);
+    if (l && std::abs(*l) > 0.0) {
+      coarse[i] = {grid[i], *l};
+      coarse_ok[i] = 1;
     }
   });
   std::vector<LoopSample> samples;
@@ -212,13 +207,10 @@ bool RefineScan(const LoopResponse& loop, std::vector<LoopSample>& samples, cons
     ParallelFor(split.size(), opt.threads, [&](size_t k) {
       const LoopSample &a = samples[split[k] - 1], &b = samples[split[k]];
       const double wm = std::sqrt(a.w * b.w);
-      try {
-        const cd lm = loop.Scan(wm);
-        if (std::abs(lm) > 0.0) {
-          mid[k] = {wm, lm};
-          ok[k] = 1;
-        }
-      } catch (const InputError&) {  // a pole on the axis: leave the gap
+      const std::optional<cd> lm = loop.TryScan(wm);  // none at a pole on the axis: leave the gap
+      if (lm && std::abs(*lm) > 0.0) {
+        mid[k] = {wm, *lm};
+        ok[k] = 1;
       }
     });
     bool added = false;
@@ -261,27 +253,15 @@ CrossingBrackets FindCrossingBrackets(const std::vector<LoopSample>& samples, do
 CrossingFrequencies RefineCrossings(const LoopResponse& loop, const std::vector<LoopSample>& samples,
                                     const std::vector<std::size_t>& brackets, double rel_tol_freq, int threads) {
   const double xtol = rel_tol_freq;  // in u = ln w, absolute == relative in w
-  auto log_gain = [&](double u) { return std::log(std::abs(loop.L(std::exp(u)))); };
-  auto sin_phase = [&](double u) {
-    const cd l = loop.L(std::exp(u));
-    return l.imag() / std::abs(l);
-  };
-  auto safe = [&](const std::function<double(double)>& f) {
-    return [&, f](double u) {
-      try {
-        return f(u);
-      } catch (const InputError&) {
-        return std::numeric_limits<double>::quiet_NaN();
-      }
-    };
-  };
-  const auto gain_fn = safe(log_gain);
-  const auto phase_fn = safe(sin_phase);
-  const auto scan_gain_fn = safe([&](double u) { return std::log(std::abs(loop.Scan(std::exp(u)))); });
-  const auto scan_phase_fn = safe([&](double u) {
-    const cd l = loop.Scan(std::exp(u));
-    return l.imag() / std::abs(l);
-  });
+  // ln |L| and sin arg L at w = e^u, NaN at a pole (Brent and the bracket
+  // checks below treat a NaN as no sign).
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const auto log_gain = [](const std::optional<cd>& l) { return l ? std::log(std::abs(*l)) : kNaN; };
+  const auto sin_phase = [](const std::optional<cd>& l) { return l ? l->imag() / std::abs(*l) : kNaN; };
+  const std::function<double(double)> gain_fn = [&](double u) { return log_gain(loop.TryL(std::exp(u))); };
+  const std::function<double(double)> phase_fn = [&](double u) { return sin_phase(loop.TryL(std::exp(u))); };
+  const std::function<double(double)> scan_gain_fn = [&](double u) { return log_gain(loop.TryScan(std::exp(u))); };
+  const std::function<double(double)> scan_phase_fn = [&](double u) { return sin_phase(loop.TryScan(std::exp(u))); };
   // A root of the exact function f in [ua, ub], bracketed from the scan's
   // root (the same function when there is no modal scan).
   auto root = [&](const std::function<double(double)>& scan_f, const std::function<double(double)>& f,

@@ -62,13 +62,11 @@ std::string AddCrossovers(const LoopResponse& loop, const margin_steps::Crossing
   if (res.open_loop_slow_poles > 0) {
     static_note = "No static (f = 0) margin: L(0) lies inside the slow-pole cluster. ";
   } else {
-    try {
-      const cd l0 = loop.L(0.0);
-      if (l0.real() < 0.0) {
-        res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0.real()))});
-      }
-    } catch (const InputError&) {
+    const std::optional<cd> l0 = loop.TryL(0.0);
+    if (!l0) {
       static_note = "L has a pole at s = 0 (integrator): |L(0)| is infinite. ";
+    } else if (l0->real() < 0.0) {
+      res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0->real()))});
     }
   }
   for (double w : roots.phase_rad_s) {

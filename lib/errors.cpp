@@ -20,4 +20,7 @@ InputError::InputError(const std::string& message)
 InputError::InputError(const InputLocation& where, const std::string& message)
     : std::runtime_error(FormatInputLocation(where, message)), where_(where), problem_(message) {}
 
+PoleError::PoleError(std::complex<double> s, const std::string& message)
+    : std::runtime_error(message), s_(s) {}
+
 }  // namespace lvlin

@@ -2,6 +2,7 @@
 // Error kinds of lvlin and the exit status each maps to.
 //
 //   InputError     bad user input: file, case key, signal name, option.  exit 2
+//   PoleError      a response asked for at a pole of the model.          exit 2
 //   (anything else) an internal error: a bug or an unexpected failure.   exit 1
 //   (no exception) a failed verdict under --strict (run, sweep, ...)     exit 3
 //
@@ -9,7 +10,16 @@
 // and the key or signal, in the form
 //     cases/liftoff.toml:42: vehicle.mass_kg: must be positive, got -3
 // so an editor can jump to it and a user can fix it without reading code.
+//
+// Numerical outcomes are not input errors. The searches that may meet a pole
+// of the model (margins, Nyquist contours, disk margins) ask the Try forms of
+// the evaluators, which return no value there, and go on; a failed trim is a
+// TrimResult whose status says so (linearize/trim.h), with its last iterate.
+// Only the caller that knows what the user asked for turns an outcome into an
+// error: a Bode grid frequency on an undamped mode is a PoleError, a trim the
+// case asked for that does not converge an InputError at the case's [trim].
 
+#include <complex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -47,6 +57,20 @@ class InputError : public std::runtime_error {
  private:
   InputLocation where_;
   std::string problem_;
+};
+
+/// A transfer function evaluated at one of its poles: s is numerically an
+/// eigenvalue of A, the response is infinite there. The `lvlin` command
+/// reports it with exit 2 like bad input, since the user's model or
+/// frequency grid has to change; searches avoid it through the Try forms.
+class PoleError : public std::runtime_error {
+ public:
+  PoleError(std::complex<double> s, const std::string& message);
+  /// The point asked for [rad/s].
+  std::complex<double> s() const { return s_; }
+
+ private:
+  std::complex<double> s_;
 };
 
 /// Formats "file:line: key: message", leaving out what is empty.

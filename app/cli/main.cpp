@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
   } catch (const lvlin::InputError& e) {
     std::cerr << "lvlin: error: " << lvlin::WithCaseFileLine(e).what() << "\n";
     return lvlin::kExitBadInput;
+  } catch (const lvlin::PoleError& e) {
+    // A requested frequency on a pole of the model: the grid or the model
+    // has to change, as for bad input.
+    std::cerr << "lvlin: error: " << e.what() << "\n";
+    return lvlin::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "lvlin: internal error: " << e.what() << "\n";
     return lvlin::kExitInternalError;

@@ -16,6 +16,7 @@ using testing::RelErr;
 constexpr double kPi = std::numbers::pi;
 
 using testing::InputErrorOf;
+using testing::PoleErrorOf;
 
 TEST(LogGridHz, EndpointsExactAndEquallySpacedInLog) {
   const std::vector<double> f = LogGridHz(0.01, 100.0, 5);
@@ -256,14 +257,14 @@ TEST(FrequencyResponse, IntegratorIsFiniteAwayFromZeroAndAClearErrorAtZero) {
   const LinearModel integrator = testing::FromPolynomials({2.0}, {1.0, 0.0});
   const FrequencyResponseEvaluator eval(integrator);
   EXPECT_LT(RelErr(eval.Evaluate({.input = 0, .output = 0}, 0.5), cd(0, -4.0)), 1e-15);
-  EXPECT_EQ(InputErrorOf([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
+  EXPECT_EQ(PoleErrorOf([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   // A double integrator inside a larger, transformed model.
   LinearModel m = testing::SeriesSiso(testing::FromPolynomials({1.0}, {1.0, 0.0, 0.0}),
                                       testing::SecondOrder(3.0, 0.05));
   m = testing::Transformed(m, testing::RandomSimilarity(4, 11));
-  EXPECT_EQ(InputErrorOf([&] { ComputeBode(m, 0, 0, {0.0, 1.0}); }),
+  EXPECT_EQ(PoleErrorOf([&] { ComputeBode(m, 0, 0, {0.0, 1.0}); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
 }
@@ -272,7 +273,7 @@ TEST(FrequencyResponse, UndampedModeAtAGridFrequencyIsAClearError) {
   const double w0 = 2 * kPi * 2.0;
   LinearModel m = testing::SecondOrder(w0, 0.0);
   m = testing::Transformed(m, testing::RandomSimilarity(2, 5));
-  EXPECT_EQ(InputErrorOf([&] { ComputeBode(m, 0, 0, {1.0, 2.0, 3.0}); }),
+  EXPECT_EQ(PoleErrorOf([&] { ComputeBode(m, 0, 0, {1.0, 2.0, 3.0}); }),
             "the model has a pole on the imaginary axis at 2 Hz (undamped mode); the frequency "
             "response is infinite there");
   const BodeCurve off = ComputeBode(m, 0, 0, {1.0, 1.999, 3.0});

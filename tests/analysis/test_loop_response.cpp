@@ -12,6 +12,7 @@
 #include "analysis/lti_builders.h"
 #include "analysis/margins.h"
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -72,7 +73,7 @@ TEST(LoopResponse, TriangularScanOfAFlexibleLoopMatchesTheClosedForm) {
   EXPECT_LT(RelErr(loop.ScanAt(s), -FlexibleLoopClosedForm(s)), 1e-10);
 }
 
-TEST(LoopResponse, AtAPoleOfTheFormTheScanThrowsAnInputError) {
+TEST(LoopResponse, AtAPoleOfTheFormTheScanHasNoValue) {
   LinearModel m = testing::SecondOrder(3.0, 0.0);  // undamped: poles at +-3j
   LoopResponse loop(m, 0, 0, 1.0);
   LoopScanOptions o;
@@ -80,7 +81,14 @@ TEST(LoopResponse, AtAPoleOfTheFormTheScanThrowsAnInputError) {
   ASSERT_EQ(loop.scan_form(), LoopScanForm::kTriangular);
   const Eigen::VectorXcd poles = ComputeEigenvalues(loop.siso().A);
   const double w_pole = std::abs(poles(0).imag());
-  EXPECT_THROW(loop.Scan(w_pole), InputError);
+  EXPECT_FALSE(loop.TryScan(w_pole).has_value());
+  EXPECT_FALSE(loop.TryL(w_pole).has_value());
+  EXPECT_THROW(loop.Scan(w_pole), PoleError);
+  EXPECT_THROW(loop.L(w_pole), PoleError);
+  // Next to the pole both forms have a value, and agree.
+  const std::optional<cd> near = loop.TryScan(w_pole * (1 + 1e-6));
+  ASSERT_TRUE(near.has_value());
+  EXPECT_LT(RelErr(*near, loop.L(w_pole * (1 + 1e-6))), 1e-9);
 }
 
 TEST(LoopResponse, AToleranceNoFormMeetsLeavesTheExactResponse) {
@@ -187,6 +195,18 @@ TEST(LoopResponse, MarginsOnTheTriangularScanAreTheExactScansMargins) {
   // And the scan does what it is for: a small share of exact evaluations.
   EXPECT_EQ(b.exact_evaluations, b.evaluations);
   EXPECT_LT(a.exact_evaluations, b.exact_evaluations / 4);
+}
+
+TEST(LoopResponse, ScanOptionsOutOfRangeAreRefused) {
+  LoopResponse loop(FlexibleLoop(), 0, 0, 1.0);
+  LoopScanOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.max_relative_error = 2.0;
+  EXPECT_EQ(testing::InvalidArgumentOf([&] { loop.ChooseScanForm(nullptr, o); }),
+            "LoopResponse::ChooseScanForm: max_relative_error must be in [0, 1], got 2");
+  o = {};
+  o.modal_min_states = -1;
+  EXPECT_EQ(o.Validate(), "modal_min_states must be >= 0, got -1");
 }
 
 }  // namespace

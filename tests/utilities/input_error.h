@@ -36,4 +36,16 @@ std::string InvalidArgumentOf(F&& f) {
   return "no std::invalid_argument";
 }
 
+/// The message of the PoleError a call throws: a response asked for at a
+/// pole of the model (lib/errors.h).
+template <class F>
+std::string PoleErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const PoleError& e) {
+    return e.what();
+  }
+  return "no PoleError";
+}
+
 }  // namespace lvlin::testing
