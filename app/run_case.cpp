@@ -278,11 +278,15 @@ ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOpti
 
 namespace {
 
-// Step 2: the trim, every loop closed, from the reference state.
+// Step 2: the trim, every loop closed, from the reference state. A trim
+// that does not converge is the case's error, reported at its trim problem
+// (the point is not one the analysis can stand on).
 void TrimStep(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const RunCaseOptions& options,
               RunCaseResult& out) {
-  out.trim = Trim(plant, ref.flight_time_s, ref.state, LauncherTrimProblem(plant), options.trim);
+  const TrimProblem problem = LauncherTrimProblem(plant);
+  out.trim = Trim(plant, ref.flight_time_s, ref.state, problem, options.trim);
   out.model_evaluations += out.trim.evaluations;
+  if (!out.trim.converged()) throw InputError(problem.where, out.trim.diagnosis);
 }
 
 LinearizeOptions CaseLinearizeOptions(const VehicleCase& vehicle, const RunCaseOptions& options) {

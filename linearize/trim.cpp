@@ -5,9 +5,12 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <stdexcept>
+#include <utility>
 
 #include "lib/closest_names.h"
 #include "lib/format_number.h"
+#include "lib/option_check.h"
 #include "linearize/linearize.h"
 
 namespace lvlin {
@@ -81,226 +84,304 @@ std::string FormatResiduals(const std::vector<TrimResidual>& residuals) {
   return out;
 }
 
-TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
-                const TrimProblem& problem, const TrimOptions& options,
-                const SignalInjection& injection) {
-  const SignalRegistry& reg = system.signals();
-  const auto& specs = system.tangent_specs();
-  const int nt = system.num_tangent();
+namespace {
 
-  std::vector<int> free_states, residual_idx;
-  for (const std::string& n : problem.free_states) {
-    const int i = ResolveTangent(system, n, KeyAt(problem.where, "free_states"));
-    for (int j : free_states)
-      if (j == i) throw InputError(KeyAt(problem.where, "free_states"), "state '" + n + "' listed twice");
-    free_states.push_back(i);
+// Step 1: the problem's names as indices. InputError at problem.where for
+// an unknown name (closest names listed) or one listed twice.
+struct TrimIndices {
+  std::vector<int> free_states;   ///< tangent coordinates moved
+  std::vector<int> residuals;     ///< tangent coordinates whose rate is driven to zero
+  std::vector<int> free_signals;  ///< signals offset
+  std::vector<int> openings;      ///< signals frozen during the trim
+};
+
+std::vector<int> ResolveTangents(const System& system, const std::vector<std::string>& names,
+                                 const InputLocation& where) {
+  std::vector<int> out;
+  for (const std::string& n : names) {
+    const int i = ResolveTangent(system, n, where);
+    for (int j : out)
+      if (j == i) throw InputError(where, "state '" + n + "' listed twice");
+    out.push_back(i);
   }
-  for (const std::string& n : problem.residuals) {
-    const int i = ResolveTangent(system, n, KeyAt(problem.where, "residuals"));
-    for (int j : residual_idx)
-      if (j == i) throw InputError(KeyAt(problem.where, "residuals"), "state '" + n + "' listed twice");
-    residual_idx.push_back(i);
+  return out;
+}
+
+TrimIndices ResolveTrimProblem(const System& system, const TrimProblem& problem) {
+  TrimIndices idx;
+  idx.free_states = ResolveTangents(system, problem.free_states, KeyAt(problem.where, "free_states"));
+  idx.residuals = ResolveTangents(system, problem.residuals, KeyAt(problem.where, "residuals"));
+  idx.free_signals = ResolveSignals(system.signals(), problem.free_signals, problem.where, "free_signals", false);
+  idx.openings = ResolveSignals(system.signals(), problem.openings, problem.where, "openings", true);
+  return idx;
+}
+
+// Steps 2-5 share one iterate: Levenberg-Marquardt on the scaled free
+// variables z (the header's method), z_c = dz_c / zscale_c.
+class TrimSolver {
+ public:
+  // Step 2: the model at the starting point; the openings are frozen there.
+  TrimSolver(const System& system, double t, const Eigen::VectorXd& x_init, TrimIndices idx,
+             const TrimOptions& options, const SignalInjection& injection)
+      : system_(system), options_(options), idx_(std::move(idx)), x_init_(x_init) {
+    pt_.t = t;
+    pt_.x = x_init;
+    pt_.injection = injection.empty() ? SignalInjection::None(system.signals()) : injection;
+    TangentSpaceModel first = ModelAt(pt_);
+    pt_.injection = first.injection();
+    result_.evaluations += first.evaluations();
+    scale_ = first.tangent_scale();
+    zscale_.resize(nz());
+    for (int c = 0; c < nfs(); ++c) zscale_[c] = scale_[idx_.free_states[c]];
+    for (int c = 0; c < nsig(); ++c) zscale_[nfs() + c] = first.input_scale()[c];
+    f_ = first.f0();
+    r_ = ScaledResidual(first);
+    u_start_ = first.u0();
+    lambda_ = options.initial_lambda;
+    accept_ = Eigen::VectorXd::Constant(nr(), options.tolerance);
+    converged_ = BelowTolerance(r_);
+    cur_.emplace(std::move(first));
   }
-  const std::vector<int> free_signals =
-      ResolveSignals(reg, problem.free_signals, problem.where, "free_signals", false);
-  const std::vector<int> openings =
-      ResolveSignals(reg, problem.openings, problem.where, "openings", true);
 
-  OperatingPoint pt;
-  pt.t = t;
-  pt.x = x_init;
-  pt.injection = injection.empty() ? SignalInjection::None(reg) : injection;
-
-  TrimResult result;
-  const int nsig = static_cast<int>(free_signals.size());
-  const int nfs = static_cast<int>(free_states.size());
-  const int nz = nfs + nsig, nr = static_cast<int>(residual_idx.size());
-
-  auto model_at = [&](const OperatingPoint& p) {
-    return TangentSpaceModel(system, p, free_signals, {}, openings, options.jacobian);
-  };
-  TangentSpaceModel first = model_at(pt);
-  pt.injection = first.injection();  // openings frozen at the starting point
-  result.evaluations += first.evaluations();
-  const Eigen::VectorXd scale = first.tangent_scale();
-  const Eigen::VectorXd sig_scale = first.input_scale();
-  Eigen::VectorXd zscale(nz);
-  for (int c = 0; c < nfs; ++c) zscale[c] = scale[free_states[c]];
-  for (int c = 0; c < nsig; ++c) zscale[nfs + c] = sig_scale[c];
-
-  auto scaled_residual = [&](const TangentSpaceModel& m) {
-    Eigen::VectorXd r(nr);
-    for (int i = 0; i < nr; ++i) r[i] = m.f0()[residual_idx[i]] / scale[residual_idx[i]];
-    return r;
-  };
-
-  Eigen::VectorXd f = first.f0();
-  Eigen::VectorXd r = scaled_residual(first);
-  Eigen::VectorXd u_start = first.u0();
-  double lambda = options.initial_lambda;
-  // Per-residual acceptance: the tolerance, or the round-off floor of the
-  // residual when that is larger (RoundoffFloor, updated with every Jacobian).
-  Eigen::VectorXd accept = Eigen::VectorXd::Constant(nr, options.tolerance);
-  auto within = [&](const Eigen::VectorXd& res) { return (res.cwiseAbs().array() < accept.array()).all(); };
-  auto below_tolerance = [&](const Eigen::VectorXd& res) { return (res.cwiseAbs().array() < options.tolerance).all(); };
-  bool converged = below_tolerance(r);
-  bool stuck = false;
-  {
-    // The model at the current iterate; rebuilt after every accepted step.
-    std::optional<TangentSpaceModel> cur;
-    cur.emplace(std::move(first));
-    // The scaled Jacobian dr/dz at the current iterate.
-    auto scaled_jacobian = [&] {
-      const TangentJacobians J = CentralDifferenceJacobians(*cur, free_states, AllColumns(nsig));
-      result.evaluations += J.evaluations;
-      Eigen::MatrixXd Js(nr, nz);
-      for (int i = 0; i < nr; ++i) {
-        const double si = scale[residual_idx[i]];
-        for (int c = 0; c < nfs; ++c) Js(i, c) = J.A(residual_idx[i], c) * zscale[c] / si;
-        for (int c = 0; c < nsig; ++c) Js(i, nfs + c) = J.B(residual_idx[i], c) * zscale[nfs + c] / si;
-      }
-      return Js;
-    };
-    // The residuals' evaluation noise at the current iterate, measured: r at
-    // the iterate moved by a few ulps of every free variable, less the
-    // Jacobian's prediction.
-    auto measured_noise = [&](const Eigen::MatrixXd& Js) {
-      Eigen::VectorXd noise = Eigen::VectorXd::Zero(nr);
-      const std::vector<int>& vs = cur->vector_state_of_tangent();
-      for (int k = 0; k < kNoiseProbes; ++k) {
-        OperatingPoint probe = pt;
-        Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt), dz(nz);
-        for (int c = 0; c < nz; ++c) {
-          const double sign = ((c + k) % 2 == 0) == (k == 2) ? 1.0 : -1.0;
-          const int v = c < nfs ? vs[static_cast<std::size_t>(free_states[static_cast<std::size_t>(c)])] : -1;
-          const double base = c < nfs ? (v >= 0 ? std::abs(pt.x[v]) : 0.0) : std::abs(cur->u0()[c - nfs]);
-          const double step = kNoiseUlps * std::numeric_limits<double>::epsilon() * std::max(base, zscale[c]) * sign;
-          dz[c] = step / zscale[c];
-          if (c < nfs) dx[free_states[static_cast<std::size_t>(c)]] = step;
-          else probe.injection.delta[free_signals[static_cast<std::size_t>(c - nfs)]] += step;
-        }
-        probe.x = system.Retract(pt.x, dx);
-        TangentSpaceModel m = model_at(probe);
-        result.evaluations += m.evaluations();
-        noise = noise.cwiseMax((scaled_residual(m) - r - Js * dz).cwiseAbs());
-      }
-      return noise;
-    };
-    while (!converged && nz > 0 && result.iterations < options.max_iterations) {
-      Eigen::MatrixXd Js = scaled_jacobian();
-      // Rows and columns equilibrated to unit norm before the QR: the rank
-      // decisions and the backward error are then not set by the units of
-      // the variables (a controllable-canonical controller row can weigh
-      // 1e8 times an attitude row, and would otherwise leave a residual
-      // floor of eps * 1e8 on the light rows). For a consistent square
-      // system this is still Newton's step.
-      Eigen::VectorXd drow = Js.rowwise().norm();
-      for (int i = 0; i < nr; ++i)
-        if (!(drow[i] > 0.0)) drow[i] = 1.0;
-      Js = drow.cwiseInverse().asDiagonal() * Js;
-      const Eigen::VectorXd rn = r.cwiseQuotient(drow);
-      Eigen::VectorXd dcol = Js.colwise().norm().transpose();
-      for (int c = 0; c < nz; ++c)
-        if (!(dcol[c] > 0.0)) dcol[c] = 1.0;
-      bool accepted = false;
-      while (!accepted) {
-        // Marquardt damping lambda on the equilibrated step w = dcol .* dz.
-        Eigen::MatrixXd aug(nr + nz, nz);
-        aug.topRows(nr) = Js * dcol.cwiseInverse().asDiagonal();
-        aug.bottomRows(nz) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(nz, nz);
-        Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nr + nz);
-        rhs.head(nr) = -rn;
-        const Eigen::VectorXd dz = aug.colPivHouseholderQr().solve(rhs).cwiseQuotient(dcol);
-        OperatingPoint trial = pt;
-        Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
-        for (int c = 0; c < nfs; ++c) dx[free_states[c]] = dz[c] * zscale[c];
-        trial.x = system.Retract(pt.x, dx);
-        for (int c = 0; c < nsig; ++c) trial.injection.delta[free_signals[c]] += dz[nfs + c] * zscale[nfs + c];
-        TangentSpaceModel m = model_at(trial);
-        result.evaluations += m.evaluations();
-        const Eigen::VectorXd r_try = scaled_residual(m);
-        if (r_try.allFinite() && r_try.cwiseQuotient(drow).norm() < rn.norm()) {
-          pt = trial;
-          r = r_try;
-          f = m.f0();
-          cur.emplace(std::move(m));
-          lambda = std::max(lambda / 10.0, 1e-15);
-          accepted = true;
-        } else {
-          lambda *= 10.0;
-          if (lambda > options.max_lambda) break;
-        }
-      }
-      if (!accepted) {
-        stuck = true;
+  // Step 3: accepted steps while some residual is above the tolerance and a
+  // step lowers them, up to max_iterations.
+  void Iterate() {
+    while (!converged_ && nz() > 0 && result_.iterations < options_.max_iterations) {
+      if (!Step()) {
+        stuck_ = true;
         break;
       }
-      ++result.iterations;
-      converged = below_tolerance(r);
+      ++result_.iterations;
+      converged_ = BelowTolerance(r_);
     }
-    // Iterations run while they lower the residuals; a trim that stops above
-    // the tolerance has converged if it stands at its round-off floor.
-    if (!converged && nz > 0) {
-      const Eigen::MatrixXd Js = scaled_jacobian();
-      accept = RoundoffAcceptance(Js, FreeMagnitudes(*cur, pt, free_states, zscale, nsig), measured_noise(Js), options);
-      converged = within(r);
-    }
-    // Report.
-    for (int i = 0; i < nt; ++i) {
+  }
+
+  // Step 4: a trim that stops above the tolerance has converged if it
+  // stands at its round-off floor (RoundoffAcceptance).
+  void AcceptAtRoundoffFloor() {
+    if (converged_ || nz() == 0) return;
+    const Eigen::MatrixXd Js = ScaledJacobian();
+    accept_ = RoundoffAcceptance(Js, FreeMagnitudes(*cur_, pt_, idx_.free_states, zscale_, nsig()),
+                                 MeasuredNoise(Js), options_);
+    converged_ = (r_.cwiseAbs().array() < accept_.array()).all();
+  }
+
+  // Step 5: every residual, the free variables, the status and the point
+  // (the trimmed one or the last iterate).
+  TrimResult Report() {
+    const auto& specs = system_.tangent_specs();
+    for (int i = 0; i < system_.num_tangent(); ++i) {
       TrimResidual tr;
       tr.name = specs[i].name;
       tr.unit = specs[i].unit + "/s";
-      tr.value = f[i];
-      tr.scaled = f[i] / scale[i];
-      for (int j : residual_idx) tr.trimmed = tr.trimmed || j == i;
-      result.residuals.push_back(tr);
+      tr.value = f_[i];
+      tr.scaled = f_[i] / scale_[i];
+      for (int j : idx_.residuals) tr.trimmed = tr.trimmed || j == i;
+      result_.residuals.push_back(tr);
     }
-    const Eigen::VectorXd local = system.Local(x_init, pt.x);
-    const std::vector<int>& vs = cur->vector_state_of_tangent();
-    for (int c = 0; c < nfs; ++c) {
-      const int i = free_states[c];
+    ReportVariables();
+    double trimmed2 = 0, untrimmed2 = 0;
+    for (const TrimResidual& tr : result_.residuals) (tr.trimmed ? trimmed2 : untrimmed2) += tr.scaled * tr.scaled;
+    result_.trimmed_residual_norm = std::sqrt(trimmed2);
+    result_.untrimmed_residual_norm = std::sqrt(untrimmed2);
+    result_.status = converged_ ? TrimStatus::kConverged
+                     : (stuck_ || nz() == 0) ? TrimStatus::kNoDescent
+                                             : TrimStatus::kIterationLimit;
+    if (!converged_) result_.diagnosis = Diagnosis();
+    pt_.trim_residual_norm = result_.trimmed_residual_norm;
+    result_.point = pt_;
+    return std::move(result_);
+  }
+
+ private:
+  int nfs() const { return static_cast<int>(idx_.free_states.size()); }
+  int nsig() const { return static_cast<int>(idx_.free_signals.size()); }
+  int nz() const { return nfs() + nsig(); }
+  int nr() const { return static_cast<int>(idx_.residuals.size()); }
+
+  TangentSpaceModel ModelAt(const OperatingPoint& p) const {
+    return TangentSpaceModel(system_, p, idx_.free_signals, {}, idx_.openings, options_.jacobian);
+  }
+  Eigen::VectorXd ScaledResidual(const TangentSpaceModel& m) const {
+    Eigen::VectorXd r(nr());
+    for (int i = 0; i < nr(); ++i) r[i] = m.f0()[idx_.residuals[i]] / scale_[idx_.residuals[i]];
+    return r;
+  }
+  bool BelowTolerance(const Eigen::VectorXd& res) const {
+    return (res.cwiseAbs().array() < options_.tolerance).all();
+  }
+
+  // The scaled Jacobian dr/dz at the current iterate.
+  Eigen::MatrixXd ScaledJacobian() {
+    const TangentJacobians J = CentralDifferenceJacobians(*cur_, idx_.free_states, AllColumns(nsig()));
+    result_.evaluations += J.evaluations;
+    Eigen::MatrixXd Js(nr(), nz());
+    for (int i = 0; i < nr(); ++i) {
+      const double si = scale_[idx_.residuals[i]];
+      for (int c = 0; c < nfs(); ++c) Js(i, c) = J.A(idx_.residuals[i], c) * zscale_[c] / si;
+      for (int c = 0; c < nsig(); ++c) Js(i, nfs() + c) = J.B(idx_.residuals[i], c) * zscale_[nfs() + c] / si;
+    }
+    return Js;
+  }
+
+  // The residuals' evaluation noise at the current iterate, measured: r at
+  // the iterate moved by a few ulps of every free variable, less the
+  // Jacobian's prediction.
+  Eigen::VectorXd MeasuredNoise(const Eigen::MatrixXd& Js) {
+    Eigen::VectorXd noise = Eigen::VectorXd::Zero(nr());
+    const std::vector<int>& vs = cur_->vector_state_of_tangent();
+    for (int k = 0; k < kNoiseProbes; ++k) {
+      OperatingPoint probe = pt_;
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(system_.num_tangent()), dz(nz());
+      for (int c = 0; c < nz(); ++c) {
+        const double sign = ((c + k) % 2 == 0) == (k == 2) ? 1.0 : -1.0;
+        const int v = c < nfs() ? vs[static_cast<std::size_t>(idx_.free_states[static_cast<std::size_t>(c)])] : -1;
+        const double base = c < nfs() ? (v >= 0 ? std::abs(pt_.x[v]) : 0.0) : std::abs(cur_->u0()[c - nfs()]);
+        const double step = kNoiseUlps * std::numeric_limits<double>::epsilon() * std::max(base, zscale_[c]) * sign;
+        dz[c] = step / zscale_[c];
+        if (c < nfs()) dx[idx_.free_states[static_cast<std::size_t>(c)]] = step;
+        else probe.injection.delta[idx_.free_signals[static_cast<std::size_t>(c - nfs())]] += step;
+      }
+      probe.x = system_.Retract(pt_.x, dx);
+      TangentSpaceModel m = ModelAt(probe);
+      result_.evaluations += m.evaluations();
+      noise = noise.cwiseMax((ScaledResidual(m) - r_ - Js * dz).cwiseAbs());
+    }
+    return noise;
+  }
+
+  // One accepted Levenberg-Marquardt step from the current iterate, lambda
+  // growing by 10 per rejected trial; false when lambda passes max_lambda.
+  bool Step() {
+    Eigen::MatrixXd Js = ScaledJacobian();
+    // Rows and columns equilibrated to unit norm before the QR: the rank
+    // decisions and the backward error are then not set by the units of
+    // the variables (a controllable-canonical controller row can weigh
+    // 1e8 times an attitude row, and would otherwise leave a residual
+    // floor of eps * 1e8 on the light rows). For a consistent square
+    // system this is still Newton's step.
+    Eigen::VectorXd drow = Js.rowwise().norm();
+    for (int i = 0; i < nr(); ++i)
+      if (!(drow[i] > 0.0)) drow[i] = 1.0;
+    Js = drow.cwiseInverse().asDiagonal() * Js;
+    const Eigen::VectorXd rn = r_.cwiseQuotient(drow);
+    Eigen::VectorXd dcol = Js.colwise().norm().transpose();
+    for (int c = 0; c < nz(); ++c)
+      if (!(dcol[c] > 0.0)) dcol[c] = 1.0;
+    while (true) {
+      // Marquardt damping lambda on the equilibrated step w = dcol .* dz.
+      Eigen::MatrixXd aug(nr() + nz(), nz());
+      aug.topRows(nr()) = Js * dcol.cwiseInverse().asDiagonal();
+      aug.bottomRows(nz()) = std::sqrt(lambda_) * Eigen::MatrixXd::Identity(nz(), nz());
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nr() + nz());
+      rhs.head(nr()) = -rn;
+      const Eigen::VectorXd dz = aug.colPivHouseholderQr().solve(rhs).cwiseQuotient(dcol);
+      OperatingPoint trial = pt_;
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(system_.num_tangent());
+      for (int c = 0; c < nfs(); ++c) dx[idx_.free_states[c]] = dz[c] * zscale_[c];
+      trial.x = system_.Retract(pt_.x, dx);
+      for (int c = 0; c < nsig(); ++c) trial.injection.delta[idx_.free_signals[c]] += dz[nfs() + c] * zscale_[nfs() + c];
+      TangentSpaceModel m = ModelAt(trial);
+      result_.evaluations += m.evaluations();
+      const Eigen::VectorXd r_try = ScaledResidual(m);
+      if (r_try.allFinite() && r_try.cwiseQuotient(drow).norm() < rn.norm()) {
+        pt_ = trial;
+        r_ = r_try;
+        f_ = m.f0();
+        cur_.emplace(std::move(m));
+        lambda_ = std::max(lambda_ / 10.0, 1e-15);
+        return true;
+      }
+      lambda_ *= 10.0;
+      if (lambda_ > options_.max_lambda) return false;
+    }
+  }
+
+  // The free variables' starting and final values (vector coordinates: the
+  // value; manifold coordinates: the offset from the start; signals: the
+  // used value).
+  void ReportVariables() {
+    const auto& specs = system_.tangent_specs();
+    const SignalRegistry& reg = system_.signals();
+    const Eigen::VectorXd local = system_.Local(x_init_, pt_.x);
+    const std::vector<int>& vs = cur_->vector_state_of_tangent();
+    for (int c = 0; c < nfs(); ++c) {
+      const int i = idx_.free_states[c];
       TrimVariable v;
       v.name = specs[i].name;
       v.unit = specs[i].unit;
       if (vs[i] >= 0) {
-        v.initial = x_init[vs[i]];
-        v.final = pt.x[vs[i]];
+        v.initial = x_init_[vs[i]];
+        v.final = pt_.x[vs[i]];
       } else {
         v.final = local[i];
       }
-      result.variables.push_back(v);
+      result_.variables.push_back(v);
     }
-    for (int c = 0; c < nsig; ++c) {
+    for (int c = 0; c < nsig(); ++c) {
       TrimVariable v;
-      v.name = reg.spec(free_signals[c]).name;
-      v.unit = reg.spec(free_signals[c]).unit;
+      v.name = reg.spec(idx_.free_signals[c]).name;
+      v.unit = reg.spec(idx_.free_signals[c]).unit;
       v.is_signal = true;
-      v.initial = u_start[c];
-      v.final = cur->u0()[c];
-      result.variables.push_back(v);
+      v.initial = u_start_[c];
+      v.final = cur_->u0()[c];
+      result_.variables.push_back(v);
     }
   }
-  double trimmed2 = 0, untrimmed2 = 0;
-  for (const TrimResidual& tr : result.residuals) (tr.trimmed ? trimmed2 : untrimmed2) += tr.scaled * tr.scaled;
-  result.trimmed_residual_norm = std::sqrt(trimmed2);
-  result.untrimmed_residual_norm = std::sqrt(untrimmed2);
 
-  if (!converged) {
-    std::string msg = "trim did not converge (" + std::to_string(result.iterations) + " iterations" +
-                      (stuck ? ", no step lowers the residuals" : "") +
-                      "); residuals above " + Num(options.tolerance) + " 1/s (scaled) and above their round-off floor:";
-    Eigen::VectorXd accept_of_tangent = Eigen::VectorXd::Constant(nt, options.tolerance);
-    for (int i = 0; i < nr; ++i) accept_of_tangent[residual_idx[i]] = accept[i];
-    for (int i = 0; i < nt; ++i) {
-      const TrimResidual& tr = result.residuals[static_cast<std::size_t>(i)];
+  // What stopped a trim that did not converge, and the chosen residuals
+  // above their acceptance with values and units.
+  std::string Diagnosis() const {
+    std::string msg = "trim did not converge (" + std::to_string(result_.iterations) + " iterations" +
+                      (stuck_ ? ", no step lowers the residuals" : "") + "); residuals above " +
+                      Num(options_.tolerance) + " 1/s (scaled) and above their round-off floor:";
+    Eigen::VectorXd accept_of_tangent = Eigen::VectorXd::Constant(system_.num_tangent(), options_.tolerance);
+    for (int i = 0; i < nr(); ++i) accept_of_tangent[idx_.residuals[i]] = accept_[i];
+    for (int i = 0; i < system_.num_tangent(); ++i) {
+      const TrimResidual& tr = result_.residuals[static_cast<std::size_t>(i)];
       if (tr.trimmed && std::abs(tr.scaled) >= accept_of_tangent[i])
         msg += " " + tr.name + " = " + Num(tr.value) + " " + tr.unit + " (scaled " + Num(tr.scaled) + ")";
     }
-    throw InputError(problem.where, msg);
+    return msg;
   }
-  pt.trim_residual_norm = result.trimmed_residual_norm;
-  result.point = pt;
-  return result;
+
+  const System& system_;
+  const TrimOptions& options_;
+  const TrimIndices idx_;
+  const Eigen::VectorXd x_init_;
+  OperatingPoint pt_;                     // the current iterate
+  std::optional<TangentSpaceModel> cur_;  // the model at pt_
+  Eigen::VectorXd scale_;                 // tangent scales at the start
+  Eigen::VectorXd zscale_;                // scale of each free variable
+  Eigen::VectorXd f_, r_;                 // tangent rate and scaled residuals at pt_
+  Eigen::VectorXd u_start_;               // the free signals' used values at the start
+  Eigen::VectorXd accept_;                // acceptance of each residual [1/s]
+  double lambda_ = 0;
+  bool converged_ = false, stuck_ = false;
+  TrimResult result_;
+};
+
+}  // namespace
+
+std::string TrimOptions::Validate() const {
+  return OptionCheck()
+      .Positive("tolerance", tolerance)
+      .AtLeast("roundoff_factor", roundoff_factor, 1)
+      .AtLeast("max_iterations", max_iterations, 0)
+      .Positive("initial_lambda", initial_lambda)
+      .Exceeds("max_lambda", max_lambda, initial_lambda)
+      .message();
+}
+
+TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
+                const TrimProblem& problem, const TrimOptions& options,
+                const SignalInjection& injection) {
+  if (const std::string problem_text = options.Validate(); !problem_text.empty())
+    throw std::invalid_argument("Trim: " + problem_text);
+  TrimSolver solver(system, t, x_init, ResolveTrimProblem(system, problem), options, injection);
+  solver.Iterate();
+  solver.AcceptAtRoundoffFloor();
+  return solver.Report();
 }
 
 }  // namespace lvlin

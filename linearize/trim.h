@@ -32,9 +32,17 @@
 // seen, and Linearize drops them as the affine offset f0 (linearize.h).
 //
 // Throws InputError (at `problem.where`, key "<where.key>") when a name is
-// unknown (closest names listed) or when the trim does not converge, listing
-// the residuals that remain above the tolerance with values and units; the
-// `lvlin` command then exits with status 2 and writes nothing.
+// unknown (closest names listed) or listed twice: what the user wrote. A
+// trim that does not converge is an outcome, not an error: the result's
+// status says why it stopped, its point is the last iterate and its
+// diagnosis lists the residuals that remain above their acceptance with
+// values and units. The case pipeline (app/run_case.h) reports that
+// diagnosis at the case's [trim] and the `lvlin` command exits with status 2,
+// writing nothing.
+//
+// The steps (linearize/trim.cpp): resolve the problem's names; evaluate the
+// model at the start (the openings frozen there); Levenberg-Marquardt
+// iterations; acceptance at the round-off floor; the report.
 
 #include <Eigen/Dense>
 #include <string>
@@ -76,6 +84,10 @@ struct TrimOptions {
   /// Give up when lambda exceeds this (no descent direction left).
   double max_lambda = 1e12;
   NumericalJacobianOptions jacobian;
+
+  /// Empty when every field is in its range, else what is wrong (one line
+  /// per field), e.g. "tolerance must be positive, got 0".
+  std::string Validate() const;
 };
 
 struct TrimResidual {
@@ -94,8 +106,24 @@ struct TrimVariable {
   double initial = 0, final = 0;
 };
 
+/// Why a trim stopped.
+enum class TrimStatus {
+  kConverged,       ///< every chosen residual below the tolerance or its round-off floor
+  kIterationLimit,  ///< max_iterations steps taken, some residual still above
+  kNoDescent,       ///< no step lowers the residuals (lambda beyond max_lambda), or nothing is free
+};
+
 struct TrimResult {
-  OperatingPoint point;  ///< trimmed (t, x, injection), trim_residual_norm set
+  TrimStatus status = TrimStatus::kConverged;
+  bool converged() const { return status == TrimStatus::kConverged; }
+  /// Empty when converged; else what stopped the trim and the chosen
+  /// residuals above their acceptance, e.g. "trim did not converge (50
+  /// iterations); residuals above 1e-09 1/s (scaled) and above their
+  /// round-off floor: body.rate.q = 0.0012 rad/s/s (scaled 0.12)".
+  std::string diagnosis;
+  /// The trimmed (t, x, injection), or the last iterate when the trim did
+  /// not converge; trim_residual_norm set either way.
+  OperatingPoint point;
   std::vector<TrimResidual> residuals;  ///< every tangent component, in order
   std::vector<TrimVariable> variables;  ///< the free variables
   double trimmed_residual_norm = 0;     ///< |r| over the chosen residuals [1/s]
@@ -105,7 +133,9 @@ struct TrimResult {
 };
 
 /// Trims `system` at flight time t starting from state x_init (and optional
-/// injection). See the header comment for what throws.
+/// injection). InputError for a name the problem gets wrong;
+/// std::invalid_argument "Trim: ..." for options out of range; a trim that
+/// does not converge returns with its status (header comment).
 TrimResult Trim(const System& system, double t, const Eigen::VectorXd& x_init,
                 const TrimProblem& problem, const TrimOptions& options = {},
                 const SignalInjection& injection = {});

@@ -7,6 +7,7 @@
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
 #include "tests/linearize/toy_systems.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -79,25 +80,63 @@ TEST(Trim, FreeSignalOffset) {
   EXPECT_LT(r.trimmed_residual_norm, 1e-9);
 }
 
-TEST(Trim, ImpossibleTrimSaysWhichResidualsRemain) {
+TEST(Trim, ImpossibleTrimReturnsItsLastIterateAndSaysWhichResidualsRemain) {
   PitchTvcToy sys;
   sys.Md = 9.0e6;  // more than T l = 8e6 N*m: no nozzle angle balances it
   TrimProblem p;
   p.free_states = {"body.rate.q", "nozzle.pitch", "body.pitch"};
   p.residuals = {"body.rate.q", "nozzle.pitch", "body.pitch"};
   p.where = {"cases/toy.toml", 3, "trim"};
-  try {
-    Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.substr(0, 51), "cases/toy.toml:3: trim: trim did not converge (50 i") << what;
-    EXPECT_NE(what.find("iterations); residuals above 1e-09 1/s (scaled) and above their round-off floor: body.pitch = "),
-              std::string::npos)
-        << what;
-    EXPECT_NE(what.find(" body.rate.q = "), std::string::npos) << what;
-    EXPECT_NE(what.find(" rad/s/s (scaled "), std::string::npos) << what;
-  }
+  const Eigen::Vector4d x0(0, 0, 0, 30);
+  const TrimResult r = Trim(sys, 0.0, x0, p);
+  EXPECT_FALSE(r.converged());
+  EXPECT_EQ(r.status, TrimStatus::kIterationLimit);
+  EXPECT_EQ(r.iterations, 50);
+  EXPECT_EQ(r.diagnosis.substr(0, 33), "trim did not converge (50 iterati") << r.diagnosis;
+  EXPECT_NE(r.diagnosis.find("iterations); residuals above 1e-09 1/s (scaled) and above their round-off floor: "
+                             "body.pitch = "),
+            std::string::npos)
+      << r.diagnosis;
+  EXPECT_NE(r.diagnosis.find(" body.rate.q = "), std::string::npos) << r.diagnosis;
+  EXPECT_NE(r.diagnosis.find(" rad/s/s (scaled "), std::string::npos) << r.diagnosis;
+  // The point is the last iterate, and the residuals reported are its own.
+  const TangentSpaceModel at(sys, r.point, {}, {}, {});
+  ASSERT_EQ(r.residuals.size(), 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(at.f0()[i], r.residuals[static_cast<std::size_t>(i)].value) << i;
+  EXPECT_EQ(r.point.trim_residual_norm, r.trimmed_residual_norm);
+  // The iterate moved from the start: the nozzle turned toward the largest
+  // moment it can give (the trim stands nowhere near an equilibrium).
+  EXPECT_GT(r.trimmed_residual_norm, 1.0);
+  EXPECT_GT(r.point.x[2], 0.5) << r.point.x.transpose();
+}
+
+TEST(Trim, NothingFreeIsNoDescent) {
+  PitchTvcToy sys;
+  TrimProblem p;
+  p.residuals = {"body.rate.q"};
+  const TrimResult r = Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p);
+  EXPECT_EQ(r.status, TrimStatus::kNoDescent);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.point.x, Eigen::VectorXd(Eigen::Vector4d(0, 0, 0, 30)));
+  EXPECT_EQ(r.diagnosis.substr(0, 36), "trim did not converge (0 iterations)") << r.diagnosis;
+}
+
+TEST(Trim, OptionsOutOfRangeAreTheProgramsError) {
+  const PitchTvcToy sys;
+  TrimProblem p;
+  p.free_states = {"nozzle.pitch"};
+  p.residuals = {"body.rate.q"};
+  TrimOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.tolerance = 0.0;
+  EXPECT_EQ(testing::InvalidArgumentOf([&] { Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p, o); }),
+            "Trim: tolerance must be positive, got 0");
+  o = {};
+  o.max_lambda = 1e-7;
+  EXPECT_EQ(o.Validate(), "max_lambda must exceed 1e-06, got 1e-07");
+  o = {};
+  o.roundoff_factor = 0.5;
+  EXPECT_EQ(o.Validate(), "roundoff_factor must be >= 1, got 0.5");
 }
 
 TEST(Trim, UnknownStateNameListsCloseOnes) {
@@ -106,14 +145,12 @@ TEST(Trim, UnknownStateNameListsCloseOnes) {
   p.free_states = {"nozzle.ptich"};
   p.residuals = {"body.pitch"};
   p.where = {"cases/toy.toml", 9, "trim"};
-  try {
-    Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "cases/toy.toml:9: trim.free_states: unknown state 'nozzle.ptich'; closest known: "
-                 "nozzle.pitch body.pitch body.rate.q");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p); }),
+            "cases/toy.toml:9: trim.free_states: unknown state 'nozzle.ptich'; closest known: "
+            "nozzle.pitch body.pitch body.rate.q");
+  p.free_states = {"nozzle.pitch", "nozzle.pitch"};
+  EXPECT_EQ(testing::InputErrorOf([&] { Trim(sys, 0.0, Eigen::Vector4d(0, 0, 0, 30), p); }),
+            "cases/toy.toml:9: trim.free_states: state 'nozzle.pitch' listed twice");
 }
 
 }  // namespace
