@@ -452,253 +452,466 @@ class LabelPlacer {
 
 }  // namespace
 
-PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
-                       const std::filesystem::path& stem, const PlotOptions& options,
-                       const std::vector<NicholsZone>& zones,
-                       const std::vector<NicholsMark>& marks_in) {
-  PlotResult result;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<std::vector<double>> all_rows;
-  const std::size_t n =
-      std::min({loop.freq_hz.size(), loop.mag_db.size(), loop.phase_deg.size()});
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(Finite(loop.mag_db[i]) && Finite(loop.phase_deg[i]))) continue;
-    all_rows.push_back({loop.phase_deg[i], loop.mag_db[i], loop.freq_hz[i]});
-  }
-  if (all_rows.empty()) {
-    result.warnings.push_back("Nichols " + stem.filename().string() + ": loop " +
-                              CurveLabel(loop) + " has no finite point, not drawn");
-    return result;
-  }
+// The steps of PlotNichols: its curve and marks (plot_steps), the ranges,
+// then the script's parts (labels, zones, decade marks) in the order their
+// labels are placed, each label kept clear of those placed before it.
 
-  // Crossing and mark points first: the gain axis must hold all of them.
-  double mark_lo = 0.0, mark_hi = 0.0;
-  double mean_phase = 0.0;
-  for (const auto& r : all_rows) mean_phase += r[0] / static_cast<double>(all_rows.size());
-  struct Mark {
-    std::string text;
-    double x, y;
-  };
-  std::vector<Mark> marks;
-  std::vector<std::vector<double>> gc_rows, pc_rows, mode_rows;
+namespace plot_steps {
+
+NicholsMarkSet PlaceNicholsMarks(const BodeCurve& loop, const LoopMargins& margins,
+                                 const std::vector<NicholsMark>& marks, double mean_phase_deg) {
+  NicholsMarkSet set;
   for (const auto& g : margins.gain_crossovers) {
     double near = PhaseAt(loop, g.freq_hz);
-    if (!Finite(near)) near = mean_phase;
+    if (!Finite(near)) near = mean_phase_deg;
     const double x = NearestBranch(g.phase_margin_deg - 180.0, near);
-    gc_rows.push_back({x, 0.0});
+    set.gain_crossovers.push_back({x, 0.0});
     std::string text = "PM " + Fixed(g.phase_margin_deg, 1) + " deg";
     if (Finite(g.delay_margin_s)) text += ", DM " + Fixed(g.delay_margin_s, 3) + " s";
-    marks.push_back({text + " @ " + FormatHz(g.freq_hz), x, 0.0});
+    set.labels.push_back({text + " @ " + FormatHz(g.freq_hz), x, 0.0});
   }
   for (const auto& p : margins.phase_crossovers) {
-    double near = p.freq_hz > 0 ? PhaseAt(loop, p.freq_hz) : loop.phase_deg.front();
-    if (!Finite(near)) near = mean_phase;
+    // The static crossover (f = 0) sits on the branch of the curve's first point.
+    double near = p.freq_hz > 0 || loop.phase_deg.empty() ? PhaseAt(loop, p.freq_hz) : loop.phase_deg.front();
+    if (!Finite(near)) near = mean_phase_deg;
     const double x = NearestBranch(-180.0, near);
     const double y = Finite(p.gain_margin_db) ? -p.gain_margin_db : 0.0;
-    pc_rows.push_back({x, y});
-    marks.push_back({"GM " + Fixed(p.gain_margin_db, 2) + " dB @ " + FormatHz(p.freq_hz), x, y});
-  }
-  for (const auto& m : marks_in) {
-    if (!(Finite(m.phase_deg) && Finite(m.gain_db))) continue;
-    double near = PhaseAt(loop, m.freq_hz);
-    if (!Finite(near)) near = mean_phase;
-    const double x = NearestBranch(m.phase_deg, near);
-    mode_rows.push_back({x, m.gain_db});
-    marks.push_back({m.label, x, m.gain_db});
+    set.phase_crossovers.push_back({x, y});
+    set.labels.push_back({"GM " + Fixed(p.gain_margin_db, 2) + " dB @ " + FormatHz(p.freq_hz), x, y});
   }
   for (const auto& m : marks) {
-    mark_lo = std::min(mark_lo, m.y);
-    mark_hi = std::max(mark_hi, m.y);
+    if (!(Finite(m.phase_deg) && Finite(m.gain_db))) continue;
+    double near = PhaseAt(loop, m.freq_hz);
+    if (!Finite(near)) near = mean_phase_deg;
+    const double x = NearestBranch(m.phase_deg, near);
+    set.modes.push_back({x, m.gain_db});
+    set.labels.push_back({m.label, x, m.gain_db});
   }
+  return set;
+}
 
-  // Gain axis: [-80, 80] dB widened to 10 dB beyond every mark. The curve's
-  // ends beyond it (a high-frequency roll-off towards -300 dB, integrators
-  // at low frequency) are cut where they leave the axis, the cut labelled
-  // with its frequency; dips in between are drawn whole.
-  const double floor_db = std::min(-80.0, 10.0 * std::floor((mark_lo - 10.0) / 10.0));
-  const double ceil_db = std::max(80.0, 10.0 * std::ceil((mark_hi + 10.0) / 10.0));
-  std::size_t first = 0, last = all_rows.size() - 1;
-  while (first < last && all_rows[first][1] > ceil_db && all_rows[first + 1][1] > ceil_db) ++first;
-  while (last > first && all_rows[last][1] < floor_db && all_rows[last - 1][1] < floor_db) --last;
-  const bool cut_low_f = first > 0, cut_high_f = last + 1 < all_rows.size();
-  std::vector<std::vector<double>> rows(all_rows.begin() + static_cast<long>(first),
-                                        all_rows.begin() + static_cast<long>(last) + 1);
+NicholsGainAxis NicholsGainAxisFor(const std::vector<NicholsPoint>& marks) {
+  double mark_lo = 0.0, mark_hi = 0.0;
+  for (const auto& m : marks) {
+    mark_lo = std::min(mark_lo, m.gain_db);
+    mark_hi = std::max(mark_hi, m.gain_db);
+  }
+  NicholsGainAxis axis;
+  axis.floor_db = std::min(-80.0, 10.0 * std::floor((mark_lo - 10.0) / 10.0));
+  axis.ceil_db = std::max(80.0, 10.0 * std::ceil((mark_hi + 10.0) / 10.0));
+  return axis;
+}
+
+NicholsCutCurve CutNicholsCurve(const std::vector<std::vector<double>>& rows, const NicholsGainAxis& axis) {
+  NicholsCutCurve curve;
+  if (rows.empty()) return curve;
+  std::size_t first = 0, last = rows.size() - 1;
+  while (first < last && rows[first][1] > axis.ceil_db && rows[first + 1][1] > axis.ceil_db) ++first;
+  while (last > first && rows[last][1] < axis.floor_db && rows[last - 1][1] < axis.floor_db) --last;
+  curve.cut_low_f = first > 0;
+  curve.cut_high_f = last + 1 < rows.size();
+  curve.rows.assign(rows.begin() + static_cast<long>(first), rows.begin() + static_cast<long>(last) + 1);
+  return curve;
+}
+
+NicholsFrame NicholsFrameFor(const NicholsCutCurve& curve, const std::vector<NicholsPoint>& marks,
+                             const NicholsGainAxis& axis, double mean_phase_deg) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   double xmin = kInf, xmax = -kInf, ymin = kInf, ymax = -kInf;
-  for (const auto& r : rows) {
-    ymin = std::min(ymin, std::max(r[1], floor_db));
-    ymax = std::max(ymax, std::min(r[1], ceil_db));
+  for (const auto& r : curve.rows) {
+    ymin = std::min(ymin, std::max(r[1], axis.floor_db));
+    ymax = std::max(ymax, std::min(r[1], axis.ceil_db));
     xmin = std::min(xmin, r[0]);
     xmax = std::max(xmax, r[0]);
   }
-  if (cut_high_f) ymin = floor_db;
-  if (cut_low_f) ymax = ceil_db;
+  if (curve.cut_high_f) ymin = axis.floor_db;
+  if (curve.cut_low_f) ymax = axis.ceil_db;
   for (const auto& m : marks) {
-    xmin = std::min(xmin, m.x);
-    xmax = std::max(xmax, m.x);
-    ymin = std::min(ymin, m.y);
-    ymax = std::max(ymax, m.y);
+    xmin = std::min(xmin, m.phase_deg);
+    xmax = std::max(xmax, m.phase_deg);
+    ymin = std::min(ymin, m.gain_db);
+    ymax = std::max(ymax, m.gain_db);
   }
   ymin = std::min(ymin, 0.0);
   ymax = std::max(ymax, 0.0);
   // Critical points -180 + k*360 within the phase range (at least one).
-  std::vector<std::vector<double>> crit_rows;
+  NicholsFrame frame;
   for (double c = NearestBranch(-180.0, xmin); c <= xmax + 1e-9; c += 360.0)
-    if (c >= xmin - 1e-9) crit_rows.push_back({c, 0.0});
-  if (crit_rows.empty()) crit_rows.push_back({NearestBranch(-180.0, mean_phase), 0.0});
-  for (const auto& c : crit_rows) {
+    if (c >= xmin - 1e-9) frame.critical_points.push_back({c, 0.0});
+  if (frame.critical_points.empty()) frame.critical_points.push_back({NearestBranch(-180.0, mean_phase_deg), 0.0});
+  for (const auto& c : frame.critical_points) {
     xmin = std::min(xmin, c[0]);
     xmax = std::max(xmax, c[0]);
   }
   const double xpad = std::max(20.0, 0.08 * (xmax - xmin));
   const double ypad = std::max(5.0, 0.08 * (ymax - ymin));
-  const double x_lo = xmin - xpad, x_hi = xmax + xpad;
-  const double y_lo = cut_high_f ? floor_db : ymin - ypad;
-  const double y_hi = cut_low_f ? ceil_db : ymax + ypad;
+  frame.x_lo = xmin - xpad;
+  frame.x_hi = xmax + xpad;
+  frame.y_lo = curve.cut_high_f ? axis.floor_db : ymin - ypad;
+  frame.y_hi = curve.cut_low_f ? axis.ceil_db : ymax + ypad;
+  return frame;
+}
 
-  // Fixed screen layout, so labels can be placed in pixels.
-  const double l = 0.08, r = 0.97, b = 0.2, t = 0.89;
-  LabelPlacer placer(options.width_px, options.height_px, l, r, b, t, x_lo, x_hi, y_lo, y_hi);
-  placer.AddCurve(rows);
-  for (const auto* set : {&gc_rows, &pc_rows, &mode_rows, &crit_rows})
-    for (const auto& p : *set) placer.AddPointObstacle(p[0], p[1], 9.0);
-
+std::string NicholsVerdict(const LoopMargins& margins) {
   std::string verdict = margins.closed_loop_stable               ? "closed loop stable"
                         : margins.closed_loop_unstable_poles > 0 ? "closed loop UNSTABLE"
                                                                  : "closed loop marginal";
-  verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) +
-             " closed-loop and " + std::to_string(margins.open_loop_unstable_poles) +
-             " open-loop unstable poles";
+  verdict += " (" + std::to_string(margins.closed_loop_unstable_poles) + " closed-loop and " +
+             std::to_string(margins.open_loop_unstable_poles) + " open-loop unstable poles";
   if (margins.closed_loop_imaginary_axis_poles > 0)
     verdict += "; " + std::to_string(margins.closed_loop_imaginary_axis_poles) +
                " closed-loop within round-off of the axis";
   verdict += ")";
   if (!margins.nyquist_consistent) verdict += "; Nyquist count INCONSISTENT";
+  return verdict;
+}
+
+}  // namespace plot_steps
+
+namespace {
+
+using plot_steps::NicholsCutCurve;
+using plot_steps::NicholsFrame;
+using plot_steps::NicholsGainAxis;
+using plot_steps::NicholsMarkSet;
+using plot_steps::NicholsPoint;
+
+/// The chart's box on the canvas (fractions of width and height), fixed so
+/// labels can be placed in pixels.
+struct ScreenBox {
+  double l, r, b, t;
+};
+constexpr ScreenBox kNicholsBox{0.08, 0.97, 0.2, 0.89};
+
+/// The loop's finite points as rows {phase deg, gain dB, frequency Hz}.
+std::vector<std::vector<double>> NicholsRows(const BodeCurve& loop) {
+  std::vector<std::vector<double>> rows;
+  const std::size_t n = std::min({loop.freq_hz.size(), loop.mag_db.size(), loop.phase_deg.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(Finite(loop.mag_db[i]) && Finite(loop.phase_deg[i]))) continue;
+    rows.push_back({loop.phase_deg[i], loop.mag_db[i], loop.freq_hz[i]});
+  }
+  return rows;
+}
+
+/// The mean phase of `rows` (deg): the branch for marks where the curve has
+/// no phase of its own.
+double MeanPhaseDeg(const std::vector<std::vector<double>>& rows) {
+  double mean_phase = 0.0;
+  for (const auto& r : rows) mean_phase += r[0] / static_cast<double>(rows.size());
+  return mean_phase;
+}
+
+/// The label placer over the chart's box and ranges, with the curve and every
+/// point mark (crossovers, modes, critical points; 9 px round) as obstacles.
+LabelPlacer NicholsPlacer(const PlotOptions& options, const NicholsCutCurve& curve, const NicholsFrame& frame,
+                          const NicholsMarkSet& marks) {
+  LabelPlacer placer(options.width_px, options.height_px, kNicholsBox.l, kNicholsBox.r, kNicholsBox.b,
+                     kNicholsBox.t, frame.x_lo, frame.x_hi, frame.y_lo, frame.y_hi);
+  placer.AddCurve(curve.rows);
+  for (const auto* set : {&marks.gain_crossovers, &marks.phase_crossovers, &marks.modes, &frame.critical_points})
+    for (const auto& p : *set) placer.AddPointObstacle(p[0], p[1], 9.0);
+  return placer;
+}
+
+/// The title, centred above the chart, and the verdict between the title and
+/// the chart (never on it), as gnuplot labels numbered from `label_id`.
+std::string NicholsHeaderLabels(const std::string& title, const std::string& verdict, int& label_id) {
   std::ostringstream labels;
-  int label_id = 1;
-  // The verdict between the title and the chart, never on it.
   labels << "set label " << label_id++ << " " << GpQuote(title) << " at screen 0.5, screen 0.965 "
          << "center front font ',13'\n";
-  labels << "set label " << label_id++ << " " << GpQuote(verdict) << " at screen " << l
-         << ", screen " << t + 0.025 << " left front\n";
+  labels << "set label " << label_id++ << " " << GpQuote(verdict) << " at screen " << kNicholsBox.l
+         << ", screen " << kNicholsBox.t + 0.025 << " left front\n";
+  return labels.str();
+}
 
-  // Exclusion zones around every critical point on the chart, behind the
-  // curve; the zone's name inside its top left corner.
+/// Exclusion zones around every critical point on the chart, behind the
+/// curve (gnuplot rectangles clipped to the gain range; a zone empty there is
+/// left out); the zone's name inside the top left corner of its first copy
+/// that starts inside the phase range, its box kept clear of later labels.
+std::string NicholsZoneObjects(const std::vector<NicholsZone>& zones, const NicholsFrame& frame, double height_px,
+                               LabelPlacer& placer, int& label_id) {
+  static const char* const kZoneColours[] = {"#fdae61", "#abd9e9", "#d9d9d9"};
   std::ostringstream zone_objects;
-  std::vector<std::pair<std::string, std::pair<double, double>>> zone_labels;
-  {
-    static const char* const kZoneColours[] = {"#fdae61", "#abd9e9", "#d9d9d9"};
-    int object_id = 1;
-    for (std::size_t z = 0; z < zones.size(); ++z) {
-      const NicholsZone& zone = zones[z];
-      const double g_lo = std::max(zone.gain_min_db, y_lo);
-      const double g_hi = std::min(zone.gain_max_db, y_hi);
-      if (!(g_hi > g_lo) || !(zone.phase_max_deg > zone.phase_min_deg)) continue;
-      bool labelled = false;
-      for (const auto& c : crit_rows) {
-        const double shift = c[0] + 180.0;
-        zone_objects << "set object " << object_id++ << " rect from " << zone.phase_min_deg + shift
-                     << "," << g_lo << " to " << zone.phase_max_deg + shift << "," << g_hi
-                     << " back fc rgb '" << kZoneColours[std::min<std::size_t>(z, 2)]
-                     << "' fs transparent solid 0.35 border lc rgb '#808080'\n";
-        if (!labelled && zone.phase_min_deg + shift > x_lo) {
-          const std::string text = zone.label + " zone";
-          const double px = placer.Px(zone.phase_min_deg + shift) + 3.0;
-          const double py = std::min(placer.Py(g_hi), options.height_px * t) - 10.0;
-          placer.AddText({px, py - 8.0, px + LabelPlacer::TextWidth(text, 9), py + 8.0});
-          zone_objects << "set label " << label_id++ << " " << GpQuote(text) << " at "
-                       << placer.X(px) << "," << placer.Y(py)
-                       << " left front font ',9' textcolor rgb '#404040'\n";
-          labelled = true;
-        }
+  int object_id = 1;
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    const NicholsZone& zone = zones[z];
+    const double g_lo = std::max(zone.gain_min_db, frame.y_lo);
+    const double g_hi = std::min(zone.gain_max_db, frame.y_hi);
+    if (!(g_hi > g_lo) || !(zone.phase_max_deg > zone.phase_min_deg)) continue;
+    bool labelled = false;
+    for (const auto& c : frame.critical_points) {
+      const double shift = c[0] + 180.0;
+      zone_objects << "set object " << object_id++ << " rect from " << zone.phase_min_deg + shift << "," << g_lo
+                   << " to " << zone.phase_max_deg + shift << "," << g_hi << " back fc rgb '"
+                   << kZoneColours[std::min<std::size_t>(z, 2)]
+                   << "' fs transparent solid 0.35 border lc rgb '#808080'\n";
+      if (!labelled && zone.phase_min_deg + shift > frame.x_lo) {
+        const std::string text = zone.label + " zone";
+        const double px = placer.Px(zone.phase_min_deg + shift) + 3.0;
+        const double py = std::min(placer.Py(g_hi), height_px * kNicholsBox.t) - 10.0;
+        placer.AddText({px, py - 8.0, px + LabelPlacer::TextWidth(text, 9), py + 8.0});
+        zone_objects << "set label " << label_id++ << " " << GpQuote(text) << " at " << placer.X(px) << ","
+                     << placer.Y(py) << " left front font ',9' textcolor rgb '#404040'\n";
+        labelled = true;
       }
     }
   }
+  return zone_objects.str();
+}
 
-  // Margin and mode labels, placed one by one clear of each other; a thin
-  // leader line joins a label pushed away from its mark.
+/// The margin and mode labels, placed one by one clear of each other; a thin
+/// leader line joins a label pushed more than 22 px from its mark.
+std::string NicholsMarkLabels(const std::vector<NicholsPoint>& marks, LabelPlacer& placer, int& label_id) {
+  std::ostringstream labels;
   for (const auto& m : marks) {
-    const LabelPlacer::Box box = placer.Place(m.text, m.x, m.y, 11);
-    labels << "set label " << label_id++ << " " << GpQuote(m.text) << " at " << placer.X(box.x0)
-           << "," << placer.Y(0.5 * (box.y0 + box.y1)) << " left front textcolor rgb '#202020'\n";
-    const double px = placer.Px(m.x), py = placer.Py(m.y);
+    const LabelPlacer::Box box = placer.Place(m.text, m.phase_deg, m.gain_db, 11);
+    labels << "set label " << label_id++ << " " << GpQuote(m.text) << " at " << placer.X(box.x0) << ","
+           << placer.Y(0.5 * (box.y0 + box.y1)) << " left front textcolor rgb '#202020'\n";
+    const double px = placer.Px(m.phase_deg), py = placer.Py(m.gain_db);
     const double qx = std::clamp(px, box.x0, box.x1), qy = std::clamp(py, box.y0, box.y1);
     if (std::hypot(qx - px, qy - py) > 22.0)
-      labels << "set arrow from " << m.x << "," << m.y << " to " << placer.X(qx) << ","
+      labels << "set arrow from " << m.phase_deg << "," << m.gain_db << " to " << placer.X(qx) << ","
              << placer.Y(qy) << " nohead lw 0.8 lc rgb '#707070' front\n";
   }
+  return labels.str();
+}
 
-  // Frequency marks at every decade inside the curve, where there is room.
-  std::vector<std::vector<double>> decade_rows;
-  std::ostringstream decade_labels;
+/// A small grey label (font 9) placed near (x, y).
+std::string SmallLabel(const std::string& text, double x, double y, LabelPlacer& placer, int& label_id) {
+  const LabelPlacer::Box box = placer.Place(text, x, y, 9);
+  std::ostringstream label;
+  label << "set label " << label_id++ << " " << GpQuote(text) << " at " << placer.X(box.x0) << ","
+        << placer.Y(0.5 * (box.y0 + box.y1)) << " left front font ',9' textcolor rgb '#606060'\n";
+  return label.str();
+}
+
+struct NicholsDecades {
+  std::vector<std::vector<double>> rows;  ///< {phase deg, gain dB} of each mark
+  std::string labels;                     ///< their gnuplot labels
+};
+
+/// Frequency marks at every decade from 1e-4 to 1e5 Hz: on the first point
+/// of the curve at or above the decade (none before the curve's start or past
+/// its end, none outside the gain range), each labelled where there is room.
+NicholsDecades NicholsDecadeMarks(const NicholsCutCurve& curve, const NicholsFrame& frame, LabelPlacer& placer,
+                                  int& label_id) {
+  NicholsDecades decades;
+  const auto& rows = curve.rows;
   for (int e = -4; e <= 5; ++e) {
     const double f = std::pow(10.0, e);
     const auto it = std::find_if(rows.begin(), rows.end(), [f](const auto& q) { return q[2] >= f; });
     if (it == rows.end() || (it == rows.begin() && it->at(2) > f * 1.0001)) continue;
     const auto& q = *it;
-    if (q[1] < y_lo || q[1] > y_hi) continue;
-    decade_rows.push_back({q[0], q[1]});
-    const LabelPlacer::Box box = placer.Place(FormatHz(f), q[0], q[1], 9);
-    decade_labels << "set label " << label_id++ << " " << GpQuote(FormatHz(f)) << " at "
-                  << placer.X(box.x0) << "," << placer.Y(0.5 * (box.y0 + box.y1))
-                  << " left front font ',9' textcolor rgb '#606060'\n";
+    if (q[1] < frame.y_lo || q[1] > frame.y_hi) continue;
+    decades.rows.push_back({q[0], q[1]});
+    decades.labels += SmallLabel(FormatHz(f), q[0], q[1], placer, label_id);
   }
-  // Where the curve leaves the gain axis, say so.
-  auto cut_label = [&](const std::vector<double>& at, const std::string& text) {
-    const double x = at[0], y = std::clamp(at[1], y_lo, y_hi);
-    const LabelPlacer::Box box = placer.Place(text, x, y, 9);
-    decade_labels << "set label " << label_id++ << " " << GpQuote(text) << " at "
-                  << placer.X(box.x0) << "," << placer.Y(0.5 * (box.y0 + box.y1))
-                  << " left front font ',9' textcolor rgb '#606060'\n";
-  };
-  if (cut_high_f)
-    cut_label(rows.back(), "below " + Fixed(floor_db, 0) + " dB above " + FormatHz(rows.back()[2]));
-  if (cut_low_f)
-    cut_label(rows.front(), "above " + Fixed(ceil_db, 0) + " dB below " + FormatHz(rows.front()[2]));
+  return decades;
+}
 
+/// Where the curve leaves the gain axis, a label says so ("below -80 dB above
+/// 48.3 Hz" at the high-frequency end, "above 80 dB below .." at the low one).
+std::string NicholsCutLabels(const NicholsCutCurve& curve, const NicholsFrame& frame, const NicholsGainAxis& axis,
+                             LabelPlacer& placer, int& label_id) {
+  auto cut_label = [&](const std::vector<double>& at, const std::string& text) {
+    return SmallLabel(text, at[0], std::clamp(at[1], frame.y_lo, frame.y_hi), placer, label_id);
+  };
+  std::string labels;
+  if (curve.cut_high_f)
+    labels += cut_label(curve.rows.back(),
+                        "below " + Fixed(axis.floor_db, 0) + " dB above " + FormatHz(curve.rows.back()[2]));
+  if (curve.cut_low_f)
+    labels += cut_label(curve.rows.front(),
+                        "above " + Fixed(axis.ceil_db, 0) + " dB below " + FormatHz(curve.rows.front()[2]));
+  return labels;
+}
+
+/// The datablocks of the chart: the curve, the critical points, then the
+/// crossovers, decade marks and modes where there are any.
+std::string NicholsData(const NicholsCutCurve& curve, const NicholsFrame& frame, const NicholsMarkSet& marks,
+                        const std::vector<std::vector<double>>& decade_rows) {
+  std::ostringstream data;
+  DataBlock(data, "loop", curve.rows);
+  DataBlock(data, "crit", frame.critical_points);
+  if (!marks.gain_crossovers.empty()) DataBlock(data, "gc", marks.gain_crossovers);
+  if (!marks.phase_crossovers.empty()) DataBlock(data, "pc", marks.phase_crossovers);
+  if (!decade_rows.empty()) DataBlock(data, "dec", decade_rows);
+  if (!marks.modes.empty()) DataBlock(data, "modes", marks.modes);
+  return data.str();
+}
+
+/// The plot commands: the box, axes and key, the labels and zones
+/// (`decorations`), then the curve and one point series per datablock.
+std::string NicholsBody(const BodeCurve& loop, const NicholsFrame& frame, const NicholsMarkSet& marks,
+                        bool decade_marks, const std::string& decorations) {
+  const ScreenBox& box = kNicholsBox;
+  std::ostringstream body;
+  body << "set lmargin at screen " << box.l << "\nset rmargin at screen " << box.r << "\n"
+       << "set bmargin at screen " << box.b << "\nset tmargin at screen " << box.t << "\n"
+       << "set xlabel 'Open-loop phase (deg)'\nset ylabel 'Open-loop gain (dB)'\n"
+       << "set grid lc rgb '#c8c8c8'\n"
+       << "set xrange [" << frame.x_lo << ":" << frame.x_hi << "]\n"
+       << "set yrange [" << frame.y_lo << ":" << frame.y_hi << "]\n"
+       << "set xtics " << AngleTickStep(frame.x_hi - frame.x_lo) << "\n"
+       << "set xzeroaxis lt -1 lc rgb '#909090'\n"
+       << "set key at screen 0.5, screen " << box.b - 0.07 << " center top horizontal noenhanced spacing 1.3\n"
+       << decorations << "plot $loop using 1:2 with lines lw 2 lt 1 title " << GpQuote("L: " + CurveLabel(loop));
+  body << ", \\\n  $crit using 1:2 with points pt 1 ps 3 lw 3 lc rgb 'black' title "
+       << GpQuote("critical point (-180 + k*360 deg, 0 dB)");
+  if (!marks.gain_crossovers.empty())
+    body << ", \\\n  $gc using 1:2 with points pt 7 ps 1.6 lc rgb '#1a9641' title "
+         << GpQuote("gain crossover (|L| = 1)");
+  if (!marks.phase_crossovers.empty())
+    body << ", \\\n  $pc using 1:2 with points pt 5 ps 1.6 lc rgb '#d7191c' title "
+         << GpQuote("phase crossover (phase = -180 + k*360 deg)");
+  if (decade_marks) body << ", \\\n  $dec using 1:2 with points pt 6 ps 0.8 lc rgb '#606060' notitle";
+  if (!marks.modes.empty())
+    body << ", \\\n  $modes using 1:2 with points pt 9 ps 1.6 lc rgb '#7b3294' title "
+         << GpQuote("bending-mode peak");
+  body << "\n";
+  return body.str();
+}
+
+}  // namespace
+
+PlotResult PlotNichols(const BodeCurve& loop, const LoopMargins& margins, const std::string& title,
+                       const std::filesystem::path& stem, const PlotOptions& options,
+                       const std::vector<NicholsZone>& zones,
+                       const std::vector<NicholsMark>& marks_in) {
+  PlotResult result;
+  const std::vector<std::vector<double>> all_rows = NicholsRows(loop);
+  if (all_rows.empty()) {
+    result.warnings.push_back("Nichols " + stem.filename().string() + ": loop " + CurveLabel(loop) +
+                              " has no finite point, not drawn");
+    return result;
+  }
+  const double mean_phase = MeanPhaseDeg(all_rows);
+  // The marks first: the gain axis must hold all of them. The curve's ends
+  // beyond it (a high-frequency roll-off towards -300 dB, integrators at low
+  // frequency) are cut where they leave the axis.
+  const NicholsMarkSet marks = plot_steps::PlaceNicholsMarks(loop, margins, marks_in, mean_phase);
+  const NicholsGainAxis axis = plot_steps::NicholsGainAxisFor(marks.labels);
+  const NicholsCutCurve curve = plot_steps::CutNicholsCurve(all_rows, axis);
+  const NicholsFrame frame = plot_steps::NicholsFrameFor(curve, marks.labels, axis, mean_phase);
+
+  // Labels in the order they claim room: zone names, margins and modes,
+  // decade marks, the cut ends.
+  LabelPlacer placer = NicholsPlacer(options, curve, frame, marks);
+  int label_id = 1;
+  const std::string header = NicholsHeaderLabels(title, plot_steps::NicholsVerdict(margins), label_id);
+  const std::string zone_objects = NicholsZoneObjects(zones, frame, options.height_px, placer, label_id);
+  const std::string mark_labels = NicholsMarkLabels(marks.labels, placer, label_id);
+  NicholsDecades decades = NicholsDecadeMarks(curve, frame, placer, label_id);
+  decades.labels += NicholsCutLabels(curve, frame, axis, placer, label_id);
   if (!placer.NoOverlaps())
     result.warnings.push_back("Nichols " + stem.filename().string() +
                               ": the chart is too crowded to keep every label apart");
 
-  std::ostringstream data;
-  DataBlock(data, "loop", rows);
-  DataBlock(data, "crit", crit_rows);
-  if (!gc_rows.empty()) DataBlock(data, "gc", gc_rows);
-  if (!pc_rows.empty()) DataBlock(data, "pc", pc_rows);
-  if (!decade_rows.empty()) DataBlock(data, "dec", decade_rows);
-  if (!mode_rows.empty()) DataBlock(data, "modes", mode_rows);
-
-  std::ostringstream body;
-  body << "set lmargin at screen " << l << "\nset rmargin at screen " << r << "\n"
-       << "set bmargin at screen " << b << "\nset tmargin at screen " << t << "\n"
-       << "set xlabel 'Open-loop phase (deg)'\nset ylabel 'Open-loop gain (dB)'\n"
-       << "set grid lc rgb '#c8c8c8'\n"
-       << "set xrange [" << x_lo << ":" << x_hi << "]\n"
-       << "set yrange [" << y_lo << ":" << y_hi << "]\n"
-       << "set xtics " << AngleTickStep(x_hi - x_lo) << "\n"
-       << "set xzeroaxis lt -1 lc rgb '#909090'\n"
-       << "set key at screen 0.5, screen " << b - 0.07 << " center top horizontal noenhanced spacing 1.3\n"
-       << zone_objects.str() << labels.str() << decade_labels.str()
-       << "plot $loop using 1:2 with lines lw 2 lt 1 title "
-       << GpQuote("L: " + CurveLabel(loop));
-  body << ", \\\n  $crit using 1:2 with points pt 1 ps 3 lw 3 lc rgb 'black' title "
-       << GpQuote("critical point (-180 + k*360 deg, 0 dB)");
-  if (!gc_rows.empty())
-    body << ", \\\n  $gc using 1:2 with points pt 7 ps 1.6 lc rgb '#1a9641' title "
-         << GpQuote("gain crossover (|L| = 1)");
-  if (!pc_rows.empty())
-    body << ", \\\n  $pc using 1:2 with points pt 5 ps 1.6 lc rgb '#d7191c' title "
-         << GpQuote("phase crossover (phase = -180 + k*360 deg)");
-  if (!decade_rows.empty())
-    body << ", \\\n  $dec using 1:2 with points pt 6 ps 0.8 lc rgb '#606060' notitle";
-  if (!mode_rows.empty())
-    body << ", \\\n  $modes using 1:2 with points pt 9 ps 1.6 lc rgb '#7b3294' title "
-         << GpQuote("bending-mode peak");
-  body << "\n";
-  result.Append(RunGnuplot(data.str(), body.str(), stem, options));
+  result.Append(RunGnuplot(NicholsData(curve, frame, marks, decades.rows),
+                           NicholsBody(loop, frame, marks, !decades.rows.empty(),
+                                       zone_objects + header + mark_labels + decades.labels),
+                           stem, options));
   return result;
 }
 
 // ---- Pole map -------------------------------------------------------------
+
+namespace plot_steps {
+
+PoleMapLinearAxes PoleMapLinearAxesFor(const std::vector<std::complex<double>>& poles) {
+  double re_min = 0.0, re_max = 0.0, im_max = 0.0;
+  for (const auto& z : poles) {
+    re_min = std::min(re_min, z.real());
+    re_max = std::max(re_max, z.real());
+    im_max = std::max(im_max, std::abs(z.imag()));
+  }
+  const double span = std::max({re_max - re_min, 2.0 * im_max, 1e-3});
+  const double pad = 0.08 * span;
+  PoleMapLinearAxes axes;
+  axes.x0 = re_min - pad;
+  axes.x1 = re_max + pad;
+  axes.y1 = std::max(im_max + pad, 0.25 * (axes.x1 - axes.x0));
+  return axes;
+}
+
+std::vector<std::vector<double>> DampingRayRows(const std::vector<double>& zetas, double radius) {
+  // s = r(-zeta +- j sqrt(1 - zeta^2)).
+  std::vector<std::vector<double>> rays;
+  for (double zeta : zetas) {
+    const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
+    rays.push_back({0.0, 0.0});
+    rays.push_back({radius * c, radius * sn});
+    rays.push_back({});
+    rays.push_back({0.0, 0.0});
+    rays.push_back({radius * c, -radius * sn});
+    rays.push_back({});
+  }
+  return rays;
+}
+
+std::pair<double, double> DampingLabelPoint(double zeta, const PoleMapLinearAxes& axes, double far_radius) {
+  const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
+  const double r_box = std::min(axes.x0 < 0 ? axes.x0 / c : far_radius, axes.y1 / sn);
+  return {0.85 * r_box * c, 0.85 * r_box * sn};
+}
+
+LogRadiusScale LogRadiusScaleFor(const std::vector<std::complex<double>>& poles) {
+  double r_max = 0.0;
+  for (const auto& z : poles) r_max = std::max(r_max, std::abs(z));
+  int top_decade = static_cast<int>(std::ceil(std::log10(std::max(r_max, 1e-300))));
+  double r_min = std::numeric_limits<double>::infinity();
+  for (const auto& z : poles)
+    if (std::abs(z) > 1e-12 * r_max) r_min = std::min(r_min, std::abs(z));
+  if (!Finite(r_min)) r_min = r_max;
+  constexpr int kMaxDecades = 8;
+  const int centre_decade =
+      std::max(top_decade - kMaxDecades, static_cast<int>(std::floor(std::log10(std::max(r_min, 1e-300)))));
+  if (top_decade <= centre_decade) top_decade = centre_decade + 1;
+  return {centre_decade, top_decade};
+}
+
+std::vector<std::vector<double>> LogRadiusRows(const std::vector<std::complex<double>>& poles,
+                                               double r_centre_rad_s, int* at_centre) {
+  std::vector<std::vector<double>> rows;
+  for (const auto& z : poles) {
+    const double r = std::abs(z);
+    if (!(r > r_centre_rad_s)) {
+      ++*at_centre;
+      rows.push_back({0.0, 0.0});
+      continue;
+    }
+    const double rho = std::log10(r / r_centre_rad_s), th = std::arg(z);
+    rows.push_back({rho * std::cos(th), rho * std::sin(th)});
+  }
+  return rows;
+}
+
+std::vector<std::vector<double>> DecadeRingRows(int count) {
+  std::vector<std::vector<double>> rings;
+  for (int k = 1; k <= count; ++k) {
+    for (int i = 0; i <= 180; ++i) {
+      const double th = 2.0 * std::numbers::pi * i / 180.0;
+      rings.push_back({k * std::cos(th), k * std::sin(th)});
+    }
+    rings.push_back({});
+  }
+  return rings;
+}
+
+}  // namespace plot_steps
+
+namespace {
+
+using plot_steps::LogRadiusScale;
+using plot_steps::PoleMapLinearAxes;
+
+/// The damping ratios whose rays both panels draw.
+const std::vector<double> kDampingRatios = {0.1, 0.3, 0.5, 0.7, 0.9};
+
+const std::string kStablePoleStyle = "with points pt 2 ps 2 lw 2 lc rgb '#2c7bb6'";
+const std::string kUnstablePoleStyle = "with points pt 2 ps 2.5 lw 3 lc rgb '#d7191c'";
+const std::string kNearAxisPoleStyle = "with points pt 6 ps 2 lw 2 lc rgb '#e08214'";
 
 /// "0.01 rad/s", "1 rad/s", "1000 rad/s": a decade as a label.
 std::string FormatDecadeRadS(int exponent) {
@@ -707,186 +920,210 @@ std::string FormatDecadeRadS(int exponent) {
   return s.str();
 }
 
-PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
-                       const std::filesystem::path& stem, const PlotOptions& options) {
-  PlotResult result;
-  // Sides from the pole classification (analysis/pole_classification.h):
-  // poles within round-off of the imaginary axis get their own mark.
+/// The finite eigenvalues by their side in the pole classification
+/// (analysis/pole_classification.h): poles within round-off of the
+/// imaginary axis get their own mark.
+struct PolesBySide {
   std::vector<std::complex<double>> stable, unstable, near_axis;
-  double re_min = 0.0, re_max = 0.0, im_max = 0.0, r_max = 0.0;
-  for (const auto& e : eigen) {
-    const double re = e.value.real(), im = e.value.imag();
-    if (!(Finite(re) && Finite(im))) continue;
-    (e.side == PoleSide::kStable     ? stable
-     : e.side == PoleSide::kUnstable ? unstable
-                                     : near_axis)
-        .push_back(e.value);
-    re_min = std::min(re_min, re);
-    re_max = std::max(re_max, re);
-    im_max = std::max(im_max, std::abs(im));
-    r_max = std::max(r_max, std::abs(e.value));
+  bool empty() const { return stable.empty() && unstable.empty() && near_axis.empty(); }
+  std::vector<std::complex<double>> All() const {
+    std::vector<std::complex<double>> all = stable;
+    all.insert(all.end(), unstable.begin(), unstable.end());
+    all.insert(all.end(), near_axis.begin(), near_axis.end());
+    return all;
   }
-  if (stable.empty() && unstable.empty() && near_axis.empty()) {
-    result.warnings.push_back("pole map " + stem.filename().string() + ": no finite eigenvalue");
-    return result;
-  }
-  // Screen layout: the linear map on the left, the log-radius map (square,
-  // so that circles are round and damping rays keep their angle) on the right.
-  const double W = options.width_px, H = options.height_px;
-  const double top = 0.88, left_l = 0.08, left_r = 0.47, right_l = 0.56, right_r = 0.96;
-  const double bottom = std::max(0.2, top - (right_r - right_l) * W / H);
+};
 
-  // ---- Left: linear axes, as a textbook pole map.
-  double span = std::max({re_max - re_min, 2.0 * im_max, 1e-3});
-  const double pad = 0.08 * span;
-  const double x0 = re_min - pad, x1 = re_max + pad;
-  const double y1 = std::max(im_max + pad, 0.25 * (x1 - x0));
-  // Rays of constant damping ratio zeta: s = r(-zeta +- j sqrt(1 - zeta^2)).
-  const std::vector<double> zetas = {0.1, 0.3, 0.5, 0.7, 0.9};
-  std::vector<std::vector<double>> rays;
+PolesBySide SortPoles(const std::vector<EigenEntry>& eigen) {
+  PolesBySide poles;
+  for (const auto& e : eigen) {
+    if (!(Finite(e.value.real()) && Finite(e.value.imag()))) continue;
+    (e.side == PoleSide::kStable     ? poles.stable
+     : e.side == PoleSide::kUnstable ? poles.unstable
+                                     : poles.near_axis)
+        .push_back(e.value);
+  }
+  return poles;
+}
+
+/// The poles of one side as rows {real, imaginary} (rad/s).
+std::vector<std::vector<double>> PoleRows(const std::vector<std::complex<double>>& v) {
+  std::vector<std::vector<double>> rows;
+  for (const auto& z : v) rows.push_back({z.real(), z.imag()});
+  return rows;
+}
+
+/// Screen layout (fractions of the canvas): the linear map on the left, the
+/// log-radius map on the right, square in pixels so that circles are round
+/// and damping rays keep their angle.
+struct PoleMapLayout {
+  double top = 0.88, left_l = 0.08, left_r = 0.47, right_l = 0.56, right_r = 0.96;
+  double bottom = 0.2;
+};
+
+PoleMapLayout PoleMapLayoutFor(const PlotOptions& options) {
+  PoleMapLayout layout;
+  const double W = options.width_px, H = options.height_px;
+  layout.bottom = std::max(0.2, layout.top - (layout.right_r - layout.right_l) * W / H);
+  return layout;
+}
+
+/// The labels of the linear panel's damping rays, where each ray's upper half
+/// leaves the plotted box (plot_steps::DampingLabelPoint).
+std::string LinearDampingLabels(const PoleMapLinearAxes& axes, double far_radius, int& label_id) {
   std::ostringstream labels;
-  int label_id = 1;
-  const double r_far = 4.0 * std::hypot(std::max(-x0, x1), y1);
-  for (double zeta : zetas) {
-    const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
-    rays.push_back({0.0, 0.0});
-    rays.push_back({r_far * c, r_far * sn});
-    rays.push_back({});
-    rays.push_back({0.0, 0.0});
-    rays.push_back({r_far * c, -r_far * sn});
-    rays.push_back({});
-    // Label where the upper ray leaves the plotted box, pulled slightly in.
-    const double r_box = std::min(x0 < 0 ? x0 / c : r_far, y1 / sn);
-    labels << "set label " << label_id++ << " " << GpQuote("ζ = " + Fixed(zeta, 1)) << " at "
-           << 0.85 * r_box * c << "," << 0.85 * r_box * sn
+  for (double zeta : kDampingRatios) {
+    const auto [x, y] = plot_steps::DampingLabelPoint(zeta, axes, far_radius);
+    labels << "set label " << label_id++ << " " << GpQuote("ζ = " + Fixed(zeta, 1)) << " at " << x << "," << y
            << " center font ',9' textcolor rgb '#808080' front\n";
   }
-  auto rows_of = [](const std::vector<std::complex<double>>& v) {
-    std::vector<std::vector<double>> rows;
-    for (const auto& z : v) rows.push_back({z.real(), z.imag()});
-    return rows;
-  };
+  return labels.str();
+}
 
-  // ---- Right: log radius. s = r e^{j theta} is drawn at distance
-  // log10(r / r_centre) from the centre at angle theta: damping rays stay
-  // rays, each decade of |s| is a ring, the slow poles spread out.
-  int top_decade = static_cast<int>(std::ceil(std::log10(std::max(r_max, 1e-300))));
-  double r_min = std::numeric_limits<double>::infinity();
-  for (const auto* v : {&stable, &unstable, &near_axis})
-    for (const auto& z : *v)
-      if (std::abs(z) > 1e-12 * r_max) r_min = std::min(r_min, std::abs(z));
-  if (!Finite(r_min)) r_min = r_max;
-  constexpr int kMaxDecades = 8;
-  const int centre_decade =
-      std::max(top_decade - kMaxDecades, static_cast<int>(std::floor(std::log10(std::max(r_min, 1e-300)))));
-  if (top_decade <= centre_decade) top_decade = centre_decade + 1;
-  const double r_centre = std::pow(10.0, centre_decade);
-  const double rho_max = top_decade - centre_decade;
-  int at_centre = 0;
-  auto log_rows = [&](const std::vector<std::complex<double>>& v) {
-    std::vector<std::vector<double>> rows;
-    for (const auto& z : v) {
-      const double r = std::abs(z);
-      if (!(r > r_centre)) {
-        ++at_centre;
-        rows.push_back({0.0, 0.0});
-        continue;
-      }
-      const double rho = std::log10(r / r_centre), th = std::arg(z);
-      rows.push_back({rho * std::cos(th), rho * std::sin(th)});
-    }
-    return rows;
-  };
-  const auto log_stable = log_rows(stable), log_unstable = log_rows(unstable),
-             log_near_axis = log_rows(near_axis);
-  std::vector<std::vector<double>> rings, log_rays;
+/// The log-radius panel's labels: each ring's |s| in rad/s, under the
+/// positive real axis (the damping-ratio labels sit outside the rings on the
+/// left), each ray's damping ratio just outside the outer ring, and how many
+/// poles were put at the centre.
+std::string LogRadiusLabels(const LogRadiusScale& scale, int at_centre, int& label_id) {
+  const double rho_max = scale.top_decade - scale.centre_decade;
   std::ostringstream log_labels;
-  for (int k = 1; k <= top_decade - centre_decade; ++k) {
-    for (int i = 0; i <= 180; ++i) {
-      const double th = 2.0 * std::numbers::pi * i / 180.0;
-      rings.push_back({k * std::cos(th), k * std::sin(th)});
-    }
-    rings.push_back({});
-    // Ring labels under the positive real axis (the damping-ratio labels
-    // sit outside the rings on the left).
-    log_labels << "set label " << label_id++ << " " << GpQuote(FormatDecadeRadS(centre_decade + k))
-               << " at " << k << ",0 right rotate by 90 offset char 0.45, char -0.5 font ',8' "
+  for (int k = 1; k <= scale.top_decade - scale.centre_decade; ++k)
+    log_labels << "set label " << label_id++ << " " << GpQuote(FormatDecadeRadS(scale.centre_decade + k)) << " at "
+               << k << ",0 right rotate by 90 offset char 0.45, char -0.5 font ',8' "
                << "textcolor rgb '#606060' front\n";
-  }
-  for (double zeta : zetas) {
+  for (double zeta : kDampingRatios) {
     const double c = -zeta, sn = std::sqrt(1.0 - zeta * zeta);
-    log_rays.push_back({0.0, 0.0});
-    log_rays.push_back({rho_max * c, rho_max * sn});
-    log_rays.push_back({});
-    log_rays.push_back({0.0, 0.0});
-    log_rays.push_back({rho_max * c, -rho_max * sn});
-    log_rays.push_back({});
     log_labels << "set label " << label_id++ << " " << GpQuote("ζ = " + Fixed(zeta, 1)) << " at "
                << 1.04 * rho_max * c << "," << 1.04 * rho_max * sn
                << " center font ',9' textcolor rgb '#808080' front\n";
   }
   if (at_centre > 0)
     log_labels << "set label " << label_id++ << " "
-               << GpQuote(std::to_string(at_centre) + (at_centre == 1 ? " pole" : " poles") +
-                          " with |s| < " + FormatDecadeRadS(centre_decade) + " at the centre")
+               << GpQuote(std::to_string(at_centre) + (at_centre == 1 ? " pole" : " poles") + " with |s| < " +
+                          FormatDecadeRadS(scale.centre_decade) + " at the centre")
                << " at graph 0.02, graph 0.03 left font ',9' textcolor rgb '#404040' front\n";
+  return log_labels.str();
+}
 
+/// The poles of each side on the log-radius panel, and how many sit at its centre.
+struct LogRadiusPoles {
+  std::vector<std::vector<double>> stable, unstable, near_axis;
+  int at_centre = 0;
+};
+
+LogRadiusPoles LogRadiusPolesOf(const PolesBySide& poles, double r_centre_rad_s) {
+  LogRadiusPoles log;
+  log.stable = plot_steps::LogRadiusRows(poles.stable, r_centre_rad_s, &log.at_centre);
+  log.unstable = plot_steps::LogRadiusRows(poles.unstable, r_centre_rad_s, &log.at_centre);
+  log.near_axis = plot_steps::LogRadiusRows(poles.near_axis, r_centre_rad_s, &log.at_centre);
+  return log;
+}
+
+/// The datablocks: the left panel's rays and poles, then the right panel's
+/// rings, rays and poles (a side without poles has no block).
+std::string PoleMapData(const PolesBySide& poles, const std::vector<std::vector<double>>& rays,
+                        const LogRadiusPoles& log, const std::vector<std::vector<double>>& rings,
+                        const std::vector<std::vector<double>>& log_rays) {
   std::ostringstream data;
   DataBlock(data, "rays", rays);
-  if (!stable.empty()) DataBlock(data, "stable", rows_of(stable));
-  if (!unstable.empty()) DataBlock(data, "unstable", rows_of(unstable));
-  if (!near_axis.empty()) DataBlock(data, "nearaxis", rows_of(near_axis));
+  if (!poles.stable.empty()) DataBlock(data, "stable", PoleRows(poles.stable));
+  if (!poles.unstable.empty()) DataBlock(data, "unstable", PoleRows(poles.unstable));
+  if (!poles.near_axis.empty()) DataBlock(data, "nearaxis", PoleRows(poles.near_axis));
   DataBlock(data, "rings", rings);
   DataBlock(data, "lrays", log_rays);
-  if (!log_stable.empty()) DataBlock(data, "lstable", log_stable);
-  if (!log_unstable.empty()) DataBlock(data, "lunstable", log_unstable);
-  if (!log_near_axis.empty()) DataBlock(data, "lnearaxis", log_near_axis);
+  if (!log.stable.empty()) DataBlock(data, "lstable", log.stable);
+  if (!log.unstable.empty()) DataBlock(data, "lunstable", log.unstable);
+  if (!log.near_axis.empty()) DataBlock(data, "lnearaxis", log.near_axis);
+  return data.str();
+}
 
-  const std::string stable_style = "with points pt 2 ps 2 lw 2 lc rgb '#2c7bb6'";
-  const std::string unstable_style = "with points pt 2 ps 2.5 lw 3 lc rgb '#d7191c'";
-  const std::string near_axis_style = "with points pt 6 ps 2 lw 2 lc rgb '#e08214'";
+/// The left panel's commands (it opens the multiplot): linear axes in rad/s,
+/// the key below both panels, one titled series per side with its count.
+std::string LinearPanelBody(const std::string& title, const PoleMapLayout& layout, const PoleMapLinearAxes& axes,
+                            const PolesBySide& poles, const std::string& labels) {
   std::ostringstream body;
   body << "set multiplot title " << GpQuote(title) << " font ',13'\n"
-       << "set tmargin at screen " << top << "\nset bmargin at screen " << bottom << "\n"
-       << "set lmargin at screen " << left_l << "\nset rmargin at screen " << left_r << "\n"
+       << "set tmargin at screen " << layout.top << "\nset bmargin at screen " << layout.bottom << "\n"
+       << "set lmargin at screen " << layout.left_l << "\nset rmargin at screen " << layout.left_r << "\n"
        << "set title 'Linear axes' font ',11'\n"
        << "set xlabel 'Real part (rad/s)'\nset ylabel 'Imaginary part (rad/s)'\n"
        << "set grid lc rgb '#e0e0e0'\n"
-       << "set xrange [" << x0 << ":" << x1 << "]\nset yrange [" << -y1 << ":" << y1 << "]\n"
+       << "set xrange [" << axes.x0 << ":" << axes.x1 << "]\nset yrange [" << -axes.y1 << ":" << axes.y1 << "]\n"
        << "set xzeroaxis lt -1 lc rgb '#404040'\nset yzeroaxis lt -1 lc rgb '#404040'\n"
-       << "set key at screen 0.5, screen " << std::max(0.02, bottom - 0.09)
+       << "set key at screen 0.5, screen " << std::max(0.02, layout.bottom - 0.09)
        << " center top horizontal spacing 1.3\n"
-       << labels.str()
-       << "plot $rays using 1:2 with lines dt 2 lc rgb '#a0a0a0' title "
+       << labels << "plot $rays using 1:2 with lines dt 2 lc rgb '#a0a0a0' title "
        << GpQuote("constant damping ratio ζ");
-  if (!stable.empty())
-    body << ", \\\n  $stable using 1:2 " << stable_style << " title "
-         << GpQuote("stable poles (" + std::to_string(stable.size()) + ")");
-  if (!unstable.empty())
-    body << ", \\\n  $unstable using 1:2 " << unstable_style << " title "
-         << GpQuote("unstable poles (" + std::to_string(unstable.size()) + ")");
-  if (!near_axis.empty())
-    body << ", \\\n  $nearaxis using 1:2 " << near_axis_style << " title "
-         << GpQuote("within round-off of the axis (" + std::to_string(near_axis.size()) + ")");
+  if (!poles.stable.empty())
+    body << ", \\\n  $stable using 1:2 " << kStablePoleStyle << " title "
+         << GpQuote("stable poles (" + std::to_string(poles.stable.size()) + ")");
+  if (!poles.unstable.empty())
+    body << ", \\\n  $unstable using 1:2 " << kUnstablePoleStyle << " title "
+         << GpQuote("unstable poles (" + std::to_string(poles.unstable.size()) + ")");
+  if (!poles.near_axis.empty())
+    body << ", \\\n  $nearaxis using 1:2 " << kNearAxisPoleStyle << " title "
+         << GpQuote("within round-off of the axis (" + std::to_string(poles.near_axis.size()) + ")");
   body << "\n";
-  // Right panel: no tics (the rings carry |s|), no key (the same marks).
+  return body.str();
+}
+
+/// The right panel's commands (they close the multiplot): no tics (the rings
+/// carry |s|), no key (the same marks as the left panel).
+std::string LogRadiusPanelBody(const PoleMapLayout& layout, double rho_max, const LogRadiusPoles& log,
+                               const std::string& log_labels) {
   const double lim = 1.1 * rho_max;
+  std::ostringstream body;
   body << "unset label\nunset key\nunset grid\nunset xzeroaxis\nunset yzeroaxis\n"
-       << "set lmargin at screen " << right_l << "\nset rmargin at screen " << right_r << "\n"
+       << "set lmargin at screen " << layout.right_l << "\nset rmargin at screen " << layout.right_r << "\n"
        << "set title 'Log radius: distance from the centre = log10 |s|, angle = arg s' font ',11'\n"
        << "set xlabel 'Real part (log radius)'\nset ylabel 'Imaginary part (log radius)'\n"
        << "unset xtics\nunset ytics\n"
        << "set xrange [" << -lim << ":" << lim << "]\nset yrange [" << -lim << ":" << lim << "]\n"
        << "set arrow 1 from " << -lim << ",0 to " << lim << ",0 nohead lc rgb '#404040' back\n"
        << "set arrow 2 from 0," << -lim << " to 0," << lim << " nohead lc rgb '#404040' back\n"
-       << log_labels.str()
-       << "plot $rings using 1:2 with lines lc rgb '#c8c8c8' notitle, \\\n"
+       << log_labels << "plot $rings using 1:2 with lines lc rgb '#c8c8c8' notitle, \\\n"
        << "  $lrays using 1:2 with lines dt 2 lc rgb '#a0a0a0' notitle";
-  if (!log_stable.empty()) body << ", \\\n  $lstable using 1:2 " << stable_style << " notitle";
-  if (!log_unstable.empty()) body << ", \\\n  $lunstable using 1:2 " << unstable_style << " notitle";
-  if (!log_near_axis.empty()) body << ", \\\n  $lnearaxis using 1:2 " << near_axis_style << " notitle";
+  if (!log.stable.empty()) body << ", \\\n  $lstable using 1:2 " << kStablePoleStyle << " notitle";
+  if (!log.unstable.empty()) body << ", \\\n  $lunstable using 1:2 " << kUnstablePoleStyle << " notitle";
+  if (!log.near_axis.empty()) body << ", \\\n  $lnearaxis using 1:2 " << kNearAxisPoleStyle << " notitle";
   body << "\nunset multiplot\n";
-  result.Append(RunGnuplot(data.str(), body.str(), stem, options));
+  return body.str();
+}
+
+}  // namespace
+
+PlotResult PlotPoleMap(const std::vector<EigenEntry>& eigen, const std::string& title,
+                       const std::filesystem::path& stem, const PlotOptions& options) {
+  PlotResult result;
+  const PolesBySide poles = SortPoles(eigen);
+  if (poles.empty()) {
+    result.warnings.push_back("pole map " + stem.filename().string() + ": no finite eigenvalue");
+    return result;
+  }
+  const std::vector<std::complex<double>> all = poles.All();
+  const PoleMapLayout layout = PoleMapLayoutFor(options);
+  int label_id = 1;
+
+  // Left: linear axes, as a textbook pole map; the rays run far beyond the box.
+  const PoleMapLinearAxes axes = plot_steps::PoleMapLinearAxesFor(all);
+  const double r_far = 4.0 * std::hypot(std::max(-axes.x0, axes.x1), axes.y1);
+  const std::string labels = LinearDampingLabels(axes, r_far, label_id);
+
+  // Right: log radius. s = r e^{j theta} is drawn at distance
+  // log10(r / r_centre) from the centre at angle theta: damping rays stay
+  // rays, each decade of |s| is a ring, the slow poles spread out.
+  const LogRadiusScale scale = plot_steps::LogRadiusScaleFor(all);
+  const double r_centre = std::pow(10.0, scale.centre_decade);
+  const double rho_max = scale.top_decade - scale.centre_decade;
+  const LogRadiusPoles log = LogRadiusPolesOf(poles, r_centre);
+  const std::string log_labels = LogRadiusLabels(scale, log.at_centre, label_id);
+
+  const std::string data = PoleMapData(poles, plot_steps::DampingRayRows(kDampingRatios, r_far), log,
+                                       plot_steps::DecadeRingRows(scale.top_decade - scale.centre_decade),
+                                       plot_steps::DampingRayRows(kDampingRatios, rho_max));
+  const std::string body =
+      LinearPanelBody(title, layout, axes, poles, labels) + LogRadiusPanelBody(layout, rho_max, log, log_labels);
+  result.Append(RunGnuplot(data, body, stem, options));
   return result;
 }
 

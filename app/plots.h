@@ -26,9 +26,11 @@
 // and no exception is thrown. Only a programming error (e.g. an empty stem)
 // throws std::invalid_argument.
 
+#include <complex>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/eigen_table.h"
@@ -147,5 +149,118 @@ PlotResult PlotSensitivity(const BodeCurve& loop, const std::string& title, cons
 /// the single GnuplotMissingWarning() and no file.
 PlotResult PlotReport(const AnalysisReport& report, const std::filesystem::path& dir,
                       const PlotOptions& options = {});
+
+// ---- The steps of PlotNichols and PlotPoleMap ------------------------------
+//
+// Each figure is drawn in named steps (app/plots.cpp); the steps below have a
+// contract of their own (where a mark sits, how far an axis reaches, which
+// grid curves are drawn) and are tested alone in tests/app/test_plot_steps.cpp.
+// Rows are gnuplot data rows: {phase deg, gain dB, frequency Hz} for the
+// Nichols curve, {x, y} for points and grid curves, {} a break between lines.
+namespace plot_steps {
+
+/// A labelled point of a Nichols chart: phase in deg (on the branch of the
+/// unwrapped curve), gain in dB.
+struct NicholsPoint {
+  std::string text;
+  double phase_deg = 0.0, gain_db = 0.0;
+};
+
+/// The marks of a Nichols chart, in drawing order: every gain crossover, then
+/// every phase crossover, then every caller's mark with a finite point.
+struct NicholsMarkSet {
+  std::vector<NicholsPoint> labels;                  ///< all of them, in that order
+  std::vector<std::vector<double>> gain_crossovers;  ///< {phase deg, 0 dB}
+  std::vector<std::vector<double>> phase_crossovers; ///< {-180 + k*360 deg, -GM dB}
+  std::vector<std::vector<double>> modes;            ///< {phase deg, gain dB} of `marks`
+};
+
+/// Places the marks of PlotNichols. A gain crossover sits at phase
+/// PM - 180 deg, a phase crossover at -180 deg (at -GM dB; 0 dB for an
+/// infinite GM), a caller's mark at its own phase, each moved by a multiple
+/// of 360 deg to the branch nearest the curve's phase at its frequency
+/// (interpolated in log frequency, clamped to the curve's ends; a phase
+/// crossover at f <= 0 takes the curve's first phase); where the curve has no
+/// finite phase, nearest `mean_phase_deg`. Labels: "PM 36.7 deg, DM 0.194 s
+/// @ 0.526 Hz" (DM left out when infinite), "GM 22.99 dB @ 3.86 Hz", the
+/// mark's own label.
+NicholsMarkSet PlaceNicholsMarks(const BodeCurve& loop, const LoopMargins& margins,
+                                 const std::vector<NicholsMark>& marks, double mean_phase_deg);
+
+/// The gain axis of a Nichols chart (dB): [-80, 80] widened to 10 dB beyond
+/// every mark, rounded outwards to a multiple of 10 dB.
+struct NicholsGainAxis {
+  double floor_db = -80.0, ceil_db = 80.0;
+};
+NicholsGainAxis NicholsGainAxisFor(const std::vector<NicholsPoint>& marks);
+
+/// The Nichols curve cut to the gain axis: leading rows above the ceiling and
+/// trailing rows below the floor are dropped, keeping the first row beyond the
+/// axis next to the ones inside (so the line reaches the edge); dips in
+/// between are kept whole.
+struct NicholsCutCurve {
+  std::vector<std::vector<double>> rows;  ///< {phase deg, gain dB, frequency Hz}
+  bool cut_low_f = false;   ///< the low-frequency end left through the ceiling
+  bool cut_high_f = false;  ///< the high-frequency end left through the floor
+};
+NicholsCutCurve CutNicholsCurve(const std::vector<std::vector<double>>& rows, const NicholsGainAxis& axis);
+
+/// The plotted ranges of a Nichols chart and its critical points.
+struct NicholsFrame {
+  std::vector<std::vector<double>> critical_points;  ///< {-180 + k*360 deg, 0 dB}, ascending
+  double x_lo = 0.0, x_hi = 0.0;  ///< phase axis, deg
+  double y_lo = 0.0, y_hi = 0.0;  ///< gain axis, dB
+};
+/// The phase range holds the curve, every mark and the critical points
+/// -180 + k*360 deg inside it (the one nearest `mean_phase_deg` if none is),
+/// padded by max(20 deg, 8 %); the gain range holds the curve (clamped to
+/// `axis`), every mark and 0 dB, padded by max(5 dB, 8 %), and ends exactly on
+/// the axis limit where the curve was cut.
+NicholsFrame NicholsFrameFor(const NicholsCutCurve& curve, const std::vector<NicholsPoint>& marks,
+                             const NicholsGainAxis& axis, double mean_phase_deg);
+
+/// The stability verdict written above a Nichols chart, e.g. "closed loop
+/// stable (0 closed-loop and 1 open-loop unstable poles)".
+std::string NicholsVerdict(const LoopMargins& margins);
+
+/// The axes of the linear panel of a pole map (rad/s): real part [x0, x1],
+/// imaginary part [-y1, y1]. The span is the largest of the real extent, twice
+/// the largest |imaginary part| and 1e-3 rad/s, padded by 8 % of it on
+/// each side; the real extent always holds 0, and y1 >= (x1 - x0) / 4.
+struct PoleMapLinearAxes {
+  double x0 = 0.0, x1 = 0.0, y1 = 0.0;
+};
+PoleMapLinearAxes PoleMapLinearAxesFor(const std::vector<std::complex<double>>& poles);
+
+/// The rays of constant damping ratio: for each zeta, the two line segments
+/// from 0 to radius * (-zeta +- j sqrt(1 - zeta^2)), each followed by a break.
+std::vector<std::vector<double>> DampingRayRows(const std::vector<double>& zetas, double radius);
+
+/// Where the linear panel labels the ray of damping ratio `zeta`: 85 % of the
+/// way to where its upper half leaves the box [x0, ..] x [.., y1]
+/// (`far_radius` when it leaves through neither the left edge nor the top).
+std::pair<double, double> DampingLabelPoint(double zeta, const PoleMapLinearAxes& axes, double far_radius);
+
+/// The log-radius panel's scale: the centre is |s| = 10^centre_decade rad/s,
+/// the outer ring 10^top_decade. top_decade is the decade at or above the
+/// largest |s|; centre_decade the decade at or below the smallest nonzero |s|
+/// (|s| > 1e-12 of the largest), but at most 8 decades below top_decade; at
+/// least one ring.
+struct LogRadiusScale {
+  int centre_decade = 0, top_decade = 1;
+};
+LogRadiusScale LogRadiusScaleFor(const std::vector<std::complex<double>>& poles);
+
+/// `poles` on the log-radius panel: s = r e^{j theta} at distance
+/// log10(r / r_centre_rad_s) and angle theta; a pole with r <= r_centre at
+/// the centre, counted in *at_centre.
+std::vector<std::vector<double>> LogRadiusRows(const std::vector<std::complex<double>>& poles,
+                                               double r_centre_rad_s, int* at_centre);
+
+/// Rings of radius 1 .. `count` (one per decade), 181 points each from angle
+/// 0 to 2 pi, each followed by a break.
+std::vector<std::vector<double>> DecadeRingRows(int count);
+
+}  // namespace plot_steps
 
 }  // namespace lvlin
