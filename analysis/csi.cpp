@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/csi_steps.h"
 #include "analysis/frequency_response.h"
 #include "lib/option_check.h"
 #include "analysis/loop_response.h"
@@ -18,24 +19,9 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-std::string Fmt(double v, int decimals) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(decimals);
-  os << v;
-  return os.str();
-}
-
-std::string Db(double v) { return (v > 0 ? "+" : "") + Fmt(v, 1) + " dB"; }
-std::string Hz(double f) { return Fmt(f, f < 10 ? 3 : 2) + " Hz"; }
-
-double PhaseDeg(std::complex<double> z) { return std::arg(z) * 180.0 / std::numbers::pi; }
-
-// |arg z + 180 deg| wrapped into [0, 180]: how far the phase is from -180 deg.
-double DistanceFromMinus180Deg(std::complex<double> z) {
-  const double x = PhaseDeg(z) + 180.0;  // (0, 360]
-  return std::min(std::abs(x), std::abs(360.0 - x));
-}
+using csi_steps::Fixed;
+using csi_steps::FormatDb;
+using csi_steps::FormatHz;
 
 double* FieldOf(CsiCriteria& c, std::string_view field) {
   if (field == "flex_gain_attenuation_db") return &c.flex_gain_attenuation_db;
@@ -118,6 +104,50 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
                     ComputeLoopMargins(model, input, output, sign, options.margins));
 }
 
+namespace {
+
+/// The scan and exact forms of one loop's L, in Hz.
+struct CsiLoop {
+  csi_steps::LoopAtHz scan;
+  csi_steps::LoopAtHz exact;
+  bool scanned = false;  ///< the scan form is not the exact response
+};
+
+/// The check of one bending mode (analysis/csi_steps.h, the mode steps in
+/// order): its window and grid, the scan, the refined peak, the peak and the
+/// phase distance re-read on the exact response when the scan used another
+/// form, the crossovers in the window, the classification.
+CsiModeResult CheckMode(const CsiMode& mode, const std::vector<double>& mode_freqs_hz, const CsiLoop& loop,
+                        const LoopMargins& margins, const CsiCriteria& criteria, const CsiOptions& options) {
+  using namespace csi_steps;
+  CsiModeResult r;
+  r.name = mode.name;
+  r.mode_freq_hz = mode.freq_hz;
+  const FrequencyWindow window = ModeWindow(mode.freq_hz, mode_freqs_hz, options.window_ratio);
+  r.window_lo_hz = window.lo_hz;
+  r.window_hi_hz = window.hi_hz;
+  const int points = WindowGridPoints(window, mode.damping_ratio, options.max_log_step);
+  const WindowScan scan = ScanWindow(loop.scan, window, points, criteria.flex_gain_attenuation_db);
+  r.phase_distance_deg = scan.phase_distance_deg;
+  r.phase_distance_freq_hz = scan.phase_distance_freq_hz;
+  WindowPeak peak = RefinePeak(loop.scan, scan);
+  if (loop.scanned) {
+    peak.l = loop.exact(std::exp(peak.ln_f));
+    if (r.phase_distance_freq_hz > 0) r.phase_distance_deg = PhaseDistanceDeg(loop.exact(r.phase_distance_freq_hz));
+  }
+  r.peak_freq_hz = std::exp(peak.ln_f);
+  r.peak_gain_db = 20 * std::log10(std::abs(peak.l));
+  r.peak_phase_deg = PhaseDeg(peak.l);
+  if (scan.PeakOnEdge())
+    r.note = "peak on the window edge (" + FormatHz(r.peak_freq_hz) +
+             "): the loop gain there is set by the rigid body or a neighbouring mode";
+  AddWindowCrossovers(margins, criteria.flex_gain_attenuation_db, r);
+  ClassifyMode(criteria, r);
+  return r;
+}
+
+}  // namespace
+
 CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sign,
                      const std::vector<CsiMode>& modes, const CsiCriteria& criteria, const CsiOptions& options,
                      LoopMargins margins) {
@@ -143,162 +173,16 @@ CsiReport AnalyzeCsi(const LinearModel& model, int input, int output, double sig
   // the reported peak and phase distance are read from the exact response.
   LoopResponse response(model, input, output, sign, {.method = options.margins.frequency_response_method});
   response.ChooseScanForm(options.margins.open_loop_eigen.get(), ScanOptionsOf(options.margins));
-  auto loop = [&](double f_hz) { return response.Scan(kTwoPi * f_hz); };
-  auto exact = [&](double f_hz) { return response.L(kTwoPi * f_hz); };
-  const bool scanned = response.scan_form() != LoopScanForm::kExact;
-  const double att_db = criteria.flex_gain_attenuation_db;
-  const std::string att_text = Db(-att_db);
+  const CsiLoop loop{[&](double f_hz) { return response.Scan(kTwoPi * f_hz); },
+                     [&](double f_hz) { return response.L(kTwoPi * f_hz); },
+                     response.scan_form() != LoopScanForm::kExact};
 
-  // Windows, narrowed by the neighbours (in frequency order).
-  std::vector<double> freqs;
-  for (const auto& m : modes) freqs.push_back(m.freq_hz);
-  std::sort(freqs.begin(), freqs.end());
-  auto window_of = [&](double f) {
-    double lo = f / options.window_ratio, hi = f * options.window_ratio;
-    for (double g : freqs) {
-      if (g < f * (1 - 1e-9)) lo = std::max(lo, std::sqrt(g * f));
-      if (g > f * (1 + 1e-9)) hi = std::min(hi, std::sqrt(g * f));
-    }
-    return std::pair{lo, hi};
-  };
-  auto in_any_window = [&](double f) {
-    for (const auto& m : modes) {
-      const auto [lo, hi] = window_of(m.freq_hz);
-      if (f >= lo && f <= hi) return true;
-    }
-    return false;
-  };
-
-  for (const CsiMode& mode : modes) {
-    CsiModeResult r;
-    r.name = mode.name;
-    r.mode_freq_hz = mode.freq_hz;
-    std::tie(r.window_lo_hz, r.window_hi_hz) = window_of(mode.freq_hz);
-    const double span = std::log(r.window_hi_hz / r.window_lo_hz);
-    const double step = std::min(options.max_log_step, std::max(mode.damping_ratio, 1e-4) / 5.0);
-    const int n = std::clamp(static_cast<int>(std::ceil(span / step)) + 1, 3, 40001);
-    std::vector<double> u(static_cast<std::size_t>(n));
-    std::vector<double> gain(static_cast<std::size_t>(n));
-    int imax = 0;
-    for (int k = 0; k < n; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      u[uk] = std::log(r.window_lo_hz) + span * k / (n - 1);
-      const std::complex<double> l = loop(std::exp(u[uk]));
-      gain[uk] = std::abs(l);
-      if (gain[uk] > gain[static_cast<std::size_t>(imax)]) imax = k;
-      if (20 * std::log10(gain[uk]) > -att_db) {
-        const double d = DistanceFromMinus180Deg(l);
-        if (d < r.phase_distance_deg) {
-          r.phase_distance_deg = d;
-          r.phase_distance_freq_hz = std::exp(u[uk]);
-        }
-      }
-    }
-    // Golden-section refinement of the peak between the neighbouring samples.
-    double a = u[static_cast<std::size_t>(std::max(imax - 1, 0))];
-    double b = u[static_cast<std::size_t>(std::min(imax + 1, n - 1))];
-    const double invphi = (std::sqrt(5.0) - 1) / 2;
-    double c = b - invphi * (b - a), d = a + invphi * (b - a);
-    double gc = std::abs(loop(std::exp(c))), gd = std::abs(loop(std::exp(d)));
-    for (int it = 0; it < 60 && (b - a) > 1e-13; ++it) {
-      if (gc > gd) {
-        b = d, d = c, gd = gc;
-        c = b - invphi * (b - a);
-        gc = std::abs(loop(std::exp(c)));
-      } else {
-        a = c, c = d, gc = gd;
-        d = a + invphi * (b - a);
-        gd = std::abs(loop(std::exp(d)));
-      }
-    }
-    double upeak = 0.5 * (a + b);
-    std::complex<double> lpeak = loop(std::exp(upeak));
-    if (std::abs(lpeak) < gain[static_cast<std::size_t>(imax)]) {  // flat top: keep the sample
-      upeak = u[static_cast<std::size_t>(imax)];
-      lpeak = loop(std::exp(upeak));
-    }
-    if (scanned) {
-      lpeak = exact(std::exp(upeak));
-      if (r.phase_distance_freq_hz > 0)
-        r.phase_distance_deg = DistanceFromMinus180Deg(exact(r.phase_distance_freq_hz));
-    }
-    r.peak_freq_hz = std::exp(upeak);
-    r.peak_gain_db = 20 * std::log10(std::abs(lpeak));
-    r.peak_phase_deg = PhaseDeg(lpeak);
-    if (imax == 0 || imax == n - 1)
-      r.note = "peak on the window edge (" + Hz(r.peak_freq_hz) +
-               "): the loop gain there is set by the rigid body or a neighbouring mode";
-
-    // Crossovers of the loop inside the window (exact, from margins.h).
-    for (const auto& g : rep.margins.gain_crossovers)
-      if (g.freq_hz >= r.window_lo_hz && g.freq_hz <= r.window_hi_hz) {
-        r.gain_crossovers.push_back(g);
-        if (std::abs(g.phase_margin_deg) < r.phase_distance_deg) {
-          r.phase_distance_deg = std::abs(g.phase_margin_deg);
-          r.phase_distance_freq_hz = g.freq_hz;
-        }
-      }
-    for (const auto& p : rep.margins.phase_crossovers)
-      if (p.freq_hz >= r.window_lo_hz && p.freq_hz <= r.window_hi_hz) {
-        r.phase_crossovers.push_back(p);
-        if (-p.gain_margin_db > -att_db && r.phase_distance_deg > 0) {
-          r.phase_distance_deg = 0.0;
-          r.phase_distance_freq_hz = p.freq_hz;
-        }
-      }
-
-    const std::string peak = "peak " + Db(r.peak_gain_db) + " at " + Hz(r.peak_freq_hz);
-    if (r.peak_gain_db <= -att_db) {
-      r.classification = CsiClass::kGainStabilised;
-      r.reason = peak + " is at or below " + att_text;
-    } else if (r.phase_distance_deg >= criteria.flex_phase_margin_deg) {
-      r.classification = CsiClass::kPhaseStabilised;
-      r.reason = peak + " is above " + att_text + "; there the phase stays " + Fmt(r.phase_distance_deg, 1) +
-                 " deg or more from -180 deg (needs " + Fmt(criteria.flex_phase_margin_deg, 1) + " deg)";
-    } else {
-      r.classification = CsiClass::kViolation;
-      r.reason = peak + " is above " + att_text + " and the phase comes within " + Fmt(r.phase_distance_deg, 1) +
-                 " deg of -180 deg at " + Hz(r.phase_distance_freq_hz) + " (phase stabilisation needs " +
-                 Fmt(criteria.flex_phase_margin_deg, 1) + " deg)";
-    }
-    r.pass = r.classification != CsiClass::kViolation;
-    if (!r.pass)
-      rep.violations.push_back("bending mode '" + r.name + "' (" + Hz(r.mode_freq_hz) + "): " + r.reason +
-                               "; criteria " + criteria.Describe("flex_gain_attenuation_db") + " attenuation, " +
-                               criteria.Describe("flex_phase_margin_deg") + " phase");
-    rep.modes.push_back(std::move(r));
-  }
-
-  // Rigid body: every crossover outside the mode windows.
-  for (const auto& g : rep.margins.gain_crossovers) {
-    if (in_any_window(g.freq_hz)) continue;
-    rep.rigid.push_back({"phase margin", g.freq_hz, std::abs(g.phase_margin_deg), criteria.rigid_phase_margin_deg,
-                         std::abs(g.phase_margin_deg) >= criteria.rigid_phase_margin_deg});
-  }
-  for (const auto& p : rep.margins.phase_crossovers) {
-    if (in_any_window(p.freq_hz)) continue;
-    if (p.gain_margin_db >= 0)
-      rep.rigid.push_back({"gain margin (high frequency)", p.freq_hz, p.gain_margin_db, criteria.rigid_gain_margin_db,
-                           p.gain_margin_db >= criteria.rigid_gain_margin_db});
-    else
-      rep.rigid.push_back({"gain margin (low frequency, aerodynamic)", p.freq_hz, -p.gain_margin_db,
-                           criteria.aero_gain_margin_db, -p.gain_margin_db >= criteria.aero_gain_margin_db});
-  }
-  std::stable_sort(rep.rigid.begin(), rep.rigid.end(),
-                   [](const CsiRigidCheck& x, const CsiRigidCheck& y) { return x.freq_hz < y.freq_hz; });
-  for (const auto& c : rep.rigid) {
-    if (c.pass) continue;
-    const bool pm = c.kind == "phase margin";
-    const std::string field = pm ? "rigid_phase_margin_deg"
-                              : c.kind == "gain margin (high frequency)" ? "rigid_gain_margin_db"
-                                                                         : "aero_gain_margin_db";
-    rep.violations.push_back("rigid body " + c.kind + " " + Fmt(c.value, pm ? 1 : 2) + (pm ? " deg" : " dB") +
-                             " at " + Hz(c.freq_hz) + " is below " + criteria.Describe(field));
-  }
-  if (!rep.closed_loop_stable)
-    rep.violations.push_back("closed loop not stable: " + std::to_string(rep.margins.closed_loop_unstable_poles) +
-                             " poles in the right half plane, " +
-                             std::to_string(rep.margins.closed_loop_imaginary_axis_poles) + " within round-off of the imaginary axis");
+  std::vector<double> mode_freqs_hz;
+  for (const auto& m : modes) mode_freqs_hz.push_back(m.freq_hz);
+  for (const CsiMode& mode : modes)
+    rep.modes.push_back(CheckMode(mode, mode_freqs_hz, loop, rep.margins, criteria, options));
+  rep.rigid = csi_steps::RigidBodyChecks(rep.margins, modes, criteria, options.window_ratio);
+  rep.violations = csi_steps::CsiViolations(rep);
   rep.pass = rep.violations.empty();
   return rep;
 }
@@ -319,9 +203,9 @@ std::string CsiMarkdown(const CsiReport& r) {
      << (r.closed_loop_stable ? "stable" : "NOT stable") << ".\n\n";
   md << "| check | frequency | value | criterion | result |\n|---|---|---|---|---|\n";
   for (const auto& m : r.modes) {
-    std::string value = "peak " + Db(m.peak_gain_db) + ", phase " + Fmt(m.peak_phase_deg, 1) + " deg";
-    if (std::isfinite(m.phase_distance_deg)) value += ", " + Fmt(m.phase_distance_deg, 1) + " deg from -180";
-    md << "| mode " << m.name << " (" << CsiClassName(m.classification) << ") | " << Hz(m.peak_freq_hz) << " | "
+    std::string value = "peak " + FormatDb(m.peak_gain_db) + ", phase " + Fixed(m.peak_phase_deg, 1) + " deg";
+    if (std::isfinite(m.phase_distance_deg)) value += ", " + Fixed(m.phase_distance_deg, 1) + " deg from -180";
+    md << "| mode " << m.name << " (" << CsiClassName(m.classification) << ") | " << FormatHz(m.peak_freq_hz) << " | "
        << value << " | peak <= -" << c.Describe("flex_gain_attenuation_db") << " or phase distance >= "
        << c.Describe("flex_phase_margin_deg") << " | " << (m.pass ? "pass" : "**FAIL**") << " |\n";
   }
@@ -330,7 +214,7 @@ std::string CsiMarkdown(const CsiReport& r) {
     const std::string field = pm ? "rigid_phase_margin_deg"
                               : k.kind == "gain margin (high frequency)" ? "rigid_gain_margin_db"
                                                                          : "aero_gain_margin_db";
-    md << "| rigid " << k.kind << " | " << Hz(k.freq_hz) << " | " << Fmt(k.value, pm ? 1 : 2) << (pm ? " deg" : " dB")
+    md << "| rigid " << k.kind << " | " << FormatHz(k.freq_hz) << " | " << Fixed(k.value, pm ? 1 : 2) << (pm ? " deg" : " dB")
        << " | >= " << c.Describe(field) << " | " << (k.pass ? "pass" : "**FAIL**") << " |\n";
   }
   if (r.rigid.empty()) md << "| rigid body | - | no crossover outside the mode windows | - | - |\n";

@@ -3,7 +3,8 @@
 //
 // The loop is L(s) = sign * G(output, input)(s) under unity negative feedback,
 // exactly as in analysis/margins.h (sign = -1 at a GNC loop opening of the
-// linearised launcher, whose own closure is u = +y).
+// linearised launcher, whose own closure is u = +y). AnalyzeCsi runs in
+// named steps, each with its contract in analysis/csi_steps.h.
 //
 // ## Bending modes
 // Every bending mode i (name, frequency f_i, damping) owns a frequency window
