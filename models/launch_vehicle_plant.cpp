@@ -10,11 +10,68 @@
 
 #include "lib/errors.h"
 #include "lib/modal_data.h"
+#include "models/launch_vehicle_plant_steps.h"
 #include "models/piston.h"
 #include "models/rotation.h"
 
 namespace lvlin {
+
+// ------------------------------------------------------------ pure steps
+namespace plant_steps {
+
+PointMotion MotionAt(const StationModalShape& shape, const Eigen::Vector3d& offset, const Eigen::VectorXd& eta,
+                     const Eigen::VectorXd& eta_rate) {
+  PointMotion m;
+  m.rotation = shape.rotation * eta;
+  m.rotation_rate = shape.rotation * eta_rate;
+  m.displacement = shape.displacement * eta + m.rotation.cross(offset);
+  m.velocity = shape.displacement * eta_rate + m.rotation_rate.cross(offset);
+  return m;
+}
+
+Eigen::Vector3d AxialNormalAeroForce(double density_kg_m3, double reference_area_m2, double airspeed_m_s,
+                                     const Eigen::Vector3d& v_air_B, double ca, double cn_alpha) {
+  const double k = 0.5 * density_kg_m3 * reference_area_m2 * airspeed_m_s;
+  return {-k * ca * v_air_B.x(), -k * cn_alpha * v_air_B.y(), -k * cn_alpha * v_air_B.z()};
+}
+
+double NetThrust(double vacuum_thrust_N, double pressure_Pa, double exit_area_m2) {
+  return std::max(0.0, vacuum_thrust_N - pressure_Pa * exit_area_m2);
+}
+
+Eigen::Vector3d ThrustInNozzleAxes(double thrust_N, double misalignment_pitch, double misalignment_yaw) {
+  return RotY(misalignment_pitch) * RotZ(misalignment_yaw) * Eigen::Vector3d(thrust_N, 0, 0);
+}
+
+Eigen::Vector3d Gravity(double mu, const Eigen::Vector3d& r_ec) {
+  const double r = r_ec.norm();
+  return -mu / (r * r * r) * r_ec;
+}
+
+Eigen::Vector3d GravityGradientTorque(double mu, const Eigen::Vector3d& r_B, const Eigen::Matrix3d& J) {
+  const double r = r_B.norm();
+  return 3.0 * mu / std::pow(r, 5) * r_B.cross(J * r_B);
+}
+
+Eigen::Vector2d ModeDisplacementMoments(const ModalCondition& condition, const Eigen::VectorXd& eta,
+                                        std::size_t l) {
+  double my = 0, mz = 0;
+  for (Eigen::Index i = 0; i < eta.size(); ++i) {
+    const BendingMode& m = condition.modes[static_cast<std::size_t>(i)];
+    const double bm = m.bending_moment.size() > static_cast<Eigen::Index>(l) ? m.bending_moment(l) * eta(i) : 0.0;
+    (m.plane == BendingPlane::kPitch ? my : mz) += bm;
+  }
+  return {my, mz};
+}
+
+}  // namespace plant_steps
+
 namespace {
+
+using plant_steps::Gravity;
+using plant_steps::GravityGradientTorque;
+using plant_steps::MotionAt;
+using plant_steps::PointMotion;
 
 // Signal ids: registered in this order, so the enumerator is the id. The
 // vehicle-wide signals first; then 2K piston commands (kFirstCmd on), per
@@ -66,38 +123,6 @@ Eigen::Matrix3d LaunchFrame(double azimuth) {
   r.col(1) = y;
   r.col(2) = z;
   return r;
-}
-
-// Gravity acceleration (I) at Earth-centred position r_ec.
-Eigen::Vector3d Gravity(double mu, const Eigen::Vector3d& r_ec) {
-  const double r = r_ec.norm();
-  return -mu / (r * r * r) * r_ec;
-}
-
-// Gravity-gradient torque (B) on a body of central inertia J (B axes) with
-// Earth-centred CG position r_B (B axes): 3 mu / r^5 r_B x J r_B.
-Eigen::Vector3d GravityGradientTorque(double mu, const Eigen::Vector3d& r_B, const Eigen::Matrix3d& J) {
-  const double r = r_B.norm();
-  return 3.0 * mu / std::pow(r, 5) * r_B.cross(J * r_B);
-}
-
-// Elastic motion of a body point on the cross-section at a station (B axes):
-// u = Phi_u eta + (Phi_theta eta) x o, o the point's offset from the axis.
-struct PointMotion {
-  Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  // m
-  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();      // rad (of the cross-section)
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // m/s, relative to B
-  Eigen::Vector3d rotation_rate = Eigen::Vector3d::Zero(); // rad/s, relative to B
-};
-
-PointMotion MotionAt(const StationModalShape& shape, const Eigen::Vector3d& offset, const Eigen::VectorXd& eta,
-                     const Eigen::VectorXd& eta_rate) {
-  PointMotion m;
-  m.rotation = shape.rotation * eta;
-  m.rotation_rate = shape.rotation * eta_rate;
-  m.displacement = shape.displacement * eta + m.rotation.cross(offset);
-  m.velocity = shape.displacement * eta_rate + m.rotation_rate.cross(offset);
-  return m;
 }
 
 // Modal force of a force F (B) at a point with axis offset o: (Phi_u - [o]x Phi_theta)^T F.
@@ -668,6 +693,47 @@ Eigen::VectorXd LaunchVehiclePlant::Local(const Eigen::VectorXd& x0, const Eigen
   return d;
 }
 
+// ------------------------------------------------------------ Evaluate
+// Evaluate runs the numbered steps of the header ("Signals and evaluation
+// order") in that order. Each step below reads what it needs, routes its
+// signals (the used value of an injected or opened signal is what the later
+// steps see) and returns or writes what the later ones use. The loads reach
+// Kane's equations in a fixed order (per nozzle its pistons then its joint;
+// aerodynamics; thrust; gravity): they are floating-point sums, so that order
+// is part of the result. No step allocates more than the one before the cut
+// did: the slice buffers stay per thread.
+
+// The state as the steps read it.
+struct LaunchVehiclePlant::EvalState {
+  Eigen::Vector3d r;            // m: body origin O in I
+  Eigen::Vector3d v;            // m/s: velocity of O, I axes
+  Eigen::Quaterniond q_raw;     // q_IB as stored (q' is taken on it, not renormalised)
+  Eigen::Matrix3d R_IB;         // body to inertial, of q_raw normalised
+  Eigen::Vector3d w;            // rad/s: body rate (p, q, r), B axes
+  bool clamped = false;         // nozzles locked to the LV (nozzles_clamped())
+  Eigen::VectorXd deltas;       // rad: nozzle angles of all nozzles (pitch_1, yaw_1, ...), 2K
+  Eigen::VectorXd delta_rates;  // rad/s: their rates, zero when clamped, 2K
+};
+
+// Step 1's quantities the later steps use.
+struct LaunchVehiclePlant::BodyKinematics {
+  Eigen::Vector3d euler;                 // rad: pitch, yaw, roll of R_LB
+  Eigen::Vector3d earth_centre_to_site;  // m, I axes
+  Eigen::Vector3d cg_c;                  // m: composite CG body point at t
+  double altitude = 0;                   // m: geometric altitude of the composite CG
+  Eigen::Vector3d v_cg;                  // m/s: inertial velocity of the composite CG, I axes
+};
+
+// Step 1b: the bending modes at t and the elastic motion of the points the
+// pistons and the nozzles act at (all zero, eta and eta_rate empty, when rigid).
+struct LaunchVehiclePlant::ElasticMotion {
+  Eigen::VectorXd eta;        // sqrt(kg) m: modal coordinates
+  Eigen::VectorXd eta_rate;   // sqrt(kg) m/s
+  const BendingModes& modes;  // CachedModesAt(t)
+  std::vector<PointMotion> pivot;                  // per nozzle: its pivot section (axis offset included)
+  std::vector<std::array<PointMotion, 2>> anchor;  // per nozzle: its two piston anchors
+};
+
 void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const SignalInjection* injection,
                                   SignalValues* values, Eigen::VectorXd* xdot) const {
   if (x.size() != num_states_)
@@ -675,95 +741,148 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
                            " entries, expected " + std::to_string(num_states_));
   if (xdot->size() != num_states_) xdot->resize(num_states_);
   values->Reset(registry_, injection);
-  auto route = [values](int id, double v) { return values->Route(id, v); };
-  const VehicleCase& vc = vehicle_;
-
-  // --- State ---
-  const Eigen::Vector3d r = x.segment<3>(kXPos);
-  const Eigen::Vector3d v = x.segment<3>(kXVel);
-  const Eigen::Quaterniond q_raw = QuaternionFromWxyz(x.segment<4>(kXQuat));
-  const Eigen::Quaterniond q = q_raw.normalized();
-  const Eigen::Matrix3d R_IB = q.toRotationMatrix();
-  const Eigen::Vector3d w = x.segment<3>(kXRate);
   const int K = num_nozzles();
-  // Nozzle angles and rates of all nozzles, stacked (pitch_1, yaw_1, ...).
+  const EvalState s = ReadState(x);
+
+  // 1, 1b, 2: the vehicle's position and attitude, its bending, as the
+  // sensors see them.
+  const BodyKinematics body = RouteBodyKinematics(t, s, values);
+  const ElasticMotion elastic = ElasticMotionAt(t, x, values);
+  const Eigen::Vector3d imu_att = RouteImu(s, body, elastic, values);
+
+  // 3, 4: the channels' nozzle-angle demands (the controllers' derivatives
+  // into xdot), mixed to the 2K piston commands.
+  const Eigen::Vector3d channel_cmd = RunGnc(t, x, imu_att, values, xdot);
+  const Eigen::VectorXd piston_cmd = MixPistonCommands(channel_cmd, values);
+
+  // 5, 6: Kane's equations of the configuration at t, then per nozzle the
+  // pistons' TVC loops and rod forces and the pivot's spring and damper.
+  const LvNozzleMassProperties mass = MassPropertiesAt(t);
+  LvNozzleKane kane = MakeKane(mass, s, elastic);
+  Eigen::VectorXd motor_accel(2 * K), integral_rate(num_integrals_);
+  for (int k = 0; k < K; ++k) {
+    ApplyPistons(k, x, s, elastic, mass, piston_cmd, values, &kane, &motor_accel, &integral_rate);
+    ApplyPivotJoint(k, s, values, &kane);
+  }
+
+  // 7, 8 and gravity: the external loads.
+  const AtmosphereSample air = ApplyAerodynamics(s, body, elastic, values, &kane);
+  ApplyThrust(t, air.pressure_Pa, values, &kane);
+  ApplyGravity(s, body, mass, &kane);
+
+  // 9: the coupled solution, the pivot reactions and the state derivative.
+  const LvNozzleAcceleration acc = SolveAndRouteHinges(kane, s.clamped, values);
+  WriteStateDerivative(x, s, elastic, acc, motor_accel, integral_rate, xdot);
+
+  // 10: bending moments.
+  RouteBendingMoments(elastic, values);
+}
+
+// --- State ---
+LaunchVehiclePlant::EvalState LaunchVehiclePlant::ReadState(const Eigen::VectorXd& x) const {
+  const int K = num_nozzles();
+  EvalState s;
+  s.r = x.segment<3>(kXPos);
+  s.v = x.segment<3>(kXVel);
+  s.q_raw = QuaternionFromWxyz(x.segment<4>(kXQuat));
+  const Eigen::Quaterniond q = s.q_raw.normalized();
+  s.R_IB = q.toRotationMatrix();
+  s.w = x.segment<3>(kXRate);
   // A clamped nozzle (structural checks) is locked to the LV at the angles of
   // its state and has no rate: whatever the rate states hold, the nozzles do
   // not move relative to the LV (clamping one clamps all of them).
-  const bool clamped = nozzles_clamped();
-  Eigen::VectorXd deltas(2 * K), delta_rates = Eigen::VectorXd::Zero(2 * K);
+  s.clamped = nozzles_clamped();
+  s.deltas.resize(2 * K);
+  s.delta_rates.setZero(2 * K);
   for (int k = 0; k < K; ++k) {
-    deltas.segment<2>(2 * k) = x.segment<2>(kXNoz + kXPerNozzle * k);
-    if (!clamped) delta_rates.segment<2>(2 * k) = x.segment<2>(kXNozRate + kXPerNozzle * k);
+    s.deltas.segment<2>(2 * k) = x.segment<2>(kXNoz + kXPerNozzle * k);
+    if (!s.clamped) s.delta_rates.segment<2>(2 * k) = x.segment<2>(kXNozRate + kXPerNozzle * k);
   }
+  return s;
+}
 
-  // --- 1. Body kinematics ---
-  const Eigen::Vector3d euler = PitchYawRoll(R_IL_.transpose() * R_IB);
-  route(kBodyPitch, euler(0));
-  route(kBodyYaw, euler(1));
-  route(kBodyRoll, euler(2));
-  route(kBodyRateP, w(0));
-  route(kBodyRateQ, w(1));
-  route(kBodyRateR, w(2));
-  const Eigen::Vector3d earth_centre_to_site(vc.earth.radius + vc.launch.site_altitude, 0, 0);
-  const Eigen::Vector3d cg_c = CompositeCgAt(t);
-  const Eigen::Vector3d r_cg_ec = earth_centre_to_site + r + R_IB * cg_c;
-  const double altitude = r_cg_ec.norm() - vc.earth.radius;
-  const Eigen::Vector3d v_cg = v + R_IB * w.cross(cg_c);
-  route(kBodyAltitude, altitude);
-  route(kBodySpeed, v_cg.norm());
+// --- 1. Body kinematics ---
+LaunchVehiclePlant::BodyKinematics LaunchVehiclePlant::RouteBodyKinematics(double t, const EvalState& s,
+                                                                           SignalValues* values) const {
+  BodyKinematics b;
+  b.euler = PitchYawRoll(R_IL_.transpose() * s.R_IB);
+  values->Route(kBodyPitch, b.euler(0));
+  values->Route(kBodyYaw, b.euler(1));
+  values->Route(kBodyRoll, b.euler(2));
+  values->Route(kBodyRateP, s.w(0));
+  values->Route(kBodyRateQ, s.w(1));
+  values->Route(kBodyRateR, s.w(2));
+  b.earth_centre_to_site = Eigen::Vector3d(vehicle_.earth.radius + vehicle_.launch.site_altitude, 0, 0);
+  b.cg_c = CompositeCgAt(t);
+  const Eigen::Vector3d r_cg_ec = b.earth_centre_to_site + s.r + s.R_IB * b.cg_c;
+  b.altitude = r_cg_ec.norm() - vehicle_.earth.radius;
+  b.v_cg = s.v + s.R_IB * s.w.cross(b.cg_c);
+  values->Route(kBodyAltitude, b.altitude);
+  values->Route(kBodySpeed, b.v_cg.norm());
+  return b;
+}
 
-  // --- 1b. Bending modes at t: coordinates, rates, shapes at the stations ---
+// --- 1b. Bending modes at t: coordinates, rates, shapes at the stations ---
+LaunchVehiclePlant::ElasticMotion LaunchVehiclePlant::ElasticMotionAt(double t, const Eigen::VectorXd& x,
+                                                                      SignalValues* values) const {
+  const int K = num_nozzles();
   const int nm = num_modes_;
-  const Eigen::VectorXd eta = x.segment(kModalX(), nm);
-  const Eigen::VectorXd eta_rate = x.segment(kModalX() + nm, nm);
-  const BendingModes& modes = CachedModesAt(t);
-  // Per nozzle: the elastic motion of its pivot section (the pivot's axis
-  // offset included) and of its two anchors.
-  std::vector<PointMotion> pivot_motion(static_cast<std::size_t>(K));
-  std::vector<std::array<PointMotion, 2>> anchor_motion(static_cast<std::size_t>(K));
-  if (nm > 0) {
-    for (int k = 0; k < K; ++k) {
-      const Eigen::Vector3d p = pivot(k);
-      pivot_motion[static_cast<std::size_t>(k)] =
-          MotionAt(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].pivot), Eigen::Vector3d(0, p.y(), p.z()), eta, eta_rate);
-      for (int i = 0; i < 2; ++i) {
-        const Eigen::Vector3d& a = nozzle_assembly(k).pistons[static_cast<std::size_t>(i)].anchor;
-        anchor_motion[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
-            MotionAt(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].anchor[static_cast<std::size_t>(i)]),
-                     Eigen::Vector3d(0, a.y(), a.z()), eta, eta_rate);
-      }
+  ElasticMotion el{x.segment(kModalX(), nm), x.segment(kModalX() + nm, nm), CachedModesAt(t),
+                   std::vector<PointMotion>(static_cast<std::size_t>(K)),
+                   std::vector<std::array<PointMotion, 2>>(static_cast<std::size_t>(K))};
+  if (nm == 0) return el;
+  for (int k = 0; k < K; ++k) {
+    const NozzleStations& ns = nozzle_stations_[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d p = pivot(k);
+    el.pivot[static_cast<std::size_t>(k)] =
+        MotionAt(el.modes.AtIndex(ns.pivot), Eigen::Vector3d(0, p.y(), p.z()), el.eta, el.eta_rate);
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d& a = nozzle_assembly(k).pistons[static_cast<std::size_t>(i)].anchor;
+      el.anchor[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+          MotionAt(el.modes.AtIndex(ns.anchor[static_cast<std::size_t>(i)]), Eigen::Vector3d(0, a.y(), a.z()),
+                   el.eta, el.eta_rate);
     }
-    for (int i = 0; i < nm; ++i) route(mode_signal0_ + i, eta(i));
   }
+  for (int i = 0; i < nm; ++i) values->Route(mode_signal0_ + i, el.eta(i));
+  return el;
+}
 
-  // --- 2. IMU: the body turned by the elastic rotation of its station ---
-  Eigen::Vector3d imu_euler = euler, imu_rate = w;
+// --- 2. IMU: the body turned by the elastic rotation of its station ---
+Eigen::Vector3d LaunchVehiclePlant::RouteImu(const EvalState& s, const BodyKinematics& body,
+                                             const ElasticMotion& el, SignalValues* values) const {
+  const int nm = num_modes_;
+  Eigen::Vector3d imu_euler = body.euler, imu_rate = s.w;
   if (nm > 0) {
-    const PointMotion im = MotionAt(modes.AtIndex(imu_station_), Eigen::Vector3d::Zero(), eta, eta_rate);
-    imu_euler = PitchYawRoll(R_IL_.transpose() * R_IB * QuaternionExp(im.rotation).toRotationMatrix());
-    imu_rate = w + im.rotation_rate;
+    const PointMotion im = MotionAt(el.modes.AtIndex(imu_station_), Eigen::Vector3d::Zero(), el.eta, el.eta_rate);
+    imu_euler = PitchYawRoll(R_IL_.transpose() * s.R_IB * QuaternionExp(im.rotation).toRotationMatrix());
+    imu_rate = s.w + im.rotation_rate;
   }
-  const Eigen::Vector3d imu_att(route(kImuPitch, imu_euler(0)), route(kImuYaw, imu_euler(1)),
-                                route(kImuRoll, imu_euler(2)));
-  route(kImuRateP, imu_rate(0));
-  route(kImuRateQ, imu_rate(1));
-  route(kImuRateR, imu_rate(2));
+  const Eigen::Vector3d imu_att(values->Route(kImuPitch, imu_euler(0)), values->Route(kImuYaw, imu_euler(1)),
+                                values->Route(kImuRoll, imu_euler(2)));
+  values->Route(kImuRateP, imu_rate(0));
+  values->Route(kImuRateQ, imu_rate(1));
+  values->Route(kImuRateR, imu_rate(2));
   if (has_gyro2_) {
-    Eigen::Vector3d g2 = w;
-    if (nm > 0) g2 += MotionAt(modes.AtIndex(gyro2_station_), Eigen::Vector3d::Zero(), eta, eta_rate).rotation_rate;
-    for (int k = 0; k < 3; ++k) route(gyro2_signal0_ + k, g2(k));
+    Eigen::Vector3d g2 = s.w;
+    if (nm > 0)
+      g2 += MotionAt(el.modes.AtIndex(gyro2_station_), Eigen::Vector3d::Zero(), el.eta, el.eta_rate).rotation_rate;
+    for (int k = 0; k < 3; ++k) values->Route(gyro2_signal0_ + k, g2(k));
   }
+  return imu_att;
+}
 
-  // --- 3. GNC ---
-  const GncParams& gnc = vc.gnc;
-  const Eigen::Vector3d ref(route(kPitchRef, gnc.pitch_programme(t)), route(kYawRef, gnc.yaw_programme(t)),
-                            route(kRollRef, gnc.roll_programme(t)));
+// --- 3. GNC ---
+Eigen::Vector3d LaunchVehiclePlant::RunGnc(double t, const Eigen::VectorXd& x, const Eigen::Vector3d& imu_att,
+                                           SignalValues* values, Eigen::VectorXd* xdot) const {
+  const GncParams& gnc = vehicle_.gnc;
+  const Eigen::Vector3d ref(values->Route(kPitchRef, gnc.pitch_programme(t)),
+                            values->Route(kYawRef, gnc.yaw_programme(t)),
+                            values->Route(kRollRef, gnc.roll_programme(t)));
   Eigen::Vector3d channel_cmd;
   const std::array<int, 3> err_id = {kPitchError, kYawError, kRollError};
   const std::array<int, 3> cmd_id = {kPitchCmd, kYawCmd, kRollCmd};
   for (int c = 0; c < 3; ++c) {
-    const double e = route(err_id[c], imu_att(c) - ref(c));
+    const double e = values->Route(err_id[c], imu_att(c) - ref(c));
     const SisoStateSpace& ss = ControllerAt(c, t);
     const int n = ss.order();
     const int off = CtrlX() + controller_offset_[c];
@@ -779,112 +898,134 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     } else if (n > 0) {
       xdot->segment(off, n).setZero();
     }
-    channel_cmd(c) = route(cmd_id[c], y);
+    channel_cmd(c) = values->Route(cmd_id[c], y);
   }
+  return channel_cmd;
+}
 
-  // --- 4. Mixing to the piston commands (2K) ---
+// --- 4. Mixing to the piston commands (2K) ---
+Eigen::VectorXd LaunchVehiclePlant::MixPistonCommands(const Eigen::Vector3d& channel_cmd,
+                                                      SignalValues* values) const {
+  const int K = num_nozzles();
   Eigen::VectorXd piston_cmd(2 * K);
   for (int j = 0; j < 2 * K; ++j) {
     const double mixed =
         mixing_(j, 0) * channel_cmd(0) + mixing_(j, 1) * channel_cmd(1) + mixing_(j, 2) * channel_cmd(2);
-    piston_cmd(j) = route(CmdSignal(j / 2, j % 2), mixed);
+    piston_cmd(j) = values->Route(CmdSignal(j / 2, j % 2), mixed);
   }
+  return piston_cmd;
+}
 
-  // --- 5. Pistons: geometry, TVC small loop, rod force (per nozzle) ---
-  LvNozzleMassProperties mass = MassPropertiesAt(t);
+// --- 5a. Kane's equations of the configuration (no loads yet) ---
+LvNozzleKane LaunchVehiclePlant::MakeKane(const LvNozzleMassProperties& mass, const EvalState& s,
+                                          const ElasticMotion& el) const {
   LvNozzleMotion motion;
-  motion.R_IB = R_IB;
-  motion.velocity_I = v;
-  motion.omega = w;
-  motion.delta = deltas;
-  motion.delta_rate = delta_rates;
+  motion.R_IB = s.R_IB;
+  motion.velocity_I = s.v;
+  motion.omega = s.w;
+  motion.delta = s.deltas;
+  motion.delta_rate = s.delta_rates;
+  if (num_modes_ == 0) return LvNozzleKane(mass, motion, nullptr);
   LvModalState modal_state;
-  if (nm > 0) {
-    for (int k = 0; k < K; ++k) {
-      // The pivot's own cross-section motion: Phi_u - [o]x Phi_theta for an
-      // off-axis pivot at offset o (models/bending_modes.h).
-      const StationModalShape& ps = modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].pivot);
-      const Eigen::Vector3d p = pivot(k);
-      const Eigen::Vector3d o(0, p.y(), p.z());
-      if (o.squaredNorm() == 0)
-        modal_state.pivot_displacement.push_back(ps.displacement);
-      else
-        modal_state.pivot_displacement.push_back(ps.displacement - Skew(o) * ps.rotation);
-      modal_state.pivot_rotation.push_back(ps.rotation);
-    }
-    modal_state.omega = modes.omega_rad_s();
-    modal_state.zeta = modes.damping_ratio();
-    modal_state.eta = eta;
-    modal_state.eta_rate = eta_rate;
+  for (int k = 0; k < num_nozzles(); ++k) {
+    // The pivot's own cross-section motion: Phi_u - [o]x Phi_theta for an
+    // off-axis pivot at offset o (models/bending_modes.h).
+    const StationModalShape& ps = el.modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].pivot);
+    const Eigen::Vector3d p = pivot(k);
+    const Eigen::Vector3d o(0, p.y(), p.z());
+    if (o.squaredNorm() == 0)
+      modal_state.pivot_displacement.push_back(ps.displacement);
+    else
+      modal_state.pivot_displacement.push_back(ps.displacement - Skew(o) * ps.rotation);
+    modal_state.pivot_rotation.push_back(ps.rotation);
   }
-  LvNozzleKane kane(mass, motion, nm > 0 ? &modal_state : nullptr);
+  modal_state.omega = el.modes.omega_rad_s();
+  modal_state.zeta = el.modes.damping_ratio();
+  modal_state.eta = el.eta;
+  modal_state.eta_rate = el.eta_rate;
+  return LvNozzleKane(mass, motion, &modal_state);
+}
 
-  Eigen::VectorXd motor_accel(2 * K), integral_rate(num_integrals_);
-  for (int k = 0; k < K; ++k) {
-    const NozzleAssemblyParams& as = nozzle_assembly(k);
-    const Eigen::Vector2d delta = deltas.segment<2>(2 * k);
-    const Eigen::Vector2d delta_rate = delta_rates.segment<2>(2 * k);
-    const Eigen::Vector2d s_m = x.segment<2>(kXMotor + kXPerNozzle * k);
-    const Eigen::Vector2d s_m_rate = x.segment<2>(kXMotorRate + kXPerNozzle * k);
-    const NozzleMassProperties& nmp = mass.nozzles[static_cast<std::size_t>(k)];
-    const int sb = NozzleSignal0(k);
-    for (int i = 0; i < 2; ++i) {
-      const PistonParams& p = as.pistons[static_cast<std::size_t>(i)];
-      const PointMotion& am = anchor_motion[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-      const int pb = sb + kPerPiston * i;
-      const PistonKinematics pk =
-          nm > 0 ? FlexiblePistonKinematics(p, kane, k, nmp.pivot, pivot_motion[static_cast<std::size_t>(k)], am)
-                 : ComputePistonKinematics(p, nmp.pivot, delta, delta_rate);
-      const double pos = route(pb + kPos, pk.stroke);
-      const double cmd = Saturate(piston_cmd(2 * k + i), p.loop.stroke_limit);
-      const double error = cmd - pos;
-      const int ii = integral_index_[static_cast<std::size_t>(2 * k + i)];
-      const double demand = p.loop.position_gain * error + (ii >= 0 ? p.loop.integral_gain * x(kTvcX() + ii) : 0.0);
-      const double rate_cmd = route(pb + kRateCmd, Saturate(demand, p.loop.rate_limit));
-      const double force_demand = p.loop.rate_gain * (rate_cmd - s_m_rate(i));
-      const double motor_force = route(pb + kMotorCmd, Saturate(force_demand, p.motor.force_limit));
-      if (ii >= 0) {
-        // Conditional integration: hold the integral while a limit is active
-        // and the error would wind it further.
-        const bool limited =
-            std::abs(demand) > p.loop.rate_limit || std::abs(force_demand) > p.motor.force_limit;
-        integral_rate(ii) = limited && error * demand > 0 ? 0.0 : error;
-      }
-      const double force = route(pb + kForce, p.rod_stiffness * (s_m(i) - pk.stroke) +
-                                                  p.rod_damping * (s_m_rate(i) - pk.stroke_rate));
-      route(pb + kMotorPos, s_m(i));
-      motor_accel(2 * k + i) =
-          (motor_force - force - p.motor.viscous * s_m_rate(i)) / motor_mass_[static_cast<std::size_t>(2 * k + i)];
-      kane.AddForceOnNozzle(pk.attach_N, force * pk.unit, k);
-      if (nm > 0) {
-        // Reaction at the deformed anchor, and its modal force.
-        kane.AddForceOnLv(p.anchor + am.displacement, -force * pk.unit);
-        kane.AddModalForce(PointModalForce(modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].anchor[static_cast<std::size_t>(i)]),
-                                           Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * pk.unit));
-      } else {
-        kane.AddForceOnLv(p.anchor, -force * pk.unit);
-      }
+// --- 5. Pistons of nozzle k: geometry, TVC small loop, rod force ---
+void LaunchVehiclePlant::ApplyPistons(int k, const Eigen::VectorXd& x, const EvalState& s, const ElasticMotion& el,
+                                      const LvNozzleMassProperties& mass, const Eigen::VectorXd& piston_cmd,
+                                      SignalValues* values, LvNozzleKane* kane, Eigen::VectorXd* motor_accel,
+                                      Eigen::VectorXd* integral_rate) const {
+  const int nm = num_modes_;
+  const NozzleAssemblyParams& as = nozzle_assembly(k);
+  const Eigen::Vector2d delta = s.deltas.segment<2>(2 * k);
+  const Eigen::Vector2d delta_rate = s.delta_rates.segment<2>(2 * k);
+  const Eigen::Vector2d s_m = x.segment<2>(kXMotor + kXPerNozzle * k);
+  const Eigen::Vector2d s_m_rate = x.segment<2>(kXMotorRate + kXPerNozzle * k);
+  const NozzleMassProperties& nmp = mass.nozzles[static_cast<std::size_t>(k)];
+  const int sb = NozzleSignal0(k);
+  for (int i = 0; i < 2; ++i) {
+    const PistonParams& p = as.pistons[static_cast<std::size_t>(i)];
+    const PointMotion& am = el.anchor[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+    const int pb = sb + kPerPiston * i;
+    const PistonKinematics pk =
+        nm > 0 ? FlexiblePistonKinematics(p, *kane, k, nmp.pivot, el.pivot[static_cast<std::size_t>(k)], am)
+               : ComputePistonKinematics(p, nmp.pivot, delta, delta_rate);
+    const double pos = values->Route(pb + kPos, pk.stroke);
+    const double cmd = Saturate(piston_cmd(2 * k + i), p.loop.stroke_limit);
+    const double error = cmd - pos;
+    const int ii = integral_index_[static_cast<std::size_t>(2 * k + i)];
+    const double demand = p.loop.position_gain * error + (ii >= 0 ? p.loop.integral_gain * x(kTvcX() + ii) : 0.0);
+    const double rate_cmd = values->Route(pb + kRateCmd, Saturate(demand, p.loop.rate_limit));
+    const double force_demand = p.loop.rate_gain * (rate_cmd - s_m_rate(i));
+    const double motor_force = values->Route(pb + kMotorCmd, Saturate(force_demand, p.motor.force_limit));
+    if (ii >= 0) {
+      // Conditional integration: hold the integral while a limit is active
+      // and the error would wind it further.
+      const bool limited = std::abs(demand) > p.loop.rate_limit || std::abs(force_demand) > p.motor.force_limit;
+      (*integral_rate)(ii) = limited && error * demand > 0 ? 0.0 : error;
     }
-
-    // --- 6. Nozzle outputs and pivot spring/damper ---
-    route(sb + kNozzlePitch, delta(0));
-    route(sb + kNozzleYaw, delta(1));
-    route(sb + kNozzlePitchRate, delta_rate(0));
-    route(sb + kNozzleYawRate, delta_rate(1));
-    const NozzleParams& nz = as.nozzle;
-    kane.AddJointTorque({-nz.stiffness_pitch * (delta(0) - nz.neutral_pitch) - nz.damping_pitch * delta_rate(0),
-                         -nz.stiffness_yaw * (delta(1) - nz.neutral_yaw) - nz.damping_yaw * delta_rate(1)},
-                        k);
+    const double force = values->Route(pb + kForce, p.rod_stiffness * (s_m(i) - pk.stroke) +
+                                                        p.rod_damping * (s_m_rate(i) - pk.stroke_rate));
+    values->Route(pb + kMotorPos, s_m(i));
+    (*motor_accel)(2 * k + i) =
+        (motor_force - force - p.motor.viscous * s_m_rate(i)) / motor_mass_[static_cast<std::size_t>(2 * k + i)];
+    kane->AddForceOnNozzle(pk.attach_N, force * pk.unit, k);
+    if (nm > 0) {
+      // Reaction at the deformed anchor, and its modal force.
+      kane->AddForceOnLv(p.anchor + am.displacement, -force * pk.unit);
+      kane->AddModalForce(PointModalForce(
+          el.modes.AtIndex(nozzle_stations_[static_cast<std::size_t>(k)].anchor[static_cast<std::size_t>(i)]),
+          Eigen::Vector3d(0, p.anchor.y(), p.anchor.z()), -force * pk.unit));
+    } else {
+      kane->AddForceOnLv(p.anchor, -force * pk.unit);
+    }
   }
+}
 
-  // --- 7. Environment and aerodynamics ---
+// --- 6. Nozzle k's outputs and pivot spring/damper ---
+void LaunchVehiclePlant::ApplyPivotJoint(int k, const EvalState& s, SignalValues* values, LvNozzleKane* kane) const {
+  const Eigen::Vector2d delta = s.deltas.segment<2>(2 * k);
+  const Eigen::Vector2d delta_rate = s.delta_rates.segment<2>(2 * k);
+  const int sb = NozzleSignal0(k);
+  values->Route(sb + kNozzlePitch, delta(0));
+  values->Route(sb + kNozzleYaw, delta(1));
+  values->Route(sb + kNozzlePitchRate, delta_rate(0));
+  values->Route(sb + kNozzleYawRate, delta_rate(1));
+  const NozzleParams& nz = nozzle_assembly(k).nozzle;
+  kane->AddJointTorque({-nz.stiffness_pitch * (delta(0) - nz.neutral_pitch) - nz.damping_pitch * delta_rate(0),
+                        -nz.stiffness_yaw * (delta(1) - nz.neutral_yaw) - nz.damping_yaw * delta_rate(1)},
+                       k);
+}
+
+// --- 7. Environment and aerodynamics ---
+AtmosphereSample LaunchVehiclePlant::ApplyAerodynamics(const EvalState& s, const BodyKinematics& body,
+                                                       const ElasticMotion& el, SignalValues* values,
+                                                       LvNozzleKane* kane) const {
+  const VehicleCase& vc = vehicle_;
+  const int nm = num_modes_;
   const int wb = WindSignal0();
-  const AtmosphereSample air = vc.environment.atmosphere.At(altitude);
+  const AtmosphereSample air = vc.environment.atmosphere.At(body.altitude);
   const WindField& wind = vc.environment.wind;
   const double gust_case = wind.gust() ? wind.gust()->amplitude_m_s : 0.0;
-  const double dist_y = route(wb + kWindDistY, 0.0);
-  const double dist_z = route(wb + kWindDistZ, 0.0);
-  const double gust_amp = route(wb + kGustAmplitude, gust_case);
+  const double dist_y = values->Route(wb + kWindDistY, 0.0);
+  const double dist_z = values->Route(wb + kWindDistZ, 0.0);
+  const double gust_amp = values->Route(wb + kGustAmplitude, gust_case);
   // Air velocity (I) at a geometric altitude: profile + disturbance inputs + scaled gust.
   // The slices call it through a std::function: it captures one pointer, so
   // that it is stored without an allocation.
@@ -892,7 +1033,7 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     const WindField* field;
     Eigen::Vector3d disturbance_I;
     double gust_amplitude;
-    GustParams unit_gust;           // the case's gust at amplitude 1
+    GustParams unit_gust;              // the case's gust at amplitude 1
     Eigen::Vector3d gust_direction_I;  // its unit velocity
   } wind_in{&wind, Eigen::Vector3d(0, dist_y, dist_z), gust_amp, {}, Eigen::Vector3d::Zero()};
   if (wind.gust()) {
@@ -905,16 +1046,16 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     if (in->field->gust()) w_I += in->gust_amplitude * OneCosineGustSpeed(in->unit_gust, h) * in->gust_direction_I;
     return w_I;
   };
-  const Eigen::Vector3d wind_I = wind_at(altitude);
-  route(wb + kWindSpeed, wind_I.norm());
-  const Eigen::Vector3d v_air = R_IB.transpose() * (v_cg - wind_I);  // B
+  const Eigen::Vector3d wind_I = wind_at(body.altitude);
+  values->Route(wb + kWindSpeed, wind_I.norm());
+  const Eigen::Vector3d v_air = s.R_IB.transpose() * (body.v_cg - wind_I);  // B
   const double airspeed = v_air.norm();
   const double u_reg = std::hypot(v_air.x(), kAirspeedFloor);
-  route(wb + kAlpha, std::atan2(v_air.z(), u_reg));
-  route(wb + kBeta, std::atan2(v_air.y(), u_reg));
+  values->Route(wb + kAlpha, std::atan2(v_air.z(), u_reg));
+  values->Route(wb + kBeta, std::atan2(v_air.y(), u_reg));
   const double mach = airspeed / air.speed_of_sound_m_s;
-  route(wb + kMach, mach);
-  route(wb + kDynamicPressure, 0.5 * air.density_kg_m3 * airspeed * airspeed);
+  values->Route(wb + kMach, mach);
+  values->Route(wb + kDynamicPressure, 0.5 * air.density_kg_m3 * airspeed * airspeed);
   if (!slice_aero_.empty()) {
     // Slice aerodynamics (models/slice_aerodynamics.h): each slice in its
     // local flow (rigid translation and rotation, wind at its altitude),
@@ -924,10 +1065,10 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     // its load acts at the deformed point and reaches the modes through
     // the virtual work of the slice loads.
     SliceFlowInput flow;
-    flow.R_IB = R_IB;
-    flow.velocity_I = v;
-    flow.omega_B = w;
-    flow.origin_from_earth_centre_I = earth_centre_to_site + r;
+    flow.R_IB = s.R_IB;
+    flow.velocity_I = s.v;
+    flow.omega_B = s.w;
+    flow.origin_from_earth_centre_I = body.earth_centre_to_site + s.r;
     flow.earth_radius = vc.earth.radius;
     flow.density_kg_m3 = air.density_kg_m3;
     flow.speed_of_sound_m_s = air.speed_of_sound_m_s;
@@ -937,120 +1078,130 @@ void LaunchVehiclePlant::Evaluate(double t, const Eigen::VectorXd& x, const Sign
     thread_local std::vector<SliceElasticState> slice_elastic;
     thread_local SliceAeroLoads slice_loads;
     if (nm > 0) {
-      slice_aero_.ElasticStates(modes, eta, eta_rate, &slice_elastic);
+      slice_aero_.ElasticStates(el.modes, el.eta, el.eta_rate, &slice_elastic);
     } else {
       slice_elastic.clear();
     }
-    slice_aero_.Evaluate(flow, cg_c, slice_elastic, &slice_loads);
+    slice_aero_.Evaluate(flow, body.cg_c, slice_elastic, &slice_loads);
     for (int i = 0; i < slice_aero_.size(); ++i) {
       const SliceLoad& sl = slice_loads.slices[i];
-      route(slice_signal_base_ + 2 * i, sl.alpha_local);
-      route(slice_signal_base_ + 2 * i + 1, sl.beta_local);
+      values->Route(slice_signal_base_ + 2 * i, sl.alpha_local);
+      values->Route(slice_signal_base_ + 2 * i + 1, sl.beta_local);
       if (!vc.aero.enabled) continue;
-      kane.AddForceOnLv(sl.point_B, sl.force_B);
-      kane.AddTorqueOnLv(sl.moment_B);
+      kane->AddForceOnLv(sl.point_B, sl.force_B);
+      kane->AddTorqueOnLv(sl.moment_B);
     }
-    if (nm > 0 && vc.aero.enabled) kane.AddModalForce(slice_aero_.GeneralizedForce(modes, slice_loads));
+    if (nm > 0 && vc.aero.enabled) kane->AddModalForce(slice_aero_.GeneralizedForce(el.modes, slice_loads));
   } else if (vc.aero.enabled) {
     const AeroParams& a = vc.aero;
-    const double k = 0.5 * air.density_kg_m3 * a.reference_area * airspeed;
-    const Eigen::Vector3d force(-k * a.ca(mach) * v_air.x(), -k * a.cn_alpha(mach) * v_air.y(),
-                                -k * a.cn_alpha(mach) * v_air.z());
-    kane.AddForceOnLv(Eigen::Vector3d(a.cp_station(mach), 0, 0), force);
+    kane->AddForceOnLv(Eigen::Vector3d(a.cp_station(mach), 0, 0),
+                       plant_steps::AxialNormalAeroForce(air.density_kg_m3, a.reference_area, airspeed, v_air,
+                                                         a.ca(mach), a.cn_alpha(mach)));
   }
   // Aerodynamic generalised forces: a slice's elastic state comes from
   // MotionAt-equivalent shapes (SliceAerodynamics::ElasticStates) and its
   // modal force from SliceAerodynamics::GeneralizedForce; other distributed
   // loads add theirs with kane.AddModalForce. The whole-vehicle model acts on
   // the rigid coordinates only.
+  return air;
+}
 
-  // --- 8. Thrust at each pivot along the (deflected, misaligned) nozzle axis ---
-  for (int k = 0; k < K; ++k) {
+// --- 8. Thrust at each pivot along the (deflected, misaligned) nozzle axis ---
+void LaunchVehiclePlant::ApplyThrust(double t, double pressure_Pa, SignalValues* values, LvNozzleKane* kane) const {
+  for (int k = 0; k < num_nozzles(); ++k) {
     const ThrustParams& th = nozzle_assembly(k).thrust;
     const double thrust =
-        route(ThrustSignal0(k) + kThrust, std::max(0.0, th.thrust(t) - air.pressure_Pa * th.exit_area));
+        values->Route(ThrustSignal0(k) + kThrust, plant_steps::NetThrust(th.thrust(t), pressure_Pa, th.exit_area));
     const Eigen::Vector3d thrust_N =
-        RotY(th.misalignment_pitch) * RotZ(th.misalignment_yaw) * Eigen::Vector3d(thrust, 0, 0);
+        plant_steps::ThrustInNozzleAxes(thrust, th.misalignment_pitch, th.misalignment_yaw);
     // R_BN_deformed = R_el R_BN: the thrust follows the elastic slope at the pivot.
-    kane.AddForceAtPivot(kane.R_BN_deformed(k) * thrust_N, k);
+    kane->AddForceAtPivot(kane->R_BN_deformed(k) * thrust_N, k);
   }
+}
 
-  // --- Gravity (central field) and gravity-gradient torques ---
-  if (vc.earth.gravity) {
-    const Eigen::Vector3d r_b_ec = earth_centre_to_site + r + R_IB * mass.lv_cg;
-    kane.AddForceOnLv(mass.lv_cg, R_IB.transpose() * (mass.lv_mass * Gravity(vc.earth.mu, r_b_ec)));
-    for (int k = 0; k < K; ++k) {
-      const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg(k);
-      kane.AddNozzleWeight(
-          R_IB.transpose() * (mass.nozzles[static_cast<std::size_t>(k)].mass * Gravity(vc.earth.mu, r_n_ec)), k);
-    }
-    if (vc.earth.gravity_gradient) {
-      kane.AddTorqueOnLv(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_b_ec, mass.lv_inertia));
-      for (int k = 0; k < K; ++k) {
-        const Eigen::Vector3d r_n_ec = earth_centre_to_site + r + R_IB * kane.nozzle_cg(k);
-        const Eigen::Matrix3d J_n_B =
-            kane.R_BN(k) * mass.nozzles[static_cast<std::size_t>(k)].inertia * kane.R_BN(k).transpose();
-        kane.AddTorqueOnNozzle(GravityGradientTorque(vc.earth.mu, R_IB.transpose() * r_n_ec, J_n_B), k);
-      }
-    }
+// --- Gravity (central field) and gravity-gradient torques ---
+void LaunchVehiclePlant::ApplyGravity(const EvalState& s, const BodyKinematics& body,
+                                      const LvNozzleMassProperties& mass, LvNozzleKane* kane) const {
+  const EarthParams& earth = vehicle_.earth;
+  if (!earth.gravity) return;
+  const int K = num_nozzles();
+  const Eigen::Vector3d r_b_ec = body.earth_centre_to_site + s.r + s.R_IB * mass.lv_cg;
+  kane->AddForceOnLv(mass.lv_cg, s.R_IB.transpose() * (mass.lv_mass * Gravity(earth.mu, r_b_ec)));
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector3d r_n_ec = body.earth_centre_to_site + s.r + s.R_IB * kane->nozzle_cg(k);
+    kane->AddNozzleWeight(
+        s.R_IB.transpose() * (mass.nozzles[static_cast<std::size_t>(k)].mass * Gravity(earth.mu, r_n_ec)), k);
   }
+  if (!earth.gravity_gradient) return;
+  kane->AddTorqueOnLv(GravityGradientTorque(earth.mu, s.R_IB.transpose() * r_b_ec, mass.lv_inertia));
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector3d r_n_ec = body.earth_centre_to_site + s.r + s.R_IB * kane->nozzle_cg(k);
+    const Eigen::Matrix3d J_n_B =
+        kane->R_BN(k) * mass.nozzles[static_cast<std::size_t>(k)].inertia * kane->R_BN(k).transpose();
+    kane->AddTorqueOnNozzle(GravityGradientTorque(earth.mu, s.R_IB.transpose() * r_n_ec, J_n_B), k);
+  }
+}
 
-  // --- 9. Coupled solution and pivot reactions ---
-  const MassMatrixFormulation formulation = vc.model.formulation == ModelParams::Formulation::kDense
-                                                 ? MassMatrixFormulation::kDense
-                                                 : MassMatrixFormulation::kSchur;
+// --- 9. Coupled solution and pivot reactions ---
+LvNozzleAcceleration LaunchVehiclePlant::SolveAndRouteHinges(const LvNozzleKane& kane, bool clamped,
+                                                             SignalValues* values) const {
+  const MassMatrixFormulation formulation = vehicle_.model.formulation == ModelParams::Formulation::kDense
+                                                ? MassMatrixFormulation::kDense
+                                                : MassMatrixFormulation::kSchur;
   // Clamped nozzles are locked to the LV: all of them when one is (the
   // prescribed-motion solve with zero nozzle acceleration), angles held.
   const LvNozzleAcceleration acc =
-      clamped ? kane.SolvePrescribedNozzle(Eigen::VectorXd::Zero(2 * K)) : kane.Solve(formulation);
-  for (int k = 0; k < K; ++k) {
+      clamped ? kane.SolvePrescribedNozzle(Eigen::VectorXd::Zero(2 * num_nozzles())) : kane.Solve(formulation);
+  for (int k = 0; k < num_nozzles(); ++k) {
     const HingeReaction hinge = kane.Reaction(acc, k);
     const int tb = ThrustSignal0(k);
-    route(tb + kHingeFx, hinge.force.x());
-    route(tb + kHingeFy, hinge.force.y());
-    route(tb + kHingeFz, hinge.force.z());
-    route(tb + kHingeTx, hinge.torque.x());
-    route(tb + kHingeTy, hinge.torque.y());
-    route(tb + kHingeTz, hinge.torque.z());
+    values->Route(tb + kHingeFx, hinge.force.x());
+    values->Route(tb + kHingeFy, hinge.force.y());
+    values->Route(tb + kHingeFz, hinge.force.z());
+    values->Route(tb + kHingeTx, hinge.torque.x());
+    values->Route(tb + kHingeTy, hinge.torque.y());
+    values->Route(tb + kHingeTz, hinge.torque.z());
   }
+  return acc;
+}
 
-  // --- State derivative ---
-  xdot->segment<3>(kXPos) = v;
+// --- State derivative ---
+void LaunchVehiclePlant::WriteStateDerivative(const Eigen::VectorXd& x, const EvalState& s, const ElasticMotion& el,
+                                              const LvNozzleAcceleration& acc, const Eigen::VectorXd& motor_accel,
+                                              const Eigen::VectorXd& integral_rate, Eigen::VectorXd* xdot) const {
+  const int nm = num_modes_;
+  xdot->segment<3>(kXPos) = s.v;
   xdot->segment<3>(kXVel) = acc.velocity_dot_I;
   // q' = 1/2 q (x) (0, w), on the stored (not renormalised) quaternion.
-  const Eigen::Quaterniond qw(0, w.x(), w.y(), w.z());
-  const Eigen::Quaterniond qd = q_raw * qw;
+  const Eigen::Quaterniond qw(0, s.w.x(), s.w.y(), s.w.z());
+  const Eigen::Quaterniond qd = s.q_raw * qw;
   xdot->segment<4>(kXQuat) = 0.5 * WxyzFromQuaternion(qd);
   xdot->segment<3>(kXRate) = acc.omega_dot;
-  for (int k = 0; k < K; ++k) {
+  for (int k = 0; k < num_nozzles(); ++k) {
     const int o = kXPerNozzle * k;
-    if (clamped) {
+    if (s.clamped) {
       xdot->segment<2>(kXNoz + o).setZero();
     } else {
-      xdot->segment<2>(kXNoz + o) = delta_rates.segment<2>(2 * k);
+      xdot->segment<2>(kXNoz + o) = s.delta_rates.segment<2>(2 * k);
     }
     xdot->segment<2>(kXNozRate + o) = acc.delta_ddot.segment<2>(2 * k);
     xdot->segment<2>(kXMotor + o) = x.segment<2>(kXMotorRate + o);
     xdot->segment<2>(kXMotorRate + o) = motor_accel.segment<2>(2 * k);
   }
   if (nm > 0) {
-    xdot->segment(kModalX(), nm) = eta_rate;
+    xdot->segment(kModalX(), nm) = el.eta_rate;
     xdot->segment(kModalX() + nm, nm) = acc.eta_ddot;
   }
   xdot->segment(kTvcX(), num_integrals_) = integral_rate;
+}
 
-  // --- 10. Bending moments by the mode-displacement method ---
-  if (nm > 0 && !load_stations_.empty()) {
-    for (std::size_t l = 0; l < load_stations_.size(); ++l) {
-      double my = 0, mz = 0;
-      for (int i = 0; i < nm; ++i) {
-        const BendingMode& m = modes.condition().modes[static_cast<std::size_t>(i)];
-        const double bm = m.bending_moment.size() > static_cast<Eigen::Index>(l) ? m.bending_moment(l) * eta(i) : 0.0;
-        (m.plane == BendingPlane::kPitch ? my : mz) += bm;
-      }
-      route(load_signal0_ + 2 * static_cast<int>(l), my);
-      route(load_signal0_ + 2 * static_cast<int>(l) + 1, mz);
-    }
+// --- 10. Bending moments by the mode-displacement method ---
+void LaunchVehiclePlant::RouteBendingMoments(const ElasticMotion& el, SignalValues* values) const {
+  if (num_modes_ == 0 || load_stations_.empty()) return;
+  for (std::size_t l = 0; l < load_stations_.size(); ++l) {
+    const Eigen::Vector2d m = plant_steps::ModeDisplacementMoments(el.modes.condition(), el.eta, l);
+    values->Route(load_signal0_ + 2 * static_cast<int>(l), m(0));
+    values->Route(load_signal0_ + 2 * static_cast<int>(l) + 1, m(1));
   }
 }
 

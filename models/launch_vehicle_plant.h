@@ -278,6 +278,45 @@ class LaunchVehiclePlant : public System {
   int ThrustSignal0(int k) const;  // thrust.force, then hinge force xyz, torque xyz
   std::string StationName(int k, const std::string& station) const { return nozzle_prefix(k) + station; }
 
+  // --- Evaluate's steps, in its order (the numbers of "Signals and
+  // evaluation order"; launch_vehicle_plant.cpp, "Evaluate"). Each reads
+  // what it is given, routes its signals into `values` and returns or
+  // writes what the later steps use; the loads go into `kane`. The pure
+  // ones (loads and point motions) are in models/launch_vehicle_plant_steps.h.
+  struct EvalState;       // the state as the steps read it: rigid body, nozzle angles and rates
+  struct BodyKinematics;  // step 1: attitude angles, composite CG, its altitude and velocity
+  struct ElasticMotion;   // step 1b: modal coordinates, the modes at t, pivot and anchor motions
+  EvalState ReadState(const Eigen::VectorXd& x) const;
+  BodyKinematics RouteBodyKinematics(double t, const EvalState& s, SignalValues* values) const;
+  ElasticMotion ElasticMotionAt(double t, const Eigen::VectorXd& x, SignalValues* values) const;
+  /// Step 2; returns the IMU attitude angles as used (rad).
+  Eigen::Vector3d RouteImu(const EvalState& s, const BodyKinematics& body, const ElasticMotion& el,
+                           SignalValues* values) const;
+  /// Step 3: the controllers' derivatives into xdot; returns the channels'
+  /// commands as used (rad).
+  Eigen::Vector3d RunGnc(double t, const Eigen::VectorXd& x, const Eigen::Vector3d& imu_att, SignalValues* values,
+                         Eigen::VectorXd* xdot) const;
+  /// Step 4: the 2K piston commands as used (m).
+  Eigen::VectorXd MixPistonCommands(const Eigen::Vector3d& channel_cmd, SignalValues* values) const;
+  LvNozzleKane MakeKane(const LvNozzleMassProperties& mass, const EvalState& s, const ElasticMotion& el) const;
+  /// Step 5 for nozzle k: writes its motor accelerations (m/s^2, entries 2k,
+  /// 2k + 1) and its pistons' entries of the integral rates (m).
+  void ApplyPistons(int k, const Eigen::VectorXd& x, const EvalState& s, const ElasticMotion& el,
+                    const LvNozzleMassProperties& mass, const Eigen::VectorXd& piston_cmd, SignalValues* values,
+                    LvNozzleKane* kane, Eigen::VectorXd* motor_accel, Eigen::VectorXd* integral_rate) const;
+  void ApplyPivotJoint(int k, const EvalState& s, SignalValues* values, LvNozzleKane* kane) const;
+  /// Step 7; returns the atmosphere at the composite CG's altitude.
+  AtmosphereSample ApplyAerodynamics(const EvalState& s, const BodyKinematics& body, const ElasticMotion& el,
+                                     SignalValues* values, LvNozzleKane* kane) const;
+  void ApplyThrust(double t, double pressure_Pa, SignalValues* values, LvNozzleKane* kane) const;
+  void ApplyGravity(const EvalState& s, const BodyKinematics& body, const LvNozzleMassProperties& mass,
+                    LvNozzleKane* kane) const;
+  LvNozzleAcceleration SolveAndRouteHinges(const LvNozzleKane& kane, bool clamped, SignalValues* values) const;
+  void WriteStateDerivative(const Eigen::VectorXd& x, const EvalState& s, const ElasticMotion& el,
+                            const LvNozzleAcceleration& acc, const Eigen::VectorXd& motor_accel,
+                            const Eigen::VectorXd& integral_rate, Eigen::VectorXd* xdot) const;
+  void RouteBendingMoments(const ElasticMotion& el, SignalValues* values) const;
+
   VehicleCase vehicle_;
   std::vector<NozzleAssemblyParams> assemblies_;
   std::vector<std::string> prefixes_;
