@@ -7,6 +7,11 @@
 
 namespace lvlin {
 
+// The constructor checks the sizes, then runs the named steps below: the LV
+// body's partial velocities, per nozzle its kinematics and partial
+// velocities and its rigid inertia terms, then (with modes) per nozzle its
+// modal coupling and last the modes' own damping and stiffness. The order
+// of the sums into M and f is the arithmetic's, so it is kept.
 LvNozzleKane::LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMotion& motion,
                            const LvModalState* modes)
     : mass_(mass), motion_(motion) {
@@ -24,111 +29,142 @@ LvNozzleKane::LvNozzleKane(const LvNozzleMassProperties& mass, const LvNozzleMot
                  static_cast<int>(modes->pivot_rotation.size()) != K_))
     throw std::invalid_argument("LvNozzleKane: one pair of pivot mode shapes per nozzle needed");
 
-  const Eigen::Vector3d& w = motion.omega;
-  const Eigen::Matrix3d Rt = motion.R_IB.transpose();
-  // --- LV body: V_b = [R^T, -[r_b]x, 0], W_b = [0, 1, 0] over [v, w, d_1] ---
-  V_b_.setZero();
-  V_b_.leftCols<3>() = Rt;
-  V_b_.middleCols<3>(3) = -Skew(mass.lv_cg);
-  Matrix38 W_b;
-  W_b.setZero();
-  W_b.middleCols<3>(3).setIdentity();
-  a_b_rem_ = w.cross(w.cross(mass.lv_cg));
-  const Eigen::Matrix3d& J_b = mass.lv_inertia;
-  M_ = Eigen::MatrixXd::Zero(r_, r_);
-  f_ = Eigen::VectorXd::Zero(r_);
-
-  // --- Nozzles: compact partial velocities over [v, w, d_k] ---
+  SetUpLvBody();
   nz_.resize(static_cast<std::size_t>(K_));
   for (int k = 0; k < K_; ++k) {
-    Nozzle& z = nz_[static_cast<std::size_t>(k)];
-    const NozzleMassProperties& nm = mass.nozzles[static_cast<std::size_t>(k)];
-    const Eigen::Vector2d delta = motion_.delta.segment<2>(2 * k);
-    const Eigen::Vector2d delta_rate = motion_.delta_rate.segment<2>(2 * k);
-    const Eigen::Matrix3d Ry = RotY(delta(0));
-    z.R_BN = Ry * RotZ(delta(1));
-    z.G.col(0) = Eigen::Vector3d::UnitY();
-    z.G.col(1) = Ry * Eigen::Vector3d::UnitZ();
-    z.omega_rel = z.G * delta_rate;
-    z.Gdot_ddelta = delta_rate(0) * delta_rate(1) * Eigen::Vector3d::UnitY().cross(z.G.col(1));
-    z.c = z.R_BN * Eigen::Vector3d(-nm.cg_offset, 0, 0);
-    z.r_n = nm.pivot + z.c;
-    z.J_B = z.R_BN * nm.inertia * z.R_BN.transpose();
-    z.omega_n = w + z.omega_rel;
-    z.V.setZero();
-    z.V.leftCols<3>() = Rt;
-    z.V.middleCols<3>(3) = -Skew(z.r_n);
-    z.V.rightCols<2>() = -Skew(z.c) * z.G;
-    z.W.setZero();
-    z.W.middleCols<3>(3).setIdentity();
-    z.W.rightCols<2>() = z.G;
-    z.a_rem = w.cross(w.cross(z.r_n)) + 2.0 * w.cross(z.omega_rel.cross(z.c)) +
-              z.omega_rel.cross(z.omega_rel.cross(z.c)) + z.Gdot_ddelta.cross(z.c);
-    z.alpha_rem = z.Gdot_ddelta + w.cross(z.omega_rel);
-    // M = sum m V^T V + W^T J W, f = -sum (m V^T a_rem + W^T (J alpha_rem + w x J w)).
-    // The LV body's terms join the first nozzle's in one 8 x 8 expression
-    // (the single-nozzle vehicle's arithmetic, bit for bit).
-    if (k == 0) {
-      ScatterAddMass(mass.lv_mass * V_b_.transpose() * V_b_ + W_b.transpose() * J_b * W_b +
-                     nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W,
-                 k);
-      ScatterAddRhs(-(mass.lv_mass * V_b_.transpose() * a_b_rem_ + W_b.transpose() * (w.cross(J_b * w)) +
-                   nm.mass * z.V.transpose() * z.a_rem +
-                   z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
-                 k);
-    } else {
-      ScatterAddMass(nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W, k);
-      ScatterAddRhs(-(nm.mass * z.V.transpose() * z.a_rem +
-                   z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
-                 k);
-    }
-    z.force.setZero();
-    z.moment_pivot.setZero();
-    z.pivot_app = nm.pivot;
-    z.R_BN_app = z.R_BN;
-    z.R_el.setIdentity();
-    z.G_app = z.G;
+    SetUpNozzleKinematics(k);
+    AddRigidInertia(k);
   }
   lv_force_.setZero();
   lv_moment_.setZero();
   if (n_ == 0) return;
 
   // --- Bending modes (header: "Bending modes"), each nozzle on its pivot ---
-  const LvModalState& md = *modes;
   M_re_ = Eigen::MatrixXd::Zero(r_, n_);
   f_e_ = Eigen::VectorXd::Zero(n_);
-  for (int k = 0; k < K_; ++k) {
-    Nozzle& z = nz_[static_cast<std::size_t>(k)];
-    const NozzleMassProperties& nm = mass.nozzles[static_cast<std::size_t>(k)];
-    z.phi_u = md.pivot_displacement[static_cast<std::size_t>(k)];
-    z.phi_t = md.pivot_rotation[static_cast<std::size_t>(k)];
-    if (z.phi_u.cols() != n_ || z.phi_t.cols() != n_)
-      throw std::invalid_argument("LvNozzleKane: pivot mode shapes of nozzle " + std::to_string(k + 1) +
-                                  " have the wrong number of modes");
-    const Eigen::Vector3d theta_p = z.phi_t * md.eta;
-    z.pivot_app = nm.pivot + z.phi_u * md.eta;
-    z.R_el = QuaternionExp(theta_p).toRotationMatrix();
-    z.R_BN_app = z.R_el * z.R_BN;
-    z.G_app = z.R_el * z.G;
+  for (int k = 0; k < K_; ++k) AddModalCoupling(k, *modes);
+  AddModalDampingAndStiffness(*modes);
+}
 
-    const double m = nm.mass;
-    const Eigen::Vector3d c0(-nm.cg_offset, 0, 0);
-    const Eigen::Vector3d r_n0 = nm.pivot + c0;
-    const Eigen::Matrix3d& J0 = nm.inertia;  // N = B at zero deflection
-    z.V_e = z.phi_u - Skew(z.c) * z.phi_t;
-    z.V_e0 = z.phi_u - Skew(c0) * z.phi_t;
-    const Eigen::Matrix<double, 3, Eigen::Dynamic> J_phi = z.J_B * z.phi_t;
-    const Eigen::Matrix<double, 3, Eigen::Dynamic> mcV = m * Skew(z.c) * z.V_e + J_phi;
-    M_re_.topRows<3>() += (m * motion.R_IB) * (z.V_e - z.V_e0);
-    M_re_.middleRows<3>(3) += m * Skew(z.r_n) * z.V_e + J_phi - (m * Skew(r_n0) * z.V_e0 + J0 * z.phi_t);
-    M_re_.middleRows<2>(d(k)) = z.G.transpose() * mcV;
+// --- LV body: V_b = [R^T, -[r_b]x, 0] over [v, w, d_1]; M and f zeroed ---
+void LvNozzleKane::SetUpLvBody() {
+  const Eigen::Vector3d& w = motion_.omega;
+  V_b_.setZero();
+  V_b_.leftCols<3>() = motion_.R_IB.transpose();
+  V_b_.middleCols<3>(3) = -Skew(mass_.lv_cg);
+  a_b_rem_ = w.cross(w.cross(mass_.lv_cg));
+  M_ = Eigen::MatrixXd::Zero(r_, r_);
+  f_ = Eigen::VectorXd::Zero(r_);
+}
 
-    const Eigen::Vector3d inertial_n = z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n);
-    const Eigen::Vector3d a_n0_rem = w.cross(w.cross(r_n0));
-    const Eigen::Vector3d inertial_n0 = w.cross(J0 * w);
-    f_e_ += -(z.V_e.transpose() * (m * z.a_rem) + z.phi_t.transpose() * inertial_n) +
-            (z.V_e0.transpose() * (m * a_n0_rem) + z.phi_t.transpose() * inertial_n0);
+LvNozzleKane::Matrix38 LvNozzleKane::LvAngularPartials() {
+  Matrix38 W_b;
+  W_b.setZero();
+  W_b.middleCols<3>(3).setIdentity();
+  return W_b;
+}
+
+// --- Nozzle k: kinematics and compact partial velocities over [v, w, d_k] ---
+void LvNozzleKane::SetUpNozzleKinematics(int k) {
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const NozzleMassProperties& nm = mass_.nozzles[static_cast<std::size_t>(k)];
+  const Eigen::Vector3d& w = motion_.omega;
+  const Eigen::Vector2d delta = motion_.delta.segment<2>(2 * k);
+  const Eigen::Vector2d delta_rate = motion_.delta_rate.segment<2>(2 * k);
+  const Eigen::Matrix3d Ry = RotY(delta(0));
+  z.R_BN = Ry * RotZ(delta(1));
+  z.G.col(0) = Eigen::Vector3d::UnitY();
+  z.G.col(1) = Ry * Eigen::Vector3d::UnitZ();
+  z.omega_rel = z.G * delta_rate;
+  z.Gdot_ddelta = delta_rate(0) * delta_rate(1) * Eigen::Vector3d::UnitY().cross(z.G.col(1));
+  z.c = z.R_BN * Eigen::Vector3d(-nm.cg_offset, 0, 0);
+  z.r_n = nm.pivot + z.c;
+  z.J_B = z.R_BN * nm.inertia * z.R_BN.transpose();
+  z.omega_n = w + z.omega_rel;
+  z.V.setZero();
+  z.V.leftCols<3>() = motion_.R_IB.transpose();
+  z.V.middleCols<3>(3) = -Skew(z.r_n);
+  z.V.rightCols<2>() = -Skew(z.c) * z.G;
+  z.W.setZero();
+  z.W.middleCols<3>(3).setIdentity();
+  z.W.rightCols<2>() = z.G;
+  z.a_rem = w.cross(w.cross(z.r_n)) + 2.0 * w.cross(z.omega_rel.cross(z.c)) +
+            z.omega_rel.cross(z.omega_rel.cross(z.c)) + z.Gdot_ddelta.cross(z.c);
+  z.alpha_rem = z.Gdot_ddelta + w.cross(z.omega_rel);
+  // No applied load yet; the loads' geometry is the undeformed one until
+  // AddModalCoupling deforms it.
+  z.force.setZero();
+  z.moment_pivot.setZero();
+  z.pivot_app = nm.pivot;
+  z.R_BN_app = z.R_BN;
+  z.R_el.setIdentity();
+  z.G_app = z.G;
+}
+
+// --- Nozzle k's rigid inertia terms (the LV body's with the first nozzle's) ---
+void LvNozzleKane::AddRigidInertia(int k) {
+  const Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const NozzleMassProperties& nm = mass_.nozzles[static_cast<std::size_t>(k)];
+  // M = sum m V^T V + W^T J W, f = -sum (m V^T a_rem + W^T (J alpha_rem + w x J w)).
+  // The LV body's terms join the first nozzle's in one 8 x 8 expression
+  // (the single-nozzle vehicle's arithmetic, bit for bit).
+  if (k == 0) {
+    const Eigen::Vector3d& w = motion_.omega;
+    const Matrix38 W_b = LvAngularPartials();
+    const Eigen::Matrix3d& J_b = mass_.lv_inertia;
+    ScatterAddMass(mass_.lv_mass * V_b_.transpose() * V_b_ + W_b.transpose() * J_b * W_b +
+                       nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W,
+                   k);
+    ScatterAddRhs(-(mass_.lv_mass * V_b_.transpose() * a_b_rem_ + W_b.transpose() * (w.cross(J_b * w)) +
+                    nm.mass * z.V.transpose() * z.a_rem +
+                    z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
+                  k);
+  } else {
+    ScatterAddMass(nm.mass * z.V.transpose() * z.V + z.W.transpose() * z.J_B * z.W, k);
+    ScatterAddRhs(-(nm.mass * z.V.transpose() * z.a_rem +
+                    z.W.transpose() * (z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n))),
+                  k);
   }
+}
+
+// --- Nozzle k on its pivot's cross-section: deformed load geometry, its
+// columns V_n,e, its share of M_re and f_e (header, "Bending modes") ---
+void LvNozzleKane::AddModalCoupling(int k, const LvModalState& md) {
+  Nozzle& z = nz_[static_cast<std::size_t>(k)];
+  const NozzleMassProperties& nm = mass_.nozzles[static_cast<std::size_t>(k)];
+  const Eigen::Vector3d& w = motion_.omega;
+  z.phi_u = md.pivot_displacement[static_cast<std::size_t>(k)];
+  z.phi_t = md.pivot_rotation[static_cast<std::size_t>(k)];
+  if (z.phi_u.cols() != n_ || z.phi_t.cols() != n_)
+    throw std::invalid_argument("LvNozzleKane: pivot mode shapes of nozzle " + std::to_string(k + 1) +
+                                " have the wrong number of modes");
+  const Eigen::Vector3d theta_p = z.phi_t * md.eta;
+  z.pivot_app = nm.pivot + z.phi_u * md.eta;
+  z.R_el = QuaternionExp(theta_p).toRotationMatrix();
+  z.R_BN_app = z.R_el * z.R_BN;
+  z.G_app = z.R_el * z.G;
+
+  const double m = nm.mass;
+  const Eigen::Vector3d c0(-nm.cg_offset, 0, 0);
+  const Eigen::Vector3d r_n0 = nm.pivot + c0;
+  const Eigen::Matrix3d& J0 = nm.inertia;  // N = B at zero deflection
+  z.V_e = z.phi_u - Skew(z.c) * z.phi_t;
+  z.V_e0 = z.phi_u - Skew(c0) * z.phi_t;
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> J_phi = z.J_B * z.phi_t;
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> mcV = m * Skew(z.c) * z.V_e + J_phi;
+  M_re_.topRows<3>() += (m * motion_.R_IB) * (z.V_e - z.V_e0);
+  M_re_.middleRows<3>(3) += m * Skew(z.r_n) * z.V_e + J_phi - (m * Skew(r_n0) * z.V_e0 + J0 * z.phi_t);
+  M_re_.middleRows<2>(d(k)) = z.G.transpose() * mcV;
+
+  const Eigen::Vector3d inertial_n = z.J_B * z.alpha_rem + z.omega_n.cross(z.J_B * z.omega_n);
+  const Eigen::Vector3d a_n0_rem = w.cross(w.cross(r_n0));
+  const Eigen::Vector3d inertial_n0 = w.cross(J0 * w);
+  f_e_ += -(z.V_e.transpose() * (m * z.a_rem) + z.phi_t.transpose() * inertial_n) +
+          (z.V_e0.transpose() * (m * a_n0_rem) + z.phi_t.transpose() * inertial_n0);
+}
+
+// --- The modes' own damping and stiffness: f_e -= 2 zeta omega eta' + omega^2 eta ---
+void LvNozzleKane::AddModalDampingAndStiffness(const LvModalState& md) {
   f_e_ -= (2.0 * md.zeta.cwiseProduct(md.omega)).cwiseProduct(md.eta_rate) +
           md.omega.cwiseAbs2().cwiseProduct(md.eta);
 }

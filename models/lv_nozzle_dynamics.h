@@ -298,6 +298,22 @@ class LvNozzleKane {
     Eigen::Matrix<double, 3, 2> G_app;
     Eigen::Vector3d force, moment_pivot;
   };
+  // The constructor's steps, in its order (lv_nozzle_dynamics.cpp).
+  // The LV body's partial velocity V_b_ and remainder a_b_rem_; M_, f_ zeroed.
+  void SetUpLvBody();
+  // W_b = [0, 1, 0] (3 x 8): the LV body's partial angular velocities.
+  static Matrix38 LvAngularPartials();
+  // Nozzle k's R_BN, G, relative rates, CG, inertia in B, partial velocities
+  // V, W and remainders a_rem, alpha_rem; no loads, undeformed load geometry.
+  void SetUpNozzleKinematics(int k);
+  // Adds nozzle k's m V^T V + W^T J W into M_ and its velocity terms into f_
+  // (for k = 0 with the LV body's in the same expression).
+  void AddRigidInertia(int k);
+  // With modes: nozzle k's deformed load geometry, V_e, V_e0 and its share
+  // of M_re_ and f_e_ (throws for shapes with the wrong number of modes).
+  void AddModalCoupling(int k, const LvModalState& md);
+  // f_e_ -= 2 zeta omega eta' + omega^2 eta.
+  void AddModalDampingAndStiffness(const LvModalState& md);
   // u' restricted to the columns [v, w, d_k] of nozzle k.
   Vector8 CompactUDot(const LvNozzleAcceleration& acc, int k) const;
   // Adds an 8 x 8 compact block of nozzle k into M_ (rows and columns [v, w, d_k]).

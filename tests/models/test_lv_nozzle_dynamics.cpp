@@ -126,6 +126,58 @@ struct General {
   }
 };
 
+// The constructor's kinematics step, by hand: nozzle angles (p, y) give
+// R_BN = Ry(p) Rz(y), G = [y_B, Ry(p) z_B] = [(0, 1, 0), (sin p, 0, cos p)],
+// the relative rate G d' and the CG at pivot + R_BN (-l_n, 0, 0) =
+// pivot - l_n (cos p cos y, sin y, -sin p cos y); an off-axis pivot moves it
+// with it. The load sums start at zero.
+TEST(LvNozzleKane, NozzleKinematicsByHand) {
+  Planar v;
+  LvNozzleMassProperties mass = v.Mass();
+  mass.nozzles[0].pivot = {2.0, 0.3, -0.1};
+  LvNozzleMotion motion;
+  const double p = 0.05, y = -0.03;
+  motion.delta = Eigen::Vector2d(p, y);
+  motion.delta_rate = Eigen::Vector2d(0.2, 0.1);
+  const LvNozzleKane k(mass, motion);
+  EXPECT_LT((k.R_BN() - RotY(p) * RotZ(y)).norm(), 1e-16);
+  EXPECT_EQ(k.G().col(0), Eigen::Vector3d(0, 1, 0));
+  EXPECT_NEAR(k.G()(0, 1), std::sin(p), 1e-16);
+  EXPECT_NEAR(k.G()(1, 1), 0.0, 1e-16);
+  EXPECT_NEAR(k.G()(2, 1), std::cos(p), 1e-16);
+  EXPECT_LT((k.omega_rel() - Eigen::Vector3d(0.1 * std::sin(p), 0.2, 0.1 * std::cos(p))).norm(), 1e-16);
+  const Eigen::Vector3d cg = Eigen::Vector3d(2.0, 0.3, -0.1) -
+                             v.l_n * Eigen::Vector3d(std::cos(p) * std::cos(y), std::sin(y), -std::sin(p) * std::cos(y));
+  EXPECT_LT((k.nozzle_cg() - cg).norm(), 1e-15);
+  EXPECT_EQ(k.pivot_deformed(), mass.nozzles[0].pivot);
+  EXPECT_EQ(k.R_BN_deformed(), k.R_BN());
+  EXPECT_EQ(k.nozzle_applied_force(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(k.lv_applied_force(), Eigen::Vector3d::Zero());
+}
+
+// The constructor's rigid inertia step at rest with the nozzle straight
+// (R_IB = I): the translation block is the whole mass, the nozzle block its
+// inertia about the pivot (J_n + m_n l_n^2 per gimbal axis), the nozzle's
+// pitch couples with translation along z_B by m_n l_n (its CG l_n aft of the
+// pivot moves +z for a positive pitch rate) and with the body's pitch rate by
+// J_n - m_n l_n (x_p - l_n) (the body's pitch about the origin moves that CG
+// at x_p - l_n to -z); at rest there is no velocity term.
+TEST(LvNozzleKane, RigidMassMatrixAtRestByHand) {
+  const Planar v;
+  const LvNozzleMassProperties mass = v.Mass();
+  const LvNozzleKane k(mass, LvNozzleMotion{});
+  const Eigen::MatrixXd& M = k.mass_matrix();
+  const double J_n = mass.nozzles[0].inertia(1, 1);
+  EXPECT_LT((M.topLeftCorner<3, 3>() - v.M * Eigen::Matrix3d::Identity()).norm(), 1e-9 * v.M);
+  EXPECT_NEAR(M(6, 6), v.Jn_pivot, 1e-9 * v.Jn_pivot);
+  EXPECT_NEAR(M(7, 7), mass.nozzles[0].inertia(2, 2) + v.m_n * v.l_n * v.l_n, 1e-9 * v.Jn_pivot);
+  EXPECT_NEAR(M(2, 6), v.m_n * v.l_n, 1e-12 * v.m_n * v.l_n);
+  EXPECT_NEAR(M(6, 2), v.m_n * v.l_n, 1e-12 * v.m_n * v.l_n);
+  EXPECT_NEAR(M(4, 6), J_n - v.m_n * v.l_n * (v.x_p - v.l_n), 1e-9 * v.Jn_pivot);
+  EXPECT_NEAR(M(0, 6), 0.0, 1e-12);
+  EXPECT_EQ(k.RightHandSide(), Eigen::VectorXd::Zero(8));
+}
+
 TEST(LvNozzleKane, MassMatrixSymmetricPositiveDefinite) {
   const General g;
   const LvNozzleKane k = g.Build();
