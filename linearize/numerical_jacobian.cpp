@@ -37,6 +37,10 @@ std::vector<int> AllColumns(int n) {
   return c;
 }
 
+// The constructor runs the named steps below in order: the ids and the
+// injection checked, the one evaluation at the point (openings frozen there),
+// the tangent scale, the chart's vector coordinates, its derivative M(x0) and
+// rate term, and the central-difference steps.
 TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint& point,
                                      std::vector<int> input_ids, std::vector<int> output_ids,
                                      const std::vector<int>& opening_ids,
@@ -47,8 +51,22 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
       x0_(point.x),
       input_ids_(std::move(input_ids)),
       output_ids_(std::move(output_ids)) {
+  CheckStateAndIds(opening_ids);
+  SetInjection(point.injection);
+  EvaluateAtPoint(opening_ids);
+  scale_ = system_.tangent_scale(x0_);
+  RequireScale(system_, scale_, "tangent_scale");
+  FindVectorCoordinates();
+  ComputeChartDerivative();
+  ComputeChartRateTerm();
+  ComputeTangentSteps();
+  ComputeInputScalesAndSteps();
+}
+
+// --- The state's size, every id in the registry, no input twice ---
+void TangentSpaceModel::CheckStateAndIds(const std::vector<int>& opening_ids) const {
   const SignalRegistry& reg = system_.signals();
-  const int ns = system_.num_states(), nt = system_.num_tangent();
+  const int ns = system_.num_states();
   if (x0_.size() != ns)
     throw std::invalid_argument("TangentSpaceModel: state has size " + std::to_string(x0_.size()) +
                                 ", the system has " + std::to_string(ns) + " states");
@@ -66,19 +84,27 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
       if (input_ids_[a] == input_ids_[b])
         throw std::invalid_argument("TangentSpaceModel: input signal listed twice: " +
                                     reg.spec(input_ids_[a]).name);
+}
 
-  if (point.injection.empty()) {
+// --- The point's injection (none: nothing injected), sized to the registry ---
+void TangentSpaceModel::SetInjection(const SignalInjection& point_injection) {
+  const SignalRegistry& reg = system_.signals();
+  if (point_injection.empty()) {
     injection_ = SignalInjection::None(reg);
   } else {
-    injection_ = point.injection;
+    injection_ = point_injection;
     if (static_cast<int>(injection_.opened.size()) != reg.size() ||
         injection_.opened_value.size() != reg.size() || injection_.delta.size() != reg.size())
       throw std::invalid_argument("TangentSpaceModel: injection not sized to the signal registry");
   }
+}
 
-  // The point itself: one evaluation. Openings freeze the used value there,
-  // so this evaluation is also the opened system's value at the point.
-  xdot0_.resize(ns);
+// --- The point itself: one evaluation; xdot0, the openings, u0, y0 ---
+void TangentSpaceModel::EvaluateAtPoint(const std::vector<int>& opening_ids) {
+  const SignalRegistry& reg = system_.signals();
+  // Openings freeze the used value there, so this evaluation is also the
+  // opened system's value at the point.
+  xdot0_.resize(system_.num_states());
   values_.Reset(reg, &injection_);
   system_.Evaluate(t_, x0_, &injection_, &values_, &xdot0_);
   ++evaluations_;
@@ -91,12 +117,13 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
   for (int k = 0; k < num_inputs(); ++k) u0_[k] = values_.used(input_ids_[k]);
   y0_.resize(num_outputs());
   for (int k = 0; k < num_outputs(); ++k) y0_[k] = values_.computed(output_ids_[k]);
+}
 
-  scale_ = system_.tangent_scale(x0_);
-  RequireScale(system_, scale_, "tangent_scale");
-
-  // Chart derivative by central differences of Local at x0: finds the
-  // vector-space coordinates (unit rows) and checks the block structure.
+// --- Vector-space coordinates (header, "The tangent-space dynamics") ---
+// Chart derivative by central differences of Local at x0: finds the
+// vector-space coordinates (unit rows) and checks the block structure.
+void TangentSpaceModel::FindVectorCoordinates() {
+  const int ns = system_.num_states(), nt = system_.num_tangent();
   Eigen::MatrixXd m_fd(nt, ns);
   for (int j = 0; j < ns; ++j) {
     const double s = 1e-4 * std::max(1.0, std::abs(x0_[j]));
@@ -136,7 +163,12 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
         throw std::logic_error("System::Local: manifold coordinate " +
                                system_.tangent_specs().at(i).name +
                                " depends on a vector-space state component");
+}
 
+// --- M(x0): unit rows for vector coordinates, Ridders on the manifold
+// block; and the affine offset f0 = M(x0) xdot0 ---
+void TangentSpaceModel::ComputeChartDerivative() {
+  const int ns = system_.num_states(), nt = system_.num_tangent();
   m0_ = Eigen::MatrixXd::Zero(nt, ns);
   for (int i = 0; i < nt; ++i)
     if (vector_state_[i] >= 0) m0_(i, vector_state_[i]) = 1.0;
@@ -155,29 +187,34 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
     }
   }
   f0_ = m0_ * xdot0_;
+}
 
-  // Chart term [dM(Retract(x0, dx))/d(dx_i)] * xdot0: only manifold rows and
-  // columns, only when xdot0 has a manifold component.
+// --- Chart term [dM(Retract(x0, dx))/d(dx_i)] * xdot0: only manifold rows
+// and columns, only when xdot0 has a manifold component ---
+void TangentSpaceModel::ComputeChartRateTerm() {
+  const int ns = system_.num_states(), nt = system_.num_tangent();
   chart_term_ = Eigen::MatrixXd::Zero(nt, nt);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(ns);
   for (int j : manifold_cols_) v[j] = xdot0_[j];
-  if (!manifold_rows_.empty() && v.cwiseAbs().maxCoeff() > 0.0) {
-    for (int i : manifold_rows_) {
-      auto g = [&](double tau) {
-        Eigen::VectorXd e = Eigen::VectorXd::Zero(nt);
-        e[i] = tau;
-        const Eigen::VectorXd md = ChartDirectional(system_.Retract(x0_, e), v);
-        Eigen::VectorXd out(manifold_rows_.size());
-        for (size_t r = 0; r < manifold_rows_.size(); ++r) out[r] = md[manifold_rows_[r]];
-        return out;
-      };
-      const RiddersResult d =
-          RiddersDerivative(g, options_.ridders_initial_step * scale_[i], options_.ridders);
-      for (size_t r = 0; r < manifold_rows_.size(); ++r)
-        chart_term_(manifold_rows_[r], i) = d.derivative[r];
-    }
+  if (manifold_rows_.empty() || !(v.cwiseAbs().maxCoeff() > 0.0)) return;
+  for (int i : manifold_rows_) {
+    auto g = [&](double tau) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(nt);
+      e[i] = tau;
+      const Eigen::VectorXd md = ChartDirectional(system_.Retract(x0_, e), v);
+      Eigen::VectorXd out(manifold_rows_.size());
+      for (size_t r = 0; r < manifold_rows_.size(); ++r) out[r] = md[manifold_rows_[r]];
+      return out;
+    };
+    const RiddersResult d = RiddersDerivative(g, options_.ridders_initial_step * scale_[i], options_.ridders);
+    for (size_t r = 0; r < manifold_rows_.size(); ++r) chart_term_(manifold_rows_[r], i) = d.derivative[r];
   }
+}
 
+// --- h_i = relative_step * max(step_scale_i, |x0_j|) (|x0_j| for vector
+// coordinates only) ---
+void TangentSpaceModel::ComputeTangentSteps() {
+  const int nt = system_.num_tangent();
   const Eigen::VectorXd step_scale = system_.step_scale(t_, x0_);
   RequireScale(system_, step_scale, "step_scale");
   tangent_steps_.resize(nt);
@@ -186,6 +223,12 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
                                               : step_scale[i];
     tangent_steps_[i] = options_.relative_step * size;
   }
+}
+
+// --- Each input's scale (by name, else by unit, else the default) and
+// its step h_k = relative_step * max(scale_k, |u0_k|) ---
+void TangentSpaceModel::ComputeInputScalesAndSteps() {
+  const SignalRegistry& reg = system_.signals();
   input_scale_.resize(num_inputs());
   input_steps_.resize(num_inputs());
   for (int k = 0; k < num_inputs(); ++k) {

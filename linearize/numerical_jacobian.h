@@ -151,6 +151,27 @@ class TangentSpaceModel {
   long evaluations() const { return evaluations_; }
 
  private:
+  // The constructor's steps, in its order (numerical_jacobian.cpp).
+  // Throws std::invalid_argument for a state of the wrong size, an id out of
+  // range or an input listed twice.
+  void CheckStateAndIds(const std::vector<int>& opening_ids) const;
+  // injection_ = the point's (None when empty); throws if not sized to the registry.
+  void SetInjection(const SignalInjection& point_injection);
+  // The one evaluation at the point: xdot0_, the openings frozen at their
+  // used values there, u0_, y0_.
+  void EvaluateAtPoint(const std::vector<int>& opening_ids);
+  // vector_state_, manifold_rows_, manifold_cols_ from central differences
+  // of Local at x0 and a Retract check (needs scale_); throws
+  // std::logic_error when a manifold row depends on a vector component.
+  void FindVectorCoordinates();
+  // m0_ = M(x0) and f0_ = M(x0) xdot0.
+  void ComputeChartDerivative();
+  // chart_term_ (zero unless xdot0 has a manifold component).
+  void ComputeChartRateTerm();
+  // tangent_steps_ from System::step_scale.
+  void ComputeTangentSteps();
+  // input_scale_ and input_steps_ from the options and u0_.
+  void ComputeInputScalesAndSteps();
   Eigen::VectorXd ChartDirectional(const Eigen::VectorXd& x, const Eigen::VectorXd& v) const;
 
   const System& system_;

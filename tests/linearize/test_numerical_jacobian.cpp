@@ -206,6 +206,60 @@ TEST(Ridders, AgreesWithCentralDifferenceTo1e6) {
   EXPECT_LT(RelErr(cd.A, rd.A), 1e-8);
 }
 
+// The constructor's step sizes (header, "Steps"): an input's scale is its
+// own entry in scale_by_signal, else its unit's, else the default, and its
+// step relative_step * max(scale, |u0|); a vector coordinate's step is
+// relative_step * max(step_scale, |x0|). Here u1 (0.3 m) takes the unit's
+// 1e-2 m and steps by 0.3, u2 (-2 m) its own 5 m; x0 = (1.7, -0.2, 0.1)
+// with scale 0.5 steps by 1.7, 0.5, 0.5.
+TEST(TangentSpaceModel, InputScalesByNameThenUnitThenDefaultAndStepsByTheLarger) {
+  const AffineSystem sys = MakeAffine();
+  OperatingPoint p;
+  p.x = Eigen::Vector3d(1.7, -0.2, 0.1);
+  NumericalJacobianOptions o;
+  o.relative_step = 1e-6;
+  o.scale_by_signal = {{"u2", 5.0}};
+  const TangentSpaceModel m(sys, p, {0, 1}, {2}, {}, o);
+  EXPECT_EQ(m.input_scale()[0], 1e-2);
+  EXPECT_EQ(m.input_scale()[1], 5.0);
+  EXPECT_DOUBLE_EQ(m.input_steps()[0], 1e-6 * 0.3);
+  EXPECT_DOUBLE_EQ(m.input_steps()[1], 1e-6 * 5.0);
+  EXPECT_DOUBLE_EQ(m.tangent_steps()[0], 1e-6 * 1.7);
+  EXPECT_DOUBLE_EQ(m.tangent_steps()[1], 1e-6 * 0.5);
+  EXPECT_DOUBLE_EQ(m.tangent_steps()[2], 1e-6 * 0.5);
+  // No entry for the unit "m": the default scale.
+  o.scale_by_unit.clear();
+  o.default_signal_scale = 0.7;
+  const TangentSpaceModel d(sys, p, {0, 1}, {2}, {}, o);
+  EXPECT_EQ(d.input_scale()[0], 0.7);
+  EXPECT_EQ(d.input_scale()[1], 5.0);
+  EXPECT_DOUBLE_EQ(d.input_steps()[0], 1e-6 * 0.7);
+}
+
+// The evaluation at the point: u0 is the used value (computed 0.3 m plus the
+// point's delta 0.1 m), an opening freezes the used value minus the delta
+// (so that the delta still adds on top), y0 the computed outputs
+// y = C x + D u = (1.7 - 0.1 + 0.1 (-2), 0.85 - 0.4 + 3 (0.4)).
+TEST(TangentSpaceModel, PointEvaluationFreezesOpeningsAtTheirUsedValue) {
+  const AffineSystem sys = MakeAffine();
+  OperatingPoint p;
+  p.x = Eigen::Vector3d(1.7, -0.2, 0.1);
+  p.injection = SignalInjection::None(sys.signals());
+  const int u1 = *sys.signals().Find("u1");
+  p.injection.delta[u1] = 0.1;
+  const TangentSpaceModel m(sys, p, {u1}, {*sys.signals().Find("y1"), *sys.signals().Find("y2")}, {u1});
+  EXPECT_EQ(m.evaluations(), 1);
+  EXPECT_DOUBLE_EQ(m.u0()[0], 0.4);
+  EXPECT_EQ(m.injection().opened[u1], 1);
+  EXPECT_DOUBLE_EQ(m.injection().opened_value[u1], 0.3);
+  EXPECT_DOUBLE_EQ(m.injection().delta[u1], 0.1);
+  EXPECT_NEAR(m.y0()[0], 1.7 - 0.1 + 0.1 * -2.0, 1e-15);
+  EXPECT_NEAR(m.y0()[1], 0.5 * 1.7 + 2.0 * -0.2 + 3.0 * 0.4, 1e-15);
+  // The affine offset of an all-vector state is xdot0 itself.
+  EXPECT_EQ(m.f0(), m.xdot0());
+  EXPECT_EQ(m.chart_rate_term(), Eigen::MatrixXd::Zero(3, 3));
+}
+
 TEST(TangentSpaceModel, RejectsWrongStateSize) {
   const AffineSystem sys = MakeAffine();
   OperatingPoint p;
