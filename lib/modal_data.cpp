@@ -1,6 +1,5 @@
 #include "lib/modal_data.h"
 
-#include <charconv>
 #include <numbers>
 #include <cmath>
 #include <fstream>
@@ -12,16 +11,10 @@
 #include "lib/errors.h"
 #include "lib/format_number.h"
 #include "lib/csv_reader.h"
+#include "lib/parse_number.h"
 
 namespace lvlin {
 namespace {
-
-std::string_view Trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t\r\n");
-  return s.substr(first, last - first + 1);
-}
 
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
@@ -56,15 +49,6 @@ int ModalData::LoadStationIndex(std::string_view name) const {
   for (std::size_t i = 0; i < load_stations.size(); ++i)
     if (load_stations[i] == name) return static_cast<int>(i);
   return -1;
-}
-
-bool ParseDouble(std::string_view text, double& value) {
-  text = Trim(text);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty()) return false;
-  const char* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, value);
-  return result.ec == std::errc() && result.ptr == end && std::isfinite(value);
 }
 
 void NormalizeToUnitModalMass(BendingMode& mode) {

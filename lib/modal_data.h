@@ -124,8 +124,4 @@ ModalCondition ReadModalCsv(const std::filesystem::path& file, double flight_tim
 /// Throws InputError.
 void ValidateModalData(const ModalData& data, const std::string& source);
 
-/// Parses a CSV/punch number cell: trims blanks, accepts a leading '+', needs
-/// the whole cell to be the number. Returns false if it is not a number.
-bool ParseDouble(std::string_view text, double& value);
-
 }  // namespace lvlin

@@ -8,6 +8,7 @@
 
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/parse_number.h"
 
 namespace lvlin {
 namespace {

@@ -1,13 +1,13 @@
 #include "lib/table.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
 
 #include "lib/format_number.h"
 #include "lib/csv_reader.h"
+#include "lib/parse_number.h"
 
 namespace lvlin {
 namespace {
@@ -53,15 +53,6 @@ Where LocateOnAxis(const std::vector<double>& xs, double x) {
 
 void RequireNonEmpty(bool empty, const char* what) {
   if (empty) throw std::logic_error(std::string(what) + " evaluated before it was filled");
-}
-
-bool ParseDouble(const std::string& text, double& value) {
-  if (text.empty()) return false;
-  const char* b = text.data();
-  const char* e = text.data() + text.size();
-  if (*b == '+') ++b;
-  auto [p, ec] = std::from_chars(b, e, value);
-  return ec == std::errc() && p == e;
 }
 
 }  // namespace
@@ -226,7 +217,7 @@ CsvData ReadCsv(const std::filesystem::path& path, const std::string& display_na
                                                     " fields, got " + std::to_string(fields.size()));
     for (size_t c = 0; c < fields.size(); ++c) {
       double v = 0;
-      if (!ParseDouble(fields[c], v))
+      if (!ParseDouble(fields[c], v, NonFinite::kAccept))
         throw InputError({csv.file, line_no, csv.header[c]}, "not a number: '" + fields[c] + "'");
       if (!std::isfinite(v))
         throw InputError({csv.file, line_no, csv.header[c]}, "must be finite, got " + fields[c]);
@@ -268,7 +259,7 @@ Table2D Table2DFromGridCsv(const std::filesystem::path& path, const std::string&
   std::vector<double> ys;
   for (size_t c = 1; c < csv.header.size(); ++c) {
     double v = 0;
-    if (!ParseDouble(csv.header[c], v) || !std::isfinite(v))
+    if (!ParseDouble(csv.header[c], v))
       throw InputError({csv.file, csv.header_line, ""},
                        "grid header field " + std::to_string(c + 1) + " is not a number: '" +
                            csv.header[c] + "'");

@@ -191,14 +191,5 @@ TEST(ModalData, ValidateChecksTheWholeSet) {
   }
 }
 
-TEST(ModalData, ParseDoubleNeedsTheWholeCell) {
-  double v = 0;
-  EXPECT_TRUE(ParseDouble(" +1.5E-03 ", v));
-  EXPECT_EQ(v, 1.5e-3);
-  EXPECT_FALSE(ParseDouble("1.5E-03x", v));
-  EXPECT_FALSE(ParseDouble("", v));
-  EXPECT_FALSE(ParseDouble("nan", v));
-}
-
 }  // namespace
 }  // namespace lvlin

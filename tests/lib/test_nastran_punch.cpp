@@ -21,6 +21,7 @@
 #include "lib/modal_data.h"
 #include "lib/modal_toml.h"
 #include "lib/nastran_punch.h"
+#include "lib/parse_number.h"
 #include "tests/lib/modal_fixtures.h"
 
 namespace lvlin {
