@@ -51,6 +51,13 @@ Where LocateOnAxis(const std::vector<double>& xs, double x) {
   return {k, (x - xs[k]) / (xs[k + 1] - xs[k]), true};
 }
 
+// z(x_i, y) of grid row i (the cell's i0 or i1) at the cell's y: linear
+// between its columns j0 and j1. The one interpolation along y, shared by
+// the value (At) and the x-slope (DerivativeXAt).
+double AlongY(const Eigen::MatrixXd& z, std::size_t i, const Table2D::Cell& c) {
+  return (1 - c.wy) * z(i, c.j0) + c.wy * z(i, c.j1);
+}
+
 void RequireNonEmpty(bool empty, const char* what) {
   if (empty) throw std::logic_error(std::string(what) + " evaluated before it was filled");
 }
@@ -158,9 +165,12 @@ Table2D::Cell Table2D::Locate(double x, double y) const {
 }
 
 double Table2D::At(const Cell& c) const {
-  const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
-  const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
-  return (1 - c.wx) * z0 + c.wx * z1;
+  return (1 - c.wx) * AlongY(z_, c.i0, c) + c.wx * AlongY(z_, c.i1, c);
+}
+
+double Table2D::DerivativeXAt(const Cell& c) const {
+  if (!c.inside_x) return 0.0;
+  return (AlongY(z_, c.i1, c) - AlongY(z_, c.i0, c)) / (x_[c.i1] - x_[c.i0]);
 }
 
 double Table2D::DerivativeYAt(const Cell& c) const {
@@ -172,13 +182,7 @@ double Table2D::DerivativeYAt(const Cell& c) const {
 
 double Table2D::operator()(double x, double y) const { return At(Locate(x, y)); }
 
-double Table2D::DerivativeX(double x, double y) const {
-  const Cell c = Locate(x, y);
-  if (!c.inside_x) return 0.0;
-  const double z0 = (1 - c.wy) * z_(c.i0, c.j0) + c.wy * z_(c.i0, c.j1);
-  const double z1 = (1 - c.wy) * z_(c.i1, c.j0) + c.wy * z_(c.i1, c.j1);
-  return (z1 - z0) / (x_[c.i1] - x_[c.i0]);
-}
+double Table2D::DerivativeX(double x, double y) const { return DerivativeXAt(Locate(x, y)); }
 
 double Table2D::DerivativeY(double x, double y) const { return DerivativeYAt(Locate(x, y)); }
 

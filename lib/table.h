@@ -111,6 +111,9 @@ class Table2D {
   };
   Cell Locate(double x, double y) const;
   double At(const Cell& c) const;
+  /// DerivativeX and DerivativeY of a located cell: DerivativeXAt(Locate(x, y))
+  /// is DerivativeX(x, y), bit for bit.
+  double DerivativeXAt(const Cell& c) const;
   double DerivativeYAt(const Cell& c) const;
   /// The same x and y grids (values may differ).
   bool SameGrid(const Table2D& other) const { return x_ == other.x_ && y_ == other.y_; }

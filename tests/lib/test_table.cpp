@@ -100,9 +100,35 @@ TEST(Table2D, ACellLookedUpOnceServesEveryTableOnTheGrid) {
     const Table2D::Cell c = a.Locate(x, y);
     EXPECT_EQ(a.At(c), a(x, y)) << x << ", " << y;
     EXPECT_EQ(b.At(c), b(x, y)) << x << ", " << y;
+    EXPECT_EQ(b.DerivativeXAt(c), b.DerivativeX(x, y)) << x << ", " << y;
     EXPECT_EQ(b.DerivativeYAt(c), b.DerivativeY(x, y)) << x << ", " << y;
   }
   EXPECT_EQ(a.DerivativeYAt(a.Locate(0.3, 9.0)), 0.0);  // y clamped
+  EXPECT_EQ(a.DerivativeXAt(a.Locate(-1.0, 0.3)), 0.0);  // x clamped
+}
+
+// dz/dx of z = 1 + 2x + 3y + 4xy is 2 + 4y wherever x is inside the grid,
+// whatever the x cell, with y clamped to [y_0, y_last]; 0 where x is
+// clamped. At an interior x node the cell to its right is used, and the
+// slope is the difference quotient of the y-interpolated rows, bit for bit.
+TEST(Table2D, DerivativeXIsTheSlopeOfABilinearTable) {
+  const std::vector<double> xs = {0.0, 0.5, 2.0}, ys = {-1.0, 1.0, 4.0};
+  Eigen::MatrixXd z(3, 3);
+  auto f = [](double x, double y) { return 1 + 2 * x + 3 * y + 4 * x * y; };
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) z(i, j) = f(xs[i], ys[j]);
+  const Table2D t(xs, ys, z);
+  for (double x : {0.0, 0.25, 0.5, 1.2, 1.999})
+    for (double y : {-1.0, -0.2, 1.0, 3.3, 4.0})
+      EXPECT_NEAR(t.DerivativeX(x, y), 2 + 4 * y, 1e-13 * (2 + 4 * 4.0)) << x << ", " << y;
+  EXPECT_NEAR(t.DerivativeX(1.2, -7.0), 2 + 4 * -1.0, 1e-13);  // y clamped low: slope at y_0
+  EXPECT_NEAR(t.DerivativeX(1.2, 9.0), 2 + 4 * 4.0, 1e-13);    // y clamped high: slope at y_last
+  EXPECT_EQ(t.DerivativeX(-0.1, 1.0), 0.0);
+  EXPECT_EQ(t.DerivativeX(2.0, 1.0), 0.0);  // on the last node x counts as clamped
+  // The cell (x_1, x_2) x (y_1, y_2) at x = 0.5 (its left node), y = 3.3.
+  const double wy = (3.3 - 1.0) / (4.0 - 1.0);
+  const double z1 = (1 - wy) * z(1, 1) + wy * z(1, 2), z2 = (1 - wy) * z(2, 1) + wy * z(2, 2);
+  EXPECT_EQ(t.DerivativeX(0.5, 3.3), (z2 - z1) / (2.0 - 0.5));
 }
 
 TEST(Csv, ReadsColumnsAndRowLines) {
