@@ -58,6 +58,172 @@ std::string_view HeaderValue(const std::string& card) {
 
 enum class BlockKind { kNone, kEigenvector, kOther };
 
+// The reader of one punch file, card by card (ReadPunchEigenvectors): the
+// state a card may change, and one step per kind of card.
+class PunchReader {
+ public:
+  explicit PunchReader(PunchFile& out) : out_(out), fname_(out.file) {}
+
+  // One card, line `line_no` (1-based), CR already dropped.
+  void Card(const std::string& card, int line_no) {
+    if (Trim(card).empty()) return;
+    if (card[0] == '$') {
+      RequireContinuationDone(line_no);
+      HeaderCard(card, line_no);
+      return;
+    }
+    if (block_ != BlockKind::kEigenvector) return;
+    if (current_ == nullptr)
+      throw InputError({fname_, line_no, "$EIGENVALUE"},
+                       "eigenvector data before its '$EIGENVALUE = ... MODE = n' header");
+    if (Upper(Columns(card, 1, 6)) == "-CONT-")
+      ContinuationCard(card, line_no);
+    else
+      GridCard(card, line_no);
+  }
+
+  // After the last card (`line_no` one past it): no grid line left without
+  // its -CONT- line, and at least one eigenvector.
+  void Finish(int line_no) {
+    RequireContinuationDone(line_no);
+    if (out_.eigenvectors.empty())
+      throw InputError({fname_, std::nullopt, "$EIGENVECTOR"}, "no real eigenvector in the file");
+  }
+
+ private:
+  // A G grid line's R1 R2 R3 follow on its -CONT- line, before any other card.
+  void RequireContinuationDone(int line_no) const {
+    if (pending_grid_ != 0)
+      throw InputError({fname_, pending_line_, "GRID " + std::to_string(pending_grid_)},
+                       "grid line without its -CONT- line (R1 R2 R3) before line " + std::to_string(line_no));
+  }
+
+  // The 18-column number field starting at column `first`: component `comp`
+  // of `grid`.
+  double Value(const std::string& card, int line_no, int grid, int comp, std::size_t first) const {
+    const std::string_view field = Columns(card, first, 18);
+    const std::string key = "GRID " + std::to_string(grid) + " " + kComponentNames[comp];
+    double v = 0;
+    if (!ParseDouble(field, v))
+      throw InputError({fname_, line_no, key},
+                       "not a number (" + ColumnRange(first, 18) + "): '" + std::string(Trim(field)) + "'");
+    // Numbers are right-justified: a line ending inside a field lost digits.
+    if (card.size() < first + 18 - 1)
+      throw InputError({fname_, line_no, key},
+                       "the line ends at column " + std::to_string(card.size()) + ", inside this field (" +
+                           ColumnRange(first, 18) + "): truncated record");
+    return v;
+  }
+
+  // A '$' card: titles, the start of a block, or an eigenvector's header.
+  void HeaderCard(const std::string& card, int line_no) {
+    const std::string head = Upper(Trim(card.substr(0, std::min<std::size_t>(card.size(), 72))));
+    if (head.rfind("$TITLE", 0) == 0) {
+      title_ = std::string(HeaderValue(card));
+      block_ = BlockKind::kNone;
+      current_ = nullptr;
+    } else if (head.rfind("$SUBTITLE", 0) == 0) {
+      subtitle_ = std::string(HeaderValue(card));
+    } else if (head.rfind("$LABEL", 0) == 0) {
+      label_ = std::string(HeaderValue(card));
+    } else if (head.rfind("$EIGENVALUE", 0) == 0) {
+      if (block_ == BlockKind::kEigenvector) EigenvalueCard(head, line_no);  // else e.g. modal element output
+    } else if (head.find('=') != std::string::npos) {
+      // $SUBCASE ID, $ELEMENT TYPE, ...: nothing lvlin needs.
+    } else if (head.rfind("$REAL OUTPUT", 0) == 0) {
+      complex_output_ = false;
+    } else if (head.rfind("$REAL-IMAGINARY", 0) == 0 || head.rfind("$MAGNITUDE-PHASE", 0) == 0) {
+      complex_output_ = true;
+    } else if (head.rfind("$EIGENVECTOR", 0) == 0) {
+      block_ = BlockKind::kEigenvector;
+      current_ = nullptr;
+    } else {
+      block_ = BlockKind::kOther;  // $DISPLACEMENTS, $ELEMENT FORCES, ...
+      current_ = nullptr;
+    }
+  }
+
+  // "$EIGENVALUE = <lambda>  MODE = <n>" in an eigenvector block (`head`
+  // upper-cased): starts the eigenvector of mode n.
+  void EigenvalueCard(const std::string& head, int line_no) {
+    if (complex_output_)
+      throw InputError({fname_, line_no, "$EIGENVECTOR"},
+                       "complex eigenvectors are not supported (real SOL 103 output only)");
+    const auto mode_pos = head.find("MODE");
+    const auto eq = head.find('=');
+    if (mode_pos == std::string::npos || eq == std::string::npos || eq > mode_pos)
+      throw InputError({fname_, line_no, "$EIGENVALUE"}, "expected '$EIGENVALUE = <lambda>  MODE = <n>'");
+    double lambda = 0;
+    const std::string_view lam_text = Trim(std::string_view(head).substr(eq + 1, mode_pos - eq - 1));
+    if (!ParseDouble(lam_text, lambda))
+      throw InputError({fname_, line_no, "$EIGENVALUE"}, "not a number: '" + std::string(lam_text) + "'");
+    const auto eq2 = head.find('=', mode_pos);
+    int mode = 0;
+    const std::string_view mode_text =
+        eq2 == std::string::npos ? std::string_view{} : Trim(std::string_view(head).substr(eq2 + 1));
+    if (!ParseInt(mode_text, mode))
+      throw InputError({fname_, line_no, "MODE"}, "not an integer: '" + std::string(mode_text) + "'");
+    if (!modes_seen_.insert(mode).second)
+      throw InputError({fname_, line_no, "MODE " + std::to_string(mode)}, "eigenvector given twice");
+    if (out_.eigenvectors.empty()) {
+      out_.title = title_;
+      out_.subtitle = subtitle_;
+      out_.label = label_;
+    }
+    out_.eigenvectors.push_back(PunchEigenvector{mode, lambda, line_no, {}});
+    current_ = &out_.eigenvectors.back();
+  }
+
+  // "-CONT-" and R1 R2 R3 of the grid on the card before.
+  void ContinuationCard(const std::string& card, int line_no) {
+    if (pending_grid_ == 0)
+      throw InputError({fname_, line_no, "-CONT-"}, "continuation line without a grid line before it");
+    auto& rec = current_->grids[pending_grid_];
+    for (int k = 0; k < 3; ++k) rec.values[3 + k] = Value(card, line_no, pending_grid_, 3 + k, 19 + 18 * k);
+    pending_grid_ = 0;
+  }
+
+  // A grid line: id (columns 1-10), type G (T1 T2 T3, then a -CONT- line)
+  // or S (a scalar point, one value).
+  void GridCard(const std::string& card, int line_no) {
+    RequireContinuationDone(line_no);
+    int grid = 0;
+    const std::string_view grid_text = Columns(card, 1, 10);
+    if (!ParseInt(grid_text, grid) || grid <= 0)
+      throw InputError({fname_, line_no, "GRID"},
+                       "not a grid id (columns 1-10): '" + std::string(Trim(grid_text)) + "'");
+    if (current_->grids.count(grid))
+      throw InputError({fname_, line_no, "GRID " + std::to_string(grid)},
+                       "given twice in MODE " + std::to_string(current_->mode) + " (first on line " +
+                           std::to_string(current_->grids[grid].line) + ")");
+    const std::string type = Upper(Trim(Columns(card, 11, 8)));
+    PunchGridRecord rec;
+    rec.line = line_no;
+    if (type == "S") {
+      rec.values[0] = Value(card, line_no, grid, 0, 19);
+      current_->grids[grid] = rec;
+      return;
+    }
+    if (type != "G")
+      throw InputError({fname_, line_no, "GRID " + std::to_string(grid)},
+                       "point type (columns 11-18) must be G or S, got '" + type + "'");
+    for (int k = 0; k < 3; ++k) rec.values[k] = Value(card, line_no, grid, k, 19 + 18 * k);
+    current_->grids[grid] = rec;
+    pending_grid_ = grid;
+    pending_line_ = line_no;
+  }
+
+  PunchFile& out_;
+  const std::string& fname_;
+  BlockKind block_ = BlockKind::kNone;
+  bool complex_output_ = false;
+  std::string title_, subtitle_, label_;
+  PunchEigenvector* current_ = nullptr;  // the eigenvector being read, in out_
+  std::set<int> modes_seen_;
+  int pending_grid_ = 0;  // grid whose -CONT- line is due, 0 if none
+  int pending_line_ = 0;
+};
+
 }  // namespace
 
 std::optional<SignedComponent> ParseSignedComponent(std::string_view text) {
@@ -75,142 +241,16 @@ std::optional<SignedComponent> ParseSignedComponent(std::string_view text) {
 PunchFile ReadPunchEigenvectors(const std::filesystem::path& path) {
   PunchFile out;
   out.file = path.string();
-  const std::string& fname = out.file;
   std::ifstream in(path);
-  if (!in) throw InputError({fname, std::nullopt, ""}, "cannot open punch file");
-
-  BlockKind block = BlockKind::kNone;
-  bool complex_output = false;
-  std::string title, subtitle, label;
-  PunchEigenvector* current = nullptr;
-  std::set<int> modes_seen;
-  std::string card;
-  int pending_grid = 0;  // grid whose -CONT- line is due, 0 if none
-  int pending_line = 0;
-
-  auto require_cont_done = [&](int line_no) {
-    if (pending_grid != 0)
-      throw InputError({fname, pending_line, "GRID " + std::to_string(pending_grid)},
-                       "grid line without its -CONT- line (R1 R2 R3) before line " +
-                           std::to_string(line_no));
-  };
-  auto value = [&](const std::string& c, int line_no, int grid, int comp, std::size_t first) {
-    const std::string_view field = Columns(c, first, 18);
-    double v = 0;
-    if (!ParseDouble(field, v))
-      throw InputError({fname, line_no, "GRID " + std::to_string(grid) + " " + kComponentNames[comp]},
-                       "not a number (" + ColumnRange(first, 18) + "): '" + std::string(Trim(field)) + "'");
-    // Numbers are right-justified: a line ending inside a field lost digits.
-    if (c.size() < first + 18 - 1)
-      throw InputError({fname, line_no, "GRID " + std::to_string(grid) + " " + kComponentNames[comp]},
-                       "the line ends at column " + std::to_string(c.size()) + ", inside this field (" +
-                           ColumnRange(first, 18) + "): truncated record");
-    return v;
-  };
-
+  if (!in) throw InputError({out.file, std::nullopt, ""}, "cannot open punch file");
+  PunchReader reader(out);
   int line_no = 0;
-  for (; std::getline(in, card); ) {
+  for (std::string card; std::getline(in, card);) {
     ++line_no;
     if (!card.empty() && card.back() == '\r') card.pop_back();
-    if (Trim(card).empty()) continue;
-    if (card[0] == '$') {
-      require_cont_done(line_no);
-      const std::string head = Upper(Trim(card.substr(0, std::min<std::size_t>(card.size(), 72))));
-      if (head.rfind("$TITLE", 0) == 0) {
-        title = std::string(HeaderValue(card));
-        block = BlockKind::kNone;
-        current = nullptr;
-      } else if (head.rfind("$SUBTITLE", 0) == 0) {
-        subtitle = std::string(HeaderValue(card));
-      } else if (head.rfind("$LABEL", 0) == 0) {
-        label = std::string(HeaderValue(card));
-      } else if (head.rfind("$EIGENVALUE", 0) == 0) {
-        if (block != BlockKind::kEigenvector) continue;  // e.g. modal element output
-        if (complex_output)
-          throw InputError({fname, line_no, "$EIGENVECTOR"},
-                           "complex eigenvectors are not supported (real SOL 103 output only)");
-        const auto mode_pos = head.find("MODE");
-        const auto eq = head.find('=');
-        if (mode_pos == std::string::npos || eq == std::string::npos || eq > mode_pos)
-          throw InputError({fname, line_no, "$EIGENVALUE"},
-                           "expected '$EIGENVALUE = <lambda>  MODE = <n>'");
-        double lambda = 0;
-        const std::string_view lam_text = Trim(std::string_view(head).substr(eq + 1, mode_pos - eq - 1));
-        if (!ParseDouble(lam_text, lambda))
-          throw InputError({fname, line_no, "$EIGENVALUE"},
-                           "not a number: '" + std::string(lam_text) + "'");
-        const auto eq2 = head.find('=', mode_pos);
-        int mode = 0;
-        const std::string_view mode_text =
-            eq2 == std::string::npos ? std::string_view{} : Trim(std::string_view(head).substr(eq2 + 1));
-        if (!ParseInt(mode_text, mode))
-          throw InputError({fname, line_no, "MODE"}, "not an integer: '" + std::string(mode_text) + "'");
-        if (!modes_seen.insert(mode).second)
-          throw InputError({fname, line_no, "MODE " + std::to_string(mode)},
-                           "eigenvector given twice");
-        if (out.eigenvectors.empty()) {
-          out.title = title;
-          out.subtitle = subtitle;
-          out.label = label;
-        }
-        out.eigenvectors.push_back(PunchEigenvector{mode, lambda, line_no, {}});
-        current = &out.eigenvectors.back();
-      } else if (head.find('=') != std::string::npos) {
-        // $SUBCASE ID, $ELEMENT TYPE, ...: nothing lvlin needs.
-      } else if (head.rfind("$REAL OUTPUT", 0) == 0) {
-        complex_output = false;
-      } else if (head.rfind("$REAL-IMAGINARY", 0) == 0 || head.rfind("$MAGNITUDE-PHASE", 0) == 0) {
-        complex_output = true;
-      } else if (head.rfind("$EIGENVECTOR", 0) == 0) {
-        block = BlockKind::kEigenvector;
-        current = nullptr;
-      } else {
-        block = BlockKind::kOther;  // $DISPLACEMENTS, $ELEMENT FORCES, ...
-        current = nullptr;
-      }
-      continue;
-    }
-    if (block != BlockKind::kEigenvector) continue;
-    if (current == nullptr)
-      throw InputError({fname, line_no, "$EIGENVALUE"},
-                       "eigenvector data before its '$EIGENVALUE = ... MODE = n' header");
-    if (Upper(Columns(card, 1, 6)) == "-CONT-") {
-      if (pending_grid == 0)
-        throw InputError({fname, line_no, "-CONT-"}, "continuation line without a grid line before it");
-      auto& rec = current->grids[pending_grid];
-      for (int k = 0; k < 3; ++k) rec.values[3 + k] = value(card, line_no, pending_grid, 3 + k, 19 + 18 * k);
-      pending_grid = 0;
-      continue;
-    }
-    require_cont_done(line_no);
-    int grid = 0;
-    const std::string_view grid_text = Columns(card, 1, 10);
-    if (!ParseInt(grid_text, grid) || grid <= 0)
-      throw InputError({fname, line_no, "GRID"},
-                       "not a grid id (columns 1-10): '" + std::string(Trim(grid_text)) + "'");
-    if (current->grids.count(grid))
-      throw InputError({fname, line_no, "GRID " + std::to_string(grid)},
-                       "given twice in MODE " + std::to_string(current->mode) + " (first on line " +
-                           std::to_string(current->grids[grid].line) + ")");
-    const std::string type = Upper(Trim(Columns(card, 11, 8)));
-    PunchGridRecord rec;
-    rec.line = line_no;
-    if (type == "S") {
-      rec.values[0] = value(card, line_no, grid, 0, 19);
-      current->grids[grid] = rec;
-      continue;
-    }
-    if (type != "G")
-      throw InputError({fname, line_no, "GRID " + std::to_string(grid)},
-                       "point type (columns 11-18) must be G or S, got '" + type + "'");
-    for (int k = 0; k < 3; ++k) rec.values[k] = value(card, line_no, grid, k, 19 + 18 * k);
-    current->grids[grid] = rec;
-    pending_grid = grid;
-    pending_line = line_no;
+    reader.Card(card, line_no);
   }
-  require_cont_done(line_no + 1);
-  if (out.eigenvectors.empty())
-    throw InputError({fname, std::nullopt, "$EIGENVECTOR"}, "no real eigenvector in the file");
+  reader.Finish(line_no + 1);
   return out;
 }
 
