@@ -3,7 +3,13 @@
 #include <cmath>
 #include <limits>
 
+#include "lib/option_check.h"
+
 namespace lvlin {
+
+std::string MixedPrecisionRefinementOptions::Validate() const {
+  return OptionCheck().AtLeast("max_steps", max_steps, 0).InOpenClosed("tolerance", tolerance, 0, 1).message();
+}
 
 ExtendedBlock::ExtendedBlock(const Eigen::MatrixXcd& x) : ExtendedBlock(x.rows(), x.cols()) {
   for (Eigen::Index j = 0; j < cols_; ++j) {

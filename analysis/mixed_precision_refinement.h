@@ -28,6 +28,8 @@
 // after one step, as the plain fixed-precision refinement did.
 
 #include <complex>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -79,6 +81,9 @@ struct MixedPrecisionRefinementOptions {
   int max_steps = 4;
   /// Stop once no output moved by more than this fraction of its value.
   double tolerance = 1e-13;
+  /// "" or the first bad field (lib/option_check.h): max_steps >= 0,
+  /// tolerance in (0, 1].
+  std::string Validate() const;
 };
 
 /// |Y_new - Y_old| / |Y_new| per entry, column-major (0 where both are
@@ -89,11 +94,14 @@ std::vector<double> RelativeChanges(const ExtendedBlock& y_old, const ExtendedBl
 /// caller, who also judged whether s is a pole) and returns Y = D + C X,
 /// rounded to double. `solve(R)` overwrites R (n x k, double) with
 /// (s I - A)^{-1} R using the caller's factorisation. With refine false, Y of X0.
+/// Throws std::invalid_argument "RefinedOutput: <Validate()>" for bad options.
 template <class MatrixA, class MatrixC, class Solve>
 Eigen::MatrixXcd RefinedOutput(const MatrixA& a, const MatrixC& c, const Eigen::MatrixXd& d,
                                std::complex<double> s, const Eigen::MatrixXcd& b,
                                const Eigen::MatrixXcd& x0, Solve&& solve, bool refine,
                                const MixedPrecisionRefinementOptions& options = {}) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("RefinedOutput: " + problem);
   ExtendedBlock x(x0);
   ExtendedBlock y = ExtendedOutput(c, d, x);
   if (!refine) return y.Rounded();

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "lib/option_check.h"
+
 namespace lvlin {
 
 void AppendModalFrequencies(std::complex<double> lambda, double w_lo_rad_s, double w_hi_rad_s,
@@ -22,27 +24,21 @@ void AppendModalFrequencies(std::complex<double> lambda, double w_lo_rad_s, doub
   }
 }
 
-void ModalGridOptions::Validate() const {
-  if (points_per_mode < 1)
-    throw std::invalid_argument("ModalGridOptions: points_per_mode must be at least 1, got " +
-                                std::to_string(points_per_mode));
-  if (!(core_halfwidths > 0.0))
-    throw std::invalid_argument("ModalGridOptions: core_halfwidths must be positive, got " +
-                                std::to_string(core_halfwidths));
-  if (!(tail_ratio > 1.0))
-    throw std::invalid_argument("ModalGridOptions: tail_ratio must exceed 1, got " + std::to_string(tail_ratio));
-  if (!(mode_halfwidths > 0.0))
-    throw std::invalid_argument("ModalGridOptions: mode_halfwidths must be positive, got " +
-                                std::to_string(mode_halfwidths));
-  if (!(max_log_step_halfwidths > 0.0))
-    throw std::invalid_argument("ModalGridOptions: max_log_step_halfwidths must be positive, got " +
-                                std::to_string(max_log_step_halfwidths));
+std::string ModalGridOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("points_per_mode", points_per_mode, 1)
+      .Positive("core_halfwidths", core_halfwidths)
+      .Exceeds("tail_ratio", tail_ratio, 1)
+      .Positive("mode_halfwidths", mode_halfwidths)
+      .Positive("max_log_step_halfwidths", max_log_step_halfwidths)
+      .message();
 }
 
 std::vector<double> ModalResponseGridHz(const FrequencyGridSpec& spec,
                                         const std::vector<std::complex<double>>& eigenvalues,
                                         const ModalGridOptions& options) {
-  options.Validate();
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("ModalResponseGridHz: " + problem);
   std::vector<double> grid_hz = LogGridHz(spec);
   // Relative step of the log grid: w_{i+1} / w_i - 1.
   const double log_step = std::pow(spec.fmax_hz / spec.fmin_hz, 1.0 / (spec.n - 1)) - 1.0;

@@ -26,6 +26,7 @@
 //                           the lift-off model and on synthetic modes).
 
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "analysis/frequency_response.h"
@@ -59,17 +60,18 @@ struct ModalGridOptions {
   /// A mode gets points only when the log grid's step at w_d exceeds
   /// `max_log_step_halfwidths` * h (elsewhere the log grid resolves it).
   double max_log_step_halfwidths = 0.2;
-  /// Throws std::invalid_argument unless points_per_mode >= 1,
+  /// "" or the first bad field (lib/option_check.h): points_per_mode >= 1,
   /// core_halfwidths > 0, tail_ratio > 1, mode_halfwidths > 0 and
   /// max_log_step_halfwidths > 0.
-  void Validate() const;
+  std::string Validate() const;
 };
 
 /// LogGridHz(spec) merged with AppendModalFrequencies points of every
 /// eigenvalue (1/s) the log grid undersamples (see ModalGridOptions), sorted,
 /// duplicates removed, inside [spec.fmin_hz, spec.fmax_hz]. The centre of a
 /// mode with |Re lambda| <= 1e-9 |lambda| (numerically undamped) is left out.
-/// Throws std::invalid_argument as LogGridHz and ModalGridOptions::Validate.
+/// Throws std::invalid_argument "ModalResponseGridHz: <Validate()>" for bad
+/// options, and as LogGridHz for a bad spec.
 std::vector<double> ModalResponseGridHz(const FrequencyGridSpec& spec,
                                         const std::vector<std::complex<double>>& eigenvalues,
                                         const ModalGridOptions& options = {});

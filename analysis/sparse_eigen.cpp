@@ -11,13 +11,26 @@
 #include <Eigen/Eigenvalues>
 
 #include "analysis/sparse_shifted_lu.h"
+#include "lib/option_check.h"
 
 namespace lvlin {
 
 using cd = std::complex<double>;
 
+std::string BandEigenOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("krylov_dimension", krylov_dimension, 2)
+      .Positive("tolerance", tolerance)
+      .Require(!(tolerance >= 1), [&] { return "tolerance must be below 1, got " + FormatNumber(tolerance); })
+      .AtLeast("max_shifts", max_shifts, 1)
+      .InClosed("max_damping", max_damping, 0, 1)
+      .message();
+}
+
 BandEigenResult SparseEigenvaluesInBand(const Eigen::SparseMatrix<double>& a, double fmin_hz,
                                         double fmax_hz, const BandEigenOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("SparseEigenvaluesInBand: " + problem);
   if (!(fmin_hz >= 0.0) || !(fmax_hz > fmin_hz) || !std::isfinite(fmax_hz)) {
     throw std::invalid_argument("SparseEigenvaluesInBand: need 0 <= fmin_hz < fmax_hz");
   }

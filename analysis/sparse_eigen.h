@@ -24,10 +24,12 @@
 // -Re lambda / |lambda| <= max_damping, ascending in |lambda|. Real and
 // heavily damped eigenvalues lie far from the shifts on the imaginary axis
 // and are not searched for (the dense solve gives them).
-// Throws std::invalid_argument unless 0 <= fmin_hz < fmax_hz and A is square;
+// Throws std::invalid_argument "SparseEigenvaluesInBand: <Validate()>" for
+// bad options, and unless 0 <= fmin_hz < fmax_hz and A is square;
 // std::runtime_error if a shift lands on an eigenvalue (exactly singular).
 
 #include <complex>
+#include <string>
 #include <vector>
 
 #include <Eigen/SparseCore>
@@ -35,11 +37,13 @@
 namespace lvlin {
 
 struct BandEigenOptions {
-  int krylov_dimension = 60;
-  double tolerance = 1e-10;
-  int max_shifts = 200;
-  double max_damping = 0.3;
-  unsigned seed = 1;
+  int krylov_dimension = 60;  ///< Arnoldi steps per shift, >= 2
+  double tolerance = 1e-10;   ///< accepted residual relative to ||A||_1 + |lambda|, in (0, 1)
+  int max_shifts = 200;       ///< factorisations at most, >= 1
+  double max_damping = 0.3;   ///< largest damping ratio returned, in [0, 1]
+  unsigned seed = 1;          ///< of the random Arnoldi starts
+  /// "" or the first bad field (lib/option_check.h), ranges as above.
+  std::string Validate() const;
 };
 
 struct BandEigenResult {

@@ -773,6 +773,7 @@ CampaignTable EnvelopeTable(const CampaignIdentity& id, const std::vector<Sample
 }
 
 CampaignPlan PlanCampaign(const CaseFile& c, const MonteCarloOptions& o, const fs::path& dir) {
+  if (const std::string problem = o.Validate(); !problem.empty()) throw std::invalid_argument("PlanCampaign: " + problem);
   CampaignPlan plan{c, o, dir, EffectiveRequest(c, o), {}, {}, {}, std::chrono::steady_clock::now()};
   plan.identity = IdentityOf(c, plan.request);
   ValidateDispersions(c, plan.request);

@@ -62,6 +62,12 @@ struct MonteCarloOptions {
   std::optional<std::int64_t> samples;        ///< overrides [montecarlo] samples
   ShardSpec shard;
   std::optional<std::int64_t> only_sample;    ///< --sample I: this sample only, plus its case file
+  /// "" or the first bad field (lib/option_check.h): jobs >= 0, shard
+  /// 1 <= index <= count. `samples` and `only_sample` are a command's input
+  /// and depend on the case: EffectiveRequest refuses them (InputError at
+  /// --samples, --sample). `run` is checked where it is used. Defined in
+  /// app/campaign_options.cpp.
+  std::string Validate() const;
 };
 
 /// One flight time of a sample's sweep ([montecarlo] sweep = true).
@@ -154,8 +160,9 @@ struct CampaignPlan {
 /// hidden temporary).
 std::map<std::int64_t, SampleRecord> LoadSampleRecords(const std::filesystem::path& dir);
 
-/// Step 1: checks the request (bad dispersions, another campaign in `dir`:
-/// InputError), prepares the folder and lists the work.
+/// Step 1: checks the options (std::invalid_argument "PlanCampaign:
+/// <Validate()>") and the request (bad dispersions, another campaign in
+/// `dir`: InputError), prepares the folder and lists the work.
 CampaignPlan PlanCampaign(const CaseFile& case_file, const MonteCarloOptions& options,
                           const std::filesystem::path& dir);
 /// Step 2 for one sample: RunSample, then samples/<i>.json atomically.

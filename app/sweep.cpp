@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "app/campaign_plots.h"
 #include "app/parallel_for.h"
@@ -12,6 +13,7 @@
 #include "lib/atomic_file.h"
 #include "lib/format_number.h"
 #include "lib/model_io.h"
+#include "lib/option_check.h"
 #include "lib/output_dir.h"
 #include "models/launch_vehicle_plant.h"
 
@@ -79,7 +81,11 @@ std::vector<ReferencePoint> NominalFlight(const LaunchVehiclePlant& plant, const
   return out;
 }
 
+std::string SweepOptions::Validate() const { return OptionCheck().AtLeast("jobs", jobs, 0).message(); }
+
 SweepResult RunSweep(const CaseFile& case_file, const SweepOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("RunSweep: " + problem);
   if (!case_file.sweep)
     throw InputError({case_file.path.string(), std::nullopt, "sweep"},
                      "the case has no [sweep] section (flight_times_s, or start_s, stop_s and count)");
@@ -179,6 +185,8 @@ std::string SweepSummaryMarkdown(const SweepResult& sweep, const CaseFile& c) {
 
 std::vector<std::string> WriteSweepOutput(const SweepResult& sweep, const CaseFile& case_file,
                                           const std::filesystem::path& dir, const SweepOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("WriteSweepOutput: " + problem);
   AtomicOutputDir out(dir, {case_file.path});
   const CampaignTable table = SweepTable(sweep);
   table.Write(out.staging(), "sweep");

@@ -33,6 +33,9 @@ struct SweepOptions {
   int jobs = 0;       ///< cores: points at a time, one on each; 0: every core
   bool plots = true;  ///< margins and modes against flight time (gnuplot)
   bool save_models = false;  ///< also each point's model_main and loop models
+  /// "" or the first bad field (lib/option_check.h): jobs >= 0. `run` is
+  /// checked where it is used.
+  std::string Validate() const;
 };
 
 struct SweepPoint {
@@ -55,7 +58,8 @@ struct SweepResult {
 std::vector<ReferencePoint> NominalFlight(const LaunchVehiclePlant& plant, const std::vector<double>& times,
                                           const RunCaseOptions& options, long* evaluations = nullptr);
 
-/// Steps 1 to 3. Throws InputError when the case has no [sweep] section.
+/// Steps 1 to 3. Throws std::invalid_argument "RunSweep: <Validate()>" for
+/// bad options, InputError when the case has no [sweep] section.
 SweepResult RunSweep(const CaseFile& case_file, const SweepOptions& options);
 
 /// The sweep's tables (sweep, modes).

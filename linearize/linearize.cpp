@@ -2,6 +2,9 @@
 
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
+
+#include "lib/option_check.h"
 
 namespace lvlin {
 namespace {
@@ -50,9 +53,15 @@ std::vector<int> ResolveSignals(const SignalRegistry& registry,
   return ids;
 }
 
+std::string LinearizeOptions::Validate() const {
+  return OptionCheck().Nested("jacobian", jacobian.Validate()).Nested("pattern_probe", pattern_probe.Validate()).message();
+}
+
 TaylorApproximation FirstOrderTaylorApproximation(const System& system, const OperatingPoint& point,
                                                   const LinearizationRequest& request,
                                                   const LinearizeOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("FirstOrderTaylorApproximation: " + problem);
   const SignalRegistry& reg = system.signals();
   const std::vector<int> in = ResolveSignals(reg, request.inputs, request.where, "inputs", false);
   const std::vector<int> out = ResolveSignals(reg, request.outputs, request.where, "outputs", true);
@@ -127,6 +136,8 @@ TaylorApproximation FirstOrderTaylorApproximation(const System& system, const Op
 
 LinearModel Linearize(const System& system, const OperatingPoint& point,
                       const LinearizationRequest& request, const LinearizeOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("Linearize: " + problem);
   return FirstOrderTaylorApproximation(system, point, request, options).model;
 }
 

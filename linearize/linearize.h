@@ -73,6 +73,9 @@ struct LinearizeOptions {
   std::shared_ptr<const JacobianPattern> jacobian_pattern;
   PatternProbeOptions pattern_probe;
   std::string source;  ///< case or model file, copied to Provenance::source
+  /// "" or the first bad field of jacobian or pattern_probe, named under
+  /// its prefix ("jacobian.relative_step must be ...").
+  std::string Validate() const;
 };
 
 struct TaylorApproximation {
@@ -96,6 +99,8 @@ std::vector<int> ResolveSignals(const SignalRegistry& registry,
                                 const std::vector<std::string>& names, const InputLocation& where,
                                 const std::string& list, bool allow_repeats);
 
+/// Throws std::invalid_argument "FirstOrderTaylorApproximation: <Validate()>"
+/// (Linearize: "Linearize: ...") before anything else for bad options.
 TaylorApproximation FirstOrderTaylorApproximation(const System& system, const OperatingPoint& point,
                                                   const LinearizationRequest& request,
                                                   const LinearizeOptions& options = {});

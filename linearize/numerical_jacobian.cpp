@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "lib/option_check.h"
+
 namespace lvlin {
 namespace {
 
@@ -29,7 +31,27 @@ void RequireScale(const System& system, const Eigen::VectorXd& scale, const char
                              system.tangent_specs().at(static_cast<std::size_t>(i)).name + ")");
 }
 
+// The options, or std::invalid_argument "<entry>: <Validate()>".
+const NumericalJacobianOptions& ValidOptions(const NumericalJacobianOptions& options, const char* entry) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument(std::string(entry) + ": " + problem);
+  return options;
+}
+
 }  // namespace
+
+std::string NumericalJacobianOptions::Validate() const {
+  OptionCheck check;
+  check.InClosed("relative_step", relative_step, 1.4901161193847656e-08, 1);  // sqrt(DBL_EPSILON)
+  for (const auto& [unit, scale] : scale_by_unit)
+    check.Require(std::isfinite(scale) && scale > 0,
+                  [&] { return "scale_by_unit[" + unit + "] must be positive, got " + FormatNumber(scale); });
+  check.Positive("default_signal_scale", default_signal_scale);
+  for (const auto& [signal, scale] : scale_by_signal)
+    check.Require(std::isfinite(scale) && scale > 0,
+                  [&] { return "scale_by_signal[" + signal + "] must be positive, got " + FormatNumber(scale); });
+  return check.Nested("ridders", ridders.Validate()).Positive("ridders_initial_step", ridders_initial_step).message();
+}
 
 std::vector<int> AllColumns(int n) {
   std::vector<int> c(n);
@@ -43,7 +65,7 @@ TangentSpaceModel::TangentSpaceModel(const System& system, const OperatingPoint&
                                      const NumericalJacobianOptions& options)
     : system_(system),
       t_(point.t),
-      options_(options),
+      options_(ValidOptions(options, "TangentSpaceModel")),
       x0_(point.x),
       input_ids_(std::move(input_ids)),
       output_ids_(std::move(output_ids)) {
@@ -299,6 +321,7 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model) {
 
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
                                   const NumericalJacobianOptions& options) {
+  ValidOptions(options, "RiddersJacobians");
   const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
   const long before = model.evaluations();
   TangentJacobians J;

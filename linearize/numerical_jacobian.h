@@ -88,6 +88,10 @@ struct NumericalJacobianOptions {
   /// Ridders' first step relative to the variable's scale: "large", the scale
   /// over which the function varies, as dfridr wants (it shrinks by ~21).
   double ridders_initial_step = 0.1;
+  /// "" or the first bad field (lib/option_check.h): relative_step in
+  /// [sqrt(eps), 1], every scale (by unit, default, by signal) positive,
+  /// ridders valid, ridders_initial_step positive.
+  std::string Validate() const;
 };
 
 /// The map a linearisation differentiates, at a fixed operating point:
@@ -99,8 +103,9 @@ struct NumericalJacobianOptions {
 /// system.signals(); an opened signal is frozen at its used value at the point.
 class TangentSpaceModel {
  public:
-  /// Throws std::invalid_argument if x has the wrong size, an id is out of
-  /// range, or the point's injection is not sized to the registry.
+  /// Throws std::invalid_argument if the options are not valid
+  /// ("TangentSpaceModel: <Validate()>"), x has the wrong size, an id is out
+  /// of range, or the point's injection is not sized to the registry.
   TangentSpaceModel(const System& system, const OperatingPoint& point, std::vector<int> input_ids,
                     std::vector<int> output_ids, const std::vector<int>& opening_ids,
                     const NumericalJacobianOptions& options = {});
@@ -199,7 +204,8 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
 /// scale. Like every derivative, meaningful only where the model is smooth
 /// (not at a knot of a piecewise-linear table). Independent of
 /// the split form used by CentralDifferenceJacobians; up to 2 * table_size
-/// model evaluations per column. Fills the *_error matrices.
+/// model evaluations per column. Fills the *_error matrices. Throws
+/// std::invalid_argument "RiddersJacobians: <Validate()>" for bad options.
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
                                   const NumericalJacobianOptions& options = {});
 

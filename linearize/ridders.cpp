@@ -4,10 +4,22 @@
 #include <stdexcept>
 #include <vector>
 
+#include "lib/option_check.h"
+
 namespace lvlin {
+
+std::string RiddersOptions::Validate() const {
+  return OptionCheck()
+      .Exceeds("con", con, 1)
+      .AtLeast("table_size", table_size, 2)
+      .Exceeds("safe", safe, 1)
+      .message();
+}
 
 RiddersResult RiddersDerivative(const std::function<Eigen::VectorXd(double)>& g, double h0,
                                 const RiddersOptions& options) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("RiddersDerivative: " + problem);
   if (!(h0 > 0.0)) throw std::invalid_argument("RiddersDerivative: h0 must be positive");
   const int ntab = options.table_size;
   const double con2 = options.con * options.con;

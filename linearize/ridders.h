@@ -22,6 +22,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <string>
 
 namespace lvlin {
 
@@ -36,6 +37,9 @@ struct RiddersOptions {
   /// Stop once the highest-order estimate moved by more than safe x the best
   /// error so far (dfridr's SAFE = 2): round-off now dominates.
   double safe = 2.0;
+  /// "" or the first bad field (lib/option_check.h): con > 1 (the step must
+  /// shrink), table_size >= 2 (one row extrapolates nothing), safe > 1.
+  std::string Validate() const;
 };
 
 struct RiddersResult {
@@ -45,7 +49,8 @@ struct RiddersResult {
 };
 
 /// g'(0) of g: R -> R^k by Ridders' extrapolation starting at step h0 > 0.
-/// Throws std::invalid_argument if h0 <= 0 or g's size changes between calls.
+/// Throws std::invalid_argument if h0 <= 0, the options are not valid
+/// ("RiddersDerivative: <Validate()>") or g's size changes between calls.
 RiddersResult RiddersDerivative(const std::function<Eigen::VectorXd(double)>& g, double h0,
                                 const RiddersOptions& options = {});
 

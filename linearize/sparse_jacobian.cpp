@@ -6,6 +6,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "lib/option_check.h"
+
 namespace lvlin {
 namespace {
 
@@ -111,8 +113,20 @@ std::vector<int> ManifoldColumns(const TangentSpaceModel& model) {
   return m;
 }
 
+std::string PatternProbeOptions::Validate() const {
+  return OptionCheck()
+      .AtLeast("random_points", random_points, 0)
+      .Require(include_point || random_points >= 1,
+               [] { return std::string("no probe point: include_point is false and random_points is 0"); })
+      .Positive("random_radius", random_radius)
+      .InOpenClosed("probe_relative_step", probe_relative_step, 0, 1)
+      .message();
+}
+
 JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
                                      const PatternProbeOptions& options, long* evaluations) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument("ProbeJacobianPattern: " + problem);
   const long before = model.evaluations();
   const int nt = model.num_tangent(), m = model.num_inputs();
   JacobianPattern p;

@@ -82,10 +82,15 @@ struct PatternProbeOptions {
   double random_radius = 0.5;         ///< in tangent (and signal) scales
   double probe_relative_step = 1e-4;  ///< one-sided step, relative to the scale
   unsigned seed = 20240611;
+  /// "" or the first bad field (lib/option_check.h): random_points >= 0,
+  /// at least one probe point (include_point or random_points >= 1),
+  /// random_radius positive, probe_relative_step in (0, 1].
+  std::string Validate() const;
 };
 
 /// Probing pass (see above). `evaluations`, if given, receives the model
-/// evaluations it used.
+/// evaluations it used. Throws std::invalid_argument
+/// "ProbeJacobianPattern: <Validate()>" for bad options.
 JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
                                      const PatternProbeOptions& options = {},
                                      long* evaluations = nullptr);

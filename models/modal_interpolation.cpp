@@ -7,11 +7,18 @@
 #include <stdexcept>
 
 #include "lib/format_number.h"
+#include "lib/option_check.h"
 
 namespace lvlin {
 namespace {
 
 std::string Num(double v, int precision = 6) { return FormatNumber(v, precision); }
+
+// std::invalid_argument "<entry>: <Validate()>" for bad options.
+void RequireValid(const MacOptions& options, const char* entry) {
+  if (const std::string problem = options.Validate(); !problem.empty())
+    throw std::invalid_argument(std::string(entry) + ": " + problem);
+}
 
 std::string Fixed3(double v) {
   std::ostringstream os;
@@ -38,7 +45,12 @@ double ModalAssuranceCriterion(const Eigen::VectorXd& a, const Eigen::VectorXd& 
   return ab * ab / (aa * bb);
 }
 
+std::string MacOptions::Validate() const {
+  return OptionCheck().AtLeast("slope_length_m", slope_length_m, 0).InClosed("min_mac", min_mac, 0, 1).message();
+}
+
 Eigen::VectorXd MacShapeVector(const BendingMode& mode, const MacOptions& options) {
+  RequireValid(options, "MacShapeVector");
   Eigen::VectorXd v(mode.displacement.size() + mode.slope.size());
   v << mode.displacement, options.slope_length_m * mode.slope;
   return v;
@@ -46,6 +58,7 @@ Eigen::VectorXd MacShapeVector(const BendingMode& mode, const MacOptions& option
 
 Eigen::MatrixXd MacMatrix(const ModalCondition& a, const ModalCondition& b, BendingPlane plane,
                           const MacOptions& options) {
+  RequireValid(options, "MacMatrix");
   const std::vector<int> ia = PlaneModes(a, plane), ib = PlaneModes(b, plane);
   Eigen::MatrixXd mac(static_cast<Eigen::Index>(ia.size()), static_cast<Eigen::Index>(ib.size()));
   for (std::size_t i = 0; i < ia.size(); ++i)
@@ -112,6 +125,7 @@ std::vector<int> MaxSumAssignment(const Eigen::MatrixXd& score) {
 
 ModalInterpolator::ModalInterpolator(ModalData data, MacOptions options, const std::string& source)
     : data_(std::move(data)), options_(options) {
+  RequireValid(options_, "ModalInterpolator");
   ValidateModalData(data_, source);
   const auto& conds = data_.conditions;
   const std::size_t nk = conds.size();

@@ -43,12 +43,17 @@ struct MacOptions {
   /// Matches with a lower MAC are reported as uncertain (and kept). 0.6 is
   /// below the 0.8-0.9 usually taken as "same shape", so it flags real doubt.
   double min_mac = 0.6;
+  /// "" or the first bad field (lib/option_check.h): slope_length_m >= 0
+  /// (0 compares displacements alone), min_mac in [0, 1].
+  std::string Validate() const;
 };
 
 /// MAC of two shape vectors of equal size; 0 if either is zero.
 double ModalAssuranceCriterion(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
 
-/// The MAC vector of a mode: [displacement; slope_length_m * slope].
+/// The MAC vector of a mode: [displacement; slope_length_m * slope]. The
+/// three functions taking MacOptions throw std::invalid_argument
+/// "<function>: <Validate()>" for bad options.
 Eigen::VectorXd MacShapeVector(const BendingMode& mode, const MacOptions& options = {});
 
 /// MAC between the modes of `plane` in two conditions, [n_a x n_b], in the

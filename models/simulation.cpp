@@ -8,6 +8,7 @@
 
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/option_check.h"
 
 namespace lvlin {
 namespace {
@@ -62,6 +63,20 @@ int SimulationResult::column(std::string_view name) const {
   throw InputError(InputLocation{"", std::nullopt, std::string(name)}, "signal not logged in this simulation");
 }
 
+std::string SimulationOptions::Validate() const {
+  return OptionCheck()
+      .InOpenClosed("rel_tol", rel_tol, 0, 1)
+      .Positive("abs_tol", abs_tol)
+      .Positive("min_step", min_step)
+      .Positive("max_step", max_step)
+      .Require(min_step <= max_step,
+               [&] {
+                 return "min_step (" + FormatNumber(min_step) + " s) must not exceed max_step (" +
+                        FormatNumber(max_step) + " s)";
+               })
+      .message();
+}
+
 double SimulationRows(const SimulationOptions& o) {
   return std::floor((o.t1 - o.t0) / o.log_interval + 1e-9) + 1;
 }
@@ -106,6 +121,7 @@ void CheckSimulationOptions(const SimulationOptions& o, const std::string& t0_na
 }
 
 SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const SimulationOptions& o) {
+  if (const std::string problem = o.Validate(); !problem.empty()) throw std::invalid_argument("Simulate: " + problem);
   CheckSimulationOptions(o);
   if (x0.size() != system.num_states()) throw std::logic_error("simulation: initial state has the wrong size");
 

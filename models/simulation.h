@@ -57,6 +57,11 @@ struct SimulationOptions {
   std::vector<std::string> log_signals;
   /// Applied throughout; null: none.
   const SignalInjection* injection = nullptr;
+  /// "" or the first bad field (lib/option_check.h) of the Dormand-Prince
+  /// controls: rel_tol in (0, 1], abs_tol, min_step and max_step positive,
+  /// min_step <= max_step. The run's span and steps (t0, t1, step,
+  /// log_interval) are a command's input: CheckSimulationOptions words them.
+  std::string Validate() const;
 };
 
 struct SimulationResult {
@@ -96,7 +101,8 @@ double SimulationSteps(const SimulationOptions& options);
 void CheckSimulationOptions(const SimulationOptions& options, const std::string& t0_name = "t0",
                             const std::string& t1_name = "t1", const std::string& step_name = "step");
 
-/// Runs CheckSimulationOptions first. A Dormand-Prince run that shrinks its
+/// Throws std::invalid_argument "Simulate: <Validate()>" for bad options,
+/// then runs CheckSimulationOptions. A Dormand-Prince run that shrinks its
 /// steps until it would exceed kMaxSimulationSteps stops with
 /// std::runtime_error.
 SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const SimulationOptions& options);

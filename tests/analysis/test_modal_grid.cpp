@@ -140,13 +140,13 @@ TEST(ModalGrid, AppendsEvenlySpacedPointsAroundTheDampedFrequency) {
 TEST(ModalGrid, OptionsValidateThemselves) {
   ModalGridOptions o;
   o.points_per_mode = 0;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_NE(o.Validate(), "");
   o = {};
   o.mode_halfwidths = 0.0;
   EXPECT_THROW(ModalResponseGridHz({0.1, 10.0, 10}, {}, o), std::invalid_argument);
   o = {};
   o.max_log_step_halfwidths = -1.0;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_NE(o.Validate(), "");
   EXPECT_THROW(ModalResponseGridHz({10.0, 1.0, 10}, {}), std::invalid_argument);
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCore>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,9 @@
 #include "analysis/csi.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
+#include "analysis/mixed_precision_refinement.h"
+#include "analysis/modal_grid.h"
+#include "analysis/sparse_eigen.h"
 #include "lib/linear_model.h"
 #include "tests/analysis/lti_builders.h"
 #include "tests/utilities/input_error.h"
@@ -70,6 +74,57 @@ TEST(OptionsValidate, FrequencyResponseOptionsAreCheckedByTheEvaluator) {
             "FrequencyResponseEvaluator: bordered_max_block must be >= 1, got 0");
   EXPECT_EQ(InvalidArgumentOf([&] { ComputeBodes(FirstOrderLoop(), {}, {1.0}, o); }),
             "FrequencyResponseEvaluator: bordered_max_block must be >= 1, got 0");
+}
+
+TEST(OptionsValidate, ModalGridOptionsAreCheckedByTheGrid) {
+  EXPECT_EQ(ModalGridOptions{}.Validate(), "");
+  ModalGridOptions o;
+  o.points_per_mode = 0;
+  EXPECT_EQ(o.Validate(), "points_per_mode must be >= 1, got 0");
+  o = {};
+  o.tail_ratio = 1;
+  EXPECT_EQ(o.Validate(), "tail_ratio must exceed 1, got 1");
+  o = {};
+  o.max_log_step_halfwidths = -1;
+  EXPECT_EQ(InvalidArgumentOf([&] { ModalResponseGridHz({0.1, 10.0, 10}, {}, o); }),
+            "ModalResponseGridHz: max_log_step_halfwidths must be positive, got -1");
+}
+
+TEST(OptionsValidate, MixedPrecisionRefinementOptionsAreCheckedBeforeTheSolve) {
+  EXPECT_EQ(MixedPrecisionRefinementOptions{}.Validate(), "");
+  MixedPrecisionRefinementOptions o;
+  o.max_steps = -1;
+  EXPECT_EQ(o.Validate(), "max_steps must be >= 0, got -1");
+  o = {};
+  o.tolerance = 0;
+  EXPECT_EQ(o.Validate(), "tolerance must be in (0, 1], got 0");
+  // 1 x 1: (s - a) x = b, y = c x; the solve is never reached.
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Constant(1, 1, -1.0), c = Eigen::MatrixXd::Ones(1, 1),
+                        d = Eigen::MatrixXd::Zero(1, 1);
+  const Eigen::MatrixXcd b = Eigen::MatrixXcd::Ones(1, 1), x0 = Eigen::MatrixXcd::Constant(1, 1, 0.5);
+  auto solve = [](Eigen::MatrixXcd& r) { r /= 2.0; };
+  EXPECT_EQ(InvalidArgumentOf([&] { RefinedOutput(a, c, d, {1.0, 0.0}, b, x0, solve, true, o); }),
+            "RefinedOutput: tolerance must be in (0, 1], got 0");
+}
+
+TEST(OptionsValidate, BandEigenOptionsAreCheckedByTheSearch) {
+  EXPECT_EQ(BandEigenOptions{}.Validate(), "");
+  BandEigenOptions o;
+  o.krylov_dimension = 1;
+  EXPECT_EQ(o.Validate(), "krylov_dimension must be >= 2, got 1");
+  o = {};
+  o.tolerance = 1;
+  EXPECT_EQ(o.Validate(), "tolerance must be below 1, got 1");
+  o = {};
+  o.max_damping = -0.1;
+  EXPECT_EQ(o.Validate(), "max_damping must be in [0, 1], got -0.1");
+  o = {};
+  o.max_shifts = 0;
+  Eigen::SparseMatrix<double> a(2, 2);
+  a.insert(0, 1) = 1.0;
+  a.insert(1, 0) = -1.0;
+  EXPECT_EQ(InvalidArgumentOf([&] { SparseEigenvaluesInBand(a, 0.01, 1.0, o); }),
+            "SparseEigenvaluesInBand: max_shifts must be >= 1, got 0");
 }
 
 }  // namespace
