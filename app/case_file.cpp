@@ -13,8 +13,18 @@
 namespace lvlin {
 namespace {
 
+// The case's initial.time_s, the default flight time of [analysis]
+// (models/case_loader.cpp reads [initial] for the vehicle, with the same
+// default).
+double InitialTime(const TomlTable& root) {
+  const InitialStateParams defaults;
+  const std::optional<TomlTable> initial = root.OptionalTable("initial");
+  return initial ? initial->Number("time_s", defaults.time) : defaults.time;
+}
+
 // Every section, each by its reader, then the vehicle (whose reader rejects
-// the keys nobody looked up).
+// the keys nobody looked up, and checks the [analysis] signal names against
+// the plant's registry).
 CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::string text,
                       const std::string& default_name) {
   CaseFile c;
@@ -24,7 +34,9 @@ CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::
   if (auto cr = root.OptionalTable("criteria")) c.criteria = ReadCsiCriteria(*cr);
   c.sweep = ReadSweepRequest(root);
   c.montecarlo = ReadMonteCarloRequest(root, c.text);
-  c.vehicle = LoadCaseDocument(doc, default_name);
+  std::vector<SignalNameUse> signal_names;
+  c.analysis = ReadAnalysisRequest(root.Table("analysis"), InitialTime(root), signal_names);
+  c.vehicle = LoadCaseDocument(doc, default_name, signal_names);
   if (c.montecarlo && c.montecarlo->flight)
     c.montecarlo->flight_peaks =
         ResolvePeaks(*c.montecarlo->flight, LaunchVehiclePlant(c.vehicle), c.vehicle.initial.time);

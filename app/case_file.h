@@ -1,11 +1,12 @@
 #pragma once
 // A case file as the application reads it: parsed once into the vehicle
-// (models/case_loader.h), the CSI criteria (app/case_criteria.h) and the
-// campaign requests ([sweep], [montecarlo]), each section by the layer that
-// uses it, with errors that name file, line and key.
+// (models/case_loader.h), the analysis request ([analysis],
+// app/analysis_request.h), the CSI criteria ([criteria], app/case_criteria.h)
+// and the campaign requests ([sweep], [montecarlo], here), each section by
+// the layer that uses it, with errors that name file, line and key.
 //
 //   const CaseFile c = LoadCaseFile("cases/liftoff.toml");
-//   RunCaseResult r = RunCase(c.vehicle, {.criteria = c.criteria});
+//   RunCaseResult r = RunCase(c.vehicle, c.analysis, {.criteria = c.criteria});
 //
 // Campaign sections (README, "Campaigns"):
 //
@@ -32,6 +33,7 @@
 #include <vector>
 
 #include "analysis/csi.h"
+#include "app/analysis_request.h"
 #include "app/dispersion.h"
 #include "app/sample_flight.h"
 #include "lib/errors.h"
@@ -72,12 +74,14 @@ struct CaseFile {
   std::filesystem::path path;  ///< as the user gave it
   std::string text;            ///< the file's bytes (a sample's dispersed case is made from them)
   VehicleCase vehicle;
+  AnalysisRequest analysis;
   CsiCriteria criteria;
   std::optional<SweepRequest> sweep;
   std::optional<MonteCarloRequest> montecarlo;
 };
 
-/// Reads and checks the whole case file once (LoadCase's checks included).
+/// Reads and checks the whole case file once (LoadCase's checks included,
+/// and the [analysis] signal names against the plant's registry).
 /// Throws InputError "file:line: key: problem".
 CaseFile LoadCaseFile(const std::filesystem::path& path);
 

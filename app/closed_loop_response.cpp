@@ -36,9 +36,9 @@ void ClosedLoopResponseOptions::Validate() const {
     throw std::invalid_argument("ClosedLoopResponseOptions::simulation_step_s must not exceed grid.step_s");
 }
 
-LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point) {
+LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const AnalysisRequest& a,
+                                       const OperatingPoint& point) {
   LinearizationRequest r = DefaultClosedLoopRequest(plant, point);
-  const AnalysisRequest& a = plant.vehicle().analysis;
   if (!a.closed_loop_inputs.empty()) r.inputs = a.closed_loop_inputs;
   if (!a.closed_loop_outputs.empty()) r.outputs = a.closed_loop_outputs;
   if (!a.closed_loop_inputs.empty() || !a.closed_loop_outputs.empty())

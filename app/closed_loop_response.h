@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/time_response.h"
+#include "app/analysis_request.h"
 #include "linearize/linearize.h"
 #include "linearize/operating_point.h"
 
@@ -80,12 +81,13 @@ inline constexpr double kClosedLoopMinDynamicPressure = 1000.0;
 LinearizationRequest DefaultClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point);
 
 /// The request of the case: the default above with the case's
-/// [analysis.closed_loop] `inputs` and `outputs` (AnalysisRequest), each
+/// [analysis.closed_loop] `inputs` and `outputs` (`analysis`), each
 /// where given, in its place (so a case with the GNC disabled gets the TVC
 /// loops' responses it asks for). No inputs when either list ends up empty.
 /// The nonlinear small step of an input is wind_step_m_s for a wind input
 /// and attitude_step_rad (in the input's own unit) for any other.
-LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const OperatingPoint& point);
+LinearizationRequest ClosedLoopRequest(const LaunchVehiclePlant& plant, const AnalysisRequest& analysis,
+                                       const OperatingPoint& point);
 
 /// The responses above for `request` at `point`.
 ClosedLoopResponses ComputeClosedLoopResponses(const LaunchVehiclePlant& plant, const OperatingPoint& point,

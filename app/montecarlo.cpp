@@ -498,7 +498,7 @@ CampaignIdentity IdentityOf(const CaseFile& c, const MonteCarloRequest& r) {
     id.dispersions.push_back(d.key + " " + DispersionApplyName(d.apply) + " " + kinds[d.distribution.index()]);
   }
   if (r.linear)
-    for (const LoopSpec& l : LoopSpecs(c.vehicle)) id.loops.push_back(l.name);
+    for (const LoopSpec& l : LoopSpecs(c.vehicle, c.analysis)) id.loops.push_back(l.name);
   if (r.flight) {
     id.flight = DescribeFlight(*r.flight);
     id.peaks = r.flight_peaks;
@@ -579,7 +579,7 @@ SampleRecord RunSample(const CaseFile& c, const MonteCarloRequest& r, std::int64
       o.criteria = c.criteria;
       o.simultaneous_disk_margins = false;  // the records hold the loops' own verdicts
       o.report_curves = false;
-      rec.verdicts = LoopVerdicts(RunCase(sc->vehicle, o));
+      rec.verdicts = LoopVerdicts(RunCase(sc->vehicle, sc->analysis, o));
       rec.pass = AllPass(rec.verdicts);
     }
   } catch (const std::exception& e) {

@@ -202,8 +202,7 @@ std::vector<std::string> NozzlePrefixes(const VehicleCase& vehicle) {
   return p;
 }
 
-LinearizationRequest MainRequest(const VehicleCase& vehicle) {
-  const AnalysisRequest& a = vehicle.analysis;
+LinearizationRequest MainRequest(const VehicleCase& vehicle, const AnalysisRequest& a) {
   LinearizationRequest r;
   r.inputs = a.inputs;
   r.outputs = a.outputs;
@@ -229,8 +228,8 @@ LinearizationRequest MainRequest(const VehicleCase& vehicle) {
   return r;
 }
 
-std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle) {
-  if (!vehicle.analysis.loops.empty()) return vehicle.analysis.loops;
+std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle, const AnalysisRequest& analysis) {
+  if (!analysis.loops.empty()) return analysis.loops;
   std::vector<LoopSpec> l;
   l.push_back({"gnc.pitch", "gnc.pitch_cmd", "gnc.pitch_cmd", {"gnc.pitch_cmd"}, -1.0});
   l.push_back({"gnc.yaw", "gnc.yaw_cmd", "gnc.yaw_cmd", {"gnc.yaw_cmd"}, -1.0});
@@ -258,20 +257,16 @@ std::vector<LoopSet> LoopSets(const std::vector<LoopSpec>& loops) {
   return out;
 }
 
-ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOptions& options) {
-  const VehicleCase& vehicle = plant.vehicle();
-  const AnalysisRequest& a = vehicle.analysis;
+ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const AnalysisRequest& a,
+                              const RunCaseOptions& options) {
   ReferencePoint ref;
   ref.flight_time_s = a.flight_time;
-  ref.kind = a.reference;
-  if (a.reference == "simulation") {
+  ref.kind = ToString(a.reference);
+  if (a.reference == ReferenceKind::kSimulation) {
     ref.flight = ReferenceBySimulation(plant, a.flight_time, options);
     ref.state = ref.flight.final_state;
-  } else if (a.reference == "case") {
-    ref.state = plant.InitialState();
   } else {
-    throw InputError({vehicle.source_file, std::nullopt, "analysis.reference"},
-                     "must be \"case\" or \"simulation\", got \"" + a.reference + "\"");
+    ref.state = plant.InitialState();
   }
   return ref;
 }
@@ -292,13 +287,14 @@ LinearizeOptions CaseLinearizeOptions(const VehicleCase& vehicle, const RunCaseO
 }
 
 // Step 3: the main model and one SISO model per loop at the trim point.
-void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& options, RunCaseResult& out) {
+void LinearizeStep(const LaunchVehiclePlant& plant, const AnalysisRequest& a, const RunCaseOptions& options,
+                   RunCaseResult& out) {
   const VehicleCase& vehicle = plant.vehicle();
   const LinearizeOptions lo = CaseLinearizeOptions(vehicle, options);
-  out.main_request = MainRequest(vehicle);
+  out.main_request = MainRequest(vehicle, a);
   out.main = FirstOrderTaylorApproximation(plant, out.trim.point, out.main_request, lo);
   out.model_evaluations += out.main.evaluations;
-  for (const LoopSpec& spec : LoopSpecs(vehicle)) {
+  for (const LoopSpec& spec : LoopSpecs(vehicle, a)) {
     LinearizedLoop loop;
     loop.spec = spec;
     loop.request.inputs = {spec.input};
@@ -309,7 +305,7 @@ void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& option
     out.model_evaluations += loop.taylor.evaluations;
     out.loops.push_back(std::move(loop));
   }
-  for (const LoopSet& set : options.simultaneous_disk_margins ? LoopSets(LoopSpecs(vehicle)) : std::vector<LoopSet>{}) {
+  for (const LoopSet& set : options.simultaneous_disk_margins ? LoopSets(LoopSpecs(vehicle, a)) : std::vector<LoopSet>{}) {
     LinearizedLoopSet ls;
     ls.set = set;
     for (const LoopSpec& l : set.loops) {
@@ -326,9 +322,10 @@ void LinearizeStep(const LaunchVehiclePlant& plant, const RunCaseOptions& option
 
 // The case's frequency-response method; an explicit method a model cannot
 // use is reported at the case key.
-FrequencyResponseOptions CaseResponseOptions(const VehicleCase& vehicle, const RunCaseResult& out) {
+FrequencyResponseOptions CaseResponseOptions(const VehicleCase& vehicle, const AnalysisRequest& a,
+                                             const RunCaseResult& out) {
   FrequencyResponseOptions response_options;
-  response_options.method = ParseFrequencyResponseMethod(vehicle.analysis.frequency_response_method);
+  response_options.method = a.frequency_response_method;
   if (response_options.method == FrequencyResponseMethod::kAuto) return response_options;
   auto check = [&](const LinearModel& m, const std::string& name) {
     try {
@@ -362,9 +359,8 @@ DiskMarginOptions CaseDiskMarginOptions(const AnalysisRequest& a, const MarginOp
 }
 
 // Step 4: eigen table and Bode pairs of the main model, margins of every loop.
-void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
+void AnalyzeStep(const VehicleCase& vehicle, const AnalysisRequest& a, const FrequencyResponseOptions& response_options,
                  const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
-  const AnalysisRequest& a = vehicle.analysis;
   const DiskMarginOptions disk_options = CaseDiskMarginOptions(a, margin_options);
   AnalysisReport& rep = out.report;
   rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) + " at t = " +
@@ -430,9 +426,8 @@ void AnalyzeStep(const VehicleCase& vehicle, const FrequencyResponseOptions& res
 }
 
 // Step 5: CSI check of the GNC loops.
-void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& response_options,
+void CsiStep(const AnalysisRequest& a, const FrequencyResponseOptions& response_options,
              const MarginOptions& margin_options, const RunCaseOptions& options, RunCaseResult& out) {
-  const AnalysisRequest& a = vehicle.analysis;
   AnalysisReport& rep = out.report;
   // CSI check of the GNC loops: bending modes of the loop's plane (the
   // eigenvalues whose dominant state is mode.<plane>N...) gain- or
@@ -512,9 +507,10 @@ void CsiStep(const VehicleCase& vehicle, const FrequencyResponseOptions& respons
 
 // Step 6: the closed-loop time responses (GNC and TVC closed), linear
 // against the nonlinear small step.
-void ClosedLoopStep(const LaunchVehiclePlant& plant, const RunCaseOptions& options, RunCaseResult& out) {
+void ClosedLoopStep(const LaunchVehiclePlant& plant, const AnalysisRequest& a, const RunCaseOptions& options,
+                    RunCaseResult& out) {
   if (!options.closed_loop_responses) return;
-  const LinearizationRequest request = ClosedLoopRequest(plant, out.trim.point);
+  const LinearizationRequest request = ClosedLoopRequest(plant, a, out.trim.point);
   if (request.inputs.empty()) return;
   out.closed_loop = ComputeClosedLoopResponses(plant, out.trim.point, request, options.closed_loop,
                                                CaseLinearizeOptions(plant.vehicle(), options));
@@ -528,9 +524,8 @@ void ClosedLoopStep(const LaunchVehiclePlant& plant, const RunCaseOptions& optio
 }
 
 // Step 7: the report sections of the trim point, residuals and models.
-void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoint& ref,
+void TrimAndLinearizationSections(const VehicleCase& vehicle, const AnalysisRequest& a, const ReferencePoint& ref,
                                   const RunCaseOptions& options, RunCaseResult& out) {
-  const AnalysisRequest& a = vehicle.analysis;
   AnalysisReport& rep = out.report;
   const double t = ref.flight_time_s;
   const LinearizeOptions lo = CaseLinearizeOptions(vehicle, options);
@@ -643,28 +638,29 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const ReferencePoi
 
 }  // namespace
 
-RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const RunCaseOptions& options) {
+RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const AnalysisRequest& analysis, const ReferencePoint& ref,
+                          const RunCaseOptions& options) {
   const VehicleCase& vehicle = plant.vehicle();
   RunCaseResult out;
   out.case_file = vehicle.source_file;
   out.reference = ref.flight;
   out.model_evaluations += ref.flight.evaluations;
   TrimStep(plant, ref, options, out);
-  LinearizeStep(plant, options, out);
-  FrequencyResponseOptions response_options = CaseResponseOptions(vehicle, out);
+  LinearizeStep(plant, analysis, options, out);
+  FrequencyResponseOptions response_options = CaseResponseOptions(vehicle, analysis, out);
   response_options.threads = options.threads;
-  MarginOptions margin_options = CaseMarginOptions(vehicle.analysis, response_options);
+  MarginOptions margin_options = CaseMarginOptions(analysis, response_options);
   margin_options.threads = options.threads;
-  AnalyzeStep(vehicle, response_options, margin_options, options, out);
-  CsiStep(vehicle, response_options, margin_options, options, out);
-  ClosedLoopStep(plant, options, out);
-  TrimAndLinearizationSections(vehicle, ref, options, out);
+  AnalyzeStep(vehicle, analysis, response_options, margin_options, options, out);
+  CsiStep(analysis, response_options, margin_options, options, out);
+  ClosedLoopStep(plant, analysis, options, out);
+  TrimAndLinearizationSections(vehicle, analysis, ref, options, out);
   return out;
 }
 
-RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options) {
+RunCaseResult RunCase(const VehicleCase& vehicle, const AnalysisRequest& analysis, const RunCaseOptions& options) {
   const LaunchVehiclePlant plant(vehicle);
-  return RunCaseFrom(plant, ReferenceState(plant, options), options);
+  return RunCaseFrom(plant, analysis, ReferenceState(plant, analysis, options), options);
 }
 
 std::vector<std::string> WriteRunOutput(RunCaseResult& result, const std::filesystem::path& dir,

@@ -2,7 +2,9 @@
 // RunCase: the whole `lvlin run` job on a loaded case, without the command
 // line: trim the nonlinear plant at the case's flight time, linearise the
 // main request and one model per loop, analyse, and (WriteRunOutput) write
-// the exports, report and plots atomically.
+// the exports, report and plots atomically. The vehicle (the plant's
+// parameters) and the analysis request (app/analysis_request.h, the case's
+// [analysis]) come separately, as app/case_file.h LoadCaseFile reads them.
 //
 //   1. Reference state at analysis.flight_time_s: the case's initial state
 //      (analysis.reference = "case"), or the state reached by the nominal
@@ -46,7 +48,8 @@
 //
 // Errors: InputError for a bad case or request (unknown signal names with
 // their location), a trim that does not converge (remaining residuals
-// listed), or an unsupported reference; nothing is written then.
+// listed), or a simulation reference before the initial time; nothing is
+// written then.
 
 #include <filesystem>
 #include <memory>
@@ -56,6 +59,7 @@
 #include "analysis/csi.h"
 #include "analysis/eigen_decomposition.h"
 #include "analysis/disk_margins.h"
+#include "app/analysis_request.h"
 #include "app/closed_loop_response.h"
 #include "app/report.h"
 #include "lib/linear_model.h"
@@ -157,10 +161,11 @@ struct RunCaseResult {
 /// accelerations are left untrimmed (the affine offset).
 TrimProblem LauncherTrimProblem(const LaunchVehiclePlant& plant);
 
-/// The main request and loops of `vehicle.analysis`, with the defaults of
-/// lvlin where the case gives none (the loops above).
-LinearizationRequest MainRequest(const VehicleCase& vehicle);
-std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle);
+/// The main request and loops of `analysis`, with the defaults of lvlin for
+/// `vehicle` (its nozzles' signals) where the case gives none (the loops
+/// above).
+LinearizationRequest MainRequest(const VehicleCase& vehicle, const AnalysisRequest& analysis);
+std::vector<LoopSpec> LoopSpecs(const VehicleCase& vehicle, const AnalysisRequest& analysis);
 
 /// The nominal flight from the case's initial state (initial.time_s) to
 /// `flight_time` [s], GNC closed with its programmes, RK4 at
@@ -179,15 +184,16 @@ struct ReferencePoint {
 };
 
 /// Step 1: the reference state of analysis.reference at analysis.flight_time_s.
-/// Throws InputError (key analysis.reference) for an unknown reference.
-ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const RunCaseOptions& options = {});
+ReferencePoint ReferenceState(const LaunchVehiclePlant& plant, const AnalysisRequest& analysis,
+                              const RunCaseOptions& options = {});
 
 /// Steps 2 to 6 from a given reference point (a sweep point, a sample).
-RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const ReferencePoint& reference,
-                          const RunCaseOptions& options = {});
+RunCaseResult RunCaseFrom(const LaunchVehiclePlant& plant, const AnalysisRequest& analysis,
+                          const ReferencePoint& reference, const RunCaseOptions& options = {});
 
-/// The whole job: ReferenceState() then RunCaseFrom().
-RunCaseResult RunCase(const VehicleCase& vehicle, const RunCaseOptions& options = {});
+/// The whole job: ReferenceState() then RunCaseFrom() on the plant of `vehicle`.
+RunCaseResult RunCase(const VehicleCase& vehicle, const AnalysisRequest& analysis,
+                      const RunCaseOptions& options = {});
 
 /// Writes into `dir` (replaced atomically): model_main/ and model_<loop>/
 /// (lib/model_io.h exports), report.json, report.md and, if options.plots,

@@ -23,14 +23,15 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }
 
 // Step 2 for one point: RunCaseFrom, the verdicts, or the failure.
-SweepPoint AnalysePoint(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const SweepOptions& options) {
+SweepPoint AnalysePoint(const LaunchVehiclePlant& plant, const AnalysisRequest& analysis, const ReferencePoint& ref,
+                        const SweepOptions& options) {
   SweepPoint p;
   p.flight_time_s = ref.flight_time_s;
   try {
     RunCaseOptions run = options.run;
     run.simultaneous_disk_margins = false;  // the tables hold the loops' own verdicts
     run.report_curves = false;  // nor any curve
-    RunCaseResult r = RunCaseFrom(plant, ref, run);
+    RunCaseResult r = RunCaseFrom(plant, analysis, ref, run);
     p.verdicts = LoopVerdicts(r);
     if (options.save_models) p.result = std::move(r);
   } catch (const std::exception& e) {
@@ -98,7 +99,7 @@ SweepResult RunSweep(const CaseFile& case_file, const SweepOptions& options) {
   point_options.run.threads = 1;
   ParallelFor(refs.size(), options.jobs, [&](std::size_t i) {
     const LaunchVehiclePlant own(case_file.vehicle);  // each thread its own plant and workspace
-    out.points[i] = AnalysePoint(own, refs[i], point_options);
+    out.points[i] = AnalysePoint(own, case_file.analysis, refs[i], point_options);
     progress.Step();
   });
   out.points_seconds = SecondsSince(start);

@@ -680,94 +680,6 @@ void ReadEnvironment(const TomlTable& t, const TomlDocument& doc, EnvironmentPar
   }
 }
 
-bool IsSignalName(const std::string& s) {
-  // dotted lowercase: block.quantity[.axis], e.g. piston1.cmd, nozzle.hinge_torque.x
-  if (s.empty() || s.front() == '.' || s.back() == '.' || s.find("..") != std::string::npos)
-    return false;
-  if (s.find('.') == std::string::npos) return false;
-  if (!(s[0] >= 'a' && s[0] <= 'z')) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.';
-  });
-}
-
-constexpr const char* kAsInput = "an input point";
-constexpr const char* kAsOpening = "a loop opening";
-constexpr const char* kAsOutput = "";
-
-std::vector<std::string> ReadSignals(const TomlTable& t, const std::string& key, const char* injected_as,
-                                     std::vector<SignalNameUse>& uses,
-                                     const std::vector<std::string>& fallback = {}) {
-  const bool present = t.Has(key);
-  std::vector<std::string> names = t.StringArray(key, fallback);
-  for (size_t i = 0; i < names.size(); ++i) {
-    const InputLocation at = present ? t.WhereElement(key, i) : t.Where();
-    if (!IsSignalName(names[i]))
-      throw InputError(at, "'" + names[i] +
-                               "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
-    // An input point twice would be two identical columns of B and D
-    // (linearisation refuses it too; `check` should say so first).
-    if (injected_as == kAsInput)
-      for (size_t j = 0; j < i; ++j)
-        if (names[j] == names[i]) throw InputError(at, "signal '" + names[i] + "' listed twice");
-    uses.push_back({names[i], at, injected_as});
-  }
-  return names;
-}
-
-std::string ReadSignal(const TomlTable& t, const std::string& key, const char* injected_as,
-                       std::vector<SignalNameUse>& uses) {
-  const std::string name = t.String(key);
-  if (!IsSignalName(name))
-    throw t.Error(key, "'" + name + "' is not a signal name (dotted lowercase, e.g. piston1.cmd)");
-  uses.push_back({name, t.Where(key), injected_as});
-  return name;
-}
-
-void ReadAnalysis(const TomlTable& t, double initial_time, AnalysisRequest& a,
-                  std::vector<SignalNameUse>& uses) {
-  a.flight_time = t.Number("flight_time_s", initial_time);
-  a.reference = t.Choice("reference", {"case", "simulation"}, "case");
-  a.inputs = ReadSignals(t, "inputs", kAsInput, uses);
-  a.outputs = ReadSignals(t, "outputs", kAsOutput, uses);
-  // Omitted: TVC closed, GNC open (the documented default); `openings = []`
-  // asks for the closed vehicle.
-  a.openings = ReadSignals(t, "openings", kAsOpening, uses, {"gnc.piston_cmd"});
-  a.freq_min_hz = t.Number("freq_min_hz", 0.01, NumberRule::kPositive);
-  a.freq_max_hz = t.Number("freq_max_hz", 1000.0, NumberRule::kPositive);
-  if (!(a.freq_max_hz > a.freq_min_hz))
-    throw t.Error("freq_max_hz", "must exceed freq_min_hz (" + Num(a.freq_min_hz) + "), got " +
-                                     Num(a.freq_max_hz));
-  const long long n = t.Integer("freq_points", 400);
-  if (n < 2 || n > 1000000) throw t.Error("freq_points", "must be in [2, 1000000], got " + std::to_string(n));
-  a.freq_points = static_cast<int>(n);
-  a.slow_pole_limit_hz = t.Number("slow_pole_limit_hz", 2e-3, NumberRule::kNonNegative);
-  a.frequency_response_method =
-      t.Choice("frequency_response_method", {"auto", "dense", "sparse", "bordered"}, "auto");
-  // The disk of the disk margins (analysis/disk_margins.h): 0 balanced, +1
-  // S-based, -1 T-based.
-  a.disk_margin_skew = t.Number("disk_margin_skew", 0.0);
-  if (!(a.disk_margin_skew >= -1.0 && a.disk_margin_skew <= 1.0))
-    throw t.Error("disk_margin_skew", "must be in [-1, 1], got " + Num(a.disk_margin_skew));
-  if (const std::optional<TomlTable> cl = t.OptionalTable("closed_loop")) {
-    a.closed_loop_inputs = ReadSignals(*cl, "inputs", kAsInput, uses);
-    a.closed_loop_outputs = ReadSignals(*cl, "outputs", kAsOutput, uses);
-  }
-  for (const TomlTable& b : t.TableArray("bode"))
-    a.bode.push_back({ReadSignal(b, "input", kAsInput, uses), ReadSignal(b, "output", kAsOutput, uses)});
-  for (const TomlTable& l : t.TableArray("loop")) {
-    LoopSpec loop;
-    loop.name = l.String("name");
-    loop.input = ReadSignal(l, "input", kAsInput, uses);
-    loop.output = ReadSignal(l, "output", kAsOutput, uses);
-    loop.openings = ReadSignals(l, "openings", kAsOpening, uses, {});
-    loop.sign = l.Number("sign", -1.0);
-    if (loop.sign != 1.0 && loop.sign != -1.0)
-      throw l.Error("sign", "must be +1 or -1, got " + Num(loop.sign));
-    a.loops.push_back(std::move(loop));
-  }
-}
-
 bool IsLowercaseIdentifier(const std::string& s) {
   if (s.empty() || !(s[0] >= 'a' && s[0] <= 'z')) return false;
   return std::all_of(s.begin(), s.end(),
@@ -826,24 +738,25 @@ std::vector<NozzleAssemblyParams> ReadNozzles(const std::vector<TomlTable>& tabl
 
 namespace {
 
-// The vehicle alone: the application's campaign sections ([sweep],
-// [montecarlo], app/case_file.h) are left to their reader, unchecked here.
+// The vehicle alone: the application's sections (the analysis request
+// [analysis], app/analysis_request.h; the criteria [criteria],
+// app/case_criteria.h; the campaigns [sweep] and [montecarlo],
+// app/case_file.h) are left to their readers, unchecked here.
 TomlDocument LoadVehicleDocument(const std::filesystem::path& toml, const std::string& display_name = {}) {
   TomlDocument doc = TomlDocument::Load(toml, display_name);
-  for (const char* section : {"sweep", "montecarlo"}) doc.root().SkipSection(section);
+  for (const char* section : {"analysis", "criteria", "sweep", "montecarlo"}) doc.root().SkipSection(section);
   return doc;
 }
 
 }  // namespace
 
-LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
+VehicleCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name) {
   return ReadCaseDocument(LoadVehicleDocument(toml, display_name), toml.stem().string());
 }
 
-LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
+VehicleCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
   const TomlTable root = doc.root();
-  LoadedCase out;
-  VehicleCase& c = out.vehicle;
+  VehicleCase c;
   c.source_file = doc.file();
   c.name = default_name;
   if (auto meta = root.OptionalTable("case")) {
@@ -895,16 +808,8 @@ LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_
   }
   if (auto m = root.OptionalTable("modes"))
     c.modes = std::make_shared<const ModalData>(ReadModalSection(*m, doc));
-  ReadAnalysis(root.Table("analysis"), c.initial.time, c.analysis, out.signal_names);
-  // [criteria] (optional): CSI criteria, read by `lvlin run` through
-  // app/case_criteria.h ReadCsiCriteria; checked here so `lvlin check` sees them.
-  if (auto cr = root.OptionalTable("criteria")) {
-    for (const char* key : {"flex_gain_attenuation_db", "flex_phase_margin_deg", "rigid_gain_margin_db",
-                            "rigid_phase_margin_deg", "aero_gain_margin_db"})
-      if (cr->Has(key)) cr->Number(key, NumberRule::kPositive);
-  }
   doc.RejectUnknownKeys();
-  return out;
+  return c;
 }
 
 void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegistry& registry) {
@@ -924,22 +829,22 @@ VehicleCase LoadCase(const std::filesystem::path& toml) {
   return LoadCaseDocument(LoadVehicleDocument(toml), toml.stem().string());
 }
 
-VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name) {
-  LoadedCase loaded = ReadCaseDocument(doc, default_name);
-  // The plant validates what it needs and registers the signals the
-  // [analysis] names must refer to. Its messages name the parameter; add the
-  // case file.
+VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name,
+                             const std::vector<SignalNameUse>& signal_names) {
+  VehicleCase vehicle = ReadCaseDocument(doc, default_name);
+  // The plant validates what it needs and registers the signals the names
+  // must refer to. Its messages name the parameter; add the case file.
   std::optional<LaunchVehiclePlant> plant;
   try {
-    plant.emplace(loaded.vehicle);
+    plant.emplace(vehicle);
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
     InputLocation at = e.where();
-    at.file = loaded.vehicle.source_file;
+    at.file = vehicle.source_file;
     throw InputError(at, e.problem());
   }
-  CheckSignalNames(loaded.signal_names, plant->signals());
-  return std::move(loaded.vehicle);
+  CheckSignalNames(signal_names, plant->signals());
+  return vehicle;
 }
 
 }  // namespace lvlin

@@ -1,8 +1,13 @@
 #pragma once
-// Case files: a TOML description of a vehicle at a flight condition and the
-// analyses to run on it, loaded into the plant's parameter structs
-// (models/vehicle_params.h). The schema, every key with its unit and
-// default, is documented in the README ("Case file schema").
+// Case files, the vehicle's part: a TOML description of a vehicle at a
+// flight condition, loaded into the plant's parameter structs
+// (models/vehicle_params.h). The sections the application reads from the
+// same file (the analysis request [analysis], app/analysis_request.h; the
+// criteria [criteria], app/case_criteria.h; the campaigns [sweep] and
+// [montecarlo], app/case_file.h) are not read here; app/case_file.h
+// LoadCaseFile reads the whole file, each section by its reader. The schema,
+// every key with its unit and default, is documented in the README ("Case
+// file schema"). A new key of the vehicle or its environment goes here.
 //
 // Conventions:
 //   * SI units, the unit in the key name (`mass_kg`, `thrust_N`,
@@ -20,8 +25,9 @@
 // key, a wrong type, a non-physical value (non-positive mass, an inertia
 // tensor that is not positive definite or violates the triangle inequality,
 // non-finite numbers), an unsorted table, an unknown key (reported with the
-// closest known one) or an unknown signal name in [analysis] throws
-// InputError "file:line: key: message".
+// closest known one) or a signal name another layer read from the case
+// (SignalNameUse) that the plant does not register throws InputError
+// "file:line: key: message".
 
 #include <filesystem>
 #include <string>
@@ -35,7 +41,9 @@ namespace lvlin {
 
 class TomlDocument;
 
-/// A signal name written in the case and where it was written.
+/// A signal name written in the case (by the application's sections, e.g.
+/// [analysis], app/analysis_request.h) and where it was written, so that it
+/// can be checked against the plant's registry with its line.
 struct SignalNameUse {
   std::string name;
   InputLocation where;
@@ -44,24 +52,17 @@ struct SignalNameUse {
   std::string injected_as;
 };
 
-/// A case as read: the parameters plus the source of every signal name, so
-/// that names can be checked against the plant's registry with their line.
-struct LoadedCase {
-  VehicleCase vehicle;
-  std::vector<SignalNameUse> signal_names;
-};
-
-/// Reads and checks a case file (everything except the signal names' meaning;
-/// their syntax, dotted lowercase, is checked; the campaign sections [sweep]
-/// and [montecarlo] are app/case_file.h's and left unchecked). `display_name` is the file
-/// name used in messages (default: the path as given).
-LoadedCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name = {});
+/// Reads and checks the vehicle's sections of a case file (the application's
+/// sections [analysis], [criteria], [sweep] and [montecarlo] are left
+/// unchecked). `display_name` is the file name used in messages (default:
+/// the path as given).
+VehicleCase ReadCaseFile(const std::filesystem::path& toml, const std::string& display_name = {});
 
 /// ReadCaseFile() on a parsed document. Sections another layer reads from
-/// the same document (the campaign sections [sweep] and [montecarlo]) must
-/// have been read before: the check for unknown keys runs at the end.
-/// `default_name` names the case when it has no case.name.
-LoadedCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name);
+/// the same document (the application's, above) must have been read before:
+/// the check for unknown keys runs at the end. `default_name` names the case
+/// when it has no case.name.
+VehicleCase ReadCaseDocument(const TomlDocument& doc, const std::string& default_name);
 
 /// Checks every name against `registry` (a scalar signal or a group);
 /// throws InputError at the name's location, e.g.
@@ -70,9 +71,12 @@ void CheckSignalNames(const std::vector<SignalNameUse>& names, const SignalRegis
 
 /// ReadCaseFile(), then builds the plant (models/launch_vehicle_plant.h) from
 /// the case, which checks what the plant needs (its InputErrors get the case
-/// file added), and CheckSignalNames() against the plant's registry.
+/// file added).
 VehicleCase LoadCase(const std::filesystem::path& toml);
-/// LoadCase() on a parsed document (see ReadCaseDocument).
-VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name);
+/// LoadCase() on a parsed document (see ReadCaseDocument), then
+/// CheckSignalNames() of `signal_names`, the names another layer read from
+/// the same document, against the plant's registry.
+VehicleCase LoadCaseDocument(const TomlDocument& doc, const std::string& default_name,
+                             const std::vector<SignalNameUse>& signal_names = {});
 
 }  // namespace lvlin

@@ -82,22 +82,6 @@ VehicleCase VegaLikeLiftoffCase() {
       Tab({0, 5, 15, 30, 50, 75, 107}, {0, 0, 5 * kDeg, 18 * kDeg, 35 * kDeg, 50 * kDeg, 62 * kDeg});
 
   c.launch.azimuth = 0;
-
-  AnalysisRequest& r = c.analysis;
-  r.flight_time = 0;
-  r.inputs = {"piston1.cmd", "piston2.cmd", "wind.disturbance.y", "wind.disturbance.z"};
-  r.outputs = {"nozzle.pitch", "nozzle.yaw", "piston1.pos", "piston2.pos", "piston1.force",
-               "piston2.force", "nozzle.hinge_force.x", "nozzle.hinge_force.y", "nozzle.hinge_force.z",
-               "nozzle.hinge_torque.x", "nozzle.hinge_torque.y", "nozzle.hinge_torque.z", "body.pitch",
-               "body.yaw", "body.roll", "body.rate.p", "body.rate.q", "body.rate.r", "imu.att.pitch",
-               "imu.att.yaw", "imu.rate.q", "imu.rate.r", "aero.alpha", "aero.beta", "gnc.pitch_cmd",
-               "gnc.yaw_cmd", "gnc.piston_cmd"};
-  r.openings = {"gnc.piston_cmd"};
-  r.bode = {{"piston1.cmd", "nozzle.yaw"}, {"piston1.cmd", "piston2.force"}};
-  r.loops = {{"gnc.pitch", "gnc.pitch_cmd", "gnc.pitch_cmd", {"gnc.pitch_cmd"}, -1.0},
-             {"gnc.yaw", "gnc.yaw_cmd", "gnc.yaw_cmd", {"gnc.yaw_cmd"}, -1.0},
-             {"actuator.piston1", "piston1.motor_cmd", "piston1.motor_cmd", {"piston1.motor_cmd"}, -1.0},
-             {"actuator.piston2", "piston2.motor_cmd", "piston2.motor_cmd", {"piston2.motor_cmd"}, -1.0}};
   return c;
 }
 

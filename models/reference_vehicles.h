@@ -1,7 +1,9 @@
 #pragma once
 // Reference vehicles built in code, for tests, benchmarks and as the
 // starting point of shipped cases (cases/liftoff.toml holds the same numbers
-// with their sources).
+// with their sources). The vehicle alone: the analyses to run on it are the
+// application's (app/analysis_request.h; the tests' request of this vehicle
+// is tests/utilities/reference_requests.h).
 //
 // VegaLikeLiftoffCase(): a VEGA-like first stage (P80) at lift-off, from
 // docs/references.md section 3 where it gives numbers:

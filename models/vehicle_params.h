@@ -282,50 +282,8 @@ struct InitialStateParams {
   Eigen::Vector3d body_rate = Eigen::Vector3d::Zero(); ///< (p, q, r) in B (rad/s)
 };
 
-/// Frequency-domain requests of the case's [analysis] section.
-struct BodePair {
-  std::string input, output;  ///< signal names
-};
-
-/// A loop broken at a point: input = the opened signal (perturbation), output
-/// = the computed value of the same (or another) signal; L(s) = sign * G.
-struct LoopSpec {
-  std::string name;                   ///< e.g. "gnc.pitch"
-  std::string input, output;          ///< signal names
-  std::vector<std::string> openings;  ///< signals opened for this loop
-  double sign = -1.0;  ///< -1: the plant's own closure is u = +y (an opening)
-};
-
-struct AnalysisRequest {
-  double flight_time = 0;               ///< linearisation flight time (s)
-  std::string reference = "case";       ///< "case": initial state as given; "simulation": fly to flight_time
-  std::vector<std::string> inputs;      ///< input points
-  std::vector<std::string> outputs;     ///< output points
-  /// Loop openings of the main model; default GNC open, TVC closed.
-  std::vector<std::string> openings = {"gnc.piston_cmd"};
-  std::vector<BodePair> bode;
-  std::vector<LoopSpec> loops;
-  double freq_min_hz = 0.01;
-  double freq_max_hz = 1000.0;
-  int freq_points = 400;
-  /// Poles slower than this (Hz) are slow trajectory dynamics (position,
-  /// roll, the gravity-gradient altitude pole), kept in the model but left
-  /// out of the loop verdicts (analysis/margins.h). 0: none.
-  double slow_pole_limit_hz = 2e-3;
-  /// How the frequency responses are evaluated: "auto" (by size and
-  /// structure), "dense" (Hessenberg), "sparse" (KLU) or "bordered" (Schur
-  /// complement of the border): analysis/frequency_response.h.
-  std::string frequency_response_method = "auto";
-  /// Skew sigma of the disk margins' disk (analysis/disk_margins.h): 0
-  /// balanced, +1 S-based, -1 T-based; in [-1, 1].
-  double disk_margin_skew = 0.0;
-  /// [analysis.closed_loop]: the inputs and outputs of the closed-loop step
-  /// and impulse responses (app/closed_loop_response.h); an empty list keeps
-  /// lvlin's default for it.
-  std::vector<std::string> closed_loop_inputs, closed_loop_outputs;
-};
-
-/// Everything one case file describes.
+/// Everything a case file describes of the vehicle and its environment (the
+/// analyses to run on it are the application's: app/analysis_request.h).
 struct VehicleCase {
   std::string name;         ///< case name (for reports)
   std::string source_file;  ///< path of the case file (for messages); may be empty
@@ -348,8 +306,6 @@ struct VehicleCase {
   /// Bending modes; null (or no condition) = rigid vehicle.
   std::shared_ptr<const ModalData> modes;
   ModelParams model;
-
-  AnalysisRequest analysis;
 };
 
 }  // namespace lvlin

@@ -35,12 +35,14 @@ std::string Sci(double v) {
 }
 
 int RunCheck(const CheckOptions& opts) {
-  const lvlin::VehicleCase c = lvlin::LoadCaseFile(opts.case_file).vehicle;
-  const double t = c.analysis.flight_time;
+  const lvlin::CaseFile case_file = lvlin::LoadCaseFile(opts.case_file);
+  const lvlin::VehicleCase& c = case_file.vehicle;
+  const lvlin::AnalysisRequest& a = case_file.analysis;
+  const double t = a.flight_time;
   const double rad2deg = 180.0 / std::numbers::pi;
   std::cout << opts.case_file << ": ok\n";
   std::cout << "  case        " << c.name << ", flight time " << Fixed(t, 2) << " s ("
-            << c.analysis.reference << " reference)\n";
+            << lvlin::ToString(a.reference) << " reference)\n";
   // The single nozzle, or each of several (name-prefixed lines).
   std::vector<lvlin::NozzleAssemblyParams> nozzles = c.nozzles;
   if (nozzles.empty()) nozzles.push_back({"", c.nozzle, c.thrust, c.pistons});
@@ -89,11 +91,11 @@ int RunCheck(const CheckOptions& opts) {
   auto count = [](std::size_t n, const char* noun, const char* plural = "") {
     return lvlin::Counted(static_cast<long long>(n), noun, plural);
   };
-  std::cout << "  analysis    " << count(c.analysis.inputs.size(), "input") << ", "
-            << count(c.analysis.outputs.size(), "output") << ", " << count(c.analysis.openings.size(), "opening")
-            << ", " << count(c.analysis.bode.size(), "Bode pair") << ", " << count(c.analysis.loops.size(), "loop")
-            << ", " << count(static_cast<std::size_t>(c.analysis.freq_points), "frequency", "frequencies") << " from "
-            << Fixed(c.analysis.freq_min_hz, 3) << " to " << Fixed(c.analysis.freq_max_hz, 1)
+  std::cout << "  analysis    " << count(a.inputs.size(), "input") << ", "
+            << count(a.outputs.size(), "output") << ", " << count(a.openings.size(), "opening")
+            << ", " << count(a.bode.size(), "Bode pair") << ", " << count(a.loops.size(), "loop")
+            << ", " << count(static_cast<std::size_t>(a.freq_points), "frequency", "frequencies") << " from "
+            << Fixed(a.freq_min_hz, 3) << " to " << Fixed(a.freq_max_hz, 1)
             << " Hz\n";
   return 0;
 }

@@ -43,7 +43,7 @@ int Run(const RunOptions& opt) {
   ro.criteria = case_file.criteria;
   ro.plots = !opt.no_plots;
   ro.closed_loop_responses = true;
-  RunCaseResult result = RunCase(vehicle, ro);
+  RunCaseResult result = RunCase(vehicle, case_file.analysis, ro);
   const std::vector<std::string> warnings = WriteRunOutput(result, opt.out, ro);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

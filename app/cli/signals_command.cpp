@@ -54,10 +54,11 @@ void PrintTable(const std::vector<lvlin::SignalSpec>& specs) {
 }
 
 int RunSignals(const SignalsOptions& opts) {
-  const lvlin::VehicleCase vehicle = lvlin::LoadCaseFile(opts.case_file).vehicle;
+  const lvlin::CaseFile case_file = lvlin::LoadCaseFile(opts.case_file);
+  const lvlin::VehicleCase& vehicle = case_file.vehicle;
   const lvlin::LaunchVehiclePlant plant(vehicle);
   const lvlin::SignalRegistry& reg = plant.signals();
-  const std::vector<lvlin::LoopSpec> loops = lvlin::LoopSpecs(vehicle);
+  const std::vector<lvlin::LoopSpec> loops = lvlin::LoopSpecs(vehicle, case_file.analysis);
   std::cout << opts.case_file << ": " << lvlin::Counted(reg.size(), "signal") << ", "
             << lvlin::Counted(static_cast<long long>(reg.group_names().size()), "group") << ", "
             << lvlin::Counted(static_cast<long long>(loops.size()), "loop") << ", "
@@ -84,7 +85,7 @@ int RunSignals(const SignalsOptions& opts) {
   std::cout << "\nStates (of every linear model; tangent coordinates of the nonlinear state):\n";
   PrintTable(plant.tangent_specs());
 
-  const lvlin::LinearizationRequest main = lvlin::MainRequest(vehicle);
+  const lvlin::LinearizationRequest main = lvlin::MainRequest(vehicle, case_file.analysis);
   std::cout << "\nMain model of this case: inputs " << Join(main.inputs) << "; outputs " << Join(main.outputs)
             << "; openings " << Join(main.openings) << "\n";
   return 0;

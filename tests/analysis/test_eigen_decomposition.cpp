@@ -20,6 +20,7 @@
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "models/case_loader.h"
 #include "tests/analysis/large_models.h"
@@ -146,7 +147,8 @@ TEST(EigenDecomposition, TheEigenTableKeepsItsParticipationFactors) {
 }
 
 TEST(EigenDecomposition, LiftoffModelsMatchEigenSolver) {
-  const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  const CaseFile liftoff = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const RunCaseResult r = RunCase(liftoff.vehicle, liftoff.analysis);
   // The main model and every loop model of the lift-off case; their states
   // span radians to newtons, so the eigenvalues are compared to ||A||_1 of
   // the balanced A. The frozen-time models keep the drift and position

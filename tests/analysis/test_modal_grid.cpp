@@ -14,6 +14,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "models/case_loader.h"
 #include "tests/analysis/lti_builders.h"
@@ -183,7 +184,8 @@ TEST(ModalGrid, SyntheticLightlyDampedPeaksWithinATenthOfADecibel) {
 }
 
 TEST(ModalGrid, LiftoffReportResolvesEveryPeak) {
-  const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  const CaseFile liftoff = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const RunCaseResult r = RunCase(liftoff.vehicle, liftoff.analysis);
   const LinearModel& m = r.main.model;
   const std::vector<cd> eig = EigenvaluesOf(m);
   const FrequencyResponseEvaluator ev(m);

@@ -11,6 +11,7 @@
 #include "analysis/margins.h"
 #include "analysis/pole_classification.h"
 #include "app/report.h"
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "models/case_loader.h"
 #include "tests/analysis/lti_builders.h"
@@ -270,7 +271,8 @@ TEST(PoleClassification, CriterionAndBadInput) {
 // So 6 unstable and 4 within round-off of the axis, where the old count
 // took the cluster's +1.2e-6 as a seventh unstable pole.
 TEST(PoleClassification, LiftoffHeadlineCountsTheDivergentModesOnly) {
-  const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml"));
+  const CaseFile liftoff = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const RunCaseResult r = RunCase(liftoff.vehicle, liftoff.analysis);
   const std::vector<EigenEntry>& eigen = r.report.eigen;
   ASSERT_GE(eigen.size(), 38u);  // 12 rigid-body states, nozzle, pistons, GNC filters, 6 modes
   int unstable = 0, near_axis = 0, drift = 0;

@@ -104,11 +104,11 @@ TEST(Sweep, PointsAreTheRunsOfTheirTimesAndDoNotDependOnJobs) {
   so.plots = false;
   const SweepResult sweep = RunSweep(cf, so);
   ASSERT_EQ(sweep.points.size(), 3u);
-  const std::vector<LoopVerdict> at0 = LoopVerdicts(RunCase(cf.vehicle));
-  VehicleCase at1_case = cf.vehicle;
-  at1_case.analysis.flight_time = 1.0;
-  at1_case.analysis.reference = "simulation";
-  const std::vector<LoopVerdict> at1 = LoopVerdicts(RunCase(at1_case));
+  const std::vector<LoopVerdict> at0 = LoopVerdicts(RunCase(cf.vehicle, cf.analysis));
+  AnalysisRequest at1_request = cf.analysis;
+  at1_request.flight_time = 1.0;
+  at1_request.reference = ReferenceKind::kSimulation;
+  const std::vector<LoopVerdict> at1 = LoopVerdicts(RunCase(cf.vehicle, at1_request));
   ASSERT_EQ(sweep.points[0].verdicts.size(), 4u);
   for (std::size_t l = 0; l < 4; ++l) {
     EXPECT_EQ(sweep.points[0].verdicts[l].phase_margin_deg, at0[l].phase_margin_deg) << at0[l].loop;
@@ -511,14 +511,14 @@ TEST(MonteCarlo, OneSampleRerunsAsAStandaloneCase) {
   fs::create_directories(root / "elsewhere");
   fs::copy_file(root / "one" / "sample_2.toml", root / "elsewhere" / "s2.toml");
   const CaseFile s2 = LoadCaseFile(root / "elsewhere" / "s2.toml");
-  const std::vector<LoopVerdict> v = LoopVerdicts(RunCase(s2.vehicle));
+  const std::vector<LoopVerdict> v = LoopVerdicts(RunCase(s2.vehicle, s2.analysis));
   const CaseFile cf = LoadCaseFile(c);
   const SampleRecord rec = RunSample(cf, *cf.montecarlo, 2, {});
   ASSERT_EQ(rec.status, "ok") << rec.message;
   ASSERT_EQ(rec.verdicts.size(), v.size());
   for (std::size_t l = 0; l < v.size(); ++l) EXPECT_EQ(rec.verdicts[l].phase_margin_deg, v[l].phase_margin_deg);
   // A misaligned thrust changes the trim, hence the margins, a little.
-  const std::vector<LoopVerdict> nominal = LoopVerdicts(RunCase(cf.vehicle));
+  const std::vector<LoopVerdict> nominal = LoopVerdicts(RunCase(cf.vehicle, cf.analysis));
   EXPECT_NE(rec.verdicts[0].phase_margin_deg, nominal[0].phase_margin_deg);
   EXPECT_NEAR(rec.verdicts[0].phase_margin_deg, nominal[0].phase_margin_deg, 1.0);
 }

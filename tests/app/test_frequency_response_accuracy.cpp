@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "analysis/frequency_response.h"
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
@@ -105,7 +106,7 @@ int IndexOf(const std::vector<std::string>& names, const std::string& name) {
   return static_cast<int>(it - names.begin());
 }
 
-RunCaseResult Linearised(const VehicleCase& c) {
+RunCaseResult Linearised(const CaseFile& c) {
   RunCaseOptions options;
   options.plots = false;
   options.disk_margins = false;
@@ -114,16 +115,16 @@ RunCaseResult Linearised(const VehicleCase& c) {
   // operating point serves a test of the solves, and the flight was most of
   // this test's time under the sanitizers.
   options.simulation_step = 2e-3;
-  return RunCase(c, options);
+  return RunCase(c.vehicle, c.analysis, options);
 }
 
-VehicleCase Shipped(const std::string& file) {
-  return LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + file);
+CaseFile Shipped(const std::string& file) {
+  return LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/" + file);
 }
 
 // Every 20th frequency of the case's own Bode grid and its last one.
-std::vector<double> CaseGrid(const VehicleCase& c) {
-  const std::vector<double> grid = LogGridHz(c.analysis.freq_min_hz, c.analysis.freq_max_hz, c.analysis.freq_points);
+std::vector<double> CaseGrid(const AnalysisRequest& a) {
+  const std::vector<double> grid = LogGridHz(a.freq_min_hz, a.freq_max_hz, a.freq_points);
   std::vector<double> hz;
   for (size_t i = 0; i < grid.size(); i += 20) hz.push_back(grid[i]);
   hz.push_back(grid.back());
@@ -143,10 +144,10 @@ class ShippedCase : public ::testing::TestWithParam<const char*> {};
 // off by 3.4e-5 on lift-off's piston1.cmd -> piston2.force at 1 kHz and by
 // 2.4e-2 on heavy lift's core.piston1.cmd -> core.piston2.force at 0.7 Hz.
 TEST_P(ShippedCase, EveryPathMatchesTheFiftyDigitReference) {
-  const VehicleCase c = Shipped(GetParam());
+  const CaseFile c = Shipped(GetParam());
   const RunCaseResult r = Linearised(c);
   const LinearModel& model = r.main.model;
-  const Sweep sweep = ReferenceSweep(model, CaseGrid(c));
+  const Sweep sweep = ReferenceSweep(model, CaseGrid(c.analysis));
   std::vector<IoPair> plotted;
   double condition = 0;  // the largest of a plotted pair
   for (const BodePair& pair : c.analysis.bode) {
@@ -175,7 +176,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, ShippedCase, ::testing::Values("liftoff.toml", "
 // Without the refinement the same Hessenberg path misses the claim on the
 // heavy-lift case's plotted cross-coupling pair: the test above can fail.
 TEST(FrequencyResponseAccuracy, WithoutRefinementTheCrossCouplingPairIsOff) {
-  const VehicleCase c = Shipped("heavy_lift.toml");
+  const CaseFile c = Shipped("heavy_lift.toml");
   const RunCaseResult r = Linearised(c);
   const LinearModel& model = r.main.model;
   const int j = IndexOf(model.input_names, "core.piston1.cmd"), i = IndexOf(model.output_names, "core.piston2.force");

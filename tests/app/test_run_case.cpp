@@ -34,13 +34,15 @@ using testing::RunLvlin;
 
 const std::string kLiftoff = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
 
-const VehicleCase& Liftoff() {
-  static const VehicleCase c = LoadCase(kLiftoff);
+const CaseFile& LiftoffFile() {
+  static const CaseFile c = LoadCaseFile(kLiftoff);
   return c;
 }
+const VehicleCase& Liftoff() { return LiftoffFile().vehicle; }
+const AnalysisRequest& LiftoffRequest() { return LiftoffFile().analysis; }
 
 const RunCaseResult& LiftoffRun() {
-  static const RunCaseResult r = RunCase(Liftoff());
+  static const RunCaseResult r = RunCase(Liftoff(), LiftoffRequest());
   return r;
 }
 
@@ -86,10 +88,10 @@ TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
   omitted.replace(omitted.find(with), with.size(), "");
   closed.replace(closed.find(with), with.size(), "openings = []\n");
   const fs::path dir = fs::path(kLiftoff).parent_path();
-  const VehicleCase a = LoadCaseText(omitted, "omitted.toml", dir, "omitted").vehicle;
-  const VehicleCase b = LoadCaseText(closed, "closed.toml", dir, "closed").vehicle;
-  EXPECT_EQ(MainRequest(a).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
-  EXPECT_TRUE(MainRequest(b).openings.empty());
+  const CaseFile a = LoadCaseText(omitted, "omitted.toml", dir, "omitted");
+  const CaseFile b = LoadCaseText(closed, "closed.toml", dir, "closed");
+  EXPECT_EQ(MainRequest(a.vehicle, a.analysis).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
+  EXPECT_TRUE(MainRequest(b.vehicle, b.analysis).openings.empty());
 }
 
 // A GNC channel of high order closed inside the plant is the channel closed
@@ -104,9 +106,9 @@ TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
 // limits: the plant-closed channel's first bending mode came out unstable
 // (+0.048 1/s at 4.53 Hz) and the analysis-closed one stable.
 TEST(RunCase, AHighOrderGncChannelClosedInThePlantIsTheChannelClosedAtItsOpening) {
-  const VehicleCase vehicle = LoadCase(kLiftoff);
+  const VehicleCase& vehicle = Liftoff();
   ASSERT_EQ(Realize(vehicle.gnc.pitch.At(0.0)).order(), 5);
-  const RunCaseResult r = RunCase(vehicle);
+  const RunCaseResult r = RunCase(vehicle, LiftoffRequest());
   auto closed_poles = [&](const std::string& name) {
     for (const LinearizedLoop& l : r.loops)
       if (l.spec.name == name)
@@ -155,11 +157,11 @@ TEST(RunCase, AScheduledChannelIsTheChannelOfItsNumbersAtTheFlightTime) {
     written.insert(written.find(zeta) + zeta.size(), "freq_hz = 5.5\n");
   }
   const fs::path dir = fs::path(kLiftoff).parent_path();
-  const VehicleCase a = LoadCaseText(scheduled, "scheduled.toml", dir, "scheduled").vehicle;
-  const VehicleCase b = LoadCaseText(written, "written.toml", dir, "written").vehicle;
-  ASSERT_TRUE(a.gnc.pitch.scheduled());
-  ASSERT_FALSE(b.gnc.pitch.scheduled());
-  const RunCaseResult ra = RunCase(a), rb = RunCase(b);
+  const CaseFile a = LoadCaseText(scheduled, "scheduled.toml", dir, "scheduled");
+  const CaseFile b = LoadCaseText(written, "written.toml", dir, "written");
+  ASSERT_TRUE(a.vehicle.gnc.pitch.scheduled());
+  ASSERT_FALSE(b.vehicle.gnc.pitch.scheduled());
+  const RunCaseResult ra = RunCase(a.vehicle, a.analysis), rb = RunCase(b.vehicle, b.analysis);
   ASSERT_EQ(ra.main.model.A.rows(), rb.main.model.A.rows());
   const double scale = rb.main.model.A.cwiseAbs().maxCoeff();
   EXPECT_LT((ra.main.model.A - rb.main.model.A).cwiseAbs().maxCoeff(), 1e-9 * scale);
@@ -175,7 +177,8 @@ TEST(RunCase, AScheduledChannelIsTheChannelOfItsNumbersAtTheFlightTime) {
   // At 0 s the schedule holds its first numbers: a different loop.
   std::string early = scheduled;
   early.replace(early.find("flight_time_s = 90.0"), 20, "flight_time_s = 0.0");
-  const RunCaseResult r0 = RunCase(LoadCaseText(early, "early.toml", dir, "early").vehicle);
+  const CaseFile early_case = LoadCaseText(early, "early.toml", dir, "early");
+  const RunCaseResult r0 = RunCase(early_case.vehicle, early_case.analysis);
   EXPECT_GT(std::abs(Loop(r0, "gnc.pitch_cmd").margins.gain_crossovers.front().freq_hz -
                      Loop(ra, "gnc.pitch_cmd").margins.gain_crossovers.front().freq_hz),
             0.01);
@@ -197,9 +200,10 @@ TEST(RunCase, ClampedNozzleHasNoFreeAngleOrRate) {
     std::string text = ReadText(file);
     ASSERT_NE(text.find(damping), std::string::npos) << name;
     text.replace(text.find(damping), damping.size(), damping + "clamped = true\n");
-    const VehicleCase vehicle = LoadCaseText(text, name, fs::path(file).parent_path(), "clamped").vehicle;
+    const CaseFile clamped = LoadCaseText(text, name, fs::path(file).parent_path(), "clamped");
+    const VehicleCase& vehicle = clamped.vehicle;
     ASSERT_TRUE(vehicle.nozzle.clamped);
-    const RunCaseResult r = RunCase(vehicle);
+    const RunCaseResult r = RunCase(vehicle, clamped.analysis);
     const LinearModel& m = r.main.model;
     const auto state = [&](const std::string& s) {
       const auto it = std::find(m.state_names.begin(), m.state_names.end(), s);
@@ -241,7 +245,8 @@ TEST(RunCase, ClosedLoopStepMatchesTheNonlinearSmallStep) {
   RunCaseOptions o;
   o.closed_loop_responses = true;
   o.disk_margins = false;
-  const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/maxq.toml"), o);
+  const CaseFile maxq = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/maxq.toml");
+  const RunCaseResult r = RunCase(maxq.vehicle, maxq.analysis, o);
   const ClosedLoopResponses& cl = r.closed_loop;
   ASSERT_EQ(cl.inputs.size(), 4u);
   EXPECT_TRUE(cl.request.openings.empty());
@@ -272,7 +277,7 @@ TEST(RunCase, ClosedLoopStepMatchesTheNonlinearSmallStep) {
   EXPECT_EQ(section->json["inputs"].size(), 4u);
 
   const LaunchVehiclePlant liftoff(Liftoff());
-  const LinearizationRequest lo = ClosedLoopRequest(liftoff, LiftoffRun().trim.point);
+  const LinearizationRequest lo = ClosedLoopRequest(liftoff, LiftoffRequest(), LiftoffRun().trim.point);
   EXPECT_EQ(lo.inputs, (std::vector<std::string>{"gnc.pitch_ref", "gnc.yaw_ref"}));
   EXPECT_EQ(lo.outputs.size(), 4u);
 }
@@ -283,17 +288,17 @@ TEST(RunCase, ClosedLoopStepMatchesTheNonlinearSmallStep) {
 // to 2.0 % (the frozen-time model against a lift-off whose mass and thrust
 // change over the 3 s window).
 TEST(RunCase, CaseChoosesTheClosedLoopInputsAndOutputs) {
-  VehicleCase c = Liftoff();
-  c.analysis.closed_loop_inputs = {"piston1.cmd"};
-  c.analysis.closed_loop_outputs = {"piston1.pos", "nozzle.yaw", "body.yaw"};
-  const LaunchVehiclePlant plant(c);
-  const LinearizationRequest req = ClosedLoopRequest(plant, LiftoffRun().trim.point);
-  EXPECT_EQ(req.inputs, c.analysis.closed_loop_inputs);
-  EXPECT_EQ(req.outputs, c.analysis.closed_loop_outputs);
+  AnalysisRequest a = LiftoffRequest();
+  a.closed_loop_inputs = {"piston1.cmd"};
+  a.closed_loop_outputs = {"piston1.pos", "nozzle.yaw", "body.yaw"};
+  const LaunchVehiclePlant plant(Liftoff());
+  const LinearizationRequest req = ClosedLoopRequest(plant, a, LiftoffRun().trim.point);
+  EXPECT_EQ(req.inputs, a.closed_loop_inputs);
+  EXPECT_EQ(req.outputs, a.closed_loop_outputs);
   RunCaseOptions o;
   o.closed_loop_responses = true;
   o.disk_margins = false;
-  const RunCaseResult r = RunCase(c, o);
+  const RunCaseResult r = RunCase(Liftoff(), a, o);
   ASSERT_EQ(r.closed_loop.inputs.size(), 1u);
   const ClosedLoopInputResponse& in = r.closed_loop.inputs.front();
   EXPECT_EQ(in.input, "piston1.cmd");
@@ -301,11 +306,11 @@ TEST(RunCase, CaseChoosesTheClosedLoopInputsAndOutputs) {
   ASSERT_EQ(in.relative_difference.size(), 3u);
   for (std::size_t j = 0; j < 3; ++j) EXPECT_LT(in.relative_difference[j], 0.03) << j;
   // Only the outputs' default is replaced when only they are given.
-  VehicleCase outputs_only = Liftoff();
-  outputs_only.analysis.closed_loop_outputs = {"body.pitch"};
-  const LinearizationRequest o2 = ClosedLoopRequest(LaunchVehiclePlant(outputs_only), LiftoffRun().trim.point);
+  AnalysisRequest outputs_only = LiftoffRequest();
+  outputs_only.closed_loop_outputs = {"body.pitch"};
+  const LinearizationRequest o2 = ClosedLoopRequest(plant, outputs_only, LiftoffRun().trim.point);
   EXPECT_EQ(o2.inputs, (std::vector<std::string>{"gnc.pitch_ref", "gnc.yaw_ref"}));
-  EXPECT_EQ(o2.outputs, outputs_only.analysis.closed_loop_outputs);
+  EXPECT_EQ(o2.outputs, outputs_only.closed_loop_outputs);
 }
 
 // The sensitivity peak of every loop bounds its classical margins
@@ -333,8 +338,7 @@ TEST(RunCase, SensitivityPeakBoundsTheClassicalMargins) {
 TEST(RunCase, TrimAcceptsTheRoundoffFloorBelowAnUnreachableTolerance) {
   RunCaseOptions o;
   o.trim.tolerance = 1e-30;
-  VehicleCase vehicle = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
-  const RunCaseResult r = RunCase(vehicle, o);
+  const RunCaseResult r = RunCase(Liftoff(), LiftoffRequest(), o);
   int trimmed = 0;
   for (const TrimResidual& res : r.trim.residuals) {
     if (!res.trimmed) continue;
@@ -344,7 +348,7 @@ TEST(RunCase, TrimAcceptsTheRoundoffFloorBelowAnUnreachableTolerance) {
   EXPECT_GT(trimmed, 10);
   // Without the floor the same trim cannot converge.
   o.trim.roundoff_factor = 0.0;
-  EXPECT_THROW(RunCase(vehicle, o), InputError);
+  EXPECT_THROW(RunCase(Liftoff(), LiftoffRequest(), o), InputError);
 }
 
 // The main model has the case's request and signals; the report
@@ -542,13 +546,13 @@ TEST(RunCase, WritesExportsAndReports) {
 // 6 s vertical rise, into the pitch-over) gives a moving, pitched vehicle, and
 // the trim still converges from there.
 TEST(RunCase, SimulationReferenceFliesToTheFlightTimeAndTrims) {
-  VehicleCase c = Liftoff();
-  c.analysis.reference = "simulation";
-  c.analysis.flight_time = 8.0;
-  c.analysis.freq_points = 50;
+  AnalysisRequest a = LiftoffRequest();
+  a.reference = ReferenceKind::kSimulation;
+  a.flight_time = 8.0;
+  a.freq_points = 50;
   RunCaseOptions o;
   o.simulation_step = 2e-3;
-  const RunCaseResult r = RunCase(c, o);
+  const RunCaseResult r = RunCase(Liftoff(), a, o);
   EXPECT_EQ(r.reference.steps, 4000);
   const Eigen::VectorXd& x = r.reference.final_state;
   EXPECT_GT(x(3), 30.0);  // climbing at tens of m/s after 8 s
@@ -563,11 +567,11 @@ TEST(RunCase, SimulationReferenceFliesToTheFlightTimeAndTrims) {
 }
 
 TEST(RunCase, SimulationReferenceNeedsALaterFlightTime) {
-  VehicleCase c = Liftoff();
-  c.analysis.reference = "simulation";
-  c.analysis.flight_time = 0.0;
+  AnalysisRequest a = LiftoffRequest();
+  a.reference = ReferenceKind::kSimulation;
+  a.flight_time = 0.0;
   try {
-    RunCase(c);
+    RunCase(Liftoff(), a);
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("analysis.flight_time_s: with reference = \"simulation\""),
@@ -582,7 +586,7 @@ TEST(RunCase, NonConvergingTrimListsTheResiduals) {
   RunCaseOptions o;
   o.trim.max_iterations = 1;
   try {
-    RunCase(Liftoff(), o);
+    RunCase(Liftoff(), LiftoffRequest(), o);
     FAIL() << "no error";
   } catch (const InputError& e) {
     const std::string msg = e.what();
@@ -730,9 +734,9 @@ TEST(RunCommand, PlantConsistencyErrorsNameTheCaseFileLine) {
 // default (dense) one; bordered is refused for a model without the
 // structure, at the case key and naming the model; a bad word is refused.
 TEST(RunCase, FrequencyResponseMethodOfTheCase) {
-  VehicleCase c = Liftoff();
-  c.analysis.frequency_response_method = "sparse";
-  const RunCaseResult sparse = RunCase(c);
+  AnalysisRequest a = LiftoffRequest();
+  a.frequency_response_method = FrequencyResponseMethod::kSparse;
+  const RunCaseResult sparse = RunCase(Liftoff(), a);
   const LoopMargins& d = Loop(LiftoffRun(), "gnc.pitch_cmd").margins;
   const LoopMargins& s = Loop(sparse, "gnc.pitch_cmd").margins;
   ASSERT_EQ(s.gain_crossovers.size(), d.gain_crossovers.size());
@@ -838,7 +842,8 @@ TEST(RunCommand, CriteriaFromTheCaseAndBadCriteriaKeys) {
 // ------------------------------------------------------------ heavy lifter
 // cases/heavy_lift.toml: a core and four boosters, five gimballed nozzles.
 const RunCaseResult& HeavyLiftRun() {
-  static const RunCaseResult r = RunCase(LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml"));
+  static const CaseFile c = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/heavy_lift.toml");
+  static const RunCaseResult r = RunCase(c.vehicle, c.analysis);
   return r;
 }
 

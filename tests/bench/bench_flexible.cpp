@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
@@ -91,15 +92,15 @@ ModalData SyntheticModes(int per_plane, const Stations& stations, double length 
   return d;
 }
 
-void TimeLinearisation(const char* what, const VehicleCase& c) {
+void TimeLinearisation(const char* what, const VehicleCase& c, const lvlin::AnalysisRequest& a) {
   const auto t0 = Clock::now();
   const LaunchVehiclePlant plant(c);
-  const lvlin::TrimResult tr = lvlin::Trim(plant, c.analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
+  const lvlin::TrimResult tr = lvlin::Trim(plant, a.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
   const auto t1 = Clock::now();
   lvlin::LinearizationRequest req;
-  req.inputs = c.analysis.inputs;
-  req.outputs = c.analysis.outputs;
-  req.openings = c.analysis.openings;
+  req.inputs = a.inputs;
+  req.outputs = a.outputs;
+  req.openings = a.openings;
   const lvlin::TaylorApproximation ta = lvlin::FirstOrderTaylorApproximation(plant, tr.point, req);
   const auto t2 = Clock::now();
   std::printf("%-34s %6d %6d %8ld %10.1f %8ld %10.1f\n", what, plant.num_modes(), ta.model.num_states(),
@@ -145,13 +146,14 @@ int main(int argc, char** argv) {
   std::printf("Trim and linearisation (central differences)\n");
   std::printf("%-34s %6s %6s %8s %10s %8s %10s\n", "case", "modes", "states", "trim ev", "trim (ms)", "lin ev",
               "lin (ms)");
-  const VehicleCase liftoff = lvlin::LoadCase(case_file);
-  TimeLinearisation("cases/liftoff.toml", liftoff);
+  const lvlin::CaseFile file = lvlin::LoadCaseFile(case_file);
+  const VehicleCase& liftoff = file.vehicle;
+  TimeLinearisation("cases/liftoff.toml", liftoff, file.analysis);
   VehicleCase fifty = liftoff;
   fifty.modes = std::make_shared<const ModalData>(SyntheticModes(50, PlantStations(fifty)));
-  TimeLinearisation("liftoff, 50 modes per plane", fifty);
+  TimeLinearisation("liftoff, 50 modes per plane", fifty, file.analysis);
   VehicleCase dense50 = fifty;
   dense50.model.formulation = lvlin::ModelParams::Formulation::kDense;
-  TimeLinearisation("liftoff, 50 modes per plane, dense", dense50);
+  TimeLinearisation("liftoff, 50 modes per plane, dense", dense50, file.analysis);
   return 0;
 }

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <string>
 
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
@@ -27,10 +28,11 @@ namespace {
 
 const std::string kCase = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
 
-const lvlin::VehicleCase& Case() {
-  static const lvlin::VehicleCase c = lvlin::LoadCase(kCase);
+const lvlin::CaseFile& File() {
+  static const lvlin::CaseFile c = lvlin::LoadCaseFile(kCase);
   return c;
 }
+const lvlin::VehicleCase& Case() { return File().vehicle; }
 
 void BM_PlantEvaluation(benchmark::State& state) {
   const lvlin::LaunchVehiclePlant plant(Case());
@@ -49,7 +51,7 @@ void BM_Trim(benchmark::State& state) {
   long evals = 0;
   for (auto _ : state) {
     const lvlin::TrimResult r =
-        lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
+        lvlin::Trim(plant, File().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
     evals = r.evaluations;
     benchmark::DoNotOptimize(r.trimmed_residual_norm);
   }
@@ -60,8 +62,8 @@ BENCHMARK(BM_Trim)->Unit(benchmark::kMillisecond);
 void BM_Linearize(benchmark::State& state) {
   const lvlin::LaunchVehiclePlant plant(Case());
   const lvlin::TrimResult tr =
-      lvlin::Trim(plant, Case().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
-  const lvlin::LinearizationRequest req = lvlin::MainRequest(Case());
+      lvlin::Trim(plant, File().analysis.flight_time, plant.InitialState(), lvlin::LauncherTrimProblem(plant));
+  const lvlin::LinearizationRequest req = lvlin::MainRequest(Case(), File().analysis);
   long evals = 0;
   int n = 0, m = 0, p = 0;
   for (auto _ : state) {
@@ -82,7 +84,7 @@ BENCHMARK(BM_Linearize)->Unit(benchmark::kMillisecond);
 void BM_RunCase(benchmark::State& state) {
   long evals = 0;
   for (auto _ : state) {
-    const lvlin::RunCaseResult r = lvlin::RunCase(Case());
+    const lvlin::RunCaseResult r = lvlin::RunCase(Case(), File().analysis);
     evals = r.model_evaluations;
     benchmark::DoNotOptimize(r.main.model.A.data());
   }

@@ -1,4 +1,4 @@
-// libFuzzer target: the case file reader (models/case_loader.h ReadCaseFile)
+// libFuzzer target: the case file reader of the vehicle (models/case_loader.h ReadCaseFile)
 // on TOML text. The case sits in a folder holding copies of the shipped
 // cases' CSV files, so `csv = "liftoff_mass.csv"` and the modal conditions
 // of the seeds resolve and their readers run too.

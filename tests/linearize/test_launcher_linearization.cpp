@@ -9,6 +9,7 @@
 #include <cmath>
 #include <complex>
 
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "linearize/linearize.h"
 #include "linearize/trim.h"
@@ -39,8 +40,8 @@ LinearizationRequest GncOpen(std::vector<std::string> inputs, std::vector<std::s
 }
 
 TEST(LauncherLinearization, LiftoffCaseTrimsBelow1e9AndReportsTheAcceleration) {
-  const VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
-  const LaunchVehiclePlant plant(c);
+  const CaseFile c = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const LaunchVehiclePlant plant(c.vehicle);
   const TrimResult r = Trim(plant, c.analysis.flight_time, plant.InitialState(), LauncherTrimProblem(plant));
   // Every trimmed residual below the trim tolerance (so their norm below
   // 1e-9 sqrt(count): the flexible case has some 40 of them).

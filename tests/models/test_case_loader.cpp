@@ -19,68 +19,15 @@
 #include "lib/signals.h"
 #include "models/case_loader.h"
 #include "tests/utilities/input_error.h"
+#include "tests/utilities/minimal_case.h"
 #include "tests/utilities/scratch.h"
 
 namespace lvlin {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A small valid case, every required key once (line numbers matter below).
-constexpr const char* kMinimalCase = R"([mass]
-time_s = [0.0, 10.0]
-mass_kg = [1000.0, 900.0]
-cg_station_m = [5.0, 5.5]
-Jxx_kg_m2 = [100.0, 90.0]
-Jyy_kg_m2 = [5000.0, 4500.0]
-Jzz_kg_m2 = [5000.0, 4500.0]
-
-[thrust]
-time_s = [0.0, 10.0]
-thrust_N = [20000.0, 20000.0]
-
-[nozzle]
-pivot_station_m = 1.0
-mass_kg = 10.0
-cg_offset_m = 0.2
-inertia_cg_kg_m2 = [1.0, 2.0, 2.0]
-stiffness_Nm_rad = 1000.0
-damping_Nms_rad = 10.0
-
-[piston1]
-anchor_m = [1.5, 0.3, 0.0]
-attach_m = [0.9, 0.3, 0.0]
-rod_stiffness_N_m = 1.0e7
-rod_damping_Ns_m = 100.0
-
-[piston1.loop]
-position_gain_1_s = 40.0
-rate_gain_Ns_m = 1000.0
-
-[piston2]
-anchor_m = [1.5, 0.0, 0.3]
-attach_m = [0.9, 0.0, 0.3]
-rod_stiffness_N_m = 1.0e7
-
-[piston2.loop]
-position_gain_1_s = 40.0
-rate_gain_Ns_m = 1000.0
-
-[aero]
-reference_area_m2 = 0.5
-mach = [0.0, 1.0]
-cn_alpha_1_rad = [2.0, 3.0]
-ca = [0.3, 0.5]
-cp_station_m = [7.0, 7.5]
-
-[imu]
-station_m = 8.0
-
-[analysis]
-inputs = ["piston1.cmd", "piston2.cmd"]
-outputs = ["nozzle.yaw", "piston2.force"]
-openings = ["gnc.piston_cmd"]
-)";
+using testing::kMinimalCase;
+using testing::TwoNozzleCase;
 
 fs::path TmpRoot() { return testing::TestScratchRoot(); }
 
@@ -154,8 +101,7 @@ void ExpectBadCase(const std::string& name, const std::string& text, const std::
 
 TEST(CaseLoader, MinimalCaseLoadsWithDefaults) {
   const fs::path file = WriteCase("minimal", kMinimalCase);
-  const LoadedCase loaded = ReadCaseFile(file, "case.toml");
-  const VehicleCase& c = loaded.vehicle;
+  const VehicleCase c = ReadCaseFile(file, "case.toml");
   EXPECT_EQ(c.name, "case");
   EXPECT_DOUBLE_EQ(c.mass.mass(5.0), 950.0);
   EXPECT_DOUBLE_EQ(c.mass.inertia(5.0)(1), 4750.0);
@@ -167,12 +113,6 @@ TEST(CaseLoader, MinimalCaseLoadsWithDefaults) {
   EXPECT_DOUBLE_EQ(c.pistons[0].motor.screw_lead, 0.010);
   EXPECT_TRUE(c.environment.atmosphere.is_standard());
   EXPECT_TRUE(c.environment.wind.calm());
-  EXPECT_EQ(c.analysis.freq_points, 400);
-  EXPECT_DOUBLE_EQ(c.analysis.freq_min_hz, 0.01);
-  ASSERT_EQ(loaded.signal_names.size(), 5u);
-  EXPECT_EQ(loaded.signal_names[3].name, "piston2.force");
-  EXPECT_EQ(*loaded.signal_names[3].where.line, 52);
-  EXPECT_EQ(loaded.signal_names[3].where.key, "analysis.outputs");
 }
 
 TEST(CaseLoader, ShippedLiftoffCase) {
@@ -220,11 +160,6 @@ TEST(CaseLoader, ShippedLiftoffCase) {
   ASSERT_TRUE(c.environment.wind.gust().has_value());
   EXPECT_NEAR(c.environment.wind.Speed(3500.0) - c.environment.wind.ProfileVelocityInertial(3500.0).norm(),
               9.0, 1e-9);
-  EXPECT_EQ(c.analysis.bode.size(), 2u);
-  EXPECT_EQ(c.analysis.bode[0].input, "piston1.cmd");
-  EXPECT_EQ(c.analysis.bode[0].output, "nozzle.yaw");
-  EXPECT_EQ(c.analysis.bode[1].output, "piston2.force");
-  EXPECT_DOUBLE_EQ(c.analysis.freq_max_hz, 1000.0);
 }
 
 // [modes.adjust.<mode>] changes one mode's frequency and damping ratio in
@@ -233,11 +168,13 @@ TEST(CaseLoader, ShippedLiftoffCase) {
 // other modes as they are.
 TEST(CaseLoader, ModeAdjustmentsChangeOneModeInEveryCondition) {
   const fs::path cases = fs::path(LVLIN_SOURCE_DIR) / "cases";
-  // The vehicle and analysis sections (the campaign sections belong to app/).
+  // The vehicle's sections (the campaign sections and [analysis] belong to
+  // app/).
   std::string text = testing::ReadText(cases / "liftoff.toml");
   text = text.substr(0, text.find("# ---- Campaigns"));
   auto load = [&](const std::string& extra) {
     const TomlDocument doc = TomlDocument::Parse(text + extra, "liftoff.toml", cases);
+    doc.root().SkipSection("analysis");
     return LoadCaseDocument(doc, "liftoff");
   };
   const VehicleCase nominal = load("");
@@ -349,30 +286,6 @@ TEST(CaseLoader, UnknownKey) {
                 "case.toml:49: imu.gyro: unknown key; known keys here: gyro2_station_m station_m");
 }
 
-TEST(CaseLoader, BadSignalName) {
-  ExpectBadCase("bad_signal",
-                Edit(kMinimalCase, "\"nozzle.yaw\", \"piston2.force\"", "\"nozzle.yaw\", \"Piston2 force\""),
-                "case.toml:52: analysis.outputs: 'Piston2 force' is not a signal name (dotted "
-                "lowercase, e.g. piston1.cmd)");
-}
-
-TEST(CaseLoader, UnknownSignalAgainstRegistry) {
-  const fs::path file = WriteCase("registry", kMinimalCase);
-  const LoadedCase loaded = ReadCaseFile(file, "case.toml");
-  SignalRegistry reg;
-  const int a = reg.Add("piston1.cmd", "m"), b = reg.Add("piston2.cmd", "m");
-  reg.Add("nozzle.yaw", "rad");
-  reg.Add("piston2.pos", "m");
-  reg.AddGroup("gnc.piston_cmd", {a, b});
-  try {
-    CheckSignalNames(loaded.signal_names, reg);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "case.toml:52: analysis.outputs: unknown signal 'piston2.force'; closest "
-                           "known: piston2.pos piston2.cmd piston1.cmd");
-  }
-}
-
 TEST(CaseLoader, TablesFromCsvNameTheirFileAndLine) {
   const std::string text =
       Edit(kMinimalCase,
@@ -384,7 +297,7 @@ TEST(CaseLoader, TablesFromCsvNameTheirFileAndLine) {
   const std::string header = "time_s, mass_kg, cg_station_m, Jxx_kg_m2, Jyy_kg_m2, Jzz_kg_m2\n";
   std::ofstream(file.parent_path() / "data" / "mass.csv")
       << "# test\n" << header << "0, 1000, 5, 100, 5000, 5000\n10, 900, 5.5, 90, 4500, 4500\n";
-  EXPECT_DOUBLE_EQ(ReadCaseFile(file, "case.toml").vehicle.mass.cg_station(5.0), 5.25);
+  EXPECT_DOUBLE_EQ(ReadCaseFile(file, "case.toml").mass.cg_station(5.0), 5.25);
 
   std::ofstream(file.parent_path() / "data" / "mass.csv")
       << header << "0, 1000, 5, 100, 5000, 5000\n10, -900, 5.5, 90, 4500, 4500\n";
@@ -439,7 +352,7 @@ thickness_m = 200.0
 direction_deg = 270.0
 )";
   const fs::path file = WriteCase("environment", Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]"));
-  const VehicleCase c = ReadCaseFile(file, "case.toml").vehicle;
+  const VehicleCase c = ReadCaseFile(file, "case.toml");
   // Controller: PID times notch, 8 Hz notch depth zeta_num/zeta_den.
   const std::complex<double> s(0.0, 2 * std::numbers::pi * 8.0);
   const std::complex<double> pid = 2.0 + 0.5 / s + 1.0 * s / (0.02 * s + 1.0);
@@ -502,7 +415,7 @@ zeta_den = 0.35
 )";
   const std::string text = Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]");
   const fs::path file = WriteCase("scheduled", text);
-  const VehicleCase c = ReadCaseFile(file, "case.toml").vehicle;
+  const VehicleCase c = ReadCaseFile(file, "case.toml");
   ASSERT_TRUE(c.gnc.pitch.scheduled());
   EXPECT_FALSE(c.gnc.yaw.scheduled());
   EXPECT_EQ(c.gnc.pitch.knots(), (std::vector<double>{80.0, 86.0, 94.0, 96.0}));
@@ -571,52 +484,6 @@ zeta_den = 0.35
                     "numbers (type \"pd\", \"pid\", \"gain\" or a filter type) and schedule those");
 }
 
-TEST(CaseLoader, UnknownSignalThroughCheckCommand) {
-  // Names are checked against the signals the plant registers.
-  const std::string message =
-      "case.toml:52: analysis.outputs: unknown signal 'nozle.yaw'; closest known: nozzle.yaw "
-      "body.yaw nozzle.pitch";
-  const fs::path file = WriteCase("unknown_signal", Edit(kMinimalCase, "\"nozzle.yaw\", ", "\"nozle.yaw\", "));
-  try {
-    const fs::path cwd = fs::current_path();
-    fs::current_path(file.parent_path());
-    struct Back {
-      fs::path p;
-      ~Back() { fs::current_path(p); }
-    } back{cwd};
-    LoadCase("case.toml");
-    ADD_FAILURE() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), message);
-  }
-  const CliResult r = RunCheck(file);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "lvlin: error: " + message + "\n");
-  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"});
-}
-
-TEST(CaseLoader, ReadoutsAreNeitherInputPointsNorOpenings) {
-  // nozzle.pitch is recorded from the state; as an input point it passed
-  // check and run and gave an all-zero column of B and D.
-  const fs::path file = WriteCase("readout_input", Edit(kMinimalCase, "inputs = [\"piston1.cmd\", ",
-                                                        "inputs = [\"nozzle.pitch\", "));
-  const CliResult r = RunCheck(file);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err,
-            "lvlin: error: case.toml:51: analysis.inputs: 'nozzle.pitch' is an output point only (the plant "
-            "records it; no block reads it through the signal router): as an input point it would change "
-            "nothing\n");
-  const fs::path opening = WriteCase("readout_opening", Edit(kMinimalCase, "openings = [\"gnc.piston_cmd\"]",
-                                                             "openings = [\"body.rate.q\"]"));
-  const CliResult o = RunCheck(opening);
-  EXPECT_EQ(o.exit_code, 2);
-  EXPECT_EQ(o.err,
-            "lvlin: error: case.toml:53: analysis.openings: 'body.rate.q' is an output point only (the plant "
-            "records it; no block reads it through the signal router): as a loop opening it would change "
-            "nothing\n");
-  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"});
-}
-
 TEST(CaseLoader, PlantChecksGetTheCaseFile) {
   // A nozzle heavier than the vehicle passes the loader's own checks; the plant
   // refuses it, and the message names the case file and the line of the
@@ -636,34 +503,6 @@ TEST(CaseLoader, TomlSyntaxError) {
 }
 
 // ------------------------------------------------------------ [[nozzles]]
-// The minimal case with two nozzles: "core" on the axis and "side" off it.
-std::string TwoNozzleCase() {
-  const std::string m = kMinimalCase;
-  const size_t from = m.find("[thrust]"), to = m.find("[aero]");
-  std::string nozzles;
-  const char* names[2] = {"core", "side"};
-  const char* pivots[2] = {"[1.0, 0.0, 0.0]", "[1.0, 0.5, 0.0]"};
-  for (int k = 0; k < 2; ++k) {
-    const std::string y = k == 0 ? "0.0" : "0.5";
-    const std::string y1 = k == 0 ? "0.3" : "0.8";
-    nozzles += std::string("[[nozzles]]\nname = \"") + names[k] + "\"\npivot_m = " + pivots[k] +
-               "\nmass_kg = 10.0\ncg_offset_m = 0.2\ninertia_cg_kg_m2 = [1.0, 2.0, 2.0]\n"
-               "stiffness_Nm_rad = 1000.0\ndamping_Nms_rad = 10.0\n\n"
-               "[nozzles.thrust]\ntime_s = [0.0, 10.0]\nthrust_N = [10000.0, " +
-               (k == 0 ? "10000.0" : "0.0") + "]\n\n"
-               "[nozzles.piston1]\nanchor_m = [1.5, " + y1 + ", 0.0]\nattach_m = [0.9, " + y1 +
-               ", 0.0]\nrod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
-               "rate_gain_Ns_m = 1000.0\n\n"
-               "[nozzles.piston2]\nanchor_m = [1.5, " + y + ", 0.3]\nattach_m = [0.9, " + y +
-               ", 0.3]\nrod_stiffness_N_m = 1.0e7\n\n[nozzles.piston2.loop]\nposition_gain_1_s = 40.0\n"
-               "rate_gain_Ns_m = 1000.0\n\n";
-  }
-  std::string out = m.substr(0, from) + nozzles + m.substr(to);
-  out = Edit(out, "inputs = [\"piston1.cmd\", \"piston2.cmd\"]", "inputs = [\"core.piston1.cmd\", \"side.piston2.cmd\"]");
-  out = Edit(out, "outputs = [\"nozzle.yaw\", \"piston2.force\"]", "outputs = [\"core.nozzle.yaw\", \"side.piston2.force\"]");
-  return out;
-}
-
 TEST(CaseLoader, SeveralNozzlesLoadWithTheirOwnThrustAndPistons) {
   const fs::path file = WriteCase("two_nozzles", TwoNozzleCase());
   const VehicleCase c = LoadCase(file);
@@ -726,17 +565,6 @@ TEST(CaseLoader, SeveralNozzlesBadInput) {
                                 Edit(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
             "case.toml:79: gnc.mixing_m_rad: expected 4 rows (piston1, piston2 of 2 nozzles) of 3 entries "
             "(pitch, yaw, roll), got 2 x 3");
-  // Single-nozzle signal names do not exist on a vehicle with several.
-  const fs::path unprefixed = WriteCase(
-      "nozzles_unprefixed", Edit(two, "\"core.nozzle.yaw\", \"side.piston2.force\"", "\"nozzle.yaw\", \"side.piston2.force\""));
-  try {
-    LoadCase(unprefixed);
-    ADD_FAILURE() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), unprefixed.string() +
-                                         ":83: analysis.outputs: unknown signal 'nozzle.yaw'; closest known: "
-                                         "body.yaw core.nozzle.yaw side.nozzle.yaw");
-  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <random>
 
 #include "analysis/eigen_table.h"
+#include "app/case_file.h"
 #include "app/run_case.h"
 #include "lib/errors.h"
 #include "linearize/linearize.h"
@@ -144,7 +145,8 @@ TEST(FlexiblePlant, DenseAndSchurFormulationsAgreeTo1e10) {
 // Both formulations give the same linear model of the shipped flexible
 // lift-off case (30 slices, 3 modes per plane), trimmed the same way.
 TEST(FlexiblePlant, DenseAndSchurGiveTheSameLinearModelOfTheLiftoffCase) {
-  VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  const CaseFile file = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml");
+  VehicleCase c = file.vehicle;
   ASSERT_EQ(c.model.formulation, ModelParams::Formulation::kSchur);
   const LaunchVehiclePlant schur(c);
   c.model.formulation = ModelParams::Formulation::kDense;
@@ -152,9 +154,9 @@ TEST(FlexiblePlant, DenseAndSchurGiveTheSameLinearModelOfTheLiftoffCase) {
   ASSERT_EQ(schur.num_modes(), 6);
   const TrimResult tr = Trim(schur, 0.0, schur.InitialState(), LauncherTrimProblem(schur));
   LinearizationRequest req;
-  req.inputs = c.analysis.inputs;
-  req.outputs = c.analysis.outputs;
-  req.openings = c.analysis.openings;
+  req.inputs = file.analysis.inputs;
+  req.outputs = file.analysis.outputs;
+  req.openings = file.analysis.openings;
   const LinearModel a = Linearize(schur, tr.point, req), b = Linearize(dense, tr.point, req);
   auto rel = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
     return (x - y).cwiseAbs().maxCoeff() / std::max(x.cwiseAbs().maxCoeff(), 1e-300);

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "app/case_file.h"
 #include "lib/errors.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
@@ -629,7 +630,8 @@ const std::vector<RecordedEvaluation>& Recorded() {
 
 TEST(LaunchVehiclePlant, SingleNozzleBitForBitAsBeforeTheKNozzleGeneralisation) {
   for (const RecordedEvaluation& rec : Recorded()) {
-    VehicleCase c = LoadCase(std::string(LVLIN_SOURCE_DIR) + "/cases/" + rec.case_name + ".toml");
+    const CaseFile file = LoadCaseFile(std::string(LVLIN_SOURCE_DIR) + "/cases/" + rec.case_name + ".toml");
+    VehicleCase c = file.vehicle;
     if (rec.dense) c.model.formulation = ModelParams::Formulation::kDense;
     if (std::string(rec.case_name) == "maxq") c.modes = nullptr;  // recorded when the max q case was rigid
     // Recorded with the attitude channels of the time: a PD and an 8 Hz
@@ -646,7 +648,7 @@ TEST(LaunchVehiclePlant, SingleNozzleBitForBitAsBeforeTheKNozzleGeneralisation) 
     const Eigen::VectorXd scale = plant.tangent_scale(plant.InitialState());
     for (int i = 0; i < dx.size(); ++i) dx(i) = 0.3 * std::sin(1.7 * i + 0.4) * scale(i) * 10;  // as recorded
     const Eigen::VectorXd x = plant.Retract(plant.InitialState(), dx);
-    const Eval e = EvaluatePlant(plant, c.analysis.flight_time, x);
+    const Eval e = EvaluatePlant(plant, file.analysis.flight_time, x);
     ASSERT_EQ(e.xdot.size(), static_cast<Eigen::Index>(rec.xdot.size())) << rec.case_name;
     ASSERT_EQ(e.values.all_computed().size(), static_cast<Eigen::Index>(rec.signals.size())) << rec.case_name;
     for (int i = 0; i < e.xdot.size(); ++i)
