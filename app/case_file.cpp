@@ -34,9 +34,14 @@ CaseFile LoadDocument(const TomlDocument& doc, std::filesystem::path path, std::
   if (auto cr = root.OptionalTable("criteria")) c.criteria = ReadCsiCriteria(*cr);
   c.sweep = ReadSweepRequest(root);
   c.montecarlo = ReadMonteCarloRequest(root, c.text);
+  // [analysis] before the vehicle, whose reader rejects the keys nobody
+  // looked up; a missing [analysis] is reported after the vehicle's own
+  // errors (an empty file: "mass: missing required key" first).
   std::vector<SignalNameUse> signal_names;
-  c.analysis = ReadAnalysisRequest(root.Table("analysis"), InitialTime(root), signal_names);
+  const std::optional<TomlTable> analysis = root.OptionalTable("analysis");
+  if (analysis) c.analysis = ReadAnalysisRequest(*analysis, InitialTime(root), signal_names);
   c.vehicle = LoadCaseDocument(doc, default_name, signal_names);
+  if (!analysis) root.Table("analysis");  // throws "analysis: missing required key"
   if (c.montecarlo && c.montecarlo->flight)
     c.montecarlo->flight_peaks =
         ResolvePeaks(*c.montecarlo->flight, LaunchVehiclePlant(c.vehicle), c.vehicle.initial.time);
