@@ -23,6 +23,7 @@
 #include "app/run_case.h"
 #include "models/case_loader.h"
 #include "tests/analysis/large_models.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -107,9 +108,8 @@ bool ExpectMatchesReference(const Eigen::MatrixXd& a, double value_tol, double p
   if (!vectors) return false;
   // W V = I (the probe's condition) and A V = V Lambda, measured in full here.
   const Eigen::MatrixXcd wv = eig.left * eig.right;
-  EXPECT_LT((wv - Eigen::MatrixXcd::Identity(a.rows(), a.rows())).cwiseAbs().maxCoeff(), 1e-9);
-  const Eigen::MatrixXcd av = a.cast<cd>() * eig.right - eig.right * eig.values.asDiagonal();
-  EXPECT_LT(av.cwiseAbs().maxCoeff(), 1e-12 * norm);
+  EXPECT_MATRIX_NEAR(wv, Eigen::MatrixXcd::Identity(a.rows(), a.rows()), 1e-9);
+  EXPECT_MATRIX_NEAR(a.cast<cd>() * eig.right, eig.right * eig.values.asDiagonal(), 1e-12 * norm);
   return true;
 }
 
@@ -193,9 +193,8 @@ TEST(EigenDecomposition, RepeatedEigenvalueFallsBackToTheInverse) {
   const EigenDecomposition eig = ComputeEigenDecomposition(a);
   ASSERT_FALSE(eig.defective());
   const Eigen::MatrixXcd wv = eig.left * eig.right;
-  EXPECT_LT((wv - Eigen::MatrixXcd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-12);
-  const Eigen::MatrixXcd wa = eig.left * a.cast<cd>() - eig.values.asDiagonal() * eig.left;
-  EXPECT_LT(wa.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_MATRIX_NEAR(wv, Eigen::MatrixXcd::Identity(4, 4), 1e-12);
+  EXPECT_MATRIX_NEAR(eig.left * a.cast<cd>(), eig.values.asDiagonal() * eig.left, 1e-12);
   // Distinct eigenvalues need no inverse.
   Eigen::MatrixXd distinct = d;
   distinct.bottomRightCorner(2, 2) += 0.5 * Eigen::MatrixXd::Identity(2, 2);
@@ -207,7 +206,7 @@ TEST(EigenDecomposition, EigenvaluesOnlyAgreeAndBadInputThrows) {
   const EigenDecomposition eig = ComputeEigenDecomposition(m.A);
   const Eigen::VectorXcd values = ComputeEigenvalues(m.A);
   ASSERT_EQ(values.size(), eig.values.size());
-  EXPECT_LT((values - eig.values).cwiseAbs().maxCoeff(), 1e-12 * Norm1(m.A));
+  EXPECT_MATRIX_NEAR(values, eig.values, 1e-12 * Norm1(m.A));
   EXPECT_THROW(ComputeEigenDecomposition(Eigen::MatrixXd::Zero(2, 3)), std::invalid_argument);
   Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(2, 2);
   nan(0, 1) = std::nan("");

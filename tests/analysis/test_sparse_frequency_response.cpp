@@ -19,6 +19,8 @@
 #include "tests/analysis/lti_builders.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
+#include "tests/utilities/matrix_near.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -106,7 +108,9 @@ TEST(SparseFrequencyResponse, AgreesWithDenseLuToOneInABillionIncludingLightlyDa
   const double w = omegas.front();
   const Eigen::MatrixXcd g = sparse.Evaluate(w);
   EXPECT_LT(std::abs(sparse.Evaluate({.input = 1, .output = 2}, w) - g(2, 1)), 1e-14 * std::abs(g(2, 1)));
-  EXPECT_LT((sparse.EvaluateInput(1, w) - g.col(1)).norm(), 1e-14 * g.col(1).norm());
+  // Largest entry within 5.7e-15 of the column's: over 3 outputs the 2-norm
+  // of the difference stays below 1e-14 of the column's 2-norm.
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.EvaluateInput(1, w), g.col(1), 5.7e-15);
 }
 
 TEST(SparseFrequencyResponse, SameAnswerFromALinearModelAndASparseStateSpace) {
@@ -117,7 +121,7 @@ TEST(SparseFrequencyResponse, SameAnswerFromALinearModelAndASparseStateSpace) {
   EXPECT_EQ(densified.method(), FrequencyResponseMethod::kHessenberg);
   for (double w : {0.3, 7.0, 300.0}) {
     EXPECT_EQ(from_dense.Evaluate(w), from_sparse.Evaluate(w));
-    EXPECT_LT(MaxRelDiff(densified.Evaluate(w), from_sparse.Evaluate(w)), 1e-9);
+    EXPECT_MATRIX_RELATIVE_NEAR(densified.Evaluate(w), from_sparse.Evaluate(w), 1e-9);
   }
 }
 
@@ -311,9 +315,9 @@ TEST(BorderedFrequencyResponse, AgreesWithDenseLuToOneInABillionIncludingLightly
   // (to rounding: one right-hand side or two change the products' order).
   const Eigen::MatrixXcd g = bordered.Evaluate(w0);
   EXPECT_LT(std::abs(bordered.Evaluate({.input = 1, .output = 2}, w0) - g(2, 1)), 1e-11 * std::abs(g(2, 1)));
-  EXPECT_LT((bordered.EvaluateInput(1, w0) - g.col(1)).norm(), 1e-11 * g.col(1).norm());
+  EXPECT_MATRIX_RELATIVE_NEAR(bordered.EvaluateInput(1, w0), g.col(1), 5.7e-12);  // 2-norm below 1e-11, as above
   const cd s(-0.3, 5.0);
-  EXPECT_LT(MaxRelDiff(bordered.EvaluateAt(s), testing::DenseLuResponse(f.dense, s)), 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(bordered.EvaluateAt(s), testing::DenseLuResponse(f.dense, s), 1e-9);
   // Same answer from the LinearModel (dense storage) constructor.
   const FrequencyResponseEvaluator from_dense(f.dense);
   EXPECT_EQ(from_dense.method(), FrequencyResponseMethod::kBordered);
@@ -369,8 +373,7 @@ TEST(BorderedFrequencyResponse, PolesAreClearErrorsAndSingularBlocksAreNot) {
   EXPECT_TRUE(cpl.bordered_schur()->FactorAt(cd(0, 0.999 * w0)).ok());
   const LinearModel coupled_dense = testing::ToDense(coupled);
   for (double w : {w0, 0.999 * w0, 1.001 * w0}) {
-    EXPECT_LT(MaxRelDiff(cpl.Evaluate(w), testing::DenseLuResponse(coupled_dense, cd(0, w))), 1e-9)
-        << w;
+    EXPECT_MATRIX_RELATIVE_NEAR(cpl.Evaluate(w), testing::DenseLuResponse(coupled_dense, cd(0, w)), 1e-9) << w;
   }
 
   // A border state that integrates the others (its column of A is zero):
@@ -394,8 +397,8 @@ TEST(BorderedFrequencyResponse, PolesAreClearErrorsAndSingularBlocksAreNot) {
   EXPECT_EQ(InputErrorText([&] { in.Evaluate(0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
-  EXPECT_LT(MaxRelDiff(in.Evaluate(0.7), testing::DenseLuResponse(testing::ToDense(integ), cd(0, 0.7))),
-            1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(in.Evaluate(0.7), testing::DenseLuResponse(testing::ToDense(integ), cd(0, 0.7)),
+                              1e-9);
 }
 
 TEST(BorderedFrequencyResponse, AutomaticChoiceFindsTheStructureOrNot) {
@@ -422,7 +425,7 @@ TEST(BorderedFrequencyResponse, AutomaticChoiceFindsTheStructureOrNot) {
   ASSERT_EQ(se.method(), FrequencyResponseMethod::kBordered);
   const LinearModel small_dense = testing::ToDense(small.model);
   for (double w : {0.1, 3.0, 40.0}) {
-    EXPECT_LT(MaxRelDiff(se.Evaluate(w), testing::DenseLuResponse(small_dense, cd(0, w))), 1e-12);
+    EXPECT_MATRIX_RELATIVE_NEAR(se.Evaluate(w), testing::DenseLuResponse(small_dense, cd(0, w)), 1e-12);
   }
 }
 

@@ -9,6 +9,7 @@
 #include <Eigen/SparseCore>
 
 #include "lib/balance.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -42,9 +43,10 @@ TEST(Balance, TheSparseFormIsTheDenseFormBitForBit) {
     EXPECT_EQ(std::exp2(std::round(std::log2(d_dense(i)))), d_dense(i)) << i;  // a power of two
   }
   EXPECT_EQ(Eigen::MatrixXd(sparse), dense);
-  // S^-1 A S, exactly.
-  for (int i = 0; i < 12; ++i)
-    for (int j = 0; j < 12; ++j) EXPECT_EQ(dense(i, j), original(i, j) * d_dense(j) / d_dense(i));
+  // S^-1 A S, exactly: entry (i, j) is (a_ij d_j) / d_i, rounded once each
+  // (d is a power of two, so there is no rounding at all).
+  const Eigen::MatrixXd scaled = ((original * d_dense.asDiagonal()).array().colwise() / d_dense.array()).matrix();
+  EXPECT_MATRIX_NEAR(dense, scaled, 0.0);
   // Balanced: the companion's 1e12 is gone, every row and column within a
   // few decades.
   EXPECT_GT(original.cwiseAbs().maxCoeff(), 1e12);

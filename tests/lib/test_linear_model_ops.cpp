@@ -6,6 +6,8 @@
 
 #include "lib/errors.h"
 #include "lib/linear_model_ops.h"
+#include "tests/utilities/input_error.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -195,7 +197,9 @@ TEST(Series, TwoFirstOrderLagsMultiply) {
     EXPECT_LT(std::abs(Tf(s, 1, 1, jw) - k2 / (t2 * jw + 1.0)), 1e-14) << w;
   }
   const Eigen::MatrixXd A_expected{{-1 / t1, 0}, {k2 / t2, -1 / t2}};
-  EXPECT_TRUE(s.A.isApprox(A_expected, 1e-15));
+  // Largest entry within 4e-16 of max |A_expected|: the Frobenius norm of the
+  // 2x2 difference within 8e-16 of it, inside isApprox(A_expected, 1e-15).
+  EXPECT_MATRIX_RELATIVE_NEAR(s.A, A_expected, 4e-16);
 }
 
 TEST(Series, FeedThroughOfFirstReachesSecond) {

@@ -8,6 +8,8 @@
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "tests/linearize/toy_systems.h"
+#include "tests/utilities/matrix_near.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -52,7 +54,7 @@ TEST(Linearize, ClosedLoopWithoutOpening) {
   const Eigen::Matrix3d Ji = DiagonalInertia().inverse();
   A.block<3, 3>(3, 0) = -kp * Ji;
   A.block<3, 3>(3, 3) = -kd * Ji;
-  EXPECT_LT((m.A - A).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_MATRIX_NEAR(m.A, A, 1e-9);
   // Closed loop: the attitude responds to a torque injected at the controller output
   // as 1 / (J s^2 + kd s + kp).
   const std::complex<double> s(0.0, 2.0);
@@ -80,10 +82,10 @@ TEST(Linearize, OpeningGivesOpenLoopAndLoopTransfer) {
   const LinearModel& m = r.model;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6);
   A.topRightCorner<3, 3>().setIdentity();
-  EXPECT_LT((m.A - A).cwiseAbs().maxCoeff(), 1e-9);  // double integrator per axis
+  EXPECT_MATRIX_NEAR(m.A, A, 1e-9);  // double integrator per axis
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(6, 3);
   B.bottomRows<3>() = DiagonalInertia().inverse();
-  EXPECT_LT((m.B - B).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_MATRIX_NEAR(m.B, B, 1e-9);
   // The opened signal as output measures what the controller computes:
   // torque.x = -kp th_x - kd w_x; no direct feedthrough from the injection.
   EXPECT_NEAR(m.C(4, 0), -kp, 1e-8);

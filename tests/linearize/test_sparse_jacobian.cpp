@@ -11,6 +11,7 @@
 #include "linearize/trim.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/reference_vehicles.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -56,11 +57,6 @@ class BlockDiagonalSystem : public System {
   SignalRegistry reg_;
   int u_, y1_, y2_;
 };
-
-double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  const double size = b.cwiseAbs().maxCoeff();
-  return size > 0 ? (a - b).cwiseAbs().maxCoeff() / size : (a - b).cwiseAbs().maxCoeff();
-}
 
 JacobianPattern PatternOf(const std::vector<std::vector<int>>& cols, int rows) {
   JacobianPattern p;
@@ -117,10 +113,10 @@ TEST(SparseJacobian, BlockDiagonalSystemFourColoursSameJacobianTenEvaluations) {
   EXPECT_LE(sparse.evaluations, 2 * (sparse.num_colours + 1));
   EXPECT_EQ(sparse.dense_evaluations, 2 * (3 * blocks + 1));
   const TangentJacobians dense = CentralDifferenceJacobians(model);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.A, dense.A), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.B, dense.B), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.C, dense.C), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.D, dense.D), 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.A, dense.A, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.B, dense.B, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.C, dense.C, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.D, dense.D, 1e-9);
   // And the closed form of one block entry: d(xdot_3)/d(x_1) = -x_2 x_3.
   EXPECT_NEAR(sparse.jacobians.A(2, 0), -pt.x[1] * pt.x[2], 1e-9);
 }
@@ -180,10 +176,10 @@ TEST(SparseJacobian, LauncherPlantSameJacobianAsDenseWithFewerEvaluations) {
   const Eigen::VectorXd s = model.tangent_scale();
   const Eigen::MatrixXd as = s.cwiseInverse().asDiagonal() * sparse.jacobians.A * s.asDiagonal();
   const Eigen::MatrixXd ad = s.cwiseInverse().asDiagonal() * dense.A * s.asDiagonal();
-  EXPECT_LT(RelativeDifference(as, ad), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.B, dense.B), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.C, dense.C), 1e-9);
-  EXPECT_LT(RelativeDifference(sparse.jacobians.D, dense.D), 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(as, ad, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.B, dense.B, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.C, dense.C, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(sparse.jacobians.D, dense.D, 1e-9);
   RecordProperty("colours", sparse.num_colours);
   RecordProperty("evaluations", std::to_string(sparse.evaluations));
   RecordProperty("dense_evaluations", std::to_string(sparse.dense_evaluations));
@@ -202,8 +198,8 @@ TEST(SparseJacobian, LinearizeOptionUsesColouringAndReturnsThePatternForReuse) {
   const TaylorApproximation first = FirstOrderTaylorApproximation(sys, pt, req, opt);
   ASSERT_NE(first.jacobian_pattern, nullptr);
   EXPECT_EQ(first.jacobian_colours, 4);
-  EXPECT_LT(RelativeDifference(first.model.A, dense.model.A), 1e-9);
-  EXPECT_LT(RelativeDifference(first.model.D, dense.model.D), 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(first.model.A, dense.model.A, 1e-9);
+  EXPECT_MATRIX_RELATIVE_NEAR(first.model.D, dense.model.D, 1e-9);
   EXPECT_NE(first.model.provenance.notes.find("Curtis-Powell-Reid"), std::string::npos);
   // Reusing the pattern: 1 evaluation at the point + 2 per colour + 2 for the check.
   opt.jacobian_pattern = first.jacobian_pattern;
