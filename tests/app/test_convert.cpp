@@ -1,38 +1,22 @@
 // `lvlin convert` end to end: the built command on files lvlin and other
 // tools write, exit statuses, and no output folder after bad input.
-#include <sys/wait.h>
-
 #include <cstdio>
 
 #include "lib/model_io.h"
 #include "tests/lib/io_test_util.h"
+#include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
 namespace {
 using namespace lvlin::testing;
 
-struct CommandResult {
-  int status;
-  std::string err;
-};
-
-// Runs `lvlin <args>` and returns its exit status and standard error.
-CommandResult Lvlin(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(LVLIN_EXE) + " " + args + " >/dev/null 2>" + err.string();
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text};
-}
-
 TEST(ConvertCommand, MatToEveryFormatWithSubsystem) {
   const fs::path dir = Scratch("cli_convert");
   WriteMat(TrickyModelBelow1e308(), dir / "in.mat");
   const fs::path out = dir / "out";
-  const CommandResult r = Lvlin("convert " + (dir / "in.mat").string() + " --out " + out.string() +
-                          " --inputs piston1.cmd --outputs 3,imu.att.pitch",
-                      dir);
+  const RunResult r = RunLvlin("convert " + (dir / "in.mat").string() + " --out " + out.string() +
+                                   " --inputs piston1.cmd --outputs 3,imu.att.pitch",
+                               dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const LinearModel back = ImportLinearModel(out / "csv");
   EXPECT_EQ(back.input_names, (std::vector<std::string>{"piston1.cmd"}));
@@ -46,26 +30,27 @@ TEST(ConvertCommand, MatToEveryFormatWithSubsystem) {
 TEST(ConvertCommand, BadInputExitsTwoAndLeavesNoFolder) {
   const fs::path dir = Scratch("cli_convert_bad");
   const fs::path out = dir / "out";
-  CommandResult r = Lvlin("convert " + (dir / "none.mat").string() + " --out " + out.string(), dir);
+  RunResult r = RunLvlin("convert " + (dir / "none.mat").string() + " --out " + out.string(), dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "lvlin: error: " + (dir / "none.mat").string() + ": no such file\n");
   WriteMat(StaticGain(), dir / "g.mat");
-  r = Lvlin("convert " + (dir / "g.mat").string() + " --out " + out.string() + " --inputs u3", dir);
+  r = RunLvlin("convert " + (dir / "g.mat").string() + " --out " + out.string() + " --inputs u3", dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "lvlin: error: " + (dir / "g.mat").string() + ": unknown input 'u3'; closest known: u1 u2\n");
-  r = Lvlin("convert " + (dir / "g.mat").string() + " --out " + out.string() + " --outputs 2", dir);
+  r = RunLvlin("convert " + (dir / "g.mat").string() + " --out " + out.string() + " --outputs 2", dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "lvlin: error: " + (dir / "g.mat").string() + ": output index 2 out of range 1..1\n");
   WriteMat(TrickyModel(), dir / "huge.mat");  // A(4,4) is the largest double
-  r = Lvlin("convert " + (dir / "huge.mat").string() + " --out " + out.string(), dir);
+  r = RunLvlin("convert " + (dir / "huge.mat").string() + " --out " + out.string(), dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "lvlin: error: " + (dir / "huge.mat").string() +
                        ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308\n");
   EXPECT_FALSE(fs::exists(out));
-  // Only the three input files and stderr.txt are left: no staging folder.
+  // Only the two input files are left: no staging folder (RunLvlin removes
+  // its capture files).
   int entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
-  EXPECT_EQ(entries, 3);
+  EXPECT_EQ(entries, 2);
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 // `lvlin simulate cases/maxq.toml` flies through the 9 m/s 1-cosine gust at
 // 3500 m, which the wind speed and every slice's sideslip show.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,29 +18,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int RunLvlin(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(LVLIN_EXE) + " " + args + " > '" + log.string() + "' 2>&1";
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-std::string Read(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
+using lvlin::testing::RunLvlin;
+using lvlin::testing::RunResult;
 
 TEST(MaxQCase, ChecksAndSimulatesThroughTheGust) {
   const fs::path dir = lvlin::testing::FreshTempDir("cli_maxq");
   const std::string maxq = "'" + (fs::path(LVLIN_SOURCE_DIR) / "cases" / "maxq.toml").string() + "'";
-  ASSERT_EQ(RunLvlin("check " + maxq, dir / "check.txt"), 0) << Read(dir / "check.txt");
-  EXPECT_NE(Read(dir / "check.txt").find("30 slices, stations 0.600 to 29.750 m"), std::string::npos)
-      << Read(dir / "check.txt");
-  EXPECT_NE(Read(dir / "check.txt").find("flight time 47.50 s (simulation reference)"), std::string::npos);
+  const RunResult check = RunLvlin("check " + maxq, dir);
+  ASSERT_EQ(check.status, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("30 slices, stations 0.600 to 29.750 m"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("flight time 47.50 s (simulation reference)"), std::string::npos);
 
   // From t = 20 s (1.7 km) to 31 s: the gust centre (3500 m) is passed near 28.5 s.
   const fs::path out = dir / "sim";
-  ASSERT_EQ(RunLvlin("simulate " + maxq + " --out '" + out.string() + "' --t1 31 --step 0.002", dir / "sim.txt"), 0)
-      << Read(dir / "sim.txt");
+  const RunResult sim = RunLvlin("simulate " + maxq + " --out '" + out.string() + "' --t1 31 --step 0.002", dir);
+  ASSERT_EQ(sim.status, 0) << sim.out << sim.err;
   std::ifstream csv(out / "signals.csv");
   ASSERT_TRUE(csv.good());
   std::string line;

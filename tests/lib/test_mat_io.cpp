@@ -634,10 +634,6 @@ std::string ExpectedDump(const LinearModel& m) {
   return out.str();
 }
 
-std::string ReadText(const fs::path& f) {
-  std::ifstream in(f);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 #endif
 
 #ifdef LVLIN_OCTAVE_CLI

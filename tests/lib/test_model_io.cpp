@@ -12,11 +12,6 @@ namespace lvlin {
 namespace {
 using namespace lvlin::testing;
 
-std::string ReadAll(const fs::path& f) {
-  std::ifstream in(f);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // ---- JSON ------------------------------------------------------------------
 
 TEST(JsonIo, RoundTripIsBitwiseExact) {
@@ -25,7 +20,7 @@ TEST(JsonIo, RoundTripIsBitwiseExact) {
   WriteJson(m, file);
   ExpectSameModel(m, ReadJson(file));
   // The layout scripts rely on.
-  const nlohmann::json j = nlohmann::json::parse(ReadAll(file));
+  const nlohmann::json j = nlohmann::json::parse(ReadText(file));
   EXPECT_EQ(j["format"], "lvlin.linear_model");
   EXPECT_EQ(j["dims"]["states"], 4);
   EXPECT_EQ(j["dims"]["inputs"], 2);
@@ -34,7 +29,7 @@ TEST(JsonIo, RoundTripIsBitwiseExact) {
   EXPECT_EQ(j["A"][0][1].get<double>(), 1.0 / 3.0);  // rows first
   EXPECT_EQ(j["output_units"][2], "N");
   EXPECT_EQ(j["provenance"]["flight_time_s"], 12.5);
-  EXPECT_NE(ReadAll(file).find("-0.0"), std::string::npos);
+  EXPECT_NE(ReadText(file).find("-0.0"), std::string::npos);
 }
 
 TEST(JsonIo, NullProvenanceNumbersAndStaticGain) {
@@ -121,7 +116,7 @@ TEST(MatrixMarketIo, RoundTripIsBitwiseExact) {
   const LinearModel m = TrickyModelBelow1e308();
   WriteMatrixMarket(m, dir);
   ExpectSameModel(m, ReadMatrixMarket(dir));
-  const std::string a = ReadAll(dir / "A.mtx");
+  const std::string a = ReadText(dir / "A.mtx");
   EXPECT_EQ(a.rfind("%%MatrixMarket matrix array real general\n4 4\n", 0), 0u) << a;
   EXPECT_TRUE(fs::exists(dir / "names.json"));
 }
@@ -311,9 +306,9 @@ TEST(CsvIo, RoundTripIsBitwiseExact) {
   const LinearModel m = TrickyModel();
   WriteCsv(m, dir);
   ExpectSameModel(m, ReadCsvModel(dir));
-  const std::string b = ReadAll(dir / "B.csv");
+  const std::string b = ReadText(dir / "B.csv");
   EXPECT_EQ(b.substr(0, b.find('\n')), "state,piston1.cmd,\"wind, gust \"\"1\"\"\"");
-  const std::string a = ReadAll(dir / "A.csv");
+  const std::string a = ReadText(dir / "A.csv");
   EXPECT_EQ(a.substr(a.find('\n') + 1, 27), "body.pitch,0.1,0.3333333333") << a;
 }
 
