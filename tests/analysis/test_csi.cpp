@@ -22,6 +22,7 @@
 #include "lib/toml_reader.h"
 #include "models/transfer_function.h"
 #include "tests/analysis/test_math.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -220,12 +221,8 @@ TEST(Csi, CriteriaFromCaseFile) {
   EXPECT_EQ(c.Describe("aero_gain_margin_db"), "6 dB (lvlin default)");
 
   const TomlDocument bad = TomlDocument::Parse("[criteria]\nflex_phase_margin_deg = -30\n", "case.toml");
-  try {
-    ReadCsiCriteria(bad.root().Table("criteria"));
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "case.toml:2: criteria.flex_phase_margin_deg: must be positive, got -30");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { ReadCsiCriteria(bad.root().Table("criteria")); }),
+            "case.toml:2: criteria.flex_phase_margin_deg: must be positive, got -30");
 }
 
 TEST(Csi, ReportTableJsonAndNicholsZones) {

@@ -16,6 +16,7 @@
 #include "analysis/lti_builders.h"
 #include "analysis/pitch_loop_example.h"
 #include "analysis/test_math.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -235,12 +236,9 @@ TEST(DiskMarginOptions, ValidateNamesTheField) {
   o = {};
   o.dscaling_max_restarts = 0;
   EXPECT_EQ(o.Validate(), "dscaling_max_restarts must be >= 1, got 0");
-  try {
-    ComputeLoopDiskMargin(FromPolynomials(kNum, kDen), 0, 0, 1.0, WithSkew(2.0));
-    ADD_FAILURE() << "no throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "ComputeLoopDiskMargin: skew must be in [-1, 1], got 2");
-  }
+  EXPECT_EQ(testing::InvalidArgumentOf(
+                [] { ComputeLoopDiskMargin(FromPolynomials(kNum, kDen), 0, 0, 1.0, WithSkew(2.0)); }),
+            "ComputeLoopDiskMargin: skew must be in [-1, 1], got 2");
 }
 
 // ---- mu upper bound -------------------------------------------------------

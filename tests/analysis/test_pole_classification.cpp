@@ -14,6 +14,7 @@
 #include "app/run_case.h"
 #include "models/case_loader.h"
 #include "tests/analysis/lti_builders.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -230,12 +231,9 @@ TEST(PoleClassification, CriterionAndBadInput) {
   EXPECT_EQ(c.poles[2].side, PoleSide::kNearAxis);
   EXPECT_TRUE(c.poles[2].near_origin);
   EXPECT_EQ(ToString(PoleSide::kNearAxis), "within round-off of the imaginary axis");
-  try {
-    ClassifyPoles(Eigen::Vector2cd(cd(1, 0), cd(2, 0)), Eigen::Vector3d(1, 1, 1), 1.0);
-    ADD_FAILURE() << "no throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "ClassifyPoles: 2 eigenvalues but 3 condition numbers");
-  }
+  EXPECT_EQ(testing::InvalidArgumentOf(
+                [] { ClassifyPoles(Eigen::Vector2cd(cd(1, 0), cd(2, 0)), Eigen::Vector3d(1, 1, 1), 1.0); }),
+            "ClassifyPoles: 2 eigenvalues but 3 condition numbers");
   EXPECT_THROW(ClassifyPoles(Eigen::MatrixXd::Zero(2, 3)), std::invalid_argument);
   // A double integrator exactly: s = 0, within round-off of the origin.
   Eigen::Matrix2d di;

@@ -19,23 +19,14 @@
 #include "tests/analysis/lti_builders.h"
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
-#include "tests/utilities/matrix_near.h"
 #include "tests/utilities/input_error.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
 
 using testing::cd;
 constexpr double kPi = std::numbers::pi;
-
-std::string InputErrorText(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
 
 double MaxRelDiff(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& ref) {
   return (a - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();
@@ -157,7 +148,7 @@ TEST(SparseFrequencyResponse, ParsesTheMethodOption) {
   EXPECT_EQ(ParseFrequencyResponseMethod("dense"), FrequencyResponseMethod::kHessenberg);
   EXPECT_EQ(ParseFrequencyResponseMethod("sparse"), FrequencyResponseMethod::kSparse);
   EXPECT_EQ(ToString(FrequencyResponseMethod::kHessenberg), "dense");
-  EXPECT_EQ(InputErrorText([] { ParseFrequencyResponseMethod("klu"); }),
+  EXPECT_EQ(testing::InputErrorOf([] { ParseFrequencyResponseMethod("klu"); }),
             "--method: expected auto, dense, sparse or bordered, got 'klu'");
   EXPECT_EQ(ParseFrequencyResponseMethod("bordered"), FrequencyResponseMethod::kBordered);
   EXPECT_EQ(ToString(FrequencyResponseMethod::kBordered), "bordered");
@@ -177,13 +168,13 @@ TEST(SparseFrequencyResponse, PolesOnTheAxisAreTheSameClearErrors) {
   const LinearModel integrator = testing::FromPolynomials({2.0}, {1.0, 0.0});
   const FrequencyResponseEvaluator eval(integrator, kSparse);
   EXPECT_LT(testing::RelErr(eval.Evaluate({.input = 0, .output = 0}, 0.5), cd(0, -4.0)), 1e-15);
-  EXPECT_EQ(InputErrorText([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
+  EXPECT_EQ(testing::InputErrorOf([&] { eval.Evaluate({.input = 0, .output = 0}, 0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   const double w0 = 2 * kPi * 2.0;
   const LinearModel m = testing::Transformed(testing::SecondOrder(w0, 0.0), testing::RandomSimilarity(2, 5));
   const FrequencyResponseEvaluator undamped(m, kSparse);
-  EXPECT_EQ(InputErrorText([&] { undamped.Evaluate(w0); }),
+  EXPECT_EQ(testing::InputErrorOf([&] { undamped.Evaluate(w0); }),
             "the model has a pole on the imaginary axis at 2 Hz (undamped mode); the frequency "
             "response is infinite there");
   EXPECT_TRUE(undamped.Evaluate(0.999 * w0).allFinite());
@@ -357,7 +348,7 @@ TEST(BorderedFrequencyResponse, PolesAreClearErrorsAndSingularBlocksAreNot) {
   ASSERT_EQ(iso.method(), FrequencyResponseMethod::kBordered);
   EXPECT_EQ(iso.bordered_schur()->FactorAt(cd(0, w0)).status(),
             ShiftedBorderedSchur::Factor::Status::kSingularBlock);
-  EXPECT_EQ(InputErrorText([&] { iso.Evaluate(w0); }),
+  EXPECT_EQ(testing::InputErrorOf([&] { iso.Evaluate(w0); }),
             "the model has a pole on the imaginary axis at 2 Hz (undamped mode); the frequency "
             "response is infinite there");
   EXPECT_TRUE(iso.Evaluate(0.999 * w0).allFinite());
@@ -394,7 +385,7 @@ TEST(BorderedFrequencyResponse, PolesAreClearErrorsAndSingularBlocksAreNot) {
   EXPECT_EQ(in.bordered_schur()->border_size(), 20);
   EXPECT_EQ(in.bordered_schur()->FactorAt(0.0).status(),
             ShiftedBorderedSchur::Factor::Status::kSingularBorder);
-  EXPECT_EQ(InputErrorText([&] { in.Evaluate(0.0); }),
+  EXPECT_EQ(testing::InputErrorOf([&] { in.Evaluate(0.0); }),
             "the model has a pole on the imaginary axis at 0 Hz (integrator); the frequency "
             "response is infinite there");
   EXPECT_MATRIX_RELATIVE_NEAR(in.Evaluate(0.7), testing::DenseLuResponse(testing::ToDense(integ), cd(0, 0.7)),
@@ -415,7 +406,7 @@ TEST(BorderedFrequencyResponse, AutomaticChoiceFindsTheStructureOrNot) {
   EXPECT_EQ(FrequencyResponseEvaluator(dense_lm).method(), FrequencyResponseMethod::kHessenberg);
   EXPECT_EQ(FrequencyResponseEvaluator(dense).method(), FrequencyResponseMethod::kSparse);
   // Asking for it where it does not apply is a clear error.
-  EXPECT_EQ(InputErrorText([&] { FrequencyResponseEvaluator e(dense_lm, kBordered); }),
+  EXPECT_EQ(testing::InputErrorOf([&] { FrequencyResponseEvaluator e(dense_lm, kBordered); }),
             "--method: bordered: the state matrix is not bordered block diagonal (blocks of at "
             "most 8 states once at most 70 of its 300 states are set apart as the border); use "
             "auto, dense or sparse");

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "tests/utilities/run_lvlin.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -198,13 +199,8 @@ TEST(Report, WritersCreateFilesAndNameTheFileOnFailure) {
   WriteReportMarkdown(SmallReport(), dir / "report.md");
   EXPECT_EQ(json::parse(lvlin::testing::ReadText(dir / "report.json")), ReportJson(SmallReport()));
   EXPECT_EQ(lvlin::testing::ReadText(dir / "report.md"), ReportMarkdown(SmallReport()));
-  try {
-    WriteReportJson(SmallReport(), dir / "missing" / "report.json");
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "cannot open " + (dir / "missing" / "report.json").string() + " for writing");
-  }
+  EXPECT_EQ(lvlin::testing::RuntimeErrorOf([&] { WriteReportJson(SmallReport(), dir / "missing" / "report.json"); }),
+            "cannot open " + (dir / "missing" / "report.json").string() + " for writing");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
-// Shared helpers of the model export/import tests.
+// Shared helpers of the model export/import tests (messages of a refused
+// file: InputErrorOf, tests/utilities/input_error.h, included here).
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,7 @@
 #include "lib/errors.h"
 #include "lib/linear_model.h"
 #include "lib/linear_model_ops.h"
+#include "tests/utilities/input_error.h"
 #include "tests/utilities/scratch.h"
 
 namespace lvlin::testing {
@@ -23,17 +25,6 @@ namespace fs = std::filesystem;
 
 /// A fresh, empty scratch folder for one test.
 inline fs::path Scratch(const std::string& name) { return ScratchDir(name); }
-
-/// Expects `body` to throw InputError with exactly `message`.
-template <class F>
-void ExpectInputError(F&& body, const std::string& message) {
-  try {
-    body();
-    ADD_FAILURE() << "no InputError; expected: " << message;
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), message);
-  }
-}
 
 /// True when a and b have the same shape and every entry has the same bits
 /// (so -0.0 differs from 0.0 and NaN payloads would count).

@@ -11,6 +11,7 @@
 
 #include "lib/distributions.h"
 #include "lib/errors.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -91,21 +92,15 @@ TEST(Distributions, GridMessages) {
 
 TEST(Distributions, RequireValidAndDrawThrow) {
   const Distribution bad = Gaussian{.mean = 0, .sigma = -1};
-  try {
-    RequireValid(bad, InputLocation{"cases/mc.toml", 12, "dispersions.misalignment"});
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "cases/mc.toml:12: dispersions.misalignment: sigma must be >= 0, got -1");
-    EXPECT_EQ(e.problem(), "sigma must be >= 0, got -1");
-  }
+  const std::optional<InputError> e = testing::CaughtInputError(
+      [&] { RequireValid(bad, InputLocation{"cases/mc.toml", 12, "dispersions.misalignment"}); });
+  ASSERT_TRUE(e) << "no InputError";
+  EXPECT_STREQ(e->what(), "cases/mc.toml:12: dispersions.misalignment: sigma must be >= 0, got -1");
+  EXPECT_EQ(e->problem(), "sigma must be >= 0, got -1");
   EXPECT_NO_THROW(RequireValid(Uniform{}));
   EXPECT_THROW(Draw(bad, 1, 0, 0, 10), InputError);
-  try {
-    Draw(Uniform{}, 1, 10, 0, 10);
-    FAIL() << "no throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "sample index 10 is outside a campaign of 10 samples");
-  }
+  EXPECT_EQ(testing::InvalidArgumentOf([] { Draw(Uniform{}, 1, 10, 0, 10); }),
+            "sample index 10 is outside a campaign of 10 samples");
   EXPECT_THROW(LatinStratum(1, 0, 0, 0), std::invalid_argument);
 }
 

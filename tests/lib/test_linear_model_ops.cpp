@@ -12,16 +12,7 @@
 namespace lvlin {
 namespace {
 
-// Expects `body` to throw InputError with exactly `message`.
-template <class F>
-void ExpectInputError(F&& body, const std::string& message) {
-  try {
-    body();
-    ADD_FAILURE() << "no InputError; expected: " << message;
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), message);
-  }
-}
+using testing::InputErrorOf;
 
 // First-order lag k/(tau s + 1): x' = -x/tau + (k/tau) u, y = x.
 LinearModel FirstOrder(double k, double tau, const std::string& prefix) {
@@ -79,49 +70,49 @@ TEST(ValidateLinearModel, AcceptsWellFormedAndStaticGain) {
 TEST(ValidateLinearModel, DimensionMessages) {
   LinearModel m = TwoByTwo();
   m.A.resize(3, 4);
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: A is 3x4, must be square");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: A is 3x4, must be square");
   m = TwoByTwo();
   m.A = Eigen::MatrixXd::Zero(4, 4);
   m.B = Eigen::MatrixXd::Zero(3, 2);
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: B has 3 rows but A is 4x4");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: B has 3 rows but A is 4x4");
   m.B = Eigen::MatrixXd::Zero(4, 2);
   m.C = Eigen::MatrixXd::Zero(2, 3);
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: C has 3 columns but A is 4x4");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: C has 3 columns but A is 4x4");
   m.C = Eigen::MatrixXd::Zero(2, 4);
   m.D = Eigen::MatrixXd::Zero(2, 3);
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); },
-                   "model.mat: D is 2x3 but C has 2 rows and B has 2 columns (expected 2x2)");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }),
+            "model.mat: D is 2x3 but C has 2 rows and B has 2 columns (expected 2x2)");
 }
 
 TEST(ValidateLinearModel, NameAndUnitCounts) {
   LinearModel m = TwoByTwo();
   m.state_names.pop_back();
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 1 state name for 2 states");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: 1 state name for 2 states");
   m = TwoByTwo();
   m.input_units.push_back("N");
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 3 input units for 2 inputs");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: 3 input units for 2 inputs");
   m = TwoByTwo();
   m.output_units.clear();
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: 0 output units for 2 outputs");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: 0 output units for 2 outputs");
   m = TwoByTwo();
   m.output_names[1] = "";
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: output 2 has an empty name");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: output 2 has an empty name");
   m = TwoByTwo();
   m.input_names[1] = "u1";
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); },
-                   "model.mat: input name 'u1' is used twice (inputs 1 and 2)");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }),
+            "model.mat: input name 'u1' is used twice (inputs 1 and 2)");
 }
 
 TEST(ValidateLinearModel, NonFiniteEntriesNamed1Based) {
   LinearModel m = TwoByTwo();
   m.A(1, 0) = std::numeric_limits<double>::quiet_NaN();
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: A(2,1) is NaN");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: A(2,1) is NaN");
   m = TwoByTwo();
   m.B(0, 1) = std::numeric_limits<double>::infinity();
-  ExpectInputError([&] { ValidateLinearModel(m, "model.mat"); }, "model.mat: B(1,2) is Inf");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, "model.mat"); }), "model.mat: B(1,2) is Inf");
   m = TwoByTwo();
   m.D(1, 1) = -std::numeric_limits<double>::infinity();
-  ExpectInputError([&] { ValidateLinearModel(m, ""); }, "D(2,2) is -Inf");
+  EXPECT_EQ(InputErrorOf([&] { ValidateLinearModel(m, ""); }), "D(2,2) is -Inf");
 }
 
 TEST(FillDefaultNames, OnlyEmptyListsFilled) {
@@ -149,19 +140,19 @@ TEST(ResolveSignalIndex, NamesAndOneBasedIndices) {
 
 TEST(ResolveSignalIndex, ErrorMessages) {
   const std::vector<std::string> names = {"nozzle.pitch", "nozzle.yaw", "piston1.cmd", "piston2.cmd"};
-  ExpectInputError([&] { ResolveSignalIndex(names, "nozle.yaw", "output", "model.mat"); },
-                   "model.mat: unknown output 'nozle.yaw'; closest known: nozzle.yaw nozzle.pitch piston1.cmd");
-  ExpectInputError([&] { ResolveSignalIndex(names, "5", "input", "model.mat"); },
-                   "model.mat: input index 5 out of range 1..4");
-  ExpectInputError([&] { ResolveSignalIndex(names, "0", "input", "model.mat"); },
-                   "model.mat: input index 0 out of range 1..4");
-  ExpectInputError([&] { ResolveSignalIndex(names, "-1", "input", ""); }, "input index -1 out of range 1..4");
-  ExpectInputError([&] { ResolveSignalIndex(names, "99999999999999999999", "state", "m"); },
-                   "m: state index 99999999999999999999 out of range 1..4");
-  ExpectInputError([&] { ResolveSignalIndex({}, "1", "input", "m"); },
-                   "m: input index 1 out of range (the model has no inputs)");
-  ExpectInputError([&] { ResolveSignalIndex({}, "u", "input", "m"); },
-                   "m: unknown input 'u' (the model has no inputs)");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex(names, "nozle.yaw", "output", "model.mat"); }),
+            "model.mat: unknown output 'nozle.yaw'; closest known: nozzle.yaw nozzle.pitch piston1.cmd");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex(names, "5", "input", "model.mat"); }),
+            "model.mat: input index 5 out of range 1..4");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex(names, "0", "input", "model.mat"); }),
+            "model.mat: input index 0 out of range 1..4");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex(names, "-1", "input", ""); }), "input index -1 out of range 1..4");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex(names, "99999999999999999999", "state", "m"); }),
+            "m: state index 99999999999999999999 out of range 1..4");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex({}, "1", "input", "m"); }),
+            "m: input index 1 out of range (the model has no inputs)");
+  EXPECT_EQ(InputErrorOf([&] { ResolveSignalIndex({}, "u", "input", "m"); }),
+            "m: unknown input 'u' (the model has no inputs)");
 }
 
 TEST(SelectSubsystem, PicksColumnsAndRowsInGivenOrder) {
@@ -178,7 +169,7 @@ TEST(SelectSubsystem, PicksColumnsAndRowsInGivenOrder) {
   EXPECT_NO_THROW(ValidateLinearModel(s, "sub"));
   const LinearModel all = SelectSubsystem(m, {}, {});
   EXPECT_EQ(all.D, m.D);
-  ExpectInputError([&] { SelectSubsystem(m, {"u3"}, {}); }, "m.mat: unknown input 'u3'; closest known: u1 u2");
+  EXPECT_EQ(InputErrorOf([&] { SelectSubsystem(m, {"u3"}, {}); }), "m.mat: unknown input 'u3'; closest known: u1 u2");
 }
 
 TEST(Series, TwoFirstOrderLagsMultiply) {
@@ -212,15 +203,23 @@ TEST(Series, FeedThroughOfFirstReachesSecond) {
 
 TEST(Series, ErrorsNameTheSignals) {
   const LinearModel a = FirstOrder(1, 1, "a"), b = FirstOrder(1, 1, "b");
-  ExpectInputError([&] { Series(a, b, {{"a.yy", "b.u"}}); },
-                   "series: unknown output 'a.yy' of the first model; closest known: a.y");
-  ExpectInputError([&] { Series(a, b, {{"a.y", "a.u"}}); },
-                   "series: unknown input 'a.u' of the second model; closest known: b.u");
-  ExpectInputError([&] { Series(a, a, {{"a.y", "a.u"}}); },
-                   "append: state name 'a.x' is used twice (states 1 and 2)");
+  EXPECT_EQ(InputErrorOf([&] {
+              Series(a, b, {{"a.yy", "b.u"}});
+            }),
+            "series: unknown output 'a.yy' of the first model; closest known: a.y");
+  EXPECT_EQ(InputErrorOf([&] {
+              Series(a, b, {{"a.y", "a.u"}});
+            }),
+            "series: unknown input 'a.u' of the second model; closest known: b.u");
+  EXPECT_EQ(InputErrorOf([&] {
+              Series(a, a, {{"a.y", "a.u"}});
+            }),
+            "append: state name 'a.x' is used twice (states 1 and 2)");
   LinearModel b2 = Append(b, FirstOrder(1, 1, "c"));
-  ExpectInputError([&] { Series(Append(a, FirstOrder(1, 1, "d")), b, {{"a.y", "b.u"}, {"d.y", "b.u"}}); },
-                   "series: input 'b.u' is driven twice (by 'a.y' and 'd.y')");
+  EXPECT_EQ(InputErrorOf([&] {
+              Series(Append(a, FirstOrder(1, 1, "d")), b, {{"a.y", "b.u"}, {"d.y", "b.u"}});
+            }),
+            "series: input 'b.u' is driven twice (by 'a.y' and 'd.y')");
   EXPECT_NO_THROW(Series(a, b2, {{"a.y", "b.u"}, {"a.y", "c.u"}}));  // fan-out is fine
 }
 
@@ -266,34 +265,42 @@ TEST(Feedback, LagWithLagClosedLoopPoles) {
 
 TEST(Feedback, AlgebraicLoopAndBadNames) {
   const LinearModel p = Gain(1.0, "p"), c = Gain(1.0, "c");
-  ExpectInputError([&] { Feedback(p, c, {{"p.y", "c.u"}}, {{"c.y", "p.u"}}, +1); },
-                   "feedback: algebraic loop: I - D*K is singular through p.y->c.u c.y->p.u");
+  EXPECT_EQ(InputErrorOf([&] {
+              Feedback(p, c, {{"p.y", "c.u"}}, {{"c.y", "p.u"}}, +1);
+            }),
+            "feedback: algebraic loop: I - D*K is singular through p.y->c.u c.y->p.u");
   // Gains in negative feedback: y = u/(1+1) at the plant output.
   const LinearModel ok = Feedback(p, c, {{"p.y", "c.u"}}, {{"c.y", "p.u"}}, -1);
   EXPECT_EQ(ok.D(0, 0), 0.5);
-  ExpectInputError([&] { Feedback(p, c, {{"c.y", "c.u"}}, {}, -1); },
-                   "feedback: unknown output 'c.y' of the plant; closest known: p.y");
-  ExpectInputError([&] { Feedback(p, c, {}, {{"c.y", "c.u"}}, -1); },
-                   "feedback: unknown input 'c.u' of the plant; closest known: p.u");
+  EXPECT_EQ(InputErrorOf([&] {
+              Feedback(p, c, {{"c.y", "c.u"}}, {}, -1);
+            }),
+            "feedback: unknown output 'c.y' of the plant; closest known: p.y");
+  EXPECT_EQ(InputErrorOf([&] {
+              Feedback(p, c, {}, {{"c.y", "c.u"}}, -1);
+            }),
+            "feedback: unknown input 'c.u' of the plant; closest known: p.u");
   EXPECT_THROW(Feedback(p, c, {}, {}, 2.0), std::invalid_argument);
 }
 
 TEST(Feedback, MalformedPartsNamed) {
   LinearModel p = FirstOrder(1, 1, "p"), c = Gain(1.0, "c");
   p.B = Eigen::MatrixXd::Zero(2, 1);
-  ExpectInputError([&] { Feedback(p, c, {}, {}, -1); }, "feedback plant: B has 2 rows but A is 1x1");
+  EXPECT_EQ(InputErrorOf([&] { Feedback(p, c, {}, {}, -1); }), "feedback plant: B has 2 rows but A is 1x1");
   c.output_names.clear();
-  ExpectInputError([&] { Feedback(FirstOrder(1, 1, "p"), c, {}, {}, -1); },
-                   "feedback controller: 0 output names for 1 output");
-  ExpectInputError([&] { Series(FirstOrder(1, 1, "p"), c, {}); }, "series, second model: 0 output names for 1 output");
-  ExpectInputError([&] { Append(c, FirstOrder(1, 1, "p")); }, "append, first model: 0 output names for 1 output");
+  EXPECT_EQ(InputErrorOf([&] { Feedback(FirstOrder(1, 1, "p"), c, {}, {}, -1); }),
+            "feedback controller: 0 output names for 1 output");
+  EXPECT_EQ(InputErrorOf([&] { Series(FirstOrder(1, 1, "p"), c, {}); }),
+            "series, second model: 0 output names for 1 output");
+  EXPECT_EQ(InputErrorOf([&] { Append(c, FirstOrder(1, 1, "p")); }),
+            "append, first model: 0 output names for 1 output");
 }
 
 TEST(SelectSubsystem, ExplicitSourceInMessages) {
   LinearModel m = TwoByTwo();
   m.provenance.source = "cases/liftoff.toml";
-  ExpectInputError([&] { SelectSubsystem(m, {"u9"}, {}, "export/model.mat"); },
-                   "export/model.mat: unknown input 'u9'; closest known: u1 u2");
+  EXPECT_EQ(InputErrorOf([&] { SelectSubsystem(m, {"u9"}, {}, "export/model.mat"); }),
+            "export/model.mat: unknown input 'u9'; closest known: u1 u2");
 }
 
 TEST(CloseConnections, SelfLoopOfALag) {
@@ -303,16 +310,20 @@ TEST(CloseConnections, SelfLoopOfALag) {
   const LinearModel cl = CloseConnections(lag, {{"p.y", "p.u"}}, -3.0, "loop");
   EXPECT_EQ(cl.A(0, 0), -4.0);
   EXPECT_LT(std::abs(Tf(cl, 0, 0, {0.0, 2.0}) - 1.0 / std::complex<double>(4.0, 2.0)), 1e-15);
-  ExpectInputError([&] { CloseConnections(lag, {{"p.q", "p.u"}}, 1.0, "loop"); },
-                   "loop: unknown output 'p.q'; closest known: p.y");
+  EXPECT_EQ(InputErrorOf([&] {
+              CloseConnections(lag, {{"p.q", "p.u"}}, 1.0, "loop");
+            }),
+            "loop: unknown output 'p.q'; closest known: p.y");
   // Feed-through gain 1 closed with +1: I - D K = 0.
-  ExpectInputError([&] { CloseConnections(Gain(1.0, "k"), {{"k.y", "k.u"}}, 1.0, "loop"); },
-                   "loop: algebraic loop: I - D*K is singular through k.y->k.u");
+  EXPECT_EQ(InputErrorOf([&] {
+              CloseConnections(Gain(1.0, "k"), {{"k.y", "k.u"}}, 1.0, "loop");
+            }),
+            "loop: algebraic loop: I - D*K is singular through k.y->k.u");
 }
 
 TEST(PrefixSignalNames, MakesAppendPossible) {
   const LinearModel a = TwoByTwo();
-  ExpectInputError([&] { Append(a, a); }, "append: state name 'x1' is used twice (states 1 and 3)");
+  EXPECT_EQ(InputErrorOf([&] { Append(a, a); }), "append: state name 'x1' is used twice (states 1 and 3)");
   const LinearModel b = Append(a, PrefixSignalNames(a, "ctrl."));
   EXPECT_EQ(b.input_names, (std::vector<std::string>{"u1", "u2", "ctrl.u1", "ctrl.u2"}));
   EXPECT_EQ(b.A.rows(), 4);

@@ -172,8 +172,8 @@ TEST(MatIo, OperatingPointStructAndItsMessages) {
     raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
     raw.Double("OperatingPoint", Eigen::MatrixXd::Zero(2, 1));
   }
-  ExpectInputError([&] { ReadMat(dir / "double.mat"); },
-                   (dir / "double.mat").string() + ": variable 'OperatingPoint' is double, must be a 1x1 struct");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "double.mat"); }),
+            (dir / "double.mat").string() + ": variable 'OperatingPoint' is double, must be a 1x1 struct");
   {
     RawMat raw(dir / "short.mat");
     raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
@@ -188,8 +188,8 @@ TEST(MatIo, OperatingPointStructAndItsMessages) {
     Mat_VarSetStructFieldByName(st, "u0", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, col, x, 0));
     raw.Put(st);
   }
-  ExpectInputError([&] { ReadMat(dir / "short.mat"); },
-                   (dir / "short.mat").string() + ": OperatingPoint.u0 has 2 entries, expected 1");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "short.mat"); }),
+            (dir / "short.mat").string() + ": OperatingPoint.u0 has 2 entries, expected 1");
 }
 
 TEST(MatIo, AbcdOnlyFileGetsDefaultNames) {
@@ -279,16 +279,12 @@ TEST(MatIo, SparseMatricesAreAccepted) {
 
 TEST(MatIo, MissingOrUnreadableFile) {
   const fs::path dir = Scratch("mat_missing");
-  ExpectInputError([&] { ReadMat(dir / "nope.mat"); }, (dir / "nope.mat").string() + ": no such file");
-  ExpectInputError([&] { ReadMat(dir); }, dir.string() + ": is a folder, not a .mat file");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "nope.mat"); }), (dir / "nope.mat").string() + ": no such file");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir); }), dir.string() + ": is a folder, not a .mat file");
   WriteText(dir / "text.mat", "A = [1 2; 3 4]\n");
-  try {
-    ReadMat(dir / "text.mat");
-    ADD_FAILURE() << "no throw";
-  } catch (const InputError& e) {
-    const std::string prefix = (dir / "text.mat").string() + ": not a MATLAB .mat file (or unreadable)";
-    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
-  }
+  const std::string prefix = (dir / "text.mat").string() + ": not a MATLAB .mat file (or unreadable)";
+  const std::string what = InputErrorOf([&] { ReadMat(dir / "text.mat"); });
+  EXPECT_EQ(what.substr(0, prefix.size()), prefix) << what;
 }
 
 TEST(MatIo, TruncatedFileIsReportedAsDamaged) {
@@ -297,18 +293,15 @@ TEST(MatIo, TruncatedFileIsReportedAsDamaged) {
   std::ifstream in(dir / "full.mat", std::ios::binary);
   const std::string bytes(std::istreambuf_iterator<char>(in), {});
   WriteText(dir / "empty.mat", "");
-  ExpectInputError([&] { ReadMat(dir / "empty.mat"); }, (dir / "empty.mat").string() + ": is empty, not a .mat file");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "empty.mat"); }),
+            (dir / "empty.mat").string() + ": is empty, not a .mat file");
   // Cut inside the header of B, inside the data of D, inside a name cell and
   // inside the provenance struct: never a silent partial model.
   for (size_t cut : {size_t{300}, size_t{600}, size_t{1000}, bytes.size() - 40}) {
     std::ofstream(dir / "cut.mat", std::ios::binary) << bytes.substr(0, cut);
-    try {
-      ReadMat(dir / "cut.mat");
-      ADD_FAILURE() << "no throw at cut " << cut;
-    } catch (const InputError& e) {
-      const std::string prefix = (dir / "cut.mat").string() + ": damaged or truncated .mat file: ";
-      EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << cut << ": " << e.what();
-    }
+    const std::string prefix = (dir / "cut.mat").string() + ": damaged or truncated .mat file: ";
+    const std::string what = InputErrorOf([&] { ReadMat(dir / "cut.mat"); });
+    EXPECT_EQ(what.substr(0, prefix.size()), prefix) << cut << ": " << what;
   }
   // Every cut either throws InputError or (cut exactly between variables)
   // yields the original matrices: never wrong numbers.
@@ -340,9 +333,9 @@ TEST(MatIo, DimensionsOfAnotherTypeAreRefused) {
   ASSERT_EQ(bytes[data - 32], '\x05');  // miINT32
   bytes[data - 31] = '\x09';             // type 0x905
   std::ofstream(dir / "bad.mat", std::ios::binary) << bytes;
-  ExpectInputError([&] { ReadMat(dir / "bad.mat"); },
-                   (dir / "bad.mat").string() +
-                       ": damaged or truncated .mat file: variable 'Provenance' has malformed dimensions");
+  EXPECT_EQ(
+      InputErrorOf([&] { ReadMat(dir / "bad.mat"); }),
+      (dir / "bad.mat").string() + ": damaged or truncated .mat file: variable 'Provenance' has malformed dimensions");
 }
 
 TEST(MatIo, EmptyArrayWithHugeDataTagIsRefused) {
@@ -357,8 +350,8 @@ TEST(MatIo, EmptyArrayWithHugeDataTagIsRefused) {
                            HandMat::Matrix(6, {1, 2}, "C", HandMat::Doubles({1, 0})) +
                            HandMat::Matrix(6, {1, 1}, "D", HandMat::Doubles({0})) +
                            HandMat::Matrix(1, {1, 1}, "InputName", empty_name));
-  ExpectInputError([&] { ReadMat(file); },
-                   file.string() + ": damaged or truncated .mat file: variable 'InputName' ends inside its data");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
+            file.string() + ": damaged or truncated .mat file: variable 'InputName' ends inside its data");
 }
 
 TEST(MatIo, MissingMatrixNamed) {
@@ -369,7 +362,7 @@ TEST(MatIo, MissingMatrixNamed) {
     raw.Double("C", kC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
-  ExpectInputError([&] { ReadMat(file); }, file.string() + ": no variable 'B'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }), file.string() + ": no variable 'B'");
 }
 
 TEST(MatIo, WrongClassesRejected) {
@@ -380,8 +373,8 @@ TEST(MatIo, WrongClassesRejected) {
     size_t dims[2] = {2, 2};
     raw.Put(Mat_VarCreate("A", MAT_C_SINGLE, MAT_T_SINGLE, 2, dims, a, 0));
   }
-  ExpectInputError([&] { ReadMat(dir / "single.mat"); },
-                   (dir / "single.mat").string() + ": variable 'A' is single, must be real double, integer or logical");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "single.mat"); }),
+            (dir / "single.mat").string() + ": variable 'A' is single, must be real double, integer or logical");
   {
     RawMat raw(dir / "complex.mat");
     raw.Double("A", kA);
@@ -390,8 +383,8 @@ TEST(MatIo, WrongClassesRejected) {
     size_t dims[2] = {2, 1};
     raw.Put(Mat_VarCreate("B", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &z, MAT_F_COMPLEX));
   }
-  ExpectInputError([&] { ReadMat(dir / "complex.mat"); },
-                   (dir / "complex.mat").string() + ": variable 'B' is complex, must be real double");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "complex.mat"); }),
+            (dir / "complex.mat").string() + ": variable 'B' is complex, must be real double");
   {
     RawMat raw(dir / "int.mat");
     raw.Double("A", kA);
@@ -401,41 +394,43 @@ TEST(MatIo, WrongClassesRejected) {
     raw.Put(Mat_VarCreate("C", MAT_C_INT32, MAT_T_INT32, 2, dims, c, 0));
   }
   // int32 C is read (see IntegerAndLogicalClassesConvertExactly); the file lacks D.
-  ExpectInputError([&] { ReadMat(dir / "int.mat"); }, (dir / "int.mat").string() + ": no variable 'D'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "int.mat"); }), (dir / "int.mat").string() + ": no variable 'D'");
   {
     RawMat raw(dir / "cube.mat");
     double a[8] = {};
     size_t dims[3] = {2, 2, 2};
     raw.Put(Mat_VarCreate("A", MAT_C_DOUBLE, MAT_T_DOUBLE, 3, dims, a, 0));
   }
-  ExpectInputError([&] { ReadMat(dir / "cube.mat"); },
-                   (dir / "cube.mat").string() + ": variable 'A' has 3 dimensions, must be a matrix");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "cube.mat"); }),
+            (dir / "cube.mat").string() + ": variable 'A' has 3 dimensions, must be a matrix");
   {
     RawMat raw(dir / "names.mat");
     raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
     raw.Double("StateName", Eigen::MatrixXd::Ones(2, 1));
   }
-  ExpectInputError([&] { ReadMat(dir / "names.mat"); },
-                   (dir / "names.mat").string() + ": variable 'StateName' is double, must be a cell array of char");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "names.mat"); }),
+            (dir / "names.mat").string() + ": variable 'StateName' is double, must be a cell array of char");
 }
 
 TEST(MatIo, BadModelsNamedByFile) {
   const fs::path dir = Scratch("mat_bad_models");
   RawMat(dir / "square.mat").Abcd(Eigen::MatrixXd::Zero(2, 3), kB, kC, Eigen::MatrixXd::Zero(1, 1));
-  ExpectInputError([&] { ReadMat(dir / "square.mat"); }, (dir / "square.mat").string() + ": A is 2x3, must be square");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "square.mat"); }),
+            (dir / "square.mat").string() + ": A is 2x3, must be square");
   RawMat(dir / "rows.mat").Abcd(kA, Eigen::MatrixXd::Zero(3, 1), kC, Eigen::MatrixXd::Zero(1, 1));
-  ExpectInputError([&] { ReadMat(dir / "rows.mat"); }, (dir / "rows.mat").string() + ": B has 3 rows but A is 2x2");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "rows.mat"); }),
+            (dir / "rows.mat").string() + ": B has 3 rows but A is 2x2");
   RawMat(dir / "d.mat").Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(2, 1));
-  ExpectInputError([&] { ReadMat(dir / "d.mat"); },
-                   (dir / "d.mat").string() + ": D is 2x1 but C has 1 row and B has 1 column (expected 1x1)");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "d.mat"); }),
+            (dir / "d.mat").string() + ": D is 2x1 but C has 1 row and B has 1 column (expected 1x1)");
   Eigen::MatrixXd nan_a = kA;
   nan_a(0, 1) = std::nan("");
   RawMat(dir / "nan.mat").Abcd(nan_a, kB, kC, Eigen::MatrixXd::Zero(1, 1));
-  ExpectInputError([&] { ReadMat(dir / "nan.mat"); }, (dir / "nan.mat").string() + ": A(1,2) is NaN");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "nan.mat"); }), (dir / "nan.mat").string() + ": A(1,2) is NaN");
   Eigen::MatrixXd inf_c = kC;
   inf_c(0, 1) = -HUGE_VAL;
   RawMat(dir / "inf.mat").Abcd(kA, kB, inf_c, Eigen::MatrixXd::Zero(1, 1));
-  ExpectInputError([&] { ReadMat(dir / "inf.mat"); }, (dir / "inf.mat").string() + ": C(1,2) is -Inf");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "inf.mat"); }), (dir / "inf.mat").string() + ": C(1,2) is -Inf");
   {
     RawMat raw(dir / "count.mat");
     raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
@@ -443,15 +438,15 @@ TEST(MatIo, BadModelsNamedByFile) {
     matvar_t* cells[1] = {RawMat::Utf8(nullptr, "alpha")};
     raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
   }
-  ExpectInputError([&] { ReadMat(dir / "count.mat"); },
-                   (dir / "count.mat").string() + ": StateName has 1 entry for 2 states");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "count.mat"); }),
+            (dir / "count.mat").string() + ": StateName has 1 entry for 2 states");
 }
 
 TEST(MatIo, WriterRefusesMalformedModel) {
   LinearModel m = TrickyModel();
   m.B(1, 0) = std::nan("");
   const fs::path file = Scratch("mat_refuse") / "m.mat";
-  ExpectInputError([&] { WriteMat(m, file); }, file.string() + ": B(2,1) is NaN");
+  EXPECT_EQ(InputErrorOf([&] { WriteMat(m, file); }), file.string() + ": B(2,1) is NaN");
   EXPECT_FALSE(fs::exists(file));
 }
 
@@ -476,8 +471,8 @@ TEST(MatIo, SparseRowIndexOutOfRangeRefused) {
     raw.Double("C", kC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
-  ExpectInputError([&] { ReadMat(file); },
-                   file.string() + ": variable 'A': sparse row index 6 (column 2) is out of range 1..2");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
+            file.string() + ": variable 'A': sparse row index 6 (column 2) is out of range 1..2");
 }
 
 TEST(MatIo, SparseDecreasingColumnPointersRefused) {
@@ -489,16 +484,17 @@ TEST(MatIo, SparseDecreasingColumnPointersRefused) {
     raw.Double("C", kC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
-  ExpectInputError([&] { ReadMat(file); },
-                   file.string() + ": variable 'A': sparse column pointers decrease at column 2 (3, then 1)");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
+            file.string() + ": variable 'A': sparse column pointers decrease at column 2 (3, then 1)");
   {
     RawMat raw(file);
     PutSparse(raw, "A", {1, 0, 1}, {0, 1, 4}, {-4, 1, -0.4}, 2, 2);  // 4 entries claimed, 3 stored
     raw.Double("B", kB);
   }
-  ExpectInputError([&] { ReadMat(file); }, file.string() +
-                                              ": variable 'A': sparse column pointers claim 4 entries, the file "
-                                              "holds 3 row indices and 3 values");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
+            file.string() +
+                ": variable 'A': sparse column pointers claim 4 entries, the file "
+                "holds 3 row indices and 3 values");
 }
 
 TEST(MatIo, DataShorterThanHeaderRefused) {
@@ -506,52 +502,51 @@ TEST(MatIo, DataShorterThanHeaderRefused) {
   // A says 2x2 but holds 2 doubles; B follows, whose bytes libmatio read as A's.
   HandMat::Write(file, HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1})) +
                            HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})));
-  ExpectInputError([&] { ReadMat(file); },
-                   file.string() + ": variable 'A': 2x2 double needs 32 bytes of data, the file holds 16");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
+            file.string() + ": variable 'A': 2x2 double needs 32 bytes of data, the file holds 16");
 }
 
 TEST(MatIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
   const fs::path dir = Scratch("mat_huge");
   HandMat::Write(dir / "dense.mat", HandMat::Matrix(6, {100000, 100000}, "A", HandMat::Doubles({0, 1})));
-  ExpectInputError([&] { ReadMat(dir / "dense.mat"); },
-                   (dir / "dense.mat").string() +
-                       ": variable 'A': 100000x100000 double needs 80000000000 bytes of data, the file holds 16");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "dense.mat"); }),
+            (dir / "dense.mat").string() +
+                ": variable 'A': 100000x100000 double needs 80000000000 bytes of data, the file holds 16");
   // A sparse header holds only its entries; the dense model would not fit.
   HandMat::Write(dir / "sparse.mat", HandMat::Matrix(5, {100000, 100000}, "A",
                                                      HandMat::Ints({0}) + HandMat::Ints({0, 1}) +
                                                          HandMat::Doubles({1})));
-  ExpectInputError([&] { ReadMat(dir / "sparse.mat"); },
-                   (dir / "sparse.mat").string() +
-                       ": A is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of 100000000 "
-                       "entries per matrix not stored entry by entry");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "sparse.mat"); }),
+            (dir / "sparse.mat").string() +
+                ": A is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of 100000000 "
+                "entries per matrix not stored entry by entry");
   // 0 x 10^9 holds no entry at all but would be 10^9 named inputs.
   HandMat::Write(dir / "wide.mat", HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1, -4, -0.4})) +
                                        HandMat::Matrix(6, {0, 1000000000}, "B", HandMat::Data(9, "")));
-  ExpectInputError([&] { ReadMat(dir / "wide.mat"); },
-                   (dir / "wide.mat").string() +
-                       ": B is 0x1000000000, more than lvlin's limit of 1000000 columns per matrix");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "wide.mat"); }),
+            (dir / "wide.mat").string() + ": B is 0x1000000000, more than lvlin's limit of 1000000 columns per matrix");
   // Found by fuzzing (tests/fuzz/fuzz_mat): 67 million outputs in no bytes
   // took 2 GB of default names (and as much for their units) and 14 s.
   HandMat::Write(dir / "tall.mat", HandMat::Matrix(6, {2, 2}, "A", HandMat::Doubles({0, 1, -4, -0.4})) +
                                        HandMat::Matrix(6, {2, 1}, "B", HandMat::Doubles({0, 1})) +
                                        HandMat::Matrix(6, {67108869, 0}, "C", HandMat::Data(9, "")));
-  ExpectInputError([&] { ReadMat(dir / "tall.mat"); },
-                   (dir / "tall.mat").string() + ": C is 67108869x0, more than lvlin's limit of 1000000 rows per matrix");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "tall.mat"); }),
+            (dir / "tall.mat").string() + ": C is 67108869x0, more than lvlin's limit of 1000000 rows per matrix");
   // D = [] stands for zeros(p, m): 10^12 entries no byte of the file holds.
   HandMat::Write(dir / "empty_d.mat", HandMat::Matrix(6, {0, 0}, "A", HandMat::Data(9, "")) +
                                           HandMat::Matrix(6, {0, 1000000}, "B", HandMat::Data(9, "")) +
                                           HandMat::Matrix(6, {1000000, 0}, "C", HandMat::Data(9, "")) +
                                           HandMat::Matrix(6, {0, 0}, "D", HandMat::Data(9, "")));
-  ExpectInputError([&] { ReadMat(dir / "empty_d.mat"); },
-                   (dir / "empty_d.mat").string() +
-                       ": D = [] (zeros of C's rows by B's columns) is 1000000x1000000 (1000000000000 entries, sparse), "
-                       "more than lvlin's limit of 100000000 entries per matrix not stored entry by entry");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "empty_d.mat"); }),
+            (dir / "empty_d.mat").string() +
+                ": D = [] (zeros of C's rows by B's columns) is 1000000x1000000 (1000000000000 entries, sparse), "
+                "more than lvlin's limit of 100000000 entries per matrix not stored entry by entry");
   // A cell array of 10^9 names in 0 bytes.
   HandMat::Write(dir / "cell.mat", HandMat::Matrix(1, {1000000000, 1}, "StateName", ""));
-  ExpectInputError([&] { ReadMat(dir / "cell.mat"); },
-                   (dir / "cell.mat").string() +
-                       ": variable 'StateName': 1000000000x1 cell needs at least 8000000000 bytes of data, the "
-                       "file holds 0");
+  EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "cell.mat"); }),
+            (dir / "cell.mat").string() +
+                ": variable 'StateName': 1000000000x1 cell needs at least 8000000000 bytes of data, the "
+                "file holds 0");
 }
 
 TEST(MatIo, OpaqueObjectsPassTheLayoutCheck) {
@@ -611,9 +606,9 @@ TEST(MatIo, IntegerAndLogicalClassesConvertExactly) {
     size_t dims[2] = {2, 1};
     raw.Put(Mat_VarCreate("B", MAT_C_INT64, MAT_T_INT64, 2, dims, b, 0));
   }
-  ExpectInputError([&] { ReadMat(file); },
-                   file.string() +
-                       ": variable 'B': B(2,1) = 9007199254740993 (int64) is not exactly representable as a double");
+  EXPECT_EQ(
+      InputErrorOf([&] { ReadMat(file); }),
+      file.string() + ": variable 'B': B(2,1) = 9007199254740993 (int64) is not exactly representable as a double");
 }
 
 #if defined(LVLIN_OCTAVE_CLI) || defined(LVLIN_PYTHON_SCIPY)

@@ -56,29 +56,29 @@ TEST(JsonIo, MinimalHandWrittenFile) {
 TEST(JsonIo, BadInputMessages) {
   const fs::path dir = Scratch("json_bad");
   const std::string f = (dir / "m.json").string();
-  ExpectInputError([&] { ReadJson(dir / "nope.json"); }, (dir / "nope.json").string() + ": no such file");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "nope.json"); }), (dir / "nope.json").string() + ": no such file");
   WriteText(dir / "m.json", "{\n  \"A\": [[1, 2],\n  ]\n}");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": invalid JSON: parse error at line 3, column 3: syntax error while parsing value - "
-                       "unexpected ']'; expected '[', '{', or a literal");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }),
+            f + ": invalid JSON: parse error at line 3, column 3: syntax error while parsing value - "
+                "unexpected ']'; expected '[', '{', or a literal");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, -0.4]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": no key 'B'");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": no key 'B'");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 2 has 1 entry, expected 2");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": A: row 2 has 1 entry, expected 2");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, "x"]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A(2,2) is not a number");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": A(2,2) is not a number");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]],
                                 "state_names": ["a", 3]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": state_names: must be a list of strings");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": state_names: must be a list of strings");
   WriteText(dir / "m.json", R"({"A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]],
                                 "input_names": ["a", "b"]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": input_names: has 2 entries, expected 1");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": input_names: has 2 entries, expected 1");
   WriteText(dir / "m.json", R"({"dims": {"states": 3}, "A": [[0, 1], [-4, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: has 2 rows, expected 3");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": A: has 2 rows, expected 3");
   WriteText(dir / "m.json", R"({"A": [[0, 1, 2], [-4, 0, 1]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": A: row 1 has 3 entries, expected 2");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": A: row 1 has 3 entries, expected 2");
   WriteText(dir / "m.json", "[1, 2]");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": must be a JSON object");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": must be a JSON object");
 }
 
 // ---- Matrix Market ---------------------------------------------------------
@@ -88,27 +88,27 @@ TEST(JsonIo, HugeDimensionsRefusedBeforeAllocating) {
   const std::string f = (dir / "m.json").string();
   WriteText(dir / "m.json",
             R"({"dims": {"states": 0, "inputs": 1000000000000, "outputs": 0}, "A": [], "B": [], "C": [], "D": []})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": dims.inputs: 1000000000000 is more than lvlin's limit of 1000000");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }),
+            f + ": dims.inputs: 1000000000000 is more than lvlin's limit of 1000000");
   // Within the limit, but D's rows do not hold what dims say: refused before D is allocated.
   WriteText(dir / "m.json",
             R"({"dims": {"states": 0, "inputs": 1000000, "outputs": 2}, "A": [], "B": [], "C": [[], []],
                 "D": [[1], [2]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); }, f + ": D: row 1 has 1 entry, expected 1000000");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }), f + ": D: row 1 has 1 entry, expected 1000000");
 }
 
 TEST(JsonIo, NumberBeyondDoubleRangeNamesTheEntry) {
   const fs::path dir = Scratch("json_1e400");
   const std::string f = (dir / "m.json").string();
   WriteText(dir / "m.json", R"({"A": [[0, 1], [1e400, 0]], "B": [[0], [1]], "C": [[1, 0]], "D": [[0]]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": A(2,1): number overflow parsing '1e400' (beyond the range of a double)");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }),
+            f + ": A(2,1): number overflow parsing '1e400' (beyond the range of a double)");
   WriteText(dir / "m.json", R"({"A": [[0]], "B": [[0]], "C": [[1]], "D": [[0]], "provenance": {"flight_time_s": -1e999}})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": provenance.flight_time_s: number overflow parsing '-1e999' (beyond the range of a double)");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }),
+            f + ": provenance.flight_time_s: number overflow parsing '-1e999' (beyond the range of a double)");
   WriteText(dir / "m.json", R"({"A": [[0]], "B": [[0]], "C": [[1]], "D": [[0]], "state_names": ["x", 2e308]})");
-  ExpectInputError([&] { ReadJson(dir / "m.json"); },
-                   f + ": state_names[1]: number overflow parsing '2e308' (beyond the range of a double)");
+  EXPECT_EQ(InputErrorOf([&] { ReadJson(dir / "m.json"); }),
+            f + ": state_names[1]: number overflow parsing '2e308' (beyond the range of a double)");
 }
 
 TEST(MatrixMarketIo, RoundTripIsBitwiseExact) {
@@ -149,8 +149,8 @@ TEST(MatrixMarketIo, EveryDoubleOfManyDecadesRoundTrips) {
 TEST(MatrixMarketIo, HugeEntriesRefusedBeforeWriting) {
   const fs::path dir = Scratch("mtx_huge") / "mtx";
   LinearModel m = TrickyModel();  // A(4,4) is the largest double
-  ExpectInputError([&] { WriteMatrixMarket(m, dir); },
-                   dir.string() + ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
+  EXPECT_EQ(InputErrorOf([&] { WriteMatrixMarket(m, dir); }),
+            dir.string() + ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
   EXPECT_FALSE(fs::exists(dir));
 }
 
@@ -175,32 +175,27 @@ TEST(MatrixMarketIo, BadInputMessages) {
   const fs::path dir = Scratch("mtx_bad");
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);
   fs::remove(dir / "B.mtx");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, (dir / "B.mtx").string() + ": no such file");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), (dir / "B.mtx").string() + ": no such file");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array complex general\n1 1\n1 2\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, (dir / "B.mtx").string() + ": complex matrix, must be real");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), (dir / "B.mtx").string() + ": complex matrix, must be real");
   WriteText(dir / "B.mtx", "this is not a matrix\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   (dir / "B.mtx").string() + ":1: expected the size line 'rows columns entries', got 'this is not a matrix'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }),
+            (dir / "B.mtx").string() + ":1: expected the size line 'rows columns entries', got 'this is not a matrix'");
   WriteText(dir / "B.mtx", "");
-  try {
-    ReadMatrixMarket(dir);
-    ADD_FAILURE() << "no throw";
-  } catch (const InputError& e) {
-    const std::string prefix = (dir / "B.mtx").string() + ": not a Matrix Market file (CHOLMOD: ";
-    EXPECT_EQ(std::string(e.what()).substr(0, prefix.size()), prefix) << e.what();
-  }
+  const std::string prefix = (dir / "B.mtx").string() + ": not a Matrix Market file (CHOLMOD: ";
+  const std::string what = InputErrorOf([&] { ReadMatrixMarket(dir); });
+  EXPECT_EQ(what.substr(0, prefix.size()), prefix) << what;
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n3 2\n1\n2\n3\n4\n5\n6\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, dir.string() + ": B has 3 rows but A is 4x4");
-  ExpectInputError([&] { ReadMatrixMarket(dir / "nope"); }, (dir / "nope").string() + ": no such folder");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), dir.string() + ": B has 3 rows but A is 4x4");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir / "nope"); }), (dir / "nope").string() + ": no such folder");
   // names.json of another model: its sizes disagree with the matrices.
   const fs::path other = Scratch("mtx_bad_names");
   WriteMatrixMarket(TrickyModelBelow1e308(), other);
   const fs::path gain = Scratch("mtx_gain");
   WriteMatrixMarket(StaticGain(), gain);
   fs::copy_file(gain / "names.json", other / "names.json", fs::copy_options::overwrite_existing);
-  ExpectInputError([&] { ReadMatrixMarket(other); },
-                   (other / "names.json").string() +
-                       ": dims say 0 states, 2 inputs, 1 output but the matrices have 4, 2, 3");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(other); }),
+            (other / "names.json").string() + ": dims say 0 states, 2 inputs, 1 output but the matrices have 4, 2, 3");
 }
 
 TEST(MatrixMarketIo, EntryCountsMustMatchTheSizeLine) {
@@ -241,7 +236,7 @@ TEST(MatrixMarketIo, EntryCountsMustMatchTheSizeLine) {
   };
   for (const Refused& r : refused) {
     WriteText(dir / "B.mtx", r.text);
-    ExpectInputError([&] { ReadMatrixMarket(dir); }, b + r.message);
+    EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + r.message);
   }
   WriteText(dir / "B.mtx", "% no banner: a dense column-major array\n4 2\n1\n2\n3\n4\n5\n6\n7\n8\n");
   EXPECT_EQ(ReadMatrixMarket(dir).B, (Eigen::MatrixXd{{1, 5}, {2, 6}, {3, 7}, {4, 8}}));
@@ -252,9 +247,9 @@ TEST(MatrixMarketIo, IndexOutOfRangeNamesTheLine) {
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);
   const std::string b = (dir / "B.mtx").string();
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 2\n1 1 1\n2 3 5\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: column index 3 out of range 1..2 (size on line 2)");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":4: column index 3 out of range 1..2 (size on line 2)");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n0 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: row index 0 out of range 1..4 (size on line 2)");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":3: row index 0 out of range 1..4 (size on line 2)");
 }
 
 TEST(MatrixMarketIo, MalformedEntryLinesNameTheLine) {
@@ -264,17 +259,17 @@ TEST(MatrixMarketIo, MalformedEntryLinesNameTheLine) {
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);
   const std::string b = (dir / "B.mtx").string();
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 2\n1 1 1\n2 2 5 7\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: expected 'row column value', got '2 2 5 7'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":4: expected 'row column value', got '2 2 5 7'");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n3 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: expected 'row column value', got '3 1'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":3: expected 'row column value', got '3 1'");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n1.5 1 2\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: expected 'row column value', got '1.5 1 2'");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":3: expected 'row column value', got '1.5 1 2'");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix coordinate real general\n4 2 1\n3 1 nan\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":3: 'nan' is not a finite number");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":3: 'nan' is not a finite number");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\n-inf\n3\n4\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":4: '-inf' is not a finite number");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":4: '-inf' is not a finite number");
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 1\n1\n2\n1e999\n4\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); }, b + ":5: '1e999' is beyond the range of a double");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }), b + ":5: '1e999' is beyond the range of a double");
   // An underflowing value is a zero, as every reader takes it.
   WriteText(dir / "B.mtx", "%%MatrixMarket matrix array real general\n4 2\n1\n2\n1e-999\n4\n0\n0\n0\n0\n");
   EXPECT_EQ(ReadMatrixMarket(dir).B(2, 0), 0.0);
@@ -285,18 +280,18 @@ TEST(MatrixMarketIo, HugeHeaderDimensionsRefusedBeforeAllocating) {
   WriteMatrixMarket(TrickyModelBelow1e308(), dir);
   const std::string a = (dir / "A.mtx").string();
   WriteText(dir / "A.mtx", "%%MatrixMarket matrix array real general\n100000 100000\n1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   a + ":3: the file ends after 1 entry, the size line (line 2) declares 10000000000");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }),
+            a + ":3: the file ends after 1 entry, the size line (line 2) declares 10000000000");
   WriteText(dir / "A.mtx", "%%MatrixMarket matrix coordinate real general\n4 4 1000000000000\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   a + ":3: the file ends after 1 entry, the size line (line 2) declares 1000000000000");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }),
+            a + ":3: the file ends after 1 entry, the size line (line 2) declares 1000000000000");
   WriteText(dir / "A.mtx", "%%MatrixMarket matrix coordinate real general\n100000 100000 1\n1 1 1\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   a + ":2: the matrix is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of "
-                       "100000000 entries per matrix not stored entry by entry");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }),
+            a + ":2: the matrix is 100000x100000 (10000000000 entries, sparse), more than lvlin's limit of "
+                "100000000 entries per matrix not stored entry by entry");
   WriteText(dir / "A.mtx", "%%MatrixMarket matrix array real general\n0 200000000\n");
-  ExpectInputError([&] { ReadMatrixMarket(dir); },
-                   a + ":2: the matrix is 0x200000000, more than lvlin's limit of 1000000 columns per matrix");
+  EXPECT_EQ(InputErrorOf([&] { ReadMatrixMarket(dir); }),
+            a + ":2: the matrix is 0x200000000, more than lvlin's limit of 1000000 columns per matrix");
 }
 
 // ---- CSV -------------------------------------------------------------------
@@ -348,26 +343,28 @@ TEST(CsvIo, BadInputMessages) {
   WriteCsv(TrickyModel(), dir);
   const std::string b = (dir / "B.csv").string(), a = (dir / "A.csv").string();
   WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,2\nbody.rate,1,2\nnozzle.pitch,1,2\nmode01.eta,1,2\n");
-  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":3: row name 'body.rate' differs from A.csv's 'body.rate.q'");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(dir); }),
+            b + ":3: row name 'body.rate' differs from A.csv's 'body.rate.q'");
   WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,2\nbody.rate.q,1\n");
-  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":3: has 2 fields, expected 3");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(dir); }), b + ":3: has 2 fields, expected 3");
   WriteText(dir / "B.csv", "state,piston1.cmd,w\nbody.pitch,1,abc\n");
-  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":2: column 3: 'abc' is not a number");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(dir); }), b + ":2: column 3: 'abc' is not a number");
   WriteText(dir / "B.csv", "x,piston1.cmd\n");
-  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":1: first header field must be 'state', got 'x'");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(dir); }), b + ":1: first header field must be 'state', got 'x'");
   WriteText(dir / "B.csv", "state,\"piston1.cmd\n");
-  ExpectInputError([&] { ReadCsvModel(dir); }, b + ":1: unterminated quoted field");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(dir); }), b + ":1: unterminated quoted field");
   const fs::path nan_dir = Scratch("csv_nan");
   WriteText(nan_dir / "A.csv", "state,a\na,nan\n");
   WriteText(nan_dir / "B.csv", "state,u\na,1\n");
   WriteText(nan_dir / "C.csv", "output,a\ny,1\n");
   WriteText(nan_dir / "D.csv", "output,u\ny,0\n");
-  ExpectInputError([&] { ReadCsvModel(nan_dir); }, nan_dir.string() + ": A(1,1) is NaN");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(nan_dir); }), nan_dir.string() + ": A(1,1) is NaN");
   WriteText(nan_dir / "A.csv", "state,a\na,1\n");
   WriteText(nan_dir / "D.csv", "output,v\ny,0\n");
-  ExpectInputError([&] { ReadCsvModel(nan_dir); }, (nan_dir / "D.csv").string() + ":1: column name 'v' differs from B.csv's 'u'");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(nan_dir); }),
+            (nan_dir / "D.csv").string() + ":1: column name 'v' differs from B.csv's 'u'");
   fs::remove(nan_dir / "C.csv");
-  ExpectInputError([&] { ReadCsvModel(nan_dir); }, (nan_dir / "C.csv").string() + ": no such file");
+  EXPECT_EQ(InputErrorOf([&] { ReadCsvModel(nan_dir); }), (nan_dir / "C.csv").string() + ": no such file");
 }
 
 // ---- Export / Import ---------------------------------------------------------
@@ -457,14 +454,15 @@ TEST(ModelIo, OperatingPointOfTheWrongSizeIsRefused) {
   const fs::path dir = Scratch("export_op_bad") / "out";
   LinearModel m = WithOperatingPoint(TrickyModelBelow1e308());
   m.operating_point->u0.resize(1);
-  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": operating point u0 has 1 entry for 2 inputs");
+  EXPECT_EQ(InputErrorOf([&] { ExportLinearModel(m, dir); }),
+            dir.string() + ": operating point u0 has 1 entry for 2 inputs");
   m = WithOperatingPoint(TrickyModelBelow1e308());
   m.operating_point->y0(1) = std::nan("");
-  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": operating point y0(2) is NaN");
+  EXPECT_EQ(InputErrorOf([&] { ExportLinearModel(m, dir); }), dir.string() + ": operating point y0(2) is NaN");
   m = WithOperatingPoint(TrickyModelBelow1e308());
   m.operating_point->x0_names.pop_back();
-  ExpectInputError([&] { ExportLinearModel(m, dir); },
-                   dir.string() + ": operating point x0 has 5 entries but 4 names and 5 units");
+  EXPECT_EQ(InputErrorOf([&] { ExportLinearModel(m, dir); }),
+            dir.string() + ": operating point x0 has 5 entries but 4 names and 5 units");
   EXPECT_FALSE(fs::exists(dir));
 
   // Files: the JSON forms name the key, the .mat form the field.
@@ -472,40 +470,42 @@ TEST(ModelIo, OperatingPointOfTheWrongSizeIsRefused) {
   nlohmann::json j = ReadJsonFile(dir / "model.json");
   j["operating_point"]["u0"] = {1.0};
   WriteText(dir / "bad.json", j.dump());
-  ExpectInputError([&] { ImportLinearModel(dir / "bad.json"); },
-                   (dir / "bad.json").string() + ": operating_point.u0: has 1 entry, expected 2");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "bad.json"); }),
+            (dir / "bad.json").string() + ": operating_point.u0: has 1 entry, expected 2");
   j["operating_point"].erase("u0");
   WriteText(dir / "bad.json", j.dump());
-  ExpectInputError([&] { ImportLinearModel(dir / "bad.json"); },
-                   (dir / "bad.json").string() + ": no key 'operating_point.u0'");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "bad.json"); }),
+            (dir / "bad.json").string() + ": no key 'operating_point.u0'");
   j = ReadJsonFile(dir / "mtx" / "names.json");
   j["operating_point"]["residual"][0] = "x";
   WriteText(dir / "mtx" / "names.json", j.dump());
-  ExpectInputError([&] { ImportLinearModel(dir / "mtx"); },
-                   (dir / "mtx" / "names.json").string() + ": operating_point.residual[0] is not a number");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "mtx"); }),
+            (dir / "mtx" / "names.json").string() + ": operating_point.residual[0] is not a number");
 }
 
 TEST(ModelIo, ExportRefusesBadModelBeforeWriting) {
   const fs::path dir = Scratch("export_bad") / "out";
-  ExpectInputError([&] { ExportLinearModel(TrickyModel(), dir); },
-                   (dir / "mtx").string() +
-                       ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
+  EXPECT_EQ(
+      InputErrorOf([&] { ExportLinearModel(TrickyModel(), dir); }),
+      (dir / "mtx").string() + ": A(4,4) = 1.7976931348623157e+308: Matrix Market (CHOLMOD) stores only |x| < 1e308");
   LinearModel m = TrickyModelBelow1e308();
   m.C(2, 3) = HUGE_VAL;
-  ExpectInputError([&] { ExportLinearModel(m, dir); }, dir.string() + ": C(3,4) is Inf");
+  EXPECT_EQ(InputErrorOf([&] { ExportLinearModel(m, dir); }), dir.string() + ": C(3,4) is Inf");
   EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(ModelIo, ImportDispatchErrors) {
   const fs::path dir = Scratch("import_bad");
-  ExpectInputError([&] { ImportLinearModel(dir / "model.mat"); }, (dir / "model.mat").string() + ": no such file");
-  ExpectInputError([&] { ImportLinearModel(dir / "x.txt"); }, (dir / "x.txt").string() + ": no such file or folder");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "model.mat"); }),
+            (dir / "model.mat").string() + ": no such file");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "x.txt"); }),
+            (dir / "x.txt").string() + ": no such file or folder");
   WriteText(dir / "x.txt", "1 2 3");
-  ExpectInputError([&] { ImportLinearModel(dir / "x.txt"); },
-                   (dir / "x.txt").string() +
-                       ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
-  ExpectInputError([&] { ImportLinearModel(dir); },
-                   dir.string() + ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir / "x.txt"); }),
+            (dir / "x.txt").string() +
+                ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
+  EXPECT_EQ(InputErrorOf([&] { ImportLinearModel(dir); }),
+            dir.string() + ": unknown model format (expected a .mat or .json file, or a folder with A.mtx or A.csv)");
   WriteMat(StaticGain(), dir / "UPPER.MAT");
   EXPECT_EQ(ImportLinearModel(dir / "UPPER.MAT").num_inputs(), 2);
 }

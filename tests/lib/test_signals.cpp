@@ -2,6 +2,7 @@
 
 #include "lib/errors.h"
 #include "lib/signals.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -27,12 +28,8 @@ TEST(Signals, UnknownNameSuggestsClosest) {
   SignalRegistry reg;
   reg.Add("piston1.cmd", "m");
   reg.Add("nozzle.yaw", "rad");
-  try {
-    reg.Resolve("piston1.cdm");
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "unknown signal 'piston1.cdm'; closest known: piston1.cmd nozzle.yaw");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { reg.Resolve("piston1.cdm"); }),
+            "unknown signal 'piston1.cdm'; closest known: piston1.cmd nozzle.yaw");
 }
 
 }  // namespace

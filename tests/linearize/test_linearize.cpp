@@ -8,8 +8,8 @@
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "tests/linearize/toy_systems.h"
-#include "tests/utilities/matrix_near.h"
 #include "tests/utilities/input_error.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -111,37 +111,23 @@ TEST(Linearize, UnknownSignalNamesCloseOnes) {
   r.inputs = {"ctrl.torque.x"};
   r.outputs = {"body.rate.q"};
   r.where = {"cases/toy.toml", 7, "analysis"};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "cases/toy.toml:7: analysis.outputs: unknown signal 'body.rate.q'; closest known: "
-                 "body.rate.x body.rate.y body.rate.z");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "cases/toy.toml:7: analysis.outputs: unknown signal 'body.rate.q'; closest known: "
+            "body.rate.x body.rate.y body.rate.z");
   r.outputs = {"body.rate.x"};
   r.openings = {"ctrl.torq"};
   r.where = {};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "openings: unknown signal 'ctrl.torq'; closest known: ctrl.torque ctrl.torque.x "
-                 "ctrl.torque.y");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "openings: unknown signal 'ctrl.torq'; closest known: ctrl.torque ctrl.torque.x "
+            "ctrl.torque.y");
 }
 
 TEST(Linearize, InputListedTwiceIsAnError) {
   const RigidBodyPd sys(DiagonalInertia(), kp, kd, Eigen::Quaterniond::Identity());
   LinearizationRequest r;
   r.inputs = {"ctrl.torque", "ctrl.torque.y"};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "inputs: signal 'ctrl.torque.y' listed twice");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "inputs: signal 'ctrl.torque.y' listed twice");
 }
 
 }  // namespace

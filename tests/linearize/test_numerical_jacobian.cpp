@@ -6,6 +6,7 @@
 #include "linearize/numerical_jacobian.h"
 #include "linearize/ridders.h"
 #include "tests/linearize/toy_systems.h"
+#include "tests/utilities/input_error.h"
 
 namespace lvlin {
 namespace {
@@ -210,12 +211,8 @@ TEST(TangentSpaceModel, RejectsWrongStateSize) {
   const AffineSystem sys = MakeAffine();
   OperatingPoint p;
   p.x = Eigen::Vector2d(1, 2);
-  try {
-    TangentSpaceModel m(sys, p, {}, {}, {});
-    FAIL() << "no throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "TangentSpaceModel: state has size 2, the system has 3 states");
-  }
+  EXPECT_EQ(testing::InvalidArgumentOf([&] { TangentSpaceModel m(sys, p, {}, {}, {}); }),
+            "TangentSpaceModel: state has size 2, the system has 3 states");
 }
 
 }  // namespace
