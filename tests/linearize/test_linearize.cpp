@@ -8,6 +8,8 @@
 #include "lib/errors.h"
 #include "linearize/linearize.h"
 #include "tests/linearize/toy_systems.h"
+#include "tests/utilities/input_error.h"
+#include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
 namespace {
@@ -52,7 +54,7 @@ TEST(Linearize, ClosedLoopWithoutOpening) {
   const Eigen::Matrix3d Ji = DiagonalInertia().inverse();
   A.block<3, 3>(3, 0) = -kp * Ji;
   A.block<3, 3>(3, 3) = -kd * Ji;
-  EXPECT_LT((m.A - A).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_MATRIX_NEAR(m.A, A, 1e-9);
   // Closed loop: the attitude responds to a torque injected at the controller output
   // as 1 / (J s^2 + kd s + kp).
   const std::complex<double> s(0.0, 2.0);
@@ -80,10 +82,10 @@ TEST(Linearize, OpeningGivesOpenLoopAndLoopTransfer) {
   const LinearModel& m = r.model;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6);
   A.topRightCorner<3, 3>().setIdentity();
-  EXPECT_LT((m.A - A).cwiseAbs().maxCoeff(), 1e-9);  // double integrator per axis
+  EXPECT_MATRIX_NEAR(m.A, A, 1e-9);  // double integrator per axis
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(6, 3);
   B.bottomRows<3>() = DiagonalInertia().inverse();
-  EXPECT_LT((m.B - B).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_MATRIX_NEAR(m.B, B, 1e-9);
   // The opened signal as output measures what the controller computes:
   // torque.x = -kp th_x - kd w_x; no direct feedthrough from the injection.
   EXPECT_NEAR(m.C(4, 0), -kp, 1e-8);
@@ -109,37 +111,23 @@ TEST(Linearize, UnknownSignalNamesCloseOnes) {
   r.inputs = {"ctrl.torque.x"};
   r.outputs = {"body.rate.q"};
   r.where = {"cases/toy.toml", 7, "analysis"};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "cases/toy.toml:7: analysis.outputs: unknown signal 'body.rate.q'; closest known: "
-                 "body.rate.x body.rate.y body.rate.z");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "cases/toy.toml:7: analysis.outputs: unknown signal 'body.rate.q'; closest known: "
+            "body.rate.x body.rate.y body.rate.z");
   r.outputs = {"body.rate.x"};
   r.openings = {"ctrl.torq"};
   r.where = {};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "openings: unknown signal 'ctrl.torq'; closest known: ctrl.torque ctrl.torque.x "
-                 "ctrl.torque.y");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "openings: unknown signal 'ctrl.torq'; closest known: ctrl.torque ctrl.torque.x "
+            "ctrl.torque.y");
 }
 
 TEST(Linearize, InputListedTwiceIsAnError) {
   const RigidBodyPd sys(DiagonalInertia(), kp, kd, Eigen::Quaterniond::Identity());
   LinearizationRequest r;
   r.inputs = {"ctrl.torque", "ctrl.torque.y"};
-  try {
-    Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r);
-    FAIL() << "no throw";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "inputs: signal 'ctrl.torque.y' listed twice");
-  }
+  EXPECT_EQ(testing::InputErrorOf([&] { Linearize(sys, 0.0, AtRest(Eigen::Quaterniond::Identity()), r); }),
+            "inputs: signal 'ctrl.torque.y' listed twice");
 }
 
 }  // namespace
