@@ -1,7 +1,6 @@
 #include "analysis/frequency_response.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -17,6 +16,7 @@
 #include "analysis/sparse_shifted_lu.h"
 #include "lib/errors.h"
 #include "lib/format_number.h"
+#include "lib/parse_number.h"
 #include "lib/option_check.h"
 #include "lib/balance.h"
 #include "lib/parallel_for.h"
@@ -105,14 +105,6 @@ HessenbergLu& ThreadWorkspace() {
                          "j; the transfer function is infinite there");
 }
 
-bool ParseDouble(std::string_view text, double& out) {
-  if (text.empty()) return false;
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  if (*first == '+') ++first;
-  auto [ptr, ec] = std::from_chars(first, last, out);
-  return ec == std::errc() && ptr == last && std::isfinite(out);
-}
 
 }  // namespace
 

@@ -55,6 +55,7 @@
 #include "lib/linear_model_ops.h"
 #include "lib/model_io.h"
 #include "lib/output_dir.h"
+#include "lib/parse_number.h"
 
 namespace lvlin::cli {
 namespace {
@@ -102,14 +103,8 @@ double ParseLoopSign(const std::string& text) {
 }
 
 double ParseDiskSkew(const std::string& text) {
-  std::size_t used = 0;
-  double v = std::nan("");
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !(v >= -1.0 && v <= 1.0))
+  double v = 0.0;
+  if (!ParseDouble(text, v) || !(v >= -1.0 && v <= 1.0))
     throw InputError(InputLocation{"", std::nullopt, "--disk-skew"},
                      "must be a number in [-1, 1], got '" + text + "'");
   return v;
