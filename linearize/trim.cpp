@@ -366,10 +366,11 @@ class TrimSolver {
 std::string TrimOptions::Validate() const {
   return OptionCheck()
       .Positive("tolerance", tolerance)
-      .AtLeast("roundoff_factor", roundoff_factor, 1)
+      .AtLeast("roundoff_factor", roundoff_factor, 0)
       .AtLeast("max_iterations", max_iterations, 0)
       .Positive("initial_lambda", initial_lambda)
       .Exceeds("max_lambda", max_lambda, initial_lambda)
+      .Nested("jacobian", jacobian.Validate())
       .message();
 }
 

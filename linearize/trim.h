@@ -75,7 +75,8 @@ struct TrimOptions {
   /// evaluation noise of r_i measured at the iterate (r at a few-ulp move of
   /// the free variables, less the Jacobian's prediction: the plant's sums of
   /// large, nearly cancelling thrust, gravity and flexseal moments). 10 keeps
-  /// the acceptance an order above the floor LM can reach.
+  /// the acceptance an order above the floor LM can reach; 0 leaves the
+  /// tolerance alone.
   double roundoff_factor = 10.0;
   /// Accepted LM iterations; Newton needs ~5 from a reasonable guess.
   int max_iterations = 50;

@@ -135,8 +135,8 @@ TEST(Trim, OptionsOutOfRangeAreTheProgramsError) {
   o.max_lambda = 1e-7;
   EXPECT_EQ(o.Validate(), "max_lambda must exceed 1e-06, got 1e-07");
   o = {};
-  o.roundoff_factor = 0.5;
-  EXPECT_EQ(o.Validate(), "roundoff_factor must be >= 1, got 0.5");
+  o.roundoff_factor = -1.0;  // 0 is allowed: the tolerance alone decides
+  EXPECT_EQ(o.Validate(), "roundoff_factor must be >= 0, got -1");
 }
 
 TEST(Trim, UnknownStateNameListsCloseOnes) {
