@@ -137,7 +137,7 @@ struct MotorParams {
 /// whose static stroke error against the flexseal spring is
 /// k_L / (rate_gain position_gain + k_L) of the command (19 % for the
 /// shipped lift-off loop): the integral holds the commanded stroke.
-/// DesignTvcLoop (models/reference_vehicles.h) places the poles.
+/// DesignTvcLoop (models/tvc_loop_design.h) places the poles.
 struct TvcLoopParams {
   double position_gain = 0;  ///< rate demand per stroke error (1/s)
   double rate_gain = 0;      ///< motor force per rate error (N s/m)

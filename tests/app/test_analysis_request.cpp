@@ -19,10 +19,9 @@
 #include "lib/toml_reader.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "tests/utilities/input_error.h"
 #include "tests/utilities/minimal_case.h"
-#include "tests/utilities/reference_requests.h"
 #include "tests/utilities/run_lvlin.h"
 
 namespace lvlin {
@@ -174,8 +173,8 @@ TEST(AnalysisRequest, SingleNozzleNamesDoNotExistOnAVehicleWithSeveral) {
 // The tests' request of the reference vehicle names signals its plant
 // registers, and is the main request and the loops lvlin runs.
 TEST(AnalysisRequest, ReferenceVehicleRequestNamesItsPlantsSignals) {
-  const VehicleCase vehicle = VegaLikeLiftoffCase();
-  const AnalysisRequest a = testing::VegaLikeLiftoffRequest();
+  const VehicleCase vehicle = testing::TestVehicle();
+  const AnalysisRequest a = testing::TestVehicleRequest();
   const LaunchVehiclePlant plant(vehicle);
   std::vector<SignalNameUse> names;
   for (const std::string& n : a.inputs) names.push_back({n, {}, "an input point"});

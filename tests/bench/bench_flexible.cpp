@@ -34,7 +34,7 @@
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "tests/bench/plant_timing.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 
 namespace {
 
@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
               "max rel diff");
   std::vector<double> ns, td, ts;
   for (int per_plane : {10, 50, 200, 1000, 2000}) {
-    VehicleCase c = lvlin::VegaLikeLiftoffCase();
+    VehicleCase c = lvlin::testing::TestVehicle();
     c.modes = std::make_shared<const ModalData>(SyntheticModes(per_plane, PlantStations(c)));
     const LaunchVehiclePlant schur(c);
     c.model.formulation = lvlin::ModelParams::Formulation::kDense;

@@ -15,7 +15,7 @@
 #include "linearize/trim.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "tests/linearize/small_signal_step.h"
 
 namespace lvlin {
@@ -68,7 +68,7 @@ TEST(LauncherLinearization, LiftoffCaseTrimsBelow1e9AndReportsTheAcceleration) {
 // an extrapolation such as Ridders' (which assumes an even expansion in h)
 // does not apply there.
 TEST(LauncherLinearization, CentralDifferencesAgreeWithRiddersTo1e6) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.initial.position = {5000, 0, 0};
   c.initial.velocity = {250, 0, 0};
   c.gnc.pitch_programme = Table1D::Constant(0);
@@ -118,7 +118,7 @@ TEST(LauncherLinearization, CentralDifferencesAgreeWithRiddersTo1e6) {
 // pitch over nozzle pitch (their responses to the same piston command) is
 // -T l_c / (J s^2), l_c pivot to CG.
 TEST(LauncherLinearization, RigidLimitPitchOverNozzleAngle) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.aero.enabled = false;
   c.earth.gravity = false;
   c.nozzle.mass = 0;
@@ -146,7 +146,7 @@ TEST(LauncherLinearization, RigidLimitPitchOverNozzleAngle) {
 // pitch has its zero at omega_twd = sqrt(T l_c / (J_n + m_n l_n l_c))
 // (docs/references.md, moment form; J_n about the pivot).
 TEST(LauncherLinearization, TailWagsDogZeroOfPitchOverNozzleAngle) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.aero.enabled = false;
   const LaunchVehiclePlant plant(c);
   const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
@@ -175,7 +175,7 @@ TEST(LauncherLinearization, TailWagsDogZeroOfPitchOverNozzleAngle) {
 // Symmetric vehicle at speed, GNC open: pitch inputs reach no yaw output and
 // the pitch-yaw blocks of A vanish to round-off.
 TEST(LauncherLinearization, SymmetricVehicleDecouplesPitchAndYaw) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.initial.velocity = {60, 0, 0};
   c.initial.position = {1500, 0, 0};
   const LaunchVehiclePlant plant(c);
@@ -183,7 +183,7 @@ TEST(LauncherLinearization, SymmetricVehicleDecouplesPitchAndYaw) {
   const LinearModel m = Linearize(
       plant, tr.point,
       GncOpen({"piston1.cmd", "piston2.cmd"}, {"nozzle.pitch", "nozzle.yaw", "body.pitch", "body.yaw"}));
-  // piston2 steers pitch, piston1 yaw (models/reference_vehicles.h).
+  // piston2 steers pitch, piston1 yaw (tests/utilities/test_vehicle.h).
   for (double w : {0.5, 5.0, 50.0}) {
     const cd s(0, w);
     const double direct_p = std::abs(Transfer(m, 0, 1, s)), cross_p = std::abs(Transfer(m, 1, 1, s));
@@ -206,7 +206,7 @@ struct AeroPole {
   double linear, cubic, sqrt_mu;
 };
 AeroPole AeroDivergence(double mass_factor) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   const double t = 20.0;
   c.nozzle.mass = 0;
   c.nozzle.cg_offset = 0;
@@ -260,7 +260,7 @@ TEST(LauncherLinearization, AerodynamicDivergencePoleMatchesPitchDriftPolynomial
 // output deviations match the nonlinear simulation's (step minus nominal)
 // within 1% of their peak over 2 s. RK4 on both, same step.
 TEST(LauncherLinearization, LinearMatchesNonlinearForASmallPistonStep) {
-  const VehicleCase c = VegaLikeLiftoffCase();
+  const VehicleCase c = testing::TestVehicle();
   const LaunchVehiclePlant plant(c);
   const TrimResult tr = Trim(plant, 0.0, plant.InitialState(), LauncherTrimProblem(plant));
   const std::vector<std::string> outs = {"nozzle.yaw", "body.yaw", "piston1.force", "piston1.pos"};

@@ -10,7 +10,7 @@
 #include "linearize/sparse_jacobian.h"
 #include "linearize/trim.h"
 #include "models/launch_vehicle_plant.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "tests/utilities/matrix_near.h"
 
 namespace lvlin {
@@ -154,7 +154,7 @@ TEST(SparseJacobian, WrongPatternSizeIsRejected) {
 // refuses the coloured differences), GNC open: the coloured Jacobian equals
 // the dense one.
 TEST(SparseJacobian, LauncherPlantSameJacobianAsDenseWithFewerEvaluations) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.initial.position = {5000, 0, 0};
   c.initial.velocity = {250, 0, 0};
   c.gnc.pitch_programme = Table1D::Constant(0);

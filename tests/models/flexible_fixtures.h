@@ -100,7 +100,7 @@ inline ModalData BeamModalData(const BeamSpec& spec, const std::vector<std::pair
 }
 
 /// The stations the plant needs for the VEGA-like reference vehicle
-/// (models/reference_vehicles.h): pivot 2 m, anchors 3.2 m, IMU 26 m.
+/// (tests/utilities/test_vehicle.h): pivot 2 m, anchors 3.2 m, IMU 26 m.
 inline std::vector<std::pair<std::string, double>> PlantStations(double imu_station = 26.0) {
   return {{"pivot", 2.0}, {"piston1.anchor", 3.2}, {"piston2.anchor", 3.2}, {"imu", imu_station}};
 }

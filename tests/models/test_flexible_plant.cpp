@@ -20,7 +20,7 @@
 #include "linearize/trim.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "tests/linearize/small_signal_step.h"
 #include "tests/models/flexible_fixtures.h"
 
@@ -46,7 +46,7 @@ cd Transfer(const LinearModel& m, int out, int in, cd s) {
 }
 
 VehicleCase FlexibleCase(ModalData data) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.modes = std::make_shared<const ModalData>(std::move(data));
   return c;
 }
@@ -66,7 +66,7 @@ Eigen::VectorXd PerturbedState(const LaunchVehiclePlant& plant, unsigned seed, d
 TEST(FlexiblePlant, StatesAndSignalsAreNamedAfterTheModes) {
   const LaunchVehiclePlant plant(FlexibleCase(BeamModalData(BeamSpec{}, PlantStations())));
   ASSERT_EQ(plant.num_modes(), 6);
-  const VehicleCase rigid = VegaLikeLiftoffCase();
+  const VehicleCase rigid = testing::TestVehicle();
   const LaunchVehiclePlant rigid_plant(rigid);
   EXPECT_EQ(plant.num_tangent(), rigid_plant.num_tangent() + 12);
   EXPECT_EQ(plant.num_states(), rigid_plant.num_states() + 12);
@@ -82,7 +82,7 @@ TEST(FlexiblePlant, StatesAndSignalsAreNamedAfterTheModes) {
 // Modal data with no modes are the rigid vehicle, bit for bit (state,
 // derivative and every signal).
 TEST(FlexiblePlant, ZeroModesReproduceTheRigidPlantExactly) {
-  VehicleCase rigid = VegaLikeLiftoffCase();
+  VehicleCase rigid = testing::TestVehicle();
   rigid.initial.velocity = {120, 3, -2};
   ModalData none;
   for (const auto& s : PlantStations()) none.stations.push_back(s.first);

@@ -15,7 +15,7 @@
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/piston.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "models/rotation.h"
 
 namespace lvlin {
@@ -71,7 +71,7 @@ Eigen::MatrixXd TangentJacobian(const LaunchVehiclePlant& plant, double t, const
 }
 
 VehicleCase NoThrustNoAero() {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.thrust.thrust = Table1D::Constant(0);
   c.aero.enabled = false;
   return c;
@@ -96,7 +96,7 @@ TEST(LaunchVehiclePlant, FreeFallAtTheLaunchSite) {
 TEST(LaunchVehiclePlant, ThrustOnlyVerticalAcceleration) {
   // (T - m g) / m at lift-off, nozzle undeflected; aerodynamics on (zero
   // airspeed, calm air: no force).
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   const Eigen::VectorXd x = plant.InitialState();
   const Eval e = EvaluatePlant(plant, 0.0, x);
   const double T = 2.2e6, m = 137000;
@@ -114,7 +114,7 @@ TEST(LaunchVehiclePlant, RigidLimitPitchAccelerationForAnImposedNozzleAngle) {
   // Massless nozzle (tiny inertia so the nozzle coordinates stay defined),
   // no aerodynamics, no pivot stiffness, no gravity, rods unloaded: the
   // vehicle's pitch acceleration is -T l_c delta / J.
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.aero.enabled = false;
   c.earth.gravity = false;
   c.nozzle.mass = 0;
@@ -140,7 +140,7 @@ TEST(LaunchVehiclePlant, RigidLimitPitchAccelerationForAnImposedNozzleAngle) {
 TEST(LaunchVehiclePlant, HingeTorqueAlongTheGimbalAxesIsTheFlexsealTorque) {
   // Deflected nozzle, rods loaded, rates non-zero: the pivot reaction from the
   // coupled solution carries exactly -K delta - C delta' about the gimbal axes.
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   Eigen::VectorXd x = plant.InitialState();
   x.segment<2>(plant.nozzle_angle().x) << 0.03, -0.02;
   x.segment<2>(plant.nozzle_rate().x) << 0.1, 0.2;
@@ -157,7 +157,7 @@ TEST(LaunchVehiclePlant, HingeTorqueAlongTheGimbalAxesIsTheFlexsealTorque) {
 }
 
 TEST(LaunchVehiclePlant, RetractLocalRoundTrip) {
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   Eigen::VectorXd x = plant.InitialState();
   x.segment<4>(plant.attitude().x) = WxyzFromQuaternion(
       Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())));
@@ -184,7 +184,7 @@ TEST(LaunchVehiclePlant, RetractLocalRoundTrip) {
 }
 
 TEST(LaunchVehiclePlant, EulerAnglesFollowTheLaunchFrame) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.launch.azimuth = 90 * std::numbers::pi / 180;  // east
   c.initial.pitch = 0.3;
   c.initial.yaw = -0.05;
@@ -222,7 +222,7 @@ Planes PlaneCoordinates(const LaunchVehiclePlant& p) {
 TEST(LaunchVehiclePlant, SymmetricVehicleDecouplesPitchAndYaw) {
   // Lift-off with a steady speed along the axis (so aerodynamics act) and the
   // GNC loop closed: every pitch-yaw block of A vanishes to round-off.
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.initial.velocity = {60, 0, 0};
   c.initial.position = {1500, 0, 0};
   const LaunchVehiclePlant plant(c);
@@ -254,9 +254,9 @@ TEST(LaunchVehiclePlant, SymmetricVehicleDecouplesPitchAndYaw) {
 TEST(LaunchVehiclePlant, TvcSmallLoopNearItsDesignPoint) {
   // With the GNC loop opened at gnc.piston_cmd, the TVC small loop's
   // dominant poles sit near the 6.4 Hz, zeta 0.7 design point
-  // (models/reference_vehicles.h); body coupling and rod compliance move
+  // (tests/utilities/test_vehicle.h); body coupling and rod compliance move
   // them a little.
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   const Eigen::VectorXd x = plant.InitialState();
   SignalInjection inj = SignalInjection::None(plant.signals());
   for (int id : plant.signals().Resolve("gnc.piston_cmd")) inj.opened[id] = 1;
@@ -278,7 +278,7 @@ TEST(LaunchVehiclePlant, TvcSmallLoopNearItsDesignPoint) {
 }
 
 TEST(LaunchVehiclePlant, OpeningsCutTheGncAndTvcLoops) {
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   const Eigen::VectorXd x = plant.InitialState();
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(plant.num_tangent());
   dx(plant.attitude().dx + 2) = 1e-3;  // yaw the vehicle
@@ -305,7 +305,7 @@ TEST(LaunchVehiclePlant, OpeningsCutTheGncAndTvcLoops) {
 }
 
 TEST(LaunchVehiclePlant, GustAmplitudeIsAnInputPoint) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.environment.wind.SetGust({9.0, 12.0, 400.0, 90.0});  // from the east, centred at the CG altitude
   const LaunchVehiclePlant plant(c);
   const Eigen::VectorXd x = plant.InitialState();
@@ -381,7 +381,7 @@ TEST(LaunchVehiclePlant, SignalUseMatchesWhatAnInjectionChanges) {
 }
 
 TEST(LaunchVehiclePlant, BadParametersNameTheKey) {
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.source_file = "cases/bad.toml";
   c.nozzle.mass = -1;
   try {
@@ -390,10 +390,10 @@ TEST(LaunchVehiclePlant, BadParametersNameTheKey) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "cases/bad.toml: nozzle.mass: must be non-negative, got -1");
   }
-  c = VegaLikeLiftoffCase();
+  c = testing::TestVehicle();
   c.pistons[1].rod_stiffness = 0;
   EXPECT_THROW(LaunchVehiclePlant{c}, InputError);
-  c = VegaLikeLiftoffCase();
+  c = testing::TestVehicle();
   Eigen::MatrixXd bad(2, 6);
   bad << 1.6e5, 8e6, 8e6, 0, 0, 0, 1.6e5, 8e6, 8e6, 9e6, 0, 0;  // not positive definite at t = 107 s
   c.mass.inertia = TableVec({0, 107}, bad);
@@ -408,7 +408,7 @@ TEST(LaunchVehiclePlant, BadParametersNameTheKey) {
 }
 
 TEST(PistonGeometry, StrokeAgainstNozzleAngleAndCrossCoupling) {
-  const VehicleCase c = VegaLikeLiftoffCase();
+  const VehicleCase c = testing::TestVehicle();
   const Eigen::Vector3d pivot(c.nozzle.pivot_station, 0, 0);
   // Piston 1 (radial +y_B, anchor 1.2 m forward): exact stroke for a yaw angle.
   const double arm = 1.35, len = 1.2, d = 5 * std::numbers::pi / 180;

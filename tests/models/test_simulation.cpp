@@ -17,7 +17,7 @@
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
 #include "models/piston.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "models/simulation.h"
 #include "tests/utilities/input_error.h"
 #include "tests/utilities/scratch.h"
@@ -144,7 +144,7 @@ TEST(Simulation, VerticalLiftOffWithTheGncClosed) {
   // Symmetric vehicle, calm air, vertical programme for 5 s: the vehicle
   // climbs straight up, the quaternion stays normalised and the altitude
   // follows the integral of (T(t) - m(t) g)/m(t).
-  const LaunchVehiclePlant plant(VegaLikeLiftoffCase());
+  const LaunchVehiclePlant plant(testing::TestVehicle());
   SimulationOptions o;
   o.t1 = 3.0;
   o.step = 1e-3;
@@ -181,7 +181,7 @@ TEST(Simulation, LinearModelMatchesTheNonlinearPlantForASmallPistonStep) {
   // values, so the frozen-time model is exact in time and the comparison
   // measures the linearisation (with the tables' 3 % thrust rise over 2 s
   // the body rate differs by about 2.5 %, the frozen-time error).
-  VehicleCase c = VegaLikeLiftoffCase();
+  VehicleCase c = testing::TestVehicle();
   c.thrust.thrust = Table1D::Constant(2.2e6);
   c.mass.mass = Table1D::Constant(137000);
   c.mass.cg_station = Table1D::Constant(12.0);
@@ -246,7 +246,7 @@ TEST(Simulation, LinearModelMatchesTheNonlinearPlantForASmallPistonStep) {
 // gain and settle 19 % short, k_L / (M w^2).
 TEST(Simulation, TvcLoopHoldsTheCommandedStroke) {
   for (const bool integral : {true, false}) {
-    VehicleCase c = VegaLikeLiftoffCase();
+    VehicleCase c = testing::TestVehicle();
     const double arm = 1.35, m_l = 1400.0 / (arm * arm);
     const double k_l = c.nozzle.stiffness_yaw / (arm * arm), c_l = c.nozzle.damping_yaw / (arm * arm);
     const double mass = MotorEquivalentMass(c.pistons[0].motor) + m_l;

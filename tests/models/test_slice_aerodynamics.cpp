@@ -22,7 +22,7 @@
 #include "lib/errors.h"
 #include "models/case_loader.h"
 #include "models/launch_vehicle_plant.h"
-#include "models/reference_vehicles.h"
+#include "tests/utilities/test_vehicle.h"
 #include "models/rotation.h"
 #include "models/slice_aerodynamics.h"
 #include "models/wind.h"
@@ -441,7 +441,7 @@ Eigen::VectorXd Derivative(const LaunchVehiclePlant& plant, double t, const Eige
 }
 
 TEST(SliceAerodynamicsInPlant, ConsistentSplitGivesTheWholeVehiclePlantsDerivative) {
-  VehicleCase whole = VegaLikeLiftoffCase();
+  VehicleCase whole = testing::TestVehicle();
   whole.environment.wind = WindField();  // calm: every slice in the same stream
   VehicleCase sliced = whole;
   sliced.aero.slices = SplitWholeVehicle(whole.aero, {4.0, 15.0, 27.0});
@@ -469,7 +469,7 @@ TEST(SliceAerodynamicsInPlant, ConsistentSplitGivesTheWholeVehiclePlantsDerivati
 }
 
 TEST(SliceAerodynamicsInPlant, SliceAlphaSignalsCarryThePitchRateLeverArm) {
-  VehicleCase vc = VegaLikeLiftoffCase();
+  VehicleCase vc = testing::TestVehicle();
   vc.environment.wind = WindField();
   vc.aero.slices = SplitWholeVehicle(vc.aero, {4.0, 15.0, 27.0});
   const LaunchVehiclePlant plant(vc);
