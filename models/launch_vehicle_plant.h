@@ -3,16 +3,8 @@
 // gimballed nozzles, each with two electromechanical pistons, as a
 // lvlin::System.
 //
-// Frames, angles and sign conventions are those of models/vehicle_params.h:
-//   I  launch-site inertial, x up, y east, z north; L launch frame (azimuth);
-//   B  body, x_B to the nose, origin at station 0; N nozzle (Cardan pivot,
-//      R_BN = Ry(pitch) Rz(yaw)); positive nozzle pitch/yaw give negative
-//      moments about +y_B/+z_B.
-//   Euler angles (body.*, imu.att.*): R_LB = Ry(pitch) Rz(yaw) Rx(roll).
-//   Aerodynamic angles: (u, v, w) the air-relative velocity of the composite
-//   CG in B; alpha = atan2(w, u), beta = atan2(v, u) (u regularised by
-//   0.1 m/s so the outputs are smooth at zero airspeed).
-//   Piston stroke, command and force: extension positive (models/piston.h).
+// Frames (I, L, B, N), Euler and aerodynamic angles and the signs of the
+// nozzle and piston quantities: docs/design.md, "Frames and conventions".
 //
 // Const model: the plant holds only parameters; Evaluate() is a pure
 // function of (t, x, injection) and writes its signals into the caller's

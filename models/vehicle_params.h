@@ -6,23 +6,9 @@
 // where one is physical (otherwise 0 or an empty table, which the plant
 // rejects with an InputError naming the key).
 //
-// Frames (docs/design.md):
-//   I  inertial, launch-site fixed: x up (local vertical), y east, z north;
-//      the origin is the launch point on the ground; Earth's centre is at
-//      -(R_E + site altitude) x_I.
-//   L  launch frame: x_L = x_I, rotated about x_I so that a positive pitch
-//      about y_L tilts the nose towards the launch azimuth (-z_L points
-//      along the azimuth). Euler angles and the pitch programme are relative
-//      to L.
-//   B  body: x_B along the vehicle axis towards the nose; origin at station
-//      0, the aft end (nozzle exit plane at lift-off geometry); stations in
-//      metres along +x_B. A "body point" is (station, y_B, z_B) in metres.
-//   N  nozzle: rigidly attached to the nozzle; equal to B when the nozzle is
-//      undeflected; origin at the pivot. R_BN = Ry(pitch) * Rz(yaw): pitch
-//      about y_B first, then yaw about the once-rotated z axis (a Cardan
-//      pivot). Positive pitch turns the thrust towards -z_B (a negative
-//      moment about +y_B on the vehicle); positive yaw turns it towards +y_B
-//      (a negative moment about +z_B).
+// Frames I (inertial), L (launch), B (body, stations along x_B) and N
+// (nozzle), and the signs of nozzle angles and piston quantities:
+// docs/design.md, "Frames and conventions".
 //
 // Angles are in radians, frequencies in rad/s: the case file may use degrees
 // and Hz (keys ending in _deg / _hz) and the loader converts at the edge.
