@@ -43,13 +43,16 @@ const NumericalJacobianOptions& ValidOptions(const NumericalJacobianOptions& opt
 std::string NumericalJacobianOptions::Validate() const {
   OptionCheck check;
   check.InClosed("relative_step", relative_step, 1.4901161193847656e-08, 1);  // sqrt(DBL_EPSILON)
-  for (const auto& [unit, scale] : scale_by_unit)
-    check.Require(std::isfinite(scale) && scale > 0,
-                  [&] { return "scale_by_unit[" + unit + "] must be positive, got " + FormatNumber(scale); });
+  // (Entries, not structured bindings: clang 14 cannot capture a binding.)
+  for (const auto& entry : scale_by_unit)
+    check.Require(std::isfinite(entry.second) && entry.second > 0, [&] {
+      return "scale_by_unit[" + entry.first + "] must be positive, got " + FormatNumber(entry.second);
+    });
   check.Positive("default_signal_scale", default_signal_scale);
-  for (const auto& [signal, scale] : scale_by_signal)
-    check.Require(std::isfinite(scale) && scale > 0,
-                  [&] { return "scale_by_signal[" + signal + "] must be positive, got " + FormatNumber(scale); });
+  for (const auto& entry : scale_by_signal)
+    check.Require(std::isfinite(entry.second) && entry.second > 0, [&] {
+      return "scale_by_signal[" + entry.first + "] must be positive, got " + FormatNumber(entry.second);
+    });
   return check.Nested("ridders", ridders.Validate()).Positive("ridders_initial_step", ridders_initial_step).message();
 }
 
