@@ -9,12 +9,13 @@
 # (-fsanitize=fuzzer-no-link); the targets link libFuzzer's main.
 target_compile_options(lvlin_lib PRIVATE -fsanitize=fuzzer-no-link)
 target_compile_options(lvlin_models PRIVATE -fsanitize=fuzzer-no-link)
+target_compile_options(lvlin_app PRIVATE -fsanitize=fuzzer-no-link)
 
 file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${fuzz_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE lvlin_models lvlin_lib lvlin_warnings)
+  target_link_libraries(${name} PRIVATE lvlin_app lvlin_models lvlin_lib lvlin_warnings)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE LVLIN_FUZZ_CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
