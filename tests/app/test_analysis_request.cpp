@@ -33,22 +33,13 @@ using testing::kMinimalCase;
 
 // Writes `text` as case.toml in a fresh folder `name`; returns the file.
 fs::path WriteCase(const std::string& name, const std::string& text) {
-  const fs::path dir = testing::FreshTempDir(name);
-  std::ofstream(dir / "case.toml") << text;
-  return dir / "case.toml";
+  return testing::WriteText(testing::ScratchDir(name) / "case.toml", text);
 }
 
 // The whole case as `lvlin` reads it (app/case_file.h), named case.toml in
 // messages.
 CaseFile Load(const std::string& text) {
   return LoadCaseText(text, "case.toml", testing::FreshTempDir("load"), "case");
-}
-
-std::vector<std::string> FilesIn(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 // The reader's message and `lvlin check`'s: exit 2, the same text, nothing written.
@@ -59,7 +50,7 @@ void ExpectBadCase(const std::string& name, const std::string& text, const std::
   EXPECT_EQ(r.status, 2) << name;
   EXPECT_EQ(r.err, "lvlin: error: " + message + "\n") << name;
   EXPECT_EQ(r.out, "") << name;
-  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"}) << name;
+  EXPECT_EQ(testing::FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"}) << name;
 }
 
 TEST(AnalysisRequest, MinimalCaseReadsWithDefaultsAndTheLineOfEveryName) {

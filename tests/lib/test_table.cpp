@@ -63,14 +63,23 @@ TEST(TableVec, InterpolatesEveryComponent) {
             "m.csv:3: x: values must be finite, got nan");
 }
 
-TEST(Table2D, BilinearReproducesABilinearFunction) {
-  // z = 1 + 2x + 3y + 4xy is reproduced exactly by bilinear interpolation.
-  const std::vector<double> xs = {0.0, 0.5, 2.0}, ys = {-1.0, 1.0, 4.0};
+// z = 1 + 2x + 3y + 4xy on the grid x = {0, 0.5, 2}, y = {-1, 1, 4}: a
+// function bilinear interpolation reproduces exactly.
+double Bilinear(double x, double y) { return 1 + 2 * x + 3 * y + 4 * x * y; }
+const std::vector<double> kBilinearXs = {0.0, 0.5, 2.0}, kBilinearYs = {-1.0, 1.0, 4.0};
+
+Eigen::MatrixXd BilinearValues() {
   Eigen::MatrixXd z(3, 3);
-  auto f = [](double x, double y) { return 1 + 2 * x + 3 * y + 4 * x * y; };
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) z(i, j) = f(xs[i], ys[j]);
-  const Table2D t(xs, ys, z);
+    for (int j = 0; j < 3; ++j) z(i, j) = Bilinear(kBilinearXs[i], kBilinearYs[j]);
+  return z;
+}
+
+TEST(Table2D, BilinearReproducesABilinearFunction) {
+  const std::vector<double>& xs = kBilinearXs;
+  const Eigen::MatrixXd z = BilinearValues();
+  const auto f = Bilinear;
+  const Table2D t(xs, kBilinearYs, z);
   EXPECT_NEAR(t(0.3, 2.5), f(0.3, 2.5), 1e-12);
   EXPECT_NEAR(t(1.7, -0.2), f(1.7, -0.2), 1e-12);
   EXPECT_NEAR(t.DerivativeX(1.7, -0.2), 2 + 4 * -0.2, 1e-12);
@@ -112,12 +121,8 @@ TEST(Table2D, ACellLookedUpOnceServesEveryTableOnTheGrid) {
 // clamped. At an interior x node the cell to its right is used, and the
 // slope is the difference quotient of the y-interpolated rows, bit for bit.
 TEST(Table2D, DerivativeXIsTheSlopeOfABilinearTable) {
-  const std::vector<double> xs = {0.0, 0.5, 2.0}, ys = {-1.0, 1.0, 4.0};
-  Eigen::MatrixXd z(3, 3);
-  auto f = [](double x, double y) { return 1 + 2 * x + 3 * y + 4 * x * y; };
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) z(i, j) = f(xs[i], ys[j]);
-  const Table2D t(xs, ys, z);
+  const Eigen::MatrixXd z = BilinearValues();
+  const Table2D t(kBilinearXs, kBilinearYs, z);
   for (double x : {0.0, 0.25, 0.5, 1.2, 1.999})
     for (double y : {-1.0, -0.2, 1.0, 3.3, 4.0})
       EXPECT_NEAR(t.DerivativeX(x, y), 2 + 4 * y, 1e-13 * (2 + 4 * 4.0)) << x << ", " << y;

@@ -20,83 +20,43 @@
 #include "models/case_loader.h"
 #include "tests/utilities/input_error.h"
 #include "tests/utilities/minimal_case.h"
+#include "tests/utilities/run_lvlin.h"
 #include "tests/utilities/scratch.h"
 
 namespace lvlin {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::EditCase;
 using testing::kMinimalCase;
 using testing::TwoNozzleCase;
 
 fs::path TmpRoot() { return testing::TestScratchRoot(); }
 
-// Replaces the one occurrence of `from` by `to` (fails the test otherwise).
-std::string Edit(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  EXPECT_EQ(text.find(from, at + 1), std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
 // Writes `text` as <dir>/case.toml in a fresh folder named `name`.
 fs::path WriteCase(const std::string& name, const std::string& text) {
-  const fs::path dir = TmpRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "case.toml") << text;
-  return dir / "case.toml";
+  return testing::WriteText(testing::ScratchDir(name) / "case.toml", text);
 }
 
 std::string LoadError(const fs::path& file) {
-  try {
-    ReadCaseFile(file, "case.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
-
-struct CliResult {
-  int exit_code;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return testing::InputErrorOf([&] { ReadCaseFile(file, "case.toml"); });
 }
 
 // Runs `lvlin check case.toml` inside the case's folder (so messages carry the
-// relative name); stdout/stderr go to files beside the folder.
-CliResult RunCheck(const fs::path& case_file) {
-  const fs::path dir = case_file.parent_path();
-  const fs::path out = dir.string() + ".stdout", err = dir.string() + ".stderr";
-  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(LVLIN_EXE) +
-                          "' check case.toml > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WEXITSTATUS(status), Slurp(out), Slurp(err)};
-}
-
-std::vector<std::string> FilesIn(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
+// relative name).
+testing::RunResult RunCheck(const fs::path& case_file) {
+  return testing::RunLvlin("check case.toml", case_file.parent_path());
 }
 
 // The loader's message and `lvlin check`'s: exit 2, the same text, no file written.
 void ExpectBadCase(const std::string& name, const std::string& text, const std::string& message) {
   const fs::path file = WriteCase(name, text);
   EXPECT_EQ(LoadError(file), message);
-  const CliResult r = RunCheck(file);
-  EXPECT_EQ(r.exit_code, 2) << name;
+  const testing::RunResult r = RunCheck(file);
+  EXPECT_EQ(r.status, 2) << name;
   EXPECT_EQ(r.err, "lvlin: error: " + message + "\n") << name;
   EXPECT_EQ(r.out, "") << name;
-  EXPECT_EQ(FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"}) << name;
+  EXPECT_EQ(testing::FilesIn(file.parent_path()), std::vector<std::string>{"case.toml"}) << name;
 }
 
 TEST(CaseLoader, MinimalCaseLoadsWithDefaults) {
@@ -227,45 +187,45 @@ TEST(CaseLoader, LiftoffThroughCheckCommand) {
   const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(LVLIN_EXE) +
                           "' check cases/liftoff.toml > '" + out.string() + "' 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
-  const std::string text = Slurp(out);
+  const std::string text = testing::ReadText(out);
   EXPECT_EQ(text.substr(0, text.find('\n')), "cases/liftoff.toml: ok");
   EXPECT_NE(text.find("mass 137000 kg"), std::string::npos) << text;
 }
 
 TEST(CaseLoader, MissingKey) {
-  ExpectBadCase("missing_key", Edit(kMinimalCase, "cg_station_m = [5.0, 5.5]\n", ""),
+  ExpectBadCase("missing_key", EditCase(kMinimalCase, "cg_station_m = [5.0, 5.5]\n", ""),
                 "case.toml:1: mass.cg_station_m: missing required key");
-  ExpectBadCase("missing_table", Edit(kMinimalCase, "[imu]\nstation_m = 8.0\n", ""),
+  ExpectBadCase("missing_table", EditCase(kMinimalCase, "[imu]\nstation_m = 8.0\n", ""),
                 "case.toml: imu: missing required key");
 }
 
 TEST(CaseLoader, WrongType) {
-  ExpectBadCase("wrong_type", Edit(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = \"heavy\""),
+  ExpectBadCase("wrong_type", EditCase(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = \"heavy\""),
                 "case.toml:3: mass.mass_kg: expected an array of numbers, got a string");
-  ExpectBadCase("wrong_type_scalar", Edit(kMinimalCase, "station_m = 8.0", "station_m = true"),
+  ExpectBadCase("wrong_type_scalar", EditCase(kMinimalCase, "station_m = 8.0", "station_m = true"),
                 "case.toml:48: imu.station_m: expected a number, got a boolean");
 }
 
 TEST(CaseLoader, NegativeMass) {
   ExpectBadCase("negative_mass",
-                Edit(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = [1000.0,\n  -900.0]"),
+                EditCase(kMinimalCase, "mass_kg = [1000.0, 900.0]", "mass_kg = [1000.0,\n  -900.0]"),
                 "case.toml:4: mass.mass_kg: must be positive, got -900");
-  ExpectBadCase("negative_nozzle_mass", Edit(kMinimalCase, "mass_kg = 10.0", "mass_kg = -10.0"),
+  ExpectBadCase("negative_nozzle_mass", EditCase(kMinimalCase, "mass_kg = 10.0", "mass_kg = -10.0"),
                 "case.toml:15: nozzle.mass_kg: must be non-negative, got -10");
 }
 
 TEST(CaseLoader, InertiaNotPositiveDefinite) {
   ExpectBadCase("inertia_not_pd",
-                Edit(kMinimalCase, "Jzz_kg_m2 = [5000.0, 4500.0]\n",
+                EditCase(kMinimalCase, "Jzz_kg_m2 = [5000.0, 4500.0]\n",
                      "Jzz_kg_m2 = [5000.0, 4500.0]\nJxy_kg_m2 = [0.0, 3000.0]\n"),
                 "case.toml:5: mass.Jxx_kg_m2: inertia tensor at time_s = 10 is not positive "
                 "definite (principal moments -1428.17, 4500, 6018.17 kg m^2)");
   ExpectBadCase("inertia_triangle",
-                Edit(kMinimalCase, "Jxx_kg_m2 = [100.0, 90.0]", "Jxx_kg_m2 = [100.0, 9500.0]"),
+                EditCase(kMinimalCase, "Jxx_kg_m2 = [100.0, 90.0]", "Jxx_kg_m2 = [100.0, 9500.0]"),
                 "case.toml:5: mass.Jxx_kg_m2: inertia tensor at time_s = 10 violates the triangle "
                 "inequality of a rigid body (principal moments 4500, 4500, 9500 kg m^2)");
   ExpectBadCase("nozzle_inertia",
-                Edit(kMinimalCase, "inertia_cg_kg_m2 = [1.0, 2.0, 2.0]",
+                EditCase(kMinimalCase, "inertia_cg_kg_m2 = [1.0, 2.0, 2.0]",
                      "inertia_cg_kg_m2 = [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -2.0]]"),
                 "case.toml:17: nozzle.inertia_cg_kg_m2: inertia tensor is not positive "
                 "semi-definite (principal moments -2, 1, 2 kg m^2)");
@@ -273,22 +233,22 @@ TEST(CaseLoader, InertiaNotPositiveDefinite) {
 
 TEST(CaseLoader, UnsortedTimeTable) {
   ExpectBadCase("unsorted_time",
-                Edit(kMinimalCase, "time_s = [0.0, 10.0]\nthrust_N", "time_s = [10.0, 0.0]\nthrust_N"),
+                EditCase(kMinimalCase, "time_s = [0.0, 10.0]\nthrust_N", "time_s = [10.0, 0.0]\nthrust_N"),
                 "case.toml:10: thrust.time_s: must be strictly increasing, got 0 after 10");
 }
 
 TEST(CaseLoader, UnknownKey) {
   ExpectBadCase("unknown_key",
-                Edit(kMinimalCase, "rod_damping_Ns_m = 100.0", "rod_dampng_Ns_m = 100.0"),
+                EditCase(kMinimalCase, "rod_damping_Ns_m = 100.0", "rod_dampng_Ns_m = 100.0"),
                 "case.toml:25: piston1.rod_dampng_Ns_m: unknown key; did you mean 'rod_damping_Ns_m'?");
   ExpectBadCase("unknown_table",
-                Edit(kMinimalCase, "station_m = 8.0\n", "station_m = 8.0\n[imu.gyro]\nstation_m = 3.0\n"),
+                EditCase(kMinimalCase, "station_m = 8.0\n", "station_m = 8.0\n[imu.gyro]\nstation_m = 3.0\n"),
                 "case.toml:49: imu.gyro: unknown key; known keys here: gyro2_station_m station_m");
 }
 
 TEST(CaseLoader, TablesFromCsvNameTheirFileAndLine) {
   const std::string text =
-      Edit(kMinimalCase,
+      EditCase(kMinimalCase,
            "time_s = [0.0, 10.0]\nmass_kg = [1000.0, 900.0]\ncg_station_m = [5.0, 5.5]\n"
            "Jxx_kg_m2 = [100.0, 90.0]\nJyy_kg_m2 = [5000.0, 4500.0]\nJzz_kg_m2 = [5000.0, 4500.0]\n",
            "csv = \"data/mass.csv\"\n");
@@ -351,7 +311,7 @@ center_altitude_m = 500.0
 thickness_m = 200.0
 direction_deg = 270.0
 )";
-  const fs::path file = WriteCase("environment", Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]"));
+  const fs::path file = WriteCase("environment", EditCase(kMinimalCase, "[analysis]", extra + "\n[analysis]"));
   const VehicleCase c = ReadCaseFile(file, "case.toml");
   // Controller: PID times notch, 8 Hz notch depth zeta_num/zeta_den.
   const std::complex<double> s(0.0, 2 * std::numbers::pi * 8.0);
@@ -363,18 +323,18 @@ direction_deg = 270.0
   // West wind (from 270 deg) blows towards +y (east); gust adds 9 m/s at 500 m.
   EXPECT_NEAR(c.environment.wind.VelocityInertial(500.0).y(), 24.0, 1e-12);
 
-  ExpectBadCase("bad_filter", Edit(Slurp(file), "type = \"notch\"", "type = \"nocth\""),
+  ExpectBadCase("bad_filter", EditCase(testing::ReadText(file), "type = \"notch\"", "type = \"nocth\""),
                 "case.toml:59: gnc.pitch.filter[0].type: must be one of notch, lowpass2, lag, "
                 "second_order, tf, got 'nocth'");
   ExpectBadCase("improper_tf",
-                Edit(Slurp(file), "type = \"pid\"\nkp = 2.0\nki_1_s = 0.5\nkd_s = 1.0\ntau_filter_s = 0.02\n",
+                EditCase(testing::ReadText(file), "type = \"pid\"\nkp = 2.0\nki_1_s = 0.5\nkd_s = 1.0\ntau_filter_s = 0.02\n",
                      "type = \"tf\"\nnum = [1.0, 2.0, 3.0]\nden = [1.0, 1.0]\n"),
                 "case.toml:51: gnc.pitch: transfer function is improper: numerator degree 2 exceeds "
                 "denominator degree 1");
-  ExpectBadCase("gust_thickness", Edit(Slurp(file), "thickness_m = 200.0", "thickness_m = 0.0"),
+  ExpectBadCase("gust_thickness", EditCase(testing::ReadText(file), "thickness_m = 200.0", "thickness_m = 0.0"),
                 "case.toml:83: environment.gust.thickness_m: must be positive, got 0");
   ExpectBadCase("wind_unsorted",
-                Edit(Slurp(file), "altitude_m = [0.0, 1000.0]\nspeed_m_s", "altitude_m = [0.0,\n 0.0]\nspeed_m_s"),
+                EditCase(testing::ReadText(file), "altitude_m = [0.0, 1000.0]\nspeed_m_s", "altitude_m = [0.0,\n 0.0]\nspeed_m_s"),
                 "case.toml:77: environment.wind.altitude_m: must be strictly increasing, got 0 after 0");
 }
 
@@ -413,7 +373,7 @@ freq_hz = 15.0
 zeta_num = 0.05
 zeta_den = 0.35
 )";
-  const std::string text = Edit(kMinimalCase, "[analysis]", extra + "\n[analysis]");
+  const std::string text = EditCase(kMinimalCase, "[analysis]", extra + "\n[analysis]");
   const fs::path file = WriteCase("scheduled", text);
   const VehicleCase c = ReadCaseFile(file, "case.toml");
   ASSERT_TRUE(c.gnc.pitch.scheduled());
@@ -441,28 +401,28 @@ zeta_den = 0.35
 
   // Bad schedules: exit 2, file, line and key.
   const int schedule = LineOf(text, "[gnc.pitch.schedule]");
-  ExpectBadCase("sched_both", Edit(text, "tau_filter_s = 0.02\n", "tau_filter_s = 0.02\nkp = 2.0\n"),
+  ExpectBadCase("sched_both", EditCase(text, "tau_filter_s = 0.02\n", "tau_filter_s = 0.02\nkp = 2.0\n"),
                 "case.toml:" + std::to_string(schedule - 1) + ": gnc.pitch.kp: is also scheduled, on line " +
                     std::to_string(schedule + 3) + "; give it either as a number or in the schedule");
-  ExpectBadCase("sched_length", Edit(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5, 0.4]"),
+  ExpectBadCase("sched_length", EditCase(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5, 0.4]"),
                 "case.toml:" + std::to_string(schedule + 3) +
                     ": gnc.pitch.schedule.kd_s: has 3 values but time_s has 2");
-  ExpectBadCase("sched_order", Edit(text, "time_s = [86.0, 94.0]", "time_s = [94.0, 86.0]"),
+  ExpectBadCase("sched_order", EditCase(text, "time_s = [86.0, 94.0]", "time_s = [94.0, 86.0]"),
                 "case.toml:" + std::to_string(schedule + 1) +
                     ": gnc.pitch.schedule.time_s: must be strictly increasing, got 86 after 94");
-  ExpectBadCase("sched_rule", Edit(text, "freq_hz = [8.0, 3.0]", "freq_hz = [8.0, -3.0]"),
+  ExpectBadCase("sched_rule", EditCase(text, "freq_hz = [8.0, 3.0]", "freq_hz = [8.0, -3.0]"),
                 "case.toml:" + std::to_string(LineOf(text, "freq_hz = [8.0, 3.0]")) +
                     ": gnc.pitch.filter[0].schedule.freq_hz: must be positive, got -3");
   ExpectBadCase("sched_nothing",
-                Edit(Edit(text, "zeta = 0.7\n", "zeta = 0.7\nfreq_hz = 8.0\n"), "freq_hz = [8.0, 3.0]\n", ""),
+                EditCase(EditCase(text, "zeta = 0.7\n", "zeta = 0.7\nfreq_hz = 8.0\n"), "freq_hz = [8.0, 3.0]\n", ""),
                 "case.toml:" + std::to_string(LineOf(text, "time_s = [80.0, 96.0]") + 1) +
                     ": gnc.pitch.filter[0].schedule.time_s: the schedule gives no number of this stage in flight "
                     "time");
-  ExpectBadCase("sched_unknown", Edit(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5]\nki_1_s = [0.1, 0.2]"),
+  ExpectBadCase("sched_unknown", EditCase(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5]\nki_1_s = [0.1, 0.2]"),
                 "case.toml:" + std::to_string(schedule + 4) + ": gnc.pitch.schedule.ki_1_s: unknown key; known keys here: kd_s kp tau_filter_s time_s");
   // A derivative without its filter at one knot: improper there.
   ExpectBadCase("sched_improper",
-                Edit(Edit(text, "tau_filter_s = 0.02\n", ""), "kd_s = [0.8, 0.5]",
+                EditCase(EditCase(text, "tau_filter_s = 0.02\n", ""), "kd_s = [0.8, 0.5]",
                      "kd_s = [0.8, 0.5]\ntau_filter_s = [0.02, 0.0]"),
                 "case.toml:" + std::to_string(schedule - 4) +
                     ": gnc.pitch: at the scheduled knot t = 94 s: an unfiltered derivative (tau = 0) is improper; "
@@ -470,12 +430,12 @@ zeta_den = 0.35
   // The structure may not change: a derivative filter that vanishes at a
   // knot takes the PD's pole with it.
   ExpectBadCase("sched_structure",
-                Edit(Edit(text, "tau_filter_s = 0.02\n", "kd_s = 0.0\n"), "kd_s = [0.8, 0.5]",
+                EditCase(EditCase(text, "tau_filter_s = 0.02\n", "kd_s = 0.0\n"), "kd_s = [0.8, 0.5]",
                      "tau_filter_s = [0.02, 0.0]"),
                 "case.toml:" + std::to_string(schedule - 4) +
                     ": gnc.pitch: the schedule changes the controller's order from 1 at t = 86 s to 0 at t = 94 s; "
                     "a schedule may change the numbers of a channel, not its structure");
-  const std::string tf = Edit(text, "type = \"notch\"\nfreq_hz = 15.0\nzeta_num = 0.05\nzeta_den = 0.35\n",
+  const std::string tf = EditCase(text, "type = \"notch\"\nfreq_hz = 15.0\nzeta_num = 0.05\nzeta_den = 0.35\n",
                               "type = \"tf\"\nnum = [1.0]\nden = [0.01, 1.0]\n\n[gnc.pitch.filter.schedule]\n"
                               "time_s = [0.0, 1.0]\n");
   ExpectBadCase("sched_tf", tf,
@@ -488,16 +448,16 @@ TEST(CaseLoader, PlantChecksGetTheCaseFile) {
   // A nozzle heavier than the vehicle passes the loader's own checks; the plant
   // refuses it, and the message names the case file and the line of the
   // whole-vehicle mass it is checked against.
-  const fs::path file = WriteCase("plant_check", Edit(kMinimalCase, "mass_kg = 10.0", "mass_kg = 2000.0"));
-  const CliResult r = RunCheck(file);
-  EXPECT_EQ(r.exit_code, 2);
+  const fs::path file = WriteCase("plant_check", EditCase(kMinimalCase, "mass_kg = 10.0", "mass_kg = 2000.0"));
+  const testing::RunResult r = RunCheck(file);
+  EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err,
             "lvlin: error: case.toml:3: mass.mass_kg: whole-vehicle mass at t = 0 s does not exceed the nozzle "
             "mass\n");
 }
 
 TEST(CaseLoader, TomlSyntaxError) {
-  ExpectBadCase("syntax", Edit(kMinimalCase, "station_m = 8.0", "station_m = = 8.0"),
+  ExpectBadCase("syntax", EditCase(kMinimalCase, "station_m = 8.0", "station_m = = 8.0"),
                 "case.toml:48: TOML syntax error (column 13): Error while parsing value: could not "
                 "determine value type");
 }
@@ -518,32 +478,32 @@ TEST(CaseLoader, SeveralNozzlesLoadWithTheirOwnThrustAndPistons) {
   EXPECT_EQ(c.nozzles[1].pistons[1].loop.position_gain, 40.0);
   // pivot_station_m means on the axis.
   const VehicleCase on_axis = LoadCase(WriteCase(
-      "two_nozzles_station", Edit(TwoNozzleCase(), "pivot_m = [1.0, 0.0, 0.0]", "pivot_station_m = 1.2")));
+      "two_nozzles_station", EditCase(TwoNozzleCase(), "pivot_m = [1.0, 0.0, 0.0]", "pivot_station_m = 1.2")));
   EXPECT_EQ(on_axis.nozzles[0].nozzle.pivot_station, 1.2);
   EXPECT_EQ(on_axis.nozzles[0].nozzle.pivot_y, 0.0);
 }
 
 TEST(CaseLoader, SeveralNozzlesBadInput) {
   const std::string two = TwoNozzleCase();
-  ExpectBadCase("nozzles_duplicate_name", Edit(two, "name = \"side\"", "name = \"core\""),
+  ExpectBadCase("nozzles_duplicate_name", EditCase(two, "name = \"side\"", "name = \"core\""),
                 "case.toml:41: nozzles[1].name: duplicate nozzle name 'core' (also nozzles[0])");
   for (const std::string block : {"gnc", "piston2", "slice07"})
     EXPECT_EQ(LoadError(WriteCase("nozzles_block_name_" + block,
-                                  Edit(two, "name = \"side\"", "name = \"" + block + "\""))),
+                                  EditCase(two, "name = \"side\"", "name = \"" + block + "\""))),
               "case.toml:41: nozzles[1].name: '" + block +
                   "' is a block of the plant's signals (aero, body, gnc, gyro2, imu, load, mode, nozzle, thrust, "
                   "wind, pistonN, sliceNN); choose another name");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_bad_name", Edit(two, "name = \"side\"", "name = \"Side-1\""))),
+  EXPECT_EQ(LoadError(WriteCase("nozzles_bad_name", EditCase(two, "name = \"side\"", "name = \"Side-1\""))),
             "case.toml:41: nozzles[1].name: 'Side-1' is not a lowercase identifier (a letter, then letters, "
             "digits or _), e.g. core, booster1");
   EXPECT_EQ(LoadError(WriteCase("nozzles_coincident",
-                                Edit(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.0, 0.0]"))),
+                                EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.0, 0.0]"))),
             "case.toml:42: nozzles[1].pivot_m: coincides with the pivot of nozzles[0] ('core')");
   EXPECT_EQ(LoadError(WriteCase("nozzles_both_pivots",
-                                Edit(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.5, 0.0]\npivot_station_m = 1.0"))),
+                                EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.5, 0.0]\npivot_station_m = 1.0"))),
             "case.toml:43: nozzles[1].pivot_station_m: give the pivot either as pivot_m = [station, y_B, z_B] "
             "or as pivot_station_m (on the axis), not both");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_no_pivot", Edit(two, "pivot_m = [1.0, 0.5, 0.0]\n", ""))),
+  EXPECT_EQ(LoadError(WriteCase("nozzles_no_pivot", EditCase(two, "pivot_m = [1.0, 0.5, 0.0]\n", ""))),
             "case.toml:40: nozzles[1].pivot_m: missing required key");
   // The second nozzle's thrust table is missing (its piston1 follows).
   const size_t at = two.find("[nozzles.thrust]", two.find("name = \"side\""));
@@ -551,18 +511,18 @@ TEST(CaseLoader, SeveralNozzlesBadInput) {
   no_thrust.erase(at, no_thrust.find("[nozzles.piston1]", at) - at);
   EXPECT_EQ(LoadError(WriteCase("nozzles_no_thrust", no_thrust)), "case.toml:40: nozzles[1].thrust: missing required key");
   ExpectBadCase("nozzles_mixed_forms",
-                Edit(two, "[aero]", "[thrust]\ntime_s = [0.0]\nthrust_N = [1.0]\n\n[aero]"),
+                EditCase(two, "[aero]", "[thrust]\ntime_s = [0.0]\nthrust_N = [1.0]\n\n[aero]"),
                 "case.toml:71: thrust: [thrust] is the single-nozzle form; with [[nozzles]] give it inside each "
                 "nozzle (nozzles.thrust, nozzles.piston1, ...), not both");
   EXPECT_EQ(LoadError(WriteCase("nozzles_unknown_key",
-                                Edit(two, "rod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+                                EditCase(two, "rod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
                                           "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]",
                                      "rod_stifness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
                                      "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]"))),
             "case.toml:53: nozzles[1].piston1.rod_stiffness_N_m: missing required key; is "
             "'rod_stifness_N_m' on line 56 meant to be 'rod_stiffness_N_m'?");
   EXPECT_EQ(LoadError(WriteCase("nozzles_mixing_size",
-                                Edit(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
+                                EditCase(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
             "case.toml:79: gnc.mixing_m_rad: expected 4 rows (piston1, piston2 of 2 nozzles) of 3 entries "
             "(pitch, yaw, roll), got 2 x 3");
 }
