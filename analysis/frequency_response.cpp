@@ -93,7 +93,11 @@ HessenbergLu& ThreadWorkspace() {
   return lu;
 }
 
-[[noreturn]] void ThrowPole(std::complex<double> s) {
+
+
+}  // namespace
+
+void ThrowPoleAt(std::complex<double> s) {
   if (s.real() == 0.0) {
     const double f_hz = std::abs(s.imag()) / (2.0 * std::numbers::pi);
     const char* kind = s.imag() == 0.0 ? "integrator" : "undamped mode";
@@ -104,9 +108,6 @@ HessenbergLu& ThreadWorkspace() {
                          (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
                          "j; the transfer function is infinite there");
 }
-
-
-}  // namespace
 
 std::vector<double> LogGridHz(double fmin_hz, double fmax_hz, int n) {
   if (!(fmin_hz > 0.0) || !(fmax_hz > fmin_hz) || n < 2 || !std::isfinite(fmax_hz)) {
@@ -482,7 +483,7 @@ std::optional<Eigen::MatrixXcd> FrequencyResponseEvaluator::Respond(std::complex
 Eigen::MatrixXcd FrequencyResponseEvaluator::RespondOrThrow(std::complex<double> s,
                                                             const std::vector<int>& inputs) const {
   std::optional<Eigen::MatrixXcd> y = Respond(s, inputs);
-  if (!y) ThrowPole(s);
+  if (!y) ThrowPoleAt(s);
   return std::move(*y);
 }
 

@@ -292,6 +292,12 @@ class FrequencyResponseEvaluator {
   double scale_ = 1.0;  // ||H||_1, for the singularity test
 };
 
+/// Throws the PoleError (lib/errors.h) of a response asked for at s, a pole:
+/// "the model has a pole on the imaginary axis at 2 Hz (undamped mode); ..."
+/// on the axis, "the model has a pole at s = -1 + 3j; ..." off it. Every
+/// throwing evaluation form says it in these words.
+[[noreturn]] void ThrowPoleAt(std::complex<double> s);
+
 /// One input/output pair's frequency response on a grid.
 struct BodeCurve {
   std::string input, output;           ///< signal names

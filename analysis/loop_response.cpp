@@ -11,7 +11,6 @@
 #include "analysis/eigen_decomposition.h"
 #include "lib/balance.h"
 #include "lib/errors.h"
-#include "lib/format_number.h"
 #include "lib/option_check.h"
 #include "lib/parallel_for.h"
 
@@ -62,14 +61,6 @@ std::vector<double> LoopScanCheckFrequencies(const Eigen::VectorXcd& values) {
   return check_w;
 }
 
-// A throwing form met a pole: s is numerically an eigenvalue of the loop's A
-// (or a root of the scan form's denominator).
-[[noreturn]] void ThrowLoopPole(cd s) {
-  throw PoleError(s, "the loop response is infinite at s = " + FormatNumber(s.real(), 6) +
-                         (s.imag() < 0 ? " - " : " + ") + FormatNumber(std::abs(s.imag()), 6) +
-                         "j rad/s (a pole of the loop)");
-}
-
 }  // namespace
 
 LinearModel LoopModel(const LinearModel& model, int input, int output) {
@@ -111,13 +102,13 @@ std::optional<cd> LoopResponse::TryScanAt(cd s) const {
 
 cd LoopResponse::LAt(cd s) const {
   const std::optional<cd> l = TryLAt(s);
-  if (!l) ThrowLoopPole(s);
+  if (!l) ThrowPoleAt(s);
   return *l;
 }
 
 cd LoopResponse::ScanAt(cd s) const {
   const std::optional<cd> l = TryScanAt(s);
-  if (!l) ThrowLoopPole(s);
+  if (!l) ThrowPoleAt(s);
   return *l;
 }
 
