@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
 
 #include "analysis/bordered_shifted_solve.h"
 #include "analysis/mixed_precision_refinement.h"
@@ -579,14 +580,22 @@ std::vector<BodeCurve> ComputeBodes(const LinearModel& model, const std::vector<
       ++col;
     }
   });
-  for (BodeCurve& c : curves) {
-    c.mag_db.resize(c.response.size());
-    for (size_t i = 0; i < c.response.size(); ++i) {
-      c.mag_db[i] = 20.0 * std::log10(std::abs(c.response[i]));
-    }
-    c.phase_deg = UnwrappedPhaseDeg(c.response);
-  }
+  for (BodeCurve& c : curves)
+    c = MakeBodeCurve(std::move(c.input), std::move(c.output), std::move(c.freq_hz), std::move(c.response));
   return curves;
+}
+
+BodeCurve MakeBodeCurve(std::string input, std::string output, std::vector<double> freq_hz,
+                        std::vector<std::complex<double>> response) {
+  BodeCurve c;
+  c.input = std::move(input);
+  c.output = std::move(output);
+  c.freq_hz = std::move(freq_hz);
+  c.response = std::move(response);
+  c.mag_db.resize(c.response.size());
+  for (size_t i = 0; i < c.response.size(); ++i) c.mag_db[i] = 20.0 * std::log10(std::abs(c.response[i]));
+  c.phase_deg = UnwrappedPhaseDeg(c.response);
+  return c;
 }
 
 BodeCurve ComputeBode(const LinearModel& model, int input, int output,

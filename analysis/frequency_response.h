@@ -311,6 +311,11 @@ struct BodeCurve {
 /// differ by less than 180 deg; the first sample lies in (-180, 180].
 std::vector<double> UnwrappedPhaseDeg(const std::vector<std::complex<double>>& response);
 
+/// The curve of one pair from its responses G(j 2 pi f) on freq_hz: magnitude
+/// in dB and the unwrapped phase in degrees.
+BodeCurve MakeBodeCurve(std::string input, std::string output, std::vector<double> freq_hz,
+                        std::vector<std::complex<double>> response);
+
 /// G(output, input) on freq_hz (0-based indices). Throws PoleError for a pole
 /// on the imaginary axis at a grid frequency, std::out_of_range for an index.
 BodeCurve ComputeBode(const LinearModel& model, int input, int output,
