@@ -48,10 +48,31 @@ struct NominalPoles {
   bool slow = false;
 };
 
-NominalPoles ClassifyNominal(const Eigen::MatrixXd& open_a, const Eigen::MatrixXd& closed_a, double slow_limit) {
+// The open loop's from `open_eig` when it carries eigenvalue conditions, the
+// closed loop's from `closed` when given (checked against trace(A_cl)).
+NominalPoles ClassifyNominal(const Eigen::MatrixXd& open_a, const EigenDecomposition* open_eig,
+                             const Eigen::MatrixXd& closed_a, const PoleClassification* closed, double slow_limit,
+                             const char* who) {
   NominalPoles p;
-  p.open = ClassifyPoles(open_a);
-  p.closed = ClassifyPoles(closed_a);
+  if (open_eig) CheckEigenDecompositionOf(open_a, *open_eig, who);
+  p.open = open_eig && open_eig->value_rcond.size() == open_eig->values.size() ? ClassifyPoles(*open_eig)
+                                                                               : ClassifyPoles(open_a);
+  if (closed) {
+    // sum lambda_i = trace(A_cl) and sum lambda_i^2 = trace(A_cl^2), to
+    // round-off: O(n^2), and a loop of the other sign fails the second as
+    // soon as c A b != 0.
+    const Eigen::VectorXcd values = closed->Values();
+    const double n = static_cast<double>(closed_a.rows() + 1);
+    const double scale = closed_a.rows() ? closed_a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+    const double trace_square = closed_a.cwiseProduct(closed_a.transpose()).sum();
+    if (values.size() != closed_a.rows() ||
+        !(std::abs(values.sum() - closed_a.trace()) <= 1e-8 * n * (scale + 1e-300)) ||
+        !(std::abs(values.array().square().sum() - trace_square) <= 1e-8 * n * (scale * scale + 1e-300)))
+      throw std::invalid_argument(std::string(who) + ": the closed-loop poles given are not those of the loop's A_cl");
+    p.closed = *closed;
+  } else {
+    p.closed = ClassifyPoles(closed_a);
+  }
   p.closed_unstable = UnstablePoles(p.closed, slow_limit);
   p.slow = SlowPoles(p.open.Values(), slow_limit) + SlowPoles(p.closed.Values(), slow_limit) > 0;
   return p;
@@ -385,7 +406,8 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   const LinearModel siso = LoopModel(model, input, output);
   // Step 1: the nominal closed loop (CloseLoops throws if not well posed).
   const LinearModel closed = CloseLoops(siso, {0}, {0}, sign);
-  const NominalPoles poles = ClassifyNominal(siso.A, closed.A, std::max(0.0, opt.search.slow_pole_limit_rad_s));
+  const NominalPoles poles = ClassifyNominal(siso.A, opt.search.open_loop_eigen.get(), closed.A, opt.closed_loop.get(),
+                                             std::max(0.0, opt.search.slow_pole_limit_rad_s), "ComputeLoopDiskMargin");
   res.closed_loop_unstable_poles = poles.closed_unstable;
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;
@@ -397,7 +419,6 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   // Steps 2 and 3 on the loop's scan form (analysis/loop_response.h); the
   // peak's value from the exact response at the frequency found.
   LoopResponse loop(siso, 0, 0, sign, {.method = opt.search.frequency_response_method});
-  if (opt.search.open_loop_eigen) CheckEigenDecompositionOf(model.A, *opt.search.open_loop_eigen, "ComputeLoopDiskMargin");
   loop.ChooseScanForm(opt.search.open_loop_eigen.get(), ScanOptionsOf(opt.search));
   const double shift = 0.5 * (opt.skew - 1.0);
   auto disk = [&](cd l) { return std::abs(1.0 / (1.0 + l) + shift); };
@@ -485,7 +506,9 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   std::vector<int> all(k);
   for (int i = 0; i < k; ++i) all[i] = i;
   const LinearModel closed = CloseLoops(sub, all, all, sign);
-  const NominalPoles poles = ClassifyNominal(sub.A, closed.A, std::max(0.0, opt.search.slow_pole_limit_rad_s));
+  const NominalPoles poles = ClassifyNominal(sub.A, opt.search.open_loop_eigen.get(), closed.A, nullptr,
+                                             std::max(0.0, opt.search.slow_pole_limit_rad_s),
+                                             "ComputeMultiLoopDiskMargin");
   res.closed_loop_unstable_poles = poles.closed_unstable;
   if (res.closed_loop_unstable_poles > 0) {
     res.status = DiskMarginStatus::kClosedLoopUnstable;

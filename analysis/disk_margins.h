@@ -65,6 +65,7 @@
 //      come from the diagonal entries of the same S (the loop's own
 //      sensitivity with the other loops closed) on the same grid.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -96,6 +97,14 @@ struct DiskMarginOptions {
   int dscaling_max_restarts = 8;
   int dscaling_max_evaluations = 4000;
   double dscaling_rel_tol = 1e-12;
+  /// ComputeLoopDiskMargin: the nominal closed loop's classified poles when
+  /// the caller has them (LoopMargins::closed_loop_classification of the same
+  /// model, loop and sign), so A_cl is decomposed once for both searches;
+  /// null: computed here. Their sum and the sum of their squares must be
+  /// trace(A_cl) and trace(A_cl^2) to round-off (std::invalid_argument
+  /// otherwise). The open loop's come from
+  /// search.open_loop_eigen when it is given.
+  std::shared_ptr<const PoleClassification> closed_loop;
 
   /// "" if valid, else the first problem, exactly one of
   ///   "skew must be finite, got <v>"   "skew must be in [-1, 1], got <v>"

@@ -258,54 +258,86 @@ CrossingFrequencies RefineCrossings(const LoopResponse& loop, const std::vector<
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const auto log_gain = [](const std::optional<cd>& l) { return l ? std::log(std::abs(*l)) : kNaN; };
   const auto sin_phase = [](const std::optional<cd>& l) { return l ? l->imag() / std::abs(*l) : kNaN; };
-  const std::function<double(double)> gain_fn = [&](double u) { return log_gain(loop.TryL(std::exp(u))); };
-  const std::function<double(double)> phase_fn = [&](double u) { return sin_phase(loop.TryL(std::exp(u))); };
-  const std::function<double(double)> scan_gain_fn = [&](double u) { return log_gain(loop.TryScan(std::exp(u))); };
-  const std::function<double(double)> scan_phase_fn = [&](double u) { return sin_phase(loop.TryScan(std::exp(u))); };
-  // A root of the exact function f in [ua, ub], bracketed from the scan's
-  // root (the same function when there is no modal scan).
-  auto root = [&](const std::function<double(double)>& scan_f, const std::function<double(double)>& f,
-                  double ua, double ub, double fa, double fb) {
-    const double u = Brent(scan_f, ua, ub, fa, fb, xtol);
-    if (loop.scan_form() == LoopScanForm::kExact) return u;
-    for (double delta = 1e-9; delta <= 1e-2; delta *= 10) {
-      const double a = std::max(ua, u - delta), b = std::min(ub, u + delta);
-      const double ea = f(a), eb = f(b);
-      if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) {
-        return Brent(f, a, b, ea, eb, xtol);
+  using Measure = double (*)(const std::optional<cd>&);
+  const Measure gain_of = log_gain, phase_of = sin_phase;
+  // The crossing of measure(L) = 0 in [ua, ub], and the exact L there when
+  // the search already has it.
+  struct Root {
+    double u = 0.0;
+    std::optional<cd> l;
+  };
+  auto root = [&](Measure measure, double ua, double ub, double fa, double fb) -> Root {
+    const std::function<double(double)> scan_f = [&](double u) { return measure(loop.TryScan(std::exp(u))); };
+    const std::function<double(double)> f = [&](double u) { return measure(loop.TryL(std::exp(u))); };
+    const double u0 = Brent(scan_f, ua, ub, fa, fb, xtol);
+    if (loop.scan_form() == LoopScanForm::kExact) return {u0, std::nullopt};
+    // Newton on the exact response with the scan form's slope: the forms
+    // differ by at most the scan's checked error, so each step shrinks the
+    // distance to the exact root by about that factor. A Newton iterate (not
+    // the scan's root itself) is accepted once the step it would take next
+    // is below xtol: usually the first, after two exact evaluations.
+    const double h = 1e-6;
+    const double slope = (scan_f(u0 + h) - scan_f(u0 - h)) / (2.0 * h);
+    if (std::isfinite(slope) && slope != 0.0) {
+      double u = u0;
+      for (int iter = 0; iter < 4 && u > ua && u < ub; ++iter) {
+        const std::optional<cd> l = loop.TryL(std::exp(u));
+        const double fu = measure(l);
+        if (!std::isfinite(fu)) break;
+        const double step = fu / slope;
+        if (iter > 0 && std::abs(step) <= xtol) return {u, l};
+        u -= step;
       }
     }
-    const double ea = f(ua), eb = f(ub);
-    if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) {
-      return Brent(f, ua, ub, ea, eb, xtol);
+    // Otherwise re-bracketed on the exact response within 1e-9 .. 1e-2 of
+    // the scan's root, or over the whole bracket.
+    for (double delta = 1e-9; delta <= 1e-2; delta *= 10) {
+      const double a = std::max(ua, u0 - delta), b = std::min(ub, u0 + delta);
+      const double ea = f(a), eb = f(b);
+      if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) return {Brent(f, a, b, ea, eb, xtol), std::nullopt};
     }
-    return u;  // rejected by the residual test below if it is no root of L
+    const double ea = f(ua), eb = f(ub);
+    if (std::isfinite(ea) && std::isfinite(eb) && (ea < 0) != (eb < 0)) return {Brent(f, ua, ub, ea, eb, xtol), std::nullopt};
+    return {u0, std::nullopt};  // rejected by the residual test below if it is no root of L
   };
 
-  CrossingFrequencies out;
   constexpr double kNone = -1.0;
   std::vector<double> gain_at(brackets.size(), kNone), phase_at(brackets.size(), kNone);
+  std::vector<cd> gain_l(brackets.size()), phase_l(brackets.size());
   ParallelFor(brackets.size(), threads, [&](size_t k) {
     const LoopSample &a = samples[brackets[k] - 1], &b = samples[brackets[k]];
     const double ua = std::log(a.w), ub = std::log(b.w);
     const double ga = std::log(std::abs(a.l)), gb = std::log(std::abs(b.l));
     if ((ga < 0) != (gb < 0)) {
-      const double u = root(scan_gain_fn, gain_fn, ua, ub, ga, gb);
-      if (std::abs(gain_fn(u)) < 1e-3) gain_at[k] = std::exp(u);
+      const Root r = root(gain_of, ua, ub, ga, gb);
+      const std::optional<cd> l = r.l ? r.l : loop.TryL(std::exp(r.u));
+      if (l && std::abs(log_gain(l)) < 1e-3) {
+        gain_at[k] = std::exp(r.u);
+        gain_l[k] = *l;
+      }
     }
     const double pa = a.l.imag() / std::abs(a.l), pb = b.l.imag() / std::abs(b.l);
     if ((pa < 0) != (pb < 0) && (a.l.real() < 0 || b.l.real() < 0)) {
-      const double u = root(scan_phase_fn, phase_fn, ua, ub, pa, pb);
-      const double w = std::exp(u);
-      const cd l = loop.L(w);
-      if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) phase_at[k] = w;
+      const Root r = root(phase_of, ua, ub, pa, pb);
+      const double w = std::exp(r.u);
+      const cd l = r.l ? *r.l : loop.L(w);
+      if (std::abs(l.imag()) < 1e-3 * std::abs(l) && l.real() < 0) {
+        phase_at[k] = w;
+        phase_l[k] = l;
+      }
     }
   });
+  CrossingFrequencies out;
   for (size_t k = 0; k < brackets.size(); ++k) {
-    if (gain_at[k] != kNone) out.gain_rad_s.push_back(gain_at[k]);
-    if (phase_at[k] != kNone) out.phase_rad_s.push_back(phase_at[k]);
+    if (gain_at[k] != kNone) {
+      out.gain_rad_s.push_back(gain_at[k]);
+      out.gain_l.push_back(gain_l[k]);
+    }
+    if (phase_at[k] != kNone) {
+      out.phase_rad_s.push_back(phase_at[k]);
+      out.phase_l.push_back(phase_l[k]);
+    }
   }
-
   return out;
 }
 

@@ -77,11 +77,16 @@ CrossingBrackets FindCrossingBrackets(const std::vector<LoopSample>& samples, do
 struct CrossingFrequencies {
   std::vector<double> gain_rad_s;   ///< |L| = 1, ascending
   std::vector<double> phase_rad_s;  ///< arg L = -180 (mod 360), ascending
+  std::vector<std::complex<double>> gain_l, phase_l;  ///< the exact L at each
 };
 
 /// Step 3: each bracket refined by Brent in u = ln w to `rel_tol_freq`,
-/// first on the scan form, then re-bracketed within 1e-9 .. 1e-2 of that
-/// root (or over the whole bracket) on the exact response. A root is kept
+/// first on the scan form; then, when the scan form is not the exact one,
+/// Newton steps on the exact response from that root with the scan form's
+/// slope, the first iterate whose next step is below `rel_tol_freq` taken
+/// (at most four evaluations), or
+/// failing that a re-bracketing within 1e-9 .. 1e-2 of the scan's root (or
+/// over the whole bracket) and Brent on the exact response. A root is kept
 /// only if the exact response passes there: |log|L|| < 1e-3 (gain), |Im L|
 /// < 1e-3 |L| with Re L < 0 (phase), so a sign change through a pole of L
 /// is no crossing. Brackets run on `threads` threads; the result does not

@@ -49,8 +49,9 @@ double WrapDeg180(double deg) {  // into (-180, 180]
 std::string AddCrossovers(const LoopResponse& loop, const margin_steps::CrossingFrequencies& roots,
                           LoopMargins* margins) {
   LoopMargins& res = *margins;
-  for (double w : roots.gain_rad_s) {
-    const cd l = loop.L(w);
+  for (size_t i = 0; i < roots.gain_rad_s.size(); ++i) {
+    const double w = roots.gain_rad_s[i];
+    const cd l = roots.gain_l[i];
     GainCrossover g;
     g.freq_hz = w / (2.0 * kPi);
     g.phase_margin_deg = WrapDeg180(180.0 + std::arg(l) * 180.0 / kPi);
@@ -69,8 +70,8 @@ std::string AddCrossovers(const LoopResponse& loop, const margin_steps::Crossing
       res.phase_crossovers.push_back({0.0, -20.0 * std::log10(std::abs(l0->real()))});
     }
   }
-  for (double w : roots.phase_rad_s) {
-    res.phase_crossovers.push_back({w / (2.0 * kPi), -20.0 * std::log10(std::abs(loop.L(w)))});
+  for (size_t i = 0; i < roots.phase_rad_s.size(); ++i) {
+    res.phase_crossovers.push_back({roots.phase_rad_s[i] / (2.0 * kPi), -20.0 * std::log10(std::abs(roots.phase_l[i]))});
   }
   return static_note;
 }
@@ -315,7 +316,8 @@ LoopMargins ComputeLoopMargins(const LinearModel& model, int input, int output, 
   // The scan form of steps 1, 2 and 5 (analysis/loop_response.h).
   loop.ChooseScanForm(eig.get(), ScanOptionsOf(opt));
   const Eigen::MatrixXd a_cl = model.A - (sign / den) * siso.B * siso.C;
-  const PoleClassification clc = ClassifyPoles(a_cl);
+  res.closed_loop_classification = std::make_shared<const PoleClassification>(ClassifyPoles(a_cl));
+  const PoleClassification& clc = *res.closed_loop_classification;
   const Eigen::VectorXcd cl = clc.Values();
   res.closed_loop_poles.assign(cl.data(), cl.data() + cl.size());
   const double slow_limit = std::max(0.0, opt.slow_pole_limit_rad_s);

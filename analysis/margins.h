@@ -188,6 +188,10 @@ struct LoopMargins {
   int nyquist_encirclements = 0;       ///< N: clockwise encirclements of -1 by L
   bool nyquist_consistent = false;     ///< N == Z - P
   std::vector<std::complex<double>> closed_loop_poles;  ///< eigenvalues of A_cl
+  /// The same poles classified (analysis/pole_classification.h), for a disk
+  /// margin of the same loop (DiskMarginOptions::closed_loop), which then
+  /// does not decompose A_cl again.
+  std::shared_ptr<const PoleClassification> closed_loop_classification;
   std::string note;                    ///< plain-language remarks (infinite margins, ...)
   long evaluations = 0;                ///< evaluations of L(s) used (grid, refinement, Brent, Nyquist)
   long exact_evaluations = 0;          ///< of them, of the exact response (analysis/loop_response.h)

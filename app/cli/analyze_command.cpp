@@ -47,6 +47,7 @@
 #include "analysis/eigen_table.h"
 #include "analysis/frequency_response.h"
 #include "analysis/margins.h"
+#include "analysis/modal_bode.h"
 #include "analysis/modal_grid.h"
 #include "app/plots.h"
 #include "app/report.h"
@@ -174,7 +175,21 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   const std::vector<double> freq_hz = ModalResponseGridHz(grid, eigenvalues);
   std::vector<IoPair> io;
   for (const auto& p : bode) io.push_back({p.input, p.output});
-  if (!io.empty()) report.bode = ComputeBodes(model, io, freq_hz, fr);  // empty would mean "all"
+  // Modal where it is checked to match the exact solve (analysis/modal_bode.h).
+  if (!io.empty()) {  // empty would mean "all"
+    const ModalBodeOptions modal;
+    ModalBodeSummary how;
+    report.bode = ComputeModalBodes(model, io, freq_hz, *eigen, fr, modal, &how);
+    if (how.modal)
+      report.notes.push_back(
+          "Bode data: " + std::to_string(how.modal_points) + " of " + std::to_string(freq_hz.size()) +
+          " frequencies from the modal form G = D + sum r_k / (s - lambda_k), checked against the exact solve at " +
+          std::to_string(how.checks) + " frequencies (the damped frequency of every mode in range among them; " +
+          std::to_string(how.failed_checks) + " off by more than " +
+          FormatNumber(modal.max_relative_error, 2) + ", largest passing difference " +
+          FormatNumber(how.max_checked_error, 2) + " relative); the other " + std::to_string(how.exact_points) +
+          " solved exactly");
+  }
   MarginOptions margin_options;
   margin_options.frequency_response_method = fr.method;
   margin_options.open_loop_eigen = eigen;
@@ -183,7 +198,9 @@ int RunAnalyze(const AnalyzeOptions& opt) {
     LoopAnalysis loop;
     loop.sign = sign;
     loop.margins = ComputeLoopMargins(model, l.input, l.output, sign, margin_options);
-    loop.disk = ComputeLoopDiskMargin(model, l.input, l.output, sign, disk_options);
+    DiskMarginOptions loop_disk = disk_options;  // A_cl decomposed once, by the margins
+    loop_disk.closed_loop = loop.margins.closed_loop_classification;
+    loop.disk = ComputeLoopDiskMargin(model, l.input, l.output, sign, loop_disk);
     const auto it = std::find(bode.begin(), bode.end(), l);  // always there: loops join bode
     loop.loop_response = SignedLoopResponse(report.bode[static_cast<std::size_t>(it - bode.begin())], sign);
     report.loops.push_back(std::move(loop));

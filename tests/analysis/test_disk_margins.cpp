@@ -10,8 +10,10 @@
 #include <complex>
 #include <numbers>
 #include <limits>
+#include <memory>
 #include <random>
 
+#include "analysis/eigen_decomposition.h"
 #include "analysis/margins.h"
 #include "analysis/lti_builders.h"
 #include "analysis/pitch_loop_example.h"
@@ -213,6 +215,36 @@ TEST(LoopDiskMargin, UnstableClosedLoopHasNoMargin) {
   EXPECT_EQ(dm.closed_loop_unstable_poles, 2);
   EXPECT_EQ(dm.note, "The closed loop has 2 unstable pole(s): no disk margin.");
   EXPECT_EQ(ToString(dm.status), "closed loop unstable");
+}
+
+// The margins' classified closed-loop poles (LoopMargins::
+// closed_loop_classification) and the open loop's decomposition give the
+// disk margin computed without them; poles of another loop are refused.
+TEST(LoopDiskMargin, TheMarginsClosedLoopPolesServeTheSameLoop) {
+  const LinearModel g = example::PitchLoopModel();
+  const int in = 0, out = 4;
+  MarginOptions search;
+  search.open_loop_eigen = std::make_shared<const EigenDecomposition>(ComputeEigenDecomposition(g.A));
+  const LoopMargins margins = ComputeLoopMargins(g, in, out, +1.0, search);
+  ASSERT_TRUE(margins.closed_loop_classification);
+  DiskMarginOptions shared;
+  shared.search = search;
+  shared.closed_loop = margins.closed_loop_classification;
+  const LoopDiskMargin a = ComputeLoopDiskMargin(g, in, out, +1.0, shared);
+  const LoopDiskMargin b = ComputeLoopDiskMargin(g, in, out, +1.0);
+  EXPECT_EQ(a.status, DiskMarginStatus::kComputed);
+  EXPECT_NEAR(a.margin.alpha, b.margin.alpha, 1e-12 * b.margin.alpha);
+  EXPECT_NEAR(a.margin.freq_hz, b.margin.freq_hz, 1e-9 * b.margin.freq_hz);
+  EXPECT_EQ(a.closed_loop_unstable_poles, b.closed_loop_unstable_poles);
+  // The closed loop of the opposite sign has other poles: on a loop of
+  // relative degree 2 (c b = 0, c A b != 0) trace(A_cl^2) tells them apart.
+  const double wn = 100.0, z = 0.002;
+  const LinearModel mode = FromPolynomials({0.5 * wn * wn}, {1.0, 2 * z * wn, wn * wn});
+  DiskMarginOptions other;
+  other.closed_loop = ComputeLoopMargins(mode, 0, 0, +1.0).closed_loop_classification;
+  EXPECT_NO_THROW(ComputeLoopDiskMargin(mode, 0, 0, +1.0, other));
+  EXPECT_EQ(testing::InvalidArgumentOf([&] { ComputeLoopDiskMargin(mode, 0, 0, -1.0, other); }),
+            "ComputeLoopDiskMargin: the closed-loop poles given are not those of the loop's A_cl");
 }
 
 TEST(LoopDiskMargin, SignMinusOneIsTheLoopOfTheNegatedModel) {
