@@ -22,6 +22,23 @@ extern "C" void dgeevx_(const char* balanc, const char* jobvl, const char* jobvr
                         const int* lwork, int* iwork, int* info, std::size_t, std::size_t,
                         std::size_t, std::size_t);
 
+// The steps of dgeevx, called one by one where the eigenvectors of A itself
+// are not wanted (RunConditions below).
+extern "C" void dgebal_(const char* job, const int* n, double* a, const int* lda, int* ilo, int* ihi,
+                        double* scale, int* info, std::size_t);
+extern "C" void dgehrd_(const int* n, const int* ilo, const int* ihi, double* a, const int* lda, double* tau,
+                        double* work, const int* lwork, int* info);
+extern "C" void dhseqr_(const char* job, const char* compz, const int* n, const int* ilo, const int* ihi,
+                        double* h, const int* ldh, double* wr, double* wi, double* z, const int* ldz,
+                        double* work, const int* lwork, int* info, std::size_t, std::size_t);
+extern "C" void dtrevc3_(const char* side, const char* howmny, int* select, const int* n, const double* t,
+                         const int* ldt, double* vl, const int* ldvl, double* vr, const int* ldvr, const int* mm,
+                         int* m, double* work, const int* lwork, int* info, std::size_t, std::size_t);
+extern "C" void dtrsna_(const char* job, const char* howmny, const int* select, const int* n, const double* t,
+                        const int* ldt, const double* vl, const int* ldvl, const double* vr, const int* ldvr,
+                        double* s, double* sep, const int* mm, int* m, double* work, const int* ldwork,
+                        int* iwork, int* info, std::size_t, std::size_t);
+
 namespace lvlin {
 
 namespace {
@@ -106,6 +123,62 @@ RawEigen RunDgeevx(const Eigen::MatrixXd& a_in, const char* who) {
   std::vector<double> work(static_cast<std::size_t>(lwork));
   call(work.data());
   CheckInfo(info, "dgeevx", who);
+  return out;
+}
+
+// Eigenvalues and their reciprocal condition numbers as dgeevx (balanc =
+// 'B', sense = 'E') computes them, without what only the eigenvectors of A
+// need: balance (dgebal 'B'), reduce to Hessenberg form (dgehrd), the Schur
+// form T without its vectors (dhseqr 'S', 'N'), the eigenvectors of T
+// (dtrevc3, not back-transformed) and s_i from them (dtrsna 'E'). The
+// eigenvalues are those of dgeevx (the same QR iteration on the same H); s_i
+// is invariant under the orthogonal similarity, so it agrees with dgeevx's
+// to round-off. About two thirds of dgeevx's time on a 1000-state model.
+RawEigen RunConditions(const Eigen::MatrixXd& a_in, const char* who) {
+  const int n = static_cast<int>(a_in.rows());
+  RawEigen out;
+  out.wr.resize(n);
+  out.wi.resize(n);
+  out.rconde.resize(n);
+  Eigen::MatrixXd t = a_in;
+  std::vector<double> scale(n), tau(static_cast<std::size_t>(std::max(1, n - 1)));
+  int ilo = 0, ihi = 0, info = 0;
+  const char both = 'B';
+  dgebal_(&both, &n, t.data(), &n, &ilo, &ihi, scale.data(), &info, 1);
+  CheckInfo(info, "dgebal", who);
+  out.abnrm = t.cwiseAbs().colwise().sum().maxCoeff();
+  int lwork = -1;
+  double query = 0.0;
+  dgehrd_(&n, &ilo, &ihi, t.data(), &n, tau.data(), &query, &lwork, &info);
+  const char job = 'S', compz = 'N';
+  double query_h = 0.0, dummy = 0.0;
+  const int one = 1;
+  dhseqr_(&job, &compz, &n, &ilo, &ihi, t.data(), &n, out.wr.data(), out.wi.data(), &dummy, &one, &query_h,
+          &lwork, &info, 1, 1);
+  lwork = std::max({static_cast<int>(query), static_cast<int>(query_h), n, 1});
+  std::vector<double> work(static_cast<std::size_t>(lwork));
+  dgehrd_(&n, &ilo, &ihi, t.data(), &n, tau.data(), work.data(), &lwork, &info);
+  CheckInfo(info, "dgehrd", who);
+  dhseqr_(&job, &compz, &n, &ilo, &ihi, t.data(), &n, out.wr.data(), out.wi.data(), &dummy, &one, work.data(),
+          &lwork, &info, 1, 1);
+  CheckInfo(info, "dhseqr", who);
+  // The eigenvectors of T, then s_i.
+  Eigen::MatrixXd vl(n, n), vr(n, n);
+  const char all = 'A', values_only = 'E';
+  int m = 0, lwork_v = -1;
+  double query_v = 0.0;
+  dtrevc3_(&both, &all, nullptr, &n, t.data(), &n, vl.data(), &n, vr.data(), &n, &n, &m, &query_v, &lwork_v,
+           &info, 1, 1);
+  lwork_v = std::max(static_cast<int>(query_v), 3 * n);
+  std::vector<double> work_v(static_cast<std::size_t>(lwork_v));
+  dtrevc3_(&both, &all, nullptr, &n, t.data(), &n, vl.data(), &n, vr.data(), &n, &n, &m, work_v.data(), &lwork_v,
+           &info, 1, 1);
+  CheckInfo(info, "dtrevc3", who);
+  std::vector<double> sep(n);
+  std::vector<int> iwork(1);
+  dtrsna_(&values_only, &all, nullptr, &n, t.data(), &n, vl.data(), &n, vr.data(), &n, out.rconde.data(),
+          sep.data(), &n, &m, &dummy, &one, iwork.data(), &info, 1, 1);
+  CheckInfo(info, "dtrsna", who);
   return out;
 }
 
@@ -212,7 +285,7 @@ EigenvalueConditions ComputeEigenvalueConditions(const Eigen::MatrixXd& a) {
   out.values.resize(n);
   out.rcond.resize(n);
   if (n == 0) return out;
-  const RawEigen raw = RunDgeevx(a, kWho);
+  const RawEigen raw = RunConditions(a, kWho);
   for (Eigen::Index i = 0; i < n; ++i) out.values(i) = cd(raw.wr[i], raw.wi[i]);
   out.rcond = Eigen::Map<const Eigen::VectorXd>(raw.rconde.data(), n);
   out.balanced_norm_1 = raw.abnrm;
@@ -239,7 +312,9 @@ void CheckEigenDecompositionOf(const Eigen::MatrixXd& a, const EigenDecompositio
     x(k) = cd(1.0 - 0.5 * t, 0.5 * t);
   }
   const Eigen::VectorXcd vx = eig.right * x;
-  const Eigen::VectorXcd r = a.cast<cd>() * vx - eig.right * eig.values.cwiseProduct(x);
+  const Eigen::VectorXd vx_re = vx.real(), vx_im = vx.imag();
+  const Eigen::VectorXd av_re = a * vx_re, av_im = a * vx_im;
+  const Eigen::VectorXcd r = av_re.cast<cd>() + cd(0.0, 1.0) * av_im.cast<cd>() - eig.right * eig.values.cwiseProduct(x);
   const double norm_a = a.cwiseAbs().colwise().sum().maxCoeff();
   const double scale =
       (norm_a + eig.values.cwiseAbs().maxCoeff()) * std::sqrt(static_cast<double>(n));

@@ -116,9 +116,12 @@ std::optional<cd> LoopResponse::ModalAt(cd s) const {
   scan_count_.fetch_add(1, std::memory_order_relaxed);
   cd g = siso_.D(0, 0);
   for (Eigen::Index k = 0; k < lambda_.size(); ++k) {
+    // r / (s - lambda) as r conj(den) / |den|^2: no library division (its
+    // overflow guards cost more than the sum; |den| stays far inside range).
     const cd den = s - lambda_[k];
-    if (den == 0.0) return std::nullopt;
-    g += residues_[k] / den;
+    const double norm = den.real() * den.real() + den.imag() * den.imag();
+    if (norm == 0.0) return std::nullopt;
+    g += residues_[k] * std::conj(den) * (1.0 / norm);
   }
   if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) return std::nullopt;
   return sign_ * g;

@@ -120,7 +120,10 @@ std::vector<BodeCurve> ComputeModalBodes(const LinearModel& model, const std::ve
   Eigen::MatrixXcd g(np, static_cast<Eigen::Index>(nf));
   ParallelFor(nf, exact.threads, [&](size_t i) {
     const cd s(0.0, 2.0 * std::numbers::pi * freq_hz[i]);
-    const Eigen::VectorXcd inv = (s - eig.values.array()).inverse().matrix();
+    // 1 / (s - lambda_k) as conj / |.|^2, without the library division's
+    // overflow guards; s at an eigenvalue gives a non-finite value.
+    const Eigen::ArrayXcd den = s - eig.values.array();
+    const Eigen::VectorXcd inv = (den.conjugate() * den.abs2().inverse()).matrix();
     g.col(static_cast<Eigen::Index>(i)) = d + residues_t * inv;
   });
 

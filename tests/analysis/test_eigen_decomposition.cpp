@@ -222,6 +222,25 @@ TEST(EigenDecomposition, EigenvaluesOnlyAgreeAndBadInputThrows) {
   EXPECT_THROW(ComputeLoopMargins(other, 0, 0, 1.0, o), std::invalid_argument);
 }
 
+// The eigenvalue conditions without A's eigenvectors (dgebal, dgehrd,
+// dhseqr, dtrevc3 and dtrsna on T) are dgeevx's: the same eigenvalues bit
+// for bit, s_i and the balanced norm to round-off; on a lightly damped
+// 300-state model, its closed loop and the pitch loop's unstable airframe.
+TEST(EigenDecomposition, EigenvalueConditionsAreThoseOfTheFullDecomposition) {
+  const LinearModel big = LargeModel(140, 20, 7);
+  const Eigen::MatrixXd closed = big.A - big.B.col(0) * big.C.row(0);
+  for (const Eigen::MatrixXd& a : {big.A, closed, LargeModel(40, 10, 3).A}) {
+    const EigenDecomposition eig = ComputeEigenDecomposition(a);
+    const EigenvalueConditions c = ComputeEigenvalueConditions(a);
+    ASSERT_EQ(c.values.size(), eig.values.size());
+    EXPECT_EQ(c.values, eig.values);
+    EXPECT_LT(((c.rcond - eig.value_rcond).array() / eig.value_rcond.array()).abs().maxCoeff(), 1e-12);
+    EXPECT_NEAR(c.balanced_norm_1, eig.balanced_norm_1, 1e-14 * eig.balanced_norm_1);
+  }
+  EXPECT_EQ(ComputeEigenvalueConditions(Eigen::MatrixXd(0, 0)).values.size(), 0);
+  EXPECT_THROW(ComputeEigenvalueConditions(Eigen::MatrixXd::Zero(2, 3)), std::invalid_argument);
+}
+
 void ExpectSameMargins(const LoopMargins& a, const LoopMargins& b) {
   ASSERT_EQ(a.gain_crossovers.size(), b.gain_crossovers.size());
   ASSERT_EQ(a.phase_crossovers.size(), b.phase_crossovers.size());
