@@ -85,6 +85,17 @@ struct DoubleDouble {
     lo[i] += ((hi[i] - (s - v)) + (p - v)) + e;
     hi[i] = s;
   }
+  // The same sum with the product's error from one fused multiply-add,
+  // fma(a, x_hi, -p) = a x_hi - p exactly, as Dekker's four products give it:
+  // the same bits, at a third of the operations (AddProductFused).
+  void AddFused(size_t i, double a, const SplitFactor& x) {
+    const double p = a * x.hi;
+    const double e = std::fma(a, x.hi, -p) + a * x.lo;
+    const double s = hi[i] + p;
+    const double v = s - hi[i];
+    lo[i] += ((hi[i] - (s - v)) + (p - v)) + e;
+    hi[i] = s;
+  }
   long double Value(size_t i) const { return static_cast<long double>(hi[i]) + static_cast<long double>(lo[i]); }
   void Clear() {
     std::fill(hi.begin(), hi.end(), 0.0);
@@ -107,8 +118,10 @@ struct Accumulator {
   }
 };
 
-// acc += M x_k, M dense (its exact zeros skipped) or sparse.
-void AddProduct(const Eigen::MatrixXd& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
+// acc += M x_k, M dense (its exact zeros skipped) or sparse: by Dekker's
+// products, or (AddProductFused) by fused multiply-adds on a processor that
+// has them, compiled for it alone and chosen at run time; the same bits.
+void AddProductDekker(const Eigen::MatrixXd& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -117,11 +130,51 @@ void AddProduct(const Eigen::MatrixXd& m, const ExtendedBlock& x, Eigen::Index k
   }
 }
 
-void AddProduct(const Eigen::SparseMatrix<double>& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
+void AddProductDekker(const Eigen::SparseMatrix<double>& m, const ExtendedBlock& x, Eigen::Index k,
+                      Accumulator& acc) {
   for (Eigen::Index j = 0; j < m.outerSize(); ++j) {
     const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
     for (Eigen::SparseMatrix<double>::InnerIterator it(m, j); it; ++it) acc.Add(it.row(), it.value(), xr, xi);
   }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define LVLIN_FUSED_RESIDUAL 1
+__attribute__((target("fma"))) void AddProductFused(const Eigen::MatrixXd& m, const ExtendedBlock& x,
+                                                    Eigen::Index k, Accumulator& acc) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double a = m(i, j);
+      if (a == 0.0) continue;
+      acc.re.AddFused(static_cast<size_t>(i), a, xr);
+      acc.im.AddFused(static_cast<size_t>(i), a, xi);
+    }
+  }
+}
+
+__attribute__((target("fma"))) void AddProductFused(const Eigen::SparseMatrix<double>& m, const ExtendedBlock& x,
+                                                    Eigen::Index k, Accumulator& acc) {
+  for (Eigen::Index j = 0; j < m.outerSize(); ++j) {
+    const SplitFactor xr(x(j, k).real()), xi(x(j, k).imag());
+    for (Eigen::SparseMatrix<double>::InnerIterator it(m, j); it; ++it) {
+      acc.re.AddFused(static_cast<size_t>(it.row()), it.value(), xr);
+      acc.im.AddFused(static_cast<size_t>(it.row()), it.value(), xi);
+    }
+  }
+}
+#endif
+
+template <class Matrix>
+void AddProduct(const Matrix& m, const ExtendedBlock& x, Eigen::Index k, Accumulator& acc) {
+#ifdef LVLIN_FUSED_RESIDUAL
+  static const bool fused = __builtin_cpu_supports("fma");
+  if (fused) {
+    AddProductFused(m, x, k, acc);
+    return;
+  }
+#endif
+  AddProductDekker(m, x, k, acc);
 }
 
 // Column k of (s I - A) X is s x_k - A x_k; R = B - that.
