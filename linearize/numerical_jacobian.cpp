@@ -130,18 +130,19 @@ void TangentSpaceModel::EvaluateAtPoint(const std::vector<int>& opening_ids) {
   // Openings freeze the used value there, so this evaluation is also the
   // opened system's value at the point.
   xdot0_.resize(system_.num_states());
-  values_.Reset(reg, &injection_);
-  system_.Evaluate(t_, x0_, &injection_, &values_, &xdot0_);
-  ++evaluations_;
+  SignalValues values;
+  values.Reset(reg, &injection_);
+  system_.Evaluate(t_, x0_, &injection_, &values, &xdot0_);
+  evaluations_.Add();
   for (int id : opening_ids) {
     if (injection_.opened[id]) continue;
     injection_.opened[id] = 1;
-    injection_.opened_value[id] = values_.used(id) - injection_.delta[id];
+    injection_.opened_value[id] = values.used(id) - injection_.delta[id];
   }
   u0_.resize(num_inputs());
-  for (int k = 0; k < num_inputs(); ++k) u0_[k] = values_.used(input_ids_[k]);
+  for (int k = 0; k < num_inputs(); ++k) u0_[k] = values.used(input_ids_[k]);
   y0_.resize(num_outputs());
-  for (int k = 0; k < num_outputs(); ++k) y0_[k] = values_.computed(output_ids_[k]);
+  for (int k = 0; k < num_outputs(); ++k) y0_[k] = values.computed(output_ids_[k]);
 }
 
 // --- Vector-space coordinates (header, "The tangent-space dynamics") ---
@@ -281,21 +282,24 @@ void TangentSpaceModel::EvaluateAmbient(const Eigen::VectorXd& dx, const Eigen::
                                         Eigen::VectorXd* xdot, Eigen::VectorXd* y,
                                         Eigen::VectorXd* state,
                                         Eigen::VectorXd* used_inputs) const {
+  // The injection and the signal values are this call's own, so that
+  // evaluations may run concurrently (header, "Threads").
   const SignalRegistry& reg = system_.signals();
   SignalInjection inj = injection_;
   for (int k = 0; k < num_inputs(); ++k) inj.delta[input_ids_[k]] += du[k];
   const Eigen::VectorXd x = system_.Retract(x0_, dx);
   xdot->resize(system_.num_states());
-  values_.Reset(reg, &inj);
-  system_.Evaluate(t_, x, &inj, &values_, xdot);
-  ++evaluations_;
+  SignalValues values;
+  values.Reset(reg, &inj);
+  system_.Evaluate(t_, x, &inj, &values, xdot);
+  evaluations_.Add();
   if (y) {
     y->resize(num_outputs());
-    for (int k = 0; k < num_outputs(); ++k) (*y)[k] = values_.computed(output_ids_[k]);
+    for (int k = 0; k < num_outputs(); ++k) (*y)[k] = values.computed(output_ids_[k]);
   }
   if (used_inputs) {
     used_inputs->resize(num_inputs());
-    for (int k = 0; k < num_inputs(); ++k) (*used_inputs)[k] = values_.used(input_ids_[k]);
+    for (int k = 0; k < num_inputs(); ++k) (*used_inputs)[k] = values.used(input_ids_[k]);
   }
   if (state) *state = x;
 }

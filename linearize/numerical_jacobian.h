@@ -50,11 +50,20 @@
 // ## Cost
 // Dense central differences use 2 * (num_tangent + num_inputs) + 1 model
 // evaluations. The column sets are explicit so that a coloured (Curtis-
-// Powell-Reid) variant can perturb many columns per evaluation later.
+// Powell-Reid) variant can perturb many columns per evaluation
+// (linearize/sparse_jacobian.h).
 //
-// Not thread-safe: a TangentSpaceModel owns scratch space and a counter.
+// ## Threads
+// A TangentSpaceModel's const members may be called from several threads at
+// once (each evaluation has its own signal values and injection; the count
+// is atomic), provided the System's const members may be too: Evaluate,
+// Retract, Local on one object from several threads. The launcher plant's
+// may (models/launch_vehicle_plant.h: everything an evaluation writes is its
+// own or kept per thread); a System that keeps scratch space in itself must
+// not be evaluated from several threads.
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <limits>
 #include <map>
 #include <string>
@@ -152,8 +161,9 @@ class TangentSpaceModel {
   void EvaluateTangent(const Eigen::VectorXd& dx, const Eigen::VectorXd& du, Eigen::VectorXd* f,
                        Eigen::VectorXd* y) const;
 
-  /// Model evaluations so far (including the one at the point).
-  long evaluations() const { return evaluations_; }
+  /// Model evaluations so far (including the one at the point), from every
+  /// thread.
+  long evaluations() const { return evaluations_.value(); }
 
  private:
   // The constructor's steps, in its order (numerical_jacobian.cpp).
@@ -190,8 +200,23 @@ class TangentSpaceModel {
   Eigen::VectorXd scale_, tangent_steps_, input_steps_, input_scale_;
   Eigen::VectorXd u0_, y0_, f0_, xdot0_;
   Eigen::MatrixXd m0_, chart_term_;
-  mutable SignalValues values_;
-  mutable long evaluations_ = 0;
+  // The evaluation count, bumped by concurrent evaluations; a copy (the
+  // trim keeps its current model in a std::optional) takes its value.
+  class Counter {
+   public:
+    Counter() = default;
+    Counter(const Counter& other) : n_(other.value()) {}
+    Counter& operator=(const Counter& other) {
+      n_.store(other.value(), std::memory_order_relaxed);
+      return *this;
+    }
+    void Add() const { n_.fetch_add(1, std::memory_order_relaxed); }
+    long value() const { return n_.load(std::memory_order_relaxed); }
+
+   private:
+    mutable std::atomic<long> n_{0};
+  };
+  Counter evaluations_;
 };
 
 /// Jacobians of the tangent-space model at its point, for chosen columns.
