@@ -287,6 +287,7 @@ void TrimStep(const LaunchVehiclePlant& plant, const ReferencePoint& ref, const 
 LinearizeOptions CaseLinearizeOptions(const VehicleCase& vehicle, const RunCaseOptions& options) {
   LinearizeOptions lo = options.linearize;
   lo.source = vehicle.source_file;
+  lo.threads = options.threads;
   return lo;
 }
 

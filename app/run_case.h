@@ -79,9 +79,10 @@ struct RunCaseOptions {
   /// RK4 step of the reference simulation (analysis.reference = "simulation") [s].
   double simulation_step = 1e-3;
   bool plots = true;
-  /// Threads for the frequency sweeps and margin scans of the case
-  /// (lib/parallel_for.h): 0 every core, 1 serial; the results do not depend
-  /// on it. Campaigns that run cases in parallel set 1.
+  /// Threads for the linearisations' Jacobian columns, the frequency sweeps
+  /// and the margin scans of the case (lib/parallel_for.h): 0 every core, 1
+  /// serial; the results do not depend on it. Campaigns that run cases in
+  /// parallel set 1. It overrides linearize.threads.
   int threads = 0;
   /// Step 4's disk margin of every loop alone (in the campaigns' tables too).
   bool disk_margins = true;

@@ -54,7 +54,11 @@ std::vector<int> ResolveSignals(const SignalRegistry& registry,
 }
 
 std::string LinearizeOptions::Validate() const {
-  return OptionCheck().Nested("jacobian", jacobian.Validate()).Nested("pattern_probe", pattern_probe.Validate()).message();
+  return OptionCheck()
+      .AtLeast("threads", threads, 0)
+      .Nested("jacobian", jacobian.Validate())
+      .Nested("pattern_probe", pattern_probe.Validate())
+      .message();
 }
 
 TaylorApproximation FirstOrderTaylorApproximation(const System& system, const OperatingPoint& point,
@@ -75,15 +79,15 @@ TaylorApproximation FirstOrderTaylorApproximation(const System& system, const Op
   if (options.jacobian_method == JacobianMethod::kColoured) {
     r.jacobian_pattern = options.jacobian_pattern;
     if (!r.jacobian_pattern) {
-      r.jacobian_pattern =
-          std::make_shared<const JacobianPattern>(ProbeJacobianPattern(tsm, options.pattern_probe));
+      r.jacobian_pattern = std::make_shared<const JacobianPattern>(
+          ProbeJacobianPattern(tsm, options.pattern_probe, nullptr, options.threads));
     }
-    SparseJacobianResult sj = ColouredCentralDifferenceJacobians(tsm, *r.jacobian_pattern);
+    SparseJacobianResult sj = ColouredCentralDifferenceJacobians(tsm, *r.jacobian_pattern, options.threads);
     J = std::move(sj.jacobians);
     r.jacobian_colours = sj.num_colours;
     method = sj.note;
   } else {
-    J = CentralDifferenceJacobians(tsm);
+    J = CentralDifferenceJacobians(tsm, options.threads);
   }
 
   LinearModel& lm = r.model;

@@ -73,8 +73,17 @@ struct LinearizeOptions {
   std::shared_ptr<const JacobianPattern> jacobian_pattern;
   PatternProbeOptions pattern_probe;
   std::string source;  ///< case or model file, copied to Provenance::source
-  /// "" or the first bad field of jacobian or pattern_probe, named under
-  /// its prefix ("jacobian.relative_step must be ...").
+  /// Threads for the Jacobian's columns (kDense), colour groups and pattern
+  /// probe (kColoured) (lib/parallel_for.h): 0 every core, 1 serial. The
+  /// model and the evaluation count are bit-identical whatever the count
+  /// (linearize/numerical_jacobian.h, "Threads": the System's const members
+  /// are then called from several threads at once). A caller that already
+  /// runs on every core (a campaign's cases) passes 1; RunCaseOptions::threads
+  /// sets it for a case.
+  int threads = 0;
+  /// "" or the first bad field: threads >= 0, then jacobian and
+  /// pattern_probe, named under their prefix ("jacobian.relative_step must
+  /// be ...").
   std::string Validate() const;
 };
 

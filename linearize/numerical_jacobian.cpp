@@ -5,6 +5,7 @@
 #include <string>
 
 #include "lib/option_check.h"
+#include "lib/parallel_for.h"
 
 namespace lvlin {
 namespace {
@@ -29,6 +30,13 @@ void RequireScale(const System& system, const Eigen::VectorXd& scale, const char
     if (!(scale[i] > 0.0) || !std::isfinite(scale[i]))
       throw std::logic_error(std::string("System::") + method + " must be positive and finite (coordinate " +
                              system.tangent_specs().at(static_cast<std::size_t>(i)).name + ")");
+}
+
+// A Jacobian function's thread count (lib/parallel_for.h), or
+// std::invalid_argument "<entry>: threads must be >= 0, got -1".
+void CheckThreads(int threads, const char* entry) {
+  if (const std::string problem = OptionCheck().AtLeast("threads", threads, 0).message(); !problem.empty())
+    throw std::invalid_argument(std::string(entry) + ": " + problem);
 }
 
 // The options, or std::invalid_argument "<entry>: <Validate()>".
@@ -321,9 +329,13 @@ void TangentSpaceModel::EvaluateTangent(const Eigen::VectorXd& dx, const Eigen::
 
 TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,
                                             const std::vector<int>& state_columns,
-                                            const std::vector<int>& input_columns) {
+                                            const std::vector<int>& input_columns, int threads) {
   const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
-  const long before = model.evaluations();
+  CheckThreads(threads, "CentralDifferenceJacobians");
+  for (int i : state_columns)
+    if (i < 0 || i >= nt) throw std::invalid_argument("CentralDifferenceJacobians: state column out of range");
+  for (int k : input_columns)
+    if (k < 0 || k >= m) throw std::invalid_argument("CentralDifferenceJacobians: input column out of range");
   TangentJacobians J;
   J.A.setConstant(nt, state_columns.size(), std::numeric_limits<double>::quiet_NaN());
   J.C.setConstant(p, state_columns.size(), std::numeric_limits<double>::quiet_NaN());
@@ -331,49 +343,59 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,
   J.D.setConstant(p, input_columns.size(), std::numeric_limits<double>::quiet_NaN());
   const Eigen::VectorXd zero_u = Eigen::VectorXd::Zero(m);
   const Eigen::VectorXd zero_x = Eigen::VectorXd::Zero(nt);
-  Eigen::VectorXd fp, fm, yp, ym, xp, xm;
-  for (size_t c = 0; c < state_columns.size(); ++c) {
+  // Column c of A and C (c < |state_columns|), else column c - |state_columns|
+  // of B and D: two evaluations, written to that column alone.
+  auto state_column = [&](std::size_t c) {
     const int i = state_columns[c];
-    if (i < 0 || i >= nt) throw std::invalid_argument("CentralDifferenceJacobians: state column out of range");
     const int j = model.vector_state_of_tangent()[i];
     double hp = model.tangent_steps()[i], hm = hp;
     if (j >= 0) RepresentableSteps(model.x0()[j], hp, &hp, &hm);
+    Eigen::VectorXd fp, fm, yp, ym, xp, xm;
     Eigen::VectorXd dx = zero_x;
     dx[i] = hp;
     model.EvaluateAmbient(dx, zero_u, &fp, &yp, &xp);
     dx[i] = -hm;
     model.EvaluateAmbient(dx, zero_u, &fm, &ym, &xm);
     const double step = j >= 0 ? xp[j] - xm[j] : hp + hm;
-    J.A.col(c) = model.chart_derivative() * ((fp - fm) / step) + model.chart_rate_term().col(i);
-    J.C.col(c) = (yp - ym) / step;
-  }
-  for (size_t c = 0; c < input_columns.size(); ++c) {
+    J.A.col(static_cast<Eigen::Index>(c)) =
+        model.chart_derivative() * ((fp - fm) / step) + model.chart_rate_term().col(i);
+    J.C.col(static_cast<Eigen::Index>(c)) = (yp - ym) / step;
+  };
+  auto input_column = [&](std::size_t c) {
     const int k = input_columns[c];
-    if (k < 0 || k >= m) throw std::invalid_argument("CentralDifferenceJacobians: input column out of range");
     double hp, hm;
     RepresentableSteps(model.u0()[k], model.input_steps()[k], &hp, &hm);
+    Eigen::VectorXd fp, fm, yp, ym;
     Eigen::VectorXd du = zero_u;
     du[k] = hp;
     model.EvaluateAmbient(zero_x, du, &fp, &yp);
     du[k] = -hm;
     model.EvaluateAmbient(zero_x, du, &fm, &ym);
-    J.B.col(c) = model.chart_derivative() * ((fp - fm) / (hp + hm));
-    J.D.col(c) = (yp - ym) / (hp + hm);
-  }
-  J.evaluations = model.evaluations() - before;
+    J.B.col(static_cast<Eigen::Index>(c)) = model.chart_derivative() * ((fp - fm) / (hp + hm));
+    J.D.col(static_cast<Eigen::Index>(c)) = (yp - ym) / (hp + hm);
+  };
+  const std::size_t ns = state_columns.size();
+  ParallelFor(ns + input_columns.size(), threads, [&](std::size_t c) {
+    if (c < ns) {
+      state_column(c);
+    } else {
+      input_column(c - ns);
+    }
+  });
+  J.evaluations = 2L * static_cast<long>(ns + input_columns.size());
   return J;
 }
 
-TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model) {
-  return CentralDifferenceJacobians(model, AllColumns(model.num_tangent()),
-                                    AllColumns(model.num_inputs()));
+TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model, int threads) {
+  return CentralDifferenceJacobians(model, AllColumns(model.num_tangent()), AllColumns(model.num_inputs()),
+                                    threads);
 }
 
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
-                                  const NumericalJacobianOptions& options) {
+                                  const NumericalJacobianOptions& options, int threads) {
   ValidOptions(options, "RiddersJacobians");
+  CheckThreads(threads, "RiddersJacobians");
   const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
-  const long before = model.evaluations();
   TangentJacobians J;
   J.A.resize(nt, nt);
   J.C.resize(p, nt);
@@ -390,36 +412,45 @@ TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
     out << f, y;
     return out;
   };
-  for (int i = 0; i < nt; ++i) {
-    auto g = [&](double s) {
-      Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
-      dx[i] = s;
-      return stacked(dx, Eigen::VectorXd::Zero(m));
-    };
-    // The tangent scale only, not |x0|: Ridders' first step must stay inside
-    // the region where the model is smooth (a 250 m/s speed would give a
-    // 25 m/s first step, across the knots of a Mach table).
-    const double size = model.tangent_scale()[i];
-    const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
-    J.A.col(i) = r.derivative.head(nt);
-    J.C.col(i) = r.derivative.tail(p);
-    J.A_error.col(i) = r.error.head(nt);
-    J.C_error.col(i) = r.error.tail(p);
-  }
-  for (int k = 0; k < m; ++k) {
-    auto g = [&](double s) {
-      Eigen::VectorXd du = Eigen::VectorXd::Zero(m);
-      du[k] = s;
-      return stacked(Eigen::VectorXd::Zero(nt), du);
-    };
-    const double size = model.input_scale()[k];
-    const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
-    J.B.col(k) = r.derivative.head(nt);
-    J.D.col(k) = r.derivative.tail(p);
-    J.B_error.col(k) = r.error.head(nt);
-    J.D_error.col(k) = r.error.tail(p);
-  }
-  J.evaluations = model.evaluations() - before;
+  // Column c of A and C (c < nt), else column c - nt of B and D, each
+  // written to its own column; the evaluations Ridders used, per column.
+  std::vector<long> used(static_cast<std::size_t>(nt + m), 0);
+  ParallelFor(static_cast<std::size_t>(nt + m), threads, [&](std::size_t column) {
+    const int c = static_cast<int>(column);
+    if (c < nt) {
+      const int i = c;
+      auto g = [&](double s) {
+        Eigen::VectorXd dx = Eigen::VectorXd::Zero(nt);
+        dx[i] = s;
+        return stacked(dx, Eigen::VectorXd::Zero(m));
+      };
+      // The tangent scale only, not |x0|: Ridders' first step must stay inside
+      // the region where the model is smooth (a 250 m/s speed would give a
+      // 25 m/s first step, across the knots of a Mach table).
+      const double size = model.tangent_scale()[i];
+      const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
+      J.A.col(i) = r.derivative.head(nt);
+      J.C.col(i) = r.derivative.tail(p);
+      J.A_error.col(i) = r.error.head(nt);
+      J.C_error.col(i) = r.error.tail(p);
+      used[column] = r.evaluations;
+    } else {
+      const int k = c - nt;
+      auto g = [&](double s) {
+        Eigen::VectorXd du = Eigen::VectorXd::Zero(m);
+        du[k] = s;
+        return stacked(Eigen::VectorXd::Zero(nt), du);
+      };
+      const double size = model.input_scale()[k];
+      const RiddersResult r = RiddersDerivative(g, options.ridders_initial_step * size, options.ridders);
+      J.B.col(k) = r.derivative.head(nt);
+      J.D.col(k) = r.derivative.tail(p);
+      J.B_error.col(k) = r.error.head(nt);
+      J.D_error.col(k) = r.error.tail(p);
+      used[column] = r.evaluations;
+    }
+  });
+  for (long e : used) J.evaluations += e;
   return J;
 }
 

@@ -60,7 +60,15 @@
 // Retract, Local on one object from several threads. The launcher plant's
 // may (models/launch_vehicle_plant.h: everything an evaluation writes is its
 // own or kept per thread); a System that keeps scratch space in itself must
-// not be evaluated from several threads.
+// be linearised serially (threads = 1 below).
+//
+// The Jacobian functions below take `threads` (lib/parallel_for.h: 0 every
+// core, 1 serial, the default; std::invalid_argument "<function>: threads
+// must be >= 0, got -1" below 0) and evaluate their columns on that many
+// threads, each column into its own slot with the same floating-point
+// operations as the serial run: the Jacobians and the evaluation counts are
+// bit-identical whatever the count. An exception from a column is rethrown
+// once the other threads have stopped (that of the first failing column).
 
 #include <Eigen/Dense>
 #include <atomic>
@@ -238,11 +246,13 @@ struct TangentJacobians {
 std::vector<int> AllColumns(int n);
 
 /// Central differences with the model's per-variable steps; uses
-/// 2 * (|state_columns| + |input_columns|) model evaluations.
+/// 2 * (|state_columns| + |input_columns|) model evaluations, the columns on
+/// `threads` threads (see "Threads" above). Throws std::invalid_argument for
+/// a column out of range or threads < 0, before any evaluation.
 TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,
                                             const std::vector<int>& state_columns,
-                                            const std::vector<int>& input_columns);
-TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
+                                            const std::vector<int>& input_columns, int threads = 1);
+TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model, int threads = 1);
 
 /// Ridders extrapolation on f(dx) = M(x) xdot and y(dx) column by column
 /// (the chart derivative itself by an inner Ridders), starting at
@@ -250,9 +260,10 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
 /// scale. Like every derivative, meaningful only where the model is smooth
 /// (not at a knot of a piecewise-linear table). Independent of
 /// the split form used by CentralDifferenceJacobians; up to 2 * table_size
-/// model evaluations per column. Fills the *_error matrices. Throws
-/// std::invalid_argument "RiddersJacobians: <Validate()>" for bad options.
+/// model evaluations per column. Fills the *_error matrices. The columns run
+/// on `threads` threads (see "Threads" above). Throws std::invalid_argument
+/// "RiddersJacobians: <Validate()>" for bad options or threads < 0.
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
-                                  const NumericalJacobianOptions& options = {});
+                                  const NumericalJacobianOptions& options = {}, int threads = 1);
 
 }  // namespace lvlin

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "lib/option_check.h"
+#include "lib/parallel_for.h"
 
 namespace lvlin {
 namespace {
@@ -32,6 +33,12 @@ Eigen::VectorXd Stacked(const TangentSpaceModel& model, const Eigen::VectorXd& d
   Eigen::VectorXd out(xdot.size() + y.size());
   out << xdot, y;
   return out;
+}
+
+// std::invalid_argument "<entry>: threads must be >= 0, got -1" below 0.
+void CheckThreads(int threads, const char* entry) {
+  if (const std::string problem = OptionCheck().AtLeast("threads", threads, 0).message(); !problem.empty())
+    throw std::invalid_argument(std::string(entry) + ": " + problem);
 }
 
 }  // namespace
@@ -124,10 +131,11 @@ std::string PatternProbeOptions::Validate() const {
 }
 
 JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
-                                     const PatternProbeOptions& options, long* evaluations) {
+                                     const PatternProbeOptions& options, long* evaluations, int threads) {
   if (const std::string problem = options.Validate(); !problem.empty())
     throw std::invalid_argument("ProbeJacobianPattern: " + problem);
-  const long before = model.evaluations();
+  CheckThreads(threads, "ProbeJacobianPattern");
+  long used = 0;
   const int nt = model.num_tangent(), m = model.num_inputs();
   JacobianPattern p;
   p.rows = model.system().num_states() + model.num_outputs();
@@ -142,7 +150,9 @@ JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
       for (int k = 0; k < m; ++k) du[k] = options.random_radius * u(rng) * model.input_scale()[k];
     }
     const Eigen::VectorXd base = Stacked(model, dx, du);
-    for (int c = 0; c < p.cols; ++c) {
+    // Each column marks its own entries of nz.
+    ParallelFor(static_cast<std::size_t>(p.cols), threads, [&](std::size_t column) {
+      const int c = static_cast<int>(column);
       Eigen::VectorXd dxc = dx, duc = du;
       if (c < nt) {
         dxc[c] += options.probe_relative_step * model.tangent_scale()[c];
@@ -151,26 +161,28 @@ JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
       }
       const Eigen::VectorXd f = Stacked(model, dxc, duc);
       for (int r = 0; r < p.rows; ++r)
-        if (f[r] != base[r] || std::isnan(f[r]) != std::isnan(base[r])) nz[c][r] = 1;
-    }
+        if (f[r] != base[r] || std::isnan(f[r]) != std::isnan(base[r])) nz[column][r] = 1;
+    });
+    used += 1 + p.cols;
   }
   p.column_rows.resize(p.cols);
   for (int c = 0; c < p.cols; ++c)
     for (int r = 0; r < p.rows; ++r)
       if (nz[c][r]) p.column_rows[c].push_back(r);
-  if (evaluations) *evaluations = model.evaluations() - before;
+  if (evaluations) *evaluations = used;
   return p;
 }
 
 SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel& model,
-                                                        const JacobianPattern& pattern) {
+                                                        const JacobianPattern& pattern, int threads) {
   return ColouredCentralDifferenceJacobians(
-      model, pattern, CurtisPowellReidColouring(pattern, ManifoldColumns(model)));
+      model, pattern, CurtisPowellReidColouring(pattern, ManifoldColumns(model)), threads);
 }
 
 SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel& model,
                                                         const JacobianPattern& pattern,
-                                                        const ColumnColouring& colouring) {
+                                                        const ColumnColouring& colouring, int threads) {
+  CheckThreads(threads, "ColouredCentralDifferenceJacobians");
   const int nt = model.num_tangent(), m = model.num_inputs(), p = model.num_outputs();
   const int ns = model.system().num_states();
   if (pattern.rows != ns + p || pattern.cols != nt + m ||
@@ -181,55 +193,75 @@ SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel&
         std::to_string(pattern.cols) + ", the model needs " + std::to_string(ns + p) + " x " +
         std::to_string(nt + m) + " (states + outputs by tangent + inputs)");
   }
-  const long before = model.evaluations();
   SparseJacobianResult res;
   res.num_colours = colouring.num_colours();
   res.dense_evaluations = 2L * (nt + m);
   const std::vector<int>& vec = model.vector_state_of_tangent();
+  const std::size_t colours = colouring.columns_of_colour.size();
 
-  // Ambient Jacobian [dxdot; dy] / [d(dx), d(du)], dense storage.
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ns + p, nt + m);
+  // The evaluations, each into its own slot: 2 g and 2 g + 1 the plus and
+  // minus perturbations of colour g's columns together, the last two the
+  // safety check's along a random combination d of every column.
   const Eigen::VectorXd zero_x = Eigen::VectorXd::Zero(nt), zero_u = Eigen::VectorXd::Zero(m);
-  for (const std::vector<int>& cols : colouring.columns_of_colour) {
-    Eigen::VectorXd dxp = zero_x, dxm = zero_x, dup = zero_u, dum = zero_u;
-    std::vector<double> hsum(cols.size());
+  const std::size_t slots = 2 * colours + 2;
+  std::vector<Eigen::VectorXd> slot_dx(slots, zero_x), slot_du(slots, zero_u);
+  std::vector<std::vector<double>> hsum(colours);  // per colour and column: hp + hm
+  for (std::size_t g = 0; g < colours; ++g) {
+    const std::vector<int>& cols = colouring.columns_of_colour[g];
+    hsum[g].resize(cols.size());
     for (size_t q = 0; q < cols.size(); ++q) {
       const int c = cols[q];
       double hp, hm;
       if (c < nt) {
         hp = hm = model.tangent_steps()[c];
         if (vec[c] >= 0) RepresentableSteps(model.x0()[vec[c]], hp, &hp, &hm);
-        dxp[c] = hp;
-        dxm[c] = -hm;
+        slot_dx[2 * g][c] = hp;
+        slot_dx[2 * g + 1][c] = -hm;
       } else {
         RepresentableSteps(model.u0()[c - nt], model.input_steps()[c - nt], &hp, &hm);
-        dup[c - nt] = hp;
-        dum[c - nt] = -hm;
+        slot_du[2 * g][c - nt] = hp;
+        slot_du[2 * g + 1][c - nt] = -hm;
       }
-      hsum[q] = hp + hm;
-    }
-    Eigen::VectorXd xp, xm;
-    const Eigen::VectorXd fp = Stacked(model, dxp, dup, &xp);
-    const Eigen::VectorXd fm = Stacked(model, dxm, dum, &xm);
-    for (size_t q = 0; q < cols.size(); ++q) {
-      const int c = cols[q];
-      const double step = c < nt && vec[c] >= 0 ? xp[vec[c]] - xm[vec[c]] : hsum[q];
-      for (int r : pattern.column_rows[c]) J(r, c) = (fp[r] - fm[r]) / step;
+      hsum[g][q] = hp + hm;
     }
   }
-
-  // Safety check along a random combination of every column.
+  Eigen::VectorXd d(nt + m);
   {
     std::mt19937 rng(12345);
     std::uniform_real_distribution<double> u(0.5, 1.0);
     std::bernoulli_distribution sign(0.5);
-    Eigen::VectorXd d(nt + m);
     for (int c = 0; c < nt + m; ++c) {
       const double h = c < nt ? model.tangent_steps()[c] : model.input_steps()[c - nt];
       d[c] = (sign(rng) ? 1.0 : -1.0) * u(rng) * h;
     }
-    const Eigen::VectorXd fp = Stacked(model, d.head(nt), d.tail(m));
-    const Eigen::VectorXd fm = Stacked(model, -d.head(nt), -d.tail(m));
+  }
+  slot_dx[slots - 2] = d.head(nt);
+  slot_du[slots - 2] = d.tail(m);
+  slot_dx[slots - 1] = -d.head(nt);
+  slot_du[slots - 1] = -d.tail(m);
+  std::vector<Eigen::VectorXd> slot_f(slots), slot_x(slots);
+  ParallelFor(slots, threads, [&](std::size_t k) {
+    slot_f[k] = Stacked(model, slot_dx[k], slot_du[k], k < 2 * colours ? &slot_x[k] : nullptr);
+  });
+
+  // Ambient Jacobian [dxdot; dy] / [d(dx), d(du)], dense storage.
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(ns + p, nt + m);
+  for (std::size_t g = 0; g < colours; ++g) {
+    const std::vector<int>& cols = colouring.columns_of_colour[g];
+    const Eigen::VectorXd &fp = slot_f[2 * g], &fm = slot_f[2 * g + 1];
+    const Eigen::VectorXd &xp = slot_x[2 * g], &xm = slot_x[2 * g + 1];
+    for (size_t q = 0; q < cols.size(); ++q) {
+      const int c = cols[q];
+      const double step = c < nt && vec[c] >= 0 ? xp[vec[c]] - xm[vec[c]] : hsum[g][q];
+      for (int r : pattern.column_rows[c]) J(r, c) = (fp[r] - fm[r]) / step;
+    }
+  }
+  res.evaluations = static_cast<long>(slots);
+
+  // The safety check: the measured difference along d against J d.
+  {
+    const Eigen::VectorXd& fp = slot_f[slots - 2];
+    const Eigen::VectorXd& fm = slot_f[slots - 1];
     const Eigen::VectorXd measured = 0.5 * (fp - fm);
     const Eigen::VectorXd predicted = J * d;
     const Eigen::VectorXd size = J.cwiseAbs() * d.cwiseAbs();
@@ -269,15 +301,14 @@ SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel&
     T.B = model.chart_derivative() * J.topRightCorner(ns, m);
     T.C = J.bottomLeftCorner(p, nt);
     T.D = J.bottomRightCorner(p, m);
-    res.evaluations = model.evaluations() - before;
     T.evaluations = res.evaluations;
     res.note = "coloured central differences (Curtis-Powell-Reid), " +
                std::to_string(res.num_colours) + " colours, " + std::to_string(res.evaluations) +
                " model evaluations (dense: " + std::to_string(res.dense_evaluations) + ")";
   } else {
     res.fell_back_to_dense = true;
-    res.jacobians = CentralDifferenceJacobians(model);
-    res.evaluations = model.evaluations() - before;
+    res.jacobians = CentralDifferenceJacobians(model, threads);
+    res.evaluations += res.jacobians.evaluations;
     res.jacobians.evaluations = res.evaluations;
     res.note = "coloured central differences failed their safety check (a nonzero outside the "
                "pattern, residual " + std::to_string(res.safety_check_ratio) +

@@ -89,11 +89,13 @@ struct PatternProbeOptions {
 };
 
 /// Probing pass (see above). `evaluations`, if given, receives the model
-/// evaluations it used. Throws std::invalid_argument
-/// "ProbeJacobianPattern: <Validate()>" for bad options.
+/// evaluations it used. The columns of each probe point run on `threads`
+/// threads (linearize/numerical_jacobian.h, "Threads"; the pattern does not
+/// depend on it). Throws std::invalid_argument "ProbeJacobianPattern:
+/// <Validate()>" for bad options or threads < 0.
 JacobianPattern ProbeJacobianPattern(const TangentSpaceModel& model,
                                      const PatternProbeOptions& options = {},
-                                     long* evaluations = nullptr);
+                                     long* evaluations = nullptr, int threads = 1);
 
 struct SparseJacobianResult {
   TangentJacobians jacobians;  ///< same layout as CentralDifferenceJacobians
@@ -107,15 +109,19 @@ struct SparseJacobianResult {
 };
 
 /// Coloured central differences with the model's own per-variable steps.
-/// Throws std::invalid_argument if the pattern's size does not match the
-/// model (num_states + num_outputs rows, num_tangent + num_inputs columns).
+/// The evaluations (two per colour and the safety check's two; the dense
+/// fallback's columns) run on `threads` threads (linearize/numerical_jacobian.h,
+/// "Threads"): the result is bit-identical whatever the count. Throws
+/// std::invalid_argument if the pattern's size does not match the model
+/// (num_states + num_outputs rows, num_tangent + num_inputs columns) or
+/// threads < 0.
 SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel& model,
-                                                        const JacobianPattern& pattern);
+                                                        const JacobianPattern& pattern, int threads = 1);
 /// With a colouring computed by the caller (must be valid for the pattern:
 /// no two columns of a colour share a row; manifold columns alone).
 SparseJacobianResult ColouredCentralDifferenceJacobians(const TangentSpaceModel& model,
                                                         const JacobianPattern& pattern,
-                                                        const ColumnColouring& colouring);
+                                                        const ColumnColouring& colouring, int threads = 1);
 
 /// The manifold tangent columns of a model (its singletons for colouring).
 std::vector<int> ManifoldColumns(const TangentSpaceModel& model);

@@ -109,5 +109,39 @@ TEST(OptionsValidate, LinearizeOptionsNameTheirNestedFields) {
             "FirstOrderTaylorApproximation: pattern_probe.random_points must be >= 0, got -1");
 }
 
+// The thread count (lib/parallel_for.h: 0 every core, 1 serial): negative
+// is refused by the options and by every Jacobian function, before anything
+// is evaluated.
+TEST(OptionsValidate, ThreadCountsMustNotBeNegative) {
+  LinearizeOptions o;
+  EXPECT_EQ(o.threads, 0);
+  o.threads = 1;
+  EXPECT_EQ(o.Validate(), "");
+  o.threads = -1;
+  EXPECT_EQ(o.Validate(), "threads must be >= 0, got -1");
+  const AffineSystem sys = OneStateSystem();
+  LinearizationRequest request;
+  request.inputs = {"u1"};
+  request.outputs = {"y1"};
+  EXPECT_EQ(InvalidArgumentOf([&] { Linearize(sys, 0.0, Eigen::VectorXd::Zero(1), request, o); }),
+            "Linearize: threads must be >= 0, got -1");
+  EXPECT_EQ(InvalidArgumentOf([&] { FirstOrderTaylorApproximation(sys, AtZero(), request, o); }),
+            "FirstOrderTaylorApproximation: threads must be >= 0, got -1");
+  const TangentSpaceModel model(sys, AtZero(), {0}, {1}, {});
+  EXPECT_EQ(InvalidArgumentOf([&] { CentralDifferenceJacobians(model, -1); }),
+            "CentralDifferenceJacobians: threads must be >= 0, got -1");
+  EXPECT_EQ(InvalidArgumentOf([&] { CentralDifferenceJacobians(model, {0}, {0}, -2); }),
+            "CentralDifferenceJacobians: threads must be >= 0, got -2");
+  EXPECT_EQ(InvalidArgumentOf([&] { RiddersJacobians(model, {}, -1); }),
+            "RiddersJacobians: threads must be >= 0, got -1");
+  EXPECT_EQ(InvalidArgumentOf([&] { ProbeJacobianPattern(model, {}, nullptr, -1); }),
+            "ProbeJacobianPattern: threads must be >= 0, got -1");
+  const JacobianPattern pattern = ProbeJacobianPattern(model);
+  EXPECT_EQ(InvalidArgumentOf([&] { ColouredCentralDifferenceJacobians(model, pattern, -1); }),
+            "ColouredCentralDifferenceJacobians: threads must be >= 0, got -1");
+  // Only the point's evaluation and the probe's ran.
+  EXPECT_EQ(model.evaluations(), 1 + 2 * (1 + 1 + 1));
+}
+
 }  // namespace
 }  // namespace lvlin
