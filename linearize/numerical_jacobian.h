@@ -50,11 +50,28 @@
 // ## Cost
 // Dense central differences use 2 * (num_tangent + num_inputs) + 1 model
 // evaluations. The column sets are explicit so that a coloured (Curtis-
-// Powell-Reid) variant can perturb many columns per evaluation later.
+// Powell-Reid) variant can perturb many columns per evaluation
+// (linearize/sparse_jacobian.h).
 //
-// Not thread-safe: a TangentSpaceModel owns scratch space and a counter.
+// ## Threads
+// A TangentSpaceModel's const members may be called from several threads at
+// once (each evaluation has its own signal values and injection; the count
+// is atomic), provided the System's const members may be too: Evaluate,
+// Retract, Local on one object from several threads. The launcher plant's
+// may (models/launch_vehicle_plant.h: everything an evaluation writes is its
+// own or kept per thread); a System that keeps scratch space in itself must
+// be linearised serially (threads = 1 below).
+//
+// The Jacobian functions below take `threads` (lib/parallel_for.h: 0 every
+// core, 1 serial, the default; std::invalid_argument "<function>: threads
+// must be >= 0, got -1" below 0) and evaluate their columns on that many
+// threads, each column into its own slot with the same floating-point
+// operations as the serial run: the Jacobians and the evaluation counts are
+// bit-identical whatever the count. An exception from a column is rethrown
+// once the other threads have stopped (that of the first failing column).
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <limits>
 #include <map>
 #include <string>
@@ -152,8 +169,9 @@ class TangentSpaceModel {
   void EvaluateTangent(const Eigen::VectorXd& dx, const Eigen::VectorXd& du, Eigen::VectorXd* f,
                        Eigen::VectorXd* y) const;
 
-  /// Model evaluations so far (including the one at the point).
-  long evaluations() const { return evaluations_; }
+  /// Model evaluations so far (including the one at the point), from every
+  /// thread.
+  long evaluations() const { return evaluations_.value(); }
 
  private:
   // The constructor's steps, in its order (numerical_jacobian.cpp).
@@ -190,8 +208,23 @@ class TangentSpaceModel {
   Eigen::VectorXd scale_, tangent_steps_, input_steps_, input_scale_;
   Eigen::VectorXd u0_, y0_, f0_, xdot0_;
   Eigen::MatrixXd m0_, chart_term_;
-  mutable SignalValues values_;
-  mutable long evaluations_ = 0;
+  // The evaluation count, bumped by concurrent evaluations; a copy (the
+  // trim keeps its current model in a std::optional) takes its value.
+  class Counter {
+   public:
+    Counter() = default;
+    Counter(const Counter& other) : n_(other.value()) {}
+    Counter& operator=(const Counter& other) {
+      n_.store(other.value(), std::memory_order_relaxed);
+      return *this;
+    }
+    void Add() const { n_.fetch_add(1, std::memory_order_relaxed); }
+    long value() const { return n_.load(std::memory_order_relaxed); }
+
+   private:
+    mutable std::atomic<long> n_{0};
+  };
+  Counter evaluations_;
 };
 
 /// Jacobians of the tangent-space model at its point, for chosen columns.
@@ -213,11 +246,13 @@ struct TangentJacobians {
 std::vector<int> AllColumns(int n);
 
 /// Central differences with the model's per-variable steps; uses
-/// 2 * (|state_columns| + |input_columns|) model evaluations.
+/// 2 * (|state_columns| + |input_columns|) model evaluations, the columns on
+/// `threads` threads (see "Threads" above). Throws std::invalid_argument for
+/// a column out of range or threads < 0, before any evaluation.
 TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,
                                             const std::vector<int>& state_columns,
-                                            const std::vector<int>& input_columns);
-TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
+                                            const std::vector<int>& input_columns, int threads = 1);
+TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model, int threads = 1);
 
 /// Ridders extrapolation on f(dx) = M(x) xdot and y(dx) column by column
 /// (the chart derivative itself by an inner Ridders), starting at
@@ -225,9 +260,10 @@ TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model);
 /// scale. Like every derivative, meaningful only where the model is smooth
 /// (not at a knot of a piecewise-linear table). Independent of
 /// the split form used by CentralDifferenceJacobians; up to 2 * table_size
-/// model evaluations per column. Fills the *_error matrices. Throws
-/// std::invalid_argument "RiddersJacobians: <Validate()>" for bad options.
+/// model evaluations per column. Fills the *_error matrices. The columns run
+/// on `threads` threads (see "Threads" above). Throws std::invalid_argument
+/// "RiddersJacobians: <Validate()>" for bad options or threads < 0.
 TangentJacobians RiddersJacobians(const TangentSpaceModel& model,
-                                  const NumericalJacobianOptions& options = {});
+                                  const NumericalJacobianOptions& options = {}, int threads = 1);
 
 }  // namespace lvlin
