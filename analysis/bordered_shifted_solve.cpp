@@ -12,7 +12,6 @@ namespace lvlin {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 void CheckSquare(const Eigen::SparseMatrix<double>& a, const char* who) {
   if (a.rows() != a.cols()) {
@@ -227,7 +226,7 @@ ShiftedBorderedSchur::Factor ShiftedBorderedSchur::FactorAt(std::complex<double>
       }
       norm1 = std::max(norm1, col);
     }
-    const double tiny = 8.0 * b * kEps * norm1;
+    const double tiny = 8.0 * b * std::numeric_limits<double>::epsilon() * norm1;
     for (int kk = 0; kk < b; ++kk) {
       int p = kk;
       for (int r = kk + 1; r < b; ++r) {

@@ -21,8 +21,6 @@ namespace lvlin {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 
@@ -66,7 +64,7 @@ double BrentMinimize(const std::function<double(double)>& f, double a, double b,
   double v = x, w = x, fv = fx, fw = fx, d = 0.0, e = 0.0;
   for (int iter = 0; iter < 200; ++iter) {
     const double m = 0.5 * (a + b);
-    const double tol1 = std::sqrt(kEps) * std::abs(x) + tol / 3.0;
+    const double tol1 = std::sqrt(std::numeric_limits<double>::epsilon()) * std::abs(x) + tol / 3.0;
     const double t2 = 2.0 * tol1;
     if (std::abs(x - m) <= t2 - 0.5 * (b - a)) break;
     double p = 0.0, q = 0.0, r = 0.0;
@@ -302,8 +300,6 @@ Peak FindPeak(const std::function<double(double)>& f, const std::vector<double>&
   return peak;
 }
 
-std::string Fmt(double v) { return FormatNumber(v); }
-
 void RequireValid(const DiskMarginOptions& options, const char* where) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw std::invalid_argument(std::string(where) + ": " + problem);
@@ -322,7 +318,8 @@ std::string BandEndNote(const Peak& peak, const MarginSearchGrid& grid) {
   if (!peak.at_end) return "";
   const bool low = peak.w <= grid.min_freq_rad_s * (1 + 1e-12);
   return std::string("The peak is at the ") + (low ? "lower" : "upper") + " end of the band searched (" +
-         Fmt(grid.min_freq_rad_s / (2 * kPi)) + " to " + Fmt(grid.max_freq_rad_s / (2 * kPi)) +
+         FormatNumber(grid.min_freq_rad_s / (2 * std::numbers::pi)) + " to " +
+         FormatNumber(grid.max_freq_rad_s / (2 * std::numbers::pi)) +
          " Hz) and still rising: the margin may be smaller outside it. ";
 }
 
@@ -335,16 +332,16 @@ DiskMargin Unstable() {
 }  // namespace
 
 std::string DiskMarginOptions::Validate() const {
-  if (!std::isfinite(skew)) return "skew must be finite, got " + Fmt(skew);
-  if (!(skew >= -1.0 && skew <= 1.0)) return "skew must be in [-1, 1], got " + Fmt(skew);
-  if (!(rel_tol_freq > 0.0 && rel_tol_freq <= 0.1)) return "rel_tol_freq must be in (0, 0.1], got " + Fmt(rel_tol_freq);
+  if (!std::isfinite(skew)) return "skew must be finite, got " + FormatNumber(skew);
+  if (!(skew >= -1.0 && skew <= 1.0)) return "skew must be in [-1, 1], got " + FormatNumber(skew);
+  if (!(rel_tol_freq > 0.0 && rel_tol_freq <= 0.1)) return "rel_tol_freq must be in (0, 0.1], got " + FormatNumber(rel_tol_freq);
   if (!(refine_fraction > 0.0 && refine_fraction <= 1.0))
-    return "refine_fraction must be in (0, 1], got " + Fmt(refine_fraction);
+    return "refine_fraction must be in (0, 1], got " + FormatNumber(refine_fraction);
   if (dscaling_max_restarts < 1) return "dscaling_max_restarts must be >= 1, got " + std::to_string(dscaling_max_restarts);
   if (dscaling_max_evaluations < 10)
     return "dscaling_max_evaluations must be >= 10, got " + std::to_string(dscaling_max_evaluations);
   if (!(dscaling_rel_tol > 0.0 && dscaling_rel_tol <= 1e-3))
-    return "dscaling_rel_tol must be in (0, 1e-3], got " + Fmt(dscaling_rel_tol);
+    return "dscaling_rel_tol must be in (0, 1e-3], got " + FormatNumber(dscaling_rel_tol);
   return "";
 }
 
@@ -353,9 +350,9 @@ std::string ToString(DiskMarginStatus status) {
 }
 
 DiskMargin DiskMarginFromAlpha(double alpha, double skew) {
-  if (!(alpha >= 0.0)) throw std::invalid_argument("DiskMarginFromAlpha: alpha must be >= 0, got " + Fmt(alpha));
+  if (!(alpha >= 0.0)) throw std::invalid_argument("DiskMarginFromAlpha: alpha must be >= 0, got " + FormatNumber(alpha));
   if (!(skew >= -1.0 && skew <= 1.0))
-    throw std::invalid_argument("DiskMarginFromAlpha: skew must be in [-1, 1], got " + Fmt(skew));
+    throw std::invalid_argument("DiskMarginFromAlpha: skew must be in [-1, 1], got " + FormatNumber(skew));
   const double a = 0.5 * (1.0 - skew), b = 0.5 * (1.0 + skew);
   DiskMargin m;
   m.alpha = alpha;
@@ -365,14 +362,14 @@ DiskMargin DiskMarginFromAlpha(double alpha, double skew) {
   m.gain_margin_lower_db = gamma_min > 0.0 ? 20.0 * std::log10(gamma_min) : -kInf;
   m.gain_margin_upper_db = std::isfinite(gamma_max) ? 20.0 * std::log10(gamma_max) : kInf;
   const double s = alpha / std::sqrt(4.0 + alpha * alpha * (1.0 - skew * skew));
-  m.phase_margin_deg = 2.0 * std::asin(std::min(1.0, s)) * 180.0 / kPi;
+  m.phase_margin_deg = 2.0 * std::asin(std::min(1.0, s)) * 180.0 / std::numbers::pi;
   return m;
 }
 
 LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int output, double sign,
                                      const DiskMarginOptions& opt) {
   RequireValid(opt, "ComputeLoopDiskMargin");
-  if (sign != 1.0 && sign != -1.0) throw InputError("the loop sign must be +1 or -1, got " + Fmt(sign));
+  if (sign != 1.0 && sign != -1.0) throw InputError("the loop sign must be +1 or -1, got " + FormatNumber(sign));
   if (input < 0 || input >= model.num_inputs() || output < 0 || output >= model.num_outputs()) {
     throw std::out_of_range("ComputeLoopDiskMargin: pair (input " + std::to_string(input) + ", output " +
                             std::to_string(output) + ") out of range");
@@ -436,7 +433,7 @@ LoopDiskMargin ComputeLoopDiskMargin(const LinearModel& model, int input, int ou
   res.evaluations = loop.evaluations();
   res.margin = DiskMarginFromAlpha(peak.value > 0 ? 1.0 / peak.value : kInf, opt.skew);
   res.margin.peak = peak.value;
-  res.margin.freq_hz = peak.w / (2 * kPi);
+  res.margin.freq_hz = peak.w / (2 * std::numbers::pi);
   res.peak_at_band_end = peak.at_end;
   res.note = BandEndNote(peak, grid);
   if (slow) res.note += "Slow poles set apart: w = 0 is not searched. ";
@@ -448,7 +445,7 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
                                                const std::vector<int>& outputs, double sign,
                                                const DiskMarginOptions& opt) {
   RequireValid(opt, "ComputeMultiLoopDiskMargin");
-  if (sign != 1.0 && sign != -1.0) throw InputError("the loop sign must be +1 or -1, got " + Fmt(sign));
+  if (sign != 1.0 && sign != -1.0) throw InputError("the loop sign must be +1 or -1, got " + FormatNumber(sign));
   if (inputs.size() != outputs.size()) {
     throw std::invalid_argument("ComputeMultiLoopDiskMargin: " + std::to_string(inputs.size()) +
                                 " inputs but " + std::to_string(outputs.size()) + " outputs");
@@ -527,7 +524,7 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
   const Peak peak = FindPeak(mu, grid.freq_rad_s, !slow, opt);
   res.simultaneous = DiskMarginFromAlpha(peak.value > 0 ? 1.0 / peak.value : kInf, opt.skew);
   res.simultaneous.peak = peak.value;
-  res.simultaneous.freq_hz = peak.w / (2 * kPi);
+  res.simultaneous.freq_hz = peak.w / (2 * std::numbers::pi);
   res.peak_at_band_end = peak.at_end;
   res.note = BandEndNote(peak, grid);
   for (int i = 0; i < k; ++i) {
@@ -539,7 +536,7 @@ MultiLoopDiskMargin ComputeMultiLoopDiskMargin(const LinearModel& model, const s
     const Peak p = FindPeak(diag, grid.freq_rad_s, !slow, opt);
     DiskMargin dm = DiskMarginFromAlpha(p.value > 0 ? 1.0 / p.value : kInf, opt.skew);
     dm.peak = p.value;
-    dm.freq_hz = p.w / (2 * kPi);
+    dm.freq_hz = p.w / (2 * std::numbers::pi);
     res.loop_at_a_time.push_back(dm);
   }
   if (!res.bound_is_exact)

@@ -402,7 +402,7 @@ bool SolutionBounded(const Rhs& rhs, const Solution& x, double tol) {
   return b_norm > tol * x_norm || !(b_norm > 0.0);
 }
 
-void CheckInput(int input, int m) {
+void CheckInputIndex(int input, int m) {
   if (input < 0 || input >= m) {
     throw std::out_of_range("FrequencyResponseEvaluator: input index " + std::to_string(input) +
                             " outside 0.." + std::to_string(m - 1));
@@ -416,7 +416,7 @@ std::optional<Eigen::MatrixXcd> FrequencyResponseEvaluator::Respond(std::complex
   const Eigen::Index k = static_cast<Eigen::Index>(inputs.size());
   Eigen::MatrixXd d(p_, k);
   for (Eigen::Index j = 0; j < k; ++j) {
-    CheckInput(inputs[static_cast<size_t>(j)], m_);
+    CheckInputIndex(inputs[static_cast<size_t>(j)], m_);
     d.col(j) = D_.col(inputs[static_cast<size_t>(j)]);
   }
   if (n_ == 0 || k == 0) return d.cast<std::complex<double>>();
@@ -521,7 +521,7 @@ std::complex<double> FrequencyResponseEvaluator::Evaluate(IoPair io, double omeg
     throw std::out_of_range("FrequencyResponseEvaluator: output index " + std::to_string(io.output) + " outside 0.." +
                             std::to_string(p_ - 1));
   }
-  CheckInput(io.input, m_);
+  CheckInputIndex(io.input, m_);
   return RespondOrThrow({0.0, omega_rad_s}, {io.input})(io.output, 0);
 }
 

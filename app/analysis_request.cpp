@@ -9,8 +9,6 @@
 namespace lvlin {
 namespace {
 
-std::string Num(double v) { return FormatNumber(v, 6); }
-
 bool IsSignalName(const std::string& s) {
   // dotted lowercase: block.quantity[.axis], e.g. piston1.cmd, nozzle.hinge_torque.x
   if (s.empty() || s.front() == '.' || s.back() == '.' || s.find("..") != std::string::npos)
@@ -75,8 +73,8 @@ AnalysisRequest ReadAnalysisRequest(const TomlTable& t, double initial_time_s, s
   a.freq_min_hz = t.Number("freq_min_hz", 0.01, NumberRule::kPositive);
   a.freq_max_hz = t.Number("freq_max_hz", 1000.0, NumberRule::kPositive);
   if (!(a.freq_max_hz > a.freq_min_hz))
-    throw t.Error("freq_max_hz", "must exceed freq_min_hz (" + Num(a.freq_min_hz) + "), got " +
-                                     Num(a.freq_max_hz));
+    throw t.Error("freq_max_hz", "must exceed freq_min_hz (" + FormatNumber(a.freq_min_hz, 6) + "), got " +
+                                     FormatNumber(a.freq_max_hz, 6));
   const long long n = t.Integer("freq_points", 400);
   if (n < 2 || n > 1000000) throw t.Error("freq_points", "must be in [2, 1000000], got " + std::to_string(n));
   a.freq_points = static_cast<int>(n);
@@ -93,7 +91,7 @@ AnalysisRequest ReadAnalysisRequest(const TomlTable& t, double initial_time_s, s
   // S-based, -1 T-based.
   a.disk_margin_skew = t.Number("disk_margin_skew", 0.0);
   if (!(a.disk_margin_skew >= -1.0 && a.disk_margin_skew <= 1.0))
-    throw t.Error("disk_margin_skew", "must be in [-1, 1], got " + Num(a.disk_margin_skew));
+    throw t.Error("disk_margin_skew", "must be in [-1, 1], got " + FormatNumber(a.disk_margin_skew, 6));
   if (const std::optional<TomlTable> cl = t.OptionalTable("closed_loop")) {
     a.closed_loop_inputs = ReadSignals(*cl, "inputs", kAsInput, uses);
     a.closed_loop_outputs = ReadSignals(*cl, "outputs", kAsOutput, uses);
@@ -108,7 +106,7 @@ AnalysisRequest ReadAnalysisRequest(const TomlTable& t, double initial_time_s, s
     loop.openings = ReadSignals(l, "openings", kAsOpening, uses, {});
     loop.sign = l.Number("sign", -1.0);
     if (loop.sign != 1.0 && loop.sign != -1.0)
-      throw l.Error("sign", "must be +1 or -1, got " + Num(loop.sign));
+      throw l.Error("sign", "must be +1 or -1, got " + FormatNumber(loop.sign, 6));
     a.loops.push_back(std::move(loop));
   }
   return a;

@@ -11,11 +11,9 @@
 namespace lvlin {
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
-
 // The per-unit ratio's label and the factor drawing it.
 std::pair<std::string, double> RatioUnit(const std::string& out, const std::string& in) {
-  if (out == "rad" && in != "rad") return {"deg/(" + in + ")", kDeg};
+  if (out == "rad" && in != "rad") return {"deg/(" + in + ")", 180.0 / std::numbers::pi};
   if (out == in) return {out + "/" + in, 1.0};
   return {out + "/(" + in + ")", 1.0};
 }
@@ -24,7 +22,7 @@ std::string FormatStep(const ClosedLoopInputResponse& r) {
   return FormatNumber(r.amplitude, 3) + " " + r.input_unit + " step";
 }
 
-std::string Figure(const ClosedLoopInputResponse& r, bool step) {
+std::string FigureScript(const ClosedLoopInputResponse& r, bool step) {
   const TimeResponse& lin = step ? r.step : r.impulse;
   const int p = static_cast<int>(lin.outputs_names.size());
   std::ostringstream data;
@@ -72,7 +70,7 @@ PlotResult PlotClosedLoopResponses(const ClosedLoopResponses& responses, const s
     o.height_px = std::max(options.height_px, 300 * rows);
     for (const bool step : {true, false}) {
       const std::filesystem::path stem = dir / ((step ? "step_" : "impulse_") + FileSafe(r.input));
-      result.Append(RunGnuplotScript("", Figure(r, step), stem, o));
+      result.Append(RunGnuplotScript("", FigureScript(r, step), stem, o));
       if (!result.warnings.empty() && result.files.empty()) return result;  // no gnuplot: one warning
     }
   }

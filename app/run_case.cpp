@@ -29,8 +29,6 @@
 namespace lvlin {
 namespace {
 
-std::string Num(double v) { return FormatNumber(v); }
-
 
 /// L = sign * G from G's curve.
 BodeCurve Signed(BodeCurve g, double sign) {
@@ -368,7 +366,7 @@ void AnalyzeStep(const VehicleCase& vehicle, const AnalysisRequest& a, const Fre
   const DiskMarginOptions disk_options = CaseDiskMarginOptions(a, margin_options);
   AnalysisReport& rep = out.report;
   rep.title = "lvlin run: " + (vehicle.name.empty() ? vehicle.source_file : vehicle.name) + " at t = " +
-              Num(out.trim.point.t) + " s";
+              FormatNumber(out.trim.point.t) + " s";
   rep.model_file = "model_main";
   rep.model = out.main.model;
   rep.grid = {a.freq_min_hz, a.freq_max_hz, a.freq_points};
@@ -585,11 +583,11 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const AnalysisRequ
     // The trim section's Markdown.
     const std::string from =
         ref.kind == "simulation"
-            ? "the nominal flight from " + Num(vehicle.initial.time) + " s (GNC closed, RK4 " +
-                  Num(options.simulation_step) + " s, " + std::to_string(out.reference.steps) +
+            ? "the nominal flight from " + FormatNumber(vehicle.initial.time) + " s (GNC closed, RK4 " +
+                  FormatNumber(options.simulation_step) + " s, " + std::to_string(out.reference.steps) +
                   " steps), attitude and velocity as flown"
             : std::string("the case's initial state, attitude as given");
-    std::string md = "Flight time " + Num(t) + " s, reference: " + from +
+    std::string md = "Flight time " + FormatNumber(t) + " s, reference: " + from +
                      "; the piston-command offsets are the trim command. " +
                      "Levenberg-Marquardt: " + std::to_string(tr.iterations) + " iterations, " +
                      std::to_string(tr.evaluations) + " model evaluations; trimmed residual norm " +
@@ -608,7 +606,7 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const AnalysisRequ
     s.title = "Linearisations";
     nlohmann::json models = nlohmann::json::array();
     std::string md = "Central differences in the tangent space (quaternion attitude perturbed on "
-                     "the manifold), relative step " + Num(lo.jacobian.relative_step) +
+                     "the manifold), relative step " + FormatNumber(lo.jacobian.relative_step) +
                      " of each variable's scale. Total model evaluations (trim + linearisations): " +
                      std::to_string(out.model_evaluations) + ".\n\n"
                      "| model | request | n | m | p | evaluations |\n|---|---|---|---|---|---|\n";
@@ -630,8 +628,8 @@ void TrimAndLinearizationSections(const VehicleCase& vehicle, const AnalysisRequ
     s.markdown = md;
     rep.sections.push_back(std::move(s));
   }
-  rep.notes.push_back("Crossings are searched over the case's band, " + Num(a.freq_min_hz) + " to " +
-                      Num(a.freq_max_hz) + " Hz (analysis.freq_min_hz, freq_max_hz); the static "
+  rep.notes.push_back("Crossings are searched over the case's band, " + FormatNumber(a.freq_min_hz) + " to " +
+                      FormatNumber(a.freq_max_hz) + " Hz (analysis.freq_min_hz, freq_max_hz); the static "
                       "crossover at 0 Hz is L(0) of the frozen-time model, which includes the "
                       "slow translational (drift, gravity) dynamics.");
   rep.notes.push_back("GNC and actuator loops: L = sign * G(output <- input) of each loop's own "

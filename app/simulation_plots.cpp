@@ -35,19 +35,19 @@ const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
 std::string Solid(std::size_t k) { return std::string("lw 2 lc rgb '") + kColours[k % 8] + "'"; }
 std::string Dashed(std::size_t k) { return std::string("lw 2 lc rgb '") + kColours[k % 8] + "' dt 2"; }
 
-bool Has(const SimulationResult& r, const std::string& name) {
+bool HasSignal(const SimulationResult& r, const std::string& name) {
   return std::find(r.signal_names.begin(), r.signal_names.end(), name) != r.signal_names.end();
 }
 
 /// The panel without the curves whose signal was not logged.
 Panel Logged(const SimulationResult& r, Panel p) {
-  std::erase_if(p.curves, [&](const Curve& c) { return !Has(r, c.signal); });
+  std::erase_if(p.curves, [&](const Curve& c) { return !HasSignal(r, c.signal); });
   return p;
 }
 
 /// Nozzle prefixes ("" for the single nozzle, "core." ...) of the logged
 /// signals, in log order.
-std::vector<std::string> NozzlePrefixes(const SimulationResult& r) {
+std::vector<std::string> LoggedNozzlePrefixes(const SimulationResult& r) {
   std::vector<std::string> prefixes;
   const std::string tail = "nozzle.hinge_force.x";
   for (const std::string& n : r.signal_names)
@@ -74,7 +74,7 @@ std::vector<Figure> Figures(const SimulationResult& r, const SimulationPlotOptio
                     {{"body.yaw", kDeg, "body.yaw (actual)", Solid(0)},
                      {"gnc.yaw_ref", kDeg, "gnc.yaw_ref (desired)", Dashed(1)}}}}});
 
-  const std::vector<std::string> nozzles = NozzlePrefixes(r);
+  const std::vector<std::string> nozzles = LoggedNozzlePrefixes(r);
   Figure pistons{"pistons", "piston stroke against command", {}};
   for (const std::string& pre : nozzles) {
     if (nozzles.size() == 1) {

@@ -14,6 +14,10 @@ std::string FormatInputLocation(const InputLocation& where, const std::string& m
   return out;
 }
 
+void ThrowFileError(const std::string& file, const std::string& message) {
+  throw InputError(InputLocation{file, std::nullopt, {}}, message);
+}
+
 InputError::InputError(const std::string& message)
     : std::runtime_error(message), problem_(message) {}
 

@@ -76,4 +76,8 @@ class PoleError : public std::runtime_error {
 /// Formats "file:line: key: message", leaving out what is empty.
 std::string FormatInputLocation(const InputLocation& where, const std::string& message);
 
+/// Throws the InputError of a whole file or model source (no line, no key):
+/// "file: message". The readers' and writers' common failure.
+[[noreturn]] void ThrowFileError(const std::string& file, const std::string& message);
+
 }  // namespace lvlin

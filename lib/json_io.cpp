@@ -19,10 +19,6 @@ namespace {
 constexpr const char* kFormat = "lvlin.linear_model";
 constexpr int kFormatVersion = 1;
 
-[[noreturn]] void Fail(const std::string& source, const std::string& message) {
-  throw InputError(InputLocation{source, std::nullopt, {}}, message);
-}
-
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json MatrixToJson(const Eigen::MatrixXd& m) {
@@ -45,15 +41,15 @@ json VectorToJson(const Eigen::VectorXd& v) {
 // `expected` >= 0.
 Eigen::VectorXd VectorFromJson(const json& op, const char* key, long long expected, const std::string& source) {
   const std::string name = std::string("operating_point.") + key;
-  if (!op.contains(key)) Fail(source, "no key '" + name + "'");
+  if (!op.contains(key)) ThrowFileError(source, "no key '" + name + "'");
   const json& a = op.at(key);
-  if (!a.is_array()) Fail(source, name + ": must be a list of numbers");
+  if (!a.is_array()) ThrowFileError(source, name + ": must be a list of numbers");
   if (expected >= 0 && static_cast<long long>(a.size()) != expected)
-    Fail(source, name + ": has " + Counted(static_cast<long long>(a.size()), "entry", "entries") + ", expected " +
-                     std::to_string(expected));
+    ThrowFileError(source, name + ": has " + Counted(static_cast<long long>(a.size()), "entry", "entries") + ", expected " +
+                               std::to_string(expected));
   Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
   for (size_t i = 0; i < a.size(); ++i) {
-    if (!a[i].is_number()) Fail(source, name + "[" + std::to_string(i) + "] is not a number");
+    if (!a[i].is_number()) ThrowFileError(source, name + "[" + std::to_string(i) + "] is not a number");
     v(static_cast<Eigen::Index>(i)) = a[i].get<double>();
   }
   return v;
@@ -64,19 +60,19 @@ Eigen::VectorXd VectorFromJson(const json& op, const char* key, long long expect
 // no larger than what the file lists.
 const json& RowsFromJson(const json& j, const char* key, Eigen::Index rows, Eigen::Index cols,
                          const std::string& source) {
-  if (!j.contains(key)) Fail(source, std::string("no key '") + key + "'");
+  if (!j.contains(key)) ThrowFileError(source, std::string("no key '") + key + "'");
   const json& a = j.at(key);
-  if (!a.is_array()) Fail(source, std::string(key) + ": must be a list of rows");
+  if (!a.is_array()) ThrowFileError(source, std::string(key) + ": must be a list of rows");
   if (rows >= 0 && static_cast<Eigen::Index>(a.size()) != rows)
-    Fail(source, std::string(key) + ": has " + Counted(static_cast<long long>(a.size()), "row") + ", expected " +
-                     std::to_string(rows));
+    ThrowFileError(source, std::string(key) + ": has " + Counted(static_cast<long long>(a.size()), "row") + ", expected " +
+                               std::to_string(rows));
   for (size_t i = 0; i < a.size(); ++i) {
     const json& row = a[i];
-    if (!row.is_array()) Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " is not a list");
+    if (!row.is_array()) ThrowFileError(source, std::string(key) + ": row " + std::to_string(i + 1) + " is not a list");
     if (static_cast<Eigen::Index>(row.size()) != cols)
-      Fail(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " +
-                       Counted(static_cast<long long>(row.size()), "entry", "entries") + ", expected " +
-                       std::to_string(cols));
+      ThrowFileError(source, std::string(key) + ": row " + std::to_string(i + 1) + " has " +
+                                 Counted(static_cast<long long>(row.size()), "entry", "entries") + ", expected " +
+                                 std::to_string(cols));
   }
   return a;
 }
@@ -88,7 +84,7 @@ Eigen::MatrixXd MatrixFromJson(const json& j, const char* key, Eigen::Index rows
   for (size_t i = 0; i < a.size(); ++i)
     for (size_t k = 0; k < a[i].size(); ++k) {
       if (!a[i][k].is_number())
-        Fail(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
+        ThrowFileError(source, std::string(key) + "(" + std::to_string(i + 1) + "," + std::to_string(k + 1) + ") is not a number");
       m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = a[i][k].get<double>();
     }
   return m;
@@ -116,15 +112,15 @@ void ReadStrings(const json& j, const char* key, size_t expected, std::vector<st
   if (!j.contains(key)) return;
   const std::string name = label.empty() ? std::string(key) : label;
   const json& a = j.at(key);
-  if (!a.is_array()) Fail(source, name + ": must be a list of strings");
+  if (!a.is_array()) ThrowFileError(source, name + ": must be a list of strings");
   std::vector<std::string> list;
   for (const json& s : a) {
-    if (!s.is_string()) Fail(source, name + ": must be a list of strings");
+    if (!s.is_string()) ThrowFileError(source, name + ": must be a list of strings");
     list.push_back(s.get<std::string>());
   }
   if (list.size() != expected)
-    Fail(source, name + ": has " + Counted(static_cast<long long>(list.size()), "entry", "entries") +
-                     ", expected " + std::to_string(expected));
+    ThrowFileError(source, name + ": has " + Counted(static_cast<long long>(list.size()), "entry", "entries") +
+                               ", expected " + std::to_string(expected));
   out = std::move(list);
 }
 
@@ -141,10 +137,10 @@ Eigen::Index DimOr(const json& j, const char* key, Eigen::Index fallback, const 
   if (!j.contains("dims") || !j.at("dims").contains(key)) return fallback;
   const json& d = j.at("dims").at(key);
   if (!d.is_number_integer() || d.get<long long>() < 0)
-    Fail(source, std::string("dims.") + key + ": must be a non-negative integer");
+    ThrowFileError(source, std::string("dims.") + key + ": must be a non-negative integer");
   if (d.get<long long>() > kMaxReaderSignals)
-    Fail(source, std::string("dims.") + key + ": " + std::to_string(d.get<long long>()) + " is more than lvlin's limit of " +
-                     std::to_string(kMaxReaderSignals));
+    ThrowFileError(source, std::string("dims.") + key + ": " + std::to_string(d.get<long long>()) + " is more than lvlin's limit of " +
+                               std::to_string(kMaxReaderSignals));
   return static_cast<Eigen::Index>(d.get<long long>());
 }
 
@@ -252,15 +248,15 @@ json LinearModelMetadataToJson(const LinearModel& model) {
 }
 
 void ReadLinearModelMetadata(const json& j, LinearModel& model, const std::string& source) {
-  if (!j.is_object()) Fail(source, "must be a JSON object");
+  if (!j.is_object()) ThrowFileError(source, "must be a JSON object");
   if (j.contains("dims")) {
     const Eigen::Index n = DimOr(j, "states", model.num_states(), source);
     const Eigen::Index m = DimOr(j, "inputs", model.num_inputs(), source);
     const Eigen::Index p = DimOr(j, "outputs", model.num_outputs(), source);
     if (n != model.num_states() || m != model.num_inputs() || p != model.num_outputs())
-      Fail(source, "dims say " + Counted(n, "state") + ", " + Counted(m, "input") + ", " + Counted(p, "output") +
-                       " but the matrices have " + std::to_string(model.num_states()) +
-                       ", " + std::to_string(model.num_inputs()) + ", " + std::to_string(model.num_outputs()));
+      ThrowFileError(source, "dims say " + Counted(n, "state") + ", " + Counted(m, "input") + ", " + Counted(p, "output") +
+                                 " but the matrices have " + std::to_string(model.num_states()) +
+                                 ", " + std::to_string(model.num_inputs()) + ", " + std::to_string(model.num_outputs()));
   }
   const auto n = static_cast<size_t>(model.num_states()), m = static_cast<size_t>(model.num_inputs()),
              p = static_cast<size_t>(model.num_outputs());
@@ -285,16 +281,16 @@ void ReadLinearModelMetadata(const json& j, LinearModel& model, const std::strin
   model.operating_point.reset();
   if (j.contains("operating_point") && !j.at("operating_point").is_null()) {
     const json& oj = j.at("operating_point");
-    if (!oj.is_object()) Fail(source, "operating_point: must be an object");
+    if (!oj.is_object()) ThrowFileError(source, "operating_point: must be an object");
     ModelOperatingPoint op;
     if (oj.contains("t_s") && !oj.at("t_s").is_null()) {
-      if (!oj.at("t_s").is_number()) Fail(source, "operating_point.t_s: must be a number");
+      if (!oj.at("t_s").is_number()) ThrowFileError(source, "operating_point.t_s: must be a number");
       op.t_s = oj.at("t_s").get<double>();
     }
     op.x0 = VectorFromJson(oj, "x0", -1, source);
     const auto n0 = static_cast<size_t>(op.x0.size());
     for (const char* key : {"x0_names", "x0_units"})
-      if (!oj.contains(key)) Fail(source, std::string("no key 'operating_point.") + key + "'");
+      if (!oj.contains(key)) ThrowFileError(source, std::string("no key 'operating_point.") + key + "'");
     ReadStrings(oj, "x0_names", n0, op.x0_names, source, "operating_point.x0_names");
     ReadStrings(oj, "x0_units", n0, op.x0_units, source, "operating_point.x0_units");
     op.u0 = VectorFromJson(oj, "u0", model.num_inputs(), source);
@@ -314,7 +310,7 @@ json LinearModelToJson(const LinearModel& model) {
 }
 
 LinearModel LinearModelFromJson(const json& j, const std::string& source) {
-  if (!j.is_object()) Fail(source, "must be a JSON object");
+  if (!j.is_object()) ThrowFileError(source, "must be a JSON object");
   // Sizes: "dims" when present, else what the matrices and name lists show.
   auto pick = [](std::initializer_list<Eigen::Index> guesses) {
     for (Eigen::Index g : guesses)
@@ -369,16 +365,16 @@ void WriteJson(const LinearModel& model, const fs::path& file) {
 json ReadJsonFile(const fs::path& file) {
   const std::string source = file.string();
   std::error_code ec;
-  if (!fs::exists(file, ec)) Fail(source, "no such file");
-  if (fs::is_directory(file, ec)) Fail(source, "is a folder, not a JSON file");
+  if (!fs::exists(file, ec)) ThrowFileError(source, "no such file");
+  if (fs::is_directory(file, ec)) ThrowFileError(source, "is a folder, not a JSON file");
   std::ifstream in(file);
-  if (!in) Fail(source, "cannot open file");
+  if (!in) ThrowFileError(source, "cannot open file");
   json result;
   PathTrackingSax sax(result);
   try {
     json::sax_parse(in, &sax);
   } catch (const json::parse_error& e) {
-    Fail(source, "invalid JSON: " + WithoutExceptionId(e.what()));
+    ThrowFileError(source, "invalid JSON: " + WithoutExceptionId(e.what()));
   } catch (const json::out_of_range& e) {
     // nlohmann throws "number overflow parsing '1e400'" (id 406) mid-parse.
     throw InputError(InputLocation{source, std::nullopt, sax.Path()}, WithoutExceptionId(e.what()) +

@@ -12,10 +12,6 @@
 namespace lvlin {
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const std::string& message) {
-  throw InputError(InputLocation{source, std::nullopt, {}}, message);
-}
-
 std::string Dims(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
 }
@@ -25,23 +21,23 @@ std::string Plural(std::string_view kind) { return std::string(kind) + "s"; }
 void CheckCount(const std::vector<std::string>& list, int expected, std::string_view kind,
                 std::string_view what, const std::string& source) {
   if (static_cast<int>(list.size()) != expected)
-    Fail(source, Counted(static_cast<long long>(list.size()), std::string(kind) + " " + std::string(what)) +
-                     " for " + Counted(expected, std::string(kind)));
+    ThrowFileError(source, Counted(static_cast<long long>(list.size()), std::string(kind) + " " + std::string(what)) +
+                               " for " + Counted(expected, std::string(kind)));
 }
 
 void CheckNames(const std::vector<std::string>& names, std::string_view kind, const std::string& source) {
   std::map<std::string, int> seen;
   for (size_t i = 0; i < names.size(); ++i) {
     const int k = static_cast<int>(i) + 1;
-    if (names[i].empty()) Fail(source, std::string(kind) + " " + std::to_string(k) + " has an empty name");
+    if (names[i].empty()) ThrowFileError(source, std::string(kind) + " " + std::to_string(k) + " has an empty name");
     auto [it, fresh] = seen.emplace(names[i], k);
     if (!fresh)
-      Fail(source, std::string(kind) + " name '" + names[i] + "' is used twice (" + Plural(kind) + " " +
-                       std::to_string(it->second) + " and " + std::to_string(k) + ")");
+      ThrowFileError(source, std::string(kind) + " name '" + names[i] + "' is used twice (" + Plural(kind) + " " +
+                                 std::to_string(it->second) + " and " + std::to_string(k) + ")");
   }
 }
 
-void CheckFinite(const Eigen::MatrixXd& m, const char* name, const std::string& source) {
+void CheckFiniteMatrix(const Eigen::MatrixXd& m, const char* name, const std::string& source) {
   // Column-major scan, so the first bad entry reported is the one MATLAB's
   // find() would report first.
   for (Eigen::Index j = 0; j < m.cols(); ++j)
@@ -49,7 +45,7 @@ void CheckFinite(const Eigen::MatrixXd& m, const char* name, const std::string& 
       const double v = m(i, j);
       if (std::isfinite(v)) continue;
       const std::string what = std::isnan(v) ? "NaN" : (v > 0 ? "Inf" : "-Inf");
-      Fail(source, std::string(name) + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ") is " + what);
+      ThrowFileError(source, std::string(name) + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ") is " + what);
     }
 }
 
@@ -58,7 +54,7 @@ void CheckFinite(const Eigen::MatrixXd& m, const char* name, const std::string& 
 void CheckFiniteVector(const Eigen::VectorXd& v, const std::string& name, const std::string& source) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!std::isfinite(v(i)))
-      Fail(source, name + "(" + std::to_string(i + 1) + ") is " + (std::isnan(v(i)) ? "NaN" : v(i) > 0 ? "Inf" : "-Inf"));
+      ThrowFileError(source, name + "(" + std::to_string(i + 1) + ") is " + (std::isnan(v(i)) ? "NaN" : v(i) > 0 ? "Inf" : "-Inf"));
 }
 
 // The operating point's vectors match the model's sizes and are finite
@@ -66,19 +62,19 @@ void CheckFiniteVector(const Eigen::VectorXd& v, const std::string& name, const 
 void CheckOperatingPoint(const ModelOperatingPoint& op, const LinearModel& model, const std::string& source) {
   auto size = [&](const Eigen::VectorXd& v, const char* name, long long expected, const char* kind) {
     if (v.size() != expected)
-      Fail(source, std::string("operating point ") + name + " has " + Counted(v.size(), "entry", "entries") +
-                       " for " + Counted(expected, kind));
+      ThrowFileError(source, std::string("operating point ") + name + " has " + Counted(v.size(), "entry", "entries") +
+                                 " for " + Counted(expected, kind));
   };
   size(op.u0, "u0", model.num_inputs(), "input");
   size(op.y0, "y0", model.num_outputs(), "output");
   size(op.residual, "residual", model.num_states(), "state");
   const auto n0 = static_cast<long long>(op.x0.size());
   if (static_cast<long long>(op.x0_names.size()) != n0 || static_cast<long long>(op.x0_units.size()) != n0)
-    Fail(source, "operating point x0 has " + Counted(n0, "entry", "entries") + " but " +
-                     Counted(static_cast<long long>(op.x0_names.size()), "name") + " and " +
-                     Counted(static_cast<long long>(op.x0_units.size()), "unit"));
+    ThrowFileError(source, "operating point x0 has " + Counted(n0, "entry", "entries") + " but " +
+                               Counted(static_cast<long long>(op.x0_names.size()), "name") + " and " +
+                               Counted(static_cast<long long>(op.x0_units.size()), "unit"));
   CheckNames(op.x0_names, "operating point x0 entry", source);
-  if (!std::isfinite(op.t_s) && !std::isnan(op.t_s)) Fail(source, "operating point t_s is infinite");
+  if (!std::isfinite(op.t_s) && !std::isnan(op.t_s)) ThrowFileError(source, "operating point t_s is infinite");
   CheckFiniteVector(op.x0, "operating point x0", source);
   CheckFiniteVector(op.u0, "operating point u0", source);
   CheckFiniteVector(op.y0, "operating point y0", source);
@@ -92,7 +88,7 @@ int ResolveName(const std::vector<std::string>& names, std::string_view name, st
   std::string msg = "unknown " + std::string(kind) + " '" + std::string(name) + "'" + std::string(owner);
   const std::string hint = ClosestKnownHint(name, names);
   msg += hint.empty() ? " (the model has no " + Plural(kind) + ")" : hint;
-  Fail(source, msg);
+  ThrowFileError(source, msg);
 }
 
 void AppendNames(std::vector<std::string>& out, const std::vector<std::string>& a,
@@ -123,8 +119,8 @@ LinearModel CloseWires(const LinearModel& model, const std::vector<Wire>& wires,
   std::vector<int> driver(m, -1);
   for (const Wire& w : wires) {
     if (driver[w.input] >= 0)
-      Fail(where, "input '" + model.input_names[w.input] + "' is driven twice (by '" +
-                      model.output_names[driver[w.input]] + "' and '" + model.output_names[w.output] + "')");
+      ThrowFileError(where, "input '" + model.input_names[w.input] + "' is driven twice (by '" +
+                                model.output_names[driver[w.input]] + "' and '" + model.output_names[w.output] + "')");
     driver[w.input] = w.output;
     K(w.input, w.output) = w.gain;
   }
@@ -135,7 +131,7 @@ LinearModel CloseWires(const LinearModel& model, const std::vector<Wire>& wires,
     for (const Wire& w : wires)
       if (model.D.col(w.input).cwiseAbs().maxCoeff() != 0.0)
         through += " " + model.output_names[w.output] + "->" + model.input_names[w.input];
-    Fail(where, "algebraic loop: I - D*K is singular through" + through);
+    ThrowFileError(where, "algebraic loop: I - D*K is singular through" + through);
   }
   const Eigen::MatrixXd M = p > 0 ? lu.inverse() : Eigen::MatrixXd(0, 0);
   LinearModel out = model;
@@ -165,15 +161,15 @@ std::vector<Wire> ResolveWires(const LinearModel& from, const LinearModel& to, i
 
 void ValidateLinearModel(const LinearModel& model, const std::string& source) {
   const auto& A = model.A;
-  if (A.rows() != A.cols()) Fail(source, "A is " + Dims(A) + ", must be square");
+  if (A.rows() != A.cols()) ThrowFileError(source, "A is " + Dims(A) + ", must be square");
   if (model.B.rows() != A.rows())
-    Fail(source, "B has " + Counted(model.B.rows(), "row") + " but A is " + Dims(A));
+    ThrowFileError(source, "B has " + Counted(model.B.rows(), "row") + " but A is " + Dims(A));
   if (model.C.cols() != A.rows())
-    Fail(source, "C has " + Counted(model.C.cols(), "column") + " but A is " + Dims(A));
+    ThrowFileError(source, "C has " + Counted(model.C.cols(), "column") + " but A is " + Dims(A));
   if (model.D.rows() != model.C.rows() || model.D.cols() != model.B.cols())
-    Fail(source, "D is " + Dims(model.D) + " but C has " + Counted(model.C.rows(), "row") + " and B has " +
-                     Counted(model.B.cols(), "column") + " (expected " + std::to_string(model.C.rows()) +
-                     "x" + std::to_string(model.B.cols()) + ")");
+    ThrowFileError(source, "D is " + Dims(model.D) + " but C has " + Counted(model.C.rows(), "row") + " and B has " +
+                               Counted(model.B.cols(), "column") + " (expected " + std::to_string(model.C.rows()) +
+                               "x" + std::to_string(model.B.cols()) + ")");
   const int n = model.num_states(), m = model.num_inputs(), p = model.num_outputs();
   CheckCount(model.state_names, n, "state", "name", source);
   CheckCount(model.input_names, m, "input", "name", source);
@@ -184,10 +180,10 @@ void ValidateLinearModel(const LinearModel& model, const std::string& source) {
   CheckNames(model.state_names, "state", source);
   CheckNames(model.input_names, "input", source);
   CheckNames(model.output_names, "output", source);
-  CheckFinite(model.A, "A", source);
-  CheckFinite(model.B, "B", source);
-  CheckFinite(model.C, "C", source);
-  CheckFinite(model.D, "D", source);
+  CheckFiniteMatrix(model.A, "A", source);
+  CheckFiniteMatrix(model.B, "B", source);
+  CheckFiniteMatrix(model.C, "C", source);
+  CheckFiniteMatrix(model.D, "D", source);
   if (model.operating_point) CheckOperatingPoint(*model.operating_point, model, source);
 }
 
@@ -236,7 +232,7 @@ int ResolveSignalIndex(const std::vector<std::string>& names, std::string_view t
   if (in_range) return static_cast<int>(k - 1);
   std::string msg = std::string(kind) + " index " + std::string(text) + " out of range ";
   msg += names.empty() ? "(the model has no " + Plural(kind) + ")" : "1.." + std::to_string(names.size());
-  Fail(source, msg);
+  ThrowFileError(source, msg);
 }
 
 LinearModel SelectSubsystem(const LinearModel& model, const std::vector<std::string>& inputs,

@@ -41,11 +41,9 @@ void QuietMatioLog(int log_level, char* message) {
   if (damage && matio_damage.empty()) matio_damage = matio_last_message;
 }
 
-[[noreturn]] void Fail(const fs::path& path, const std::string& message);
-
 // Throws when libmatio reported damage since the file was opened.
 void CheckNotDamaged(const fs::path& path) {
-  if (!matio_damage.empty()) Fail(path, "damaged or truncated .mat file: " + matio_damage);
+  if (!matio_damage.empty()) ThrowFileError(path, "damaged or truncated .mat file: " + matio_damage);
 }
 
 void InstallMatioLog() {
@@ -61,10 +59,6 @@ struct VarFreer {
 };
 using MatFile = std::unique_ptr<mat_t, MatCloser>;
 using MatVar = std::unique_ptr<matvar_t, VarFreer>;
-
-[[noreturn]] void Fail(const fs::path& path, const std::string& message) {
-  throw InputError(InputLocation{path.string(), std::nullopt, {}}, message);
-}
 
 // ---- UTF-8 <-> UTF-16 ------------------------------------------------------
 
@@ -226,17 +220,17 @@ bool IsIntegerClass(matio_classes c) {
 // A matrix of real numbers: 2-D, not complex, double, integer, logical or sparse.
 void CheckMatrixVar(const matvar_t* v, const char* name, const fs::path& path) {
   if (v->rank != 2)
-    Fail(path, VarText(name) + " has " + std::to_string(v->rank) + " dimensions, must be a matrix");
-  if (v->isComplex) Fail(path, VarText(name) + " is complex, must be real double");
+    ThrowFileError(path, VarText(name) + " has " + std::to_string(v->rank) + " dimensions, must be a matrix");
+  if (v->isComplex) ThrowFileError(path, VarText(name) + " is complex, must be real double");
   if (v->class_type != MAT_C_DOUBLE && v->class_type != MAT_C_SPARSE && !IsIntegerClass(v->class_type))
-    Fail(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
+    ThrowFileError(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
 }
 
 // Header of variable `name` only: nothing of its data is allocated yet.
 MatVar ReadVarInfo(mat_t* mat, const char* name, const fs::path& path) {
   MatVar info(Mat_VarReadInfo(mat, name));
   CheckNotDamaged(path);
-  if (!info) Fail(path, std::string("no variable '") + name + "'");
+  if (!info) ThrowFileError(path, std::string("no variable '") + name + "'");
   CheckMatrixVar(info.get(), name, path);
   return info;
 }
@@ -287,8 +281,8 @@ bool ConvertValues(const void* data, matio_types type, size_t count, double* out
 
 [[noreturn]] void FailInexact(const fs::path& path, const char* name, const std::string& entry, const std::string& value,
                               const matvar_t* v) {
-  Fail(path, VarText(name) + ": " + name + entry + " = " + value + " (" + ClassName(v) +
-                 ") is not exactly representable as a double");
+  ThrowFileError(path, VarText(name) + ": " + name + entry + " = " + value + " (" + ClassName(v) +
+                           ") is not exactly representable as a double");
 }
 
 std::string EntryText(Eigen::Index i, Eigen::Index j) {
@@ -300,7 +294,7 @@ Eigen::MatrixXd DenseToDouble(const matvar_t* v, const char* name, const fs::pat
   Eigen::MatrixXd m(rows, cols);
   Conversion c;
   if (!ConvertValues(v->data, v->data_type, static_cast<size_t>(m.size()), m.data(), c))
-    Fail(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
+    ThrowFileError(path, VarText(name) + " is " + ClassName(v) + ", must be real double, integer or logical");
   if (c.bad != SIZE_MAX)
     FailInexact(path, name, EntryText(static_cast<Eigen::Index>(c.bad) % rows, static_cast<Eigen::Index>(c.bad) / rows),
                 c.bad_text, v);
@@ -314,17 +308,17 @@ Eigen::MatrixXd DenseToDouble(const matvar_t* v, const char* name, const fs::pat
 void CheckColumnPointers(const mat_sparse_t& sp, Eigen::Index cols, const char* name, const fs::path& path) {
   const auto needed = static_cast<size_t>(cols) + 1;
   if (sp.njc < needed || !sp.jc)
-    Fail(path, VarText(name) + ": sparse matrix has " + Counted(sp.njc, "column pointer") + " for " +
-                   Counted(cols, "column") + " (needs " + std::to_string(needed) + ")");
-  if (sp.jc[0] != 0) Fail(path, VarText(name) + ": sparse column pointers start at " + std::to_string(sp.jc[0]) + ", must start at 0");
+    ThrowFileError(path, VarText(name) + ": sparse matrix has " + Counted(sp.njc, "column pointer") + " for " +
+                             Counted(cols, "column") + " (needs " + std::to_string(needed) + ")");
+  if (sp.jc[0] != 0) ThrowFileError(path, VarText(name) + ": sparse column pointers start at " + std::to_string(sp.jc[0]) + ", must start at 0");
   for (size_t j = 0; j + 1 < needed; ++j)
     if (sp.jc[j + 1] < sp.jc[j])
-      Fail(path, VarText(name) + ": sparse column pointers decrease at column " + std::to_string(j + 1) + " (" +
-                     std::to_string(sp.jc[j]) + ", then " + std::to_string(sp.jc[j + 1]) + ")");
+      ThrowFileError(path, VarText(name) + ": sparse column pointers decrease at column " + std::to_string(j + 1) + " (" +
+                               std::to_string(sp.jc[j]) + ", then " + std::to_string(sp.jc[j + 1]) + ")");
   const size_t entries = sp.jc[needed - 1];
   if (entries > sp.nir || entries > sp.ndata)
-    Fail(path, VarText(name) + ": sparse column pointers claim " + Counted(static_cast<long long>(entries), "entry", "entries") +
-                   ", the file holds " + Counted(sp.nir, "row index", "row indices") + " and " + Counted(sp.ndata, "value"));
+    ThrowFileError(path, VarText(name) + ": sparse column pointers claim " + Counted(static_cast<long long>(entries), "entry", "entries") +
+                             ", the file holds " + Counted(sp.nir, "row index", "row indices") + " and " + Counted(sp.ndata, "value"));
 }
 
 void CheckRowIndices(const mat_sparse_t& sp, Eigen::Index rows, Eigen::Index cols, const char* name,
@@ -332,8 +326,8 @@ void CheckRowIndices(const mat_sparse_t& sp, Eigen::Index rows, Eigen::Index col
   for (Eigen::Index j = 0; j < cols; ++j)
     for (mat_uint32_t k = sp.jc[j]; k < sp.jc[j + 1]; ++k)
       if (static_cast<Eigen::Index>(sp.ir[k]) >= rows)
-        Fail(path, VarText(name) + ": sparse row index " + std::to_string(sp.ir[k] + 1ull) + " (column " +
-                       std::to_string(j + 1) + ") is out of range 1.." + std::to_string(rows));
+        ThrowFileError(path, VarText(name) + ": sparse row index " + std::to_string(sp.ir[k] + 1ull) + " (column " +
+                                 std::to_string(j + 1) + ") is out of range 1.." + std::to_string(rows));
 }
 
 Eigen::MatrixXd SparseToDouble(const matvar_t* v, const char* name, const fs::path& path) {
@@ -345,7 +339,7 @@ Eigen::MatrixXd SparseToDouble(const matvar_t* v, const char* name, const fs::pa
   std::vector<double> x(entries);
   Conversion c;
   if (entries > 0 && (!sp.data || !ConvertValues(sp.data, v->data_type, entries, x.data(), c)))
-    Fail(path, VarText(name) + " is a sparse matrix of an unsupported type, must be real double or logical");
+    ThrowFileError(path, VarText(name) + " is a sparse matrix of an unsupported type, must be real double or logical");
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(rows, cols);
   for (Eigen::Index j = 0; j < cols; ++j)
     for (mat_uint32_t k = sp.jc[j]; k < sp.jc[j + 1]; ++k) {
@@ -371,11 +365,11 @@ Eigen::MatrixXd ReadDouble(mat_t* mat, const char* name, const fs::path& path, b
                   InputLocation{path.string(), std::nullopt, {}});
   MatVar v(Mat_VarRead(mat, name));
   CheckNotDamaged(path);
-  if (!v) Fail(path, std::string("no variable '") + name + "'");
+  if (!v) ThrowFileError(path, std::string("no variable '") + name + "'");
   CheckMatrixVar(v.get(), name, path);
   const auto rows = static_cast<Eigen::Index>(v->dims[0]), cols = static_cast<Eigen::Index>(v->dims[1]);
   if (rows * cols == 0) return Eigen::MatrixXd::Zero(rows, cols);
-  if (!v->data) Fail(path, VarText(name) + " has no data");
+  if (!v->data) ThrowFileError(path, VarText(name) + " has no data");
   return sparse ? SparseToDouble(v.get(), name, path) : DenseToDouble(v.get(), name, path);
 }
 
@@ -410,15 +404,15 @@ std::string CharRow(const matvar_t* v, size_t row) {
 std::vector<std::string> ReadStringList(const matvar_t* v, const char* name, const fs::path& path) {
   std::vector<std::string> out;
   const std::string bad = std::string("variable '") + name + "' is ";
-  if (v->rank != 2) Fail(path, bad + "not a list (" + std::to_string(v->rank) + " dimensions)");
+  if (v->rank != 2) ThrowFileError(path, bad + "not a list (" + std::to_string(v->rank) + " dimensions)");
   if (v->class_type == MAT_C_CHAR) {
     for (size_t i = 0; i < v->dims[0]; ++i) out.push_back(CharRow(v, i));
     return out;
   }
-  if (v->class_type != MAT_C_CELL) Fail(path, bad + ClassName(v) + ", must be a cell array of char");
+  if (v->class_type != MAT_C_CELL) ThrowFileError(path, bad + ClassName(v) + ", must be a cell array of char");
   if (v->dims[0] > 1 && v->dims[1] > 1)
-    Fail(path, bad + "a " + std::to_string(v->dims[0]) + "x" + std::to_string(v->dims[1]) +
-                   " cell array, must be a column or a row");
+    ThrowFileError(path, bad + "a " + std::to_string(v->dims[0]) + "x" + std::to_string(v->dims[1]) +
+                             " cell array, must be a column or a row");
   const size_t count = NumElements(v);
   for (size_t i = 0; i < count; ++i) {
     const matvar_t* e = Mat_VarGetCell(const_cast<matvar_t*>(v), static_cast<int>(i));
@@ -427,8 +421,8 @@ std::vector<std::string> ReadStringList(const matvar_t* v, const char* name, con
     } else if (e->class_type == MAT_C_CHAR && e->rank == 2 && e->dims[0] == 1) {
       out.push_back(CharRow(e, 0));
     } else {
-      Fail(path, std::string(name) + "{" + std::to_string(i + 1) + "} is " + ClassName(e) +
-                     ", must be a char row");
+      ThrowFileError(path, std::string(name) + "{" + std::to_string(i + 1) + "} is " + ClassName(e) +
+                               ", must be a char row");
     }
   }
   return out;
@@ -441,8 +435,8 @@ void ReadNames(mat_t* mat, const char* name, Eigen::Index expected, const char* 
   if (!v) return;  // optional
   out = ReadStringList(v.get(), name, path);
   if (static_cast<Eigen::Index>(out.size()) != expected)
-    Fail(path, std::string(name) + " has " + Counted(static_cast<long long>(out.size()), "entry", "entries") +
-                   " for " + Counted(expected, kind));
+    ThrowFileError(path, std::string(name) + " has " + Counted(static_cast<long long>(out.size()), "entry", "entries") +
+                             " for " + Counted(expected, kind));
 }
 
 std::string FieldText(matvar_t* s, const char* field) {
@@ -463,26 +457,26 @@ double FieldNumber(matvar_t* s, const char* field) {
 Eigen::VectorXd FieldVector(matvar_t* s, const char* field, long long expected, const fs::path& path) {
   const std::string label = std::string("OperatingPoint.") + field;
   const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
-  if (!f) Fail(path, "OperatingPoint has no field '" + std::string(field) + "'");
+  if (!f) ThrowFileError(path, "OperatingPoint has no field '" + std::string(field) + "'");
   CheckMatrixVar(f, label.c_str(), path);
-  if (f->class_type == MAT_C_SPARSE) Fail(path, VarText(label.c_str()) + " is sparse, must be a full column");
+  if (f->class_type == MAT_C_SPARSE) ThrowFileError(path, VarText(label.c_str()) + " is sparse, must be a full column");
   const Eigen::MatrixXd m = NumElements(f) == 0 ? Eigen::MatrixXd(0, 1) : DenseToDouble(f, label.c_str(), path);
   if (m.rows() > 1 && m.cols() > 1)
-    Fail(path, VarText(label.c_str()) + " is " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) +
-                   ", must be a column");
+    ThrowFileError(path, VarText(label.c_str()) + " is " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) +
+                             ", must be a column");
   if (expected >= 0 && m.size() != expected)
-    Fail(path, label + " has " + Counted(m.size(), "entry", "entries") + ", expected " + std::to_string(expected));
+    ThrowFileError(path, label + " has " + Counted(m.size(), "entry", "entries") + ", expected " + std::to_string(expected));
   return m.reshaped();
 }
 
 std::vector<std::string> FieldStrings(matvar_t* s, const char* field, size_t expected, const fs::path& path) {
   const std::string label = std::string("OperatingPoint.") + field;
   const matvar_t* f = Mat_VarGetStructFieldByName(s, field, 0);
-  if (!f) Fail(path, "OperatingPoint has no field '" + std::string(field) + "'");
+  if (!f) ThrowFileError(path, "OperatingPoint has no field '" + std::string(field) + "'");
   std::vector<std::string> list = NumElements(f) == 0 ? std::vector<std::string>{} : ReadStringList(f, label.c_str(), path);
   if (list.size() != expected)
-    Fail(path, label + " has " + Counted(static_cast<long long>(list.size()), "entry", "entries") + ", expected " +
-                   std::to_string(expected));
+    ThrowFileError(path, label + " has " + Counted(static_cast<long long>(list.size()), "entry", "entries") + ", expected " +
+                             std::to_string(expected));
   return list;
 }
 
@@ -491,7 +485,7 @@ std::optional<ModelOperatingPoint> ReadOperatingPoint(mat_t* mat, const LinearMo
   CheckNotDamaged(path);
   if (!s) return std::nullopt;
   if (s->class_type != MAT_C_STRUCT || NumElements(s.get()) != 1)
-    Fail(path, "variable 'OperatingPoint' is " + ClassName(s.get()) + ", must be a 1x1 struct");
+    ThrowFileError(path, "variable 'OperatingPoint' is " + ClassName(s.get()) + ", must be a 1x1 struct");
   ModelOperatingPoint op;
   const Eigen::VectorXd t = FieldVector(s.get(), "t_s", 1, path);
   op.t_s = t(0);
@@ -540,19 +534,19 @@ void WriteMat(const LinearModel& model, const fs::path& path) {
 
 LinearModel ReadMat(const fs::path& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) Fail(path, "no such file");
-  if (fs::is_directory(path, ec)) Fail(path, "is a folder, not a .mat file");
+  if (!fs::exists(path, ec)) ThrowFileError(path, "no such file");
+  if (fs::is_directory(path, ec)) ThrowFileError(path, "is a folder, not a .mat file");
   InstallMatioLog();
-  if (fs::file_size(path, ec) == 0) Fail(path, "is empty, not a .mat file");
+  if (fs::file_size(path, ec) == 0) ThrowFileError(path, "is empty, not a .mat file");
   if (!HasMat5Header(path))
-    Fail(path, "not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files are "
-               "not read)");
+    ThrowFileError(path, "not a MATLAB .mat file (or unreadable): no level 5 or 7.3 MAT-file header (level 4 files are "
+                         "not read)");
   matio_last_message.clear();
   matio_damage.clear();
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) {
     std::string why = matio_last_message.empty() ? std::string() : ": " + matio_last_message;
-    Fail(path, "not a MATLAB .mat file (or unreadable)" + why);
+    ThrowFileError(path, "not a MATLAB .mat file (or unreadable)" + why);
   }
   // Layout first: libmatio allocates whatever a header claims.
   const bool layout_checked = Mat_GetVersion(mat.get()) == MAT_FT_MAT5;

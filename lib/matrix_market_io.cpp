@@ -117,10 +117,6 @@ struct FileCloser {
   }
 };
 
-[[noreturn]] void Fail(const fs::path& file, const std::string& message) {
-  throw InputError(InputLocation{file.string(), std::nullopt, {}}, message);
-}
-
 std::string Round17(double x) {
   std::ostringstream s;
   s.precision(17);
@@ -132,8 +128,8 @@ void CheckRange(const Eigen::MatrixXd& m, const char* name, const std::string& s
   for (Eigen::Index j = 0; j < m.cols(); ++j)
     for (Eigen::Index i = 0; i < m.rows(); ++i)
       if (std::abs(m(i, j)) >= kCholmodHuge)
-        Fail(source, std::string(name) + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ") = " +
-                         Round17(m(i, j)) + ": Matrix Market (CHOLMOD) stores only |x| < 1e308");
+        ThrowFileError(source, std::string(name) + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ") = " +
+                                   Round17(m(i, j)) + ": Matrix Market (CHOLMOD) stores only |x| < 1e308");
 }
 
 void WriteDense(const Eigen::MatrixXd& m, const fs::path& file) {
@@ -351,7 +347,7 @@ template <class T>
 using CholmodPtr = std::unique_ptr<T, CholmodFree>;
 
 Eigen::MatrixXd DenseToEigen(const cholmod_dense& d, const fs::path& file) {
-  if (d.xtype != CHOLMOD_REAL) Fail(file, "complex matrix, must be real");
+  if (d.xtype != CHOLMOD_REAL) ThrowFileError(file, "complex matrix, must be real");
   Eigen::MatrixXd m(static_cast<Eigen::Index>(d.nrow), static_cast<Eigen::Index>(d.ncol));
   const auto* x = static_cast<const double*>(d.x);
   for (size_t j = 0; j < d.ncol; ++j)
@@ -360,7 +356,7 @@ Eigen::MatrixXd DenseToEigen(const cholmod_dense& d, const fs::path& file) {
 }
 
 Eigen::MatrixXd SparseToEigen(const cholmod_sparse& s, const fs::path& file) {
-  if (s.xtype != CHOLMOD_REAL && s.xtype != CHOLMOD_PATTERN) Fail(file, "complex matrix, must be real");
+  if (s.xtype != CHOLMOD_REAL && s.xtype != CHOLMOD_PATTERN) ThrowFileError(file, "complex matrix, must be real");
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(s.nrow), static_cast<Eigen::Index>(s.ncol));
   const int* p = static_cast<const int*>(s.p);
   const int* i = static_cast<const int*>(s.i);
@@ -376,23 +372,23 @@ Eigen::MatrixXd SparseToEigen(const cholmod_sparse& s, const fs::path& file) {
 
 Eigen::MatrixXd ReadMatrix(const fs::path& file) {
   std::error_code ec;
-  if (!fs::exists(file, ec)) Fail(file, "no such file");
+  if (!fs::exists(file, ec)) ThrowFileError(file, "no such file");
   std::unique_ptr<FILE, FileCloser> f(std::fopen(file.c_str(), "r"));
-  if (!f) Fail(file, "cannot open file");
+  if (!f) ThrowFileError(file, "cannot open file");
   ScanMatrixMarket(file);
   const CholmodAllocations allocations;  // destroyed last: after cholmod_finish
   Cholmod cm;
   int mtype = 0;
   // prefer = 1: a symmetric sparse file comes back with both triangles.
   void* raw = cholmod_read_matrix(f.get(), 1, &mtype, cm.get());
-  if (!raw) Fail(file, "not a Matrix Market file (CHOLMOD: " + cholmod_message + ")");
+  if (!raw) ThrowFileError(file, "not a Matrix Market file (CHOLMOD: " + cholmod_message + ")");
   const CholmodFree free{cm.get()};
   if (mtype == CHOLMOD_DENSE) return DenseToEigen(*CholmodPtr<cholmod_dense>(static_cast<cholmod_dense*>(raw), free), file);
   if (mtype == CHOLMOD_SPARSE)
     return SparseToEigen(*CholmodPtr<cholmod_sparse>(static_cast<cholmod_sparse*>(raw), free), file);
   // Triplet form is only returned for prefer = 0; free it and complain.
   CholmodPtr<cholmod_triplet> t(static_cast<cholmod_triplet*>(raw), free);
-  Fail(file, "unexpected Matrix Market form");
+  ThrowFileError(file, "unexpected Matrix Market form");
 }
 
 }  // namespace
@@ -419,7 +415,7 @@ void WriteMatrixMarket(const LinearModel& model, const fs::path& dir) {
 
 LinearModel ReadMatrixMarket(const fs::path& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) Fail(dir, fs::exists(dir, ec) ? "is not a folder" : "no such folder");
+  if (!fs::is_directory(dir, ec)) ThrowFileError(dir, fs::exists(dir, ec) ? "is not a folder" : "no such folder");
   LinearModel model;
   model.A = ReadMatrix(dir / "A.mtx");
   model.B = ReadMatrix(dir / "B.mtx");

@@ -9,17 +9,6 @@
 namespace lvlin {
 namespace {
 
-// Steps on either side of v such that v + hp and v - hm are exactly the
-// stored perturbed values (so the quotient uses the step actually taken).
-void RepresentableSteps(double v, double h, double* hp, double* hm) {
-  volatile double up = v + h;
-  volatile double down = v - h;
-  *hp = up - v;
-  *hm = v - down;
-  if (!(*hp > 0.0)) *hp = h;
-  if (!(*hm > 0.0)) *hm = h;
-}
-
 // A System scale (tangent_scale, step_scale): one positive, finite entry per
 // tangent coordinate, else std::logic_error naming the method.
 void RequireScale(const System& system, const Eigen::VectorXd& scale, const char* method) {
@@ -60,6 +49,15 @@ std::vector<int> AllColumns(int n) {
   std::vector<int> c(n);
   for (int i = 0; i < n; ++i) c[i] = i;
   return c;
+}
+
+void RepresentableSteps(double v, double h, double* hp, double* hm) {
+  volatile double up = v + h;
+  volatile double down = v - h;
+  *hp = up - v;
+  *hm = v - down;
+  if (!(*hp > 0.0)) *hp = h;
+  if (!(*hm > 0.0)) *hm = h;
 }
 
 // The constructor runs the named steps below in order: the ids and the

@@ -212,6 +212,12 @@ struct TangentJacobians {
 /// All columns: 0..num_tangent-1 and 0..num_inputs-1.
 std::vector<int> AllColumns(int n);
 
+/// Steps on either side of v such that v + *hp and v - *hm are exactly the
+/// stored perturbed values, so a difference quotient divides by the step
+/// actually taken (h itself where rounding leaves no step). The dense and
+/// the sparse (linearize/sparse_jacobian.h) central differences share it.
+void RepresentableSteps(double v, double h, double* hp, double* hm);
+
 /// Central differences with the model's per-variable steps; uses
 /// 2 * (|state_columns| + |input_columns|) model evaluations.
 TangentJacobians CentralDifferenceJacobians(const TangentSpaceModel& model,

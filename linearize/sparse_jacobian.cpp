@@ -13,17 +13,6 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-// As in numerical_jacobian.cpp: steps such that v + hp and v - hm are the
-// stored perturbed values.
-void RepresentableSteps(double v, double h, double* hp, double* hm) {
-  volatile double up = v + h;
-  volatile double down = v - h;
-  *hp = up - v;
-  *hm = v - down;
-  if (!(*hp > 0.0)) *hp = h;
-  if (!(*hm > 0.0)) *hm = h;
-}
-
 // [xdot; y] at Retract(x0, dx) with input deltas du.
 Eigen::VectorXd Stacked(const TangentSpaceModel& model, const Eigen::VectorXd& dx,
                         const Eigen::VectorXd& du, Eigen::VectorXd* state = nullptr) {

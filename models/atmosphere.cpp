@@ -62,8 +62,6 @@ AtmosphereSample Standard(double H) {
   return s;
 }
 
-std::string Num(double v) { return FormatNumber(v); }
-
 std::vector<double> Logs(const std::vector<double>& v, const InputLocation& where,
                          const std::vector<int>& point_lines, const char* what) {
   std::vector<double> out(v.size());
@@ -71,7 +69,7 @@ std::vector<double> Logs(const std::vector<double>& v, const InputLocation& wher
     if (!(v[i] > 0.0) || !std::isfinite(v[i])) {
       InputLocation at = where;
       if (i < point_lines.size()) at.line = point_lines[i];
-      throw InputError(at, std::string(what) + " must be positive, got " + Num(v[i]));
+      throw InputError(at, std::string(what) + " must be positive, got " + FormatNumber(v[i]));
     }
     out[i] = std::log(v[i]);
   }

@@ -94,9 +94,6 @@ constexpr int kXPos = 0, kXVel = 3, kXQuat = 6, kXRate = 10, kXNoz = 13, kXNozRa
               kXMotor = 17, kXMotorRate = 19, kXPerNozzle = 8;
 constexpr int kDAtt = 6;
 
-// Regularisation of the axial airspeed in alpha and beta (m/s).
-constexpr double kAirspeedFloor = 0.1;
-
 double Saturate(double v, double limit) { return std::clamp(v, -limit, limit); }
 
 // Inertia tensor from (Jxx, Jyy, Jzz, Jxy, Jxz, Jyz).

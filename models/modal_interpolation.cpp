@@ -12,8 +12,6 @@
 namespace lvlin {
 namespace {
 
-std::string Num(double v, int precision = 6) { return FormatNumber(v, precision); }
-
 // std::invalid_argument "<entry>: <Validate()>" for bad options.
 void RequireValid(const MacOptions& options, const char* entry) {
   if (const std::string problem = options.Validate(); !problem.empty())
@@ -147,7 +145,7 @@ ModalInterpolator::ModalInterpolator(ModalData data, MacOptions options, const s
       if (ia.empty()) continue;
       const Eigen::MatrixXd mac = MacMatrix(a, b, plane, options_);
       const std::vector<int> match = MaxSumAssignment(mac);  // row (rank in a) -> column (rank in b)
-      const std::string interval = "t = " + Num(a.flight_time_s) + " s -> " + Num(b.flight_time_s) + " s, " +
+      const std::string interval = "t = " + FormatNumber(a.flight_time_s, 6) + " s -> " + FormatNumber(b.flight_time_s, 6) + " s, " +
                                    std::string(BendingPlaneName(plane)) + " plane: ";
       std::string swaps;
       for (ModeTrack& t : tracks_) {
@@ -166,7 +164,7 @@ ModalInterpolator::ModalInterpolator(ModalData data, MacOptions options, const s
                    " as '" + mb.name + "' (MAC " + Fixed3(t.mac[k + 1]) + ")";
         if (t.mac[k + 1] < options_.min_mac)
           report_.push_back(interval + "'" + t.name + "' ('" + ma.name + "') matched '" + mb.name + "' with MAC " +
-                            Fixed3(t.mac[k + 1]) + " < " + Num(options_.min_mac) +
+                            Fixed3(t.mac[k + 1]) + " < " + FormatNumber(options_.min_mac, 6) +
                             ": mode identity uncertain (too few stations, or the shape changed)");
       }
       if (!swaps.empty()) report_.push_back(interval + "mode order changed; matched by MAC: " + swaps);

@@ -50,7 +50,7 @@ class Integrator {
   long evaluations_ = 0;
 };
 
-void CheckFinite(const Eigen::VectorXd& x, double t) {
+void CheckFiniteState(const Eigen::VectorXd& x, double t) {
   if (!x.allFinite())
     throw std::runtime_error("simulation: the state is no longer finite at t = " + std::to_string(t) + " s");
 }
@@ -185,7 +185,7 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
         x = system.Retract(x + hs / 6 * (s1 + 2 * s2 + 2 * s3 + s4), no_step);
         t += hs;
         ++r.steps;
-        CheckFinite(x, t);
+        CheckFiniteState(x, t);
       } else {
         // The adaptive step count is not known up front: stop at the bound.
         if (static_cast<double>(r.steps + r.rejected_steps) >= kMaxSimulationSteps)
@@ -216,7 +216,7 @@ SimulationResult Simulate(const System& system, const Eigen::VectorXd& x0, const
         if (e <= 1.0) {
           t = t_end;
           x = system.Retract(x5, no_step);
-          CheckFinite(x, t);
+          CheckFiniteState(x, t);
           k1 = s7;  // FSAL (the projection changes x by round-off only)
           signals_at_end = clipped;
           ++r.steps;

@@ -11,9 +11,6 @@
 namespace lvlin {
 namespace {
 
-// Regularisation of the axial airspeed in alpha_local and beta_local (m/s),
-// the plant's value for aero.alpha / aero.beta.
-constexpr double kAirspeedFloor = 0.1;
 // Below this sin(alpha_total) the coefficient over sin is replaced by its
 // limit (derivative over cos).
 constexpr double kSinFloor = 1e-6;

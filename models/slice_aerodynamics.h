@@ -74,6 +74,11 @@
 
 namespace lvlin {
 
+/// Regularisation of the axial airspeed (m/s) in the incidence angles, the
+/// plant's aero.alpha / aero.beta and each slice's alpha_local / beta_local:
+/// atan2(w, hypot(u, kAirspeedFloor)).
+inline constexpr double kAirspeedFloor = 0.1;
+
 /// Rigid motion of the vehicle and the free stream, for all slices.
 struct SliceFlowInput {
   Eigen::Matrix3d R_IB = Eigen::Matrix3d::Identity();     ///< attitude, B to I

@@ -10,7 +10,7 @@ namespace lvlin {
 namespace {
 
 
-void CheckFinite(const std::vector<double>& p, const char* which, const InputLocation& where) {
+void CheckFiniteCoefficients(const std::vector<double>& p, const char* which, const InputLocation& where) {
   for (size_t i = 0; i < p.size(); ++i)
     if (!std::isfinite(p[i]))
       throw InputError(where, std::string(which) + " coefficient " + std::to_string(i) +
@@ -33,8 +33,8 @@ void CheckPositive(double v, const char* what) {
 }  // namespace
 
 SisoStateSpace Realize(const TransferFunction& tf, const InputLocation& where) {
-  CheckFinite(tf.num, "numerator", where);
-  CheckFinite(tf.den, "denominator", where);
+  CheckFiniteCoefficients(tf.num, "numerator", where);
+  CheckFiniteCoefficients(tf.den, "denominator", where);
   if (tf.den.empty()) throw InputError(where, "transfer function denominator is empty");
   if (tf.den.front() == 0.0)
     throw InputError(where, "transfer function denominator's leading coefficient is 0");

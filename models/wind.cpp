@@ -7,12 +7,6 @@
 #include "lib/format_number.h"
 
 namespace lvlin {
-namespace {
-
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-}  // namespace
 
 double OneCosineGustSpeed(const GustParams& g, double h) {
   const double half = 0.5 * g.thickness_m;
@@ -22,7 +16,7 @@ double OneCosineGustSpeed(const GustParams& g, double h) {
 }
 
 Eigen::Vector3d WindVelocityFromDirection(double speed, double direction_deg) {
-  const double psi = direction_deg * kDeg;
+  const double psi = direction_deg * (std::numbers::pi / 180.0);
   return {0.0, -speed * std::sin(psi), -speed * std::cos(psi)};
 }
 

@@ -234,7 +234,7 @@ int RunAnalyze(const AnalyzeOptions& opt) {
   return 0;
 }
 
-const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+const bool registered_analyze = RegisterCommand([](CLI::App& app) -> Handler {
   auto opts = std::make_shared<AnalyzeOptions>();
   auto* sub = app.add_subcommand(
       "analyze",

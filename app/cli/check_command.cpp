@@ -100,7 +100,7 @@ int RunCheck(const CheckOptions& opts) {
   return 0;
 }
 
-const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+const bool registered_check = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
   auto* sub = app.add_subcommand("check", "Validate a case file without running it");
   auto opts = std::make_shared<CheckOptions>();
   sub->add_option("case", opts->case_file, "case file (TOML)")->required();

@@ -4,7 +4,7 @@
 // Each app/cli/<name>_command.cpp registers itself at static-
 // initialisation time:
 //
-//   static const bool registered = lvlin::cli::RegisterCommand(
+//   static const bool registered_analyze = lvlin::cli::RegisterCommand(
 //       [](CLI::App& app) -> lvlin::cli::Handler {
 //         auto* sub = app.add_subcommand("analyze", "...");
 //         auto opts = std::make_shared<AnalyzeOptions>();
@@ -12,7 +12,9 @@
 //         return {sub, [opts] { return RunAnalyze(*opts); }};
 //       });
 //
-// The handler returns the exit status. main() maps a thrown InputError to
+// (Each source names its static after its command, registered_<name>, so
+// that several sources can share one translation unit, as in a unity
+// build.) The handler returns the exit status. main() maps a thrown InputError to
 // exit status 2 and any other exception to 1, printing "lvlin: error: ...".
 
 #include <CLI/CLI.hpp>

@@ -41,7 +41,7 @@ int RunConvert(const ConvertOptions& opt) {
   return 0;
 }
 
-const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+const bool registered_convert = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
   auto* sub = app.add_subcommand("convert", "Convert a linear model between .mat, JSON, Matrix Market and CSV");
   auto opt = std::make_shared<ConvertOptions>();
   sub->add_option("model", opt->model, "Model file or folder (.mat, .json, Matrix Market or CSV folder)")

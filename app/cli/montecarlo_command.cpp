@@ -65,7 +65,7 @@ int RunMerge(const MergeOptions& opt) {
   return opt.strict && s.failures > 0 ? kExitVerdictFailed : 0;
 }
 
-const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+const bool registered_montecarlo = RegisterCommand([](CLI::App& app) -> Handler {
   auto opts = std::make_shared<MonteCarloCommandOptions>();
   auto* sub = app.add_subcommand("montecarlo",
                                  "Monte Carlo campaign of the case's [montecarlo] section: every sample dispersed, "

@@ -58,7 +58,7 @@ int Run(const RunOptions& opt) {
   return opt.strict && !AllPass(LoopVerdicts(result)) ? kExitVerdictFailed : 0;
 }
 
-const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+const bool registered_run = RegisterCommand([](CLI::App& app) -> Handler {
   auto opts = std::make_shared<RunOptions>();
   auto* sub = app.add_subcommand(
       "run",

@@ -91,7 +91,7 @@ int RunSignals(const SignalsOptions& opts) {
   return 0;
 }
 
-const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+const bool registered_signals = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
   auto* sub = app.add_subcommand("signals", "List the signals, groups, loops and states of a case's plant");
   auto opts = std::make_shared<SignalsOptions>();
   sub->add_option("case", opts->case_file, "case file (TOML)")->required();

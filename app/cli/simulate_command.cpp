@@ -139,7 +139,7 @@ int RunSimulate(const SimulateOptions& o) {
   return 0;
 }
 
-const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+const bool registered_simulate = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
   auto opts = std::make_shared<SimulateOptions>();
   auto* sub = app.add_subcommand("simulate", "Nonlinear time simulation of a case with the GNC loop closed");
   sub->add_option("case", opts->case_file, "case file (TOML)")->required();

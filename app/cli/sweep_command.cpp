@@ -47,7 +47,7 @@ int RunSweepCommand(const SweepCommandOptions& opt) {
   return opt.strict && !r.all_pass ? kExitVerdictFailed : 0;
 }
 
-const bool registered = RegisterCommand([](CLI::App& app) -> Handler {
+const bool registered_sweep = RegisterCommand([](CLI::App& app) -> Handler {
   auto opts = std::make_shared<SweepCommandOptions>();
   auto* sub = app.add_subcommand("sweep",
                                  "Margins and CSI verdicts of every loop at every flight time of the case's [sweep] "

@@ -5,7 +5,7 @@
 #include "lib/version.h"
 
 namespace {
-const bool registered = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
+const bool registered_version = lvlin::cli::RegisterCommand([](CLI::App& app) -> lvlin::cli::Handler {
   auto* sub = app.add_subcommand("version", "Print the lvlin version");
   return {sub, [] {
             std::cout << "lvlin " << lvlin::kVersion << "\n";

@@ -27,7 +27,7 @@
 namespace lvlin {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 constexpr double kModeHz = 5.0;
 const double kWm = 2 * kPi * kModeHz;
 

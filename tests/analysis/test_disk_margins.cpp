@@ -26,7 +26,7 @@ using testing::Db;
 using testing::FromPolynomials;
 using testing::Hz;
 using testing::Polyval;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 // The loop of the tutorial's first example and of python-control's
 // test_siso_disk_margin: L = 25 / (s^3 + 10 s^2 + 10 s + 10).

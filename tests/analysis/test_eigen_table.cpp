@@ -6,11 +6,12 @@
 
 #include "analysis/eigen_table.h"
 #include "tests/analysis/lti_builders.h"
+#include "tests/analysis/test_math.h"
 
 namespace lvlin {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 // A launcher-like model with known modes, weakly coupled (upper block
 // triangular, so every eigenvalue belongs to its own block and the

@@ -7,13 +7,14 @@
 #include "tests/analysis/lti_builders.h"
 #include "lib/errors.h"
 #include "tests/utilities/input_error.h"
+#include "tests/analysis/test_math.h"
 
 namespace lvlin {
 namespace {
 
 using testing::cd;
 using testing::RelErr;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 using testing::InputErrorOf;
 using testing::PoleErrorOf;

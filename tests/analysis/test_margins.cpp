@@ -15,7 +15,7 @@ namespace lvlin {
 namespace {
 
 using testing::cd;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 constexpr double kRelFreq = 1e-9;  // Brent refines to 1e-10; the reference to ~1e-15
 
 using testing::Bisect;

@@ -12,12 +12,13 @@
 #include <Eigen/SparseCore>
 
 #include "analysis/margins.h"
+#include "tests/analysis/test_math.h"
 
 namespace lvlin {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 // L(s) = k0 a / (s + a) + sum_k g_k w_k^2 / (s^2 + 2 zeta_k w_k s + w_k^2):
 // a first-order "rigid" part below 1 and lightly damped modes whose peaks

@@ -1,10 +1,13 @@
 #pragma once
-// Scalar helpers of the analysis tests: unit conversions at the edge and a
+// Scalar helpers of the analysis tests: pi (one definition, `using
+// testing::kPi;` in each source), unit conversions at the edge and a
 // test-side root finder, independent of the Brent search the margins use.
 #include <cmath>
 #include <numbers>
 
 namespace lvlin::testing {
+
+inline constexpr double kPi = std::numbers::pi;
 
 inline double Hz(double omega_rad_s) { return omega_rad_s / (2 * std::numbers::pi); }
 inline double Db(double magnitude) { return 20 * std::log10(magnitude); }

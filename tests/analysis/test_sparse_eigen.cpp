@@ -9,6 +9,7 @@
 
 #include "analysis/large_models.h"
 #include "analysis/sparse_eigen.h"
+#include "tests/analysis/test_math.h"
 
 extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a,
                        const int* lda, double* wr, double* wi, double* vl, const int* ldvl,
@@ -18,7 +19,7 @@ namespace lvlin {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 std::vector<cd> LapackEigenvalues(Eigen::MatrixXd a) {
   const int n = static_cast<int>(a.rows());

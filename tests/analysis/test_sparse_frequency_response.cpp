@@ -21,12 +21,13 @@
 #include "lib/errors.h"
 #include "tests/utilities/input_error.h"
 #include "tests/utilities/matrix_near.h"
+#include "tests/analysis/test_math.h"
 
 namespace lvlin {
 namespace {
 
 using testing::cd;
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 double MaxRelDiff(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& ref) {
   return (a - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();

@@ -97,7 +97,7 @@ TEST(TimeResponse, BadGridAndInputAreRefused) {
 
 // L = k / (s + 1): S = (s + 1) / (s + 1 + k), T = k / (s + 1 + k); |S| rises
 // from 1 / (1 + k) at low frequency to 1, |T| falls from k / (1 + k).
-BodeCurve FirstOrderLoop(double k, const std::vector<double>& f) {
+BodeCurve FirstOrderLoopBode(double k, const std::vector<double>& f) {
   BodeCurve c;
   c.freq_hz = f;
   for (double fi : f) c.response.push_back(k / (std::complex<double>(0, 2 * std::numbers::pi * fi) + 1.0));
@@ -108,7 +108,7 @@ TEST(LoopSensitivity, FirstOrderLoopClosedFormAndSPlusTIsOne) {
   const double k = 9.0;
   std::vector<double> f;
   for (int i = 0; i <= 60; ++i) f.push_back(1e-3 * std::pow(10.0, i / 10.0));
-  const LoopSensitivity s = ComputeLoopSensitivity(FirstOrderLoop(k, f));
+  const LoopSensitivity s = ComputeLoopSensitivity(FirstOrderLoopBode(k, f));
   for (std::size_t i = 0; i < f.size(); ++i) {
     const double w = 2 * std::numbers::pi * f[i];
     EXPECT_NEAR(s.s_db[i], 10 * std::log10((1 + w * w) / ((1 + k) * (1 + k) + w * w)), 1e-12);

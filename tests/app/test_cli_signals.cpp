@@ -17,15 +17,15 @@ namespace fs = std::filesystem;
 using lvlin::testing::FreshTempDir;
 using lvlin::testing::RunLvlin;
 
-const std::string kLiftoff = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
+using testing::kLiftoffCase;
 
 TEST(CliSignals, ListsEverySignalGroupLoopAndStateWithItsUnit) {
   const fs::path dir = FreshTempDir("signals");
-  const auto r = RunLvlin("signals '" + kLiftoff + "'", dir);
+  const auto r = RunLvlin("signals '" + kLiftoffCase + "'", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "");
   auto has = [&](const std::string& text) { EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out; };
-  has(kLiftoff + ": ");
+  has(kLiftoffCase + ": ");
   has("\nSignals (each one an input point, an output point or an opening of a request):\n");
   // name, unit and meaning on one line, columns aligned.
   for (const char* name : {"piston1.cmd", "gnc.pitch_cmd", "nozzle.hinge_torque.y", "slice07.alpha_local",

@@ -27,9 +27,9 @@ using lvlin::testing::FreshTempDir;
 using lvlin::testing::ReadText;
 using lvlin::testing::RunLvlin;
 
-const std::string kCases = std::string(LVLIN_SOURCE_DIR) + "/cases";
-const std::string kLiftoff = kCases + "/liftoff.toml";
-const std::string kMaxq = kCases + "/maxq.toml";
+using testing::kCasesDir;
+using testing::kLiftoffCase;
+const std::string kMaxq = kCasesDir + "/maxq.toml";
 
 /// signals.csv: the header and the rows of numbers.
 struct Csv {
@@ -59,11 +59,11 @@ Csv ReadCsv(const fs::path& file) {
 
 TEST(CliSimulate, LaterStartIsReachedByFlyingFromTheInitialTime) {
   const fs::path dir = FreshTempDir("simulate_t0");
-  const auto flown = RunLvlin("simulate '" + kLiftoff + "' --out late --t0 2 --t1 2.05 --no-plots", dir);
+  const auto flown = RunLvlin("simulate '" + kLiftoffCase + "' --out late --t0 2 --t1 2.05 --no-plots", dir);
   ASSERT_EQ(flown.status, 0) << flown.err;
   EXPECT_NE(flown.out.find("flown from the initial time 0 s to t0 first (2000 steps"), std::string::npos)
       << flown.out;
-  const auto whole = RunLvlin("simulate '" + kLiftoff + "' --out whole --t1 2.05 --no-plots", dir);
+  const auto whole = RunLvlin("simulate '" + kLiftoffCase + "' --out whole --t1 2.05 --no-plots", dir);
   ASSERT_EQ(whole.status, 0) << whole.err;
   const Csv late = ReadCsv(dir / "late" / "signals.csv"), all = ReadCsv(dir / "whole" / "signals.csv");
   ASSERT_EQ(late.rows.size(), 6u);  // 2 s to 2.05 s every 10 ms
@@ -93,7 +93,7 @@ TEST(CliSimulate, StartBeforeTheInitialTimeIsRefused) {
 
 TEST(CliSimulate, UnknownSliceIsRefused) {
   const fs::path dir = FreshTempDir("simulate_slices");
-  const auto r = RunLvlin("simulate '" + kLiftoff + "' --out out --t1 0.1 --slices slice01,slice3O", dir);
+  const auto r = RunLvlin("simulate '" + kLiftoffCase + "' --out out --t1 0.1 --slices slice01,slice3O", dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "lvlin: error: --slices: unknown slice 'slice3O'; closest known: slice30 slice01 slice02\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
@@ -101,7 +101,7 @@ TEST(CliSimulate, UnknownSliceIsRefused) {
 
 TEST(CliSimulate, FiguresAndARelocatableScript) {
   const fs::path dir = FreshTempDir("simulate_plots");
-  const auto none = RunLvlin("simulate '" + kLiftoff + "' --out bare --t1 0.2 --no-plots", dir);
+  const auto none = RunLvlin("simulate '" + kLiftoffCase + "' --out bare --t1 0.2 --no-plots", dir);
   ASSERT_EQ(none.status, 0) << none.err;
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir / "bare"))
@@ -109,7 +109,7 @@ TEST(CliSimulate, FiguresAndARelocatableScript) {
   EXPECT_EQ(files, std::vector<std::string>{"signals.csv"});
 
   if (!FindGnuplot()) GTEST_SKIP() << "gnuplot not on PATH: the figures are not drawn";
-  const auto r = RunLvlin("simulate '" + kLiftoff + "' --out out --t1 1 --slices slice01,slice15,slice30", dir);
+  const auto r = RunLvlin("simulate '" + kLiftoffCase + "' --out out --t1 1 --slices slice01,slice15,slice30", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "");
   const std::vector<std::string> stems = {"attitude", "pistons", "alpha_local", "hinge", "modes"};

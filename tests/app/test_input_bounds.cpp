@@ -25,9 +25,9 @@ using lvlin::testing::ReadText;
 using lvlin::testing::RunLvlin;
 using lvlin::testing::WriteText;
 
-const std::string kCases = std::string(LVLIN_SOURCE_DIR) + "/cases";
-const std::string kLiftoff = kCases + "/liftoff.toml";
-const std::string kExampleModel = kCases + "/example/pitch_loop.mat";
+using testing::kCasesDir;
+using testing::kLiftoffCase;
+const std::string kExampleModel = kCasesDir + "/example/pitch_loop.mat";
 
 
 // Expects exit status 2, exactly `message` on stderr and no output folder.
@@ -54,7 +54,7 @@ TEST(InputBounds, DeeplyNestedCaseIsRefusedBeforeParsing) {
 
 TEST(InputBounds, MissingRequiredKeyNamesTheMisspeltKeyOfItsTable) {
   const fs::path dir = FreshTempDir("misspelt");
-  for (const auto& e : fs::directory_iterator(kCases))
+  for (const auto& e : fs::directory_iterator(kCasesDir))
     if (e.is_regular_file()) fs::copy_file(e.path(), dir / e.path().filename());
   std::string text = ReadText(dir / "heavy_lift.toml");
   const std::string jyy = "Jyy_kg_m2    = [9.1e7";
@@ -69,7 +69,7 @@ TEST(InputBounds, MissingRequiredKeyNamesTheMisspeltKeyOfItsTable) {
 
 TEST(InputBounds, SimulateChecksEachTimeOptionAndBoundsTheRun) {
   const fs::path dir = FreshTempDir("simulate");
-  const std::string sim = "simulate '" + kLiftoff + "' --out out ";
+  const std::string sim = "simulate '" + kLiftoffCase + "' --out out ";
   ExpectRefused(sim + "--t1 inf", dir, "--t1: must be a finite number, got inf");  // segfaulted
   ExpectRefused(sim + "--t0 nan", dir, "--t0: must be a finite number, got nan");  // "--t1: must exceed --t0"
   ExpectRefused(sim + "--t0 -inf --t1 1", dir, "--t0: must be a finite number, got -inf");

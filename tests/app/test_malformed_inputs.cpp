@@ -77,7 +77,7 @@ fs::path MakeWorkingCopy(const Malformed& m) {
 }
 
 // Every file under `dir` (hidden ones too) with its bytes.
-std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+std::map<std::string, std::string> TreeSnapshot(const fs::path& dir) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
@@ -91,12 +91,12 @@ class MalformedInput : public ::testing::TestWithParam<Malformed> {};
 TEST_P(MalformedInput, IsRefusedWithItsMessageAndTouchesNothing) {
   const Malformed& m = GetParam();
   const fs::path dir = MakeWorkingCopy(m);
-  const auto before = Snapshot(dir);
+  const auto before = TreeSnapshot(dir);
   const auto r = RunLvlin(m.command, dir);
   EXPECT_EQ(r.status, 2) << m.command << "\n" << r.err;
   EXPECT_EQ(r.err, "lvlin: error: " + m.message + "\n") << m.command;
   EXPECT_EQ(r.out, "") << m.command;
-  const auto after = Snapshot(dir);
+  const auto after = TreeSnapshot(dir);
   EXPECT_EQ(after.size(), before.size()) << "files added or removed by: " << m.command;
   for (const auto& [path, bytes] : before) {
     const auto it = after.find(path);

@@ -32,10 +32,10 @@ using testing::FreshTempDir;
 using testing::ReadText;
 using testing::RunLvlin;
 
-const std::string kLiftoff = std::string(LVLIN_SOURCE_DIR) + "/cases/liftoff.toml";
+using testing::kLiftoffCase;
 
 const CaseFile& LiftoffFile() {
-  static const CaseFile c = LoadCaseFile(kLiftoff);
+  static const CaseFile c = LoadCaseFile(kLiftoffCase);
   return c;
 }
 const VehicleCase& Liftoff() { return LiftoffFile().vehicle; }
@@ -81,13 +81,13 @@ TEST(RunCase, LiftoffTrimsBelowTheToleranceAndReportsEveryResidual) {
 // Omitted openings mean the documented default, GNC open at gnc.piston_cmd,
 // whatever else [analysis] names; `openings = []` asks for the closed vehicle.
 TEST(RunCase, OmittedOpeningsOpenTheGncLoop) {
-  const std::string text = ReadText(kLiftoff);
+  const std::string text = ReadText(kLiftoffCase);
   const std::string with = "openings = [\"gnc.piston_cmd\"]\n";
   ASSERT_NE(text.find(with), std::string::npos);
   std::string omitted = text, closed = text;
   omitted.replace(omitted.find(with), with.size(), "");
   closed.replace(closed.find(with), with.size(), "openings = []\n");
-  const fs::path dir = fs::path(kLiftoff).parent_path();
+  const fs::path dir = fs::path(kLiftoffCase).parent_path();
   const CaseFile a = LoadCaseText(omitted, "omitted.toml", dir, "omitted");
   const CaseFile b = LoadCaseText(closed, "closed.toml", dir, "closed");
   EXPECT_EQ(MainRequest(a.vehicle, a.analysis).openings, (std::vector<std::string>{"gnc.piston_cmd"}));
@@ -136,7 +136,7 @@ TEST(RunCase, AHighOrderGncChannelClosedInThePlantIsTheChannelClosedAtItsOpening
 // (kp 1.25, kd 0.65 s, low-pass 5.5 Hz). Same trim, same models, same
 // margins; and the schedule does move them (the 0 s numbers differ).
 TEST(RunCase, AScheduledChannelIsTheChannelOfItsNumbersAtTheFlightTime) {
-  std::string scheduled = ReadText(kLiftoff);
+  std::string scheduled = ReadText(kLiftoffCase);
   const std::string at_zero = "flight_time_s = 0.0\nreference = \"case\"";
   ASSERT_NE(scheduled.find(at_zero), std::string::npos);
   scheduled.replace(scheduled.find(at_zero), at_zero.size(), "flight_time_s = 90.0\nreference = \"case\"");
@@ -156,7 +156,7 @@ TEST(RunCase, AScheduledChannelIsTheChannelOfItsNumbersAtTheFlightTime) {
     ASSERT_NE(written.find(zeta), std::string::npos) << c;
     written.insert(written.find(zeta) + zeta.size(), "freq_hz = 5.5\n");
   }
-  const fs::path dir = fs::path(kLiftoff).parent_path();
+  const fs::path dir = fs::path(kLiftoffCase).parent_path();
   const CaseFile a = LoadCaseText(scheduled, "scheduled.toml", dir, "scheduled");
   const CaseFile b = LoadCaseText(written, "written.toml", dir, "written");
   ASSERT_TRUE(a.vehicle.gnc.pitch.scheduled());
@@ -663,7 +663,7 @@ TEST(RunCase, NicholsCurvesPassThroughTheModeMarksAndCrossings) {
 std::string CopyCase(const fs::path& dir, const std::string& edit_from, const std::string& edit_to) {
   for (const auto& e : fs::directory_iterator(fs::path(LVLIN_SOURCE_DIR) / "cases"))
     if (e.path().extension() == ".csv") fs::copy_file(e.path(), dir / e.path().filename());
-  std::string text = ReadText(kLiftoff);
+  std::string text = ReadText(kLiftoffCase);
   if (!edit_from.empty()) {
     const size_t at = text.find(edit_from);
     if (at == std::string::npos) throw std::runtime_error("not in the case: " + edit_from);
@@ -675,7 +675,7 @@ std::string CopyCase(const fs::path& dir, const std::string& edit_from, const st
 
 TEST(RunCommand, LiftoffWritesTheOutputFolder) {
   const fs::path dir = FreshTempDir("run_cmd_liftoff");
-  const auto r = RunLvlin("run '" + kLiftoff + "' --out out --no-plots", dir);
+  const auto r = RunLvlin("run '" + kLiftoffCase + "' --out out --no-plots", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("lvlin run: wrote out"), std::string::npos) << r.out;
   for (const std::string f : {"report.json", "report.md", "model_main/model.mat",

@@ -12,12 +12,13 @@
 #include "lib/distributions.h"
 #include "lib/errors.h"
 #include "tests/utilities/input_error.h"
+#include "tests/utilities/non_finite.h"
 
 namespace lvlin {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using testing::kInf;
+using testing::kNaN;
 constexpr std::uint64_t kDraws = 200000;
 
 // Standard normal density and CDF from the C library (independent of the

@@ -92,7 +92,7 @@ class HandMat {
   }
 };
 
-const Eigen::MatrixXd kA{{0, 1}, {-4, -0.4}}, kB{{0}, {1}}, kC{{1, 0}};
+const Eigen::MatrixXd kModelA{{0, 1}, {-4, -0.4}}, kModelB{{0}, {1}}, kModelC{{1, 0}};
 
 TEST(MatIo, RoundTripIsBitwiseExact) {
   const fs::path dir = Scratch("mat_round_trip");
@@ -110,9 +110,9 @@ TEST(MatIo, RoundTripOfStaticGainAndNoInputs) {
   back.provenance.source.clear();
   ExpectSameModel(g, back);
   LinearModel autonomous;
-  autonomous.A = kA;
+  autonomous.A = kModelA;
   autonomous.B.resize(2, 0);
-  autonomous.C = kC;
+  autonomous.C = kModelC;
   autonomous.D.resize(1, 0);
   FillDefaultNames(autonomous);
   WriteMat(autonomous, dir / "free.mat");
@@ -169,14 +169,14 @@ TEST(MatIo, OperatingPointStructAndItsMessages) {
   ExpectSameModel(m, ReadMat(dir / "model.mat"));
   {
     RawMat raw(dir / "double.mat");
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     raw.Double("OperatingPoint", Eigen::MatrixXd::Zero(2, 1));
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "double.mat"); }),
             (dir / "double.mat").string() + ": variable 'OperatingPoint' is double, must be a 1x1 struct");
   {
     RawMat raw(dir / "short.mat");
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     const char* fields[] = {"t_s", "x0", "x0_names", "x0_units", "u0", "y0", "residual", nullptr};
     size_t one[2] = {1, 1}, col[2] = {2, 1}, empty[2] = {0, 1};
     double t = 1.5, x[2] = {1, 2};
@@ -194,9 +194,9 @@ TEST(MatIo, OperatingPointStructAndItsMessages) {
 
 TEST(MatIo, AbcdOnlyFileGetsDefaultNames) {
   const fs::path file = Scratch("mat_abcd") / "other_tool.mat";
-  RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  RawMat(file).Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
   const LinearModel m = ReadMat(file);
-  EXPECT_EQ(m.A, kA);
+  EXPECT_EQ(m.A, kModelA);
   EXPECT_EQ(m.state_names, (std::vector<std::string>{"x1", "x2"}));
   EXPECT_EQ(m.input_names, (std::vector<std::string>{"u1"}));
   EXPECT_EQ(m.output_names, (std::vector<std::string>{"y1"}));
@@ -207,11 +207,11 @@ TEST(MatIo, AbcdOnlyFileGetsDefaultNames) {
 
 TEST(MatIo, EmptyDMeansNoFeedThrough) {
   const fs::path file = Scratch("mat_empty_d") / "m.mat";
-  RawMat(file).Abcd(kA, kB, kC, Eigen::MatrixXd(0, 0));
+  RawMat(file).Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd(0, 0));
   const LinearModel m = ReadMat(file);
   EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
   // No inputs: B is 2x0 and D = [] stands for the 1x0 feed-through.
-  RawMat(file).Abcd(kA, Eigen::MatrixXd(2, 0), kC, Eigen::MatrixXd(0, 0));
+  RawMat(file).Abcd(kModelA, Eigen::MatrixXd(2, 0), kModelC, Eigen::MatrixXd(0, 0));
   const LinearModel free = ReadMat(file);
   EXPECT_EQ(free.D.rows(), 1);
   EXPECT_EQ(free.D.cols(), 0);
@@ -221,7 +221,7 @@ TEST(MatIo, OtherToolsNameForms) {
   const fs::path file = Scratch("mat_name_forms") / "m.mat";
   {
     RawMat raw(file);
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     // StateName as a blank-padded char matrix ['alpha'; 'q    '], stored column-major.
     const char* rows[2] = {"alpha", "q    "};
     std::string column_major;
@@ -249,13 +249,13 @@ TEST(MatIo, Level73HdfFilesAreRead) {
   const fs::path file = Scratch("mat_v73") / "big.mat";
   {
     RawMat raw(file, MAT_FT_MAT73);
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     size_t dims[2] = {2, 1};
     matvar_t* cells[2] = {RawMat::Utf8(nullptr, "aero.alpha"), RawMat::Utf8(nullptr, "body.rate.q")};
     raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
   }
   const LinearModel m = ReadMat(file);
-  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_TRUE(BitwiseEqual(m.A, kModelA));
   EXPECT_EQ(m.state_names, (std::vector<std::string>{"aero.alpha", "body.rate.q"}));
 }
 
@@ -270,11 +270,11 @@ TEST(MatIo, SparseMatricesAreAccepted) {
     sp.nzmax = 3, sp.ir = ir, sp.nir = 3, sp.jc = jc, sp.njc = 3, sp.ndata = 3, sp.data = x;
     size_t dims[2] = {2, 2};
     raw.Put(Mat_VarCreate("A", MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp, MAT_F_DONT_COPY_DATA));
-    raw.Double("B", kB);
-    raw.Double("C", kC);
+    raw.Double("B", kModelB);
+    raw.Double("C", kModelC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
-  EXPECT_EQ(ReadMat(file).A, kA);
+  EXPECT_EQ(ReadMat(file).A, kModelA);
 }
 
 TEST(MatIo, MissingOrUnreadableFile) {
@@ -358,8 +358,8 @@ TEST(MatIo, MissingMatrixNamed) {
   const fs::path file = Scratch("mat_no_b") / "file.mat";
   {
     RawMat raw(file);
-    raw.Double("A", kA);
-    raw.Double("C", kC);
+    raw.Double("A", kModelA);
+    raw.Double("C", kModelC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }), file.string() + ": no variable 'B'");
@@ -377,7 +377,7 @@ TEST(MatIo, WrongClassesRejected) {
             (dir / "single.mat").string() + ": variable 'A' is single, must be real double, integer or logical");
   {
     RawMat raw(dir / "complex.mat");
-    raw.Double("A", kA);
+    raw.Double("A", kModelA);
     double re[2] = {0, 1}, im[2] = {1, 0};
     mat_complex_split_t z{re, im};
     size_t dims[2] = {2, 1};
@@ -387,8 +387,8 @@ TEST(MatIo, WrongClassesRejected) {
             (dir / "complex.mat").string() + ": variable 'B' is complex, must be real double");
   {
     RawMat raw(dir / "int.mat");
-    raw.Double("A", kA);
-    raw.Double("B", kB);
+    raw.Double("A", kModelA);
+    raw.Double("B", kModelB);
     mat_int32_t c[2] = {1, 0};
     size_t dims[2] = {1, 2};
     raw.Put(Mat_VarCreate("C", MAT_C_INT32, MAT_T_INT32, 2, dims, c, 0));
@@ -405,7 +405,7 @@ TEST(MatIo, WrongClassesRejected) {
             (dir / "cube.mat").string() + ": variable 'A' has 3 dimensions, must be a matrix");
   {
     RawMat raw(dir / "names.mat");
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     raw.Double("StateName", Eigen::MatrixXd::Ones(2, 1));
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "names.mat"); }),
@@ -414,26 +414,26 @@ TEST(MatIo, WrongClassesRejected) {
 
 TEST(MatIo, BadModelsNamedByFile) {
   const fs::path dir = Scratch("mat_bad_models");
-  RawMat(dir / "square.mat").Abcd(Eigen::MatrixXd::Zero(2, 3), kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  RawMat(dir / "square.mat").Abcd(Eigen::MatrixXd::Zero(2, 3), kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "square.mat"); }),
             (dir / "square.mat").string() + ": A is 2x3, must be square");
-  RawMat(dir / "rows.mat").Abcd(kA, Eigen::MatrixXd::Zero(3, 1), kC, Eigen::MatrixXd::Zero(1, 1));
+  RawMat(dir / "rows.mat").Abcd(kModelA, Eigen::MatrixXd::Zero(3, 1), kModelC, Eigen::MatrixXd::Zero(1, 1));
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "rows.mat"); }),
             (dir / "rows.mat").string() + ": B has 3 rows but A is 2x2");
-  RawMat(dir / "d.mat").Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(2, 1));
+  RawMat(dir / "d.mat").Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(2, 1));
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "d.mat"); }),
             (dir / "d.mat").string() + ": D is 2x1 but C has 1 row and B has 1 column (expected 1x1)");
-  Eigen::MatrixXd nan_a = kA;
+  Eigen::MatrixXd nan_a = kModelA;
   nan_a(0, 1) = std::nan("");
-  RawMat(dir / "nan.mat").Abcd(nan_a, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+  RawMat(dir / "nan.mat").Abcd(nan_a, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "nan.mat"); }), (dir / "nan.mat").string() + ": A(1,2) is NaN");
-  Eigen::MatrixXd inf_c = kC;
+  Eigen::MatrixXd inf_c = kModelC;
   inf_c(0, 1) = -HUGE_VAL;
-  RawMat(dir / "inf.mat").Abcd(kA, kB, inf_c, Eigen::MatrixXd::Zero(1, 1));
+  RawMat(dir / "inf.mat").Abcd(kModelA, kModelB, inf_c, Eigen::MatrixXd::Zero(1, 1));
   EXPECT_EQ(InputErrorOf([&] { ReadMat(dir / "inf.mat"); }), (dir / "inf.mat").string() + ": C(1,2) is -Inf");
   {
     RawMat raw(dir / "count.mat");
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     size_t dims[2] = {1, 1};
     matvar_t* cells[1] = {RawMat::Utf8(nullptr, "alpha")};
     raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
@@ -467,8 +467,8 @@ TEST(MatIo, SparseRowIndexOutOfRangeRefused) {
   {
     RawMat raw(file);
     PutSparse(raw, "A", {1, 0, 5}, {0, 1, 3}, {-4, 1, -0.4}, 2, 2);  // row 6 of a 2x2
-    raw.Double("B", kB);
-    raw.Double("C", kC);
+    raw.Double("B", kModelB);
+    raw.Double("C", kModelC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
@@ -480,8 +480,8 @@ TEST(MatIo, SparseDecreasingColumnPointersRefused) {
   {
     RawMat raw(file);
     PutSparse(raw, "A", {1, 0, 1}, {0, 3, 1}, {-4, 1, -0.4}, 2, 2);
-    raw.Double("B", kB);
-    raw.Double("C", kC);
+    raw.Double("B", kModelB);
+    raw.Double("C", kModelC);
     raw.Double("D", Eigen::MatrixXd::Zero(1, 1));
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
@@ -489,7 +489,7 @@ TEST(MatIo, SparseDecreasingColumnPointersRefused) {
   {
     RawMat raw(file);
     PutSparse(raw, "A", {1, 0, 1}, {0, 1, 4}, {-4, 1, -0.4}, 2, 2);  // 4 entries claimed, 3 stored
-    raw.Double("B", kB);
+    raw.Double("B", kModelB);
   }
   EXPECT_EQ(InputErrorOf([&] { ReadMat(file); }),
             file.string() +
@@ -559,20 +559,20 @@ TEST(MatIo, OpaqueObjectsPassTheLayoutCheck) {
                            HandMat::Matrix(6, {1, 2}, "C", HandMat::Doubles({1, 0})) +
                            HandMat::Matrix(6, {1, 1}, "D", HandMat::Doubles({0})) + HandMat::U32(14) +
                            HandMat::U32(static_cast<std::uint32_t>(body.size())) + body);
-  EXPECT_TRUE(BitwiseEqual(ReadMat(file).A, kA));
+  EXPECT_TRUE(BitwiseEqual(ReadMat(file).A, kModelA));
 }
 
 TEST(MatIo, CompressedVariablesPassTheLayoutCheck) {
   const fs::path file = Scratch("mat_zlib") / "m.mat";
   {
     RawMat raw(file, MAT_FT_MAT5, MAT_COMPRESSION_ZLIB);
-    raw.Abcd(kA, kB, kC, Eigen::MatrixXd::Zero(1, 1));
+    raw.Abcd(kModelA, kModelB, kModelC, Eigen::MatrixXd::Zero(1, 1));
     size_t dims[2] = {2, 1};
     matvar_t* cells[2] = {RawMat::Utf8(nullptr, "aero.alpha"), RawMat::Utf8(nullptr, "body.rate.q")};
     raw.Put(Mat_VarCreate("StateName", MAT_C_CELL, MAT_T_CELL, 2, dims, cells, 0));
   }
   const LinearModel m = ReadMat(file);
-  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_TRUE(BitwiseEqual(m.A, kModelA));
   EXPECT_EQ(m.state_names, (std::vector<std::string>{"aero.alpha", "body.rate.q"}));
 }
 
@@ -596,12 +596,12 @@ TEST(MatIo, IntegerAndLogicalClassesConvertExactly) {
   }
   const LinearModel m = ReadMat(file);
   EXPECT_EQ(m.A, (Eigen::MatrixXd{{0, 1}, {-4, -9007199254740992.0}}));
-  EXPECT_EQ(m.B, kB);
+  EXPECT_EQ(m.B, kModelB);
   EXPECT_EQ(m.C, (Eigen::MatrixXd{{18446744073709549568.0, 0}}));
   EXPECT_EQ(m.D, Eigen::MatrixXd::Constant(1, 1, -3));
   {
     RawMat raw(file);
-    raw.Double("A", kA);
+    raw.Double("A", kModelA);
     mat_int64_t b[2] = {0, 9007199254740993LL};  // 2^53 + 1: no double
     size_t dims[2] = {2, 1};
     raw.Put(Mat_VarCreate("B", MAT_C_INT64, MAT_T_INT64, 2, dims, b, 0));
@@ -656,7 +656,7 @@ TEST(MatIo, ReadsWhatOctaveSaves) {
   const std::string cmd = std::string(LVLIN_OCTAVE_CLI) + " -q --no-gui --eval \"" + script + "\" 2>/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const LinearModel m = ReadMat(file);
-  EXPECT_TRUE(BitwiseEqual(m.A, kA));
+  EXPECT_TRUE(BitwiseEqual(m.A, kModelA));
   EXPECT_EQ(m.D, Eigen::MatrixXd::Zero(1, 1));
   EXPECT_EQ(m.state_names, (std::vector<std::string>{"body.pitch", "body.rate.q"}));
   EXPECT_EQ(m.input_names, (std::vector<std::string>{"nozzle.pitch.cmd"}));
@@ -743,7 +743,7 @@ TEST(MatIo, ReadsWhatScipySaves) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   for (const char* f : {"z.mat", "plain.mat"}) {
     const LinearModel m = ReadMat(dir / f);
-    EXPECT_TRUE(BitwiseEqual(m.A, kA)) << f;
+    EXPECT_TRUE(BitwiseEqual(m.A, kModelA)) << f;
     EXPECT_EQ(m.state_names, (std::vector<std::string>{"body.pitch", "body.rate.q"})) << f;
   }
 }

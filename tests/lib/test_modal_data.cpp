@@ -21,7 +21,7 @@ namespace {
 using testing::FreshTestDir;
 using testing::WriteText;
 
-const std::vector<std::string> kStations = {"sn400", "sn966", "pivot"};
+const std::vector<std::string> kG7Stations = {"sn400", "sn966", "pivot"};
 
 constexpr const char* kG7At72s =
     "# G7 Appendix A, t = 72 s (docs/references.md section 2)\n"
@@ -40,7 +40,7 @@ constexpr const char* kG7At72s =
 
 TEST(ModalCsv, ReadsG7AndNormalisesToUnitModalMass) {
   const auto dir = FreshTestDir("g7csv");
-  const ModalCondition c = ReadModalCsv(WriteText(dir / "t072.csv", kG7At72s), 72.0, kStations, {});
+  const ModalCondition c = ReadModalCsv(WriteText(dir / "t072.csv", kG7At72s), 72.0, kG7Stations, {});
   ASSERT_EQ(c.modes.size(), 3u);
   EXPECT_EQ(c.flight_time_s, 72.0);
   EXPECT_EQ(c.NumModes(BendingPlane::kPitch), 3);
@@ -98,7 +98,7 @@ std::string CsvError(const std::string& name, int line, const std::string& repla
   const auto dir = FreshTestDir("err_" + name);
   const auto file = WriteText(dir / "bad.csv", out);
   try {
-    ReadModalCsv(file, 72.0, kStations, load_stations);
+    ReadModalCsv(file, 72.0, kG7Stations, load_stations);
   } catch (const InputError& e) {
     const std::string what = e.what();
     return what.substr(file.string().size());  // drop the directory part

@@ -8,13 +8,14 @@
 
 #include "lib/errors.h"
 #include "tests/utilities/input_error.h"
+#include "tests/utilities/non_finite.h"
 #include "lib/statistics.h"
 
 namespace lvlin {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using testing::kInf;
+using testing::kNaN;
 
 // values 3 1 4 1 5 9 2 6 (samples 0..7), sorted x = 1 1 2 3 4 5 6 9, n = 8.
 const std::vector<double> kDigits = {3, 1, 4, 1, 5, 9, 2, 6};

@@ -25,7 +25,7 @@ Eigen::VectorXd AtRest(const Eigen::Quaterniond& q) {
 }
 
 // G(s) = C (sI - A)^-1 B + D for one pair.
-std::complex<double> Transfer(const LinearModel& m, int out, int in, std::complex<double> s) {
+std::complex<double> TransferByLu(const LinearModel& m, int out, int in, std::complex<double> s) {
   const int n = m.num_states();
   const Eigen::MatrixXcd sI_A = s * Eigen::MatrixXcd::Identity(n, n) - m.A.cast<std::complex<double>>();
   const Eigen::VectorXcd x = sI_A.partialPivLu().solve(m.B.col(in).cast<std::complex<double>>());
@@ -58,7 +58,7 @@ TEST(Linearize, ClosedLoopWithoutOpening) {
   // Closed loop: the attitude responds to a torque injected at the controller output
   // as 1 / (J s^2 + kd s + kp).
   const std::complex<double> s(0.0, 2.0);
-  EXPECT_LT(std::abs(Transfer(m, 0, 0, s) - 1.0 / (4.0 * s * s + kd * s + kp)), 1e-9);
+  EXPECT_LT(std::abs(TransferByLu(m, 0, 0, s) - 1.0 / (4.0 * s * s + kd * s + kp)), 1e-9);
   EXPECT_EQ(m.state_names[0], "body.att_err.x");
   EXPECT_EQ(m.state_units[3], "rad/s");
   EXPECT_EQ(m.input_names, (std::vector<std::string>{"ctrl.torque.x", "ctrl.torque.y", "ctrl.torque.z"}));
@@ -95,7 +95,7 @@ TEST(Linearize, OpeningGivesOpenLoopAndLoopTransfer) {
   // L(s) = -G(s) = (kp + kd s) / (J_x s^2), by hand.
   for (double w : {0.1, 1.0, 3.0, 30.0}) {
     const std::complex<double> s(0.0, w);
-    const std::complex<double> L = -Transfer(m, 4, 0, s);
+    const std::complex<double> L = -TransferByLu(m, 4, 0, s);
     const std::complex<double> hand = (kp + kd * s) / (4.0 * s * s);
     EXPECT_LT(std::abs(L - hand) / std::abs(hand), 1e-8) << "omega " << w;
   }

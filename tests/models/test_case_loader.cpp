@@ -38,7 +38,7 @@ fs::path WriteCase(const std::string& name, const std::string& text) {
   return testing::WriteText(testing::ScratchDir(name) / "case.toml", text);
 }
 
-std::string LoadError(const fs::path& file) {
+std::string ReadCaseError(const fs::path& file) {
   return testing::InputErrorOf([&] { ReadCaseFile(file, "case.toml"); });
 }
 
@@ -51,7 +51,7 @@ testing::RunResult RunCheck(const fs::path& case_file) {
 // The loader's message and `lvlin check`'s: exit 2, the same text, no file written.
 void ExpectBadCase(const std::string& name, const std::string& text, const std::string& message) {
   const fs::path file = WriteCase(name, text);
-  EXPECT_EQ(LoadError(file), message);
+  EXPECT_EQ(ReadCaseError(file), message);
   const testing::RunResult r = RunCheck(file);
   EXPECT_EQ(r.status, 2) << name;
   EXPECT_EQ(r.err, "lvlin: error: " + message + "\n") << name;
@@ -261,16 +261,16 @@ TEST(CaseLoader, TablesFromCsvNameTheirFileAndLine) {
 
   std::ofstream(file.parent_path() / "data" / "mass.csv")
       << header << "0, 1000, 5, 100, 5000, 5000\n10, -900, 5.5, 90, 4500, 4500\n";
-  EXPECT_EQ(LoadError(file), "data/mass.csv:3: mass_kg: must be positive, got -900");
+  EXPECT_EQ(ReadCaseError(file), "data/mass.csv:3: mass_kg: must be positive, got -900");
   std::ofstream(file.parent_path() / "data" / "mass.csv")
       << header << "10, 1000, 5, 100, 5000, 5000\n0, 900, 5.5, 90, 4500, 4500\n";
-  EXPECT_EQ(LoadError(file), "data/mass.csv:3: time_s: must be strictly increasing, got 0 after 10");
+  EXPECT_EQ(ReadCaseError(file), "data/mass.csv:3: time_s: must be strictly increasing, got 0 after 10");
   std::ofstream(file.parent_path() / "data" / "mass.csv")
       << "time_s, mass_kg, cg_station_m, Jxx_kg_m2, Jyy_kg_m2, Jzz_kg_m2, Jxy_kgm2\n"
       << "0, 1000, 5, 100, 5000, 5000, 0\n";
-  EXPECT_EQ(LoadError(file), "data/mass.csv:1: Jxy_kgm2: unknown column; did you mean 'Jxx_kg_m2'?");
+  EXPECT_EQ(ReadCaseError(file), "data/mass.csv:1: Jxy_kgm2: unknown column; did you mean 'Jxx_kg_m2'?");
   fs::remove(file.parent_path() / "data" / "mass.csv");
-  EXPECT_EQ(LoadError(file), "case.toml:2: mass.csv: cannot open CSV file '" +
+  EXPECT_EQ(ReadCaseError(file), "case.toml:2: mass.csv: cannot open CSV file '" +
                                  (file.parent_path() / "data" / "mass.csv").string() + "'");
 }
 
@@ -339,7 +339,7 @@ direction_deg = 270.0
 }
 
 // The line of the first `needle` in `text` (1-based), for messages.
-int LineOf(const std::string& text, const std::string& needle) {
+int FirstLineOf(const std::string& text, const std::string& needle) {
   const size_t at = text.find(needle);
   EXPECT_NE(at, std::string::npos) << needle;
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
@@ -400,7 +400,7 @@ zeta_den = 0.35
   }
 
   // Bad schedules: exit 2, file, line and key.
-  const int schedule = LineOf(text, "[gnc.pitch.schedule]");
+  const int schedule = FirstLineOf(text, "[gnc.pitch.schedule]");
   ExpectBadCase("sched_both", EditCase(text, "tau_filter_s = 0.02\n", "tau_filter_s = 0.02\nkp = 2.0\n"),
                 "case.toml:" + std::to_string(schedule - 1) + ": gnc.pitch.kp: is also scheduled, on line " +
                     std::to_string(schedule + 3) + "; give it either as a number or in the schedule");
@@ -411,11 +411,11 @@ zeta_den = 0.35
                 "case.toml:" + std::to_string(schedule + 1) +
                     ": gnc.pitch.schedule.time_s: must be strictly increasing, got 86 after 94");
   ExpectBadCase("sched_rule", EditCase(text, "freq_hz = [8.0, 3.0]", "freq_hz = [8.0, -3.0]"),
-                "case.toml:" + std::to_string(LineOf(text, "freq_hz = [8.0, 3.0]")) +
+                "case.toml:" + std::to_string(FirstLineOf(text, "freq_hz = [8.0, 3.0]")) +
                     ": gnc.pitch.filter[0].schedule.freq_hz: must be positive, got -3");
   ExpectBadCase("sched_nothing",
                 EditCase(EditCase(text, "zeta = 0.7\n", "zeta = 0.7\nfreq_hz = 8.0\n"), "freq_hz = [8.0, 3.0]\n", ""),
-                "case.toml:" + std::to_string(LineOf(text, "time_s = [80.0, 96.0]") + 1) +
+                "case.toml:" + std::to_string(FirstLineOf(text, "time_s = [80.0, 96.0]") + 1) +
                     ": gnc.pitch.filter[0].schedule.time_s: the schedule gives no number of this stage in flight "
                     "time");
   ExpectBadCase("sched_unknown", EditCase(text, "kd_s = [0.8, 0.5]", "kd_s = [0.8, 0.5]\nki_1_s = [0.1, 0.2]"),
@@ -439,7 +439,7 @@ zeta_den = 0.35
                               "type = \"tf\"\nnum = [1.0]\nden = [0.01, 1.0]\n\n[gnc.pitch.filter.schedule]\n"
                               "time_s = [0.0, 1.0]\n");
   ExpectBadCase("sched_tf", tf,
-                "case.toml:" + std::to_string(LineOf(tf, "time_s = [0.0, 1.0]") - 1) +
+                "case.toml:" + std::to_string(FirstLineOf(tf, "time_s = [0.0, 1.0]") - 1) +
                     ": gnc.pitch.filter[1].schedule: a stage given by num and den cannot be scheduled; give its "
                     "numbers (type \"pd\", \"pid\", \"gain\" or a filter type) and schedule those");
 }
@@ -488,41 +488,41 @@ TEST(CaseLoader, SeveralNozzlesBadInput) {
   ExpectBadCase("nozzles_duplicate_name", EditCase(two, "name = \"side\"", "name = \"core\""),
                 "case.toml:41: nozzles[1].name: duplicate nozzle name 'core' (also nozzles[0])");
   for (const std::string block : {"gnc", "piston2", "slice07"})
-    EXPECT_EQ(LoadError(WriteCase("nozzles_block_name_" + block,
-                                  EditCase(two, "name = \"side\"", "name = \"" + block + "\""))),
+    EXPECT_EQ(ReadCaseError(WriteCase("nozzles_block_name_" + block,
+                                      EditCase(two, "name = \"side\"", "name = \"" + block + "\""))),
               "case.toml:41: nozzles[1].name: '" + block +
                   "' is a block of the plant's signals (aero, body, gnc, gyro2, imu, load, mode, nozzle, thrust, "
                   "wind, pistonN, sliceNN); choose another name");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_bad_name", EditCase(two, "name = \"side\"", "name = \"Side-1\""))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_bad_name", EditCase(two, "name = \"side\"", "name = \"Side-1\""))),
             "case.toml:41: nozzles[1].name: 'Side-1' is not a lowercase identifier (a letter, then letters, "
             "digits or _), e.g. core, booster1");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_coincident",
-                                EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.0, 0.0]"))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_coincident",
+                                    EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.0, 0.0]"))),
             "case.toml:42: nozzles[1].pivot_m: coincides with the pivot of nozzles[0] ('core')");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_both_pivots",
-                                EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.5, 0.0]\npivot_station_m = 1.0"))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_both_pivots",
+                                    EditCase(two, "pivot_m = [1.0, 0.5, 0.0]", "pivot_m = [1.0, 0.5, 0.0]\npivot_station_m = 1.0"))),
             "case.toml:43: nozzles[1].pivot_station_m: give the pivot either as pivot_m = [station, y_B, z_B] "
             "or as pivot_station_m (on the axis), not both");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_no_pivot", EditCase(two, "pivot_m = [1.0, 0.5, 0.0]\n", ""))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_no_pivot", EditCase(two, "pivot_m = [1.0, 0.5, 0.0]\n", ""))),
             "case.toml:40: nozzles[1].pivot_m: missing required key");
   // The second nozzle's thrust table is missing (its piston1 follows).
   const size_t at = two.find("[nozzles.thrust]", two.find("name = \"side\""));
   std::string no_thrust = two;
   no_thrust.erase(at, no_thrust.find("[nozzles.piston1]", at) - at);
-  EXPECT_EQ(LoadError(WriteCase("nozzles_no_thrust", no_thrust)), "case.toml:40: nozzles[1].thrust: missing required key");
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_no_thrust", no_thrust)), "case.toml:40: nozzles[1].thrust: missing required key");
   ExpectBadCase("nozzles_mixed_forms",
                 EditCase(two, "[aero]", "[thrust]\ntime_s = [0.0]\nthrust_N = [1.0]\n\n[aero]"),
                 "case.toml:71: thrust: [thrust] is the single-nozzle form; with [[nozzles]] give it inside each "
                 "nozzle (nozzles.thrust, nozzles.piston1, ...), not both");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_unknown_key",
-                                EditCase(two, "rod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
-                                          "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]",
-                                     "rod_stifness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
-                                     "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]"))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_unknown_key",
+                                    EditCase(two, "rod_stiffness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+                                              "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]",
+                                         "rod_stifness_N_m = 1.0e7\n\n[nozzles.piston1.loop]\nposition_gain_1_s = 40.0\n"
+                                         "rate_gain_Ns_m = 1000.0\n\n[nozzles.piston2]\nanchor_m = [1.5, 0.5, 0.3]"))),
             "case.toml:53: nozzles[1].piston1.rod_stiffness_N_m: missing required key; is "
             "'rod_stifness_N_m' on line 56 meant to be 'rod_stiffness_N_m'?");
-  EXPECT_EQ(LoadError(WriteCase("nozzles_mixing_size",
-                                EditCase(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
+  EXPECT_EQ(ReadCaseError(WriteCase("nozzles_mixing_size",
+                                    EditCase(two, "[imu]", "[gnc]\nmixing_m_rad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n\n[imu]"))),
             "case.toml:79: gnc.mixing_m_rad: expected 4 rows (piston1, piston2 of 2 nozzles) of 3 entries "
             "(pitch, yaw, roll), got 2 x 3");
 }

@@ -1,6 +1,6 @@
 #pragma once
-// Helpers shared by the analysis tests: a fresh temporary folder and running
-// the built `lvlin` command.
+// Helpers shared by the analysis tests: the shipped cases, a fresh temporary
+// folder and running the built `lvlin` command.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +13,10 @@
 #include "tests/utilities/scratch.h"
 
 namespace lvlin::testing {
+
+/// The shipped cases/ folder and its lift-off case, absolute.
+inline const std::string kCasesDir = std::string(LVLIN_SOURCE_DIR) + "/cases";
+inline const std::string kLiftoffCase = kCasesDir + "/liftoff.toml";
 
 /// A new empty folder `name` under the running test's own scratch root
 /// (tests/utilities/scratch.h), so names cannot collide between tests.
